@@ -1,0 +1,1 @@
+//! Benchmark runners: every agent on the same seeded episodes, one table.

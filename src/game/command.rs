@@ -1,0 +1,40 @@
+//! Commands a player gives its units (BWAPI's `UnitCommand` subset).
+
+use super::{Position, UnitId};
+use serde::{Deserialize, Serialize};
+
+/// One command for one unit.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case")]
+pub enum Command {
+    /// Move to a point (pixels), ignoring enemies.
+    Move { unit: UnitId, x: i32, y: i32 },
+    /// Attack one enemy unit.
+    Attack { unit: UnitId, target: UnitId },
+    /// Stop: drop the current order and stand (the unit still acquires targets in range).
+    Stop { unit: UnitId },
+    /// Attack-move to a point (pixels): walk and engage enemies met on the way.
+    AttackMove { unit: UnitId, x: i32, y: i32 },
+}
+
+impl Command {
+    /// The unit the command is for.
+    pub fn unit(&self) -> UnitId {
+        match *self {
+            Command::Move { unit, .. }
+            | Command::Attack { unit, .. }
+            | Command::Stop { unit }
+            | Command::AttackMove { unit, .. } => unit,
+        }
+    }
+
+    /// The target point of a move or attack-move.
+    pub fn point(&self) -> Option<Position> {
+        match *self {
+            Command::Move { x, y, .. } | Command::AttackMove { x, y, .. } => {
+                Some(Position::new(x, y))
+            }
+            _ => None,
+        }
+    }
+}

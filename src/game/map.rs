@@ -1,0 +1,244 @@
+//! The static map a player knows: size, walkability at 8 px, named regions.
+
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+/// Pixels per walk tile (BW's walkability resolution).
+pub const WALK_TILE: i32 = 8;
+/// Pixels per build tile.
+pub const BUILD_TILE: i32 = 32;
+
+/// An axis-aligned rectangle in pixels, both edges inclusive (as BW unit boxes:
+/// a unit at x with left extent l covers x − l ..= x + r).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub struct Rect {
+    pub left: i32,
+    pub top: i32,
+    pub right: i32,
+    pub bottom: i32,
+}
+
+impl Rect {
+    pub const fn new(left: i32, top: i32, right: i32, bottom: i32) -> Self {
+        Rect {
+            left,
+            top,
+            right,
+            bottom,
+        }
+    }
+
+    /// The box of a unit of type `t` centred at (x, y), pixels.
+    pub fn unit_box(t: super::UnitType, x: i32, y: i32) -> Rect {
+        let d = t.data();
+        Rect::new(
+            x - d.dim_left,
+            y - d.dim_up,
+            x + d.dim_right,
+            y + d.dim_down,
+        )
+    }
+
+    pub fn contains(&self, x: i32, y: i32) -> bool {
+        x >= self.left && x <= self.right && y >= self.top && y <= self.bottom
+    }
+
+    pub fn intersects(&self, o: &Rect) -> bool {
+        self.left <= o.right && o.left <= self.right && self.top <= o.bottom && o.top <= self.bottom
+    }
+
+    /// Centre, pixels (rounded down).
+    pub fn centre(&self) -> (i32, i32) {
+        ((self.left + self.right) / 2, (self.top + self.bottom) / 2)
+    }
+}
+
+/// A named rectangular region of the map (a corridor, a goal, a spawn area).
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Region {
+    pub name: String,
+    #[serde(flatten)]
+    pub rect: Rect,
+}
+
+/// Walkability at walk-tile resolution (8 × 8 px), row-major.
+///
+/// Serialised as `{"width": W, "height": H, "rows": ["..##..", ...]}` with `.` for
+/// walkable and `#` for blocked, so map files stay readable and diffable.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct WalkGrid {
+    /// Width in walk tiles.
+    pub width: u32,
+    /// Height in walk tiles.
+    pub height: u32,
+    cells: Vec<bool>,
+}
+
+impl WalkGrid {
+    /// A grid of `width × height` walk tiles, all walkable.
+    pub fn open(width: u32, height: u32) -> Self {
+        WalkGrid {
+            width,
+            height,
+            cells: vec![true; width as usize * height as usize],
+        }
+    }
+
+    /// Whether walk tile (tx, ty) is walkable; outside the grid is not.
+    pub fn walkable(&self, tx: i32, ty: i32) -> bool {
+        if tx < 0 || ty < 0 || tx >= self.width as i32 || ty >= self.height as i32 {
+            return false;
+        }
+        self.cells[ty as usize * self.width as usize + tx as usize]
+    }
+
+    /// Whether the walk tile under pixel (x, y) is walkable.
+    pub fn walkable_px(&self, x: i32, y: i32) -> bool {
+        self.walkable(x.div_euclid(WALK_TILE), y.div_euclid(WALK_TILE))
+    }
+
+    /// Sets walk tile (tx, ty); ignored outside the grid.
+    pub fn set(&mut self, tx: i32, ty: i32, walkable: bool) {
+        if tx >= 0 && ty >= 0 && tx < self.width as i32 && ty < self.height as i32 {
+            self.cells[ty as usize * self.width as usize + tx as usize] = walkable;
+        }
+    }
+
+    /// Whether every walk tile under the pixel rectangle is walkable.
+    pub fn rect_walkable(&self, r: &Rect) -> bool {
+        let (x0, x1) = (r.left.div_euclid(WALK_TILE), r.right.div_euclid(WALK_TILE));
+        let (y0, y1) = (r.top.div_euclid(WALK_TILE), r.bottom.div_euclid(WALK_TILE));
+        (y0..=y1).all(|ty| (x0..=x1).all(|tx| self.walkable(tx, ty)))
+    }
+
+    /// Builds a grid from rows of `.` (walkable) and `#` (blocked).
+    pub fn from_rows(rows: &[String]) -> Result<Self, String> {
+        let height = rows.len() as u32;
+        let width = rows.first().map_or(0, |r| r.chars().count()) as u32;
+        let mut cells = Vec::with_capacity(width as usize * height as usize);
+        for (i, row) in rows.iter().enumerate() {
+            if row.chars().count() as u32 != width {
+                return Err(format!(
+                    "walk row {i} has {} tiles, expected {width}",
+                    row.chars().count()
+                ));
+            }
+            for (j, c) in row.chars().enumerate() {
+                cells.push(match c {
+                    '.' => true,
+                    '#' => false,
+                    other => {
+                        return Err(format!(
+                            "walk row {i}, column {j}: `{other}` is neither `.` (walkable) nor `#` (blocked)"
+                        ));
+                    }
+                });
+            }
+        }
+        Ok(WalkGrid {
+            width,
+            height,
+            cells,
+        })
+    }
+
+    /// The rows of `.`/`#`.
+    pub fn to_rows(&self) -> Vec<String> {
+        (0..self.height as usize)
+            .map(|y| {
+                self.cells[y * self.width as usize..(y + 1) * self.width as usize]
+                    .iter()
+                    .map(|&w| if w { '.' } else { '#' })
+                    .collect()
+            })
+            .collect()
+    }
+}
+
+#[derive(Serialize, Deserialize)]
+struct WalkGridRepr {
+    width: u32,
+    height: u32,
+    rows: Vec<String>,
+}
+
+impl Serialize for WalkGrid {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        WalkGridRepr {
+            width: self.width,
+            height: self.height,
+            rows: self.to_rows(),
+        }
+        .serialize(s)
+    }
+}
+
+impl<'de> Deserialize<'de> for WalkGrid {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let r = WalkGridRepr::deserialize(d)?;
+        let g = WalkGrid::from_rows(&r.rows).map_err(serde::de::Error::custom)?;
+        if g.width != r.width || g.height != r.height {
+            return Err(serde::de::Error::custom(format!(
+                "walk grid declares {}×{} tiles but its rows are {}×{}",
+                r.width, r.height, g.width, g.height
+            )));
+        }
+        Ok(g)
+    }
+}
+
+/// What every player knows of the map.
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct MapInfo {
+    pub name: String,
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// Walkability at 8 px.
+    pub walk: WalkGrid,
+    /// Named regions.
+    #[serde(default)]
+    pub regions: Vec<Region>,
+}
+
+impl MapInfo {
+    /// An open map of `width × height` pixels (rounded up to whole walk tiles).
+    pub fn open(name: &str, width: u32, height: u32) -> Self {
+        let t = WALK_TILE as u32;
+        MapInfo {
+            name: name.to_string(),
+            width,
+            height,
+            walk: WalkGrid::open(width.div_ceil(t), height.div_ceil(t)),
+            regions: Vec::new(),
+        }
+    }
+
+    /// A region by name.
+    pub fn region(&self, name: &str) -> Option<&Region> {
+        self.regions.iter().find(|r| r.name == name)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn walk_grid_round_trips_and_rejects_bad_rows() {
+        let rows = vec!["..#".to_string(), "#..".to_string()];
+        let g = WalkGrid::from_rows(&rows).unwrap();
+        assert!(g.walkable(0, 0) && !g.walkable(2, 0) && !g.walkable(0, 1));
+        assert!(!g.walkable(-1, 0) && !g.walkable(3, 0));
+        assert!(g.walkable_px(15, 7) && !g.walkable_px(16, 0));
+        let j = serde_json::to_string(&g).unwrap();
+        assert_eq!(serde_json::from_str::<WalkGrid>(&j).unwrap(), g);
+        let bad = r#"{"width":3,"height":1,"rows":["..x"]}"#;
+        let e = serde_json::from_str::<WalkGrid>(bad)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("column 2"), "{e}");
+        let short = r#"{"width":3,"height":2,"rows":["...", ".."]}"#;
+        assert!(serde_json::from_str::<WalkGrid>(short).is_err());
+    }
+}

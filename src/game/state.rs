@@ -1,0 +1,116 @@
+//! One unit in one frame, as a player sees it (BWAPI's `Unit` accessors).
+
+use super::UnitType;
+use serde::{Deserialize, Serialize};
+
+/// Identifies a unit for the whole episode (BWAPI's `getID`).
+pub type UnitId = u32;
+
+/// A player slot: 0 and 1 in the benchmark maps.
+pub type PlayerId = u8;
+
+/// A position in pixels (y points down, as in StarCraft).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub struct Position {
+    pub x: i32,
+    pub y: i32,
+}
+
+impl Position {
+    pub const fn new(x: i32, y: i32) -> Self {
+        Position { x, y }
+    }
+}
+
+/// What a unit is currently doing (a subset of BWAPI's `Order`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Order {
+    /// No order: the unit stands and acquires enemies that come within weapon range
+    /// (BWAPI `PlayerGuard` / `Stop`).
+    #[default]
+    Idle,
+    /// Moving to `order_position`, ignoring enemies.
+    Move,
+    /// Attacking `order_target` (approaching it first if out of range).
+    AttackUnit,
+    /// Walking to `order_position` and engaging enemies met on the way.
+    AttackMove,
+}
+
+/// The state of one unit in one frame.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct UnitState {
+    pub id: UnitId,
+    #[serde(rename = "type")]
+    pub unit_type: UnitType,
+    pub player: PlayerId,
+    /// Centre of the unit, pixels.
+    pub x: i32,
+    pub y: i32,
+    /// Velocity, pixels per frame.
+    #[serde(default)]
+    pub vx: f64,
+    #[serde(default)]
+    pub vy: f64,
+    /// Facing, radians, 0 = east, growing clockwise on screen (y down), as BWAPI's `getAngle`.
+    #[serde(default)]
+    pub angle: f64,
+    /// Hit points left.
+    pub hp: i32,
+    /// Shields left.
+    #[serde(default)]
+    pub shields: i32,
+    /// Frames until the ground weapon is ready again (0 = ready).
+    #[serde(default)]
+    pub cooldown: i32,
+    /// True while the unit plays its attack animation (BWAPI `isAttackFrame`).
+    #[serde(default)]
+    pub attacking: bool,
+    #[serde(default)]
+    pub order: Order,
+    /// Target unit of the current order, if any.
+    #[serde(default)]
+    pub order_target: Option<UnitId>,
+    /// Target position of the current order, if any, pixels.
+    #[serde(default)]
+    pub order_position: Option<Position>,
+    /// Whether the observing player can see the unit this frame.
+    #[serde(default = "yes")]
+    pub visible: bool,
+}
+
+fn yes() -> bool {
+    true
+}
+
+impl UnitState {
+    pub fn position(&self) -> Position {
+        Position::new(self.x, self.y)
+    }
+
+    /// Hit points plus shields.
+    pub fn health(&self) -> i32 {
+        self.hp + self.shields
+    }
+
+    /// Hit points plus shields as a fraction of their maximum, 0..=1.
+    pub fn health_fraction(&self) -> f64 {
+        let max = self.unit_type.data().max_health();
+        if max <= 0 {
+            0.0
+        } else {
+            (self.health() as f64 / max as f64).clamp(0.0, 1.0)
+        }
+    }
+
+    /// The unit box in pixels, both edges inclusive (BWAPI's getLeft..getRight).
+    pub fn bbox(&self) -> super::Rect {
+        super::Rect::unit_box(self.unit_type, self.x, self.y)
+    }
+
+    /// Whether the ground weapon is ready to fire.
+    pub fn weapon_ready(&self) -> bool {
+        self.cooldown <= 0
+    }
+}
