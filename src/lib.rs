@@ -22,3 +22,4 @@ pub mod learn;
 pub mod protocol;
 pub mod qsr;
 pub mod sim;
+pub mod trace;

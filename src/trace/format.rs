@@ -1,0 +1,117 @@
+//! The learning-trace file format: JSON lines, one record per line.
+//!
+//! ```text
+//! {"type":"header","format":"qsrmicro-trace","version":1,...}   first line, once
+//! {"type":"episode_start","episode":0,"seed":...}               then per episode:
+//! {"type":"frame","episode":0,"obs":{...},"commands":[...]}     one line per frame
+//! {"type":"episode_end","episode":0,"frames":...,"score":...}   the episode's result
+//! ```
+//! A frame holds what the observed player saw (its [`Observation`], map excluded: the
+//! map is in the header) and the commands it issued that frame. The format does not
+//! depend on where the play came from: the emulator, a human in a browser, or a BW
+//! replay through the bridge all write it.
+
+use crate::game::{Command, MapInfo, Observation, PlayerId, Score};
+use serde::{Deserialize, Serialize};
+
+/// The `format` field of every trace header.
+pub const TRACE_FORMAT: &str = "qsrmicro-trace";
+/// The version this build writes and reads.
+pub const TRACE_VERSION: u32 = 1;
+
+/// Where the observed play came from.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TraceSource {
+    Emulator,
+    Human,
+    Replay,
+    Bwapi,
+}
+
+/// The first line of a trace file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TraceHeader {
+    pub format: String,
+    pub version: u32,
+    /// Version of the qsrmicro that wrote the file.
+    pub qsrmicro: String,
+    /// Name of the map (scenario) played.
+    pub map: String,
+    /// The map as the observed player knew it.
+    pub map_info: MapInfo,
+    /// Spec of the observed agent (`expert`, `human`, `replay:player 1`).
+    pub agent: String,
+    /// The observed player slot.
+    pub player: PlayerId,
+    /// Run seed (episode seeds are in each `episode_start`).
+    pub seed: u64,
+    pub source: TraceSource,
+}
+
+impl TraceHeader {
+    /// A header for this build's format and version.
+    pub fn new(
+        map_info: MapInfo,
+        agent: &str,
+        player: PlayerId,
+        seed: u64,
+        source: TraceSource,
+    ) -> Self {
+        TraceHeader {
+            format: TRACE_FORMAT.to_string(),
+            version: TRACE_VERSION,
+            qsrmicro: env!("CARGO_PKG_VERSION").to_string(),
+            map: map_info.name.clone(),
+            map_info,
+            agent: agent.to_string(),
+            player,
+            seed,
+            source,
+        }
+    }
+}
+
+/// One observed frame: what the player saw and what it commanded.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FrameRecord {
+    pub episode: u32,
+    pub obs: Observation,
+    pub commands: Vec<Command>,
+}
+
+/// How an episode ended.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EpisodeEnd {
+    pub episode: u32,
+    pub seed: u64,
+    /// Frames played.
+    pub frames: u32,
+    /// Score of each player.
+    pub score: Vec<Score>,
+    pub winner: Option<PlayerId>,
+    /// The map's score for the observed player: kills, or 1/0 for a win/loss map.
+    pub score_value: f64,
+}
+
+/// One line of a trace file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case")]
+pub enum TraceLine {
+    Header(TraceHeader),
+    EpisodeStart { episode: u32, seed: u64 },
+    Frame(FrameRecord),
+    EpisodeEnd(EpisodeEnd),
+}
+
+/// One whole recorded episode.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EpisodeTrace {
+    pub episode: u32,
+    pub seed: u64,
+    pub frames: Vec<FrameRecord>,
+    pub end: EpisodeEnd,
+}
