@@ -81,7 +81,7 @@ fn end(episode: u32, frames: u32) -> EpisodeEnd {
     }
 }
 
-fn write(path: &PathBuf, episodes: u32, frames: u32) {
+fn write(path: &std::path::Path, episodes: u32, frames: u32) {
     let mut w = TraceWriter::create(path, &header()).unwrap();
     for e in 0..episodes {
         let ep = w.start_episode(100 + e as u64).unwrap();
