@@ -15,6 +15,7 @@
 //! * [`protocol`] — the wire messages shared by the emulator server and the BWAPI relay.
 //! * [`bench`] — benchmark runners and tables.
 
+pub mod act;
 pub mod agents;
 pub mod bench;
 pub mod game;
