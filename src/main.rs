@@ -14,6 +14,18 @@ struct Cli {
 enum Cmd {
     /// List the unit types qsrmicro knows, with their BWAPI figures.
     Units,
+    /// QSRlib-compatible mode: read a QSRlib CSV trace, print one JSON line per relation.
+    Qsrlib {
+        /// QSRlib CSV trace (header row; objects as name, x, y[, w, l] column groups).
+        #[arg(long)]
+        input: std::path::PathBuf,
+        /// rcc5, rcc8, cardir, argd, mos, qtcbs, qtccs or qtcbcs.
+        #[arg(long)]
+        qsr: String,
+        /// QSRlib's `dynamic_args` object, as JSON.
+        #[arg(long)]
+        args: Option<String>,
+    },
 }
 
 fn main() -> anyhow::Result<()> {
@@ -35,6 +47,12 @@ fn main() -> anyhow::Result<()> {
                     d.weapon.map_or(0, |w| w.max_range)
                 );
             }
+        }
+        Cmd::Qsrlib { input, qsr, args } => {
+            let stdout = std::io::stdout();
+            let mut out = std::io::BufWriter::new(stdout.lock());
+            qsrmicro::qsr::qsrlib::run(&input, &qsr, args.as_deref(), &mut out)?;
+            std::io::Write::flush(&mut out)?;
         }
     }
     Ok(())

@@ -1,1 +1,37 @@
-//! Qualitative Spatial Relations: one calculus per file, conceptual neighbourhoods, and the QSR state of a unit (`Perspective`).
+//! Qualitative Spatial Relations: one calculus per file, conceptual neighbourhoods, and
+//! the QSR state of a unit ([`Perspective`]).
+//!
+//! The calculi work on plain positions, boxes and velocities and know nothing of the
+//! emulator; only [`perspective`] and [`action`] read the shared `game::` types.
+//!
+//! * [`star`] — direction sectors; [`ring`] — distance rings and QSRlib's `argd`;
+//! * [`qtc`] — the Qualitative Trajectory Calculus; [`rcc`] — RCC8 / RCC5 on boxes;
+//! * [`health`] — qualitative health; [`cardir`], [`mos`] — QSRlib's cardinal directions
+//!   and moving-or-stationary;
+//! * [`neighbourhood`] — neighbourhood graphs, shortest-path tables, tuple distance;
+//! * [`config`] — the granularity of a representation and its search domain;
+//! * [`perspective`] — the QSR (and metric) state of one unit in one frame;
+//! * [`action`] — the QSRs of a move target point or an attack target unit;
+//! * [`qsrlib`] — the QSRlib-compatible mode (CSV traces in, JSON lines out).
+
+pub mod action;
+pub mod cardir;
+pub mod config;
+pub mod health;
+pub mod mos;
+pub mod neighbourhood;
+pub mod perspective;
+pub mod qsrlib;
+pub mod qtc;
+pub mod rcc;
+pub mod ring;
+pub mod star;
+
+pub use config::{Calculi, Config, ConfigError, QtcConfig};
+pub use health::HealthBins;
+pub use neighbourhood::{Neighbourhood, TupleMetric};
+pub use perspective::{Layout, Perspective, PerspectiveBuf, PerspectiveError};
+pub use qtc::QtcVariant;
+pub use rcc::{BoxF, Rcc5, Rcc8};
+pub use ring::{Argd, RingConfig};
+pub use star::StarConfig;

@@ -1,0 +1,386 @@
+//! `qsr::Config`: the granularity of a QSR representation (star sectors, ring width and
+//! count, QTC variant and threshold, health bins, how many enemy and ally slots, which
+//! calculi are on). It goes into model files (serde) and describes its own search domain
+//! so the learner can sample and perturb it.
+
+use super::health::HealthBins;
+use super::perspective::Layout;
+use super::qtc::QtcVariant;
+use super::ring::RingConfig;
+use super::star::StarConfig;
+use crate::game::Region;
+use rand::{Rng, RngExt};
+use serde::{Deserialize, Serialize};
+
+/// A configuration value out of its domain; the message names the field.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("qsr config: {0}")]
+pub struct ConfigError(pub String);
+
+/// QTC parameters of the perspective.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct QtcConfig {
+    pub variant: QtcVariant,
+    /// Quantisation threshold, pixels per frame: a movement component counts only above it.
+    pub threshold: f64,
+    /// Whether to add q3, faster/slower from the two units' type speeds.
+    pub speed: bool,
+    /// For QTC_BC: box distance (pixels) up to which left/right (q4, q5) are given.
+    pub bc_distance: u32,
+}
+
+impl Default for QtcConfig {
+    fn default() -> Self {
+        QtcConfig {
+            variant: QtcVariant::B,
+            threshold: 0.0,
+            speed: false,
+            bc_distance: 128,
+        }
+    }
+}
+
+/// Which calculi the perspective includes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Calculi {
+    /// Star direction to each slot unit.
+    pub star: bool,
+    /// Ring distance to each slot unit.
+    pub ring: bool,
+    /// QTC with each slot unit.
+    pub qtc: bool,
+    /// Qualitative health of each slot unit.
+    pub health: bool,
+    /// The unit's own qualitative health.
+    pub own_health: bool,
+    /// The unit's weapon readiness (ready / cooling).
+    pub weapon: bool,
+    /// RCC5 of the unit's box with each named map region.
+    pub regions: bool,
+}
+
+impl Default for Calculi {
+    fn default() -> Self {
+        Calculi {
+            star: true,
+            ring: true,
+            qtc: true,
+            health: true,
+            own_health: true,
+            weapon: true,
+            regions: true,
+        }
+    }
+}
+
+/// The granularity of a QSR representation.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Config {
+    pub star: StarConfig,
+    pub ring: RingConfig,
+    pub qtc: QtcConfig,
+    pub health: HealthBins,
+    /// Number of enemy slots (nearest visible enemies), 0..=16.
+    pub k_enemies: u8,
+    /// Number of ally slots (nearest own units other than the unit itself), 0..=16.
+    pub k_allies: u8,
+    pub calculi: Calculi,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Config {
+            star: StarConfig::default(),
+            ring: RingConfig::default(),
+            qtc: QtcConfig::default(),
+            health: HealthBins::default(),
+            k_enemies: 2,
+            k_allies: 1,
+            calculi: Calculi::default(),
+        }
+    }
+}
+
+/// The search domain the learner samples from.
+pub mod domain {
+    /// Star sector counts sampled (the calculus accepts any 2..=64).
+    pub const STAR_SECTORS: [u8; 11] = [2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64];
+    /// Ring width range, pixels, in steps of [`RING_WIDTH_STEP`].
+    pub const RING_WIDTH: (u32, u32) = (8, 256);
+    pub const RING_WIDTH_STEP: u32 = 8;
+    /// Ring count range.
+    pub const RING_COUNT: (u8, u8) = (2, 12);
+    /// QTC threshold range, pixels per frame, in steps of 0.05.
+    pub const QTC_THRESHOLD: (f64, f64) = (0.0, 2.0);
+    /// QTC_BC distance range, pixels.
+    pub const QTC_BC_DISTANCE: (u32, u32) = (16, 320);
+    /// Health thresholds: 1..=6 of them, multiples of 5 in 5..=95 %.
+    pub const HEALTH_THRESHOLDS: (usize, usize) = (1, 6);
+    /// Enemy slots range.
+    pub const K_ENEMIES: (u8, u8) = (1, 4);
+    /// Ally slots range.
+    pub const K_ALLIES: (u8, u8) = (0, 3);
+}
+
+impl Config {
+    /// Checks every field against the calculi's limits; the error names the field.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        self.star.validate().map_err(ConfigError)?;
+        self.ring.validate().map_err(ConfigError)?;
+        self.health.validate().map_err(ConfigError)?;
+        if !self.qtc.threshold.is_finite() || self.qtc.threshold < 0.0 {
+            return Err(ConfigError(format!(
+                "qtc threshold = {}: must be a finite number ≥ 0 px/frame",
+                self.qtc.threshold
+            )));
+        }
+        if self.k_enemies > 16 {
+            return Err(ConfigError(format!(
+                "k_enemies = {}: at most 16",
+                self.k_enemies
+            )));
+        }
+        if self.k_allies > 16 {
+            return Err(ConfigError(format!(
+                "k_allies = {}: at most 16",
+                self.k_allies
+            )));
+        }
+        Ok(())
+    }
+
+    /// The perspective's feature layout on a map with these named regions.
+    pub fn layout(&self, regions: &[Region]) -> Layout {
+        Layout::new(self, regions)
+    }
+
+    /// Names of the categorical features (see [`Layout`]).
+    pub fn feature_names(&self, regions: &[Region]) -> Vec<String> {
+        self.layout(regions).names
+    }
+
+    /// Number of values of each categorical feature (empty-slot value included).
+    pub fn cardinalities(&self, regions: &[Region]) -> Vec<u8> {
+        self.layout(regions).cards
+    }
+
+    /// Number of possible perspective states: the product of the cardinalities (as f64:
+    /// it can exceed 2⁶⁴).
+    pub fn state_count(&self, regions: &[Region]) -> f64 {
+        self.cardinalities(regions)
+            .iter()
+            .map(|&c| c as f64)
+            .product()
+    }
+
+    /// Complexity for the learner's penalty: the number of relation values over all
+    /// features, Σ cardinality (the width of a one-hot encoding).
+    pub fn complexity(&self, regions: &[Region]) -> f64 {
+        self.cardinalities(regions).iter().map(|&c| c as f64).sum()
+    }
+
+    /// A configuration drawn uniformly from the search domain ([`domain`]).
+    pub fn sample<R: Rng + ?Sized>(rng: &mut R) -> Config {
+        use domain::*;
+        let star = StarConfig::Sectors(STAR_SECTORS[rng.random_range(0..STAR_SECTORS.len())]);
+        let steps = (RING_WIDTH.1 - RING_WIDTH.0) / RING_WIDTH_STEP;
+        let ring = RingConfig {
+            width: RING_WIDTH.0 + RING_WIDTH_STEP * rng.random_range(0..=steps),
+            count: rng.random_range(RING_COUNT.0..=RING_COUNT.1),
+        };
+        let variant = [QtcVariant::B, QtcVariant::C, QtcVariant::Bc][rng.random_range(0..3)];
+        let qtc = QtcConfig {
+            variant,
+            threshold: round_to(rng.random_range(QTC_THRESHOLD.0..=QTC_THRESHOLD.1), 0.05),
+            speed: rng.random_bool(0.5),
+            bc_distance: rng.random_range(QTC_BC_DISTANCE.0..=QTC_BC_DISTANCE.1),
+        };
+        let n = rng.random_range(HEALTH_THRESHOLDS.0..=HEALTH_THRESHOLDS.1);
+        let mut pool: Vec<u8> = (1..=19).map(|i| i * 5).collect();
+        let mut thresholds = Vec::with_capacity(n);
+        for _ in 0..n {
+            let i = rng.random_range(0..pool.len());
+            thresholds.push(pool.swap_remove(i));
+        }
+        thresholds.sort_unstable();
+        let mut calculi = Calculi {
+            star: rng.random_bool(0.75),
+            ring: rng.random_bool(0.75),
+            qtc: rng.random_bool(0.5),
+            health: rng.random_bool(0.5),
+            own_health: rng.random_bool(0.5),
+            weapon: rng.random_bool(0.5),
+            regions: rng.random_bool(0.5),
+        };
+        if !calculi.star && !calculi.ring {
+            // A representation must locate the enemies somehow.
+            calculi.star = true;
+        }
+        Config {
+            star,
+            ring,
+            qtc,
+            health: HealthBins { thresholds },
+            k_enemies: rng.random_range(K_ENEMIES.0..=K_ENEMIES.1),
+            k_allies: rng.random_range(K_ALLIES.0..=K_ALLIES.1),
+            calculi,
+        }
+    }
+
+    /// A neighbour of this configuration in the search domain: every numeric parameter
+    /// moves by a normal step of `sigma` × its range (rounded, clamped), each switch flips
+    /// with probability sigma / 4. sigma = 0 returns a copy; explicit star angles are
+    /// kept as they are.
+    pub fn perturb<R: Rng + ?Sized>(&self, rng: &mut R, sigma: f64) -> Config {
+        use domain::*;
+        let sigma = sigma.clamp(0.0, 1.0);
+        let mut c = self.clone();
+        if sigma == 0.0 {
+            return c;
+        }
+        if let StarConfig::Sectors(m) = c.star {
+            let i = STAR_SECTORS.iter().position(|&s| s >= m).unwrap_or(0) as f64;
+            let j = (i + normal(rng) * sigma * STAR_SECTORS.len() as f64).round();
+            c.star = StarConfig::Sectors(
+                STAR_SECTORS[j.clamp(0.0, (STAR_SECTORS.len() - 1) as f64) as usize],
+            );
+        }
+        let w = c.ring.width as f64 + normal(rng) * sigma * (RING_WIDTH.1 - RING_WIDTH.0) as f64;
+        c.ring.width =
+            (round_to(w, RING_WIDTH_STEP as f64) as u32).clamp(RING_WIDTH.0, RING_WIDTH.1);
+        let n = c.ring.count as f64 + normal(rng) * sigma * (RING_COUNT.1 - RING_COUNT.0) as f64;
+        c.ring.count = (n.round() as i64).clamp(RING_COUNT.0 as i64, RING_COUNT.1 as i64) as u8;
+        let t = c.qtc.threshold + normal(rng) * sigma * (QTC_THRESHOLD.1 - QTC_THRESHOLD.0);
+        c.qtc.threshold = round_to(t.clamp(QTC_THRESHOLD.0, QTC_THRESHOLD.1), 0.05);
+        let d = c.qtc.bc_distance as f64
+            + normal(rng) * sigma * (QTC_BC_DISTANCE.1 - QTC_BC_DISTANCE.0) as f64;
+        c.qtc.bc_distance =
+            (d.round() as i64).clamp(QTC_BC_DISTANCE.0 as i64, QTC_BC_DISTANCE.1 as i64) as u32;
+        if rng.random_bool(sigma / 4.0) {
+            c.qtc.variant = [QtcVariant::B, QtcVariant::C, QtcVariant::Bc][rng.random_range(0..3)];
+        }
+        if rng.random_bool(sigma / 4.0) {
+            c.qtc.speed = !c.qtc.speed;
+        }
+        // Health thresholds: jitter each, then keep distinct multiples of 5 in 5..=95.
+        let mut th: Vec<u8> = c
+            .health
+            .thresholds
+            .iter()
+            .map(|&t| {
+                let x = t as f64 + normal(rng) * sigma * 45.0;
+                (round_to(x, 5.0) as i64).clamp(5, 95) as u8
+            })
+            .collect();
+        if rng.random_bool(sigma / 4.0) && th.len() < HEALTH_THRESHOLDS.1 {
+            th.push(rng.random_range(1..=19u8) * 5);
+        } else if rng.random_bool(sigma / 4.0) && th.len() > HEALTH_THRESHOLDS.0 {
+            let i = rng.random_range(0..th.len());
+            th.remove(i);
+        }
+        th.sort_unstable();
+        th.dedup();
+        c.health.thresholds = th;
+        let k = c.k_enemies as f64 + normal(rng) * sigma * (K_ENEMIES.1 - K_ENEMIES.0) as f64;
+        c.k_enemies = (k.round() as i64).clamp(K_ENEMIES.0 as i64, K_ENEMIES.1 as i64) as u8;
+        let k = c.k_allies as f64 + normal(rng) * sigma * (K_ALLIES.1 - K_ALLIES.0) as f64;
+        c.k_allies = (k.round() as i64).clamp(K_ALLIES.0 as i64, K_ALLIES.1 as i64) as u8;
+        let p = sigma / 4.0;
+        let cal = &mut c.calculi;
+        for flag in [
+            &mut cal.star,
+            &mut cal.ring,
+            &mut cal.qtc,
+            &mut cal.health,
+            &mut cal.own_health,
+            &mut cal.weapon,
+            &mut cal.regions,
+        ] {
+            if rng.random_bool(p) {
+                *flag = !*flag;
+            }
+        }
+        if !cal.star && !cal.ring {
+            cal.star = true;
+        }
+        c
+    }
+}
+
+/// x rounded to the nearest multiple of `step`.
+fn round_to(x: f64, step: f64) -> f64 {
+    (x / step).round() * step
+}
+
+/// A standard normal draw (Box–Muller), deterministic for a seeded stream.
+fn normal<R: Rng + ?Sized>(rng: &mut R) -> f64 {
+    let u1: f64 = 1.0 - rng.random::<f64>(); // (0, 1]
+    let u2: f64 = rng.random::<f64>();
+    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand_pcg::Pcg64Mcg;
+
+    #[test]
+    fn samples_and_perturbations_stay_in_the_domain_and_are_seeded() {
+        let mut rng = Pcg64Mcg::seed_from_u64(7);
+        for _ in 0..500 {
+            let c = Config::sample(&mut rng);
+            c.validate().unwrap();
+            assert!(c.calculi.star || c.calculi.ring);
+            let p = c.perturb(&mut rng, 0.3);
+            p.validate().unwrap();
+            assert_eq!(c.perturb(&mut rng, 0.0), c);
+        }
+        let a = Config::sample(&mut Pcg64Mcg::seed_from_u64(3));
+        let b = Config::sample(&mut Pcg64Mcg::seed_from_u64(3));
+        assert_eq!(a, b);
+    }
+
+    #[test]
+    fn serde_round_trip_and_defaults() {
+        let c = Config::sample(&mut Pcg64Mcg::seed_from_u64(11));
+        let j = serde_json::to_string(&c).unwrap();
+        assert_eq!(serde_json::from_str::<Config>(&j).unwrap(), c);
+        let partial: Config = serde_json::from_str(r#"{"star": {"sectors": 16}}"#).unwrap();
+        assert_eq!(partial.star, StarConfig::Sectors(16));
+        assert_eq!(partial.ring, RingConfig::default());
+        let bad: Config = serde_json::from_str(r#"{"ring": {"width": 0, "count": 3}}"#).unwrap();
+        let e = bad.validate().unwrap_err().to_string();
+        assert!(e.contains("ring width"), "{e}");
+    }
+
+    #[test]
+    fn state_count_is_the_product_of_cardinalities() {
+        let c = Config {
+            star: StarConfig::Sectors(4),
+            ring: RingConfig {
+                width: 32,
+                count: 3,
+            },
+            k_enemies: 1,
+            k_allies: 0,
+            calculi: Calculi {
+                star: true,
+                ring: true,
+                qtc: false,
+                health: false,
+                own_health: true,
+                weapon: true,
+                regions: false,
+            },
+            ..Config::default()
+        };
+        // enemy0: star 4 + same + empty = 6, ring 3 + empty = 4; own health 5; weapon 2.
+        assert_eq!(c.cardinalities(&[]), vec![6, 4, 5, 2]);
+        assert_eq!(c.state_count(&[]), 240.0);
+        assert_eq!(c.complexity(&[]), 17.0);
+    }
+}

@@ -1,0 +1,398 @@
+//! `Perspective`: the QSR state of one unit in one frame — its relations with the k
+//! nearest visible enemies and the k nearest allies, its own health and weapon readiness,
+//! and its RCC5 relation to each named map region — as a fixed-length vector of small
+//! categorical values (`u8`), plus the metric equivalent (`f32`) for the metric baseline.
+//!
+//! Layout, for each enemy slot `enemy<i>` then each ally slot `ally<i>` (slots ordered by
+//! BW box distance, ties by unit id; a slot without a unit holds each feature's last
+//! value, "empty"):
+//! `star`, `ring`, `qtc_q1`, `qtc_q2`, [`qtc_q3` faster/slower], [`qtc_q4`, `qtc_q5`],
+//! `health` — each only when its calculus is on; then `own.health`, `own.weapon`
+//! (0 ready, 1 cooling), `region.<name>.rcc5` per named region.
+//!
+//! QTC velocities: `UnitState.vx/vy` (px/frame) are taken as the step from the previous
+//! frame to this one, so the previous position is (x − vx, y − vy) and a single frame
+//! suffices. y is negated before QTC so left/right are as seen on screen.
+//!
+//! Metric features, per slot: `present` (0/1), `dx`, `dy` (px, other − self, y down),
+//! `dist` (BW box distance, px), `health` (fraction 0..1), `dvx`, `dvy` (other's velocity
+//! − own, px/frame); own: `health`, `cooldown` (frames), `vx`, `vy`; per region: `dx`,
+//! `dy` (px to the region's centre), `inside` (0/1, centre in the region).
+
+use super::config::Config;
+use super::neighbourhood::{Neighbourhood, TupleMetric};
+use super::qtc::{self, QtcVariant};
+use super::rcc::Rcc5;
+use crate::game::{Observation, Rect, Region, UnitId, UnitState, box_distance};
+
+/// Why a perspective cannot be computed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PerspectiveError {
+    #[error("unit {0} is not one of the observing player's units in this frame")]
+    UnknownUnit(UnitId),
+}
+
+/// Names, cardinalities and neighbourhoods of a perspective's features.
+#[derive(Clone, Debug)]
+pub struct Layout {
+    /// Categorical feature names.
+    pub names: Vec<String>,
+    /// Number of values of each categorical feature.
+    pub cards: Vec<u8>,
+    /// Neighbourhood of each categorical feature (for the CN distance).
+    pub neighbourhoods: Vec<Neighbourhood>,
+    /// Metric feature names.
+    pub metric_names: Vec<String>,
+}
+
+/// Per-slot metric feature names.
+const SLOT_METRIC: [&str; 7] = ["present", "dx", "dy", "dist", "health", "dvx", "dvy"];
+
+impl Layout {
+    /// The layout for `cfg` on a map with these named regions.
+    pub fn new(cfg: &Config, regions: &[Region]) -> Layout {
+        let mut l = Layout {
+            names: Vec::new(),
+            cards: Vec::new(),
+            neighbourhoods: Vec::new(),
+            metric_names: Vec::new(),
+        };
+        let c = &cfg.calculi;
+        let comp = qtc::component_neighbourhood().with_empty();
+        let slots = (0..cfg.k_enemies)
+            .map(|i| format!("enemy{i}"))
+            .chain((0..cfg.k_allies).map(|i| format!("ally{i}")));
+        for slot in slots {
+            if c.star {
+                l.push(&slot, "star", cfg.star.neighbourhood().with_empty());
+            }
+            if c.ring {
+                l.push(&slot, "ring", cfg.ring.neighbourhood().with_empty());
+            }
+            if c.qtc {
+                l.push(&slot, "qtc_q1", comp.clone());
+                l.push(&slot, "qtc_q2", comp.clone());
+                if cfg.qtc.speed {
+                    l.push(&slot, "qtc_q3", comp.clone());
+                }
+                match cfg.qtc.variant {
+                    QtcVariant::B => {}
+                    QtcVariant::C => {
+                        l.push(&slot, "qtc_q4", comp.clone());
+                        l.push(&slot, "qtc_q5", comp.clone());
+                    }
+                    QtcVariant::Bc => {
+                        // −, 0, +, "far" (no left/right beyond the BC distance), empty.
+                        let far =
+                            Neighbourhood::from_edges(4, &[(0, 1), (1, 2), (0, 3), (1, 3), (2, 3)])
+                                .with_empty();
+                        l.push(&slot, "qtc_q4", far.clone());
+                        l.push(&slot, "qtc_q5", far);
+                    }
+                }
+            }
+            if c.health {
+                l.push(&slot, "health", cfg.health.neighbourhood().with_empty());
+            }
+            for m in SLOT_METRIC {
+                l.metric_names.push(format!("{slot}.{m}"));
+            }
+        }
+        if c.own_health {
+            l.push("own", "health", cfg.health.neighbourhood());
+        }
+        if c.weapon {
+            l.push("own", "weapon", Neighbourhood::path(2));
+        }
+        if c.regions {
+            for r in regions {
+                l.push(&format!("region.{}", r.name), "rcc5", Rcc5::neighbourhood());
+            }
+        }
+        for m in ["health", "cooldown", "vx", "vy"] {
+            l.metric_names.push(format!("own.{m}"));
+        }
+        for r in regions {
+            for m in ["dx", "dy", "inside"] {
+                l.metric_names.push(format!("region.{}.{m}", r.name));
+            }
+        }
+        l
+    }
+
+    fn push(&mut self, prefix: &str, name: &str, n: Neighbourhood) {
+        self.names.push(format!("{prefix}.{name}"));
+        self.cards.push(n.len() as u8);
+        self.neighbourhoods.push(n);
+    }
+
+    /// Number of categorical features.
+    pub fn len(&self) -> usize {
+        self.names.len()
+    }
+
+    /// Whether there are no categorical features.
+    pub fn is_empty(&self) -> bool {
+        self.names.is_empty()
+    }
+
+    /// The CN distance over perspectives with this layout.
+    pub fn metric(&self) -> TupleMetric {
+        TupleMetric::new(&self.neighbourhoods)
+    }
+}
+
+/// A reusable buffer for perspectives: computing one per unit per frame into the same
+/// buffer does not allocate once its vectors have grown.
+#[derive(Clone, Debug, Default)]
+pub struct PerspectiveBuf {
+    /// The unit whose perspective this is.
+    pub unit: UnitId,
+    /// Categorical features, in [`Layout`] order.
+    pub qsr: Vec<u8>,
+    /// Metric features, in [`Layout::metric_names`] order.
+    pub metric: Vec<f32>,
+    /// Scratch: (box distance, id, index) of candidate slot units.
+    near: Vec<(i32, UnitId, u32)>,
+}
+
+/// The QSR state of one unit; see the module documentation for the layout.
+pub struct Perspective;
+
+impl Perspective {
+    /// The perspective of own unit `unit` in `obs`, written into `buf`.
+    ///
+    /// `cfg` is assumed valid ([`Config::validate`]); enemies count when visible and
+    /// alive (hp > 0), allies when alive.
+    pub fn compute_into(
+        cfg: &Config,
+        obs: &Observation,
+        unit: UnitId,
+        buf: &mut PerspectiveBuf,
+    ) -> Result<(), PerspectiveError> {
+        let me = obs
+            .own_unit(unit)
+            .ok_or(PerspectiveError::UnknownUnit(unit))?;
+        buf.unit = unit;
+        buf.qsr.clear();
+        buf.metric.clear();
+        let my_box = me.bbox();
+
+        nearest(
+            &mut buf.near,
+            &my_box,
+            &obs.enemies,
+            |e| e.visible && e.hp > 0,
+            cfg.k_enemies as usize,
+        );
+        slots(cfg, me, &my_box, &obs.enemies, buf, cfg.k_enemies as usize);
+        nearest(
+            &mut buf.near,
+            &my_box,
+            &obs.own,
+            |a| a.id != me.id && a.hp > 0,
+            cfg.k_allies as usize,
+        );
+        slots(cfg, me, &my_box, &obs.own, buf, cfg.k_allies as usize);
+
+        let c = &cfg.calculi;
+        let max = me.unit_type.data().max_health();
+        if c.own_health {
+            buf.qsr.push(cfg.health.of(me.health(), max));
+        }
+        if c.weapon {
+            buf.qsr.push(if me.weapon_ready() { 0 } else { 1 });
+        }
+        let regions = &obs.map.regions;
+        if c.regions {
+            for r in regions {
+                buf.qsr.push(Rcc5::between_rects(&my_box, &r.rect) as u8);
+            }
+        }
+        buf.metric.extend_from_slice(&[
+            me.health_fraction() as f32,
+            me.cooldown as f32,
+            me.vx as f32,
+            me.vy as f32,
+        ]);
+        for r in regions {
+            let (cx, cy) = r.rect.centre();
+            buf.metric.extend_from_slice(&[
+                (cx - me.x) as f32,
+                (cy - me.y) as f32,
+                if r.rect.contains(me.x, me.y) {
+                    1.0
+                } else {
+                    0.0
+                },
+            ]);
+        }
+        Ok(())
+    }
+
+    /// The perspective in a fresh buffer.
+    pub fn compute(
+        cfg: &Config,
+        obs: &Observation,
+        unit: UnitId,
+    ) -> Result<PerspectiveBuf, PerspectiveError> {
+        let mut b = PerspectiveBuf::default();
+        Self::compute_into(cfg, obs, unit, &mut b)?;
+        Ok(b)
+    }
+}
+
+/// Leaves in `near` the (up to) k units of `pool` passing `keep` nearest to `my_box`,
+/// ordered by (box distance, id), with their index in `pool`.
+fn nearest(
+    near: &mut Vec<(i32, UnitId, u32)>,
+    my_box: &Rect,
+    pool: &[UnitState],
+    keep: impl Fn(&UnitState) -> bool,
+    k: usize,
+) {
+    near.clear();
+    if k == 0 {
+        return;
+    }
+    for (i, u) in pool.iter().enumerate() {
+        if keep(u) {
+            near.push((box_distance(my_box, &u.bbox()), u.id, i as u32));
+        }
+    }
+    if near.len() > k {
+        near.select_nth_unstable_by_key(k - 1, |&(d, id, _)| (d, id));
+        near.truncate(k);
+    }
+    near.sort_unstable_by_key(|&(d, id, _)| (d, id));
+}
+
+/// Pushes the k slots' features for the units listed in `buf.near`, then empty slots.
+fn slots(
+    cfg: &Config,
+    me: &UnitState,
+    my_box: &Rect,
+    pool: &[UnitState],
+    buf: &mut PerspectiveBuf,
+    k: usize,
+) {
+    for s in 0..k {
+        match buf.near.get(s) {
+            Some(&(_, _, i)) => pair_features(
+                cfg,
+                me,
+                my_box,
+                &pool[i as usize],
+                &mut buf.qsr,
+                &mut buf.metric,
+            ),
+            None => empty_slot(cfg, &mut buf.qsr, &mut buf.metric),
+        }
+    }
+}
+
+/// The relations of `o` from `me`'s point of view.
+fn pair_features(
+    cfg: &Config,
+    me: &UnitState,
+    my_box: &Rect,
+    o: &UnitState,
+    qsr: &mut Vec<u8>,
+    metric: &mut Vec<f32>,
+) {
+    let c = &cfg.calculi;
+    let (dx, dy) = (o.x - me.x, o.y - me.y);
+    let o_box = o.bbox();
+    let dist = box_distance(my_box, &o_box);
+    if c.star {
+        qsr.push(cfg.star.relation(dx, dy));
+    }
+    if c.ring {
+        qsr.push(cfg.ring.of_distance(dist));
+    }
+    if c.qtc {
+        // Previous positions from this frame's velocities; y negated (screen → y up).
+        let k1 = [me.x as f64, -(me.y as f64)];
+        let k0 = [k1[0] - me.vx, k1[1] + me.vy];
+        let l1 = [o.x as f64, -(o.y as f64)];
+        let l0 = [l1[0] - o.vx, l1[1] + o.vy];
+        let q = cfg.qtc.threshold;
+        let s = qtc::qtc_c(k0, k1, l0, l1, q);
+        qsr.push((s[0] + 1) as u8);
+        qsr.push((s[1] + 1) as u8);
+        if cfg.qtc.speed {
+            let moves = |u: &UnitState| {
+                let v = u.vx.hypot(u.vy);
+                v > q && v > 0.0
+            };
+            let q3 = qtc::speed_component(
+                moves(me),
+                moves(o),
+                me.unit_type.data().top_speed(),
+                o.unit_type.data().top_speed(),
+            );
+            qsr.push((q3 + 1) as u8);
+        }
+        match cfg.qtc.variant {
+            QtcVariant::B => {}
+            QtcVariant::C => {
+                qsr.push((s[2] + 1) as u8);
+                qsr.push((s[3] + 1) as u8);
+            }
+            QtcVariant::Bc => {
+                if dist as i64 <= cfg.qtc.bc_distance as i64 {
+                    qsr.push((s[2] + 1) as u8);
+                    qsr.push((s[3] + 1) as u8);
+                } else {
+                    qsr.push(3);
+                    qsr.push(3);
+                }
+            }
+        }
+    }
+    if c.health {
+        qsr.push(cfg.health.of(o.health(), o.unit_type.data().max_health()));
+    }
+    metric.extend_from_slice(&[
+        1.0,
+        dx as f32,
+        dy as f32,
+        dist as f32,
+        o.health_fraction() as f32,
+        (o.vx - me.vx) as f32,
+        (o.vy - me.vy) as f32,
+    ]);
+}
+
+/// An empty slot: every feature's last value; metric all zero.
+fn empty_slot(cfg: &Config, qsr: &mut Vec<u8>, metric: &mut Vec<f32>) {
+    let c = &cfg.calculi;
+    if c.star {
+        qsr.push(cfg.star.cardinality() as u8);
+    }
+    if c.ring {
+        qsr.push(cfg.ring.cardinality() as u8);
+    }
+    if c.qtc {
+        qsr.push(3);
+        qsr.push(3);
+        if cfg.qtc.speed {
+            qsr.push(3);
+        }
+        match cfg.qtc.variant {
+            QtcVariant::B => {}
+            QtcVariant::C => {
+                qsr.push(3);
+                qsr.push(3);
+            }
+            QtcVariant::Bc => {
+                qsr.push(4);
+                qsr.push(4);
+            }
+        }
+    }
+    if c.health {
+        qsr.push(cfg.health.cardinality() as u8);
+    }
+    metric.extend_from_slice(&[0.0; SLOT_METRIC.len()]);
+}
