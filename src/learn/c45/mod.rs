@@ -1,0 +1,404 @@
+//! C4.5 decision trees as Weka's J48 (3.9) builds them: gain ratio with J48's average-gain
+//! rule, multi-way nominal splits (one branch per declared value), MDL-corrected binary
+//! numeric splits with the threshold moved onto a training value, fractional rows for missing
+//! values, collapse, pessimistic-error pruning with confidence factor CF, and subtree raising.
+//!
+//! Written by hand because the Rust decision-tree crates are CART-only (binary Gini/entropy
+//! splits, no gain ratio, no pessimistic pruning) and were slow or inaccurate on our data; this
+//! one works on compact column data (`u8` codes, one counting pass per attribute and node, row
+//! index partitioning, rayon over attributes and subtrees at large nodes).
+//!
+//! Parity with J48 is checked against `../shared/data/c45/` (see its README).
+
+mod build;
+pub mod distribution;
+mod print;
+mod prune;
+pub mod run;
+pub mod split;
+pub mod stats;
+
+use crate::learn::dataset::{Attribute, Dataset, MISSING_CLASS};
+use crate::learn::{Classifier, LearnError};
+
+use distribution::{Distribution, gr};
+use split::{Selector, Test};
+
+/// A training row at a node with its (possibly fractional) weight.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Inst {
+    pub row: u32,
+    pub w: f64,
+}
+
+/// A tree node: the test (none for a leaf), the class counts per branch, the children.
+#[derive(Debug, Clone)]
+pub struct Node {
+    pub(crate) test: Option<Test>,
+    /// Class counts per branch for an inner node (rows of missing value spread), one bag for a leaf.
+    pub(crate) dist: Distribution,
+    pub(crate) children: Vec<Node>,
+    /// No training weight reached this leaf at growth: it predicts its parent's distribution.
+    pub(crate) is_empty: bool,
+    /// This node's training rows, kept only while pruning with subtree raising.
+    pub(crate) train: Vec<Inst>,
+}
+
+impl Node {
+    pub fn is_leaf(&self) -> bool {
+        self.test.is_none()
+    }
+
+    /// Number of leaves of the subtree (J48 `measureNumLeaves`).
+    pub fn num_leaves(&self) -> usize {
+        if self.is_leaf() {
+            1
+        } else {
+            self.children.iter().map(Node::num_leaves).sum()
+        }
+    }
+
+    /// Number of nodes of the subtree, inner and leaves (J48 `measureTreeSize`).
+    pub fn size(&self) -> usize {
+        1 + self.children.iter().map(Node::size).sum::<usize>()
+    }
+
+    /// Turns the node into a leaf keeping its class counts.
+    fn make_leaf(&mut self) {
+        self.test = None;
+        self.children = Vec::new();
+    }
+
+    fn drop_train(&mut self) {
+        self.train = Vec::new();
+        self.children.iter_mut().for_each(Node::drop_train);
+    }
+
+    /// Class distribution for `row`, weighted by `weight` (J48's `getProbs`, all classes at once).
+    fn probs(&self, data: &Dataset, row: usize, weight: f64, out: &mut [f64]) {
+        let Some(test) = &self.test else {
+            for (c, o) in out.iter_mut().enumerate() {
+                *o = weight * self.dist.prob(c);
+            }
+            return;
+        };
+        match test.branch(data, row) {
+            None => {
+                // Missing value: down every non-empty branch, weighted by the branch's share.
+                let shares = self.dist.bag_weights();
+                let mut acc = vec![0.0; out.len()];
+                let mut tmp = vec![0.0; out.len()];
+                for (child, s) in self.children.iter().zip(shares) {
+                    if !child.is_empty {
+                        child.probs(data, row, s * weight, &mut tmp);
+                        for (a, t) in acc.iter_mut().zip(&tmp) {
+                            *a += t;
+                        }
+                    }
+                }
+                out.copy_from_slice(&acc);
+            }
+            Some(b) if self.children[b].is_empty => {
+                for (c, o) in out.iter_mut().enumerate() {
+                    *o = weight * self.dist.prob_in_bag(c, b);
+                }
+            }
+            Some(b) => self.children[b].probs(data, row, weight, out),
+        }
+    }
+}
+
+/// J48's options.
+#[derive(Debug, Clone, PartialEq)]
+pub struct C45Options {
+    /// Confidence factor CF for pessimistic pruning (J48 `-C`, a Java `float`; default 0.25).
+    pub confidence: f32,
+    /// Minimum weight of at least two branches of a split (J48 `-M`, default 2).
+    pub min_obj: usize,
+    /// Pessimistic pruning on (J48 without `-U`).
+    pub pruned: bool,
+    /// Subtree raising while pruning (J48 without `-S`).
+    pub subtree_raising: bool,
+    /// Collapse subtrees that do not reduce training error (J48 without `-O`; always on in J48 by default).
+    pub collapse: bool,
+}
+
+impl Default for C45Options {
+    fn default() -> Self {
+        Self {
+            confidence: 0.25,
+            min_obj: 2,
+            pruned: true,
+            subtree_raising: true,
+            collapse: true,
+        }
+    }
+}
+
+impl C45Options {
+    /// Parses a confidence factor as J48 does: as an `f32` (so "0.27" is 0.27000001).
+    pub fn parse_confidence(s: &str) -> Result<f32, LearnError> {
+        let cf: f32 = s.trim().parse().map_err(|_| {
+            LearnError::BadOption(format!("confidence factor `{s}` is not a number"))
+        })?;
+        Ok(cf)
+    }
+
+    fn validate(&self) -> Result<(), LearnError> {
+        if self.pruned && !(self.confidence > 0.0 && self.confidence < 1.0) {
+            return Err(LearnError::BadOption(format!(
+                "confidence factor {} must be in (0, 1)",
+                self.confidence
+            )));
+        }
+        if self.min_obj == 0 {
+            return Err(LearnError::BadOption(
+                "minimum objects per leaf must be at least 1".into(),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// A fitted C4.5 tree.
+#[derive(Debug, Clone)]
+pub struct C45Tree {
+    root: Node,
+    options: C45Options,
+    attributes: Vec<Attribute>,
+    class_values: Vec<String>,
+}
+
+impl C45Tree {
+    /// Fits a tree on `rows` of `data` (rows with a missing class are left out, as Weka does).
+    pub fn fit(options: &C45Options, data: &Dataset, rows: &[u32]) -> Result<Self, LearnError> {
+        options.validate()?;
+        let labels = data.labels();
+        let rows: Vec<u32> = rows
+            .iter()
+            .copied()
+            .filter(|&r| labels[r as usize] != MISSING_CLASS)
+            .collect();
+        if rows.is_empty() {
+            return Err(LearnError::EmptyTraining);
+        }
+        let weights = data.weights();
+        let insts: Vec<Inst> = rows
+            .iter()
+            .map(|&r| Inst {
+                row: r,
+                w: weights[r as usize],
+            })
+            .collect();
+        let sel = Selector::new(data, &rows, options.min_obj as f64);
+        let raise = options.pruned && options.subtree_raising;
+        let mut root = build::grow(&sel, insts, raise);
+        if options.collapse {
+            prune::collapse(&mut root);
+        }
+        if options.pruned {
+            prune::prune(&mut root, data, options.confidence, options.subtree_raising);
+        }
+        root.drop_train();
+        Ok(Self {
+            root,
+            options: options.clone(),
+            attributes: data.attributes().to_vec(),
+            class_values: data.class_values().to_vec(),
+        })
+    }
+
+    pub fn options(&self) -> &C45Options {
+        &self.options
+    }
+
+    /// Number of leaves (Weka's "Number of Leaves").
+    pub fn num_leaves(&self) -> usize {
+        self.root.num_leaves()
+    }
+
+    /// Number of nodes (Weka's "Size of the tree").
+    pub fn size(&self) -> usize {
+        self.root.size()
+    }
+
+    /// Checks that `data` has the attributes and classes the tree was trained on.
+    pub fn check_header(&self, data: &Dataset) -> Result<(), LearnError> {
+        if data.attributes() != self.attributes.as_slice()
+            || data.class_values() != self.class_values.as_slice()
+        {
+            return Err(LearnError::HeaderMismatch);
+        }
+        Ok(())
+    }
+
+    /// J48's `distributionForInstance` for `row` of `data` (which must have the training header).
+    pub fn distribution(&self, data: &Dataset, row: usize) -> Vec<f64> {
+        let mut out = vec![0.0; self.class_values.len()];
+        self.root.probs(data, row, 1.0, &mut out);
+        out
+    }
+
+    /// J48's `classifyInstance`: the first class whose probability beats all earlier ones by
+    /// more than 1e-6 (so ties go to the lowest class index).
+    pub fn classify(&self, data: &Dataset, row: usize) -> usize {
+        argmax_weka(&self.distribution(data, row))
+    }
+
+    /// The tree in the text form of Weka's `J48.toString()`.
+    pub fn to_weka_string(&self) -> String {
+        print::to_weka_string(
+            &self.root,
+            &self.attributes,
+            &self.class_values,
+            self.options.pruned,
+        )
+    }
+}
+
+/// Index of the largest value, ties (within Weka's 1e-6) to the lowest index.
+pub fn argmax_weka(dist: &[f64]) -> usize {
+    let (mut best, mut max) = (0, -1.0);
+    for (c, &p) in dist.iter().enumerate() {
+        if gr(p, max) {
+            max = p;
+            best = c;
+        }
+    }
+    best
+}
+
+/// C4.5 as a [`Classifier`]: options plus the tree once fitted.
+#[derive(Debug, Clone, Default)]
+pub struct C45 {
+    pub options: C45Options,
+    tree: Option<C45Tree>,
+}
+
+impl C45 {
+    pub fn new(options: C45Options) -> Self {
+        Self {
+            options,
+            tree: None,
+        }
+    }
+
+    pub fn tree(&self) -> Option<&C45Tree> {
+        self.tree.as_ref()
+    }
+}
+
+impl Classifier for C45 {
+    fn name(&self) -> &'static str {
+        "c45"
+    }
+
+    fn fit(&mut self, data: &Dataset, rows: &[u32]) -> Result<(), LearnError> {
+        self.tree = Some(C45Tree::fit(&self.options, data, rows)?);
+        Ok(())
+    }
+
+    fn distribution(&self, data: &Dataset, row: usize) -> Vec<f64> {
+        match &self.tree {
+            Some(t) => t.distribution(data, row),
+            None => vec![0.0; data.num_classes()],
+        }
+    }
+
+    fn predict_class(&self, dist: &[f64]) -> usize {
+        argmax_weka(dist)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::learn::dataset::{AttributeKind, Value};
+
+    fn xor_data() -> Dataset {
+        let nom = |n: &str| Attribute {
+            name: n.into(),
+            kind: AttributeKind::Nominal(vec!["0".into(), "1".into()]),
+        };
+        let mut d = Dataset::new(
+            "xor",
+            vec![nom("a"), nom("b"), nom("noise")],
+            "class",
+            vec!["n".into(), "y".into()],
+        )
+        .unwrap();
+        for i in 0..40u16 {
+            let (a, b, z) = (i % 2, (i / 2) % 2, (i / 4) % 2);
+            d.push_row(
+                &[Value::Nominal(a), Value::Nominal(b), Value::Nominal(z)],
+                a ^ b,
+                1.0,
+            )
+            .unwrap();
+        }
+        d
+    }
+
+    #[test]
+    fn learns_xor_exactly_and_prints_it() {
+        let d = xor_data();
+        let t = C45Tree::fit(
+            &C45Options {
+                pruned: false,
+                ..Default::default()
+            },
+            &d,
+            &d.all_rows(),
+        )
+        .unwrap();
+        for r in 0..d.num_rows() {
+            assert_eq!(t.classify(&d, r), d.labels()[r] as usize);
+        }
+        assert_eq!(t.num_leaves(), 4);
+        assert_eq!(t.size(), 7);
+        let s = t.to_weka_string();
+        assert!(
+            s.starts_with("J48 unpruned tree\n------------------\n\na = 0\n|   b = 0: n (10.0)\n"),
+            "{s}"
+        );
+        assert!(
+            s.ends_with("Number of Leaves  : \t4\n\nSize of the tree : \t7\n"),
+            "{s}"
+        );
+    }
+
+    #[test]
+    fn pure_data_gives_a_single_leaf() {
+        let d = xor_data();
+        let rows: Vec<u32> = d
+            .all_rows()
+            .into_iter()
+            .filter(|&r| d.labels()[r as usize] == 1)
+            .collect();
+        let t = C45Tree::fit(&C45Options::default(), &d, &rows).unwrap();
+        assert_eq!((t.num_leaves(), t.size()), (1, 1));
+        assert_eq!(t.distribution(&d, 0), vec![0.0, 1.0]);
+    }
+
+    #[test]
+    fn bad_options_are_errors() {
+        let d = xor_data();
+        let o = C45Options {
+            confidence: 0.0,
+            ..Default::default()
+        };
+        assert!(matches!(
+            C45Tree::fit(&o, &d, &d.all_rows()),
+            Err(LearnError::BadOption(_))
+        ));
+        assert!(matches!(
+            C45Tree::fit(&C45Options::default(), &d, &[]),
+            Err(LearnError::EmptyTraining)
+        ));
+        assert!(C45Options::parse_confidence("x").is_err());
+        assert_eq!(
+            C45Options::parse_confidence("0.27").unwrap() as f64,
+            0.27000001072883606
+        );
+    }
+}

@@ -1,0 +1,119 @@
+//! Collapse, pessimistic-error pruning and subtree raising (J48's
+//! `C45PruneableClassifierTree`).
+
+use crate::learn::dataset::Dataset;
+
+use super::distribution::{Distribution, eq, sm_or_eq};
+use super::split::{distribution_at, split_insts};
+use super::stats::add_errs;
+use super::{Inst, Node};
+
+/// Training errors of the subtree (sum over its leaves).
+fn training_errors(node: &Node) -> f64 {
+    if node.is_leaf() {
+        node.dist.num_incorrect()
+    } else {
+        node.children.iter().map(training_errors).sum()
+    }
+}
+
+/// Replaces every subtree that does not make fewer training errors than its root would as a
+/// leaf by that leaf (top-down), as J48 does even for unpruned trees.
+pub fn collapse(node: &mut Node) {
+    if node.is_leaf() {
+        return;
+    }
+    if training_errors(node) >= node.dist.num_incorrect() - 1e-3 {
+        node.make_leaf();
+    } else {
+        node.children.iter_mut().for_each(collapse);
+    }
+}
+
+/// Pessimistic errors of a leaf with distribution `d`.
+fn errors_for_distribution(d: &Distribution, cf: f32) -> f64 {
+    if eq(d.total(), 0.0) {
+        0.0
+    } else {
+        d.num_incorrect() + add_errs(d.total(), d.num_incorrect(), cf)
+    }
+}
+
+/// Pessimistic errors of the subtree as it stands (sum over leaves).
+fn estimated_errors(node: &Node, cf: f32) -> f64 {
+    if node.is_leaf() {
+        errors_for_distribution(&node.dist, cf)
+    } else {
+        node.children.iter().map(|c| estimated_errors(c, cf)).sum()
+    }
+}
+
+/// Pessimistic errors if the rows `insts` (of an ancestor) were classified by this subtree.
+fn estimated_errors_for_branch(node: &Node, data: &Dataset, insts: &[Inst], cf: f32) -> f64 {
+    match &node.test {
+        None => errors_for_distribution(&Distribution::of_insts(data, insts), cf),
+        Some(test) => {
+            let d = distribution_at(test, node.children.len(), data, insts);
+            let parts = split_insts(test, &d, data, insts);
+            node.children
+                .iter()
+                .zip(&parts)
+                .map(|(c, p)| estimated_errors_for_branch(c, data, p, cf))
+                .sum()
+        }
+    }
+}
+
+/// Sends `insts` down the subtree again, replacing every node's counts (after raising).
+fn new_distribution(node: &mut Node, data: &Dataset, insts: Vec<Inst>) {
+    match &node.test {
+        None => {
+            node.dist = Distribution::of_insts(data, &insts);
+            // J48 only ever marks a leaf non-empty here, never empty again.
+            if !eq(node.dist.total(), 0.0) {
+                node.is_empty = false;
+            }
+        }
+        Some(test) => {
+            node.dist = distribution_at(test, node.children.len(), data, &insts);
+            let parts = split_insts(test, &node.dist, data, &insts);
+            for (c, p) in node.children.iter_mut().zip(parts) {
+                new_distribution(c, data, p);
+            }
+        }
+    }
+    node.train = insts;
+}
+
+/// Bottom-up pessimistic pruning: a subtree becomes a leaf, or is replaced by its largest
+/// branch (subtree raising, when `raising`), whenever that does not raise the estimated errors
+/// by more than 0.1.
+pub fn prune(node: &mut Node, data: &Dataset, cf: f32, raising: bool) {
+    if node.is_leaf() {
+        return;
+    }
+    for c in &mut node.children {
+        prune(c, data, cf, raising);
+    }
+    let largest = node.dist.max_bag();
+    let errors_largest = if raising {
+        estimated_errors_for_branch(&node.children[largest], data, &node.train, cf)
+    } else {
+        f64::MAX
+    };
+    let errors_leaf = errors_for_distribution(&node.dist, cf);
+    let errors_tree = estimated_errors(node, cf);
+    if sm_or_eq(errors_leaf, errors_tree + 0.1) && sm_or_eq(errors_leaf, errors_largest + 0.1) {
+        node.make_leaf();
+        return;
+    }
+    if sm_or_eq(errors_largest, errors_tree + 0.1) {
+        let branch = node.children.swap_remove(largest);
+        node.test = branch.test;
+        node.dist = branch.dist;
+        node.children = branch.children;
+        let insts = std::mem::take(&mut node.train);
+        new_distribution(node, data, insts);
+        prune(node, data, cf, raising);
+    }
+}
