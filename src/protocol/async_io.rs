@@ -1,0 +1,89 @@
+//! The tokio message reader and writer; same behaviour as [`super::sync_io`].
+//!
+//! [`AsyncMessageReader::read`] is cancel-safe (the partial line lives in the framer and
+//! no bytes are consumed across an await), so it can sit in a `tokio::select!` with a
+//! frame deadline.
+
+use super::decode::decode_framed;
+use super::framer::{DEFAULT_MAX_LINE, LineFramer};
+use super::message::Message;
+use super::sync_io::{Incoming, checked_line};
+use std::io;
+use tokio::io::{AsyncBufRead, AsyncBufReadExt, AsyncWrite, AsyncWriteExt};
+
+/// Reads messages, one per line, from a tokio buffered stream.
+pub struct AsyncMessageReader<R> {
+    inner: R,
+    framer: LineFramer,
+    eof: bool,
+}
+
+impl<R: AsyncBufRead + Unpin> AsyncMessageReader<R> {
+    pub fn new(inner: R) -> Self {
+        Self::with_max_line(inner, DEFAULT_MAX_LINE)
+    }
+
+    pub fn with_max_line(inner: R, max_line: usize) -> Self {
+        AsyncMessageReader {
+            inner,
+            framer: LineFramer::new(max_line),
+            eof: false,
+        }
+    }
+
+    /// The next line: `Ok(None)` at the end of the stream, `Ok(Some(Err(_)))` for a bad
+    /// line (call again), `Err(_)` when the connection fails.
+    pub async fn read(&mut self) -> io::Result<Option<Incoming>> {
+        loop {
+            if self.eof {
+                return Ok(None);
+            }
+            let chunk = self.inner.fill_buf().await?;
+            if chunk.is_empty() {
+                self.eof = true;
+                return Ok(self
+                    .framer
+                    .finish()
+                    .and_then(|l| decode_framed(l, self.framer.max_line())));
+            }
+            let (used, line) = self.framer.push(chunk);
+            self.inner.consume(used);
+            if let Some(l) = line
+                && let Some(incoming) = decode_framed(l, self.framer.max_line())
+            {
+                return Ok(Some(incoming));
+            }
+        }
+    }
+
+    pub fn lines(&self) -> u64 {
+        self.framer.lines()
+    }
+}
+
+/// Writes messages, one per line, flushing after each.
+pub struct AsyncMessageWriter<W> {
+    inner: W,
+    max_line: usize,
+}
+
+impl<W: AsyncWrite + Unpin> AsyncMessageWriter<W> {
+    pub fn new(inner: W) -> Self {
+        Self::with_max_line(inner, DEFAULT_MAX_LINE)
+    }
+
+    pub fn with_max_line(inner: W, max_line: usize) -> Self {
+        AsyncMessageWriter { inner, max_line }
+    }
+
+    /// Sends one message and flushes; a message over the maximum line is refused.
+    pub async fn write(&mut self, msg: &Message) -> io::Result<()> {
+        let line = checked_line(msg, self.max_line)?;
+        self.inner.write_all(&line).await?;
+        self.inner.flush().await
+    }
+
+    pub fn into_inner(self) -> W {
+        self.inner
+    }
+}
