@@ -1,1 +1,19 @@
-//! The BWAPI relay.
+//! The BWAPI relay: joins a real Brood War game (or replay) as a BWAPI 4.4 client and
+//! speaks qsrmicro's wire protocol (`bridge/PROTOCOL.md`), so a qsrmicro bot cannot tell
+//! StarCraft from the emulator.
+//!
+//! * [`source`] — the small trait the conversion reads from; [`live`] implements it on a
+//!   live rsbwapi `Game`, [`game_data`] on a raw `BWAPI_GameData` buffer.
+//! * [`convert`] — BWAPI → `MapInfo`, `UnitState`, `start` / `frame` messages.
+//! * [`commands`] — the bot's commands checked and applied to the game.
+//! * [`link`] — the bot's TCP connection, never blocking the game.
+//! * [`relay`] — the rsbwapi `AiModule` that ties it together.
+//! * [`replay`] — replay mode: observations and the recorded players' actions.
+//! * [`map_file`] — `--save-map`: a real map as a qsrmicro map file.
+
+pub mod commands;
+pub mod convert;
+pub mod game_data;
+pub mod map_file;
+pub mod replay;
+pub mod source;

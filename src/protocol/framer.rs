@@ -2,9 +2,9 @@
 //! maximum length, so one huge or endless line cannot exhaust memory. Shared by the sync
 //! and async readers; it holds the partial line, so a reader using it is cancel-safe.
 
-/// Default maximum line length: 1 MiB (a 256 × 256-tile map's `start` is ~1.1 MB of walk
-/// rows at 1024 × 1024 walk tiles, so relays on big maps raise it; frames are a few kB).
-pub const DEFAULT_MAX_LINE: usize = 1 << 20;
+/// Default maximum line length: 4 MiB. The largest message is the `start` of a 256 × 256
+/// build-tile map: 1024 rows of 1024 walk tiles, ~1.1 MB; frames are a few kB.
+pub const DEFAULT_MAX_LINE: usize = 4 << 20;
 
 /// One line cut from the stream. Line numbers count from 1, every line (blank,
 /// oversized, truncated) included, so an error can point at the peer's line.

@@ -17,7 +17,7 @@ pub struct MessageReader<R> {
 }
 
 impl<R: BufRead> MessageReader<R> {
-    /// A reader with the default maximum line length ([`DEFAULT_MAX_LINE`], 1 MiB).
+    /// A reader with the default maximum line length ([`DEFAULT_MAX_LINE`], 4 MiB).
     pub fn new(inner: R) -> Self {
         Self::with_max_line(inner, DEFAULT_MAX_LINE)
     }
