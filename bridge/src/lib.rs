@@ -14,6 +14,9 @@
 pub mod commands;
 pub mod convert;
 pub mod game_data;
+pub mod link;
+pub mod live;
 pub mod map_file;
+pub mod relay;
 pub mod replay;
 pub mod source;

@@ -1,0 +1,110 @@
+//! Replay mode: the recorded players' actions read from unit orders.
+
+use qsrmicro::game::Command;
+use qsrmicro_bridge::convert::orders;
+use qsrmicro_bridge::replay::{ActionTracker, ReplayFrame, write_replay_frame};
+use qsrmicro_bridge::source::RawUnit;
+
+fn unit(id: u32, player: i32, order: i32) -> RawUnit {
+    RawUnit {
+        id,
+        bwapi_type: 66, // Protoss_Dragoon
+        player,
+        x: 100,
+        y: 100,
+        vx: 0.0,
+        vy: 0.0,
+        angle: 0.0,
+        hp: 100,
+        shields: 80,
+        ground_cooldown: 0,
+        attack_frame: false,
+        order,
+        order_target: None,
+        order_target_position: None,
+        target: None,
+        target_position: None,
+        completed: true,
+    }
+}
+
+#[test]
+fn order_changes_become_actions_once() {
+    let mut t = ActionTracker::new();
+    let idle = unit(1, 0, orders::PLAYER_GUARD);
+    assert!(
+        t.actions(std::slice::from_ref(&idle)).is_empty(),
+        "standing is no action"
+    );
+
+    let mut moving = unit(1, 0, orders::MOVE);
+    moving.order_target_position = Some((300, 400));
+    let a = t.actions(std::slice::from_ref(&moving));
+    assert_eq!(
+        a[&0],
+        vec![Command::Move {
+            unit: 1,
+            x: 300,
+            y: 400
+        }]
+    );
+    assert!(
+        t.actions(std::slice::from_ref(&moving)).is_empty(),
+        "the same order next frame is no new action"
+    );
+
+    moving.order_target_position = Some((310, 400));
+    assert_eq!(
+        t.actions(std::slice::from_ref(&moving))[&0],
+        vec![Command::Move {
+            unit: 1,
+            x: 310,
+            y: 400
+        }],
+        "a new click point is a new action"
+    );
+
+    let mut attacking = unit(1, 0, orders::ATTACK_UNIT);
+    attacking.order_target = Some(7);
+    let mut enemy_am = unit(7, 1, orders::ATTACK_MOVE);
+    enemy_am.order_target_position = Some((5, 6));
+    let a = t.actions(&[attacking.clone(), enemy_am.clone()]);
+    assert_eq!(a[&0], vec![Command::Attack { unit: 1, target: 7 }]);
+    assert_eq!(
+        a[&1],
+        vec![Command::AttackMove {
+            unit: 7,
+            x: 5,
+            y: 6
+        }],
+        "each player's own"
+    );
+
+    let stop = unit(1, 0, orders::STOP);
+    assert_eq!(
+        t.actions(&[stop, enemy_am])[&0],
+        vec![Command::Stop { unit: 1 }]
+    );
+}
+
+#[test]
+fn records_are_one_json_line_each_and_read_back() {
+    let rec = ReplayFrame {
+        frame: 12,
+        player: 1,
+        units: vec![],
+        actions: vec![Command::Stop { unit: 3 }],
+    };
+    let mut out = Vec::new();
+    write_replay_frame(&mut out, &rec).unwrap();
+    write_replay_frame(&mut out, &rec).unwrap();
+    let text = String::from_utf8(out).unwrap();
+    let lines: Vec<_> = text.lines().collect();
+    assert_eq!(lines.len(), 2);
+    assert_eq!(serde_json::from_str::<ReplayFrame>(lines[1]).unwrap(), rec);
+    assert!(
+        lines[0].starts_with(r#"{"frame":12,"player":1,"units":[],"actions":"#),
+        "{}",
+        lines[0]
+    );
+}
