@@ -207,3 +207,80 @@ async fn async_reader_and_writer_over_a_duplex_pipe() {
     assert_eq!(r.read().await.unwrap(), None);
     writer.await.unwrap();
 }
+
+/// A transport that fails every read.
+struct Broken;
+impl std::io::Read for Broken {
+    fn read(&mut self, _: &mut [u8]) -> std::io::Result<usize> {
+        Err(std::io::Error::new(
+            std::io::ErrorKind::ConnectionReset,
+            "reset",
+        ))
+    }
+}
+
+#[test]
+fn a_failed_connection_ends_the_stream_instead_of_repeating_the_error() {
+    let mut r = MessageReader::new(BufReader::new(Broken));
+    assert_eq!(
+        r.read().unwrap_err().kind(),
+        std::io::ErrorKind::ConnectionReset
+    );
+    assert!(r.read().unwrap().is_none());
+    assert_eq!(MessageReader::new(BufReader::new(Broken)).count(), 1);
+}
+
+#[tokio::test]
+async fn async_handshakes_agree_and_refuse_another_version() {
+    use qsrmicro::protocol::{PROTOCOL_VERSION, Start, bot_handshake, serve_handshake};
+    let start = Start {
+        protocol: PROTOCOL_VERSION,
+        map: qsrmicro::game::MapInfo::open("m", 64, 64),
+        players: vec![],
+        self_player: 0,
+        unit_types: vec![],
+        frame_rate: 23.81,
+        lockstep: true,
+        deadline_ms: Some(40),
+    };
+    let (a, b) = tokio::io::duplex(4096);
+    let (ar, aw) = tokio::io::split(a);
+    let (br, bw) = tokio::io::split(b);
+    let s = start.clone();
+    let server = tokio::spawn(async move {
+        let mut r = AsyncMessageReader::new(tokio::io::BufReader::new(ar));
+        let mut w = AsyncMessageWriter::new(aw);
+        let hello = serve_handshake(&mut r, &mut w).await.unwrap();
+        w.write(&Message::Start(s)).await.unwrap();
+        hello
+    });
+    let mut r = AsyncMessageReader::new(tokio::io::BufReader::new(br));
+    let mut w = AsyncMessageWriter::new(bw);
+    let got = bot_handshake(&mut r, &mut w, "async-bot").await.unwrap();
+    assert_eq!(got, start);
+    assert_eq!(server.await.unwrap().name, "async-bot");
+
+    // A bot of version 2 gets an error message naming both versions.
+    let (a, b) = tokio::io::duplex(4096);
+    let (ar, aw) = tokio::io::split(a);
+    let server = tokio::spawn(async move {
+        let mut r = AsyncMessageReader::new(tokio::io::BufReader::new(ar));
+        let mut w = AsyncMessageWriter::new(aw);
+        serve_handshake(&mut r, &mut w).await
+    });
+    let (br, bw) = tokio::io::split(b);
+    let mut w = AsyncMessageWriter::new(bw);
+    w.write(&Message::Hello(Hello {
+        protocol: 2,
+        name: "new".into(),
+    }))
+    .await
+    .unwrap();
+    let mut r = AsyncMessageReader::new(tokio::io::BufReader::new(br));
+    let reply = r.read().await.unwrap().unwrap().unwrap();
+    let Message::Error(e) = reply else {
+        panic!("{reply:?}")
+    };
+    assert!(e.message.contains("bot speaks version 2"), "{}", e.message);
+    assert!(server.await.unwrap().is_err());
+}

@@ -7,7 +7,7 @@
 use super::decode::decode_framed;
 use super::framer::{DEFAULT_MAX_LINE, LineFramer};
 use super::message::Message;
-use super::sync_io::{Incoming, checked_line};
+use super::sync_io::{Incoming, checked_line, is_timeout};
 use std::io;
 use tokio::io::{AsyncBufRead, AsyncBufReadExt, AsyncWrite, AsyncWriteExt};
 
@@ -38,7 +38,16 @@ impl<R: AsyncBufRead + Unpin> AsyncMessageReader<R> {
             if self.eof {
                 return Ok(None);
             }
-            let chunk = self.inner.fill_buf().await?;
+            let chunk = match self.inner.fill_buf().await {
+                Ok(c) => c,
+                Err(e) if e.kind() == io::ErrorKind::Interrupted => continue,
+                Err(e) => {
+                    if !is_timeout(&e) {
+                        self.eof = true;
+                    }
+                    return Err(e);
+                }
+            };
             if chunk.is_empty() {
                 self.eof = true;
                 return Ok(self

@@ -1,8 +1,10 @@
 //! The handshake rules both sides apply: the first message is `hello` (bot) / `start`
 //! (server), and a different protocol version is refused with a clear message.
 
+use super::async_io::{AsyncMessageReader, AsyncMessageWriter};
 use super::decode::DecodeError;
 use super::message::{Hello, Message, PROTOCOL_VERSION, Start};
+use tokio::io::{AsyncBufRead, AsyncWrite};
 
 /// The peer speaks another protocol version.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
@@ -32,6 +34,20 @@ pub enum HandshakeError {
     Peer(String),
     #[error("handshake: the connection closed before `{expected}`")]
     Closed { expected: &'static str },
+    #[error("handshake: {message}")]
+    Io {
+        kind: std::io::ErrorKind,
+        message: String,
+    },
+}
+
+impl From<std::io::Error> for HandshakeError {
+    fn from(e: std::io::Error) -> Self {
+        HandshakeError::Io {
+            kind: e.kind(),
+            message: e.to_string(),
+        }
+    }
 }
 
 impl HandshakeError {
@@ -95,4 +111,47 @@ pub fn accept_start(first: Option<Result<Message, DecodeError>>) -> Result<Start
             found: other.kind(),
         }),
     }
+}
+
+/// Server side over tokio: reads the bot's first line and accepts it as `hello`; on
+/// failure tells the bot why (best effort) and returns the error. The server then sends
+/// its `start`.
+pub async fn serve_handshake<R, W>(
+    reader: &mut AsyncMessageReader<R>,
+    writer: &mut AsyncMessageWriter<W>,
+) -> Result<Hello, HandshakeError>
+where
+    R: AsyncBufRead + Unpin,
+    W: AsyncWrite + Unpin,
+{
+    let first = reader.read().await?;
+    let result = accept_hello(first);
+    if let Err(e) = &result
+        && !matches!(e, HandshakeError::Closed { .. } | HandshakeError::Peer(_))
+    {
+        let _ = writer.write(&e.to_message()).await;
+    }
+    result
+}
+
+/// Bot side over tokio: sends `hello` and waits for `start`; a server of another version
+/// is told so (best effort) and refused.
+pub async fn bot_handshake<R, W>(
+    reader: &mut AsyncMessageReader<R>,
+    writer: &mut AsyncMessageWriter<W>,
+    name: &str,
+) -> Result<Start, HandshakeError>
+where
+    R: AsyncBufRead + Unpin,
+    W: AsyncWrite + Unpin,
+{
+    writer.write(&Message::Hello(Hello::new(name))).await?;
+    let first = reader.read().await?;
+    let result = accept_start(first);
+    if let Err(e) = &result
+        && !matches!(e, HandshakeError::Closed { .. } | HandshakeError::Peer(_))
+    {
+        let _ = writer.write(&e.to_message()).await;
+    }
+    result
 }

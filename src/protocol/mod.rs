@@ -21,7 +21,8 @@ pub use async_io::{AsyncMessageReader, AsyncMessageWriter};
 pub use decode::{DecodeError, decode_framed, decode_line, encode_line};
 pub use framer::{DEFAULT_MAX_LINE, FramedLine, LineFramer};
 pub use handshake::{
-    HandshakeError, VersionMismatch, accept_hello, accept_start, check_hello, check_start,
+    HandshakeError, VersionMismatch, accept_hello, accept_start, bot_handshake, check_hello,
+    check_start, serve_handshake,
 };
 pub use message::{
     Commands, End, ErrorMessage, Frame, GameResult, Hello, MESSAGE_TYPES, Message,

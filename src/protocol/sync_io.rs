@@ -32,7 +32,8 @@ impl<R: BufRead> MessageReader<R> {
     }
 
     /// The next line: `Ok(None)` at the end of the stream, `Ok(Some(Err(_)))` for a bad
-    /// line (call again for the next one), `Err(_)` when the connection fails.
+    /// line (call again for the next one), `Err(_)` when the connection fails (after which
+    /// the reader is at its end, except after a read timeout, which may be retried).
     pub fn read(&mut self) -> io::Result<Option<Incoming>> {
         loop {
             if self.eof {
@@ -41,7 +42,14 @@ impl<R: BufRead> MessageReader<R> {
             let chunk = match self.inner.fill_buf() {
                 Ok(c) => c,
                 Err(e) if e.kind() == io::ErrorKind::Interrupted => continue,
-                Err(e) => return Err(e),
+                Err(e) => {
+                    // A timeout can be retried; any other failure ends the stream, so a
+                    // loop over the reader cannot spin on the same error.
+                    if !is_timeout(&e) {
+                        self.eof = true;
+                    }
+                    return Err(e);
+                }
             };
             if chunk.is_empty() {
                 self.eof = true;
@@ -75,6 +83,14 @@ impl<R: BufRead> Iterator for MessageReader<R> {
     fn next(&mut self) -> Option<Self::Item> {
         self.read().transpose()
     }
+}
+
+/// Whether an I/O error is a read timeout (`set_read_timeout`), which leaves the stream usable.
+pub(super) fn is_timeout(e: &io::Error) -> bool {
+    matches!(
+        e.kind(),
+        io::ErrorKind::WouldBlock | io::ErrorKind::TimedOut
+    )
 }
 
 /// Writes messages, one per line, flushing after each.
