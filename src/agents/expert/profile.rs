@@ -1,0 +1,95 @@
+//! How the expert plays one unit type: the numbers of its hit-and-run, derived from the
+//! type's data (does it fire on the move? how long does it stand exposed to fire?) with a
+//! few tuned weights.
+
+use crate::game::{UnitType, UnitTypeData};
+
+/// Hit-and-run parameters of one of our unit types.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Profile {
+    /// Fires on the move (Vulture: attack animation 1 frame and it keeps its momentum):
+    /// it never walks up to attack, it only shoots what is already in range.
+    pub fires_on_move: bool,
+    /// Frames the unit is exposed while it fires: the attack animation plus an average
+    /// turn toward the target.
+    pub exposure: f64,
+    /// Frames of enemy approach counted when scoring a point to move to.
+    pub horizon: f64,
+    /// Radii of the two rings of candidate points, pixels.
+    pub rings: [f64; 2],
+    /// Minimum distance of a move target, pixels: units with a slow stop (the Vulture,
+    /// halt distance 57 px) brake well before their target, so the target is put far
+    /// enough ahead to keep top speed.
+    pub min_move: f64,
+    /// Distance to walls below which a point is penalised, pixels.
+    pub want_clearance: f64,
+    /// Friends closer than this (centre to centre, pixels) are too close.
+    pub spread: f64,
+    /// Weight of keeping the current heading (units with acceleration lose speed when
+    /// they turn sharply: the Vulture must not zig-zag).
+    pub smooth: f64,
+    /// Health fraction below which the unit is pulled back rather than trading shots
+    /// with ranged enemies, when a healthier friend can take the fire.
+    pub pull_back_health: f64,
+}
+
+impl Profile {
+    /// The profile of unit type `t`.
+    pub fn of(t: UnitType) -> Profile {
+        let d = t.data();
+        let speed = d.top_speed().max(1.0);
+        let fires_on_move = d.attack_frames_first <= 1 && d.acceleration > 1;
+        let turn = average_turn_frames(d);
+        if fires_on_move {
+            Profile {
+                fires_on_move,
+                exposure: d.attack_frames_first as f64 + turn + 2.0,
+                horizon: 10.0,
+                rings: [speed * 10.0, speed * 20.0],
+                min_move: (d.halt_distance as f64 / 256.0) * 2.5,
+                want_clearance: 112.0,
+                spread: 48.0,
+                smooth: 0.6,
+                pull_back_health: 0.0,
+            }
+        } else {
+            Profile {
+                fires_on_move,
+                exposure: d.attack_frames_first as f64 + turn,
+                horizon: 6.0,
+                rings: [speed * 8.0, speed * 16.0],
+                min_move: speed * 8.0,
+                want_clearance: 24.0,
+                spread: (d.width().max(d.height()) as f64) * 3.0,
+                smooth: 0.0,
+                pull_back_health: 0.45,
+            }
+        }
+    }
+}
+
+/// Frames a unit needs on average to turn toward a target: a quarter turn at BW's
+/// turn rate, which the engine halves for ground movement (turn_rate is 1/256 of a
+/// circle per frame).
+fn average_turn_frames(d: &UnitTypeData) -> f64 {
+    if d.turn_rate <= 0 {
+        return 0.0;
+    }
+    64.0 / (d.turn_rate as f64 / 2.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn vulture_fires_on_the_move_dragoon_stops() {
+        let v = Profile::of(UnitType::TerranVulture);
+        assert!(v.fires_on_move);
+        assert!(v.min_move > 100.0, "{}", v.min_move);
+        let d = Profile::of(UnitType::ProtossDragoon);
+        assert!(!d.fires_on_move);
+        // 7 frames of animation plus a quarter turn at 20/256 circle per frame.
+        assert!((d.exposure - (7.0 + 3.2)).abs() < 1e-9);
+    }
+}

@@ -1,0 +1,134 @@
+//! Which enemy the expert shoots: in range, lowest health first (counting the damage our
+//! shots already on their way will do, so the group focuses one target without
+//! overkill), then nearest; out of range, the nearest.
+
+use crate::game::{Observation, UnitId, UnitState, box_distance};
+
+/// Damage our unit `u` does to `target` with one attack, hit points (shields whole, hit
+/// points after armour and size; bw_units.md).
+pub fn damage_per_attack(u: &UnitState, target: &UnitState) -> i32 {
+    let Some(w) = u.unit_type.data().weapon else {
+        return 0;
+    };
+    let td = target.unit_type.data();
+    let on_hp =
+        ((w.damage - td.armor).max(0) * w.damage_type.size_multiplier_256(td.size) / 256).max(1);
+    let per_hit = if target.shields > 0 { w.damage } else { on_hp };
+    per_hit * u.unit_type.data().hits.max(1)
+}
+
+/// Damage already committed to each enemy: our units that are attacking it with a ready
+/// weapon (their shot is about to land). Pairs of (enemy, damage), unsorted.
+pub fn pending_damage(obs: &Observation, out: &mut Vec<(UnitId, i32)>) {
+    out.clear();
+    for u in &obs.own {
+        let Some(t) = u.order_target else { continue };
+        if !(u.attacking || u.cooldown == 0) {
+            continue;
+        }
+        let Some(e) = obs.enemy(t) else { continue };
+        let dmg = damage_per_attack(u, e);
+        match out.iter_mut().find(|p| p.0 == t) {
+            Some(p) => p.1 += dmg,
+            None => out.push((t, dmg)),
+        }
+    }
+}
+
+/// The enemy our unit `u` should shoot now among those in its weapon range, or `None`
+/// when none is. `pending` is the damage others already committed (not counting `u`).
+pub fn best_in_range<'a>(
+    u: &UnitState,
+    enemies: &'a [UnitState],
+    pending: &[(UnitId, i32)],
+) -> Option<&'a UnitState> {
+    let w = u.unit_type.data().weapon?;
+    let ub = u.bbox();
+    enemies
+        .iter()
+        .filter(|e| e.visible && can_target(u, e))
+        .filter_map(|e| {
+            let gap = box_distance(&ub, &e.bbox());
+            (gap > w.min_range && gap <= w.max_range).then_some((e, gap))
+        })
+        .min_by_key(|&(e, gap)| {
+            let mine = if u.order_target == Some(e.id) && (u.attacking || u.cooldown == 0) {
+                damage_per_attack(u, e)
+            } else {
+                0
+            };
+            let committed = pending.iter().find(|p| p.0 == e.id).map_or(0, |p| p.1) - mine;
+            let left = e.health() - committed;
+            // Enemies that committed shots will already kill come last (no overkill).
+            (left <= 0, left, gap, e.id)
+        })
+        .map(|(e, _)| e)
+}
+
+/// The nearest enemy our unit `u` can attack, by box distance.
+pub fn nearest<'a>(u: &UnitState, enemies: &'a [UnitState]) -> Option<&'a UnitState> {
+    let ub = u.bbox();
+    enemies
+        .iter()
+        .filter(|e| e.visible && can_target(u, e))
+        .min_by_key(|e| (box_distance(&ub, &e.bbox()), e.id))
+}
+
+/// Whether `u`'s weapon can hit `e` (ground weapons do not hit flyers unless they can).
+fn can_target(u: &UnitState, e: &UnitState) -> bool {
+    match u.unit_type.data().weapon {
+        Some(w) => !e.unit_type.data().flyer || w.hits_air,
+        None => false,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::agents::expert::test_util::unit;
+    use crate::game::UnitType;
+
+    #[test]
+    fn lowest_health_in_range_first_then_nearest() {
+        let u = unit(1, UnitType::ProtossDragoon, 0, 100, 100);
+        let mut weak_far = unit(10, UnitType::ZergHydralisk, 1, 220, 100);
+        weak_far.hp = 30;
+        let near = unit(11, UnitType::ZergHydralisk, 1, 160, 100);
+        let mut weakest_out_of_range = unit(12, UnitType::ZergHydralisk, 1, 400, 100);
+        weakest_out_of_range.hp = 5;
+        let enemies = vec![near.clone(), weak_far.clone(), weakest_out_of_range];
+        assert_eq!(best_in_range(&u, &enemies, &[]).unwrap().id, 10);
+        // Equal health: the nearest.
+        let enemies = vec![unit(10, UnitType::ZergHydralisk, 1, 220, 100), near];
+        assert_eq!(best_in_range(&u, &enemies, &[]).unwrap().id, 11);
+        assert_eq!(nearest(&u, &enemies).unwrap().id, 11);
+        assert!(best_in_range(&u, &enemies[..0], &[]).is_none());
+    }
+
+    #[test]
+    fn no_overkill_on_a_target_already_dying() {
+        let u = unit(1, UnitType::ProtossDragoon, 0, 100, 100);
+        let mut dying = unit(10, UnitType::ZergHydralisk, 1, 160, 100);
+        dying.hp = 10;
+        let other = unit(11, UnitType::ZergHydralisk, 1, 170, 100);
+        let enemies = vec![dying, other];
+        // A friend's shot (15 on a Hydralisk) is about to kill it: shoot the other one.
+        assert_eq!(best_in_range(&u, &enemies, &[(10, 15)]).unwrap().id, 11);
+        assert_eq!(best_in_range(&u, &enemies, &[]).unwrap().id, 10);
+    }
+
+    #[test]
+    fn dragoon_damage_on_hydralisk_and_zealot() {
+        let u = unit(1, UnitType::ProtossDragoon, 0, 100, 100);
+        // Explosive 20 on Medium: 75 % = 15.
+        assert_eq!(
+            damage_per_attack(&u, &unit(2, UnitType::ZergHydralisk, 1, 0, 0)),
+            15
+        );
+        // Zealot with shields: 20 on shields.
+        assert_eq!(
+            damage_per_attack(&u, &unit(3, UnitType::ProtossZealot, 1, 0, 0)),
+            20
+        );
+    }
+}
