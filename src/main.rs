@@ -14,6 +14,52 @@ struct Cli {
 enum Cmd {
     /// List the unit types qsrmicro knows, with their BWAPI figures.
     Units,
+    /// Play one episode of a map in the emulator and print its result.
+    Play {
+        /// Map file (maps/*.json).
+        #[arg(long)]
+        map: std::path::PathBuf,
+        /// Agent of player 0 (builtin, expert, random, …).
+        #[arg(long, default_value = "builtin")]
+        agent: String,
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Print the result as one JSON object.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Benchmark agents on the same seeded episodes of a map.
+    Bench {
+        #[arg(long)]
+        map: std::path::PathBuf,
+        /// Comma-separated agents of player 0.
+        #[arg(long, value_delimiter = ',', default_value = "builtin")]
+        agent: Vec<String>,
+        #[arg(long, default_value_t = 100)]
+        episodes: u32,
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Print one JSON object on stdout.
+        #[arg(long)]
+        json: bool,
+        /// Run episodes on one core only.
+        #[arg(long)]
+        sequential: bool,
+    },
+    /// Map files.
+    Maps {
+        #[command(subcommand)]
+        command: MapsCmd,
+    },
+}
+
+#[derive(Subcommand)]
+enum MapsCmd {
+    /// Validate map files and print a summary of each.
+    Check {
+        #[arg(required = true)]
+        files: Vec<std::path::PathBuf>,
+    },
 }
 
 fn main() -> anyhow::Result<()> {
@@ -36,6 +82,26 @@ fn main() -> anyhow::Result<()> {
                 );
             }
         }
+        Cmd::Play {
+            map,
+            agent,
+            seed,
+            json,
+        } => print!("{}", qsrmicro::bench::cli::play(&map, &agent, seed, json)?),
+        Cmd::Bench {
+            map,
+            agent,
+            episodes,
+            seed,
+            json,
+            sequential,
+        } => print!(
+            "{}",
+            qsrmicro::bench::cli::bench(&map, &agent, episodes, seed, json, !sequential)?
+        ),
+        Cmd::Maps {
+            command: MapsCmd::Check { files },
+        } => print!("{}", qsrmicro::bench::cli::check_maps(&files)?),
     }
     Ok(())
 }

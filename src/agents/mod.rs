@@ -2,6 +2,10 @@
 //! a learned model, a human — implements [`Agent`]: it gets an [`Observation`] and
 //! returns [`Command`]s. It cannot tell the emulator from StarCraft.
 
+pub mod builtin;
+pub mod expert;
+pub mod random;
+
 use crate::game::{Command, MapInfo, Observation, PlayerId};
 
 /// What an agent is told when an episode starts.
@@ -26,4 +30,28 @@ pub trait Agent: Send {
     /// Decides this frame's commands; pushes them onto `out` (which is empty on entry).
     /// Units not commanded keep their current order.
     fn act(&mut self, obs: &Observation, out: &mut Vec<Command>);
+}
+
+/// An agent spec that names no known agent.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("unknown agent `{spec}` (known: {known})")]
+pub struct AgentError {
+    pub spec: String,
+    pub known: String,
+}
+
+/// The agent specs [`by_name`] knows.
+pub const KNOWN_AGENTS: &[&str] = &["builtin", "expert", "random"];
+
+/// Makes a fresh agent from its spec (`"builtin"`, `"expert"`, `"random"`, …).
+pub fn by_name(spec: &str) -> Result<Box<dyn Agent>, AgentError> {
+    match spec.trim() {
+        "builtin" => Ok(Box::new(builtin::Builtin::new())),
+        "expert" => Ok(Box::new(expert::Expert::new())),
+        "random" => Ok(Box::new(random::RandomAgent::new())),
+        other => Err(AgentError {
+            spec: other.to_string(),
+            known: KNOWN_AGENTS.join(", "),
+        }),
+    }
 }

@@ -1,1 +1,275 @@
-//! Benchmark runners: every agent on the same seeded episodes, one table.
+//! Benchmark runners: every agent on the same seeded episodes of a scenario, one table.
+
+pub mod cli;
+
+use crate::agents::{AgentError, by_name};
+use crate::sim::{EpisodeResult, Scenario, Scoring, episode_seed, run_episode};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+/// How to run a benchmark.
+#[derive(Clone, Copy, Debug)]
+pub struct BenchOptions {
+    pub episodes: u32,
+    /// Run seed; episode i is seeded with `episode_seed(seed, i)`.
+    pub seed: u64,
+    /// Show a progress bar on stderr (hidden when stderr is not a terminal).
+    pub progress: bool,
+    /// Run episodes on all cores (results are the same as sequentially).
+    pub parallel: bool,
+}
+
+/// The scores of one agent.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct AgentResult {
+    pub agent: String,
+    /// Episodes actually played (fewer than asked when interrupted).
+    pub episodes: u32,
+    pub score_mean: f64,
+    /// Sample standard deviation of the score (0 for one episode).
+    pub score_sd: f64,
+    /// Share of episodes player 0 won, 0..1.
+    pub win_rate: f64,
+    /// Wilson 95 % interval of the win rate.
+    pub win_rate_ci95: [f64; 2],
+    /// Mean episode length, frames.
+    pub frames_mean: f64,
+    pub episodes_per_second: f64,
+    pub sim_frames_per_second: f64,
+}
+
+/// A benchmark table: one scenario, several agents, the same episodes.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BenchReport {
+    pub map: String,
+    pub episodes: u32,
+    pub seed: u64,
+    pub scoring: Scoring,
+    /// Simulated frames per second of wall time over the whole run (agents included).
+    pub sim_frames_per_second: f64,
+    pub results: Vec<AgentResult>,
+    /// Whether the run was interrupted (Ctrl-C) and the results are partial.
+    pub interrupted: bool,
+}
+
+/// Mean and sample standard deviation.
+pub fn mean_sd(xs: &[f64]) -> (f64, f64) {
+    if xs.is_empty() {
+        return (0.0, 0.0);
+    }
+    let n = xs.len() as f64;
+    let m = xs.iter().sum::<f64>() / n;
+    if xs.len() < 2 {
+        return (m, 0.0);
+    }
+    let v = xs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0);
+    (m, v.sqrt())
+}
+
+/// Wilson score interval (95 %) of `wins` out of `n`.
+pub fn wilson95(wins: u32, n: u32) -> [f64; 2] {
+    if n == 0 {
+        return [0.0, 1.0];
+    }
+    let (z, n, p) = (1.96f64, n as f64, wins as f64 / n as f64);
+    let d = 1.0 + z * z / n;
+    let c = (p + z * z / (2.0 * n)) / d;
+    let h = z * (p * (1.0 - p) / n + z * z / (4.0 * n * n)).sqrt() / d;
+    [(c - h).max(0.0), (c + h).min(1.0)]
+}
+
+/// Plays `opts.episodes` episodes of `s` with agent `spec` as player 0 and the scenario's
+/// opponent as player 1. `stop` interrupts between episodes (partial results).
+pub fn run_agent(
+    s: &Scenario,
+    spec: &str,
+    opts: &BenchOptions,
+    stop: &AtomicBool,
+) -> Result<(AgentResult, Vec<EpisodeResult>), AgentError> {
+    // Fail early on bad specs, not inside the worker threads.
+    let name = by_name(spec)?.name();
+    by_name(s.opponent())?;
+    let bar = if opts.progress {
+        let b = indicatif::ProgressBar::with_draw_target(
+            Some(opts.episodes as u64),
+            indicatif::ProgressDrawTarget::stderr(),
+        );
+        b.set_message(format!("{} on {}", name, s.name()));
+        if let Ok(style) =
+            indicatif::ProgressStyle::with_template("{msg} {bar:30} {pos}/{len} {elapsed}")
+        {
+            b.set_style(style);
+        }
+        b
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    let play = |i: u32| -> Option<EpisodeResult> {
+        if stop.load(Ordering::Relaxed) {
+            return None;
+        }
+        let mut a = by_name(spec).ok()?;
+        let mut b = by_name(s.opponent()).ok()?;
+        let r = run_episode(
+            s,
+            [a.as_mut(), b.as_mut()],
+            episode_seed(opts.seed, i as u64),
+        );
+        bar.inc(1);
+        Some(r)
+    };
+    let start = Instant::now();
+    let results: Vec<EpisodeResult> = if opts.parallel {
+        (0..opts.episodes)
+            .into_par_iter()
+            .map(play)
+            .collect::<Vec<_>>()
+            .into_iter()
+            .flatten()
+            .collect()
+    } else {
+        (0..opts.episodes)
+            .map(play)
+            .collect::<Vec<_>>()
+            .into_iter()
+            .flatten()
+            .collect()
+    };
+    let secs = start.elapsed().as_secs_f64().max(1e-9);
+    bar.finish_and_clear();
+    let scores: Vec<f64> = results.iter().map(|r| r.score_value).collect();
+    let (score_mean, score_sd) = mean_sd(&scores);
+    let wins = results.iter().filter(|r| r.winner == Some(0)).count() as u32;
+    let n = results.len() as u32;
+    let frames: u64 = results.iter().map(|r| r.frames as u64).sum();
+    Ok((
+        AgentResult {
+            agent: name,
+            episodes: n,
+            score_mean,
+            score_sd,
+            win_rate: if n == 0 { 0.0 } else { wins as f64 / n as f64 },
+            win_rate_ci95: wilson95(wins, n),
+            frames_mean: if n == 0 {
+                0.0
+            } else {
+                frames as f64 / n as f64
+            },
+            episodes_per_second: n as f64 / secs,
+            sim_frames_per_second: frames as f64 / secs,
+        },
+        results,
+    ))
+}
+
+/// Benchmarks each agent spec on the same seeded episodes of `s`.
+pub fn run_bench(
+    s: &Scenario,
+    specs: &[String],
+    opts: &BenchOptions,
+    stop: &AtomicBool,
+) -> Result<BenchReport, AgentError> {
+    let mut results = Vec::new();
+    let (mut frames, mut secs) = (0.0, 0.0);
+    for spec in specs {
+        if stop.load(Ordering::Relaxed) {
+            break;
+        }
+        let (r, _) = run_agent(s, spec, opts, stop)?;
+        frames += r.frames_mean * r.episodes as f64;
+        if r.sim_frames_per_second > 0.0 {
+            secs += r.frames_mean * r.episodes as f64 / r.sim_frames_per_second;
+        }
+        results.push(r);
+    }
+    let interrupted = stop.load(Ordering::Relaxed);
+    Ok(BenchReport {
+        map: s.name().to_string(),
+        episodes: opts.episodes,
+        seed: opts.seed,
+        scoring: s.scoring(),
+        sim_frames_per_second: if secs > 0.0 { frames / secs } else { 0.0 },
+        results,
+        interrupted,
+    })
+}
+
+/// The report as a text table.
+pub fn format_report(r: &BenchReport) -> String {
+    let mut out = format!(
+        "map {} — {} episodes, seed {}{}\n",
+        r.map,
+        r.episodes,
+        r.seed,
+        if r.interrupted {
+            " (interrupted: partial results)"
+        } else {
+            ""
+        }
+    );
+    out.push_str(&format!(
+        "{:<24} {:>20} {:>26} {:>11} {:>12} {:>14}\n",
+        "agent",
+        "score (mean ± sd)",
+        "win rate [95 % interval]",
+        "frames",
+        "episodes/s",
+        "sim frames/s"
+    ));
+    for a in &r.results {
+        let score = match r.scoring {
+            Scoring::Kills => format!("{:.2} ± {:.2}", a.score_mean, a.score_sd),
+            Scoring::WinLoss => format!("{:.3}", a.score_mean),
+        };
+        out.push_str(&format!(
+            "{:<24} {:>20} {:>26} {:>11.1} {:>12.1} {:>14.0}\n",
+            a.agent,
+            score,
+            format!(
+                "{:.1} % [{:.1}, {:.1}]",
+                100.0 * a.win_rate,
+                100.0 * a.win_rate_ci95[0],
+                100.0 * a.win_rate_ci95[1]
+            ),
+            a.frames_mean,
+            a.episodes_per_second,
+            a.sim_frames_per_second
+        ));
+    }
+    out
+}
+
+/// The result of one episode as text.
+pub fn format_episode(map: &str, agent: &str, r: &EpisodeResult) -> String {
+    format!(
+        "map {map}, agent {agent}, seed {}: {} frames ({:.1} s of game time), score {}, kills {} / losses {}, winner {}",
+        r.seed,
+        r.frames,
+        r.frames as f64 / crate::game::FRAMES_PER_SECOND,
+        r.score_value,
+        r.score[0].kills,
+        r.score[0].losses,
+        match r.winner {
+            Some(0) => "player 0 (agent)".to_string(),
+            Some(p) => format!("player {p} (opponent)"),
+            None => "none".to_string(),
+        }
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn statistics() {
+        let (m, sd) = mean_sd(&[1.0, 2.0, 3.0]);
+        assert!((m - 2.0).abs() < 1e-12 && (sd - 1.0).abs() < 1e-12);
+        let [lo, hi] = wilson95(0, 100);
+        assert!(lo == 0.0 && (hi - 0.037).abs() < 0.001, "{hi}");
+        let [lo, hi] = wilson95(50, 100);
+        assert!((lo - 0.404).abs() < 0.001 && (hi - 0.596).abs() < 0.001);
+    }
+}

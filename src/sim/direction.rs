@@ -1,0 +1,125 @@
+//! Directions in Brood War's unit: 1/256 of a full circle, in integer arithmetic so every
+//! platform computes the same headings and velocities, bit for bit.
+//!
+//! Direction 0 points east and directions grow clockwise on screen (y down), so a
+//! direction `d` is the angle `d · 2π / 256` of BWAPI's `getAngle`.
+
+/// sin(i · 2π/256) · 65536 for i in 0..=64 (a quarter circle).
+const QUARTER_SINE: [i32; 65] = [
+    0, 1608, 3216, 4821, 6424, 8022, 9616, 11204, 12785, 14359, 15924, 17479, 19024, 20557, 22078,
+    23586, 25080, 26558, 28020, 29466, 30893, 32303, 33692, 35062, 36410, 37736, 39040, 40320,
+    41576, 42806, 44011, 45190, 46341, 47464, 48559, 49624, 50660, 51665, 52639, 53581, 54491,
+    55368, 56212, 57022, 57798, 58538, 59244, 59914, 60547, 61145, 61705, 62228, 62714, 63162,
+    63572, 63944, 64277, 64571, 64827, 65043, 65220, 65358, 65457, 65516, 65536,
+];
+
+/// Sine of direction `d` (1/256 circle), scaled by 65536.
+pub fn sin65536(d: i32) -> i32 {
+    let d = d.rem_euclid(256);
+    match d {
+        0..=64 => QUARTER_SINE[d as usize],
+        65..=128 => QUARTER_SINE[(128 - d) as usize],
+        129..=192 => -QUARTER_SINE[(d - 128) as usize],
+        _ => -QUARTER_SINE[(256 - d) as usize],
+    }
+}
+
+/// Cosine of direction `d` (1/256 circle), scaled by 65536.
+pub fn cos65536(d: i32) -> i32 {
+    sin65536(d + 64)
+}
+
+/// The direction (0..256) of the vector (dx, dy), y down; 0 for the null vector.
+///
+/// Binary search on the quarter sine table: exact to the nearest of 256 directions
+/// (ties towards the lower direction), integer only.
+pub fn direction_of(dx: i64, dy: i64) -> i32 {
+    if dx == 0 && dy == 0 {
+        return 0;
+    }
+    let (ax, ay) = (dx.abs(), dy.abs());
+    // Angle a in 0..=64 within the first quadrant with tan(a) ≈ ay/ax: the largest a with
+    // sin(a)·ax ≤ cos(a)·ay, then round to the nearer of a and a+1.
+    let below = |a: i32| {
+        (QUARTER_SINE[a as usize] as i64) * ax <= (QUARTER_SINE[(64 - a) as usize] as i64) * ay
+    };
+    let (mut lo, mut hi) = (0i32, 64i32); // below(lo) holds; find the last a with below(a)
+    while lo < hi {
+        let mid = (lo + hi + 1) / 2;
+        if below(mid) {
+            lo = mid;
+        } else {
+            hi = mid - 1;
+        }
+    }
+    let a = if lo < 64 {
+        // Compare the angular error of lo and lo+1 through the cross products.
+        let err = |a: i32| {
+            ((QUARTER_SINE[a as usize] as i64) * ax - (QUARTER_SINE[(64 - a) as usize] as i64) * ay)
+                .abs()
+        };
+        if err(lo + 1) < err(lo) { lo + 1 } else { lo }
+    } else {
+        64
+    };
+    let d = match (dx >= 0, dy >= 0) {
+        (true, true) => a,
+        (false, true) => 128 - a,
+        (false, false) => 128 + a,
+        (true, false) => 256 - a,
+    };
+    d.rem_euclid(256)
+}
+
+/// Signed difference `to − from` in directions, in −128..128.
+pub fn direction_delta(from: i32, to: i32) -> i32 {
+    (to - from + 128).rem_euclid(256) - 128
+}
+
+/// Turns `from` towards `to` by at most `rate` directions; returns the new direction.
+pub fn turn_towards(from: i32, to: i32, rate: i32) -> i32 {
+    let delta = direction_delta(from, to);
+    let step = delta.clamp(-rate, rate);
+    (from + step).rem_euclid(256)
+}
+
+/// A direction in radians (0..2π), as BWAPI's `getAngle` reports it.
+pub fn to_radians(d: i32) -> f64 {
+    d.rem_euclid(256) as f64 * std::f64::consts::TAU / 256.0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cardinal_directions() {
+        assert_eq!(direction_of(10, 0), 0);
+        assert_eq!(direction_of(0, 10), 64);
+        assert_eq!(direction_of(-10, 0), 128);
+        assert_eq!(direction_of(0, -10), 192);
+        assert_eq!(direction_of(10, 10), 32);
+        assert_eq!(direction_of(-10, -10), 160);
+        assert_eq!(cos65536(0), 65536);
+        assert_eq!(sin65536(64), 65536);
+        assert_eq!(cos65536(128), -65536);
+        assert_eq!(sin65536(192), -65536);
+    }
+
+    #[test]
+    fn direction_round_trips_through_sine_table() {
+        for d in 0..256 {
+            let (c, s) = (cos65536(d) as i64, sin65536(d) as i64);
+            assert_eq!(direction_of(c, s), d, "direction {d}");
+        }
+    }
+
+    #[test]
+    fn turning_takes_the_short_way_and_stops_on_target() {
+        assert_eq!(direction_delta(250, 4), 10);
+        assert_eq!(direction_delta(4, 250), -10);
+        assert_eq!(turn_towards(0, 100, 20), 20);
+        assert_eq!(turn_towards(0, 200, 20), 236);
+        assert_eq!(turn_towards(10, 15, 20), 15);
+    }
+}

@@ -1,0 +1,295 @@
+//! One running game of a scenario: the world plus the script (waves, triggers, score,
+//! end conditions), and the loop that lets two agents play it.
+
+use super::scenario::{Condition, MapFile, Placement, Scenario, Scoring, Vision};
+use super::world::{World, WorldStats};
+use crate::agents::{Agent, EpisodeInfo};
+use crate::game::{Command, MapInfo, Observation, PlayerId, Score};
+use rand::{RngExt, SeedableRng};
+use rand_pcg::Pcg32;
+use serde::{Deserialize, Serialize};
+use std::sync::Arc;
+
+/// SplitMix64: a well-mixed 64-bit hash, used to derive independent seeds.
+pub fn splitmix64(x: u64) -> u64 {
+    let mut z = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// The seed of episode `index` of a run seeded with `run_seed`: every agent benchmarked
+/// with the same run seed meets the same seeded episodes.
+pub fn episode_seed(run_seed: u64, index: u64) -> u64 {
+    splitmix64(run_seed ^ index)
+}
+
+/// How an episode ended.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EpisodeResult {
+    pub seed: u64,
+    /// Frames played.
+    pub frames: u32,
+    pub score: [Score; 2],
+    /// The winner, if any (none at the frame limit or on a draw).
+    pub winner: Option<PlayerId>,
+    /// The scenario's score of player 0: its kills (`Kills`), or 1.0 / 0.0 for a win /
+    /// no win (`WinLoss`).
+    pub score_value: f64,
+}
+
+/// One running game: world and script state.
+#[derive(Clone, Debug)]
+pub struct Episode {
+    file: Arc<MapFile>,
+    world: World,
+    seed: u64,
+    /// Randomness of the script (spawn points), separate from the world's so that waves
+    /// appear at the same places whatever the agents do.
+    script_rng: Pcg32,
+    /// Waves spawned so far, per wave entry.
+    waves_spawned: Vec<u32>,
+    /// Frame each trigger fired on, if it has.
+    fired: Vec<Option<u32>>,
+    result: Option<EpisodeResult>,
+}
+
+impl Episode {
+    /// Starts an episode of `s` with `seed`: initial units placed, frame-0 waves spawned.
+    pub fn new(s: &Scenario, seed: u64) -> Episode {
+        let mut world = World::new(Arc::clone(&s.map), Arc::clone(&s.terrain), splitmix64(seed));
+        for p in 0..2u8 {
+            world.set_full_vision(p, s.file.players[p as usize].vision == Vision::Full);
+        }
+        let mut ep = Episode {
+            file: Arc::clone(&s.file),
+            world,
+            seed,
+            script_rng: Pcg32::seed_from_u64(splitmix64(seed ^ 0x5C41_7E00)),
+            waves_spawned: vec![0; s.file.waves.len()],
+            fired: vec![None; s.file.triggers.len()],
+            result: None,
+        };
+        let file = Arc::clone(&ep.file);
+        for (p, ps) in file.players.iter().enumerate() {
+            for pl in &ps.units {
+                ep.place(p as PlayerId, pl);
+            }
+        }
+        ep.run_script();
+        ep
+    }
+
+    pub fn frame(&self) -> u32 {
+        self.world.frame()
+    }
+    pub fn seed(&self) -> u64 {
+        self.seed
+    }
+    pub fn map(&self) -> &Arc<MapInfo> {
+        self.world.map()
+    }
+    /// The world (read-only: for tests, renderers, traces).
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+    pub fn stats(&self) -> WorldStats {
+        self.world.stats()
+    }
+    pub fn score(&self, p: PlayerId) -> Score {
+        self.world.score(p)
+    }
+
+    /// What player `p` sees (fog of war applied).
+    pub fn observe(&self, player: PlayerId) -> Observation {
+        self.world.observe(player)
+    }
+
+    /// What player `p` sees, into reused buffers (no allocation once grown).
+    pub fn observe_into(&self, player: PlayerId, out: &mut Observation) {
+        self.world.observe_into(player, out)
+    }
+
+    /// Plays one frame with both players' commands; nothing happens once ended.
+    pub fn step(&mut self, commands: [&[Command]; 2]) {
+        if self.result.is_some() {
+            return;
+        }
+        self.world.step(commands);
+        self.run_script();
+    }
+
+    /// The result, once the episode has ended.
+    pub fn result(&self) -> Option<EpisodeResult> {
+        self.result.clone()
+    }
+
+    fn place(&mut self, p: PlayerId, pl: &Placement) {
+        for _ in 0..pl.count {
+            let (x, y) = match (&pl.region, pl.x, pl.y) {
+                (Some(r), _, _) => {
+                    let r = self.world.map().region(r).expect("validated region").rect;
+                    (
+                        self.script_rng.random_range(r.left..=r.right),
+                        self.script_rng.random_range(r.top..=r.bottom),
+                    )
+                }
+                (None, Some(x), Some(y)) => (x, y),
+                _ => unreachable!("placements are validated"),
+            };
+            // A spot that cannot be found (a full map) drops the unit.
+            let _ = self.world.spawn(p, pl.unit_type, x, y);
+        }
+    }
+
+    /// Whether anything is still to be spawned for player `p`.
+    fn pending(&self, p: PlayerId) -> bool {
+        let file = &self.file;
+        file.waves
+            .iter()
+            .zip(&self.waves_spawned)
+            .any(|(w, &k)| w.player == p && w.waves.is_none_or(|n| k < n))
+            || file
+                .triggers
+                .iter()
+                .zip(&self.fired)
+                .any(|(t, f)| f.is_none() && t.spawn.iter().any(|s| s.player == p))
+    }
+
+    fn run_script(&mut self) {
+        let file = Arc::clone(&self.file);
+        let frame = self.world.frame();
+        // Waves.
+        for (i, w) in file.waves.iter().enumerate() {
+            loop {
+                let k = self.waves_spawned[i];
+                if w.waves.is_some_and(|n| k >= n) {
+                    break;
+                }
+                let due = (w.start as u64) + (k as u64) * (w.every as u64);
+                if due > frame as u64 {
+                    break;
+                }
+                let count =
+                    (w.count as u64 + k as u64 * w.growth as u64).min(w.max_count as u64) as u32;
+                let region = w.regions[k as usize % w.regions.len()].clone();
+                let pl = Placement {
+                    unit_type: w.unit_type,
+                    count: count.max(1),
+                    x: None,
+                    y: None,
+                    region: Some(region),
+                };
+                if count > 0 {
+                    self.place(w.player, &pl);
+                }
+                self.waves_spawned[i] += 1;
+            }
+        }
+        // Triggers (one shot each).
+        for (i, t) in file.triggers.iter().enumerate() {
+            if self.fired[i].is_some() {
+                continue;
+            }
+            if let Some(after) = &t.after {
+                let j = file
+                    .triggers
+                    .iter()
+                    .position(|o| &o.name == after)
+                    .expect("validated");
+                if self.fired[j].is_none_or(|f| f >= frame) {
+                    continue;
+                }
+            }
+            let holds = match &t.when {
+                Condition::Frame { frame: f } => frame >= *f,
+                Condition::Entered { player, region } => {
+                    let r = self.world.map().region(region).expect("validated").rect;
+                    self.world.count_in(*player, &r) > 0
+                }
+                Condition::Cleared { player, region } => {
+                    let r = self.world.map().region(region).expect("validated").rect;
+                    self.world.count_in(*player, &r) == 0
+                }
+            };
+            if holds {
+                self.fired[i] = Some(frame);
+                for s in &t.spawn {
+                    self.place(s.player, &s.placement());
+                }
+            }
+        }
+        // End conditions.
+        let end = &file.end;
+        let mut winner = None;
+        let mut ended = false;
+        for r in &end.reached {
+            let rect = self.world.map().region(&r.region).expect("validated").rect;
+            if self.world.count_in(r.player, &rect) > 0 {
+                ended = true;
+                winner = Some(r.player);
+                break;
+            }
+        }
+        if !ended {
+            let out: Vec<PlayerId> = end
+                .eliminated
+                .iter()
+                .copied()
+                .filter(|&p| self.world.alive_count(p) == 0 && !self.pending(p))
+                .collect();
+            if !out.is_empty() {
+                ended = true;
+                winner = if out.len() == 1 {
+                    Some(1 - out[0])
+                } else {
+                    None
+                };
+            }
+        }
+        if !ended && frame >= end.frame_limit {
+            ended = true;
+        }
+        if ended {
+            let score = [self.world.score(0), self.world.score(1)];
+            let score_value = match file.scoring {
+                Scoring::Kills => score[0].kills as f64,
+                Scoring::WinLoss => f64::from(u8::from(winner == Some(0))),
+            };
+            self.result = Some(EpisodeResult {
+                seed: self.seed,
+                frames: frame,
+                score,
+                winner,
+                score_value,
+            });
+        }
+    }
+}
+
+/// Plays one episode of `s` with `agents[0]` as player 0 and `agents[1]` as player 1.
+pub fn run_episode(s: &Scenario, agents: [&mut dyn Agent; 2], seed: u64) -> EpisodeResult {
+    let mut ep = Episode::new(s, seed);
+    let [a0, a1] = agents;
+    let mut agents: [&mut dyn Agent; 2] = [a0, a1];
+    for (p, a) in agents.iter_mut().enumerate() {
+        a.start_episode(&EpisodeInfo {
+            map: s.map(),
+            player: p as PlayerId,
+            seed: splitmix64(seed ^ (0xA6E7 + p as u64)),
+        });
+    }
+    let mut obs = [Observation::default(), Observation::default()];
+    let mut cmds: [Vec<Command>; 2] = [Vec::new(), Vec::new()];
+    loop {
+        if let Some(r) = ep.result() {
+            return r;
+        }
+        for p in 0..2 {
+            ep.observe_into(p as PlayerId, &mut obs[p]);
+            cmds[p].clear();
+            agents[p].act(&obs[p], &mut cmds[p]);
+        }
+        ep.step([&cmds[0], &cmds[1]]);
+    }
+}

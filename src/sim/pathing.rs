@@ -1,0 +1,427 @@
+//! Pathing on the 8 px walk grid: clearance per walk tile (so a unit's box fits), a fast
+//! straight-line test, A* with octile costs, and line-of-sight string pulling.
+//!
+//! Simplification of BW (which paths on regions and a 32 px grid, then lets units push
+//! each other): paths here ignore other units; collisions are resolved while moving.
+
+use crate::game::{MapInfo, UnitTypeData, WALK_TILE};
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+
+/// The static walkability of a map, prepared for pathing queries.
+#[derive(Clone, Debug)]
+pub struct Terrain {
+    /// Width and height in walk tiles.
+    pub width: i32,
+    pub height: i32,
+    /// Chebyshev distance in walk tiles from each tile to the nearest blocked tile or the
+    /// map edge (0 on a blocked tile, 1 next to one).
+    clearance: Vec<u8>,
+    /// Summed-area table of blocked tiles, (width + 1) × (height + 1).
+    blocked_sum: Vec<u32>,
+    /// Whether any tile is blocked at all (an open arena skips every line test).
+    any_blocked: bool,
+}
+
+/// The clearance (in walk tiles, see [`Terrain`]) a unit type needs on every tile its
+/// centre passes, so that its box fits wherever its centre is inside the tile.
+pub fn clearance_needed(d: &UnitTypeData) -> u8 {
+    let t = WALK_TILE;
+    let left = (d.dim_left + t - 1) / t;
+    let up = (d.dim_up + t - 1) / t;
+    let right = (t - 1 + d.dim_right) / t;
+    let down = (t - 1 + d.dim_down) / t;
+    (left.max(up).max(right).max(down) + 1).clamp(1, 255) as u8
+}
+
+impl Terrain {
+    pub fn new(map: &MapInfo) -> Terrain {
+        let (w, h) = (map.walk.width as i32, map.walk.height as i32);
+        let n = (w * h) as usize;
+        // Multi-source BFS (8-neighbour) from blocked tiles and the edge: Chebyshev distance.
+        let mut clearance = vec![u8::MAX; n];
+        let mut queue = std::collections::VecDeque::new();
+        let mut any_blocked = false;
+        for ty in 0..h {
+            for tx in 0..w {
+                let i = (ty * w + tx) as usize;
+                if !map.walk.walkable(tx, ty) {
+                    clearance[i] = 0;
+                    queue.push_back((tx, ty));
+                    any_blocked = true;
+                } else if tx == 0 || ty == 0 || tx == w - 1 || ty == h - 1 {
+                    clearance[i] = 1;
+                    queue.push_back((tx, ty));
+                }
+            }
+        }
+        while let Some((tx, ty)) = queue.pop_front() {
+            let c = clearance[(ty * w + tx) as usize];
+            for (dx, dy) in NEIGHBOURS {
+                let (nx, ny) = (tx + dx, ty + dy);
+                if nx < 0 || ny < 0 || nx >= w || ny >= h {
+                    continue;
+                }
+                let j = (ny * w + nx) as usize;
+                if clearance[j] == u8::MAX {
+                    clearance[j] = c.saturating_add(1);
+                    queue.push_back((nx, ny));
+                }
+            }
+        }
+        let mut blocked_sum = vec![0u32; ((w + 1) * (h + 1)) as usize];
+        for ty in 0..h {
+            for tx in 0..w {
+                let b = u32::from(!map.walk.walkable(tx, ty));
+                let at = |x: i32, y: i32| ((y * (w + 1)) + x) as usize;
+                blocked_sum[at(tx + 1, ty + 1)] =
+                    b + blocked_sum[at(tx, ty + 1)] + blocked_sum[at(tx + 1, ty)]
+                        - blocked_sum[at(tx, ty)];
+            }
+        }
+        Terrain {
+            width: w,
+            height: h,
+            clearance,
+            blocked_sum,
+            any_blocked,
+        }
+    }
+
+    /// Clearance of walk tile (tx, ty); 0 outside the map.
+    pub fn clearance(&self, tx: i32, ty: i32) -> u8 {
+        if tx < 0 || ty < 0 || tx >= self.width || ty >= self.height {
+            0
+        } else {
+            self.clearance[(ty * self.width + tx) as usize]
+        }
+    }
+
+    /// Whether a unit needing clearance `need` may stand with its centre on tile (tx, ty).
+    pub fn passable(&self, tx: i32, ty: i32, need: u8) -> bool {
+        self.clearance(tx, ty) >= need
+    }
+
+    /// Blocked tiles in the tile rectangle [x0, x1] × [y0, y1] (clipped to the map).
+    fn blocked_in(&self, x0: i32, y0: i32, x1: i32, y1: i32) -> u32 {
+        let (x0, y0) = (x0.max(0), y0.max(0));
+        let (x1, y1) = (x1.min(self.width - 1), y1.min(self.height - 1));
+        if x0 > x1 || y0 > y1 {
+            return 0;
+        }
+        let at = |x: i32, y: i32| self.blocked_sum[(y * (self.width + 1) + x) as usize];
+        at(x1 + 1, y1 + 1) + at(x0, y0) - at(x0, y1 + 1) - at(x1 + 1, y0)
+    }
+
+    /// Whether a unit needing clearance `need` can walk the straight segment between two
+    /// pixel points. O(1) when no blocked tile lies near the segment (summed-area test),
+    /// otherwise samples the segment every 4 px.
+    pub fn segment_clear(&self, x0: i32, y0: i32, x1: i32, y1: i32, need: u8) -> bool {
+        let t = WALK_TILE;
+        let (tx0, ty0, tx1, ty1) = (
+            x0.div_euclid(t),
+            y0.div_euclid(t),
+            x1.div_euclid(t),
+            y1.div_euclid(t),
+        );
+        let r = need as i32; // tiles within r of the path must be free (edge counts as blocked)
+        let (lx, hx) = (tx0.min(tx1) - r, tx0.max(tx1) + r);
+        let (ly, hy) = (ty0.min(ty1) - r, ty0.max(ty1) + r);
+        let inside = lx >= 0 && ly >= 0 && hx < self.width && hy < self.height;
+        if inside && (!self.any_blocked || self.blocked_in(lx, ly, hx, hy) == 0) {
+            return true;
+        }
+        let (dx, dy) = (x1 - x0, y1 - y0);
+        let steps = (dx.abs().max(dy.abs()) / 4).max(1);
+        (0..=steps).all(|s| {
+            let x = x0 + dx * s / steps;
+            let y = y0 + dy * s / steps;
+            self.passable(x.div_euclid(t), y.div_euclid(t), need)
+        })
+    }
+
+    /// The passable tile nearest to (tx, ty) for clearance `need`, searching rings up to
+    /// `max_radius` tiles; None if there is none.
+    pub fn nearest_passable(
+        &self,
+        tx: i32,
+        ty: i32,
+        need: u8,
+        max_radius: i32,
+    ) -> Option<(i32, i32)> {
+        if self.passable(tx, ty, need) {
+            return Some((tx, ty));
+        }
+        for r in 1..=max_radius {
+            let mut best: Option<(i32, i32, i32)> = None;
+            for dy in -r..=r {
+                for dx in -r..=r {
+                    if dx.abs() != r && dy.abs() != r {
+                        continue;
+                    }
+                    if self.passable(tx + dx, ty + dy, need) {
+                        let d = dx * dx + dy * dy;
+                        if best.is_none_or(|b| d < b.2) {
+                            best = Some((tx + dx, ty + dy, d));
+                        }
+                    }
+                }
+            }
+            if let Some((x, y, _)) = best {
+                return Some((x, y));
+            }
+        }
+        None
+    }
+}
+
+const NEIGHBOURS: [(i32, i32); 8] = [
+    (1, 0),
+    (-1, 0),
+    (0, 1),
+    (0, -1),
+    (1, 1),
+    (1, -1),
+    (-1, 1),
+    (-1, -1),
+];
+
+/// Reusable A* buffers (sized once per map, so planning does not allocate per call
+/// beyond the path it returns into).
+#[derive(Default, Debug, Clone)]
+pub struct PathScratch {
+    g: Vec<u32>,
+    parent: Vec<u32>,
+    stamp: Vec<u32>,
+    closed: Vec<u32>,
+    generation: u32,
+    heap: BinaryHeap<Reverse<(u32, u32)>>,
+    tiles: Vec<u32>,
+    /// A* searches run (for statistics and tests).
+    pub searches: u64,
+}
+
+fn octile(ax: i32, ay: i32, bx: i32, by: i32) -> u32 {
+    let (dx, dy) = ((ax - bx).unsigned_abs(), (ay - by).unsigned_abs());
+    let (lo, hi) = if dx < dy { (dx, dy) } else { (dy, dx) };
+    10 * hi + 4 * lo
+}
+
+/// Plans a path for a unit needing clearance `need` from pixel `from` to pixel `to` and
+/// writes its waypoints (pixels, the last one `to`, or the reachable tile nearest `to`)
+/// into `out`. The straight line is used when clear; otherwise A* on walk tiles, then
+/// string pulling keeps only the waypoints the unit cannot see past. Returns false when
+/// no tile toward the goal is reachable (out is then empty).
+pub fn plan(
+    terrain: &Terrain,
+    scratch: &mut PathScratch,
+    from: (i32, i32),
+    to: (i32, i32),
+    need: u8,
+    out: &mut Vec<(i32, i32)>,
+) -> bool {
+    out.clear();
+    if terrain.segment_clear(from.0, from.1, to.0, to.1, need) {
+        out.push(to);
+        return true;
+    }
+    let t = WALK_TILE;
+    let (w, h) = (terrain.width, terrain.height);
+    let n = (w * h) as usize;
+    if scratch.g.len() != n {
+        scratch.g = vec![0; n];
+        scratch.parent = vec![0; n];
+        scratch.stamp = vec![0; n];
+        scratch.closed = vec![0; n];
+        scratch.generation = 0;
+    }
+    scratch.generation = scratch.generation.wrapping_add(1);
+    if scratch.generation == 0 {
+        scratch.stamp.iter_mut().for_each(|s| *s = 0);
+        scratch.closed.iter_mut().for_each(|s| *s = 0);
+        scratch.generation = 1;
+    }
+    scratch.searches += 1;
+    let gen_ = scratch.generation;
+    let Some(start) = terrain.nearest_passable(from.0.div_euclid(t), from.1.div_euclid(t), need, 4)
+    else {
+        return false;
+    };
+    let goal_raw = (to.0.div_euclid(t), to.1.div_euclid(t));
+    let goal = terrain
+        .nearest_passable(goal_raw.0, goal_raw.1, need, 8)
+        .unwrap_or(goal_raw);
+    let idx = |x: i32, y: i32| (y * w + x) as u32;
+    let s = idx(start.0, start.1);
+    scratch.heap.clear();
+    scratch.g[s as usize] = 0;
+    scratch.stamp[s as usize] = gen_;
+    scratch.parent[s as usize] = s;
+    scratch
+        .heap
+        .push(Reverse((octile(start.0, start.1, goal.0, goal.1), s)));
+    let mut best = (octile(start.0, start.1, goal.0, goal.1), s);
+    let mut reached = None;
+    while let Some(Reverse((_, cur))) = scratch.heap.pop() {
+        let ci = cur as usize;
+        if scratch.closed[ci] == gen_ {
+            continue;
+        }
+        scratch.closed[ci] = gen_;
+        let (cx, cy) = ((cur as i32) % w, (cur as i32) / w);
+        if (cx, cy) == goal {
+            reached = Some(cur);
+            break;
+        }
+        let hcur = octile(cx, cy, goal.0, goal.1);
+        if hcur < best.0 {
+            best = (hcur, cur);
+        }
+        let gc = scratch.g[ci];
+        for (dx, dy) in NEIGHBOURS {
+            let (nx, ny) = (cx + dx, cy + dy);
+            if !terrain.passable(nx, ny, need) {
+                continue;
+            }
+            if dx != 0
+                && dy != 0
+                && !(terrain.passable(cx + dx, cy, need) && terrain.passable(cx, cy + dy, need))
+            {
+                continue; // no corner cutting
+            }
+            let ni = idx(nx, ny) as usize;
+            let ng = gc + if dx != 0 && dy != 0 { 14 } else { 10 };
+            if scratch.stamp[ni] != gen_ || ng < scratch.g[ni] {
+                scratch.stamp[ni] = gen_;
+                scratch.g[ni] = ng;
+                scratch.parent[ni] = cur;
+                scratch
+                    .heap
+                    .push(Reverse((ng + octile(nx, ny, goal.0, goal.1), ni as u32)));
+            }
+        }
+    }
+    let end = reached.unwrap_or(best.1);
+    if end == s && reached.is_none() {
+        return false;
+    }
+    // Walk back to the start.
+    scratch.tiles.clear();
+    let mut c = end;
+    loop {
+        scratch.tiles.push(c);
+        let p = scratch.parent[c as usize];
+        if p == c {
+            break;
+        }
+        c = p;
+    }
+    scratch.tiles.reverse();
+    let centre = |i: u32| (((i as i32) % w) * t + t / 2, ((i as i32) / w) * t + t / 2);
+    let last = if reached.is_some() && goal == goal_raw {
+        to
+    } else {
+        centre(end)
+    };
+    // String pulling: from the current anchor, jump to the farthest waypoint in sight.
+    let mut anchor = from;
+    let mut i = 0;
+    let k = scratch.tiles.len();
+    while i < k {
+        let mut j = k - 1;
+        let point = |j: usize| {
+            if j == k - 1 {
+                last
+            } else {
+                centre(scratch.tiles[j])
+            }
+        };
+        while j > i && !terrain.segment_clear(anchor.0, anchor.1, point(j).0, point(j).1, need) {
+            j -= 1;
+        }
+        let p = point(j);
+        out.push(p);
+        anchor = p;
+        i = j + 1;
+    }
+    true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::game::{MapInfo, UnitType};
+
+    /// A 400 × 240 px map with a wall at x 192..207 across all rows but a gap at y 96..143.
+    fn wall_with_gap() -> MapInfo {
+        let mut m = MapInfo::open("t", 400, 240);
+        for ty in 0..30 {
+            if !(12..18).contains(&ty) {
+                m.walk.set(24, ty, false);
+                m.walk.set(25, ty, false);
+            }
+        }
+        m
+    }
+
+    #[test]
+    fn clearance_of_common_units() {
+        assert_eq!(clearance_needed(UnitType::ProtossDragoon.data()), 3);
+        assert_eq!(clearance_needed(UnitType::ZergZergling.data()), 3);
+        let m = wall_with_gap();
+        let t = Terrain::new(&m);
+        assert_eq!(t.clearance(24, 0), 0);
+        assert_eq!(t.clearance(23, 5), 1);
+        assert_eq!(t.clearance(20, 5), 4); // 4 tiles from the wall, 6 from the top edge
+        assert_eq!(t.clearance(10, 15), 11);
+    }
+
+    #[test]
+    fn routes_through_the_gap() {
+        let m = wall_with_gap();
+        let t = Terrain::new(&m);
+        let need = clearance_needed(UnitType::ProtossDragoon.data());
+        let mut s = PathScratch::default();
+        let mut out = Vec::new();
+        assert!(!t.segment_clear(100, 30, 300, 30, need));
+        assert!(plan(&t, &mut s, (100, 30), (300, 30), need, &mut out));
+        assert_eq!(*out.last().unwrap(), (300, 30));
+        assert!(out.len() >= 2 && out.len() <= 4, "{out:?}");
+        // Every leg is walkable and one waypoint lies in the gap.
+        let mut a = (100, 30);
+        for &p in &out {
+            assert!(t.segment_clear(a.0, a.1, p.0, p.1, need), "{a:?} → {p:?}");
+            a = p;
+        }
+        // The leg that crosses the wall's x = 200 does so inside the gap.
+        let mut a = (100, 30);
+        let mut crossed = false;
+        for &p in &out {
+            if a.0 < 200 && p.0 >= 200 {
+                let y = a.1 + (p.1 - a.1) * (200 - a.0) / (p.0 - a.0);
+                assert!((96..=143).contains(&y), "crosses at y = {y}: {out:?}");
+                crossed = true;
+            }
+            a = p;
+        }
+        assert!(crossed, "{out:?}");
+        // A clear line needs no search.
+        let before = s.searches;
+        assert!(plan(&t, &mut s, (100, 30), (150, 200), need, &mut out));
+        assert_eq!((out.as_slice(), s.searches), (&[(150, 200)][..], before));
+    }
+
+    #[test]
+    fn closed_wall_gives_the_nearest_reachable_point() {
+        let mut m = MapInfo::open("t", 400, 240);
+        for ty in 0..30 {
+            m.walk.set(24, ty, false);
+        }
+        let t = Terrain::new(&m);
+        let mut s = PathScratch::default();
+        let mut out = Vec::new();
+        assert!(plan(&t, &mut s, (100, 120), (300, 120), 3, &mut out));
+        let p = *out.last().unwrap();
+        assert!(p.0 < 192 && p.0 > 150, "{out:?}");
+    }
+}

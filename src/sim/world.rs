@@ -1,0 +1,915 @@
+//! The world of the emulator: units in fixed point, orders, movement, collision, combat,
+//! one frame at a time. Everything is integer arithmetic on 1/256 px positions and speeds
+//! and the only chance (weapon cooldown jitter) comes from a seeded PCG stream, so a rerun
+//! with the same seed and commands is bit-identical.
+//!
+//! Units are updated one after the other in slot order each frame, as BW does; a unit sees
+//! the units updated before it at their new positions.
+
+use super::combat::{hit_damage, jittered_cooldown};
+use super::direction::{
+    cos65536, direction_delta, direction_of, sin65536, to_radians, turn_towards,
+};
+use super::grid::{CELL, SpatialGrid};
+use super::pathing::{PathScratch, Terrain, clearance_needed, plan};
+use crate::game::{
+    Command, MapInfo, Observation, Order, PlayerId, Position, Race, Rect, Score, Splash, UnitId,
+    UnitState, UnitType, UnitTypeData, approx_distance, box_distance,
+};
+use rand::SeedableRng;
+use rand_pcg::Pcg32;
+use std::sync::Arc;
+
+/// Extra reach of attack-move target acquisition beyond weapon range, pixels (our choice:
+/// BW's per-type "target acquisition range" is not in bw_units.md; 2 build tiles).
+pub const ACQUISITION_MARGIN: i32 = 64;
+/// How far beyond its acquisition range an attack-moving unit chases a target before it
+/// gives up and resumes its walk, pixels.
+pub const CHASE_LEASH: i32 = 96;
+/// Facing tolerance before a weapon fires, 1/256 circle (BWAPI's weapon attack angle 16,
+/// about 22.5°).
+pub const ATTACK_ANGLE: i32 = 16;
+/// Units with acceleration 1 turn in place while they face more than this far (1/256
+/// circle, 45°) from their direction of travel, and walk at top speed otherwise.
+pub const WALK_ANGLE: i32 = 32;
+/// Protoss shield regeneration, 1/256 shield point per frame.
+pub const SHIELD_REGEN_256: i32 = 7;
+/// Zerg hit point regeneration, 1/256 hp per frame.
+pub const ZERG_REGEN_256: i32 = 4;
+/// A goal that moved farther than this from where a path was planned to triggers a
+/// replan, pixels.
+const REPLAN_DISTANCE: i32 = 32;
+/// Frames without progress after which a unit replans (pushed off its path by others).
+const STUCK_FRAMES: u16 = 12;
+
+/// One unit of the emulator (internal representation, fixed point).
+#[derive(Clone, Debug)]
+pub(crate) struct Unit {
+    pub id: UnitId,
+    pub ty: UnitType,
+    pub d: &'static UnitTypeData,
+    pub player: PlayerId,
+    pub alive: bool,
+    /// Centre, 1/256 px.
+    pub x: i32,
+    pub y: i32,
+    /// Facing, 1/256 circle (0 = east, clockwise).
+    pub heading: i32,
+    /// Current speed along the heading, 1/256 px per frame.
+    pub speed: i32,
+    /// Displacement of the last frame, 1/256 px.
+    pub vx: i32,
+    pub vy: i32,
+    /// Hit points and shields, 1/256.
+    pub hp: i32,
+    pub shields: i32,
+    /// Frames until the weapon is ready.
+    pub cooldown: i32,
+    /// Frames of attack animation left before the damage is applied (0: not attacking).
+    pub anim: i32,
+    pub anim_target: UnitId,
+    /// Whether the next attack is a repeated one (shorter animation).
+    pub streak: bool,
+    pub order: Order,
+    /// Target of an `Attack` order.
+    pub order_target: Option<UnitId>,
+    /// Goal of a `Move` / `AttackMove` order, pixels.
+    pub order_pos: Option<(i32, i32)>,
+    /// Target the unit acquired by itself (idle or attack-moving).
+    pub auto_target: Option<UnitId>,
+    /// Last unit that damaged this one, and when.
+    pub attacked_by: Option<(UnitId, u32)>,
+    /// Waypoints (pixels) toward `path_goal`, next one at `path_i`.
+    pub path: Vec<(i32, i32)>,
+    pub path_i: usize,
+    pub path_goal: Option<(i32, i32)>,
+    pub stuck: u16,
+    /// Walk-tile clearance the unit's box needs (see `pathing::clearance_needed`).
+    pub need: u8,
+}
+
+impl Unit {
+    pub fn px(&self) -> (i32, i32) {
+        (self.x >> 8, self.y >> 8)
+    }
+    pub fn bbox(&self) -> Rect {
+        let (x, y) = self.px();
+        Rect::unit_box(self.ty, x, y)
+    }
+    fn range(&self) -> i32 {
+        self.d.weapon.map_or(0, |w| w.max_range)
+    }
+    /// Whether this unit's weapon can hit `other`.
+    fn can_hit(&self, other: &Unit) -> bool {
+        match self.d.weapon {
+            Some(w) => !other.d.flyer || w.hits_air,
+            None => false,
+        }
+    }
+}
+
+/// What a unit's order asks of its legs this frame.
+#[derive(Clone, Copy, Debug)]
+enum Legs {
+    /// Stand (units with acceleration slide to a halt).
+    Stay,
+    /// Stand and turn toward a direction (1/256 circle).
+    Face(i32),
+    /// Walk toward a pixel point; `arrive` ends the order there (and brakes before it).
+    Goto { x: i32, y: i32, arrive: bool },
+}
+
+/// Statistics of a world, for reports and tests.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct WorldStats {
+    /// Commands dropped because the unit is dead, unknown or another player's.
+    pub ignored_commands: u64,
+    /// A* searches run (straight lines that were clear need none).
+    pub path_searches: u64,
+}
+
+/// The running world: units, terrain, the random stream, scores.
+#[derive(Clone, Debug)]
+pub struct World {
+    frame: u32,
+    map: Arc<MapInfo>,
+    terrain: Arc<Terrain>,
+    pub(crate) units: Vec<Unit>,
+    rng: Pcg32,
+    grid: SpatialGrid,
+    scratch: PathScratch,
+    score: [Score; 2],
+    ignored_commands: u64,
+    /// Players that see the whole map (the scenario's computer side, usually).
+    full_vision: [bool; 2],
+}
+
+impl World {
+    /// An empty world on `map` (with its prepared `terrain`), cooldown jitter seeded by `seed`.
+    pub fn new(map: Arc<MapInfo>, terrain: Arc<Terrain>, seed: u64) -> World {
+        World {
+            frame: 0,
+            grid: SpatialGrid::new(map.width, map.height),
+            map,
+            terrain,
+            units: Vec::new(),
+            rng: Pcg32::seed_from_u64(seed),
+            scratch: PathScratch::default(),
+            score: [Score::default(); 2],
+            ignored_commands: 0,
+            full_vision: [false; 2],
+        }
+    }
+
+    /// An open world of `width × height` pixels (tests, benchmarks).
+    pub fn open(width: u32, height: u32, seed: u64) -> World {
+        let map = Arc::new(MapInfo::open("open", width, height));
+        let terrain = Arc::new(Terrain::new(&map));
+        World::new(map, terrain, seed)
+    }
+
+    pub fn frame(&self) -> u32 {
+        self.frame
+    }
+    pub fn map(&self) -> &Arc<MapInfo> {
+        &self.map
+    }
+    pub fn score(&self, p: PlayerId) -> Score {
+        self.score[p as usize & 1]
+    }
+    pub fn set_full_vision(&mut self, p: PlayerId, on: bool) {
+        self.full_vision[p as usize & 1] = on;
+    }
+    pub fn stats(&self) -> WorldStats {
+        WorldStats {
+            ignored_commands: self.ignored_commands,
+            path_searches: self.scratch.searches,
+        }
+    }
+
+    /// Living units of player `p`.
+    pub fn alive_count(&self, p: PlayerId) -> usize {
+        self.units
+            .iter()
+            .filter(|u| u.alive && u.player == p)
+            .count()
+    }
+
+    /// Living units of player `p` whose centre lies in `r`.
+    pub fn count_in(&self, p: PlayerId, r: &Rect) -> usize {
+        self.units
+            .iter()
+            .filter(|u| {
+                u.alive && u.player == p && {
+                    let (x, y) = u.px();
+                    r.contains(x, y)
+                }
+            })
+            .count()
+    }
+
+    /// The state of a unit (alive or dead) as its owner sees it; None for an unknown id.
+    pub fn unit(&self, id: UnitId) -> Option<UnitState> {
+        self.slot(id).map(|i| self.state_of(&self.units[i]))
+    }
+
+    fn slot(&self, id: UnitId) -> Option<usize> {
+        let i = (id as usize).checked_sub(1)?;
+        (i < self.units.len()).then_some(i)
+    }
+
+    fn alive_slot(&self, id: UnitId) -> Option<usize> {
+        self.slot(id).filter(|&i| self.units[i].alive)
+    }
+
+    /// Whether a unit of type `t` fits at pixel (x, y): walkable terrain under its box
+    /// (ground units) and no overlap with a living ground unit.
+    pub fn fits(&self, t: UnitType, x: i32, y: i32) -> bool {
+        let d = t.data();
+        let b = Rect::unit_box(t, x, y);
+        if b.left < 0
+            || b.top < 0
+            || b.right >= self.map.width as i32
+            || b.bottom >= self.map.height as i32
+        {
+            return false;
+        }
+        if d.flyer {
+            return true;
+        }
+        self.map.walk.rect_walkable(&b)
+            && !self
+                .units
+                .iter()
+                .any(|u| u.alive && !u.d.flyer && u.bbox().intersects(&b))
+    }
+
+    /// Places a new unit of `t` for `p` at the free spot nearest pixel (x, y) (searching
+    /// outward in 8 px rings up to 512 px); its id, or None when nothing fits.
+    pub fn spawn(&mut self, p: PlayerId, t: UnitType, x: i32, y: i32) -> Option<UnitId> {
+        let (fx, fy) = self.free_spot(t, x, y)?;
+        let d = t.data();
+        let id = self.units.len() as UnitId + 1;
+        self.units.push(Unit {
+            id,
+            ty: t,
+            d,
+            player: p,
+            alive: true,
+            x: fx * 256 + 128,
+            y: fy * 256 + 128,
+            heading: if p == 0 { 0 } else { 128 },
+            speed: 0,
+            vx: 0,
+            vy: 0,
+            hp: d.hp * 256,
+            shields: d.shields * 256,
+            cooldown: 0,
+            anim: 0,
+            anim_target: 0,
+            streak: false,
+            order: Order::Idle,
+            order_target: None,
+            order_pos: None,
+            auto_target: None,
+            attacked_by: None,
+            path: Vec::new(),
+            path_i: 0,
+            path_goal: None,
+            stuck: 0,
+            need: clearance_needed(d),
+        });
+        Some(id)
+    }
+
+    fn free_spot(&self, t: UnitType, x: i32, y: i32) -> Option<(i32, i32)> {
+        if self.fits(t, x, y) {
+            return Some((x, y));
+        }
+        for r in 1..=64 {
+            let s = r * 8;
+            let mut best: Option<(i32, i32, i64)> = None;
+            for k in -r..=r {
+                for (dx, dy) in [(k * 8, -s), (k * 8, s), (-s, k * 8), (s, k * 8)] {
+                    if self.fits(t, x + dx, y + dy) {
+                        let dist = (dx as i64).pow(2) + (dy as i64).pow(2);
+                        if best.is_none_or(|b| dist < b.2) {
+                            best = Some((x + dx, y + dy, dist));
+                        }
+                    }
+                }
+            }
+            if let Some((bx, by, _)) = best {
+                return Some((bx, by));
+            }
+        }
+        None
+    }
+
+    /// Applies one command of player `p`; commands for dead, unknown or foreign units are
+    /// ignored and counted. A new order cancels an attack animation in progress (the shot
+    /// is lost, as in BW).
+    pub fn apply(&mut self, p: PlayerId, c: &Command) {
+        let Some(i) = self
+            .alive_slot(c.unit())
+            .filter(|&i| self.units[i].player == p)
+        else {
+            self.ignored_commands += 1;
+            return;
+        };
+        if let Command::Attack { target, .. } = *c
+            && self.alive_slot(target).is_none()
+        {
+            self.ignored_commands += 1;
+            return;
+        }
+        let (w, h) = (self.map.width as i32 - 1, self.map.height as i32 - 1);
+        let u = &mut self.units[i];
+        if u.d.building && !matches!(c, Command::Attack { .. } | Command::Stop { .. }) {
+            self.ignored_commands += 1;
+            return;
+        }
+        u.anim = 0;
+        u.streak = false;
+        u.auto_target = None;
+        u.order_target = None;
+        u.order_pos = None;
+        u.path_goal = None;
+        match *c {
+            Command::Move { x, y, .. } => {
+                u.order = Order::Move;
+                u.order_pos = Some((x.clamp(0, w), y.clamp(0, h)));
+            }
+            Command::AttackMove { x, y, .. } => {
+                u.order = Order::AttackMove;
+                u.order_pos = Some((x.clamp(0, w), y.clamp(0, h)));
+            }
+            Command::Attack { target, .. } => {
+                u.order = Order::AttackUnit;
+                u.order_target = Some(target);
+            }
+            Command::Stop { .. } => u.order = Order::Idle,
+        }
+    }
+
+    /// Advances one frame: applies both players' commands, then updates every unit.
+    pub fn step(&mut self, commands: [&[Command]; 2]) {
+        for (p, cs) in commands.iter().enumerate() {
+            for c in cs.iter() {
+                self.apply(p as PlayerId, c);
+            }
+        }
+        self.grid.clear();
+        for (i, u) in self.units.iter().enumerate() {
+            if u.alive {
+                let (x, y) = u.px();
+                self.grid.insert(i as u32, x, y);
+            }
+        }
+        for i in 0..self.units.len() {
+            if self.units[i].alive {
+                self.update(i);
+            }
+        }
+        self.frame += 1;
+    }
+
+    fn update(&mut self, i: usize) {
+        let u = &mut self.units[i];
+        // Regeneration (shields for Protoss, hit points for Zerg), 1/256 per frame.
+        if u.d.shields > 0 {
+            u.shields = (u.shields + SHIELD_REGEN_256).min(u.d.shields * 256);
+        }
+        if u.d.race == Race::Zerg {
+            u.hp = (u.hp + ZERG_REGEN_256).min(u.d.hp * 256);
+        }
+        if u.cooldown > 0 {
+            u.cooldown -= 1;
+        }
+        if u.anim > 0 {
+            u.anim -= 1;
+            let t = u.anim_target;
+            if u.anim == 0 {
+                self.fire(i, t);
+            }
+            self.move_unit(i, Legs::Stay);
+            return;
+        }
+        let legs = self.decide(i);
+        self.move_unit(i, legs);
+    }
+
+    /// The target a unit keeps or acquires: its current one while alive and within
+    /// `keep` px, else the best enemy within `reach` px (enemies that can shoot back
+    /// first, then the nearest, then the lowest id).
+    fn keep_or_acquire(&mut self, i: usize, reach: i32, keep: i32) -> Option<usize> {
+        let me = &self.units[i];
+        let mb = me.bbox();
+        if let Some(t) = me.auto_target.and_then(|t| self.alive_slot(t)) {
+            let o = &self.units[t];
+            if me.can_hit(o) && box_distance(&mb, &o.bbox()) <= keep {
+                return Some(t);
+            }
+        }
+        let margin = reach + 32;
+        let mut best: Option<(bool, i32, UnitId, usize)> = None;
+        self.grid.for_each_in(
+            mb.left - margin,
+            mb.top - margin,
+            mb.right + margin,
+            mb.bottom + margin,
+            |s| {
+                let o = &self.units[s as usize];
+                if !o.alive || o.player == me.player || !me.can_hit(o) {
+                    return;
+                }
+                let d = box_distance(&mb, &o.bbox());
+                if d > reach {
+                    return;
+                }
+                let key = (!o.can_hit(me), d, o.id, s as usize);
+                if best.is_none_or(|b| (key.0, key.1, key.2) < (b.0, b.1, b.2)) {
+                    best = Some(key);
+                }
+            },
+        );
+        let found = best.map(|b| b.3);
+        self.units[i].auto_target = found.map(|t| self.units[t].id);
+        found
+    }
+
+    /// The attacker that hit unit `i` in the last two frames, if it is alive and hittable.
+    fn recent_attacker(&self, i: usize) -> Option<usize> {
+        let u = &self.units[i];
+        let (a, f) = u.attacked_by?;
+        let s = self.alive_slot(a)?;
+        (self.frame.saturating_sub(f) <= 2 && u.can_hit(&self.units[s])).then_some(s)
+    }
+
+    fn decide(&mut self, i: usize) -> Legs {
+        let u = &self.units[i];
+        match u.order {
+            Order::Idle => {
+                if u.d.weapon.is_none() {
+                    return Legs::Stay;
+                }
+                let range = u.range();
+                if let Some(t) = self.keep_or_acquire(i, range, range) {
+                    return self.engage(i, t, false);
+                }
+                // Fight back: an idle unit hit from out of range attacks its attacker
+                // (buildings cannot chase and do not).
+                if let Some(a) = self.recent_attacker(i)
+                    && !self.units[i].d.building
+                {
+                    let id = self.units[a].id;
+                    let u = &mut self.units[i];
+                    u.order = Order::AttackUnit;
+                    u.order_target = Some(id);
+                    return self.engage(i, a, true);
+                }
+                Legs::Stay
+            }
+            Order::Move => match u.order_pos {
+                Some((x, y)) => Legs::Goto { x, y, arrive: true },
+                None => Legs::Stay,
+            },
+            Order::AttackMove => {
+                if u.d.weapon.is_some() {
+                    let reach = (u.range() + ACQUISITION_MARGIN).min(u.d.sight.max(u.range()));
+                    if let Some(t) = self.keep_or_acquire(i, reach, reach + CHASE_LEASH) {
+                        return self.engage(i, t, true);
+                    }
+                    if let Some(a) = self.recent_attacker(i) {
+                        self.units[i].auto_target = Some(self.units[a].id);
+                        return self.engage(i, a, true);
+                    }
+                }
+                match self.units[i].order_pos {
+                    Some((x, y)) => Legs::Goto { x, y, arrive: true },
+                    None => Legs::Stay,
+                }
+            }
+            Order::AttackUnit => {
+                let t = u.order_target.and_then(|t| self.alive_slot(t));
+                match t {
+                    Some(t) if u.can_hit(&self.units[t]) => self.engage(i, t, true),
+                    _ => {
+                        let u = &mut self.units[i];
+                        u.order = Order::Idle;
+                        u.order_target = None;
+                        Legs::Stay
+                    }
+                }
+            }
+        }
+    }
+
+    /// Attacks target slot `t`: fire when in range, facing it and the weapon is ready;
+    /// otherwise chase it (when `chase`) or let it go.
+    fn engage(&mut self, i: usize, t: usize, chase: bool) -> Legs {
+        let (tx, ty) = self.units[t].px();
+        let tb = self.units[t].bbox();
+        let tid = self.units[t].id;
+        let u = &mut self.units[i];
+        let w = u.d.weapon.expect("engage needs a weapon");
+        let d = box_distance(&u.bbox(), &tb);
+        if d <= w.max_range && d >= w.min_range {
+            let (ux, uy) = u.px();
+            let dir = direction_of((tx - ux) as i64, (ty - uy) as i64);
+            if u.cooldown == 0 && direction_delta(u.heading, dir).abs() <= ATTACK_ANGLE {
+                u.anim = if u.streak {
+                    u.d.attack_frames_repeat
+                } else {
+                    u.d.attack_frames_first
+                }
+                .max(1);
+                u.anim_target = tid;
+            }
+            Legs::Face(dir)
+        } else if chase && !u.d.building {
+            u.streak = false;
+            Legs::Goto {
+                x: tx,
+                y: ty,
+                arrive: false,
+            }
+        } else {
+            u.auto_target = None;
+            Legs::Stay
+        }
+    }
+
+    /// The weapon of slot `i` fires at unit `target` (the end of the attack animation).
+    /// Simplifications: no projectile travel time (damage lands at once); radial splash
+    /// (Archon, Firebat) uses BW's 100/50/25 % radii once per attack; line splash
+    /// (Lurker) and bounces (Mutalisk) hit the main target only.
+    fn fire(&mut self, i: usize, target: UnitId) {
+        let Some(t) = self.alive_slot(target) else {
+            self.units[i].streak = false;
+            return;
+        };
+        let d = self.units[i].d;
+        let Some(w) = d.weapon else { return };
+        for _ in 0..d.hits.max(1) {
+            if !self.units[t].alive {
+                break;
+            }
+            self.damage(i, t, w.damage * 256);
+        }
+        let radii = match w.splash {
+            Splash::Radial {
+                inner,
+                medium,
+                outer,
+            } => Some((inner, medium, outer, false)),
+            Splash::EnemyRadial {
+                inner,
+                medium,
+                outer,
+            } => Some((inner, medium, outer, true)),
+            _ => None,
+        };
+        if let Some((inner, medium, outer, enemy_only)) = radii {
+            let (cx, cy) = self.units[t].px();
+            let me = self.units[i].player;
+            for s in 0..self.units.len() {
+                let o = &self.units[s];
+                if s == i || s == t || !o.alive || (enemy_only && o.player == me) {
+                    continue;
+                }
+                let (ox, oy) = o.px();
+                let dist = approx_distance(ox - cx, oy - cy);
+                let share = if dist <= inner {
+                    256
+                } else if dist <= medium {
+                    128
+                } else if dist <= outer {
+                    64
+                } else {
+                    continue;
+                };
+                self.damage(i, s, w.damage * share);
+            }
+        }
+        let rng = &mut self.rng;
+        let u = &mut self.units[i];
+        u.cooldown = jittered_cooldown(w.cooldown, rng);
+        u.streak = true;
+    }
+
+    /// One hit of `damage_256` from slot `a` on slot `t`; deaths update the scores.
+    fn damage(&mut self, a: usize, t: usize, damage_256: i32) {
+        let w = self.units[a].d.weapon.expect("damage needs a weapon");
+        let (aid, ap) = (self.units[a].id, self.units[a].player);
+        let frame = self.frame;
+        let v = &mut self.units[t];
+        let o = hit_damage(damage_256, w.damage_type, v.d.size, v.d.armor, v.shields);
+        v.shields -= o.shield_damage;
+        v.hp -= o.hp_damage;
+        v.attacked_by = Some((aid, frame));
+        if v.hp <= 0 {
+            v.hp = 0;
+            v.alive = false;
+            v.anim = 0;
+            let vp = v.player;
+            if vp != ap {
+                self.score[ap as usize & 1].kills += 1;
+            }
+            self.score[vp as usize & 1].losses += 1;
+        }
+    }
+
+    /// Moves slot `i` one frame: turning, acceleration, path following, collisions.
+    fn move_unit(&mut self, i: usize, legs: Legs) {
+        let terrain = Arc::clone(&self.terrain);
+        let u = &self.units[i];
+        if u.d.building || u.d.top_speed_256 == 0 {
+            if let Legs::Face(dir) = legs {
+                let rate = (u.d.turn_rate / 2).max(1);
+                let u = &mut self.units[i];
+                u.heading = turn_towards(u.heading, dir, rate);
+            }
+            return;
+        }
+        // BW halves the turn rate for most movement types (DESIGN.md): 40 → 20/256 circle
+        // (28°) per frame. Simplification: halved for every unit type.
+        let rate = (u.d.turn_rate / 2).max(1);
+        let accel = u.d.acceleration.max(1);
+        let top = u.d.top_speed_256;
+        let flingy = accel > 1;
+        let mut step_limit = i32::MAX;
+        let mut arrived = false;
+        let target_dir = match legs {
+            Legs::Stay | Legs::Face(_) => None,
+            Legs::Goto { x, y, arrive } => {
+                let (wx, wy, last) = self.waypoint(i, &terrain, (x, y));
+                let u = &self.units[i];
+                let (dx, dy) = (wx * 256 + 128 - u.x, wy * 256 + 128 - u.y);
+                let dist = approx_distance(dx, dy);
+                if last && arrive && dist <= u.speed.max(accel).max(256) {
+                    arrived = true;
+                }
+                if last && arrive {
+                    step_limit = dist;
+                }
+                if dist == 0 {
+                    None
+                } else {
+                    Some((direction_of(dx as i64, dy as i64), dist, last && arrive))
+                }
+            }
+        };
+        let u = &mut self.units[i];
+        if arrived {
+            // Arrival: the order is done (units with acceleration slide to a halt).
+            u.order = Order::Idle;
+            u.order_pos = None;
+        }
+        match (legs, target_dir) {
+            (Legs::Face(dir), _) => {
+                u.heading = turn_towards(u.heading, dir, rate);
+                u.speed = if flingy { (u.speed - accel).max(0) } else { 0 };
+            }
+            (_, Some((dir, dist, braking))) => {
+                u.heading = turn_towards(u.heading, dir, rate);
+                if flingy {
+                    // Accelerate to top speed; brake when the goal is within the distance
+                    // needed to stop (v² / 2a, 1/256 px), keeping at least one step of
+                    // acceleration so the unit creeps in.
+                    let brake = (u.speed as i64 * u.speed as i64) / (2 * accel as i64);
+                    if braking && dist as i64 <= brake {
+                        u.speed = (u.speed - accel).max(accel);
+                    } else {
+                        u.speed = (u.speed + accel).min(top);
+                    }
+                } else {
+                    u.speed = if direction_delta(u.heading, dir).abs() > WALK_ANGLE {
+                        0
+                    } else {
+                        top
+                    };
+                }
+            }
+            _ => {
+                u.speed = if flingy { (u.speed - accel).max(0) } else { 0 };
+            }
+        }
+        let step = u.speed.min(step_limit);
+        if step == 0 {
+            u.vx = 0;
+            u.vy = 0;
+            return;
+        }
+        let dx = (step as i64 * cos65536(u.heading) as i64 / 65536) as i32;
+        let dy = (step as i64 * sin65536(u.heading) as i64 / 65536) as i32;
+        let moved = self.try_move(i, dx, dy);
+        let u = &mut self.units[i];
+        if !moved {
+            u.vx = 0;
+            u.vy = 0;
+            if u.d.acceleration > 1 {
+                u.speed /= 2; // bumping into something costs momentum
+            }
+            u.stuck = u.stuck.saturating_add(1);
+        } else {
+            u.stuck = 0;
+        }
+    }
+
+    /// The next waypoint toward pixel goal `g` (planning or replanning the path when the
+    /// straight line is blocked) and whether it is the goal itself.
+    fn waypoint(&mut self, i: usize, terrain: &Terrain, g: (i32, i32)) -> (i32, i32, bool) {
+        let u = &self.units[i];
+        let from = u.px();
+        if u.d.flyer || terrain.segment_clear(from.0, from.1, g.0, g.1, u.need) {
+            let u = &mut self.units[i];
+            u.path.clear();
+            u.path_goal = None;
+            return (g.0, g.1, true);
+        }
+        let replan = match u.path_goal {
+            None => true,
+            Some(pg) => {
+                approx_distance(pg.0 - g.0, pg.1 - g.1) > REPLAN_DISTANCE
+                    || u.stuck >= STUCK_FRAMES
+                    || u.path_i >= u.path.len()
+            }
+        };
+        if replan {
+            let need = u.need;
+            let mut path = std::mem::take(&mut self.units[i].path);
+            plan(terrain, &mut self.scratch, from, g, need, &mut path);
+            let u = &mut self.units[i];
+            u.path = path;
+            u.path_i = 0;
+            u.path_goal = Some(g);
+            u.stuck = 0;
+        }
+        let u = &mut self.units[i];
+        // Advance past waypoints reached (within 6 px) or already in sight of the next.
+        while u.path_i + 1 < u.path.len() {
+            let (wx, wy) = u.path[u.path_i];
+            let near = approx_distance(wx - from.0, wy - from.1) <= 6;
+            let (nx, ny) = u.path[u.path_i + 1];
+            if near || terrain.segment_clear(from.0, from.1, nx, ny, u.need) {
+                u.path_i += 1;
+            } else {
+                break;
+            }
+        }
+        match u.path.get(u.path_i) {
+            Some(&(wx, wy)) if u.path_i + 1 < u.path.len() => (wx, wy, false),
+            // The last waypoint may be the reachable point nearest an unreachable goal.
+            Some(&(wx, wy)) => (wx, wy, true),
+            None => (g.0, g.1, true),
+        }
+    }
+
+    /// Whether the box of slot `i` moved by (dx, dy) (1/256 px) is free of terrain and
+    /// other ground units. Units already overlapping (spawned on top of each other) may
+    /// separate.
+    fn blocked(&self, i: usize, dx: i32, dy: i32) -> bool {
+        let u = &self.units[i];
+        let (nx, ny) = ((u.x + dx) >> 8, (u.y + dy) >> 8);
+        let nb = Rect::unit_box(u.ty, nx, ny);
+        if nb.left < 0
+            || nb.top < 0
+            || nb.right >= self.map.width as i32
+            || nb.bottom >= self.map.height as i32
+        {
+            return true;
+        }
+        if u.d.flyer {
+            return false;
+        }
+        let t = crate::game::WALK_TILE;
+        if !self
+            .terrain
+            .passable(nx.div_euclid(t), ny.div_euclid(t), u.need)
+            && !self.map.walk.rect_walkable(&nb)
+        {
+            return true;
+        }
+        let cb = u.bbox();
+        let m = 24 + CELL / 4;
+        let mut hit = false;
+        self.grid
+            .for_each_in(nb.left - m, nb.top - m, nb.right + m, nb.bottom + m, |s| {
+                let s = s as usize;
+                if hit || s == i {
+                    return;
+                }
+                let o = &self.units[s];
+                if !o.alive || o.d.flyer {
+                    return;
+                }
+                let ob = o.bbox();
+                if ob.intersects(&nb) && !ob.intersects(&cb) {
+                    hit = true;
+                }
+            });
+        hit
+    }
+
+    /// Moves slot `i` by (dx, dy) (1/256 px) if free, else slides along an axis or turns
+    /// 45° either way around the obstacle. Returns whether it moved.
+    fn try_move(&mut self, i: usize, dx: i32, dy: i32) -> bool {
+        let h = self.units[i].heading;
+        let s = self.units[i].speed;
+        let rot = |d: i32| {
+            (
+                (s as i64 * cos65536(h + d) as i64 / 65536) as i32,
+                (s as i64 * sin65536(h + d) as i64 / 65536) as i32,
+            )
+        };
+        let axis = if dx.abs() >= dy.abs() {
+            [(dx, 0), (0, dy)]
+        } else {
+            [(0, dy), (dx, 0)]
+        };
+        let candidates = [(dx, dy), axis[0], axis[1], rot(32), rot(-32)];
+        for (cx, cy) in candidates {
+            if (cx, cy) == (0, 0) || (cx.abs() + cy.abs()) * 4 < dx.abs() + dy.abs() {
+                continue;
+            }
+            if !self.blocked(i, cx, cy) {
+                let u = &mut self.units[i];
+                u.x += cx;
+                u.y += cy;
+                u.vx = cx;
+                u.vy = cy;
+                return true;
+            }
+        }
+        false
+    }
+
+    fn state_of(&self, u: &Unit) -> UnitState {
+        let (x, y) = u.px();
+        let order_target = match u.order {
+            Order::AttackUnit => u.order_target,
+            _ => u.auto_target,
+        };
+        UnitState {
+            id: u.id,
+            unit_type: u.ty,
+            player: u.player,
+            x,
+            y,
+            vx: u.vx as f64 / 256.0,
+            vy: u.vy as f64 / 256.0,
+            angle: to_radians(u.heading),
+            hp: (u.hp + 255) >> 8,
+            shields: u.shields >> 8,
+            cooldown: u.cooldown,
+            attacking: u.anim > 0,
+            order: u.order,
+            order_target,
+            order_position: u.order_pos.map(|(x, y)| Position::new(x, y)),
+            visible: true,
+        }
+    }
+
+    /// Whether any living unit of `p` sees slot `s` (sight range between centres).
+    fn seen_by(&self, p: PlayerId, s: &Unit) -> bool {
+        let (sx, sy) = s.px();
+        self.units.iter().any(|u| {
+            u.alive && u.player == p && {
+                let (x, y) = u.px();
+                approx_distance(x - sx, y - sy) <= u.d.sight
+            }
+        })
+    }
+
+    /// What player `p` sees now, into `out` (its buffers are reused: no allocation once
+    /// they have grown). Own units always; enemies within sight range of an own unit
+    /// (or all of them for a player with full vision).
+    pub fn observe_into(&self, p: PlayerId, out: &mut Observation) {
+        out.frame = self.frame;
+        out.player = p;
+        if !Arc::ptr_eq(&out.map, &self.map) {
+            out.map = Arc::clone(&self.map);
+        }
+        out.own.clear();
+        out.enemies.clear();
+        out.score = self.score(p);
+        for u in &self.units {
+            if !u.alive {
+                continue;
+            }
+            if u.player == p {
+                out.own.push(self.state_of(u));
+            } else if self.full_vision[p as usize & 1] || self.seen_by(p, u) {
+                out.enemies.push(self.state_of(u));
+            }
+        }
+    }
+
+    /// What player `p` sees now (see [`World::observe_into`]).
+    pub fn observe(&self, p: PlayerId) -> Observation {
+        let mut o = Observation::default();
+        self.observe_into(p, &mut o);
+        o
+    }
+}
