@@ -115,6 +115,8 @@ proptest! {
         prop_assert_eq!(m.distance(&a, &b), m.distance(&b, &a));
         prop_assert_eq!(m.distance(&a, &b) == 0, a == b);
         prop_assert!(m.distance(&a, &c) <= m.distance(&a, &b) + m.distance(&b, &c));
+        // The precomputed query agrees with the direct distance.
+        prop_assert_eq!(m.query(&a).distance(&b), m.distance(&a, &b));
     }
 }
 

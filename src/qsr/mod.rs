@@ -29,7 +29,7 @@ pub mod star;
 
 pub use config::{Calculi, Config, ConfigError, QtcConfig};
 pub use health::HealthBins;
-pub use neighbourhood::{Neighbourhood, TupleMetric};
+pub use neighbourhood::{CnQuery, Neighbourhood, TupleMetric};
 pub use perspective::{Layout, Perspective, PerspectiveBuf, PerspectiveError};
 pub use qtc::QtcVariant;
 pub use rcc::{BoxF, Rcc5, Rcc8};

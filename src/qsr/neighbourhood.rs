@@ -135,8 +135,8 @@ impl Neighbourhood {
 #[derive(Clone, Debug, PartialEq)]
 pub struct TupleMetric {
     table: Vec<u8>,
-    /// Offset of each feature's table in `table`.
-    offsets: Vec<u32>,
+    /// Per feature: offset of its table in `table`, and its number of relations.
+    feats: Vec<(u32, u32)>,
     /// Number of relations of each feature.
     cards: Vec<u8>,
     weights: Option<Vec<f32>>,
@@ -146,16 +146,16 @@ impl TupleMetric {
     /// A metric over tuples whose feature i has the neighbourhood `features[i]`.
     pub fn new(features: &[Neighbourhood]) -> Self {
         let mut table = Vec::new();
-        let mut offsets = Vec::with_capacity(features.len());
+        let mut feats = Vec::with_capacity(features.len());
         let mut cards = Vec::with_capacity(features.len());
         for f in features {
-            offsets.push(table.len() as u32);
+            feats.push((table.len() as u32, f.len() as u32));
             cards.push(f.len() as u8);
             table.extend_from_slice(f.table());
         }
         TupleMetric {
             table,
-            offsets,
+            feats,
             cards,
             weights: None,
         }
@@ -167,11 +167,11 @@ impl TupleMetric {
     /// If the number of weights differs from the number of features, or a weight is
     /// negative or not finite.
     pub fn with_weights(mut self, weights: Vec<f32>) -> Result<Self, String> {
-        if weights.len() != self.offsets.len() {
+        if weights.len() != self.feats.len() {
             return Err(format!(
                 "{} weights for {} features",
                 weights.len(),
-                self.offsets.len()
+                self.feats.len()
             ));
         }
         if let Some((i, w)) = weights
@@ -187,12 +187,12 @@ impl TupleMetric {
 
     /// Number of features.
     pub fn len(&self) -> usize {
-        self.offsets.len()
+        self.feats.len()
     }
 
     /// Whether the metric has no features.
     pub fn is_empty(&self) -> bool {
-        self.offsets.is_empty()
+        self.feats.is_empty()
     }
 
     /// Number of relations of each feature.
@@ -202,20 +202,34 @@ impl TupleMetric {
 
     /// Unweighted CN distance: Σ shortest-path length per feature.
     ///
-    /// Both tuples must have [`Self::len`] values, each below its feature's cardinality
-    /// (checked in debug builds; out-of-range values panic on the table read).
+    /// Both tuples must have [`Self::len`] values (extra values are ignored), each below
+    /// its feature's cardinality (checked in debug builds; an out-of-range value reads
+    /// another feature's table, or panics past the end).
     #[inline]
     pub fn distance(&self, a: &[u8], b: &[u8]) -> u32 {
-        debug_assert_eq!(a.len(), self.offsets.len());
-        debug_assert_eq!(b.len(), self.offsets.len());
+        debug_assert_eq!(a.len(), self.feats.len());
+        debug_assert_eq!(b.len(), self.feats.len());
         let mut sum = 0u32;
-        for i in 0..self.offsets.len().min(a.len()).min(b.len()) {
-            let n = self.cards[i] as usize;
-            debug_assert!((a[i] as usize) < n && (b[i] as usize) < n);
-            let idx = self.offsets[i] as usize + a[i] as usize * n + b[i] as usize;
-            sum += self.table[idx] as u32;
+        for ((&(off, n), &x), &y) in self.feats.iter().zip(a).zip(b) {
+            debug_assert!((x as u32) < n && (y as u32) < n);
+            sum += self.table[(off + x as u32 * n + y as u32) as usize] as u32;
         }
         sum
+    }
+
+    /// A query for ranking many candidates against one tuple `a` (the predicted
+    /// action or state): each feature's table row for `a` is copied out once, so each
+    /// candidate costs one read per feature.
+    pub fn query(&self, a: &[u8]) -> CnQuery {
+        debug_assert_eq!(a.len(), self.feats.len());
+        let mut rows = Vec::with_capacity(self.cards.iter().map(|&c| c as usize).sum());
+        let mut offsets = Vec::with_capacity(self.feats.len());
+        for (&(off, n), &x) in self.feats.iter().zip(a) {
+            offsets.push(rows.len() as u32);
+            let start = (off + x as u32 * n) as usize;
+            rows.extend_from_slice(&self.table[start..start + n as usize]);
+        }
+        CnQuery { rows, offsets }
     }
 
     /// Weighted CN distance: Σ wᵢ · shortest-path length (the plain distance when no
@@ -226,10 +240,30 @@ impl TupleMetric {
             return self.distance(a, b) as f32;
         };
         let mut sum = 0f32;
-        for i in 0..self.offsets.len().min(a.len()).min(b.len()) {
-            let n = self.cards[i] as usize;
-            let idx = self.offsets[i] as usize + a[i] as usize * n + b[i] as usize;
-            sum += w[i] * self.table[idx] as f32;
+        for (((&(off, n), &x), &y), &wi) in self.feats.iter().zip(a).zip(b).zip(w) {
+            sum += wi * self.table[(off + x as u32 * n + y as u32) as usize] as f32;
+        }
+        sum
+    }
+}
+
+/// The CN distances from one fixed tuple (see [`TupleMetric::query`]).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct CnQuery {
+    /// Concatenated rows: distances from the fixed tuple's value of each feature.
+    rows: Vec<u8>,
+    /// Offset of each feature's row.
+    offsets: Vec<u32>,
+}
+
+impl CnQuery {
+    /// The CN distance from the fixed tuple to `b` (same contract as
+    /// [`TupleMetric::distance`]).
+    #[inline]
+    pub fn distance(&self, b: &[u8]) -> u32 {
+        let mut sum = 0u32;
+        for (&off, &y) in self.offsets.iter().zip(b) {
+            sum += self.rows[off as usize + y as usize] as u32;
         }
         sum
     }
@@ -262,6 +296,10 @@ mod tests {
         let m = TupleMetric::new(&[Neighbourhood::path(3), Neighbourhood::cycle(4)]);
         assert_eq!(m.distance(&[0, 0], &[2, 3]), 2 + 1);
         assert_eq!(m.distance(&[1, 2], &[1, 2]), 0);
+        let q = m.query(&[0, 0]);
+        assert_eq!(q.distance(&[2, 3]), 3);
+        assert_eq!(q.distance(&[0, 2]), 2);
+        assert_eq!(q.distance(&[0, 0]), 0);
         let w = m.clone().with_weights(vec![0.5, 2.0]).unwrap();
         assert_eq!(w.weighted_distance(&[0, 0], &[2, 3]), 0.5 * 2.0 + 2.0);
         assert!(m.clone().with_weights(vec![1.0]).is_err());
