@@ -112,7 +112,20 @@ fn perspective_layout_slots_and_relations() {
     assert_eq!(p.metric.len(), layout.metric_names.len());
     for (i, (&v, &card)) in p.qsr.iter().zip(&layout.cards).enumerate() {
         assert!(v < card, "{} = {v} ≥ cardinality {card}", layout.names[i]);
+        assert_eq!(
+            layout.value_names[i].len(),
+            card as usize,
+            "{}",
+            layout.names[i]
+        );
     }
+    let star0 = layout
+        .names
+        .iter()
+        .position(|n| n == "enemy0.star")
+        .unwrap();
+    assert_eq!(layout.value_names[star0][4], "same");
+    assert_eq!(layout.value_names[star0][5], "empty");
     // Slot 0 is the nearer enemy (east), slot 1 the southern one.
     assert_eq!(value(&c, &obs, &p, "enemy0.star"), 0); // east: sector [0°, 90°)
     assert_eq!(value(&c, &obs, &p, "enemy1.star"), 1); // south (y down): [90°, 180°)
@@ -205,4 +218,39 @@ fn buffer_is_reused_without_reallocation_and_results_are_repeatable() {
     assert_eq!(m.distance(&buf.qsr, &first), 0);
     Perspective::compute_into(&c, &obs, 105, &mut buf).unwrap();
     assert!(m.distance(&buf.qsr, &first) > 0);
+}
+
+#[test]
+fn qtc_bc_gives_left_right_only_near() {
+    let mut c = cfg();
+    c.qtc.variant = QtcVariant::Bc;
+    c.qtc.bc_distance = 40;
+    let mut me = unit(1, UnitType::ProtossDragoon, 0, 100, 100);
+    me.vy = 2.0; // moving south on screen
+    let near = unit(10, UnitType::ZergHydralisk, 1, 160, 100); // 33 px between boxes
+    let far = unit(11, UnitType::ZergHydralisk, 1, 300, 100);
+    let obs = Observation {
+        frame: 0,
+        player: 0,
+        map: map(),
+        own: vec![me],
+        enemies: vec![far, near],
+        score: Default::default(),
+    };
+    let p = Perspective::compute(&c, &obs, 1).unwrap();
+    let layout = c.layout(&obs.map.regions);
+    let get = |n: &str| p.qsr[layout.names.iter().position(|x| x == n).unwrap()];
+    // Near: facing east, moving south (down on screen) is to the right (+ → 2).
+    assert_eq!(get("enemy0.qtc_q4"), 2);
+    assert_eq!(
+        layout.value_names[layout
+            .names
+            .iter()
+            .position(|x| x == "enemy1.qtc_q4")
+            .unwrap()][3],
+        "far"
+    );
+    assert_eq!(get("enemy1.qtc_q4"), 3); // far: no left/right
+    assert_eq!(get("enemy1.qtc_q5"), 3);
+    assert_eq!(get("enemy2.qtc_q4"), 4); // empty slot
 }

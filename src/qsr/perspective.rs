@@ -41,6 +41,9 @@ pub struct Layout {
     pub cards: Vec<u8>,
     /// Neighbourhood of each categorical feature (for the CN distance).
     pub neighbourhoods: Vec<Neighbourhood>,
+    /// Human-readable name of each value of each categorical feature (`s3`, `ring2`,
+    /// `-`, `medium`, `pp`, `empty`…), for printing learned models.
+    pub value_names: Vec<Vec<String>>,
     /// Metric feature names.
     pub metric_names: Vec<String>,
 }
@@ -55,8 +58,21 @@ impl Layout {
             names: Vec::new(),
             cards: Vec::new(),
             neighbourhoods: Vec::new(),
+            value_names: Vec::new(),
             metric_names: Vec::new(),
         };
+        let empty = |mut v: Vec<String>| {
+            v.push("empty".to_string());
+            v
+        };
+        let signs = || vec!["-".to_string(), "0".to_string(), "+".to_string()];
+        let star_names: Vec<String> = (0..cfg.star.cardinality() as u8)
+            .map(|r| cfg.star.relation_name(r))
+            .collect();
+        let ring_names: Vec<String> = (0..cfg.ring.count).map(|r| format!("ring{r}")).collect();
+        let health_names: Vec<String> = (0..cfg.health.cardinality() as u8)
+            .map(|h| cfg.health.name(h))
+            .collect();
         let c = &cfg.calculi;
         let comp = qtc::component_neighbourhood().with_empty();
         let slots = (0..cfg.k_enemies)
@@ -64,49 +80,60 @@ impl Layout {
             .chain((0..cfg.k_allies).map(|i| format!("ally{i}")));
         for slot in slots {
             if c.star {
-                l.push(&slot, "star", cfg.star.neighbourhood().with_empty());
+                let n = cfg.star.neighbourhood().with_empty();
+                l.push(&slot, "star", n, empty(star_names.clone()));
             }
             if c.ring {
-                l.push(&slot, "ring", cfg.ring.neighbourhood().with_empty());
+                let n = cfg.ring.neighbourhood().with_empty();
+                l.push(&slot, "ring", n, empty(ring_names.clone()));
             }
             if c.qtc {
-                l.push(&slot, "qtc_q1", comp.clone());
-                l.push(&slot, "qtc_q2", comp.clone());
+                l.push(&slot, "qtc_q1", comp.clone(), empty(signs()));
+                l.push(&slot, "qtc_q2", comp.clone(), empty(signs()));
                 if cfg.qtc.speed {
-                    l.push(&slot, "qtc_q3", comp.clone());
+                    l.push(&slot, "qtc_q3", comp.clone(), empty(signs()));
                 }
                 match cfg.qtc.variant {
                     QtcVariant::B => {}
                     QtcVariant::C => {
-                        l.push(&slot, "qtc_q4", comp.clone());
-                        l.push(&slot, "qtc_q5", comp.clone());
+                        l.push(&slot, "qtc_q4", comp.clone(), empty(signs()));
+                        l.push(&slot, "qtc_q5", comp.clone(), empty(signs()));
                     }
                     QtcVariant::Bc => {
                         // −, 0, +, "far" (no left/right beyond the BC distance), empty.
                         let far =
                             Neighbourhood::from_edges(4, &[(0, 1), (1, 2), (0, 3), (1, 3), (2, 3)])
                                 .with_empty();
-                        l.push(&slot, "qtc_q4", far.clone());
-                        l.push(&slot, "qtc_q5", far);
+                        let names = || {
+                            let mut v = signs();
+                            v.push("far".to_string());
+                            empty(v)
+                        };
+                        l.push(&slot, "qtc_q4", far.clone(), names());
+                        l.push(&slot, "qtc_q5", far, names());
                     }
                 }
             }
             if c.health {
-                l.push(&slot, "health", cfg.health.neighbourhood().with_empty());
+                let n = cfg.health.neighbourhood().with_empty();
+                l.push(&slot, "health", n, empty(health_names.clone()));
             }
             for m in SLOT_METRIC {
                 l.metric_names.push(format!("{slot}.{m}"));
             }
         }
         if c.own_health {
-            l.push("own", "health", cfg.health.neighbourhood());
+            l.push("own", "health", cfg.health.neighbourhood(), health_names);
         }
         if c.weapon {
-            l.push("own", "weapon", Neighbourhood::path(2));
+            let names = vec!["ready".to_string(), "cooling".to_string()];
+            l.push("own", "weapon", Neighbourhood::path(2), names);
         }
         if c.regions {
+            let names: Vec<String> = Rcc5::ALL.iter().map(|r| r.label().to_string()).collect();
             for r in regions {
-                l.push(&format!("region.{}", r.name), "rcc5", Rcc5::neighbourhood());
+                let prefix = format!("region.{}", r.name);
+                l.push(&prefix, "rcc5", Rcc5::neighbourhood(), names.clone());
             }
         }
         for m in ["health", "cooldown", "vx", "vy"] {
@@ -120,10 +147,12 @@ impl Layout {
         l
     }
 
-    fn push(&mut self, prefix: &str, name: &str, n: Neighbourhood) {
+    fn push(&mut self, prefix: &str, name: &str, n: Neighbourhood, values: Vec<String>) {
+        debug_assert_eq!(n.len(), values.len(), "{prefix}.{name}");
         self.names.push(format!("{prefix}.{name}"));
         self.cards.push(n.len() as u8);
         self.neighbourhoods.push(n);
+        self.value_names.push(values);
     }
 
     /// Number of categorical features.

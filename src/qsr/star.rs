@@ -243,6 +243,30 @@ mod tests {
     }
 
     #[test]
+    fn axes_and_diagonals_match_the_integer_formula_for_every_m() {
+        // On a multiple of 45° the sector is ⌊deg · m / 360⌋ exactly, for every m.
+        for m in 2..=64u8 {
+            let s = StarConfig::Sectors(m);
+            for d in [1, 2, 7, 1000, 65_535, i32::MAX / 2] {
+                for (dx, dy, deg) in [
+                    (d, 0, 0),
+                    (d, d, 45),
+                    (0, d, 90),
+                    (-d, d, 135),
+                    (-d, 0, 180),
+                    (-d, -d, 225),
+                    (0, -d, 270),
+                    (d, -d, 315),
+                ] {
+                    let want = (deg * m as u32 / 360) as u8;
+                    assert_eq!(s.relation(dx, dy), want, "m {m} ({dx}, {dy})");
+                    assert_eq!(s.relation_f64(dx as f64, dy as f64), want, "m {m} f64");
+                }
+            }
+        }
+    }
+
+    #[test]
     fn explicit_angles_wrap_and_include_their_start() {
         let s = StarConfig::Angles(vec![45.0, 135.0, 225.0, 315.0]); // sectors centred on axes
         s.validate().unwrap();
