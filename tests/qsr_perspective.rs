@@ -164,6 +164,10 @@ fn perspective_layout_slots_and_relations() {
         Perspective::compute(&c, &obs, 99),
         Err(PerspectiveError::UnknownUnit(99))
     ));
+    let mut bad = c.clone();
+    bad.star = StarConfig::Sectors(0);
+    let e = Perspective::compute(&bad, &obs, 1).unwrap_err().to_string();
+    assert!(e.contains("star sectors = 0"), "{e}");
 }
 
 #[test]

@@ -19,7 +19,7 @@
 //! − own, px/frame); own: `health`, `cooldown` (frames), `vx`, `vy`; per region: `dx`,
 //! `dy` (px to the region's centre), `inside` (0/1, centre in the region).
 
-use super::config::Config;
+use super::config::{Config, ConfigError};
 use super::neighbourhood::{Neighbourhood, TupleMetric};
 use super::qtc::{self, QtcVariant};
 use super::rcc::Rcc5;
@@ -30,6 +30,8 @@ use crate::game::{Observation, Rect, Region, UnitId, UnitState, box_distance};
 pub enum PerspectiveError {
     #[error("unit {0} is not one of the observing player's units in this frame")]
     UnknownUnit(UnitId),
+    #[error(transparent)]
+    Config(#[from] ConfigError),
 }
 
 /// Names, cardinalities and neighbourhoods of a perspective's features.
@@ -191,14 +193,15 @@ pub struct Perspective;
 impl Perspective {
     /// The perspective of own unit `unit` in `obs`, written into `buf`.
     ///
-    /// `cfg` is assumed valid ([`Config::validate`]); enemies count when visible and
-    /// alive (hp > 0), allies when alive.
+    /// `cfg` is checked ([`Config::validate`], a few comparisons); enemies count when
+    /// visible and alive (hp > 0), allies when alive.
     pub fn compute_into(
         cfg: &Config,
         obs: &Observation,
         unit: UnitId,
         buf: &mut PerspectiveBuf,
     ) -> Result<(), PerspectiveError> {
+        cfg.validate()?;
         let me = obs
             .own_unit(unit)
             .ok_or(PerspectiveError::UnknownUnit(unit))?;

@@ -143,8 +143,10 @@ impl StarConfig {
         match self {
             StarConfig::Sectors(m) => {
                 let m = *m as usize;
-                ((deg * m as f64 / 360.0).floor() as usize).min(m - 1) as u8
+                ((deg * m as f64 / 360.0).floor() as usize).min(m.saturating_sub(1)) as u8
             }
+            // Never panics on an unvalidated (empty) configuration.
+            StarConfig::Angles(a) if a.is_empty() => 0,
             StarConfig::Angles(a) => {
                 // The last boundary at or before deg; before the first, the last sector
                 // (it wraps round through 360°).
