@@ -142,3 +142,82 @@ fn every_neighbourhood_is_a_metric() {
     let t = TupleMetric::new(&[Rcc5::neighbourhood(), Neighbourhood::path(4)]);
     assert_eq!(t.distance(&[0, 0], &[4, 3]), 3 + 3);
 }
+
+mod perspective_props {
+    use super::*;
+    use qsrmicro::game::{MapInfo, Observation, Region, UnitState, UnitType};
+    use qsrmicro::qsr::Perspective;
+    use std::sync::Arc;
+
+    fn unit(id: u32, player: u8, v: (i32, i32, f64, f64, i32, bool)) -> UnitState {
+        let t = if player == 0 {
+            UnitType::ProtossDragoon
+        } else {
+            UnitType::ZergZergling
+        };
+        UnitState {
+            id,
+            unit_type: t,
+            player,
+            x: v.0,
+            y: v.1,
+            vx: v.2,
+            vy: v.3,
+            angle: 0.0,
+            hp: v.4,
+            shields: 0,
+            cooldown: v.4 % 20,
+            attacking: false,
+            order: Default::default(),
+            order_target: None,
+            order_position: None,
+            visible: v.5,
+        }
+    }
+
+    fn spec() -> impl Strategy<Value = (i32, i32, f64, f64, i32, bool)> {
+        (
+            0i32..2000,
+            0i32..2000,
+            -8.0f64..8.0,
+            -8.0f64..8.0,
+            -5i32..200,
+            any::<bool>(),
+        )
+    }
+
+    proptest! {
+        #[test]
+        fn perspective_values_are_in_their_sets(
+            seed in any::<u64>(),
+            me in spec(),
+            own in proptest::collection::vec(spec(), 0..8),
+            enemies in proptest::collection::vec(spec(), 0..20),
+        ) {
+            let cfg = Config::sample(&mut rand_pcg::Pcg64Mcg::seed_from_u64(seed));
+            let mut map = MapInfo::open("p", 2048, 2048);
+            map.regions.push(Region { name: "a".into(), rect: Rect::new(0, 0, 999, 999) });
+            map.regions.push(Region { name: "b".into(), rect: Rect::new(500, 500, 1500, 1500) });
+            let mut me = unit(1, 0, me);
+            me.hp = me.hp.max(1);
+            let mut own_units = vec![me];
+            own_units.extend(own.into_iter().enumerate().map(|(i, s)| unit(10 + i as u32, 0, s)));
+            let obs = Observation {
+                frame: 0,
+                player: 0,
+                map: Arc::new(map),
+                own: own_units,
+                enemies: enemies.into_iter().enumerate().map(|(i, s)| unit(100 + i as u32, 1, s)).collect(),
+                score: Default::default(),
+            };
+            let layout = cfg.layout(&obs.map.regions);
+            let p = Perspective::compute(&cfg, &obs, 1).unwrap();
+            prop_assert_eq!(p.qsr.len(), layout.len());
+            prop_assert_eq!(p.metric.len(), layout.metric_names.len());
+            for (i, &v) in p.qsr.iter().enumerate() {
+                prop_assert!(v < layout.cards[i], "{} = {}", &layout.names[i], v);
+            }
+            prop_assert!(p.metric.iter().all(|x| x.is_finite()));
+        }
+    }
+}
