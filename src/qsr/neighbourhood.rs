@@ -218,18 +218,23 @@ impl TupleMetric {
     }
 
     /// A query for ranking many candidates against one tuple `a` (the predicted
-    /// action or state): each feature's table row for `a` is copied out once, so each
-    /// candidate costs one read per feature.
+    /// action or state): each feature's table row for `a` is copied out once into a
+    /// 256-entry row (indexed by any `u8`, so no bounds checks), and each candidate costs
+    /// one read per feature.
     pub fn query(&self, a: &[u8]) -> CnQuery {
         debug_assert_eq!(a.len(), self.feats.len());
-        let mut rows = Vec::with_capacity(self.cards.iter().map(|&c| c as usize).sum());
-        let mut offsets = Vec::with_capacity(self.feats.len());
-        for (&(off, n), &x) in self.feats.iter().zip(a) {
-            offsets.push(rows.len() as u32);
-            let start = (off + x as u32 * n) as usize;
-            rows.extend_from_slice(&self.table[start..start + n as usize]);
-        }
-        CnQuery { rows, offsets }
+        let rows = self
+            .feats
+            .iter()
+            .zip(a)
+            .map(|(&(off, n), &x)| {
+                let mut row = [0u8; 256];
+                let start = (off + x as u32 * n) as usize;
+                row[..n as usize].copy_from_slice(&self.table[start..start + n as usize]);
+                row
+            })
+            .collect();
+        CnQuery { rows }
     }
 
     /// Weighted CN distance: Σ wᵢ · shortest-path length (the plain distance when no
@@ -250,10 +255,9 @@ impl TupleMetric {
 /// The CN distances from one fixed tuple (see [`TupleMetric::query`]).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct CnQuery {
-    /// Concatenated rows: distances from the fixed tuple's value of each feature.
-    rows: Vec<u8>,
-    /// Offset of each feature's row.
-    offsets: Vec<u32>,
+    /// Per feature: the distance from the fixed tuple's value to each value (values at
+    /// or above the feature's cardinality read 0).
+    rows: Vec<[u8; 256]>,
 }
 
 impl CnQuery {
@@ -261,11 +265,11 @@ impl CnQuery {
     /// [`TupleMetric::distance`]).
     #[inline]
     pub fn distance(&self, b: &[u8]) -> u32 {
-        let mut sum = 0u32;
-        for (&off, &y) in self.offsets.iter().zip(b) {
-            sum += self.rows[off as usize + y as usize] as u32;
-        }
-        sum
+        self.rows
+            .iter()
+            .zip(b)
+            .map(|(row, &y)| row[y as usize] as u32)
+            .sum()
     }
 }
 
