@@ -143,3 +143,39 @@ fn qtc_no_collapse_lists_are_reproduced_in_order() {
         );
     }
 }
+
+#[test]
+fn qsr_namespace_wins_over_for_all_qsrs() {
+    let Some(dir) = data_dir() else { return };
+    let manifest: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("MANIFEST.json")).unwrap()).unwrap();
+    let mut checked = 0;
+    for (file, entry) in manifest.as_object().unwrap() {
+        if !file.contains("qsrs_for_qsr_namespace") {
+            continue;
+        }
+        let qsr_name = entry["which_qsr"].as_str().unwrap();
+        let mut args = entry["dynamic_args"].clone();
+        // Give for_all_qsrs the mirrored tuples: the QSR's own namespace must still win.
+        let mirrored: Vec<Value> = args[qsr_name]["qsrs_for"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| match p.as_array() {
+                Some(t) => Value::Array(t.iter().rev().cloned().collect()),
+                None => Value::String("o2".into()),
+            })
+            .collect();
+        args["for_all_qsrs"] = serde_json::json!({ "qsrs_for": mirrored });
+        let input = entry["input"].as_str().unwrap();
+        let trace = csv::parse(&std::fs::read_to_string(dir.join(input)).unwrap(), input).unwrap();
+        let qsr: Qsr = qsr_name.parse().unwrap();
+        let got = qsrlib::compute(&trace, qsr, &DynamicArgs::from_value(args).unwrap()).unwrap();
+        let got = bag(got
+            .iter()
+            .map(|r| (r.t, r.between.clone(), r.value().to_string())));
+        assert_eq!(got, expected(&dir.join("expected").join(file)), "{file}");
+        checked += 1;
+    }
+    assert!(checked >= 6, "only {checked} qsr-namespace files");
+}
