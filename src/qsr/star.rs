@@ -32,7 +32,7 @@ pub enum StarConfig {
     /// m equal sectors, 2 ≤ m ≤ 64, sector 0 starting at east.
     Sectors(u8),
     /// Explicit boundaries in degrees, strictly ascending within [0, 360); sector k
-    /// starts at angles[k]. At least 2, at most 64.
+    /// starts at `angles[k]`. At least 2, at most 64.
     Angles(Vec<f64>),
 }
 

@@ -97,7 +97,7 @@ impl std::str::FromStr for Qsr {
 pub struct Relation {
     /// Time stamp.
     pub t: f64,
-    /// Object names: [o1] for monadic QSRs, [o1, o2] (o1 relative to o2) for dyadic.
+    /// Object names: `[o1]` for monadic QSRs, `[o1, o2]` (o1 relative to o2) for dyadic.
     pub between: Vec<String>,
     /// {qsr name: value}.
     pub qsr: std::collections::BTreeMap<String, String>,
