@@ -119,6 +119,13 @@ fn perspective_layout_slots_and_relations() {
             layout.names[i]
         );
     }
+    let text = layout.describe(&p.qsr);
+    assert!(
+        text.starts_with("enemy0.star=s0 enemy0.ring=ring1 enemy0.qtc_q1=- "),
+        "{text}"
+    );
+    assert!(text.contains("enemy2.star=empty") && text.contains("own.weapon=cooling"));
+    assert!(text.contains("region.base.rcc5=pp"), "{text}");
     let star0 = layout
         .names
         .iter()

@@ -167,6 +167,23 @@ impl Layout {
         self.names.is_empty()
     }
 
+    /// A perspective as `name=value` pairs (`enemy0.star=s3 enemy0.ring=ring1 …`), for
+    /// logs and for reading learned models; values out of range print as numbers.
+    pub fn describe(&self, qsr: &[u8]) -> String {
+        let mut out = String::new();
+        for (i, &v) in qsr.iter().enumerate() {
+            if i > 0 {
+                out.push(' ');
+            }
+            let name = self.names.get(i).map_or("?", String::as_str);
+            match self.value_names.get(i).and_then(|n| n.get(v as usize)) {
+                Some(value) => out.push_str(&format!("{name}={value}")),
+                None => out.push_str(&format!("{name}={v}")),
+            }
+        }
+        out
+    }
+
     /// The CN distance over perspectives with this layout.
     pub fn metric(&self) -> TupleMetric {
         TupleMetric::new(&self.neighbourhoods)
