@@ -142,18 +142,27 @@ impl Episode {
         }
     }
 
-    /// Whether anything is still to be spawned for player `p`.
+    /// Whether anything can still be spawned for player `p`: waves left, or an unfired
+    /// trigger for it that fires on a frame or on another, living, player entering a
+    /// region. Triggers on a region being cleared do not keep a player alive (they reward
+    /// the side that did the clearing, which must be alive to do it).
     fn pending(&self, p: PlayerId) -> bool {
         let file = &self.file;
         file.waves
             .iter()
             .zip(&self.waves_spawned)
             .any(|(w, &k)| w.player == p && w.waves.is_none_or(|n| k < n))
-            || file
-                .triggers
-                .iter()
-                .zip(&self.fired)
-                .any(|(t, f)| f.is_none() && t.spawn.iter().any(|s| s.player == p))
+            || file.triggers.iter().zip(&self.fired).any(|(t, f)| {
+                f.is_none()
+                    && t.spawn.iter().any(|s| s.player == p)
+                    && match &t.when {
+                        Condition::Frame { .. } => true,
+                        Condition::Entered { player, .. } => {
+                            *player != p && self.world.alive_count(*player) > 0
+                        }
+                        Condition::Cleared { .. } => false,
+                    }
+            })
     }
 
     fn run_script(&mut self) {

@@ -41,6 +41,8 @@ pub const ZERG_REGEN_256: i32 = 4;
 const REPLAN_DISTANCE: i32 = 32;
 /// Frames without progress after which a unit replans (pushed off its path by others).
 const STUCK_FRAMES: u16 = 12;
+/// Frames blocked on the last leg of a move after which the unit stops there.
+const GIVE_UP_FRAMES: u16 = 24;
 
 /// One unit of the emulator (internal representation, fixed point).
 #[derive(Clone, Debug)]
@@ -647,7 +649,12 @@ impl World {
                 let u = &self.units[i];
                 let (dx, dy) = (wx * 256 + 128 - u.x, wy * 256 + 128 - u.y);
                 let dist = approx_distance(dx, dy);
-                if last && arrive && dist <= u.speed.max(accel).max(256) {
+                // Arrived; or blocked on the last leg for long (the goal is crowded, as
+                // when a group walks to one point): the order is done there too.
+                if last
+                    && arrive
+                    && (dist <= u.speed.max(accel).max(256) || u.stuck >= GIVE_UP_FRAMES)
+                {
                     arrived = true;
                 }
                 if last && arrive {
@@ -813,7 +820,9 @@ impl World {
     }
 
     /// Moves slot `i` by (dx, dy) (1/256 px) if free, else slides along an axis or turns
-    /// 45° either way around the obstacle. Returns whether it moved.
+    /// 45° either way around the obstacle (90° once blocked for a while). Simplification:
+    /// BW also pushes idle units out of the way; here units only step around each other.
+    /// Returns whether it moved.
     fn try_move(&mut self, i: usize, dx: i32, dy: i32) -> bool {
         let h = self.units[i].heading;
         let s = self.units[i].speed;

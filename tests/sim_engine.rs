@@ -1,0 +1,430 @@
+//! The emulator's mechanics through its public API: movement, turning, acceleration,
+//! collisions, pathing, ranges, combat timing, determinism.
+
+use qsrmicro::game::{Command, Order, UnitType, box_distance};
+use qsrmicro::sim::{Scenario, World};
+
+fn step(w: &mut World, n: u32) {
+    for _ in 0..n {
+        w.step([&[], &[]]);
+    }
+}
+
+#[test]
+fn dragoon_walks_at_top_speed() {
+    let mut w = World::open(2048, 512, 1);
+    let d = w.spawn(0, UnitType::ProtossDragoon, 100, 256).unwrap();
+    w.apply(
+        0,
+        &Command::Move {
+            unit: d,
+            x: 1900,
+            y: 256,
+        },
+    );
+    step(&mut w, 20);
+    let s = w.unit(d).unwrap();
+    assert_eq!(s.vx, 5.0, "5.00 px/frame");
+    assert_eq!(s.vy, 0.0);
+    assert_eq!(s.x, 200, "20 frames × 5 px");
+    assert_eq!(s.order, Order::Move);
+    assert_eq!(s.order_position.map(|p| (p.x, p.y)), Some((1900, 256)));
+}
+
+#[test]
+fn dragoon_turns_before_walking_back() {
+    // A Dragoon faces east (player 0 starts facing east); sent west it turns in place at
+    // 20/256 circle per frame (turn rate 40, halved) before walking.
+    let mut w = World::open(1024, 512, 1);
+    let d = w.spawn(0, UnitType::ProtossDragoon, 500, 256).unwrap();
+    w.apply(
+        0,
+        &Command::Move {
+            unit: d,
+            x: 100,
+            y: 256,
+        },
+    );
+    step(&mut w, 1);
+    let s = w.unit(d).unwrap();
+    let per_frame = 20.0 * std::f64::consts::TAU / 256.0;
+    assert!(
+        (s.angle - per_frame).abs() < 1e-9
+            || (s.angle - (std::f64::consts::TAU - per_frame)).abs() < 1e-9,
+        "{}",
+        s.angle
+    );
+    assert_eq!(s.x, 500, "no step while facing away");
+    step(&mut w, 3);
+    assert_eq!(
+        w.unit(d).unwrap().x,
+        500,
+        "still turning after 4 frames (80/256 turned, 128 needed)"
+    );
+    step(&mut w, 6);
+    let s = w.unit(d).unwrap();
+    assert!(
+        s.x < 500 && s.vx < 0.0,
+        "walking west after the turn: {s:?}"
+    );
+}
+
+#[test]
+fn vulture_accelerates_and_slides_to_a_halt() {
+    let mut w = World::open(4096, 512, 1);
+    let v = w.spawn(0, UnitType::TerranVulture, 100, 256).unwrap();
+    w.apply(
+        0,
+        &Command::Move {
+            unit: v,
+            x: 4000,
+            y: 256,
+        },
+    );
+    let mut frames_to_top = None;
+    for f in 1..=40 {
+        step(&mut w, 1);
+        if frames_to_top.is_none() && w.unit(v).unwrap().vx >= 6.39 {
+            frames_to_top = Some(f);
+        }
+    }
+    // Acceleration 100/256 px per frame²: 1638 / 100 ≈ 16.4 frames to 6.40 px/frame.
+    let f = frames_to_top.expect("reaches top speed");
+    assert!((16..=18).contains(&f), "{f} frames to top speed");
+    let x0 = w.unit(v).unwrap().x;
+    w.apply(0, &Command::Stop { unit: v });
+    step(&mut w, 30);
+    let s = w.unit(v).unwrap();
+    assert_eq!(s.vx, 0.0, "halted");
+    let slide = s.x - x0;
+    // Halt distance 14569/256 ≈ 57 px (v²/2a = 52 px with the table's acceleration).
+    assert!((45..=65).contains(&slide), "slid {slide} px");
+    // A Dragoon (acceleration 1) stops at once.
+    let d = w.spawn(0, UnitType::ProtossDragoon, 100, 400).unwrap();
+    w.apply(
+        0,
+        &Command::Move {
+            unit: d,
+            x: 4000,
+            y: 400,
+        },
+    );
+    step(&mut w, 10);
+    let x0 = w.unit(d).unwrap().x;
+    w.apply(0, &Command::Stop { unit: d });
+    step(&mut w, 5);
+    assert_eq!(w.unit(d).unwrap().x, x0);
+}
+
+#[test]
+fn ground_units_never_overlap_while_pushing_into_one_point() {
+    let mut w = World::open(640, 640, 3);
+    let mut ids = Vec::new();
+    for i in 0..12 {
+        let (x, y) = (60 + (i % 4) * 170, 60 + (i / 4) * 250);
+        let t = if i % 3 == 0 {
+            UnitType::ProtossDragoon
+        } else {
+            UnitType::ZergZergling
+        };
+        ids.push(w.spawn((i % 2) as u8, t, x, y).unwrap());
+    }
+    for &id in &ids {
+        let p = w.unit(id).unwrap().player;
+        w.apply(
+            p,
+            &Command::Move {
+                unit: id,
+                x: 320,
+                y: 320,
+            },
+        );
+    }
+    for _ in 0..300 {
+        step(&mut w, 1);
+        let states: Vec<_> = ids.iter().map(|&i| w.unit(i).unwrap()).collect();
+        for (a, sa) in states.iter().enumerate() {
+            for sb in &states[a + 1..] {
+                assert!(
+                    !sa.bbox().intersects(&sb.bbox()),
+                    "frame {}: {} and {} overlap",
+                    w.frame(),
+                    sa.id,
+                    sb.id
+                );
+            }
+        }
+    }
+    // They crowd around the point rather than stand where they started.
+    let near = ids
+        .iter()
+        .filter(|&&i| {
+            let s = w.unit(i).unwrap();
+            (s.x - 320).abs() + (s.y - 320).abs() < 160
+        })
+        .count();
+    assert!(near >= 10, "{near} of 12 near the goal");
+}
+
+const WALL_MAP: &str = r#"{
+    "name": "wall", "width": 640, "height": 480,
+    "walls": [{"left": 304, "top": 0, "right": 335, "bottom": 199},
+              {"left": 304, "top": 264, "right": 335, "bottom": 479}],
+    "players": [{"units": []}, {"units": []}],
+    "opponent": "builtin", "scoring": "kills", "end": {"frame_limit": 10}
+}"#;
+
+#[test]
+fn units_route_through_a_corridor_gap_around_a_wall() {
+    let s = Scenario::from_json(WALL_MAP, "wall").unwrap();
+    let ep = qsrmicro::sim::Episode::new(&s, 1);
+    let mut w = ep.world().clone();
+    let d = w.spawn(0, UnitType::ProtossDragoon, 100, 80).unwrap();
+    let z = w.spawn(0, UnitType::ZergZergling, 100, 400).unwrap();
+    w.apply(
+        0,
+        &Command::Move {
+            unit: d,
+            x: 540,
+            y: 80,
+        },
+    );
+    w.apply(
+        0,
+        &Command::Move {
+            unit: z,
+            x: 540,
+            y: 400,
+        },
+    );
+    let mut crossed = [false; 2];
+    for _ in 0..400 {
+        step(&mut w, 1);
+        for (k, id) in [d, z].into_iter().enumerate() {
+            let s = w.unit(id).unwrap();
+            assert!(
+                s.bbox().right < 304
+                    || s.bbox().left > 335
+                    || (s.bbox().top >= 200 && s.bbox().bottom < 264),
+                "inside the wall: {s:?}"
+            );
+            if (304..=335).contains(&s.x) {
+                crossed[k] = true;
+            }
+        }
+    }
+    assert_eq!(crossed, [true, true]);
+    for (id, y) in [(d, 80), (z, 400)] {
+        let s = w.unit(id).unwrap();
+        assert!((s.x - 540).abs() <= 8 && (s.y - y).abs() <= 8, "{s:?}");
+        assert_eq!(s.order, Order::Idle, "arrived");
+    }
+    assert!(w.stats().path_searches >= 2);
+}
+
+/// A Hydralisk (player 1) and a Dragoon (player 0) whose boxes are `gap` px apart.
+fn duel(gap: i32) -> (World, u32, u32) {
+    let mut w = World::open(1024, 512, 5);
+    let d = w.spawn(0, UnitType::ProtossDragoon, 300, 256).unwrap();
+    // Dragoon right edge 316, Hydralisk left extent 10: gap = hx − 10 − 317.
+    let h = w.spawn(1, UnitType::ZergHydralisk, 327 + gap, 256).unwrap();
+    let (a, b) = (w.unit(d).unwrap().bbox(), w.unit(h).unwrap().bbox());
+    assert_eq!(box_distance(&a, &b), gap);
+    (w, d, h)
+}
+
+#[test]
+fn idle_units_fire_within_weapon_range_between_boxes() {
+    let (mut w, d, h) = duel(128);
+    step(&mut w, 20);
+    assert!(
+        w.unit(d).unwrap().shields < 80,
+        "Hydralisk (range 128) hits at 128 px"
+    );
+    assert!(
+        w.unit(h).unwrap().hp < 80,
+        "Dragoon (range 128) hits at 128 px"
+    );
+    let (mut w, d, h) = duel(129);
+    step(&mut w, 60);
+    assert_eq!(w.unit(d).unwrap().shields, 80, "out of range at 129 px");
+    assert_eq!(w.unit(h).unwrap().hp, 80);
+    assert_eq!(w.unit(d).unwrap().order, Order::Idle);
+}
+
+#[test]
+fn hydralisk_needs_twenty_hits_and_cooldown_jitters_within_bounds() {
+    // The Dragoon is told every frame to move to where it stands (a Move order ignores
+    // enemies), so it never shoots back; the Hydralisk attacks it.
+    let mut w = World::open(1024, 512, 11);
+    let d = w.spawn(0, UnitType::ProtossDragoon, 300, 256).unwrap();
+    let h = w.spawn(1, UnitType::ZergHydralisk, 400, 256).unwrap();
+    w.apply(1, &Command::Attack { unit: h, target: d });
+    let mut last = (w.unit(d).unwrap().hp, w.unit(d).unwrap().shields);
+    let mut hits = Vec::new();
+    for _ in 0..2000 {
+        w.step([
+            &[Command::Move {
+                unit: d,
+                x: 300,
+                y: 256,
+            }],
+            &[],
+        ]);
+        let s = w.unit(d).unwrap();
+        let now = (s.hp, s.shields);
+        if now.0 + now.1 < last.0 + last.1 {
+            hits.push((w.frame(), last.0 - now.0, last.1 - now.1));
+        }
+        last = now;
+        if s.hp == 0 {
+            break;
+        }
+    }
+    assert_eq!(w.unit(d).unwrap().hp, 0, "the Dragoon dies");
+    // 80 shields / 10 = 8 hits, then 9 per hit on 100 hp = 12 hits; shield regeneration
+    // (7/256 per frame) between the hits may add one.
+    assert!(
+        (20..=21).contains(&hits.len()),
+        "{} hits: {hits:?}",
+        hits.len()
+    );
+    assert!(
+        hits[..8].iter().all(|&(_, hp, sh)| (hp, sh) == (0, 10)),
+        "{hits:?}"
+    );
+    let on_hp: Vec<_> = hits[8..].iter().filter(|h| h.2 == 0).collect();
+    assert!(on_hp.len() >= 8, "{hits:?}");
+    assert!(
+        on_hp[..on_hp.len() - 1].iter().all(|h| h.1 == 9),
+        "9 per hit on hp: {hits:?}"
+    );
+    // Between shots: cooldown 15 + jitter −1..+2, plus the 2-frame repeat animation.
+    let gaps: Vec<u32> = hits.windows(2).map(|p| p[1].0 - p[0].0).collect();
+    assert!(gaps.iter().all(|g| (16..=19).contains(g)), "{gaps:?}");
+    let distinct: std::collections::BTreeSet<_> = gaps.iter().collect();
+    assert!(distinct.len() >= 2, "jitter varies: {gaps:?}");
+    assert_eq!(w.score(1).kills, 1);
+    assert_eq!(w.score(0).losses, 1);
+}
+
+#[test]
+fn a_new_order_inside_the_attack_animation_cancels_the_shot() {
+    // Dragoon first attack: 7 frames of animation before the damage.
+    let (mut w, d, h) = duel(100);
+    w.apply(0, &Command::Attack { unit: d, target: h });
+    let mut frames = 0;
+    while !w.unit(d).unwrap().attacking {
+        step(&mut w, 1);
+        frames += 1;
+        assert!(frames < 30);
+    }
+    for _ in 0..5 {
+        step(&mut w, 1);
+    }
+    w.apply(
+        0,
+        &Command::Move {
+            unit: d,
+            x: 100,
+            y: 256,
+        },
+    );
+    step(&mut w, 10);
+    assert_eq!(w.unit(h).unwrap().hp, 80, "the shot was cancelled");
+    assert!(!w.unit(d).unwrap().attacking);
+}
+
+#[test]
+fn commands_for_foreign_or_dead_units_are_ignored_and_counted() {
+    let (mut w, d, h) = duel(300);
+    w.apply(
+        1,
+        &Command::Move {
+            unit: d,
+            x: 0,
+            y: 0,
+        },
+    );
+    w.apply(
+        0,
+        &Command::Attack {
+            unit: d,
+            target: 999,
+        },
+    );
+    w.apply(0, &Command::Stop { unit: 12345 });
+    assert_eq!(w.stats().ignored_commands, 3);
+    assert_eq!(w.unit(d).unwrap().order, Order::Idle);
+    let _ = h;
+}
+
+#[test]
+fn zerg_regenerates_hit_points_and_protoss_shields() {
+    let (mut w, d, h) = duel(100);
+    step(&mut w, 40);
+    let (s0, h0) = (w.unit(d).unwrap(), w.unit(h).unwrap());
+    // Separate them and let them heal.
+    w.apply(
+        0,
+        &Command::Move {
+            unit: d,
+            x: 40,
+            y: 256,
+        },
+    );
+    w.apply(
+        1,
+        &Command::Move {
+            unit: h,
+            x: 1000,
+            y: 256,
+        },
+    );
+    step(&mut w, 256);
+    let (s1, h1) = (w.unit(d).unwrap(), w.unit(h).unwrap());
+    assert!(
+        s1.shields >= (s0.shields + 6).min(80),
+        "{} → {}",
+        s0.shields,
+        s1.shields
+    );
+    assert_eq!(s1.hp, s0.hp, "Protoss hit points do not regenerate");
+    assert!(h1.hp >= (h0.hp + 3).min(80), "{} → {}", h0.hp, h1.hp);
+}
+
+#[test]
+fn attack_move_engages_what_it_meets_and_move_ignores_it() {
+    let mut w = World::open(1536, 512, 2);
+    let d = w.spawn(0, UnitType::ProtossDragoon, 100, 256).unwrap();
+    let z = w.spawn(1, UnitType::ZergZergling, 700, 256).unwrap();
+    w.apply(1, &Command::Stop { unit: z });
+    w.apply(
+        0,
+        &Command::AttackMove {
+            unit: d,
+            x: 1400,
+            y: 256,
+        },
+    );
+    step(&mut w, 200);
+    assert_eq!(
+        w.unit(z).unwrap().hp,
+        0,
+        "attack-move kills the Zergling on the way"
+    );
+    assert_eq!(w.score(0).kills, 1);
+    let mut w = World::open(1536, 512, 2);
+    let d = w.spawn(0, UnitType::ProtossDragoon, 100, 200).unwrap();
+    let z = w.spawn(1, UnitType::ZergZergling, 700, 300).unwrap();
+    w.apply(
+        0,
+        &Command::Move {
+            unit: d,
+            x: 1400,
+            y: 200,
+        },
+    );
+    step(&mut w, 120);
+    assert_eq!(w.unit(z).unwrap().hp, 35, "a move order ignores enemies");
+}
