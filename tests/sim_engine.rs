@@ -127,7 +127,7 @@ fn ground_units_never_overlap_while_pushing_into_one_point() {
         } else {
             UnitType::ZergZergling
         };
-        ids.push(w.spawn((i % 2) as u8, t, x, y).unwrap());
+        ids.push(w.spawn(0, t, x, y).unwrap());
     }
     for &id in &ids {
         let p = w.unit(id).unwrap().player;
@@ -147,10 +147,8 @@ fn ground_units_never_overlap_while_pushing_into_one_point() {
             for sb in &states[a + 1..] {
                 assert!(
                     !sa.bbox().intersects(&sb.bbox()),
-                    "frame {}: {} and {} overlap",
-                    w.frame(),
-                    sa.id,
-                    sb.id
+                    "frame {}: {sa:?} and {sb:?} overlap",
+                    w.frame()
                 );
             }
         }
@@ -427,4 +425,31 @@ fn attack_move_engages_what_it_meets_and_move_ignores_it() {
     );
     step(&mut w, 120);
     assert_eq!(w.unit(z).unwrap().hp, 35, "a move order ignores enemies");
+}
+
+#[test]
+fn two_units_walking_head_on_get_past_each_other() {
+    let mut w = World::open(1024, 512, 4);
+    let a = w.spawn(0, UnitType::ProtossDragoon, 300, 256).unwrap();
+    let b = w.spawn(0, UnitType::ProtossDragoon, 700, 256).unwrap();
+    w.apply(
+        0,
+        &Command::Move {
+            unit: a,
+            x: 700,
+            y: 256,
+        },
+    );
+    w.apply(
+        0,
+        &Command::Move {
+            unit: b,
+            x: 300,
+            y: 256,
+        },
+    );
+    step(&mut w, 300);
+    let (sa, sb) = (w.unit(a).unwrap(), w.unit(b).unwrap());
+    assert!(sa.x >= 650 && sb.x <= 350, "{sa:?} {sb:?}");
+    assert!(!sa.bbox().intersects(&sb.bbox()));
 }

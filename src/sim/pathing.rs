@@ -324,7 +324,12 @@ pub fn plan(
         centre(end)
     };
     // String pulling: from the current anchor, jump to the farthest waypoint in sight.
+    // A unit that starts squeezed against a wall (its own tile lacks the clearance) may
+    // leave along any line that gets no tighter than where it stands.
     let mut anchor = from;
+    let mut anchor_need = need
+        .min(terrain.clearance(from.0.div_euclid(t), from.1.div_euclid(t)))
+        .max(1);
     let mut i = 0;
     let k = scratch.tiles.len();
     while i < k {
@@ -336,9 +341,12 @@ pub fn plan(
                 centre(scratch.tiles[j])
             }
         };
-        while j > i && !terrain.segment_clear(anchor.0, anchor.1, point(j).0, point(j).1, need) {
+        while j > i
+            && !terrain.segment_clear(anchor.0, anchor.1, point(j).0, point(j).1, anchor_need)
+        {
             j -= 1;
         }
+        anchor_need = need;
         let p = point(j);
         out.push(p);
         anchor = p;

@@ -43,6 +43,10 @@ const REPLAN_DISTANCE: i32 = 32;
 const STUCK_FRAMES: u16 = 12;
 /// Frames blocked on the last leg of a move after which the unit stops there.
 const GIVE_UP_FRAMES: u16 = 24;
+/// Frames a unit that sidestepped a blocking unit keeps veering to that side.
+const DETOUR_FRAMES: u8 = 10;
+/// How far a detour veers from the direction of travel, 1/256 circle (56°).
+const DETOUR_ANGLE: i32 = 40;
 
 /// One unit of the emulator (internal representation, fixed point).
 #[derive(Clone, Debug)]
@@ -86,6 +90,8 @@ pub(crate) struct Unit {
     pub path_i: usize,
     pub path_goal: Option<(i32, i32)>,
     pub stuck: u16,
+    /// Detour around a blocking unit: side (+1 right, −1 left of the heading) and frames left.
+    pub detour: (i8, u8),
     /// Walk-tile clearance the unit's box needs (see `pathing::clearance_needed`).
     pub need: u8,
 }
@@ -279,6 +285,7 @@ impl World {
             path_i: 0,
             path_goal: None,
             stuck: 0,
+            detour: (0, 0),
             need: clearance_needed(d),
         });
         Some(id)
@@ -679,6 +686,13 @@ impl World {
                 u.speed = if flingy { (u.speed - accel).max(0) } else { 0 };
             }
             (_, Some((dir, dist, braking))) => {
+                // A detour around a unit veers off the direction of travel for a while.
+                let dir = if u.detour.1 > 0 {
+                    u.detour.1 -= 1;
+                    (dir + DETOUR_ANGLE * u.detour.0 as i32).rem_euclid(256)
+                } else {
+                    dir
+                };
                 u.heading = turn_towards(u.heading, dir, rate);
                 if flingy {
                     // Accelerate to top speed; brake when the goal is within the distance
@@ -837,13 +851,29 @@ impl World {
         } else {
             [(0, dy), (dx, 0)]
         };
-        let candidates = [(dx, dy), axis[0], axis[1], rot(32), rot(-32)];
-        for (cx, cy) in candidates {
+        // Blocked for a few frames (two units that want to pass each other): also try
+        // sidestepping at right angles, keeping right first as two units meeting head-on
+        // then step to opposite sides; a sidestep starts a short detour (see move_unit).
+        let stuck = self.units[i].stuck;
+        let n = if stuck >= 2 { 7 } else { 5 };
+        let candidates = [
+            (dx, dy),
+            axis[0],
+            axis[1],
+            rot(32),
+            rot(-32),
+            rot(64),
+            rot(-64),
+        ];
+        for (k, &(cx, cy)) in candidates[..n].iter().enumerate() {
             if (cx, cy) == (0, 0) || (cx.abs() + cy.abs()) * 4 < dx.abs() + dy.abs() {
                 continue;
             }
             if !self.blocked(i, cx, cy) {
                 let u = &mut self.units[i];
+                if k >= 5 {
+                    u.detour = (if k == 5 { 1 } else { -1 }, DETOUR_FRAMES);
+                }
                 u.x += cx;
                 u.y += cy;
                 u.vx = cx;
