@@ -21,7 +21,7 @@ pub(crate) mod test_util;
 
 pub use profile::Profile;
 pub use terrain::Terrain;
-pub use threat::Threat;
+pub use threat::{Aim, Threat};
 
 use super::{Agent, EpisodeInfo};
 use crate::game::{Command, Observation, Order, Rect, UnitId, UnitState, UnitType, box_distance};
@@ -53,12 +53,25 @@ struct Memory {
     heading: (f64, f64),
 }
 
+/// What draws a repositioning unit besides safety.
+#[derive(Clone, Copy, Debug, Default)]
+struct Pull {
+    /// The box of the enemy to come back to and our weapon range, pixels.
+    target: Option<(Rect, i32)>,
+    /// 0..1: how strongly to come back to firing distance (the weapon is nearly ready).
+    engage: f64,
+    /// Keep the nearest enemy chasing us within this gap, pixels (a tank's leash).
+    hook: Option<i32>,
+}
+
 /// The hit-and-run expert.
 pub struct Expert {
     rng: Pcg32,
     terrain: Terrain,
     /// The region we route toward, if the map has one.
     goal: Option<Rect>,
+    /// Whether the map has inner walls: only then does the goal pull during fights.
+    walled: bool,
     /// Clearance (walk tiles) the flow field was computed for; 0 = not yet.
     flow_need: i32,
     /// Centre of the open space (the walkable tile farthest from walls), pixels.
@@ -69,6 +82,7 @@ pub struct Expert {
     memory: Vec<Memory>,
     threats: Vec<Threat>,
     pending: Vec<(UnitId, i32)>,
+    in_range: Vec<(targeting::Priority, (UnitId, i32, i32))>,
 }
 
 impl Default for Expert {
@@ -83,6 +97,7 @@ impl Expert {
             rng: Pcg32::seed_from_u64(0),
             terrain: Terrain::default(),
             goal: None,
+            walled: false,
             flow_need: 0,
             centre: (0, 0),
             start: None,
@@ -90,6 +105,7 @@ impl Expert {
             memory: Vec::new(),
             threats: Vec::new(),
             pending: Vec::new(),
+            in_range: Vec::new(),
         }
     }
 
@@ -123,7 +139,7 @@ impl Expert {
         }
         let d = u.unit_type.data();
         let Some(weapon) = d.weapon else {
-            self.reposition(u, obs, mi, None, 1.0, out);
+            self.reposition(u, obs, mi, Pull::default(), out);
             return;
         };
         let prof = Profile::of(u.unit_type);
@@ -143,12 +159,16 @@ impl Expert {
         }
 
         self.threats.clear();
-        self.threats.extend(
-            obs.enemies
-                .iter()
-                .filter(|e| e.visible)
-                .filter_map(|e| Threat::new(e, u.unit_type)),
-        );
+        for e in obs.enemies.iter().filter(|e| e.visible) {
+            let aim = match e.order_target {
+                Some(t) if t == u.id => Aim::Us,
+                Some(t) if obs.own_unit(t).is_some() => Aim::Other,
+                _ => Aim::Free,
+            };
+            if let Some(th) = Threat::new(e, u.unit_type, aim) {
+                self.threats.push(th);
+            }
+        }
 
         if obs.enemies.is_empty() {
             self.advance(u, obs, mi, out);
@@ -157,25 +177,36 @@ impl Expert {
 
         let ready = u.cooldown == 0;
         let hurt = u.health_fraction() < prof.pull_back_health && self.healthier_friend(u, obs);
-        // Who could hit us while we stand and fire: melee enemies we outrange must not
-        // get close at all; ranged ones we trade shots with unless we are hurt.
-        let (mut melee, mut ranged) = (0, 0);
-        for th in &self.threats {
-            let gap = th.gap(u.unit_type, u.x, u.y);
-            if th.reaches(gap, prof.exposure) {
-                if th.outranged_by(weapon.max_range) {
-                    melee += 1;
-                } else {
-                    ranged += 1;
-                }
-            }
-        }
-        let safe_to_fire = melee == 0 && !(hurt && ranged > 0);
+        // Tanking: a unit chased by two or more ranged enemies keeps running (and keeps
+        // them on its heels) while a friend nobody is aiming at shoots them.
+        let chasers = self
+            .threats
+            .iter()
+            .filter(|th| th.aim == Aim::Us && !th.outranged_by(weapon.max_range))
+            .count();
+        let tank = chasers >= 2 && self.free_friend(u, obs);
+        let runner = hurt || tank;
 
-        if ready && safe_to_fire {
+        if ready && !runner {
             targeting::pending_damage(obs, &mut self.pending);
-            if let Some(t) = targeting::best_in_range(u, &obs.enemies, &self.pending) {
-                let t = t.id;
+            self.in_range.clear();
+            targeting::in_range_by_priority(u, &obs.enemies, &self.pending, &mut self.in_range);
+            if prof.fires_on_move {
+                // Shots that need a long turn cost speed and let chasers close in: among
+                // targets as good, the one needing the least turn.
+                let (ux, uy, ua) = (u.x, u.y, u.angle);
+                self.in_range.sort_by_key(|&(key, e)| {
+                    let turn = turn_frames(u.unit_type, ux, uy, ua, e.1, e.2);
+                    (key.0, key.1 / 20, turn.ceil() as i32, key.2)
+                });
+            }
+            let pick = self.in_range.iter().find(|&&(_, (_, tx, ty))| {
+                let exposure = d.attack_frames_first as f64
+                    + turn_frames(u.unit_type, u.x, u.y, u.angle, tx, ty)
+                    + if prof.fires_on_move { 1.0 } else { 0.0 };
+                self.safe_to_fire(u, weapon.max_range, exposure)
+            });
+            if let Some(&(_, (t, _, _))) = pick {
                 self.memory[mi].shot = Some((obs.frame, t));
                 if !(u.order == Order::AttackUnit && u.order_target == Some(t)) {
                     out.push(Command::Attack {
@@ -186,31 +217,81 @@ impl Expert {
                 return;
             }
             // Nothing in range: units that must stop to fire walk up with an attack order
-            // (they fire as soon as they are in range); units that fire on the move steer
-            // toward firing distance instead.
-            if !prof.fires_on_move && !hurt {
-                if let Some(t) = targeting::nearest(u, &obs.enemies) {
-                    let t = t.id;
-                    if !(u.order == Order::AttackUnit && u.order_target == Some(t)) {
-                        out.push(Command::Attack {
-                            unit: u.id,
-                            target: t,
-                        });
-                    }
-                    return;
+            // (they fire as soon as they are in range) unless melee enemies are close;
+            // units that fire on the move steer toward firing distance instead.
+            if !prof.fires_on_move
+                && self.in_range.is_empty()
+                && self.safe_to_fire(u, weapon.max_range, prof.exposure + 8.0)
+                && let Some(t) = targeting::nearest(u, &obs.enemies)
+            {
+                let t = t.id;
+                if !(u.order == Order::AttackUnit && u.order_target == Some(t)) {
+                    out.push(Command::Attack {
+                        unit: u.id,
+                        target: t,
+                    });
                 }
+                return;
             }
         }
         // Hit-and-run: move to the best point. Near the end of the cooldown the unit is
         // drawn back toward firing distance of the nearest enemy.
         let cd = weapon.cooldown.max(1) as f64;
-        let engage = if hurt {
+        let engage = if runner {
             0.0
         } else {
             (1.0 - u.cooldown as f64 / cd).clamp(0.0, 1.0)
         };
         let target = targeting::nearest(u, &obs.enemies).map(|e| (e.bbox(), weapon.max_range));
-        self.reposition(u, obs, mi, target, engage, out);
+        // A tank keeps its chasers within twice their range so they stay on it.
+        let hook = if tank {
+            self.threats
+                .iter()
+                .filter(|th| th.aim == Aim::Us)
+                .map(|th| (th.gap(u.unit_type, u.x, u.y), 2 * th.range))
+                .min()
+        } else {
+            None
+        };
+        let pull = Pull {
+            target,
+            engage,
+            hook: hook.map(|h| h.1),
+        };
+        self.reposition(u, obs, mi, pull, out);
+    }
+
+    /// Whether our unit `u` can stand `exposure` frames to fire: no enemy we outrange
+    /// gets to hit it meanwhile (counting how fast it closes while we turn). Ranged
+    /// enemies we trade shots with (tanking decides when not to).
+    fn safe_to_fire(&self, u: &UnitState, our_range: i32, exposure: f64) -> bool {
+        for th in &self.threats {
+            if th.aim == Aim::Other {
+                continue;
+            }
+            let gap = th.gap(u.unit_type, u.x, u.y);
+            if th.outranged_by(our_range) {
+                // Our own speed away from it keeps part of the gap while we turn.
+                let (ax, ay) = ((u.x - th.x) as f64, (u.y - th.y) as f64);
+                let len = (ax * ax + ay * ay).sqrt().max(1.0);
+                let away = (u.vx * ax + u.vy * ay) / len;
+                let closing = (th.speed - 0.5 * away).max(0.5 * th.speed);
+                if gap as f64 <= th.range as f64 + closing * exposure {
+                    return false;
+                }
+            }
+        }
+        true
+    }
+
+    /// Whether a friend nobody is aiming at, with a weapon, is near enough to shoot.
+    fn free_friend(&self, u: &UnitState, obs: &Observation) -> bool {
+        obs.own.iter().any(|f| {
+            f.id != u.id
+                && f.unit_type.data().weapon.is_some()
+                && (f.x - u.x).abs() + (f.y - u.y).abs() < 640
+                && !obs.enemies.iter().any(|e| e.order_target == Some(f.id))
+        })
     }
 
     /// Whether a friend with more health left is near enough to take the enemy's fire.
@@ -265,14 +346,18 @@ impl Expert {
         u: &UnitState,
         obs: &Observation,
         mi: usize,
-        target: Option<(Rect, i32)>,
-        engage: f64,
+        pull: Pull,
         out: &mut Vec<Command>,
     ) {
+        let Pull {
+            target,
+            engage,
+            hook,
+        } = pull;
         let prof = Profile::of(u.unit_type);
         let t = u.unit_type;
         let need = Terrain::needed_clearance(extent(t));
-        let flow_here = if self.goal.is_some() {
+        let flow_here = if self.goal.is_some() && self.walled {
             self.ensure_flow(need);
             self.terrain.flow_px(u.x, u.y)
         } else {
@@ -306,8 +391,18 @@ impl Expert {
                 continue;
             }
             let mut cost = 0.0;
+            let mut nearest_chaser = i32::MAX;
             for th in &self.threats {
-                cost += 2.0 * threat::danger(th, th.gap(t, x, y), prof.horizon, DANGER_SOFT);
+                let gap = th.gap(t, x, y);
+                cost += 2.0 * th.aim.weight() * threat::danger(th, gap, prof.horizon, DANGER_SOFT);
+                if th.aim == Aim::Us {
+                    nearest_chaser = nearest_chaser.min(gap);
+                }
+            }
+            if let Some(h) = hook
+                && nearest_chaser != i32::MAX
+            {
+                cost += 0.5 * ((nearest_chaser - h).max(0) as f64 / 64.0).min(2.0);
             }
             for f in &obs.own {
                 if f.id == u.id {
@@ -390,21 +485,39 @@ impl Expert {
     }
 }
 
+/// Frames a unit of type `t` at (x, y) facing `angle` (radians) needs to turn until its
+/// weapon bears on (tx, ty): BW fires within 22.5° of facing, and ground units turn at
+/// half their turn rate (1/256 circle per frame).
+fn turn_frames(t: UnitType, x: i32, y: i32, angle: f64, tx: i32, ty: i32) -> f64 {
+    let rate = t.data().turn_rate as f64 / 2.0 * std::f64::consts::TAU / 256.0;
+    if rate <= 0.0 || (tx == x && ty == y) {
+        return 0.0;
+    }
+    let want = ((ty - y) as f64).atan2((tx - x) as f64);
+    let mut delta = (want - angle).rem_euclid(std::f64::consts::TAU);
+    if delta > std::f64::consts::PI {
+        delta = std::f64::consts::TAU - delta;
+    }
+    ((delta - std::f64::consts::PI / 8.0).max(0.0) / rate).ceil()
+}
+
 /// The largest extent of a unit's box from its centre, pixels.
 fn extent(t: UnitType) -> i32 {
     let d = t.data();
     d.dim_left.max(d.dim_right).max(d.dim_up).max(d.dim_down)
 }
 
-/// The goal region of a map: the one whose name says so (`goal`, `exit`, `end`).
-fn goal_region(map: &crate::game::MapInfo) -> Option<Rect> {
-    map.regions
-        .iter()
-        .find(|r| {
-            let n = r.name.to_ascii_lowercase();
-            n == "goal" || n.starts_with("goal") || n == "exit" || n == "end"
-        })
+/// The goal region of player `p` on a map: `p{p}_goal`, or one named `goal`.
+fn goal_region(map: &crate::game::MapInfo, p: u8) -> Option<Rect> {
+    map.region(&format!("p{p}_goal"))
+        .or_else(|| map.region("goal"))
         .map(|r| r.rect)
+}
+
+/// Whether the map has walls inside it (not only its edges): then routing matters.
+fn has_walls(map: &crate::game::MapInfo) -> bool {
+    (0..map.walk.height as i32)
+        .any(|ty| (0..map.walk.width as i32).any(|tx| !map.walk.walkable(tx, ty)))
 }
 
 impl Agent for Expert {
@@ -415,7 +528,8 @@ impl Agent for Expert {
     fn start_episode(&mut self, info: &EpisodeInfo<'_>) {
         self.rng = Pcg32::seed_from_u64(info.seed ^ (0x4558_5045 + info.player as u64));
         self.terrain = Terrain::new(info.map);
-        self.goal = goal_region(info.map);
+        self.goal = goal_region(info.map, info.player);
+        self.walled = has_walls(info.map);
         self.flow_need = 0;
         self.centre = self.terrain.most_open_point();
         self.start = None;
@@ -427,7 +541,8 @@ impl Agent for Expert {
         if self.terrain.w == 0 {
             // Not started (a caller that skipped start_episode): learn the map now.
             self.terrain = Terrain::new(&obs.map);
-            self.goal = goal_region(&obs.map);
+            self.goal = goal_region(&obs.map, obs.player);
+            self.walled = has_walls(&obs.map);
             self.centre = self.terrain.most_open_point();
         }
         if self.start.is_none() && !obs.own.is_empty() {

@@ -35,34 +35,37 @@ pub fn pending_damage(obs: &Observation, out: &mut Vec<(UnitId, i32)>) {
     }
 }
 
-/// The enemy our unit `u` should shoot now among those in its weapon range, or `None`
-/// when none is. `pending` is the damage others already committed (not counting `u`).
-pub fn best_in_range<'a>(
+/// How good a target is (smaller is better): whether committed shots already kill it,
+/// the health it has left after them, the gap to it (pixels).
+pub type Priority = (bool, i32, i32);
+
+/// Every enemy in `u`'s weapon range with its priority and position, best first:
+/// `(priority, (id, x, y))`.
+pub fn in_range_by_priority(
     u: &UnitState,
-    enemies: &'a [UnitState],
+    enemies: &[UnitState],
     pending: &[(UnitId, i32)],
-) -> Option<&'a UnitState> {
-    let w = u.unit_type.data().weapon?;
+    out: &mut Vec<(Priority, (UnitId, i32, i32))>,
+) {
+    let Some(w) = u.unit_type.data().weapon else {
+        return;
+    };
     let ub = u.bbox();
-    enemies
-        .iter()
-        .filter(|e| e.visible && can_target(u, e))
-        .filter_map(|e| {
-            let gap = box_distance(&ub, &e.bbox());
-            (gap > w.min_range && gap <= w.max_range).then_some((e, gap))
-        })
-        .min_by_key(|&(e, gap)| {
-            let mine = if u.order_target == Some(e.id) && (u.attacking || u.cooldown == 0) {
-                damage_per_attack(u, e)
-            } else {
-                0
-            };
-            let committed = pending.iter().find(|p| p.0 == e.id).map_or(0, |p| p.1) - mine;
-            let left = e.health() - committed;
-            // Enemies that committed shots will already kill come last (no overkill).
-            (left <= 0, left, gap, e.id)
-        })
-        .map(|(e, _)| e)
+    for e in enemies.iter().filter(|e| e.visible && can_target(u, e)) {
+        let gap = box_distance(&ub, &e.bbox());
+        if gap <= w.min_range || gap > w.max_range {
+            continue;
+        }
+        let mine = if u.order_target == Some(e.id) && (u.attacking || u.cooldown == 0) {
+            damage_per_attack(u, e)
+        } else {
+            0
+        };
+        let committed = pending.iter().find(|p| p.0 == e.id).map_or(0, |p| p.1) - mine;
+        let left = e.health() - committed;
+        out.push(((left <= 0, left, gap), (e.id, e.x, e.y)));
+    }
+    out.sort_by_key(|&(p, (id, _, _))| (p, id));
 }
 
 /// The nearest enemy our unit `u` can attack, by box distance.
@@ -88,6 +91,16 @@ mod tests {
     use crate::agents::expert::test_util::unit;
     use crate::game::UnitType;
 
+    fn best_in_range(
+        u: &UnitState,
+        enemies: &[UnitState],
+        pending: &[(UnitId, i32)],
+    ) -> Option<UnitId> {
+        let mut v = Vec::new();
+        in_range_by_priority(u, enemies, pending, &mut v);
+        v.first().map(|e| e.1.0)
+    }
+
     #[test]
     fn lowest_health_in_range_first_then_nearest() {
         let u = unit(1, UnitType::ProtossDragoon, 0, 100, 100);
@@ -97,10 +110,10 @@ mod tests {
         let mut weakest_out_of_range = unit(12, UnitType::ZergHydralisk, 1, 400, 100);
         weakest_out_of_range.hp = 5;
         let enemies = vec![near.clone(), weak_far.clone(), weakest_out_of_range];
-        assert_eq!(best_in_range(&u, &enemies, &[]).unwrap().id, 10);
+        assert_eq!(best_in_range(&u, &enemies, &[]).unwrap(), 10);
         // Equal health: the nearest.
         let enemies = vec![unit(10, UnitType::ZergHydralisk, 1, 220, 100), near];
-        assert_eq!(best_in_range(&u, &enemies, &[]).unwrap().id, 11);
+        assert_eq!(best_in_range(&u, &enemies, &[]).unwrap(), 11);
         assert_eq!(nearest(&u, &enemies).unwrap().id, 11);
         assert!(best_in_range(&u, &enemies[..0], &[]).is_none());
     }
@@ -113,8 +126,8 @@ mod tests {
         let other = unit(11, UnitType::ZergHydralisk, 1, 170, 100);
         let enemies = vec![dying, other];
         // A friend's shot (15 on a Hydralisk) is about to kill it: shoot the other one.
-        assert_eq!(best_in_range(&u, &enemies, &[(10, 15)]).unwrap().id, 11);
-        assert_eq!(best_in_range(&u, &enemies, &[]).unwrap().id, 10);
+        assert_eq!(best_in_range(&u, &enemies, &[(10, 15)]).unwrap(), 11);
+        assert_eq!(best_in_range(&u, &enemies, &[]).unwrap(), 10);
     }
 
     #[test]

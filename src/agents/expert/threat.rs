@@ -3,6 +3,28 @@
 
 use crate::game::{Rect, UnitState, UnitType, box_distance};
 
+/// Whom an enemy is after, from its order target.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Aim {
+    /// The unit we are deciding for.
+    Us,
+    /// Another of our units: it will not shoot us unless it changes its mind.
+    Other,
+    /// Nobody yet: it will take whoever comes near.
+    Free,
+}
+
+impl Aim {
+    /// How much of its danger counts for us.
+    pub fn weight(self) -> f64 {
+        match self {
+            Aim::Us => 1.0,
+            Aim::Free => 0.8,
+            Aim::Other => 0.3,
+        }
+    }
+}
+
 /// An enemy seen as a threat to one of our unit types.
 #[derive(Clone, Copy, Debug)]
 pub struct Threat {
@@ -19,11 +41,12 @@ pub struct Threat {
     pub dpf: f64,
     /// Hit points plus shields left.
     pub health: i32,
+    pub aim: Aim,
 }
 
 impl Threat {
     /// The threat `enemy` poses to a unit of type `ours`; `None` if it cannot attack it.
-    pub fn new(enemy: &UnitState, ours: UnitType) -> Option<Threat> {
+    pub fn new(enemy: &UnitState, ours: UnitType, aim: Aim) -> Option<Threat> {
         let ed = enemy.unit_type.data();
         let w = ed.weapon?;
         let od = ours.data();
@@ -54,6 +77,7 @@ impl Threat {
             speed,
             dpf: per_hit * ed.hits.max(1) as f64 / w.cooldown.max(1) as f64,
             health: enemy.health(),
+            aim,
         })
     }
 
@@ -96,7 +120,7 @@ mod tests {
     #[test]
     fn hydralisk_threat_to_a_dragoon() {
         let h = unit(5, UnitType::ZergHydralisk, 1, 300, 100);
-        let t = Threat::new(&h, UnitType::ProtossDragoon).unwrap();
+        let t = Threat::new(&h, UnitType::ProtossDragoon, Aim::Us).unwrap();
         assert_eq!(t.range, 128);
         assert!((t.speed - 3.66).abs() < 0.01);
         // 10 on shields, (10 - 1) × 100 % on hit points: 9.5 per hit, every 15 frames.
@@ -104,7 +128,7 @@ mod tests {
         assert!(!t.outranged_by(128));
         let z = unit(6, UnitType::ZergZergling, 1, 300, 100);
         assert!(
-            Threat::new(&z, UnitType::TerranVulture)
+            Threat::new(&z, UnitType::TerranVulture, Aim::Us)
                 .unwrap()
                 .outranged_by(160)
         );
@@ -113,7 +137,7 @@ mod tests {
     #[test]
     fn danger_grows_as_the_enemy_gets_closer() {
         let z = unit(6, UnitType::ZergZergling, 1, 300, 100);
-        let t = Threat::new(&z, UnitType::TerranVulture).unwrap();
+        let t = Threat::new(&z, UnitType::TerranVulture, Aim::Us).unwrap();
         let far = danger(&t, 300, 8.0, 16.0);
         let edge = danger(&t, 60, 8.0, 16.0);
         let near = danger(&t, 10, 8.0, 16.0);
