@@ -128,7 +128,7 @@ fn same_seed_same_result_different_seeds_differ() {
     while e1.result().is_none() {
         let (o1, o2) = (e1.observe(0), e2.observe(0));
         assert_eq!(o1, o2);
-        let mut c = vec![Vec::new(), Vec::new(), Vec::new(), Vec::new()];
+        let mut c = [Vec::new(), Vec::new(), Vec::new(), Vec::new()];
         agents[0].act(&o1, &mut c[0]);
         agents[1].act(&e1.observe(1), &mut c[1]);
         agents[2].act(&o2, &mut c[2]);

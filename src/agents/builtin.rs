@@ -10,6 +10,8 @@ use crate::game::{Command, Observation, Order, PlayerId, UnitState, approx_dista
 #[derive(Clone, Debug, Default)]
 pub struct Builtin {
     player: PlayerId,
+    /// Where to go when no enemy is visible (pixels), found at the start of the episode.
+    goal: Option<(i32, i32)>,
 }
 
 /// An attack-moving unit without a target whose goal is farther than this from the
@@ -43,17 +45,21 @@ impl Agent for Builtin {
 
     fn start_episode(&mut self, info: &EpisodeInfo<'_>) {
         self.player = info.player;
+        self.goal = None;
     }
 
     fn act(&mut self, obs: &Observation, out: &mut Vec<Command>) {
-        let mut fallback = None;
+        let player = obs.player;
+        let fallback = *self
+            .goal
+            .get_or_insert_with(|| Builtin::fallback_goal(obs, player));
         for u in &obs.own {
             if u.unit_type.data().weapon.is_none() || u.unit_type.data().building {
                 continue;
             }
             let goal = match Builtin::nearest(u, &obs.enemies) {
                 Some(e) => (e.x, e.y),
-                None => *fallback.get_or_insert_with(|| Builtin::fallback_goal(obs, obs.player)),
+                None => fallback,
             };
             let reissue = match u.order {
                 Order::Idle => u.order_target.is_none(),

@@ -29,39 +29,28 @@ pub fn cos65536(d: i32) -> i32 {
     sin65536(d + 64)
 }
 
-/// The direction (0..256) of the vector (dx, dy), y down; 0 for the null vector.
+/// tan((a + ½) · 2π/256) · 65536 for a in 0..32: the ratios min/max at which the
+/// nearest direction within an octant steps from a to a + 1.
+const OCTANT_STEPS: [i64; 32] = [
+    804, 2414, 4026, 5644, 7268, 8901, 10545, 12202, 13874, 15564, 17273, 19005, 20762, 22546,
+    24360, 26208, 28093, 30018, 31986, 34002, 36071, 38196, 40382, 42636, 44963, 47369, 49863,
+    52451, 55144, 57950, 60880, 63947,
+];
+
+/// The nearest direction (0..256) of the vector (dx, dy), y down; 0 for the null vector.
 ///
-/// Binary search on the quarter sine table: exact to the nearest of 256 directions
-/// (ties towards the lower direction), integer only.
+/// Integer only: the octant from the signs and the larger axis, then the angle within it
+/// from the ratio min/max against the table of half-step tangents (binary search).
 pub fn direction_of(dx: i64, dy: i64) -> i32 {
     if dx == 0 && dy == 0 {
         return 0;
     }
     let (ax, ay) = (dx.abs(), dy.abs());
-    // Angle a in 0..=64 within the first quadrant with tan(a) ≈ ay/ax: the largest a with
-    // sin(a)·ax ≤ cos(a)·ay, then round to the nearer of a and a+1.
-    let below = |a: i32| {
-        (QUARTER_SINE[a as usize] as i64) * ax <= (QUARTER_SINE[(64 - a) as usize] as i64) * ay
-    };
-    let (mut lo, mut hi) = (0i32, 64i32); // below(lo) holds; find the last a with below(a)
-    while lo < hi {
-        let mid = (lo + hi + 1) / 2;
-        if below(mid) {
-            lo = mid;
-        } else {
-            hi = mid - 1;
-        }
-    }
-    let a = if lo < 64 {
-        // Compare the angular error of lo and lo+1 through the cross products.
-        let err = |a: i32| {
-            ((QUARTER_SINE[a as usize] as i64) * ax - (QUARTER_SINE[(64 - a) as usize] as i64) * ay)
-                .abs()
-        };
-        if err(lo + 1) < err(lo) { lo + 1 } else { lo }
-    } else {
-        64
-    };
+    let (min, max) = if ax >= ay { (ay, ax) } else { (ax, ay) };
+    let scaled = min * 65536;
+    let k = OCTANT_STEPS.partition_point(|&t| t * max < scaled) as i32;
+    // Angle from the x axis within the first quadrant, 0..=64.
+    let a = if ax >= ay { k } else { 64 - k };
     let d = match (dx >= 0, dy >= 0) {
         (true, true) => a,
         (false, true) => 128 - a,

@@ -241,19 +241,15 @@ impl Episode {
             }
         }
         if !ended {
-            let out: Vec<PlayerId> = end
-                .eliminated
-                .iter()
-                .copied()
-                .filter(|&p| self.world.alive_count(p) == 0 && !self.pending(p))
-                .collect();
-            if !out.is_empty() {
-                ended = true;
-                winner = if out.len() == 1 {
-                    Some(1 - out[0])
-                } else {
-                    None
-                };
+            let mut out = [false; 2];
+            for &p in &end.eliminated {
+                out[p as usize] = self.world.alive_count(p) == 0 && !self.pending(p);
+            }
+            match out {
+                [true, true] => ended = true,
+                [true, false] => (ended, winner) = (true, Some(1)),
+                [false, true] => (ended, winner) = (true, Some(0)),
+                [false, false] => {}
             }
         }
         if !ended && frame >= end.frame_limit {

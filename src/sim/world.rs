@@ -150,6 +150,8 @@ pub struct World {
     ignored_commands: u64,
     /// Players that see the whole map (the scenario's computer side, usually).
     full_vision: [bool; 2],
+    /// Living units per player.
+    alive: [u32; 2],
 }
 
 impl World {
@@ -166,6 +168,7 @@ impl World {
             score: [Score::default(); 2],
             ignored_commands: 0,
             full_vision: [false; 2],
+            alive: [0; 2],
         }
     }
 
@@ -197,10 +200,7 @@ impl World {
 
     /// Living units of player `p`.
     pub fn alive_count(&self, p: PlayerId) -> usize {
-        self.units
-            .iter()
-            .filter(|u| u.alive && u.player == p)
-            .count()
+        self.alive.get(p as usize).map_or(0, |&n| n as usize)
     }
 
     /// Living units of player `p` whose centre lies in `r`.
@@ -252,9 +252,13 @@ impl World {
                 .any(|u| u.alive && !u.d.flyer && u.bbox().intersects(&b))
     }
 
-    /// Places a new unit of `t` for `p` at the free spot nearest pixel (x, y) (searching
-    /// outward in 8 px rings up to 512 px); its id, or None when nothing fits.
+    /// Places a new unit of `t` for player `p` (0 or 1) at the free spot nearest pixel
+    /// (x, y) (searching outward in 8 px rings up to 512 px); its id, or None when nothing
+    /// fits or `p` is not 0 or 1.
     pub fn spawn(&mut self, p: PlayerId, t: UnitType, x: i32, y: i32) -> Option<UnitId> {
+        if p > 1 {
+            return None;
+        }
         let (fx, fy) = self.free_spot(t, x, y)?;
         let d = t.data();
         let id = self.units.len() as UnitId + 1;
@@ -288,6 +292,7 @@ impl World {
             detour: (0, 0),
             need: clearance_needed(d),
         });
+        self.alive[p as usize] += 1;
         Some(id)
     }
 
@@ -375,6 +380,7 @@ impl World {
                 self.grid.insert(i as u32, x, y);
             }
         }
+        self.grid.build();
         for i in 0..self.units.len() {
             if self.units[i].alive {
                 self.update(i);
@@ -626,6 +632,7 @@ impl World {
                 self.score[ap as usize & 1].kills += 1;
             }
             self.score[vp as usize & 1].losses += 1;
+            self.alive[vp as usize & 1] -= 1;
         }
     }
 
