@@ -57,6 +57,16 @@ impl Agent for Builtin {
             if u.unit_type.data().weapon.is_none() || u.unit_type.data().building {
                 continue;
             }
+            // Only idle units and attack-moving units without a target may need an order;
+            // the latter are checked for a redirect every 8 frames (staggered by id).
+            let candidate = match u.order {
+                Order::Idle => u.order_target.is_none(),
+                Order::AttackMove => u.order_target.is_none() && (obs.frame + u.id) % 8 == 0,
+                _ => false,
+            };
+            if !candidate || u.attacking {
+                continue;
+            }
             let goal = match Builtin::nearest(u, &obs.enemies) {
                 Some(e) => (e.x, e.y),
                 None => fallback,

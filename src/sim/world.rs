@@ -41,6 +41,8 @@ pub const ZERG_REGEN_256: i32 = 4;
 const REPLAN_DISTANCE: i32 = 32;
 /// Frames without progress after which a unit replans (pushed off its path by others).
 const STUCK_FRAMES: u16 = 12;
+/// Frames between target scans of a unit without a target.
+pub const ACQUIRE_PERIOD: u32 = 4;
 /// Frames blocked on the last leg of a move after which the unit stops there.
 const GIVE_UP_FRAMES: u16 = 24;
 /// Frames a unit that sidestepped a blocking unit keeps veering to that side.
@@ -425,6 +427,12 @@ impl World {
             if me.can_hit(o) && box_distance(&mb, &o.bbox()) <= keep {
                 return Some(t);
             }
+        }
+        // Units without a target scan for one every ACQUIRE_PERIOD frames, staggered by
+        // slot (BW's target acquisition is periodic too); one that just lost its target
+        // scans at once.
+        if me.auto_target.is_none() && (self.frame + i as u32) % ACQUIRE_PERIOD != 0 {
+            return None;
         }
         let margin = reach + 32;
         let mut best: Option<(bool, i32, UnitId, usize)> = None;
