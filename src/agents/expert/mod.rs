@@ -38,6 +38,8 @@ const SHOT_TIMEOUT: u32 = 24;
 /// this many frames passed.
 const MOVE_SLACK: i32 = 20;
 const MOVE_REFRESH: u32 = 6;
+/// Distance to walls a running unit keeps, pixels: room to circle.
+const RUNNER_CLEARANCE: f64 = 160.0;
 /// Softness of the danger edge, pixels.
 const DANGER_SOFT: f64 = 16.0;
 
@@ -60,8 +62,9 @@ struct Pull {
     target: Option<(Rect, i32)>,
     /// 0..1: how strongly to come back to firing distance (the weapon is nearly ready).
     engage: f64,
-    /// Keep the nearest enemy chasing us within this gap, pixels (a tank's leash).
-    hook: Option<i32>,
+    /// The unit is running (hurt, a healthier friend takes the fire), not coming back: it needs room to run in
+    /// circles, away from walls and corners, without sharp turns.
+    runner: bool,
 }
 
 /// The hit-and-run expert.
@@ -177,15 +180,7 @@ impl Expert {
 
         let ready = u.cooldown == 0;
         let hurt = u.health_fraction() < prof.pull_back_health && self.healthier_friend(u, obs);
-        // Tanking: a unit chased by two or more ranged enemies keeps running (and keeps
-        // them on its heels) while a friend nobody is aiming at shoots them.
-        let chasers = self
-            .threats
-            .iter()
-            .filter(|th| th.aim == Aim::Us && !th.outranged_by(weapon.max_range))
-            .count();
-        let tank = chasers >= 2 && self.free_friend(u, obs);
-        let runner = hurt || tank;
+        let runner = hurt;
 
         if ready && !runner {
             targeting::pending_damage(obs, &mut self.pending);
@@ -243,27 +238,17 @@ impl Expert {
             (1.0 - u.cooldown as f64 / cd).clamp(0.0, 1.0)
         };
         let target = targeting::nearest(u, &obs.enemies).map(|e| (e.bbox(), weapon.max_range));
-        // A tank keeps its chasers within twice their range so they stay on it.
-        let hook = if tank {
-            self.threats
-                .iter()
-                .filter(|th| th.aim == Aim::Us)
-                .map(|th| (th.gap(u.unit_type, u.x, u.y), 2 * th.range))
-                .min()
-        } else {
-            None
-        };
         let pull = Pull {
             target,
             engage,
-            hook: hook.map(|h| h.1),
+            runner,
         };
         self.reposition(u, obs, mi, pull, out);
     }
 
     /// Whether our unit `u` can stand `exposure` frames to fire: no enemy we outrange
     /// gets to hit it meanwhile (counting how fast it closes while we turn). Ranged
-    /// enemies we trade shots with (tanking decides when not to).
+    /// enemies we trade shots with (a hurt unit is pulled back before this is asked).
     fn safe_to_fire(&self, u: &UnitState, our_range: i32, exposure: f64) -> bool {
         for th in &self.threats {
             if th.aim == Aim::Other {
@@ -282,16 +267,6 @@ impl Expert {
             }
         }
         true
-    }
-
-    /// Whether a friend nobody is aiming at, with a weapon, is near enough to shoot.
-    fn free_friend(&self, u: &UnitState, obs: &Observation) -> bool {
-        obs.own.iter().any(|f| {
-            f.id != u.id
-                && f.unit_type.data().weapon.is_some()
-                && (f.x - u.x).abs() + (f.y - u.y).abs() < 640
-                && !obs.enemies.iter().any(|e| e.order_target == Some(f.id))
-        })
     }
 
     /// Whether a friend with more health left is near enough to take the enemy's fire.
@@ -352,9 +327,14 @@ impl Expert {
         let Pull {
             target,
             engage,
-            hook,
+            runner,
         } = pull;
         let prof = Profile::of(u.unit_type);
+        let (want_clearance, wall_weight, smooth) = if runner {
+            (RUNNER_CLEARANCE, 1.5, prof.smooth.max(0.3))
+        } else {
+            (prof.want_clearance, 0.6, prof.smooth)
+        };
         let t = u.unit_type;
         let need = Terrain::needed_clearance(extent(t));
         let flow_here = if self.goal.is_some() && self.walled {
@@ -391,18 +371,9 @@ impl Expert {
                 continue;
             }
             let mut cost = 0.0;
-            let mut nearest_chaser = i32::MAX;
             for th in &self.threats {
                 let gap = th.gap(t, x, y);
                 cost += 2.0 * th.aim.weight() * threat::danger(th, gap, prof.horizon, DANGER_SOFT);
-                if th.aim == Aim::Us {
-                    nearest_chaser = nearest_chaser.min(gap);
-                }
-            }
-            if let Some(h) = hook
-                && nearest_chaser != i32::MAX
-            {
-                cost += 0.5 * ((nearest_chaser - h).max(0) as f64 / 64.0).min(2.0);
             }
             for f in &obs.own {
                 if f.id == u.id {
@@ -412,7 +383,7 @@ impl Expert {
                 cost += 0.5 * (prof.spread - dd).max(0.0) / prof.spread;
             }
             let wall = self.terrain.wall_distance_px(x, y) as f64;
-            cost += 0.6 * ((prof.want_clearance - wall).max(0.0) / prof.want_clearance).powi(2);
+            cost += wall_weight * ((want_clearance - wall).max(0.0) / want_clearance).powi(2);
             if let (Some(here), Some(there)) = (flow_here, self.terrain.flow_px(x, y)) {
                 cost += 0.3 * (there - here) / radius;
             }
@@ -420,9 +391,9 @@ impl Expert {
                 let gap = box_distance(&Rect::unit_box(t, x, y), &tb) as f64;
                 cost += 0.8 * engage * ((gap - (range as f64 - 12.0)).abs() / 64.0).min(2.0);
             }
-            if prof.smooth > 0.0 {
+            if smooth > 0.0 {
                 let cos = dx * heading.0 + dy * heading.1;
-                cost += prof.smooth * moving.min(1.0) * (1.0 - cos) * 0.5;
+                cost += smooth * moving.min(1.0) * (1.0 - cos) * 0.5;
             }
             if best.is_none_or(|b| cost < b.0) {
                 best = Some((cost, x, y));
