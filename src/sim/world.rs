@@ -41,6 +41,8 @@ pub const ZERG_REGEN_256: i32 = 4;
 const REPLAN_DISTANCE: i32 = 32;
 /// Frames without progress after which a unit replans (pushed off its path by others).
 const STUCK_FRAMES: u16 = 12;
+/// Least frames between two path searches of one unit.
+const REPLAN_PERIOD: u32 = 8;
 /// Frames between target scans of a unit without a target.
 pub const ACQUIRE_PERIOD: u32 = 4;
 /// Frames blocked on the last leg of a move after which the unit stops there.
@@ -92,6 +94,8 @@ pub(crate) struct Unit {
     pub path_i: usize,
     pub path_goal: Option<(i32, i32)>,
     pub stuck: u16,
+    /// Frame of the last path search.
+    pub planned_at: u32,
     /// Detour around a blocking unit: side (+1 right, −1 left of the heading) and frames left.
     pub detour: (i8, u8),
     /// Walk-tile clearance the unit's box needs (see `pathing::clearance_needed`).
@@ -291,6 +295,7 @@ impl World {
             path_i: 0,
             path_goal: None,
             stuck: 0,
+            planned_at: 0,
             detour: (0, 0),
             need: clearance_needed(d),
         });
@@ -766,10 +771,13 @@ impl World {
         }
         let replan = match u.path_goal {
             None => true,
+            // At most one replan per REPLAN_PERIOD frames (chasing a moving target
+            // behind a wall would otherwise search every frame).
             Some(pg) => {
-                approx_distance(pg.0 - g.0, pg.1 - g.1) > REPLAN_DISTANCE
-                    || u.stuck >= STUCK_FRAMES
-                    || u.path_i >= u.path.len()
+                u.path_i >= u.path.len()
+                    || (self.frame.wrapping_sub(u.planned_at) >= REPLAN_PERIOD
+                        && (approx_distance(pg.0 - g.0, pg.1 - g.1) > REPLAN_DISTANCE
+                            || u.stuck >= STUCK_FRAMES))
             }
         };
         if replan {
@@ -780,6 +788,7 @@ impl World {
             u.path = path;
             u.path_i = 0;
             u.path_goal = Some(g);
+            u.planned_at = self.frame;
             u.stuck = 0;
         }
         let u = &mut self.units[i];
