@@ -158,6 +158,24 @@ pub struct World {
     full_vision: [bool; 2],
     /// Living units per player.
     alive: [u32; 2],
+    /// Scratch: boxes near the unit being moved.
+    near: Vec<Rect>,
+    /// Per slot, the unit's box and flags, packed for the neighbour scans (kept in step
+    /// with `units`).
+    slim: Vec<Slim>,
+}
+
+/// What neighbour scans read of a unit, packed (20 bytes instead of a whole `Unit`).
+#[derive(Clone, Copy, Debug)]
+struct Slim {
+    bbox: Rect,
+    /// Centre, pixels.
+    x: i32,
+    y: i32,
+    sight: i32,
+    player: PlayerId,
+    alive: bool,
+    flyer: bool,
 }
 
 impl World {
@@ -175,6 +193,8 @@ impl World {
             ignored_commands: 0,
             full_vision: [false; 2],
             alive: [0; 2],
+            near: Vec::new(),
+            slim: Vec::new(),
         }
     }
 
@@ -300,6 +320,17 @@ impl World {
             need: clearance_needed(d),
         });
         self.alive[p as usize] += 1;
+        let u = self.units.last().expect("just pushed");
+        let (ux, uy) = u.px();
+        self.slim.push(Slim {
+            bbox: u.bbox(),
+            x: ux,
+            y: uy,
+            sight: d.sight,
+            player: p,
+            alive: true,
+            flyer: d.flyer,
+        });
         Some(id)
     }
 
@@ -447,12 +478,16 @@ impl World {
             mb.right + margin,
             mb.bottom + margin,
             |s| {
-                let o = &self.units[s as usize];
-                if !o.alive || o.player == me.player || !me.can_hit(o) {
+                let so = &self.slim[s as usize];
+                if !so.alive || so.player == me.player {
                     return;
                 }
-                let d = box_distance(&mb, &o.bbox());
+                let d = box_distance(&mb, &so.bbox);
                 if d > reach {
+                    return;
+                }
+                let o = &self.units[s as usize];
+                if !me.can_hit(o) {
                     return;
                 }
                 let key = (!o.can_hit(me), d, o.id, s as usize);
@@ -639,6 +674,7 @@ impl World {
         if v.hp <= 0 {
             v.hp = 0;
             v.alive = false;
+            self.slim[t].alive = false;
             v.anim = 0;
             let vp = v.player;
             if vp != ap {
@@ -651,7 +687,6 @@ impl World {
 
     /// Moves slot `i` one frame: turning, acceleration, path following, collisions.
     fn move_unit(&mut self, i: usize, legs: Legs) {
-        let terrain = Arc::clone(&self.terrain);
         let u = &self.units[i];
         if u.d.building || u.d.top_speed_256 == 0 {
             if let Legs::Face(dir) = legs {
@@ -672,7 +707,7 @@ impl World {
         let target_dir = match legs {
             Legs::Stay | Legs::Face(_) => None,
             Legs::Goto { x, y, arrive } => {
-                let (wx, wy, last) = self.waypoint(i, &terrain, (x, y));
+                let (wx, wy, last) = self.waypoint(i, (x, y));
                 let u = &self.units[i];
                 let (dx, dy) = (wx * 256 + 128 - u.x, wy * 256 + 128 - u.y);
                 let dist = approx_distance(dx, dy);
@@ -760,61 +795,20 @@ impl World {
 
     /// The next waypoint toward pixel goal `g` (planning or replanning the path when the
     /// straight line is blocked) and whether it is the goal itself.
-    fn waypoint(&mut self, i: usize, terrain: &Terrain, g: (i32, i32)) -> (i32, i32, bool) {
-        let u = &self.units[i];
-        let from = u.px();
-        if u.d.flyer || terrain.segment_clear(from.0, from.1, g.0, g.1, u.need) {
-            let u = &mut self.units[i];
-            u.path.clear();
-            u.path_goal = None;
-            return (g.0, g.1, true);
-        }
-        let replan = match u.path_goal {
-            None => true,
-            // At most one replan per REPLAN_PERIOD frames (chasing a moving target
-            // behind a wall would otherwise search every frame).
-            Some(pg) => {
-                u.path_i >= u.path.len()
-                    || (self.frame.wrapping_sub(u.planned_at) >= REPLAN_PERIOD
-                        && (approx_distance(pg.0 - g.0, pg.1 - g.1) > REPLAN_DISTANCE
-                            || u.stuck >= STUCK_FRAMES))
-            }
-        };
-        if replan {
-            let need = u.need;
-            let mut path = std::mem::take(&mut self.units[i].path);
-            plan(terrain, &mut self.scratch, from, g, need, &mut path);
-            let u = &mut self.units[i];
-            u.path = path;
-            u.path_i = 0;
-            u.path_goal = Some(g);
-            u.planned_at = self.frame;
-            u.stuck = 0;
-        }
-        let u = &mut self.units[i];
-        // Advance past waypoints reached (within 6 px) or already in sight of the next.
-        while u.path_i + 1 < u.path.len() {
-            let (wx, wy) = u.path[u.path_i];
-            let near = approx_distance(wx - from.0, wy - from.1) <= 6;
-            let (nx, ny) = u.path[u.path_i + 1];
-            if near || terrain.segment_clear(from.0, from.1, nx, ny, u.need) {
-                u.path_i += 1;
-            } else {
-                break;
-            }
-        }
-        match u.path.get(u.path_i) {
-            Some(&(wx, wy)) if u.path_i + 1 < u.path.len() => (wx, wy, false),
-            // The last waypoint may be the reachable point nearest an unreachable goal.
-            Some(&(wx, wy)) => (wx, wy, true),
-            None => (g.0, g.1, true),
-        }
+    fn waypoint(&mut self, i: usize, g: (i32, i32)) -> (i32, i32, bool) {
+        let World {
+            terrain,
+            scratch,
+            units,
+            frame,
+            ..
+        } = self;
+        waypoint(terrain, scratch, *frame, &mut units[i], g)
     }
 
-    /// Whether the box of slot `i` moved by (dx, dy) (1/256 px) is free of terrain and
-    /// other ground units. Units already overlapping (spawned on top of each other) may
-    /// separate.
-    fn blocked(&self, i: usize, dx: i32, dy: i32) -> bool {
+    /// Whether the box of slot `i` moved by (dx, dy) (1/256 px) leaves the map, enters
+    /// blocked terrain or overlaps one of the boxes in `near`.
+    fn blocked(&self, i: usize, dx: i32, dy: i32, near: &[Rect]) -> bool {
         let u = &self.units[i];
         let (nx, ny) = ((u.x + dx) >> 8, (u.y + dy) >> 8);
         let nb = Rect::unit_box(u.ty, nx, ny);
@@ -836,25 +830,44 @@ impl World {
         {
             return true;
         }
+        near.iter().any(|r| r.intersects(&nb))
+    }
+
+    /// The boxes of the living ground units that slot `i` could touch this frame, into
+    /// `out`; units it already overlaps (spawned on top of each other) are left out so
+    /// that they may separate.
+    fn gather_near(&self, i: usize, out: &mut Vec<Rect>) {
+        out.clear();
+        let u = &self.units[i];
+        if u.d.flyer {
+            return;
+        }
         let cb = u.bbox();
-        let m = 24 + CELL / 4;
-        let mut hit = false;
+        let step = (u.speed >> 8) + 2;
+        let reach = Rect::new(
+            cb.left - step,
+            cb.top - step,
+            cb.right + step,
+            cb.bottom + step,
+        );
+        // Other units' centres lie within 22 px of their box edges and moved at most
+        // ~10 px since the grid was built.
+        let m = step + 24 + CELL / 4;
         self.grid
-            .for_each_in(nb.left - m, nb.top - m, nb.right + m, nb.bottom + m, |s| {
+            .for_each_in(cb.left - m, cb.top - m, cb.right + m, cb.bottom + m, |s| {
                 let s = s as usize;
-                if hit || s == i {
+                if s == i {
                     return;
                 }
-                let o = &self.units[s];
-                if !o.alive || o.d.flyer {
+                let o = &self.slim[s];
+                if !o.alive || o.flyer {
                     return;
                 }
-                let ob = o.bbox();
-                if ob.intersects(&nb) && !ob.intersects(&cb) {
-                    hit = true;
+                let ob = o.bbox;
+                if ob.intersects(&reach) && !ob.intersects(&cb) {
+                    out.push(ob);
                 }
             });
-        hit
     }
 
     /// Moves slot `i` by (dx, dy) (1/256 px) if free, else slides along an axis or turns
@@ -862,6 +875,14 @@ impl World {
     /// BW also pushes idle units out of the way; here units only step around each other.
     /// Returns whether it moved.
     fn try_move(&mut self, i: usize, dx: i32, dy: i32) -> bool {
+        let mut near = std::mem::take(&mut self.near);
+        self.gather_near(i, &mut near);
+        let moved = self.try_move_among(i, dx, dy, &near);
+        self.near = near;
+        moved
+    }
+
+    fn try_move_among(&mut self, i: usize, dx: i32, dy: i32, near: &[Rect]) -> bool {
         let h = self.units[i].heading;
         let s = self.units[i].speed;
         let rot = |d: i32| {
@@ -893,7 +914,7 @@ impl World {
             if (cx, cy) == (0, 0) || (cx.abs() + cy.abs()) * 4 < dx.abs() + dy.abs() {
                 continue;
             }
-            if !self.blocked(i, cx, cy) {
+            if !self.blocked(i, cx, cy, near) {
                 let u = &mut self.units[i];
                 if k >= 5 {
                     u.detour = (if k == 5 { 1 } else { -1 }, DETOUR_FRAMES);
@@ -902,6 +923,13 @@ impl World {
                 u.y += cy;
                 u.vx = cx;
                 u.vy = cy;
+                let (ux, uy) = u.px();
+                self.slim[i] = Slim {
+                    bbox: u.bbox(),
+                    x: ux,
+                    y: uy,
+                    ..self.slim[i]
+                };
                 return true;
             }
         }
@@ -937,12 +965,9 @@ impl World {
     /// Whether any living unit of `p` sees slot `s` (sight range between centres).
     fn seen_by(&self, p: PlayerId, s: &Unit) -> bool {
         let (sx, sy) = s.px();
-        self.units.iter().any(|u| {
-            u.alive && u.player == p && {
-                let (x, y) = u.px();
-                approx_distance(x - sx, y - sy) <= u.d.sight
-            }
-        })
+        self.slim
+            .iter()
+            .any(|u| u.alive && u.player == p && approx_distance(u.x - sx, u.y - sy) <= u.sight)
     }
 
     /// What player `p` sees now, into `out` (its buffers are reused: no allocation once
@@ -974,5 +999,60 @@ impl World {
         let mut o = Observation::default();
         self.observe_into(p, &mut o);
         o
+    }
+}
+
+/// The next waypoint of unit `u` toward pixel goal `g` (planning or replanning its path
+/// when the straight line is blocked) and whether it is the goal itself.
+fn waypoint(
+    terrain: &Terrain,
+    scratch: &mut PathScratch,
+    frame: u32,
+    u: &mut Unit,
+    g: (i32, i32),
+) -> (i32, i32, bool) {
+    let from = u.px();
+    if u.d.flyer || terrain.segment_clear(from.0, from.1, g.0, g.1, u.need) {
+        u.path.clear();
+        u.path_goal = None;
+        return (g.0, g.1, true);
+    }
+    let replan = match u.path_goal {
+        None => true,
+        // At most one replan per REPLAN_PERIOD frames (chasing a moving target
+        // behind a wall would otherwise search every frame).
+        Some(pg) => {
+            u.path_i >= u.path.len()
+                || (frame.wrapping_sub(u.planned_at) >= REPLAN_PERIOD
+                    && (approx_distance(pg.0 - g.0, pg.1 - g.1) > REPLAN_DISTANCE
+                        || u.stuck >= STUCK_FRAMES))
+        }
+    };
+    if replan {
+        let need = u.need;
+        let mut path = std::mem::take(&mut u.path);
+        plan(terrain, scratch, from, g, need, &mut path);
+        u.path = path;
+        u.path_i = 0;
+        u.path_goal = Some(g);
+        u.planned_at = frame;
+        u.stuck = 0;
+    }
+    // Advance past waypoints reached (within 6 px) or already in sight of the next.
+    while u.path_i + 1 < u.path.len() {
+        let (wx, wy) = u.path[u.path_i];
+        let near = approx_distance(wx - from.0, wy - from.1) <= 6;
+        let (nx, ny) = u.path[u.path_i + 1];
+        if near || terrain.segment_clear(from.0, from.1, nx, ny, u.need) {
+            u.path_i += 1;
+        } else {
+            break;
+        }
+    }
+    match u.path.get(u.path_i) {
+        Some(&(wx, wy)) if u.path_i + 1 < u.path.len() => (wx, wy, false),
+        // The last waypoint may be the reachable point nearest an unreachable goal.
+        Some(&(wx, wy)) => (wx, wy, true),
+        None => (g.0, g.1, true),
     }
 }
