@@ -40,6 +40,10 @@ const MOVE_SLACK: i32 = 20;
 const MOVE_REFRESH: u32 = 6;
 /// Distance to walls a running unit keeps, pixels: room to circle.
 const RUNNER_CLEARANCE: f64 = 160.0;
+/// Distance the kiting circle keeps from the arena walls, pixels.
+const ORBIT_MARGIN: f64 = 120.0;
+/// Weight of following the kiting circle.
+const CIRCLE_WEIGHT: f64 = 0.5;
 /// Softness of the danger edge, pixels.
 const DANGER_SOFT: f64 = 16.0;
 
@@ -79,6 +83,8 @@ pub struct Expert {
     flow_need: i32,
     /// Centre of the open space (the walkable tile farthest from walls), pixels.
     centre: (i32, i32),
+    /// Radius of the circle a kiting unit runs around `centre`, pixels.
+    orbit_radius: f64,
     /// Where we started and where an enemy was last seen, pixels.
     start: Option<(i32, i32)>,
     last_seen: Option<(i32, i32)>,
@@ -103,6 +109,7 @@ impl Expert {
             walled: false,
             flow_need: 0,
             centre: (0, 0),
+            orbit_radius: 0.0,
             start: None,
             last_seen: None,
             memory: Vec::new(),
@@ -196,9 +203,17 @@ impl Expert {
                 });
             }
             let pick = self.in_range.iter().find(|&&(_, (_, tx, ty))| {
-                let exposure = d.attack_frames_first as f64
-                    + turn_frames(u.unit_type, u.x, u.y, u.angle, tx, ty)
-                    + if prof.fires_on_move { 1.0 } else { 0.0 };
+                let turn = turn_frames(u.unit_type, u.x, u.y, u.angle, tx, ty);
+                // A unit that fires on the move keeps sliding while it turns, so only
+                // its short stop (animation and a frame either side) must be safe; one
+                // that stops to fire stands through the turn and the animation.
+                // (Measured on kiting.json: counting the Vulture's turns too makes it
+                // wait for gaps that never open, 0.2-2 kills instead of 9.)
+                let exposure = if prof.fires_on_move {
+                    d.attack_frames_first as f64 + 2.0
+                } else {
+                    d.attack_frames_first as f64 + turn
+                };
                 self.safe_to_fire(u, weapon.max_range, exposure)
             });
             if let Some(&(_, (t, _, _))) = pick {
@@ -250,8 +265,9 @@ impl Expert {
     /// gets to hit it meanwhile (counting how fast it closes while we turn). Ranged
     /// enemies we trade shots with (a hurt unit is pulled back before this is asked).
     fn safe_to_fire(&self, u: &UnitState, our_range: i32, exposure: f64) -> bool {
+        let our_speed = u.unit_type.data().top_speed();
         for th in &self.threats {
-            if th.aim == Aim::Other {
+            if th.aim == Aim::Other || th.outruns(our_speed) {
                 continue;
             }
             let gap = th.gap(u.unit_type, u.x, u.y);
@@ -267,6 +283,32 @@ impl Expert {
             }
         }
         true
+    }
+
+    /// The direction (unit vector) that keeps a kiting unit on a circle around the open
+    /// centre of an arena, in the sense it already turns: chasers that cut inside the
+    /// circle never catch a faster unit, and it stays out of corners.
+    fn orbit_direction(&self, x: i32, y: i32, heading: (f64, f64)) -> Option<(f64, f64)> {
+        let (cx, cy) = self.centre;
+        let radius = self.orbit_radius;
+        if radius < 64.0 {
+            return None;
+        }
+        let (rx, ry) = ((x - cx) as f64, (y - cy) as f64);
+        let r = (rx * rx + ry * ry).sqrt();
+        if r < 1.0 {
+            return None;
+        }
+        let (ex, ey) = (rx / r, ry / r);
+        let (mut tx, mut ty) = (-ey, ex);
+        if tx * heading.0 + ty * heading.1 < 0.0 {
+            (tx, ty) = (-tx, -ty);
+        }
+        // Steer back toward the circle: outward when inside it, inward when outside.
+        let k = (1.5 * (radius - r) / radius).clamp(-1.5, 1.5);
+        let (dx, dy) = (tx + k * ex, ty + k * ey);
+        let len = (dx * dx + dy * dy).sqrt();
+        Some((dx / len, dy / len))
     }
 
     /// Whether a friend with more health left is near enough to take the enemy's fire.
@@ -336,6 +378,8 @@ impl Expert {
             (prof.want_clearance, 0.6, prof.smooth)
         };
         let t = u.unit_type;
+        let our_speed = t.data().top_speed();
+        let our_range = t.data().weapon.map_or(0, |w| w.max_range);
         let need = Terrain::needed_clearance(extent(t));
         let flow_here = if self.goal.is_some() && self.walled {
             self.ensure_flow(need);
@@ -344,6 +388,11 @@ impl Expert {
             None
         };
         let heading = self.memory[mi].heading;
+        let orbit = if prof.fires_on_move && !self.walled && !self.threats.is_empty() {
+            self.orbit_direction(u.x, u.y, heading)
+        } else {
+            None
+        };
         let moving = (u.vx * u.vx + u.vy * u.vy).sqrt() / t.data().top_speed().max(0.1);
         let offset = self.rng.random_range(0..1024) as f64 / 1024.0;
         let mut best: Option<(f64, i32, i32)> = None;
@@ -373,7 +422,16 @@ impl Expert {
             let mut cost = 0.0;
             for th in &self.threats {
                 let gap = th.gap(t, x, y);
-                cost += 2.0 * th.aim.weight() * threat::danger(th, gap, prof.horizon, DANGER_SOFT);
+                // Running from melee enemies faster than us is futile.
+                let futile = if th.outruns(our_speed) && th.outranged_by(our_range) {
+                    0.2
+                } else {
+                    1.0
+                };
+                cost += 2.0
+                    * futile
+                    * th.aim.weight()
+                    * threat::danger(th, gap, prof.horizon, DANGER_SOFT);
             }
             for f in &obs.own {
                 if f.id == u.id {
@@ -390,6 +448,9 @@ impl Expert {
             if let Some((tb, range)) = target {
                 let gap = box_distance(&Rect::unit_box(t, x, y), &tb) as f64;
                 cost += 0.8 * engage * ((gap - (range as f64 - 12.0)).abs() / 64.0).min(2.0);
+            }
+            if let Some((ox, oy)) = orbit {
+                cost += CIRCLE_WEIGHT * (1.0 - (dx * ox + dy * oy)) * 0.5;
             }
             if smooth > 0.0 {
                 let cos = dx * heading.0 + dy * heading.1;
@@ -485,6 +546,12 @@ fn goal_region(map: &crate::game::MapInfo, p: u8) -> Option<Rect> {
         .map(|r| r.rect)
 }
 
+/// The kiting circle's radius: the room around the open centre less a margin to the
+/// walls (Vulture halt distance and box), pixels.
+fn orbit_radius(terrain: &Terrain, (cx, cy): (i32, i32)) -> f64 {
+    (terrain.wall_distance_px(cx, cy) as f64 - ORBIT_MARGIN).max(0.0)
+}
+
 /// Whether the map has walls inside it (not only its edges): then routing matters.
 fn has_walls(map: &crate::game::MapInfo) -> bool {
     (0..map.walk.height as i32)
@@ -503,6 +570,7 @@ impl Agent for Expert {
         self.walled = has_walls(info.map);
         self.flow_need = 0;
         self.centre = self.terrain.most_open_point();
+        self.orbit_radius = orbit_radius(&self.terrain, self.centre);
         self.start = None;
         self.last_seen = None;
         self.memory.clear();
@@ -515,6 +583,7 @@ impl Agent for Expert {
             self.goal = goal_region(&obs.map, obs.player);
             self.walled = has_walls(&obs.map);
             self.centre = self.terrain.most_open_point();
+            self.orbit_radius = orbit_radius(&self.terrain, self.centre);
         }
         if self.start.is_none() && !obs.own.is_empty() {
             let n = obs.own.len() as i32;

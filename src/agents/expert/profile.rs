@@ -44,7 +44,7 @@ impl Profile {
             Profile {
                 fires_on_move,
                 exposure: d.attack_frames_first as f64 + turn + 2.0,
-                horizon: 10.0,
+                horizon: 30.0,
                 rings: [speed * 10.0, speed * 20.0],
                 min_move: (d.halt_distance as f64 / 256.0) * 2.5,
                 want_clearance: 112.0,

@@ -91,6 +91,12 @@ impl Threat {
         gap as f64 <= self.range as f64 + self.speed * frames
     }
 
+    /// Whether a unit as fast as `our_speed` (pixels per frame) cannot run from this
+    /// enemy: kiting a faster enemy only gives it free hits, so we stand and fight it.
+    pub fn outruns(&self, our_speed: f64) -> bool {
+        self.speed >= 0.95 * our_speed
+    }
+
     /// Whether this is a melee (or short-range) enemy for a unit whose own range is
     /// `our_range`: one we can outrange and so should never let close.
     pub fn outranged_by(&self, our_range: i32) -> bool {
