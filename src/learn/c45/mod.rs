@@ -315,7 +315,8 @@ mod tests {
     use super::*;
     use crate::learn::dataset::{AttributeKind, Value};
 
-    fn xor_data() -> Dataset {
+    /// class = a OR b, with an irrelevant third attribute; 10 rows per (a, b) pair.
+    fn or_data() -> Dataset {
         let nom = |n: &str| Attribute {
             name: n.into(),
             kind: AttributeKind::Nominal(vec!["0".into(), "1".into()]),
@@ -331,7 +332,7 @@ mod tests {
             let (a, b, z) = (i % 2, (i / 2) % 2, (i / 4) % 2);
             d.push_row(
                 &[Value::Nominal(a), Value::Nominal(b), Value::Nominal(z)],
-                a ^ b,
+                a | b,
                 1.0,
             )
             .unwrap();
@@ -340,8 +341,8 @@ mod tests {
     }
 
     #[test]
-    fn learns_xor_exactly_and_prints_it() {
-        let d = xor_data();
+    fn learns_or_exactly_and_prints_it_like_j48() {
+        let d = or_data();
         let t = C45Tree::fit(
             &C45Options {
                 pruned: false,
@@ -354,22 +355,51 @@ mod tests {
         for r in 0..d.num_rows() {
             assert_eq!(t.classify(&d, r), d.labels()[r] as usize);
         }
-        assert_eq!(t.num_leaves(), 4);
-        assert_eq!(t.size(), 7);
-        let s = t.to_weka_string();
-        assert!(
-            s.starts_with("J48 unpruned tree\n------------------\n\na = 0\n|   b = 0: n (10.0)\n"),
-            "{s}"
-        );
-        assert!(
-            s.ends_with("Number of Leaves  : \t4\n\nSize of the tree : \t7\n"),
-            "{s}"
+        assert_eq!((t.num_leaves(), t.size()), (3, 5));
+        assert_eq!(
+            t.to_weka_string(),
+            "J48 unpruned tree\n------------------\n\na = 0\n|   b = 0: n (10.0)\n|   b = 1: y (10.0)\na = 1: y (20.0)\n\nNumber of Leaves  : \t3\n\nSize of the tree : \t5\n"
         );
     }
 
     #[test]
+    fn xor_has_no_gain_at_the_root_so_c45_stops() {
+        // Greedy gain ratio cannot see XOR: every single split has zero gain.
+        let mut d = or_data();
+        let rows: Vec<u32> = d.all_rows();
+        let labels: Vec<u16> = rows
+            .iter()
+            .map(|&r| {
+                (d.nominal(0, r as usize).unwrap() ^ d.nominal(1, r as usize).unwrap()) as u16
+            })
+            .collect();
+        let mut x = Dataset::new(
+            "xor",
+            d.attributes().to_vec(),
+            "class",
+            d.class_values().to_vec(),
+        )
+        .unwrap();
+        for (r, l) in rows.iter().zip(labels) {
+            let v: Vec<Value> = (0..3).map(|a| d.value(a, *r as usize)).collect();
+            x.push_row(&v, l, 1.0).unwrap();
+        }
+        d = x;
+        let t = C45Tree::fit(
+            &C45Options {
+                pruned: false,
+                ..Default::default()
+            },
+            &d,
+            &d.all_rows(),
+        )
+        .unwrap();
+        assert_eq!(t.size(), 1);
+    }
+
+    #[test]
     fn pure_data_gives_a_single_leaf() {
-        let d = xor_data();
+        let d = or_data();
         let rows: Vec<u32> = d
             .all_rows()
             .into_iter()
@@ -382,7 +412,7 @@ mod tests {
 
     #[test]
     fn bad_options_are_errors() {
-        let d = xor_data();
+        let d = or_data();
         let o = C45Options {
             confidence: 0.0,
             ..Default::default()

@@ -1,5 +1,5 @@
 //! Pessimistic error estimate of C4.5 (Weka's `Stats.addErrs`) and the inverse of the standard
-//! normal distribution it needs (Cephes `ndtri`, which Weka's `Statistics.normalInverse` follows).
+//! normal distribution it needs (Cephes `ndtri`, as Weka's `Statistics.normalInverse`).
 
 /// Extra errors to add to `e` observed errors out of `n` (weighted) rows for the upper limit of
 /// the binomial confidence interval at confidence factor `cf` (C4.5's pessimistic pruning).
@@ -31,69 +31,71 @@ pub fn add_errs(n: f64, e: f64, cf: f32) -> f64 {
     (r * n) - e
 }
 
-/// The z for which the standard normal CDF equals `y` (Cephes `ndtri`: rational approximations
-/// on the central part and on the two tails).
+/// The z for which the standard normal CDF equals `y`, as Weka's `Statistics.normalInverse`
+/// computes it: Cephes `ndtri` (rational approximations on the central part and the tails),
+/// with `sqrt(2π)` computed at run time as Weka does (the Cephes literal is one ulp larger).
+#[allow(clippy::excessive_precision)]
 pub fn normal_inverse(y0: f64) -> f64 {
-    const S2PI: f64 = 2.506_628_274_631_000_5; // sqrt(2π)
-    const EXP_M2: f64 = 0.135_335_283_236_612_7; // exp(−2)
+    // Cephes' published coefficients, written with all their digits.
+    const EXP_M2: f64 = 0.13533528323661269189; // exp(−2)
     const P0: [f64; 5] = [
-        -5.996_335_010_141_079e1,
-        9.800_107_541_859_997e1,
-        -5.667_628_574_690_703e1,
-        1.393_126_093_872_796_8e1,
-        -1.239_165_838_673_812_6,
+        -5.99633501014107895267E1,
+        9.80010754185999661536E1,
+        -5.66762857469070293439E1,
+        1.39312609387279679503E1,
+        -1.23916583867381258016E0,
     ];
     const Q0: [f64; 8] = [
-        1.954_488_583_381_417_6,
-        4.676_279_128_988_815,
-        8.636_024_213_908_905e1,
-        -2.254_626_878_541_193_7e2,
-        2.002_602_123_800_606_6e2,
-        -8.203_722_561_683_334e1,
-        1.590_562_251_262_117e1,
-        -1.183_316_211_213_3,
+        1.95448858338141759834E0,
+        4.67627912898881538453E0,
+        8.63602421390890590575E1,
+        -2.25462687854119370527E2,
+        2.00260212380060660359E2,
+        -8.20372256168333339912E1,
+        1.59056225126211695515E1,
+        -1.18331621121330003142E0,
     ];
     const P1: [f64; 9] = [
-        4.055_448_923_059_624,
-        3.152_510_945_998_938_6e1,
-        5.716_281_922_464_213e1,
-        4.408_050_738_932_008e1,
-        1.468_495_619_288_580_2e1,
-        2.186_633_068_507_902_7,
-        -1.402_560_791_713_545e-1,
-        -3.504_246_268_278_482e-2,
-        -8.574_567_851_546_854e-4,
+        4.05544892305962419923E0,
+        3.15251094599893866154E1,
+        5.71628192246421288162E1,
+        4.40805073893200834700E1,
+        1.46849561928858024014E1,
+        2.18663306850790267539E0,
+        -1.40256079171354495875E-1,
+        -3.50424626827848203418E-2,
+        -8.57456785154685413611E-4,
     ];
     const Q1: [f64; 8] = [
-        1.577_998_832_564_667_4e1,
-        4.539_076_351_288_792e1,
-        4.131_720_382_546_72e1,
-        1.504_253_856_929_075e1,
-        2.504_649_462_083_094,
-        -1.421_829_228_547_877_9e-1,
-        -3.808_064_076_915_783e-2,
-        -9.332_594_808_954_574e-4,
+        1.57799883256466749731E1,
+        4.53907635128879210584E1,
+        4.13172038254672030440E1,
+        1.50425385692907503408E1,
+        2.50464946208309415979E0,
+        -1.42182922854787788574E-1,
+        -3.80806407691578277194E-2,
+        -9.33259480895457427372E-4,
     ];
     const P2: [f64; 9] = [
-        3.237_748_917_769_46,
-        6.915_228_890_689_842,
-        3.938_810_252_924_744,
-        1.333_034_608_158_075_4,
-        2.014_853_895_491_790_8e-1,
-        1.237_166_348_178_200_2e-2,
-        3.015_815_535_082_354e-4,
-        2.658_069_746_867_375_3e-6,
-        6.239_745_391_849_833e-9,
+        3.23774891776946035970E0,
+        6.91522889068984211695E0,
+        3.93881025292474443415E0,
+        1.33303460815807542389E0,
+        2.01485389549179081538E-1,
+        1.23716634817820021358E-2,
+        3.01581553508235416007E-4,
+        2.65806974686737550832E-6,
+        6.23974539184983293730E-9,
     ];
     const Q2: [f64; 8] = [
-        6.024_270_393_647_42,
-        3.679_835_638_561_608_7,
-        1.377_020_994_890_813_3,
-        2.162_369_935_944_966_3e-1,
-        1.342_040_060_885_431_9e-2,
-        3.280_144_646_821_277_4e-4,
-        2.892_478_647_453_806_8e-6,
-        6.790_194_080_099_813e-9,
+        6.02427039364742014255E0,
+        3.67983563856160859403E0,
+        1.37702099489081330271E0,
+        2.16236993594496635890E-1,
+        1.34204006088543189037E-2,
+        3.28014464682127739104E-4,
+        2.89247864745380683936E-6,
+        6.79019408009981274425E-9,
     ];
     fn polevl(x: f64, c: &[f64]) -> f64 {
         c[1..].iter().fold(c[0], |a, &k| a * x + k)
@@ -107,17 +109,18 @@ pub fn normal_inverse(y0: f64) -> f64 {
     if y0 >= 1.0 {
         return f64::INFINITY;
     }
-    let mut code = true;
+    let s2pi = (2.0 * std::f64::consts::PI).sqrt();
+    let mut negate = true;
     let mut y = y0;
     if y > 1.0 - EXP_M2 {
         y = 1.0 - y;
-        code = false;
+        negate = false;
     }
     if y > EXP_M2 {
         y -= 0.5;
         let y2 = y * y;
         let x = y + y * (y2 * polevl(y2, &P0) / p1evl(y2, &Q0));
-        return x * S2PI;
+        return x * s2pi;
     }
     let x = (-2.0 * y.ln()).sqrt();
     let x0 = x - x.ln() / x;
@@ -128,7 +131,7 @@ pub fn normal_inverse(y0: f64) -> f64 {
         z * polevl(z, &P2) / p1evl(z, &Q2)
     };
     let x = x0 - x1;
-    if code { -x } else { x }
+    if negate { -x } else { x }
 }
 
 #[cfg(test)]
@@ -149,5 +152,6 @@ mod tests {
         assert!((normal_inverse(0.5)).abs() < 1e-15);
         assert!((normal_inverse(0.975) - 1.959963984540054).abs() < 1e-12);
         assert!((normal_inverse(1e-20) + 9.262340089798408).abs() < 1e-9);
+        assert_eq!(normal_inverse(1.0), f64::INFINITY);
     }
 }
