@@ -8,8 +8,12 @@
 
 pub mod arff;
 pub mod c45;
+pub mod cv;
 pub mod dataset;
+pub mod knn;
 pub mod metrics;
+pub mod naive_bayes;
+pub mod synthetic;
 
 pub use dataset::{Attribute, AttributeKind, Column, Dataset, DatasetError, Value};
 

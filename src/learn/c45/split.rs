@@ -8,7 +8,7 @@ use crate::learn::dataset::{Column, Dataset, MISSING_U8, MISSING_U16};
 
 use super::Inst;
 use super::distribution::{
-    Distribution, eq, gain_ratio, gr, gr_or_eq, info_gain, old_ent, sm, sm_or_eq,
+    Distribution, eq, gain_ratio, gr, gr_or_eq, info_gain, log_func, old_ent, sm, sm_or_eq,
 };
 
 /// The test at an inner node.
@@ -62,6 +62,95 @@ pub struct Selector<'a> {
     /// Per numeric attribute, its distinct known training values in ascending order (for
     /// moving a threshold onto the largest training value ≤ the midpoint).
     train_values: Vec<Vec<f64>>,
+    /// Row-major copy of the `u8` nominal columns, for counting all of them in one pass.
+    rows: RowMajor,
+    /// `n·log2(n)` for integer `n` up to the training size (unit-weight entropies).
+    nlogn: Vec<f64>,
+}
+
+/// The `u8` nominal attributes of every row side by side, missing stored as the attribute's
+/// cardinality (its "missing" bag), with each attribute's offset into a count table.
+struct RowMajor {
+    atts: Vec<usize>,
+    codes: Vec<u8>,
+    /// Offset of attribute `atts[j]`'s `(card + 1) × k` counts in the table.
+    offsets: Vec<usize>,
+    table_len: usize,
+}
+
+impl RowMajor {
+    fn new(data: &Dataset) -> Self {
+        let k = data.num_classes();
+        let atts: Vec<usize> = (0..data.num_attributes())
+            .filter(|&a| matches!(data.column(a), Column::U8(_)))
+            .collect();
+        let m = atts.len();
+        let n = data.num_rows();
+        let mut codes = vec![0u8; n * m];
+        let mut offsets = Vec::with_capacity(m);
+        let mut off = 0;
+        let cols: Vec<(&[u8], u8)> = atts
+            .iter()
+            .map(|&a| {
+                let Column::U8(col) = data.column(a) else {
+                    unreachable!()
+                };
+                (col.as_slice(), data.attribute(a).cardinality() as u8)
+            })
+            .collect();
+        for (_, card) in &cols {
+            offsets.push(off);
+            off += (*card as usize + 1) * k;
+        }
+        // Transpose in blocks of rows so the writes stay in cache.
+        const BLOCK: usize = 256;
+        for start in (0..n).step_by(BLOCK) {
+            let end = (start + BLOCK).min(n);
+            for (j, (col, card)) in cols.iter().enumerate() {
+                for r in start..end {
+                    let v = col[r];
+                    codes[r * m + j] = if v == MISSING_U8 { *card } else { v };
+                }
+            }
+        }
+        Self {
+            atts,
+            codes,
+            offsets,
+            table_len: off,
+        }
+    }
+
+    /// Counts per attribute, value (missing last) and class over `insts` (unit weights).
+    fn count(&self, insts: &[Inst], labels: &[u16], k: usize) -> Vec<u32> {
+        let m = self.atts.len();
+        let count_chunk = |insts: &[Inst], labels: &[u16]| {
+            let mut t = vec![0u32; self.table_len];
+            for (i, &l) in insts.iter().zip(labels) {
+                let codes = &self.codes[i.row as usize * m..(i.row as usize + 1) * m];
+                let l = l as usize;
+                for ((&c, &off), _) in codes.iter().zip(&self.offsets).zip(0..m) {
+                    t[off + c as usize * k + l] += 1;
+                }
+            }
+            t
+        };
+        if insts.len() * m < 4 * PARALLEL_WORK {
+            return count_chunk(insts, labels);
+        }
+        let chunk = insts
+            .len()
+            .div_ceil(rayon::current_num_threads().max(1) * 2);
+        insts
+            .par_chunks(chunk)
+            .zip(labels.par_chunks(chunk))
+            .map(|(i, l)| count_chunk(i, l))
+            .reduce_with(|mut a, b| {
+                a.iter_mut().zip(b).for_each(|(x, y)| *x += y);
+                a
+            })
+            .unwrap_or_else(|| vec![0; self.table_len])
+    }
 }
 
 impl<'a> Selector<'a> {
@@ -86,13 +175,68 @@ impl<'a> Selector<'a> {
                 _ => Vec::new(),
             })
             .collect();
+        let nlogn = (0..=rows.len()).map(|n| log_func(n as f64)).collect();
         Self {
             data,
             min_obj,
             multi_val,
             n_train,
             train_values,
+            rows: RowMajor::new(data),
+            nlogn,
         }
+    }
+
+    /// Gain and gain ratio of a nominal split from unit-weight counts `t[(value, class)]`
+    /// (values `0..card`, then the missing bag), computed as [`info_gain`] and [`gain_ratio`] do.
+    fn score_counts(
+        &self,
+        t: &[u32],
+        card: usize,
+        k: usize,
+        total_weight: f64,
+    ) -> Option<(f64, f64)> {
+        let f = |n: u32| self.nlogn[n as usize];
+        let mut per_class = [0u32; 64];
+        let per_class = &mut per_class[..k];
+        let (mut known, mut big_bags, mut new_s, mut split_s) = (0u32, 0, 0.0, 0.0);
+        for b in 0..card {
+            let row = &t[b * k..(b + 1) * k];
+            let bag: u32 = row.iter().sum();
+            for (c, &n) in row.iter().enumerate() {
+                new_s += f(n);
+                per_class[c] += n;
+            }
+            new_s -= f(bag);
+            split_s -= f(bag);
+            known += bag;
+            if gr_or_eq(bag as f64, self.min_obj) {
+                big_bags += 1;
+            }
+        }
+        if big_bags < 2 {
+            return None;
+        }
+        let old = f(known) - per_class.iter().map(|&n| f(n)).sum::<f64>();
+        let mut numerator = old - -new_s;
+        let gain = if eq(numerator, 0.0) {
+            0.0
+        } else {
+            let unknown_rate = (total_weight - known as f64) / total_weight;
+            numerator *= 1.0 - unknown_rate;
+            numerator / known as f64
+        };
+        let denom = if gr(known as f64, 0.0) {
+            split_s - log_func(total_weight - known as f64) + log_func(total_weight)
+        } else {
+            0.0
+        };
+        let ratio = if eq(denom, 0.0) {
+            0.0
+        } else {
+            gain / (denom / total_weight)
+        };
+        Some((gain, ratio))
     }
 
     pub fn data(&self) -> &'a Dataset {
@@ -115,9 +259,31 @@ impl<'a> Selector<'a> {
             .map(|i| data.labels()[i.row as usize])
             .collect();
         let unit = insts.iter().all(|i| i.w == 1.0);
-        let eval = |a: usize| self.evaluate(a, insts, &labels, unit, total_weight);
-        let cands: Vec<Option<Candidate>> = if insts.len() * data.num_attributes() >= PARALLEL_WORK
-        {
+        let k = data.num_classes();
+        let mut fast = vec![None; data.num_attributes()];
+        if unit && k <= 64 && !self.rows.atts.is_empty() {
+            // All u8 nominal attributes in one pass; only the scores are kept per attribute.
+            let table = self.rows.count(insts, &labels, k);
+            for (j, &a) in self.rows.atts.iter().enumerate() {
+                let card = data.attribute(a).cardinality();
+                let t = &table[self.rows.offsets[j]..self.rows.offsets[j] + (card + 1) * k];
+                fast[a] = Some(self.score_counts(t, card, k, total_weight));
+            }
+        }
+        let eval = |a: usize| match fast[a] {
+            Some(None) => None,
+            Some(Some((info_gain, gain_ratio))) => Some(Candidate {
+                test: Test::Nominal { att: a },
+                dist: Distribution::new(0, 0),
+                info_gain,
+                gain_ratio,
+            }),
+            None => self.evaluate(a, insts, &labels, unit, total_weight),
+        };
+        let slow = (0..data.num_attributes())
+            .filter(|&a| fast[a].is_none())
+            .count();
+        let cands: Vec<Option<Candidate>> = if insts.len() * slow >= PARALLEL_WORK {
             (0..data.num_attributes())
                 .into_par_iter()
                 .map(eval)
@@ -157,14 +323,31 @@ impl<'a> Selector<'a> {
             return None;
         }
         let best = best?;
-        let mut dist = best.dist.clone();
         let att = best.test.attribute();
-        let missing: Vec<(usize, f64)> = insts
-            .iter()
-            .zip(&labels)
-            .filter(|(i, _)| best.test.branch(data, i.row as usize).is_none())
-            .map(|(i, &l)| (l as usize, i.w))
-            .collect();
+        let mut dist = if best.dist.num_bags() == 0 {
+            // Scored from the count table: build the chosen split's distribution now.
+            let card = data.attribute(att).cardinality();
+            let mut d = Distribution::new(card, k);
+            for (i, &l) in insts.iter().zip(&labels) {
+                if let Some(v) = data.nominal(att, i.row as usize) {
+                    d.add(v, l as usize, i.w);
+                }
+            }
+            d
+        } else {
+            best.dist.clone()
+        };
+        // Rows of missing value exist only if the known counts fall short of the node's weight.
+        let missing: Vec<(usize, f64)> = if dist.total() == total_weight {
+            Vec::new()
+        } else {
+            insts
+                .iter()
+                .zip(&labels)
+                .filter(|(i, _)| best.test.branch(data, i.row as usize).is_none())
+                .map(|(i, &l)| (l as usize, i.w))
+                .collect()
+        };
         dist.add_missing(&missing);
         let test = match best.test.clone() {
             Test::Numeric { threshold, .. } => {
