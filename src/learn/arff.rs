@@ -221,7 +221,7 @@ fn tokenize(s: &str, header: bool) -> Result<Vec<Token>, String> {
             });
         }
         expect_value = false;
-        if !header {
+        if !header && c != '{' && c != '}' {
             while i < chars.len() && chars[i].is_whitespace() {
                 i += 1;
             }

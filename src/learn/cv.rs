@@ -67,10 +67,9 @@ pub fn stratified_group_folds(
         )));
     }
     let mut gs: Vec<(Vec<u32>, Vec<f64>)> = per_group.into_values().collect();
+    // Groups in seeded random order; each goes to the fold that keeps the class proportions
+    // most even (ties: the smaller fold, then the lower index).
     gs.shuffle(&mut rng);
-    // Largest groups first (stable, so equal sizes keep the shuffled order): they are the
-    // hardest to balance. Each goes to the fold that keeps class proportions most even.
-    gs.sort_by_key(|g| std::cmp::Reverse(g.0.len()));
     let class_total: Vec<f64> = (0..nc)
         .map(|c| gs.iter().map(|g| g.1[c]).sum::<f64>().max(1.0))
         .collect();

@@ -42,7 +42,7 @@ impl Attribute {
 }
 
 /// The values of one attribute over all rows.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub enum Column {
     /// Categorical codes for attributes with at most 255 values; [`MISSING_U8`] is missing.
     U8(Vec<u8>),
@@ -50,6 +50,23 @@ pub enum Column {
     U16(Vec<u16>),
     /// Real values; `NaN` is missing.
     Numeric(Vec<f64>),
+}
+
+/// Equal when the same kind and the same values, a missing value (NaN) equal to a missing one.
+impl PartialEq for Column {
+    fn eq(&self, other: &Self) -> bool {
+        match (self, other) {
+            (Column::U8(a), Column::U8(b)) => a == b,
+            (Column::U16(a), Column::U16(b)) => a == b,
+            (Column::Numeric(a), Column::Numeric(b)) => {
+                a.len() == b.len()
+                    && a.iter()
+                        .zip(b)
+                        .all(|(x, y)| x == y || (x.is_nan() && y.is_nan()))
+            }
+            _ => false,
+        }
+    }
 }
 
 impl Column {
