@@ -7,14 +7,28 @@ use qsrmicro::learn::arff::write_arff;
 use qsrmicro::learn::c45::{C45Options, C45Tree};
 use qsrmicro::learn::synthetic::boolean_tree;
 
+/// CPU time of this process so far, seconds (Linux `/proc/self/stat`, 100 ticks per second).
+fn cpu_seconds() -> f64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    let f: Vec<&str> = stat
+        .rsplit(')')
+        .next()
+        .unwrap_or("")
+        .split_whitespace()
+        .collect();
+    let tick = |i: usize| f.get(i).and_then(|x| x.parse::<f64>().ok()).unwrap_or(0.0);
+    (tick(11) + tick(12)) / 100.0
+}
+
 fn main() -> anyhow::Result<()> {
     let out = std::env::args()
         .nth(1)
         .unwrap_or_else(|| "c45_bench_80000x200.arff".into());
     let data = boolean_tree(80_000, 200, 6, 8, 0.1, 42);
     write_arff(&data, &out)?;
-    let t = Instant::now();
+    let (t, cpu) = (Instant::now(), cpu_seconds());
     let tree = C45Tree::fit(&C45Options::default(), &data, &data.all_rows())?;
+    let (wall, cpu) = (t.elapsed().as_secs_f64(), cpu_seconds() - cpu);
     if std::env::var("C45_STAGES").is_ok() {
         for (name, o) in [
             (
@@ -50,8 +64,7 @@ fn main() -> anyhow::Result<()> {
         }
     }
     println!(
-        "wrote {out}; our fit {:.3} s, {} leaves, size {}",
-        t.elapsed().as_secs_f64(),
+        "wrote {out}; our fit {wall:.3} s wall, {cpu:.2} s CPU, {} leaves, size {}",
         tree.num_leaves(),
         tree.size()
     );

@@ -11,8 +11,14 @@ const PARALLEL_ROWS: usize = 20_000;
 
 /// Grows the subtree for `insts`; keeps each node's rows when `keep` (needed for raising).
 pub fn grow(sel: &Selector<'_>, insts: Vec<Inst>, keep: bool) -> Node {
+    grow_with(sel, insts, keep, None)
+}
+
+/// [`grow`] with the node's count table when the parent could derive it.
+fn grow_with(sel: &Selector<'_>, insts: Vec<Inst>, keep: bool, table: Option<Vec<u32>>) -> Node {
     let data = sel.data();
-    match sel.select(&insts) {
+    let mut table = table;
+    match sel.select_with(&insts, &mut table) {
         None => {
             let dist = Distribution::of_insts(data, &insts);
             let is_empty = eq(dist.total(), 0.0);
@@ -26,10 +32,23 @@ pub fn grow(sel: &Selector<'_>, insts: Vec<Inst>, keep: bool) -> Node {
         }
         Some((test, dist)) => {
             let parts = split_insts(&test, &dist, data, &insts);
+            let tables = match &table {
+                Some(t) if sel.uses_tables() => sel.child_tables(t, &parts, insts.len()),
+                _ => parts.iter().map(|_| None).collect(),
+            };
+            drop(table);
             let children: Vec<Node> = if insts.len() >= PARALLEL_ROWS {
-                parts.into_par_iter().map(|p| grow(sel, p, keep)).collect()
+                parts
+                    .into_par_iter()
+                    .zip(tables)
+                    .map(|(p, t)| grow_with(sel, p, keep, t))
+                    .collect()
             } else {
-                parts.into_iter().map(|p| grow(sel, p, keep)).collect()
+                parts
+                    .into_iter()
+                    .zip(tables)
+                    .map(|(p, t)| grow_with(sel, p, keep, t))
+                    .collect()
             };
             Node {
                 test: Some(test),

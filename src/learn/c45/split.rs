@@ -239,6 +239,49 @@ impl<'a> Selector<'a> {
         Some((gain, ratio))
     }
 
+    /// Count tables of the children of a node whose table is `parent`, when every child has
+    /// unit weights and together they hold exactly the parent's rows: each child is counted,
+    /// except the largest, whose table is the parent's minus the others' (exact: integers).
+    pub fn child_tables(
+        &self,
+        parent: &[u32],
+        parts: &[Vec<Inst>],
+        n_parent: usize,
+    ) -> Vec<Option<Vec<u32>>> {
+        let none = || parts.iter().map(|_| None).collect();
+        if parts.iter().map(Vec::len).sum::<usize>() != n_parent
+            || parts.iter().flatten().any(|i| i.w != 1.0)
+        {
+            return none();
+        }
+        let labels = self.data.labels();
+        let k = self.data.num_classes();
+        let largest = (0..parts.len())
+            .max_by_key(|&i| (parts[i].len(), std::cmp::Reverse(i)))
+            .unwrap_or(0);
+        let mut out: Vec<Option<Vec<u32>>> = parts
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                (i != largest).then(|| {
+                    let l: Vec<u16> = p.iter().map(|x| labels[x.row as usize]).collect();
+                    self.rows.count(p, &l, k)
+                })
+            })
+            .collect();
+        let mut big = parent.to_vec();
+        for t in out.iter().flatten() {
+            big.iter_mut().zip(t).for_each(|(b, x)| *b -= x);
+        }
+        out[largest] = Some(big);
+        out
+    }
+
+    /// True when this selector keeps unit-weight count tables (some `u8` nominal attribute).
+    pub fn uses_tables(&self) -> bool {
+        !self.rows.atts.is_empty() && self.data.num_classes() <= 64
+    }
+
     pub fn data(&self) -> &'a Dataset {
         self.data
     }
@@ -246,6 +289,16 @@ impl<'a> Selector<'a> {
     /// The split for a node holding `insts`, with its full distribution (rows of missing
     /// value spread over the branches), or `None` for a leaf.
     pub fn select(&self, insts: &[Inst]) -> Option<(Test, Distribution)> {
+        self.select_with(insts, &mut None)
+    }
+
+    /// [`Selector::select`] with the node's unit-weight count table: used when `Some`
+    /// (derived by the parent), filled in when computed here, for the children to derive theirs.
+    pub fn select_with(
+        &self,
+        insts: &[Inst],
+        table: &mut Option<Vec<u32>>,
+    ) -> Option<(Test, Distribution)> {
         let data = self.data;
         let check = Distribution::of_insts(data, insts);
         if sm(check.total(), 2.0 * self.min_obj)
@@ -263,7 +316,7 @@ impl<'a> Selector<'a> {
         let mut fast = vec![None; data.num_attributes()];
         if unit && k <= 64 && !self.rows.atts.is_empty() {
             // All u8 nominal attributes in one pass; only the scores are kept per attribute.
-            let table = self.rows.count(insts, &labels, k);
+            let table = table.get_or_insert_with(|| self.rows.count(insts, &labels, k));
             for (j, &a) in self.rows.atts.iter().enumerate() {
                 let card = data.attribute(a).cardinality();
                 let t = &table[self.rows.offsets[j]..self.rows.offsets[j] + (card + 1) * k];
