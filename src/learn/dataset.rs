@@ -12,7 +12,7 @@ pub const MISSING_U16: u16 = u16::MAX;
 pub const MISSING_CLASS: u16 = u16::MAX;
 
 /// What kind of values an attribute holds.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum AttributeKind {
     /// Categorical, with its declared values in declaration order (code `i` is `values[i]`).
     Nominal(Vec<String>),
@@ -21,7 +21,7 @@ pub enum AttributeKind {
 }
 
 /// One input attribute (a feature): its name and kind.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Attribute {
     pub name: String,
     pub kind: AttributeKind,

@@ -30,7 +30,7 @@ pub fn sm_or_eq(a: f64, b: f64) -> bool {
 }
 
 /// Weighted class counts per bag (branch), with per-bag and per-class totals.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Distribution {
     k: usize,
     /// `pcb[bag * k + class]`.

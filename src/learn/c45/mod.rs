@@ -25,14 +25,14 @@ use distribution::{Distribution, gr};
 use split::{Selector, Test};
 
 /// A training row at a node with its (possibly fractional) weight.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Inst {
     pub row: u32,
     pub w: f64,
 }
 
 /// A tree node: the test (none for a leaf), the class counts per branch, the children.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Node {
     pub(crate) test: Option<Test>,
     /// Class counts per branch for an inner node (rows of missing value spread), one bag for a leaf.
@@ -41,12 +41,33 @@ pub struct Node {
     /// No training weight reached this leaf at growth: it predicts its parent's distribution.
     pub(crate) is_empty: bool,
     /// This node's training rows, kept only while pruning with subtree raising.
+    #[serde(skip)]
     pub(crate) train: Vec<Inst>,
 }
 
 impl Node {
     pub fn is_leaf(&self) -> bool {
         self.test.is_none()
+    }
+
+    /// The test of an inner node (`None` for a leaf).
+    pub fn test(&self) -> Option<&Test> {
+        self.test.as_ref()
+    }
+
+    /// The children, one per branch of the test, in branch order.
+    pub fn children(&self) -> &[Node] {
+        &self.children
+    }
+
+    /// Class counts per branch (inner node) or of the leaf (one bag), after pruning.
+    pub fn distribution(&self) -> &Distribution {
+        &self.dist
+    }
+
+    /// No training weight reached this leaf; it predicts its parent's distribution.
+    pub fn is_empty(&self) -> bool {
+        self.is_empty
     }
 
     /// Number of leaves of the subtree (J48 `measureNumLeaves`).
@@ -109,7 +130,7 @@ impl Node {
 }
 
 /// J48's options.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct C45Options {
     /// Confidence factor CF for pessimistic pruning (J48 `-C`, a Java `float`; default 0.25).
     pub confidence: f32,
@@ -160,8 +181,8 @@ impl C45Options {
     }
 }
 
-/// A fitted C4.5 tree.
-#[derive(Debug, Clone)]
+/// A fitted C4.5 tree (serialisable, for behaviour models).
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct C45Tree {
     root: Node,
     options: C45Options,
@@ -210,6 +231,21 @@ impl C45Tree {
 
     pub fn options(&self) -> &C45Options {
         &self.options
+    }
+
+    /// The root node, for walking the tree (e.g. to print rules).
+    pub fn root(&self) -> &Node {
+        &self.root
+    }
+
+    /// The attributes the tree was trained on.
+    pub fn attributes(&self) -> &[Attribute] {
+        &self.attributes
+    }
+
+    /// The class values, in class-index order.
+    pub fn class_values(&self) -> &[String] {
+        &self.class_values
     }
 
     /// Number of leaves (Weka's "Number of Leaves").
@@ -395,6 +431,18 @@ mod tests {
         )
         .unwrap();
         assert_eq!(t.size(), 1);
+    }
+
+    #[test]
+    fn a_tree_survives_a_json_round_trip() {
+        let d = or_data();
+        let t = C45Tree::fit(&C45Options::default(), &d, &d.all_rows()).unwrap();
+        let back: C45Tree = serde_json::from_str(&serde_json::to_string(&t).unwrap()).unwrap();
+        assert_eq!(back.to_weka_string(), t.to_weka_string());
+        for r in 0..d.num_rows() {
+            assert_eq!(back.distribution(&d, r), t.distribution(&d, r));
+        }
+        assert_eq!(back.root().children().len(), 2);
     }
 
     #[test]

@@ -12,7 +12,7 @@ use super::distribution::{
 };
 
 /// The test at an inner node.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Test {
     /// One branch per declared value of nominal attribute `att`.
     Nominal { att: usize },
