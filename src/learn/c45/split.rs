@@ -378,15 +378,22 @@ impl<'a> Selector<'a> {
         let best = best?;
         let att = best.test.attribute();
         let mut dist = if best.dist.num_bags() == 0 {
-            // Scored from the count table: build the chosen split's distribution now.
+            // Scored from the count table (unit weights): its known-value counts are the
+            // split's distribution, exactly (integer sums).
             let card = data.attribute(att).cardinality();
-            let mut d = Distribution::new(card, k);
-            for (i, &l) in insts.iter().zip(&labels) {
-                if let Some(v) = data.nominal(att, i.row as usize) {
-                    d.add(v, l as usize, i.w);
-                }
-            }
-            d
+            let j = self
+                .rows
+                .atts
+                .iter()
+                .position(|&a| a == att)
+                .expect("fast path is a u8 attribute");
+            let t = table.as_ref().expect("fast path has a table");
+            let off = self.rows.offsets[j];
+            Distribution::from_counts(
+                card,
+                k,
+                t[off..off + card * k].iter().map(|&c| c as f64).collect(),
+            )
         } else {
             best.dist.clone()
         };
