@@ -6,6 +6,7 @@ use std::collections::{HashMap, HashSet};
 use qsrmicro::learn::c45::C45;
 use qsrmicro::learn::cv::{cross_validate, stratified_group_folds};
 use qsrmicro::learn::dataset::Dataset;
+use qsrmicro::learn::knn::{Knn, KnnOptions};
 use qsrmicro::learn::naive_bayes::NaiveBayes;
 use qsrmicro::learn::synthetic::boolean_tree;
 use qsrmicro::learn::{Classifier, LearnError};
@@ -133,4 +134,9 @@ fn cross_validation_scores_every_row_once_and_is_reproducible() {
         nb.accuracy() < r1.accuracy(),
         "a tree concept suits C4.5 better than NB"
     );
+    let make_knn = || Box::new(Knn::new(KnnOptions::default())) as Box<dyn Classifier>;
+    let knn = cross_validate(make_knn, &d, &d.all_rows(), 10, 3).unwrap();
+    assert_eq!(knn.confusion.total(), d.num_rows() as f64);
+    // 12 boolean features, 3 classes: neighbours mostly share the concept's leaf.
+    assert!(knn.accuracy() > 0.6, "kNN CV accuracy {}", knn.accuracy());
 }

@@ -366,6 +366,33 @@ impl Dataset {
         self.class_values.iter().position(|v| v == name)
     }
 
+    /// A new data set holding only `rows` (in that order), with their weights and groups.
+    pub fn subset(&self, rows: &[u32]) -> Dataset {
+        let pick = |r: &u32| *r as usize;
+        let columns = self
+            .columns
+            .iter()
+            .map(|c| match c {
+                Column::U8(v) => Column::U8(rows.iter().map(|r| v[pick(r)]).collect()),
+                Column::U16(v) => Column::U16(rows.iter().map(|r| v[pick(r)]).collect()),
+                Column::Numeric(v) => Column::Numeric(rows.iter().map(|r| v[pick(r)]).collect()),
+            })
+            .collect();
+        Dataset {
+            relation: self.relation.clone(),
+            attributes: self.attributes.clone(),
+            columns,
+            class_name: self.class_name.clone(),
+            class_values: self.class_values.clone(),
+            labels: rows.iter().map(|r| self.labels[pick(r)]).collect(),
+            weights: rows.iter().map(|r| self.weights[pick(r)]).collect(),
+            groups: self
+                .groups
+                .as_ref()
+                .map(|g| rows.iter().map(|r| g[pick(r)]).collect()),
+        }
+    }
+
     /// All row indices `0..n` (a view over the whole set).
     pub fn all_rows(&self) -> Vec<u32> {
         (0..self.num_rows() as u32).collect()
@@ -427,6 +454,11 @@ mod tests {
         assert_eq!(d.value(0, 1), Value::Missing);
         assert_eq!(d.value(1, 1), Value::Missing);
         assert_eq!(d.class_counts(&d.all_rows()), vec![1.0, 0.5]);
+        let s = d.subset(&[1, 0, 1]);
+        assert_eq!(s.num_rows(), 3);
+        assert_eq!(s.value(1, 1), Value::Numeric(2.5));
+        assert_eq!(s.weights(), &[0.5, 1.0, 0.5]);
+        assert_eq!(s.labels(), &[1, 0, 1]);
     }
 
     #[test]

@@ -26,12 +26,12 @@ impl Default for KnnOptions {
     }
 }
 
-/// A k-NN classifier (it keeps its training data).
+/// A k-NN classifier (it keeps a copy of its training rows).
 #[derive(Debug, Clone, Default)]
 pub struct Knn {
     pub options: KnnOptions,
+    /// The training rows (with a known class) only.
     train: Option<Dataset>,
-    rows: Vec<u32>,
     /// Per attribute: 1 / (training range) for numeric, 0 for nominal.
     inv_range: Vec<f64>,
     weights: Vec<f64>,
@@ -45,7 +45,7 @@ impl Knn {
         }
     }
 
-    /// The distance between `row` of `data` and training row `t`, in [0, 1].
+    /// The distance between `row` of `data` and the `t`-th training row, in [0, 1].
     pub fn distance(&self, data: &Dataset, row: usize, t: usize) -> f64 {
         let train = self.train.as_ref().expect("fitted");
         let mut d = 0.0;
@@ -116,8 +116,7 @@ impl Classifier for Knn {
             })
             .collect();
         self.weights = weights;
-        self.train = Some(data.clone());
-        self.rows = rows;
+        self.train = Some(data.subset(&rows));
         Ok(())
     }
 
@@ -125,10 +124,8 @@ impl Classifier for Knn {
         let Some(train) = &self.train else {
             return vec![0.0; data.num_classes()];
         };
-        let mut cand: Vec<(f64, u32)> = self
-            .rows
-            .iter()
-            .map(|&t| (self.distance(data, row, t as usize), t))
+        let mut cand: Vec<(f64, u32)> = (0..train.num_rows() as u32)
+            .map(|t| (self.distance(data, row, t as usize), t))
             .collect();
         let k = self.options.k.min(cand.len());
         // Ties in distance go to the earlier training row, so the result is deterministic.
