@@ -7,7 +7,8 @@
 //! * [`convert`] — BWAPI → `MapInfo`, `UnitState`, `start` / `frame` messages.
 //! * [`commands`] — the bot's commands checked and applied to the game.
 //! * [`link`] — the bot's TCP connection, never blocking the game.
-//! * [`relay`] — the rsbwapi `AiModule` that ties it together.
+//! * [`relay`] — the frame loop ([`relay::RelayCore`], testable without a game) and the
+//!   rsbwapi `AiModule` around it.
 //! * [`replay`] — replay mode: observations and the recorded players' actions.
 //! * [`map_file`] — `--save-map`: a real map as a qsrmicro map file.
 
