@@ -13,6 +13,7 @@
 //!   QSR state of a unit.
 //! * [`learn`] — classifiers (C4.5 first), cross-validation, scores.
 //! * [`protocol`] — the wire messages shared by the emulator server and the BWAPI relay.
+//! * [`net`] — `qsrmicro serve` and `qsrmicro bot`: the emulator and a bot as two processes over TCP.
 //! * [`bench`] — benchmark runners and tables.
 
 pub mod act;
@@ -20,6 +21,7 @@ pub mod agents;
 pub mod bench;
 pub mod game;
 pub mod learn;
+pub mod net;
 pub mod protocol;
 pub mod qsr;
 pub mod sim;

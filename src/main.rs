@@ -65,6 +65,74 @@ enum Cmd {
     },
     /// Fit C4.5 (as Weka's J48) on a train ARFF and score it on a test ARFF.
     C45(C45Args),
+    /// The emulator as a server: bots connect over TCP (protocol: bridge/PROTOCOL.md).
+    Serve(ServeArgs),
+    /// A bot process: plays an agent against a server (emulator or BWAPI relay).
+    Bot(BotArgs),
+}
+
+/// Options of `qsrmicro serve`.
+#[derive(clap::Args)]
+struct ServeArgs {
+    /// Map file (maps/*.json).
+    #[arg(long)]
+    map: std::path::PathBuf,
+    /// TCP port (0: any free port; the address is printed on stderr).
+    #[arg(long)]
+    port: u16,
+    /// Address to listen on.
+    #[arg(long, default_value = "127.0.0.1")]
+    bind: std::net::IpAddr,
+    /// Episodes to play, then exit.
+    #[arg(long, default_value_t = 1)]
+    episodes: u32,
+    /// Run seed (episode seeds as in `qsrmicro bench`).
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Record traces of the connected bot into this file (.gz: gzip).
+    #[arg(long)]
+    record: Option<std::path::PathBuf>,
+    /// Print the `bench --json` object (plus network counts) at the end.
+    #[arg(long)]
+    json: bool,
+    /// Step at 23.81 frames per second, never waiting for the bot.
+    #[arg(long)]
+    realtime: bool,
+    /// Lock-step: milliseconds to wait for a frame's commands.
+    #[arg(long, default_value_t = 1000)]
+    deadline_ms: u32,
+    /// Milliseconds a connection has to say hello.
+    #[arg(long, default_value_t = 10_000)]
+    handshake_timeout_ms: u64,
+    /// Maximum line length, bytes.
+    #[arg(long, default_value_t = qsrmicro::protocol::DEFAULT_MAX_LINE)]
+    max_line: usize,
+}
+
+/// Options of `qsrmicro bot`.
+#[derive(clap::Args)]
+struct BotArgs {
+    /// Server address, HOST:PORT.
+    #[arg(long)]
+    connect: String,
+    /// Agent spec (builtin, expert, random, …).
+    #[arg(long, default_value = "builtin")]
+    agent: String,
+    /// Episodes to play, then exit (default: until the server is gone).
+    #[arg(long)]
+    episodes: Option<u32>,
+    /// Connection attempts after a failed one.
+    #[arg(long, default_value_t = 50)]
+    retries: u32,
+    /// Milliseconds between connection attempts.
+    #[arg(long, default_value_t = 100)]
+    retry_ms: u64,
+    /// Maximum line length, bytes.
+    #[arg(long, default_value_t = qsrmicro::protocol::DEFAULT_MAX_LINE)]
+    max_line: usize,
+    /// Print the report as one JSON object.
+    #[arg(long)]
+    json: bool,
 }
 
 /// Options of `qsrmicro c45` (J48's names in brackets).
@@ -189,6 +257,26 @@ fn main() -> anyhow::Result<()> {
         Cmd::Maps {
             command: MapsCmd::Check { files },
         } => print!("{}", qsrmicro::bench::cli::check_maps(&files)?),
+        Cmd::Serve(a) => {
+            let mut o = qsrmicro::net::ServeOptions::new(a.map, a.port);
+            o.bind = a.bind;
+            o.episodes = a.episodes;
+            o.seed = a.seed;
+            o.record = a.record;
+            o.realtime = a.realtime;
+            o.deadline_ms = a.deadline_ms;
+            o.handshake_timeout_ms = a.handshake_timeout_ms;
+            o.max_line = a.max_line;
+            print!("{}", qsrmicro::net::serve::serve_cli(&o, a.json)?)
+        }
+        Cmd::Bot(a) => {
+            let mut o = qsrmicro::net::BotOptions::new(&a.connect, &a.agent);
+            o.episodes = a.episodes;
+            o.retries = a.retries;
+            o.retry_ms = a.retry_ms;
+            o.max_line = a.max_line;
+            print!("{}", qsrmicro::net::bot::bot_cli(&o, a.json)?)
+        }
     }
     Ok(())
 }

@@ -78,6 +78,7 @@ fn end(episode: u32, frames: u32) -> EpisodeEnd {
         ],
         winner: Some(0),
         score_value: 3.0,
+        disconnected: false,
     }
 }
 

@@ -137,31 +137,35 @@ pub fn run_agent(
             .flatten()
             .collect()
     };
-    let secs = start.elapsed().as_secs_f64().max(1e-9);
+    let secs = start.elapsed().as_secs_f64();
     bar.finish_and_clear();
+    Ok((summarize(name, &results, secs), results))
+}
+
+/// The scores of agent `name` over `results` (player 0's episodes), played in `secs`
+/// seconds of wall time. Shared by the in-process benchmark and `qsrmicro serve`.
+pub fn summarize(name: String, results: &[EpisodeResult], secs: f64) -> AgentResult {
+    let secs = secs.max(1e-9);
     let scores: Vec<f64> = results.iter().map(|r| r.score_value).collect();
     let (score_mean, score_sd) = mean_sd(&scores);
     let wins = results.iter().filter(|r| r.winner == Some(0)).count() as u32;
     let n = results.len() as u32;
     let frames: u64 = results.iter().map(|r| r.frames as u64).sum();
-    Ok((
-        AgentResult {
-            agent: name,
-            episodes: n,
-            score_mean,
-            score_sd,
-            win_rate: if n == 0 { 0.0 } else { wins as f64 / n as f64 },
-            win_rate_ci95: wilson95(wins, n),
-            frames_mean: if n == 0 {
-                0.0
-            } else {
-                frames as f64 / n as f64
-            },
-            episodes_per_second: n as f64 / secs,
-            sim_frames_per_second: frames as f64 / secs,
+    AgentResult {
+        agent: name,
+        episodes: n,
+        score_mean,
+        score_sd,
+        win_rate: if n == 0 { 0.0 } else { wins as f64 / n as f64 },
+        win_rate_ci95: wilson95(wins, n),
+        frames_mean: if n == 0 {
+            0.0
+        } else {
+            frames as f64 / n as f64
         },
-        results,
-    ))
+        episodes_per_second: n as f64 / secs,
+        sim_frames_per_second: frames as f64 / secs,
+    }
 }
 
 /// Benchmarks each agent spec on the same seeded episodes of `s`.

@@ -5,7 +5,7 @@
 //! frame deadline.
 
 use super::decode::decode_framed;
-use super::framer::{DEFAULT_MAX_LINE, LineFramer};
+use super::framer::{DEFAULT_MAX_LINE, FramedLine, LineFramer};
 use super::message::Message;
 use super::sync_io::{Incoming, checked_line, is_timeout};
 use std::io;
@@ -35,6 +35,21 @@ impl<R: AsyncBufRead + Unpin> AsyncMessageReader<R> {
     /// line (call again), `Err(_)` when the connection fails.
     pub async fn read(&mut self) -> io::Result<Option<Incoming>> {
         loop {
+            match self.read_framed().await? {
+                None => return Ok(None),
+                Some(l) => {
+                    if let Some(incoming) = decode_framed(l, self.framer.max_line()) {
+                        return Ok(Some(incoming));
+                    }
+                }
+            }
+        }
+    }
+
+    /// The next line as cut by the framer, not decoded (blank lines included), for a
+    /// receiver that also reads fields the typed message does not hold. Cancel-safe.
+    pub async fn read_framed(&mut self) -> io::Result<Option<FramedLine>> {
+        loop {
             if self.eof {
                 return Ok(None);
             }
@@ -50,19 +65,19 @@ impl<R: AsyncBufRead + Unpin> AsyncMessageReader<R> {
             };
             if chunk.is_empty() {
                 self.eof = true;
-                return Ok(self
-                    .framer
-                    .finish()
-                    .and_then(|l| decode_framed(l, self.framer.max_line())));
+                return Ok(self.framer.finish());
             }
             let (used, line) = self.framer.push(chunk);
             self.inner.consume(used);
-            if let Some(l) = line
-                && let Some(incoming) = decode_framed(l, self.framer.max_line())
-            {
-                return Ok(Some(incoming));
+            if line.is_some() {
+                return Ok(line);
             }
         }
+    }
+
+    /// The maximum line length, bytes.
+    pub fn max_line(&self) -> usize {
+        self.framer.max_line()
     }
 
     pub fn lines(&self) -> u64 {
@@ -90,6 +105,11 @@ impl<W: AsyncWrite + Unpin> AsyncMessageWriter<W> {
         let line = checked_line(msg, self.max_line)?;
         self.inner.write_all(&line).await?;
         self.inner.flush().await
+    }
+
+    /// The stream underneath, to write a line this writer does not encode or to shut it down.
+    pub fn get_mut(&mut self) -> &mut W {
+        &mut self.inner
     }
 
     pub fn into_inner(self) -> W {

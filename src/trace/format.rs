@@ -95,6 +95,10 @@ pub struct EpisodeEnd {
     pub winner: Option<PlayerId>,
     /// The map's score for the observed player: kills, or 1/0 for a win/loss map.
     pub score_value: f64,
+    /// True when the observed player's connection dropped before the episode ended
+    /// (`qsrmicro serve`): the frames up to the drop are kept, the result is not a real one.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub disconnected: bool,
 }
 
 /// One line of a trace file.

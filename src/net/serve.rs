@@ -1,0 +1,482 @@
+//! `qsrmicro serve`: the emulator as a server. Each episode: accept a bot, handshake
+//! (`hello` → `start`), then per frame `frame` → `commands`, and `end`. The bot plays
+//! player 0; the map's opponent agent plays player 1 in-process. Episode `i` is seeded
+//! as in `qsrmicro bench` (`episode_seed(seed, i)`), so results equal the in-process run.
+
+use super::convert::{frame_of, start_of};
+use super::latency::{Latencies, LatencySummary};
+use super::{SEED_FIELD, block_on};
+use crate::agents::{EpisodeInfo, by_name};
+use crate::bench::{BenchReport, summarize};
+use crate::game::{Command, FRAMES_PER_SECOND, Observation, Score};
+use crate::protocol::{
+    AsyncMessageReader, AsyncMessageWriter, Commands, End, GameResult, Message, serve_handshake,
+};
+use crate::sim::{Episode, EpisodeResult, Scenario, Scoring, episode_seed, splitmix64};
+use crate::trace::{EpisodeEnd, FrameRecord, TraceHeader, TraceSource, TraceWriter};
+use anyhow::Context;
+use serde::Serialize;
+use std::net::{IpAddr, SocketAddr};
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+use tokio::io::{AsyncWriteExt, BufReader, BufWriter};
+use tokio::net::TcpListener;
+use tokio::net::tcp::{OwnedReadHalf, OwnedWriteHalf};
+use tokio::time::timeout_at;
+use tracing::{error, info, warn};
+
+/// How to run the server.
+#[derive(Clone, Debug)]
+pub struct ServeOptions {
+    pub map: PathBuf,
+    /// Address to listen on (127.0.0.1 unless told otherwise).
+    pub bind: IpAddr,
+    /// TCP port; 0 picks a free one (the address is printed on stderr).
+    pub port: u16,
+    /// Episodes to play, then exit. Disconnected episodes count; refused connections do not.
+    pub episodes: u32,
+    /// Run seed; episode i is seeded with `episode_seed(seed, i)`, as in `qsrmicro bench`.
+    pub seed: u64,
+    /// Trace file of what the connected bots saw and did (`.gz` for gzip).
+    pub record: Option<PathBuf>,
+    /// Step at 23.81 frames per second and never wait for the bot (default: lock-step).
+    pub realtime: bool,
+    /// Lock-step: milliseconds to wait for a frame's `commands` before stepping without them.
+    pub deadline_ms: u32,
+    /// Milliseconds a new connection has to send its `hello`.
+    pub handshake_timeout_ms: u64,
+    /// Maximum line length, bytes, both ways.
+    pub max_line: usize,
+}
+
+impl ServeOptions {
+    /// Defaults for map `map`: 127.0.0.1, one episode, seed 0, lock-step with a 1000 ms
+    /// deadline, 10 s for the handshake, 4 MiB lines.
+    pub fn new(map: PathBuf, port: u16) -> Self {
+        ServeOptions {
+            map,
+            bind: IpAddr::from([127, 0, 0, 1]),
+            port,
+            episodes: 1,
+            seed: 0,
+            record: None,
+            realtime: false,
+            deadline_ms: 1000,
+            handshake_timeout_ms: 10_000,
+            max_line: crate::protocol::DEFAULT_MAX_LINE,
+        }
+    }
+}
+
+/// What `qsrmicro serve --json` prints: the `qsrmicro bench --json` object for the
+/// connected bot (finished episodes only), plus what the network added.
+#[derive(Clone, Debug, Serialize)]
+pub struct ServeReport {
+    #[serde(flatten)]
+    pub bench: BenchReport,
+    /// Frames sent to the bot over all episodes.
+    pub frames_served: u64,
+    /// Frames whose `commands` did not arrive in time (stepped without them).
+    pub late_frames: u64,
+    /// Episodes ended by the bot's connection dropping (not in `results`).
+    pub disconnected_episodes: u32,
+    /// Connections that never completed the handshake (they used up no episode).
+    pub refused_connections: u32,
+    /// Lines from the bot answered with an `error` message during episodes.
+    pub bad_lines: u64,
+    /// Whether the server ran in real time (23.81 fps) rather than lock-step.
+    pub realtime: bool,
+    /// From sending a `frame` to receiving its `commands`: both wire legs, decoding and
+    /// the bot's decision, microseconds.
+    pub round_trip_us: LatencySummary,
+}
+
+/// `qsrmicro serve`: runs the server; returns the text to print on stdout at the end.
+pub fn serve_cli(opts: &ServeOptions, json: bool) -> anyhow::Result<String> {
+    let report = run_serve(opts)?;
+    Ok(if json {
+        format!("{}\n", serde_json::to_string(&report)?)
+    } else {
+        format!(
+            "{}served {} frames, {} late, {} disconnected episodes, {} refused connections; round trip {}\n",
+            crate::bench::format_report(&report.bench),
+            report.frames_served,
+            report.late_frames,
+            report.disconnected_episodes,
+            report.refused_connections,
+            report.round_trip_us
+        )
+    })
+}
+
+/// Runs the server until `opts.episodes` episodes have been played.
+pub fn run_serve(opts: &ServeOptions) -> anyhow::Result<ServeReport> {
+    let s = Scenario::load(&opts.map)?;
+    by_name(s.opponent())?;
+    block_on(serve(opts, &s))?
+}
+
+/// One accepted connection.
+struct Conn {
+    peer: SocketAddr,
+    reader: AsyncMessageReader<BufReader<OwnedReadHalf>>,
+    writer: AsyncMessageWriter<BufWriter<OwnedWriteHalf>>,
+}
+
+/// Counters over the whole run.
+#[derive(Default)]
+struct Stats {
+    frames: u64,
+    late: u64,
+    bad_lines: u64,
+    round_trip: Latencies,
+}
+
+/// How one episode ended.
+enum Outcome {
+    Finished(EpisodeResult),
+    Disconnected(String),
+}
+
+async fn serve(opts: &ServeOptions, s: &Scenario) -> anyhow::Result<ServeReport> {
+    let listener = TcpListener::bind((opts.bind, opts.port))
+        .await
+        .with_context(|| format!("cannot listen on {}:{}", opts.bind, opts.port))?;
+    let addr = listener.local_addr()?;
+    // The port matters to whoever starts us with `--port 0`: always on stderr.
+    eprintln!("qsrmicro serve: listening on {addr}");
+    info!(map = s.name(), episodes = opts.episodes, "serving");
+    let deadline_ms = (!opts.realtime).then_some(opts.deadline_ms);
+    let start = start_of(s, 0, s.opponent(), deadline_ms);
+    let mut trace: Option<TraceWriter> = None;
+    let mut stats = Stats::default();
+    let mut results = Vec::new();
+    let (mut played, mut disconnected, mut refused) = (0u32, 0u32, 0u32);
+    let mut bot_name: Option<String> = None;
+    let mut play_secs = 0.0;
+    while played < opts.episodes {
+        let (stream, peer) = match listener.accept().await {
+            Ok(c) => c,
+            Err(e) => {
+                warn!("accept failed: {e}");
+                tokio::time::sleep(Duration::from_millis(50)).await;
+                continue;
+            }
+        };
+        // Frames are small and answered at once: do not let Nagle hold them back.
+        let _ = stream.set_nodelay(true);
+        let (r, w) = stream.into_split();
+        let mut conn = Conn {
+            peer,
+            reader: AsyncMessageReader::with_max_line(BufReader::new(r), opts.max_line),
+            writer: AsyncMessageWriter::with_max_line(BufWriter::new(w), opts.max_line),
+        };
+        let limit = Instant::now() + Duration::from_millis(opts.handshake_timeout_ms);
+        let hello = match timeout_at(
+            limit.into(),
+            serve_handshake(&mut conn.reader, &mut conn.writer),
+        )
+        .await
+        {
+            Ok(Ok(h)) => h,
+            Ok(Err(e)) => {
+                error!("{peer}: refused: {e}");
+                refused += 1;
+                continue;
+            }
+            Err(_) => {
+                let msg = format!(
+                    "handshake: no `hello` within {} ms",
+                    opts.handshake_timeout_ms
+                );
+                let _ = conn.writer.write(&Message::error(msg.clone())).await;
+                error!("{peer}: refused: {msg}");
+                refused += 1;
+                continue;
+            }
+        };
+        info!(
+            "{peer}: bot `{}` connected for episode {played}",
+            hello.name
+        );
+        match &bot_name {
+            None => bot_name = Some(hello.name.clone()),
+            Some(n) if *n != hello.name => warn!(
+                "{peer}: bot `{}` is not `{n}`, the first bot of this run; results and trace keep the first name",
+                hello.name
+            ),
+            Some(_) => {}
+        }
+        if trace.is_none()
+            && let Some(path) = &opts.record
+        {
+            let header = TraceHeader::new(
+                crate::game::MapInfo::clone(s.map()),
+                &hello.name,
+                0,
+                opts.seed,
+                TraceSource::Emulator,
+            );
+            trace = Some(TraceWriter::create(path, &header)?);
+        }
+        let seed = episode_seed(opts.seed, played as u64);
+        let began = Instant::now();
+        let outcome = play(&mut conn, s, &start, seed, opts, &mut stats, trace.as_mut()).await?;
+        play_secs += began.elapsed().as_secs_f64();
+        played += 1;
+        match outcome {
+            Outcome::Finished(r) => {
+                info!(
+                    "{peer}: episode {} ended after {} frames, score {}",
+                    played - 1,
+                    r.frames,
+                    r.score_value
+                );
+                results.push(r);
+            }
+            Outcome::Disconnected(why) => {
+                warn!("{peer}: episode {} ended early: {why}", played - 1);
+                disconnected += 1;
+            }
+        }
+    }
+    let name = bot_name.unwrap_or_else(|| "none".to_string());
+    let agent = summarize(name, &results, play_secs);
+    Ok(ServeReport {
+        bench: BenchReport {
+            map: s.name().to_string(),
+            episodes: opts.episodes,
+            seed: opts.seed,
+            scoring: s.scoring(),
+            sim_frames_per_second: agent.sim_frames_per_second,
+            results: vec![agent],
+            interrupted: false,
+        },
+        frames_served: stats.frames,
+        late_frames: stats.late,
+        disconnected_episodes: disconnected,
+        refused_connections: refused,
+        bad_lines: stats.bad_lines,
+        realtime: opts.realtime,
+        round_trip_us: stats.round_trip.summary(),
+    })
+}
+
+/// The `start` line with the agent-seed extension field (see [`super`]).
+fn start_line(start: &crate::protocol::Start, agent_seed: u64) -> anyhow::Result<Vec<u8>> {
+    let mut v = serde_json::to_value(Message::Start(start.clone()))?;
+    v[SEED_FIELD] = agent_seed.into();
+    let mut line = serde_json::to_vec(&v)?;
+    line.push(b'\n');
+    Ok(line)
+}
+
+/// The score of player 0 so far, as the map scores it (for a disconnected episode).
+fn score_value(s: &Scenario, score: Score, winner: Option<u8>) -> f64 {
+    match s.scoring() {
+        Scoring::Kills => score.kills as f64,
+        Scoring::WinLoss => f64::from(u8::from(winner == Some(0))),
+    }
+}
+
+/// Plays one episode with the connected bot. Errors are the server's own (the trace
+/// file); the bot's failures end the episode as [`Outcome::Disconnected`].
+async fn play(
+    conn: &mut Conn,
+    s: &Scenario,
+    start: &crate::protocol::Start,
+    seed: u64,
+    opts: &ServeOptions,
+    stats: &mut Stats,
+    mut trace: Option<&mut TraceWriter>,
+) -> anyhow::Result<Outcome> {
+    // The same agent seeds as `run_episode`.
+    let seeds = [splitmix64(seed ^ 0xA6E7), splitmix64(seed ^ (0xA6E7 + 1))];
+    let line = start_line(start, seeds[0])?;
+    if line.len() - 1 > opts.max_line {
+        anyhow::bail!(
+            "the `start` message is {} bytes, over the maximum line length of {} bytes (raise --max-line on both sides)",
+            line.len() - 1,
+            opts.max_line
+        );
+    }
+    {
+        let w = conn.writer.get_mut();
+        if let Err(e) = async {
+            w.write_all(&line).await?;
+            w.flush().await
+        }
+        .await
+        {
+            return Ok(Outcome::Disconnected(format!("sending `start`: {e}")));
+        }
+    }
+    let mut opponent = by_name(s.opponent())?;
+    let mut ep = Episode::new(s, seed);
+    opponent.start_episode(&EpisodeInfo {
+        map: s.map(),
+        player: 1,
+        seed: seeds[1],
+    });
+    if let Some(t) = trace.as_deref_mut() {
+        t.start_episode(seed)?;
+    }
+    let period = Duration::from_secs_f64(1.0 / FRAMES_PER_SECOND);
+    let mut next_tick = Instant::now() + period;
+    let mut obs = [Observation::default(), Observation::default()];
+    let mut cmds: [Vec<Command>; 2] = [Vec::new(), Vec::new()];
+    let outcome = loop {
+        if let Some(r) = ep.result() {
+            let result = match r.winner {
+                Some(0) => GameResult::Win,
+                Some(_) => GameResult::Loss,
+                None if r.frames >= s.file().end.frame_limit => GameResult::Unfinished,
+                None => GameResult::Draw,
+            };
+            let end = Message::End(End {
+                result,
+                score: r.score[0],
+                frames: r.frames,
+            });
+            // The result stands even if the bot left before hearing it.
+            let _ = conn.writer.write(&end).await;
+            let _ = conn.writer.get_mut().shutdown().await;
+            break Outcome::Finished(r);
+        }
+        let f = ep.frame();
+        ep.observe_into(0, &mut obs[0]);
+        ep.observe_into(1, &mut obs[1]);
+        if let Err(e) = conn.writer.write(&Message::Frame(frame_of(&obs[0]))).await {
+            break Outcome::Disconnected(format!("sending frame {f}: {e}"));
+        }
+        let sent = Instant::now();
+        stats.frames += 1;
+        // The opponent decides while the bot does.
+        cmds[1].clear();
+        opponent.act(&obs[1], &mut cmds[1]);
+        cmds[0].clear();
+        let deadline = if opts.realtime {
+            next_tick
+        } else {
+            sent + Duration::from_millis(opts.deadline_ms as u64)
+        };
+        match collect(conn, f, deadline, opts.realtime, &mut cmds[0], stats).await {
+            Ok(true) => stats.round_trip.push(sent.elapsed().min(deadline - sent)),
+            Ok(false) => stats.late += 1,
+            Err(why) => break Outcome::Disconnected(why),
+        }
+        if opts.realtime {
+            // Keep the 23.81 fps schedule; after a stall, start it again from now.
+            next_tick += period;
+            let now = Instant::now();
+            if next_tick < now {
+                next_tick = now + period;
+            }
+        }
+        if let Some(t) = trace.as_deref_mut() {
+            t.frame(&FrameRecord {
+                episode: 0,
+                obs: obs[0].clone(),
+                commands: cmds[0].clone(),
+            })?;
+        }
+        ep.step([&cmds[0], &cmds[1]]);
+    };
+    if let Some(t) = trace {
+        let (frames, score, winner, disconnected) = match &outcome {
+            Outcome::Finished(r) => (r.frames, r.score.to_vec(), r.winner, false),
+            Outcome::Disconnected(_) => (ep.frame(), vec![ep.score(0), ep.score(1)], None, true),
+        };
+        let score_value = match &outcome {
+            Outcome::Finished(r) => r.score_value,
+            Outcome::Disconnected(_) => score_value(s, score[0], None),
+        };
+        let episode = t.next_episode();
+        t.end_episode(&EpisodeEnd {
+            episode,
+            seed,
+            frames,
+            score,
+            winner,
+            score_value,
+            disconnected,
+        })?;
+    }
+    Ok(outcome)
+}
+
+/// Reads the bot's lines until `deadline`, or in lock-step until the `commands` of frame
+/// `f`. Every `commands` that arrives goes into `out`, oldest first: late answers to
+/// earlier frames are applied on this one. Returns whether frame `f` was answered in
+/// time; `Err` when the connection is gone.
+async fn collect(
+    conn: &mut Conn,
+    f: u32,
+    deadline: Instant,
+    realtime: bool,
+    out: &mut Vec<Command>,
+    stats: &mut Stats,
+) -> Result<bool, String> {
+    let mut answered = false;
+    loop {
+        if answered && !realtime {
+            return Ok(true);
+        }
+        let incoming = match timeout_at(deadline.into(), conn.reader.read()).await {
+            Err(_) => return Ok(answered),
+            Ok(Err(e)) => return Err(format!("reading: {e}")),
+            Ok(Ok(None)) => return Err("the bot closed the connection".to_string()),
+            Ok(Ok(Some(m))) => m,
+        };
+        let reply = match incoming {
+            Err(e) => {
+                warn!("{}: {e}", conn.peer);
+                Some(e.to_string())
+            }
+            Ok(Message::Commands(Commands { frame, commands })) if frame <= f => {
+                out.extend(commands);
+                answered |= frame == f;
+                None
+            }
+            Ok(Message::Commands(c)) => Some(format!(
+                "line {}: `commands` for frame {}, but the game is at frame {f}; ignored",
+                conn.reader.lines(),
+                c.frame
+            )),
+            Ok(Message::Error(e)) => {
+                warn!("{}: the bot reports: {}", conn.peer, e.message);
+                None
+            }
+            Ok(other) => Some(format!(
+                "line {}: unexpected `{}` message during an episode (expected `commands`); ignored",
+                conn.reader.lines(),
+                other.kind()
+            )),
+        };
+        if let Some(text) = reply {
+            stats.bad_lines += 1;
+            if let Err(e) = conn.writer.write(&Message::error(text)).await {
+                return Err(format!("sending an error: {e}"));
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn start_line_carries_the_agent_seed_and_decodes_as_start() {
+        let s = Scenario::load(
+            &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("maps/kiting.json"),
+        )
+        .unwrap();
+        let start = start_of(&s, 0, s.opponent(), Some(40));
+        let line = start_line(&start, 12345).unwrap();
+        let msg = crate::protocol::decode_line(1, &line[..line.len() - 1]).unwrap();
+        assert_eq!(msg, Message::Start(start));
+        let v: serde_json::Value = serde_json::from_slice(&line).unwrap();
+        assert_eq!(v[SEED_FIELD], 12345);
+    }
+}
