@@ -116,6 +116,8 @@ async fn bot(opts: &BotOptions, mut agent: Box<dyn Agent>) -> anyhow::Result<Bot
     let mut ends = Vec::new();
     let mut dropped = 0u32;
     let mut timing = Timing::default();
+    // Handshakes cut short in a row (a server closing as we connect): bounded like connects.
+    let mut cut_short = 0u32;
     loop {
         let played = ends.len() as u32 + dropped;
         if opts.episodes.is_some_and(|n| played >= n) {
@@ -136,13 +138,17 @@ async fn bot(opts: &BotOptions, mut agent: Box<dyn Agent>) -> anyhow::Result<Bot
         let (start, seed) = match handshake(&mut reader, &mut writer, &name).await {
             Ok(s) => s,
             // The server closed before `start` (it is finishing, or restarting): try again.
-            Err(e @ (HandshakeError::Closed { .. } | HandshakeError::Io { .. })) => {
+            Err(e @ (HandshakeError::Closed { .. } | HandshakeError::Io { .. }))
+                if cut_short < opts.retries =>
+            {
+                cut_short += 1;
                 warn!("handshake with {}: {e}; reconnecting", opts.connect);
                 tokio::time::sleep(Duration::from_millis(opts.retry_ms)).await;
                 continue;
             }
             Err(e) => return Err(anyhow::Error::new(e).context(format!("server {}", opts.connect))),
         };
+        cut_short = 0;
         info!(
             "playing {} as player {} ({})",
             start.map.name,

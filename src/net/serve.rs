@@ -318,9 +318,10 @@ async fn play(
         player: 1,
         seed: seeds[1],
     });
-    if let Some(t) = trace.as_deref_mut() {
-        t.start_episode(seed)?;
-    }
+    let trace_episode = match trace.as_deref_mut() {
+        Some(t) => t.start_episode(seed)?,
+        None => 0,
+    };
     let period = Duration::from_secs_f64(1.0 / FRAMES_PER_SECOND);
     let mut next_tick = Instant::now() + period;
     let mut obs = [Observation::default(), Observation::default()];
@@ -375,7 +376,7 @@ async fn play(
         }
         if let Some(t) = trace.as_deref_mut() {
             t.frame(&FrameRecord {
-                episode: 0,
+                episode: trace_episode,
                 obs: obs[0].clone(),
                 commands: cmds[0].clone(),
             })?;
@@ -391,9 +392,8 @@ async fn play(
             Outcome::Finished(r) => r.score_value,
             Outcome::Disconnected(_) => score_value(s, score[0], None),
         };
-        let episode = t.next_episode();
         t.end_episode(&EpisodeEnd {
-            episode,
+            episode: trace_episode,
             seed,
             frames,
             score,

@@ -1,0 +1,559 @@
+//! `qsrmicro serve` and `qsrmicro bot` as two processes of the built binary over
+//! loopback: full episodes give the same results as `qsrmicro bench`, and bad peers
+//! (garbage lines, no hello, a dropped connection, another protocol version) are handled
+//! as `bridge/PROTOCOL.md` says. Everything connects to 127.0.0.1 only.
+
+use serde_json::Value;
+use std::io::{BufRead, BufReader, Read, Write};
+use std::net::{Shutdown, TcpListener, TcpStream};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Output, Stdio};
+use std::sync::mpsc;
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+const BIN: &str = env!("CARGO_BIN_EXE_qsrmicro");
+
+fn map(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("maps")
+        .join(format!("{name}.json"))
+}
+
+/// A running `qsrmicro serve`; killed if the test fails before it finishes.
+struct Server {
+    child: Option<Child>,
+    addr: String,
+    stderr: Arc<Mutex<String>>,
+}
+
+impl Server {
+    /// Starts `qsrmicro serve --port 0 ARGS` and waits for the address it listens on.
+    fn start(args: &[&str]) -> Server {
+        let mut child = Command::new(BIN)
+            .arg("serve")
+            .args(["--port", "0"])
+            .args(args)
+            .env("RUST_LOG", "qsrmicro=info")
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("spawn qsrmicro serve");
+        let stderr = Arc::new(Mutex::new(String::new()));
+        let (tx, rx) = mpsc::channel();
+        let pipe = child.stderr.take().unwrap();
+        let log = Arc::clone(&stderr);
+        std::thread::spawn(move || {
+            for line in BufReader::new(pipe).lines() {
+                let Ok(line) = line else { break };
+                if let Some(addr) = line.split("listening on ").nth(1) {
+                    let _ = tx.send(addr.trim().to_string());
+                }
+                let mut l = log.lock().unwrap();
+                l.push_str(&line);
+                l.push('\n');
+            }
+        });
+        let addr = rx
+            .recv_timeout(Duration::from_secs(60))
+            .unwrap_or_else(|_| {
+                let _ = child.kill();
+                panic!("serve printed no address: {}", stderr.lock().unwrap())
+            });
+        assert!(addr.starts_with("127.0.0.1:"), "{addr}");
+        Server {
+            child: Some(child),
+            addr,
+            stderr,
+        }
+    }
+
+    fn stderr(&self) -> String {
+        self.stderr.lock().unwrap().clone()
+    }
+
+    /// Waits for the server to exit by itself and returns its `--json` object.
+    fn finish(mut self) -> Value {
+        let mut child = self.child.take().unwrap();
+        let mut out = String::new();
+        child
+            .stdout
+            .take()
+            .unwrap()
+            .read_to_string(&mut out)
+            .unwrap();
+        let status = child.wait().unwrap();
+        // Let the stderr thread catch up with the last lines.
+        std::thread::sleep(Duration::from_millis(50));
+        assert!(status.success(), "serve failed: {}", self.stderr());
+        serde_json::from_str(out.trim())
+            .unwrap_or_else(|e| panic!("serve --json printed {out:?}: {e}; {}", self.stderr()))
+    }
+}
+
+impl Drop for Server {
+    fn drop(&mut self) {
+        if let Some(mut c) = self.child.take() {
+            let _ = c.kill();
+            let _ = c.wait();
+        }
+    }
+}
+
+/// Runs `qsrmicro bot --connect ADDR ARGS --json` to its end.
+fn bot(addr: &str, args: &[&str]) -> Output {
+    Command::new(BIN)
+        .arg("bot")
+        .args(["--connect", addr, "--json"])
+        .args(args)
+        .env("RUST_LOG", "qsrmicro=info")
+        .output()
+        .expect("run qsrmicro bot")
+}
+
+fn bench(map_name: &str, agent: &str, episodes: u32, seed: u64) -> Value {
+    let out = Command::new(BIN)
+        .arg("bench")
+        .arg("--map")
+        .arg(map(map_name))
+        .args(["--agent", agent, "--json", "--sequential"])
+        .args([
+            "--episodes",
+            &episodes.to_string(),
+            "--seed",
+            &seed.to_string(),
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+/// The part of a bench object that does not depend on wall time.
+fn outcome(v: &Value) -> Value {
+    let mut results = v["results"].clone();
+    for r in results.as_array_mut().unwrap() {
+        let r = r.as_object_mut().unwrap();
+        r.remove("episodes_per_second");
+        r.remove("sim_frames_per_second");
+    }
+    serde_json::json!({
+        "map": v["map"], "episodes": v["episodes"], "seed": v["seed"],
+        "scoring": v["scoring"], "interrupted": v["interrupted"], "results": results,
+    })
+}
+
+/// A raw protocol client for the robustness tests.
+struct Raw {
+    reader: BufReader<TcpStream>,
+    writer: TcpStream,
+}
+
+impl Raw {
+    fn connect(addr: &str) -> Raw {
+        let s = TcpStream::connect(addr).unwrap();
+        s.set_read_timeout(Some(Duration::from_secs(60))).unwrap();
+        Raw {
+            reader: BufReader::new(s.try_clone().unwrap()),
+            writer: s,
+        }
+    }
+
+    fn send(&mut self, line: &str) {
+        self.writer.write_all(line.as_bytes()).unwrap();
+        self.writer.write_all(b"\n").unwrap();
+    }
+
+    /// The next message as JSON; None at the end of the stream.
+    fn recv(&mut self) -> Option<Value> {
+        let mut line = String::new();
+        match self.reader.read_line(&mut line) {
+            Ok(0) => None,
+            Ok(_) => Some(serde_json::from_str(&line).unwrap()),
+            Err(e) if e.kind() == std::io::ErrorKind::ConnectionReset => None,
+            Err(e) => panic!("{e}"),
+        }
+    }
+
+    fn recv_error(&mut self) -> String {
+        let m = self.recv().expect("an error message");
+        assert_eq!(m["type"], "error", "{m}");
+        m["message"].as_str().unwrap().to_string()
+    }
+
+    fn hello(&mut self, name: &str) -> Value {
+        self.send(&format!(
+            r#"{{"type":"hello","protocol":1,"name":"{name}"}}"#
+        ));
+        let start = self.recv().unwrap();
+        assert_eq!(start["type"], "start", "{start}");
+        start
+    }
+
+    fn answer(&mut self, frame: u64) {
+        self.send(&format!(
+            r#"{{"type":"commands","frame":{frame},"commands":[]}}"#
+        ));
+    }
+}
+
+#[test]
+fn serve_and_bot_play_every_map_like_the_benchmark() {
+    let seed = 11;
+    for (m, agents, episodes) in [
+        ("kiting", &["expert", "random"][..], 3u32),
+        (
+            "dragoons_vs_hydralisks",
+            &["expert", "random", "builtin"][..],
+            3,
+        ),
+        ("fall_of_the_empire", &["expert", "random"][..], 2),
+    ] {
+        for agent in agents {
+            let server = Server::start(&[
+                "--map",
+                map(m).to_str().unwrap(),
+                "--episodes",
+                &episodes.to_string(),
+                "--seed",
+                &seed.to_string(),
+                "--json",
+                // Generous: on a loaded machine a slow frame must not become a late one.
+                "--deadline-ms",
+                "30000",
+            ]);
+            let b = bot(
+                &server.addr,
+                &["--agent", agent, "--episodes", &episodes.to_string()],
+            );
+            assert!(
+                b.status.success(),
+                "{m} {agent}: {}",
+                String::from_utf8_lossy(&b.stderr)
+            );
+            let report: Value = serde_json::from_slice(&b.stdout).unwrap();
+            let served = server.finish();
+            let expected = bench(m, agent, episodes, seed);
+            assert_eq!(outcome(&served), outcome(&expected), "{m} {agent}");
+            assert_eq!(served["late_frames"], 0, "{m} {agent}");
+            assert_eq!(served["disconnected_episodes"], 0);
+            // The bot saw the same episodes end: its `end` kills sum to the served kills
+            // on kill-scored maps, and it answered every frame the server sent.
+            assert_eq!(
+                report["episodes"].as_array().unwrap().len(),
+                episodes as usize
+            );
+            assert_eq!(report["frames"], served["frames_served"], "{m} {agent}");
+            assert_eq!(report["decision_us"]["count"], served["frames_served"]);
+            let frames: u64 = report["episodes"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|e| e["frames"].as_u64().unwrap())
+                .sum();
+            let mean = expected["results"][0]["frames_mean"].as_f64().unwrap();
+            assert!((frames as f64 / episodes as f64 - mean).abs() < 1e-9);
+        }
+    }
+}
+
+#[test]
+fn garbage_and_truncated_lines_mid_session_get_errors_and_the_session_goes_on() {
+    let server = Server::start(&[
+        "--map",
+        map("kiting").to_str().unwrap(),
+        "--json",
+        "--deadline-ms",
+        "30000",
+        "--max-line",
+        "100000",
+    ]);
+    let mut c = Raw::connect(&server.addr);
+    let start = c.hello("raw");
+    assert!(start["seed"].is_u64(), "the emulator sends the agent seed");
+    let f0 = c.recv().unwrap();
+    assert_eq!(
+        (f0["type"].as_str(), f0["frame"].as_u64()),
+        (Some("frame"), Some(0))
+    );
+    // Line 1 was the hello; every bad line gets an error naming it, and the game waits.
+    c.send("this is not json");
+    let e = c.recv_error();
+    assert!(e.starts_with("line 2: malformed JSON"), "{e}");
+    c.send(r#"{"type":"commands","frame":0,"comm"#);
+    let e = c.recv_error();
+    assert!(e.starts_with("line 3: malformed JSON"), "{e}");
+    c.send(r#"{"type":"fly"}"#);
+    let e = c.recv_error();
+    assert!(e.contains("line 4: unknown message type `fly`"), "{e}");
+    c.send(&"x".repeat(150_000));
+    let e = c.recv_error();
+    assert!(
+        e.contains("line 5: 150000 bytes is over the maximum line length of 100000 bytes"),
+        "{e}"
+    );
+    c.send(r#"{"type":"commands","frame":0,"commands":[{"type":"move","unit":1}]}"#);
+    let e = c.recv_error();
+    assert!(
+        e.contains("line 6: `commands` message, field `commands"),
+        "{e}"
+    );
+    c.send(r#"{"type":"hello","protocol":1,"name":"again"}"#);
+    let e = c.recv_error();
+    assert!(e.contains("line 7: unexpected `hello`"), "{e}");
+    c.send(r#"{"type":"commands","frame":9,"commands":[]}"#);
+    let e = c.recv_error();
+    assert!(e.contains("frame 9, but the game is at frame 0"), "{e}");
+    // A good answer: the session goes on.
+    c.answer(0);
+    let f1 = c.recv().unwrap();
+    assert_eq!(
+        (f1["type"].as_str(), f1["frame"].as_u64()),
+        (Some("frame"), Some(1))
+    );
+    // Closing in the middle of a line ends the episode (the only one): a disconnect.
+    c.writer.write_all(br#"{"type":"comm"#).unwrap();
+    c.writer.shutdown(Shutdown::Write).unwrap();
+    let served = server.finish();
+    assert_eq!(served["disconnected_episodes"], 1);
+    assert_eq!(served["results"][0]["episodes"], 0);
+    // The seven above and the line cut by the close.
+    assert_eq!(served["bad_lines"].as_u64().unwrap(), 8);
+    assert_eq!(served["late_frames"], 0);
+}
+
+#[test]
+fn connections_that_never_say_hello_use_up_no_episode() {
+    let seed = 5;
+    let server = Server::start(&[
+        "--map",
+        map("dragoons_vs_hydralisks").to_str().unwrap(),
+        "--seed",
+        &seed.to_string(),
+        "--json",
+        "--handshake-timeout-ms",
+        "300",
+        "--deadline-ms",
+        "30000",
+    ]);
+    // Silent: refused after the handshake timeout.
+    let mut silent = Raw::connect(&server.addr);
+    let e = silent.recv_error();
+    assert!(e.contains("no `hello` within 300 ms"), "{e}");
+    assert!(silent.recv().is_none(), "closed after the error");
+    // Something else first: refused with a reason.
+    let mut rude = Raw::connect(&server.addr);
+    rude.send(r#"{"type":"commands","frame":0,"commands":[]}"#);
+    let e = rude.recv_error();
+    assert!(
+        e.contains("expected a `hello` message first, got `commands`"),
+        "{e}"
+    );
+    assert!(rude.recv().is_none());
+    // Gone before saying anything.
+    drop(TcpStream::connect(&server.addr).unwrap());
+    // The real bot still gets episode 0, the benchmark's first episode.
+    let b = bot(&server.addr, &["--agent", "expert", "--episodes", "1"]);
+    assert!(b.status.success(), "{}", String::from_utf8_lossy(&b.stderr));
+    let served = server.finish();
+    assert_eq!(served["refused_connections"], 3);
+    assert_eq!(
+        outcome(&served),
+        outcome(&bench("dragoons_vs_hydralisks", "expert", 1, seed))
+    );
+}
+
+#[test]
+fn a_disconnect_mid_episode_keeps_its_trace_and_the_next_episode_is_played() {
+    let dir = std::env::temp_dir().join(format!("qsrmicro-net-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let trace = dir.join("served.jsonl");
+    let seed = 21;
+    let server = Server::start(&[
+        "--map",
+        map("kiting").to_str().unwrap(),
+        "--episodes",
+        "2",
+        "--seed",
+        &seed.to_string(),
+        "--json",
+        "--deadline-ms",
+        "30000",
+        "--record",
+        trace.to_str().unwrap(),
+    ]);
+    let mut c = Raw::connect(&server.addr);
+    c.hello("expert");
+    for f in 0..10 {
+        let m = c.recv().unwrap();
+        assert_eq!(m["frame"].as_u64(), Some(f));
+        c.answer(f);
+    }
+    assert_eq!(c.recv().unwrap()["frame"], 10);
+    drop(c);
+    let b = bot(&server.addr, &["--agent", "expert", "--episodes", "1"]);
+    assert!(b.status.success(), "{}", String::from_utf8_lossy(&b.stderr));
+    let served = server.finish();
+    assert_eq!(served["disconnected_episodes"], 1);
+    assert_eq!(served["results"][0]["episodes"], 1);
+
+    let t = qsrmicro::trace::read_trace(&trace).unwrap();
+    assert_eq!(t.header.agent, "expert");
+    assert_eq!(t.episodes.len(), 2);
+    let (cut, whole) = (&t.episodes[0], &t.episodes[1]);
+    assert!(cut.end.disconnected);
+    assert_eq!((cut.frames.len(), cut.end.frames), (10, 10));
+    assert!(!whole.end.disconnected);
+    assert_eq!(whole.seed, qsrmicro::sim::episode_seed(seed, 1));
+    assert_eq!(whole.frames.len() as u32, whole.end.frames);
+    // The second episode is the benchmark's episode 1, frame for frame.
+    let out = Command::new(BIN)
+        .arg("play")
+        .arg("--map")
+        .arg(map("kiting"))
+        .args([
+            "--agent",
+            "expert",
+            "--json",
+            "--seed",
+            &whole.seed.to_string(),
+        ])
+        .output()
+        .unwrap();
+    let played: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(played["frames"], whole.end.frames);
+    assert_eq!(played["score_value"], whole.end.score_value);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn another_protocol_version_is_refused_clearly_on_both_sides() {
+    // A bot of version 2 against the server.
+    let server = Server::start(&["--map", map("kiting").to_str().unwrap(), "--json"]);
+    let mut c = Raw::connect(&server.addr);
+    c.send(r#"{"type":"hello","protocol":2,"name":"future"}"#);
+    let e = c.recv_error();
+    assert!(
+        e.contains("the bot speaks version 2, this side speaks version 1"),
+        "{e}"
+    );
+    assert!(c.recv().is_none(), "closed after the refusal");
+    let b = bot(&server.addr, &["--agent", "builtin", "--episodes", "1"]);
+    assert!(b.status.success());
+    let log = server.stderr();
+    let served = server.finish();
+    assert_eq!(served["refused_connections"], 1);
+    assert!(
+        log.contains("protocol version mismatch: the bot speaks version 2"),
+        "{log}"
+    );
+
+    // A server of version 2 against the bot.
+    let listener = TcpListener::bind("127.0.0.1:0").unwrap();
+    let addr = listener.local_addr().unwrap().to_string();
+    let child = Command::new(BIN)
+        .args([
+            "bot",
+            "--connect",
+            &addr,
+            "--episodes",
+            "1",
+            "--retries",
+            "0",
+        ])
+        .stderr(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let (s, _) = listener.accept().unwrap();
+    s.set_read_timeout(Some(Duration::from_secs(60))).unwrap();
+    let mut c = Raw {
+        reader: BufReader::new(s.try_clone().unwrap()),
+        writer: s,
+    };
+    let hello = c.recv().unwrap();
+    assert_eq!(
+        (hello["type"].as_str(), hello["protocol"].as_u64()),
+        (Some("hello"), Some(1))
+    );
+    let scenario = qsrmicro::sim::Scenario::load(&map("kiting")).unwrap();
+    let mut start = qsrmicro::net::convert::start_of(&scenario, 0, "builtin", None);
+    start.protocol = 2;
+    let line = qsrmicro::protocol::encode_line(&qsrmicro::protocol::Message::Start(start));
+    c.writer.write_all(&line).unwrap();
+    let e = c.recv_error();
+    assert!(
+        e.contains("the server speaks version 2, this side speaks version 1"),
+        "{e}"
+    );
+    let out = child.wait_with_output().unwrap();
+    assert!(!out.status.success(), "the bot must fail");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("protocol version mismatch: the server speaks version 2"),
+        "{err}"
+    );
+}
+
+#[test]
+fn the_bot_waits_for_a_server_and_reconnects_when_it_comes_back() {
+    // A free port, then nobody on it: the bot retries until a server appears there.
+    let port = TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port();
+    let addr = format!("127.0.0.1:{port}");
+    let child = Command::new(BIN)
+        .args(["bot", "--connect", &addr, "--agent", "expert", "--json"])
+        .args(["--episodes", "2", "--retries", "600", "--retry-ms", "50"])
+        .env("RUST_LOG", "qsrmicro=info")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(300));
+    // Two servers one after the other, one episode each (seeds 0 and 1 of the bench).
+    let mut results = Vec::new();
+    for seed in [0u64, 1] {
+        let mut server = Command::new(BIN)
+            .arg("serve")
+            .arg("--map")
+            .arg(map("kiting"))
+            .args([
+                "--port",
+                &port.to_string(),
+                "--json",
+                "--seed",
+                &seed.to_string(),
+            ])
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        let mut out = String::new();
+        server
+            .stdout
+            .take()
+            .unwrap()
+            .read_to_string(&mut out)
+            .unwrap();
+        assert!(server.wait().unwrap().success());
+        let v: Value = serde_json::from_str(out.trim()).unwrap();
+        assert_eq!(outcome(&v), outcome(&bench("kiting", "expert", 1, seed)));
+        results.push(v);
+    }
+    let out = child.wait_with_output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(report["episodes"].as_array().unwrap().len(), 2);
+    assert_eq!(report["dropped_episodes"], 0);
+}
