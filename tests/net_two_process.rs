@@ -557,3 +557,73 @@ fn the_bot_waits_for_a_server_and_reconnects_when_it_comes_back() {
     assert_eq!(report["episodes"].as_array().unwrap().len(), 2);
     assert_eq!(report["dropped_episodes"], 0);
 }
+
+#[test]
+fn a_late_answer_counts_as_no_commands_and_is_applied_on_the_next_frame() {
+    let dir = std::env::temp_dir().join(format!("qsrmicro-late-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let trace = dir.join("late.jsonl");
+    let server = Server::start(&[
+        "--map",
+        map("kiting").to_str().unwrap(),
+        "--json",
+        "--deadline-ms",
+        "50",
+        "--record",
+        trace.to_str().unwrap(),
+    ]);
+    let mut c = Raw::connect(&server.addr);
+    c.hello("late");
+    let f0 = c.recv().unwrap();
+    let unit = f0["units"][0]["id"].as_u64().unwrap();
+    // No answer to frame 0: after the 50 ms deadline the game steps on without one.
+    let f1 = c.recv().unwrap();
+    assert_eq!(f1["frame"], 1);
+    // The answer to frame 0 arrives during frame 1, then frame 1's own answer.
+    c.send(&format!(
+        r#"{{"type":"commands","frame":0,"commands":[{{"type":"move","unit":{unit},"x":100,"y":100}}]}}"#
+    ));
+    c.send(&format!(
+        r#"{{"type":"commands","frame":1,"commands":[{{"type":"stop","unit":{unit}}}]}}"#
+    ));
+    assert_eq!(c.recv().unwrap()["frame"], 2);
+    drop(c);
+    let served = server.finish();
+    assert_eq!(served["late_frames"], 1);
+    assert_eq!(served["disconnected_episodes"], 1);
+    let t = qsrmicro::trace::read_trace(&trace).unwrap();
+    let frames = &t.episodes[0].frames;
+    assert!(
+        frames[0].commands.is_empty(),
+        "frame 0 stepped without commands"
+    );
+    // Oldest first: the late move, then frame 1's stop.
+    let json = serde_json::to_value(&frames[1].commands).unwrap();
+    assert_eq!(json[0]["type"], "move", "{json}");
+    assert_eq!(json[1]["type"], "stop", "{json}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn real_time_never_waits_for_the_bot() {
+    let server = Server::start(&[
+        "--map",
+        map("kiting").to_str().unwrap(),
+        "--json",
+        "--realtime",
+    ]);
+    let mut c = Raw::connect(&server.addr);
+    let start = c.hello("silent");
+    assert_eq!(start["lockstep"], false);
+    assert!(start["deadline_ms"].is_null());
+    // Never answering, the frames still come, one after the other.
+    for f in 0..6 {
+        assert_eq!(c.recv().unwrap()["frame"], f);
+    }
+    drop(c);
+    let served = server.finish();
+    assert_eq!(served["realtime"], true);
+    // Every frame stepped without an answer is late; the sixth may end by the close.
+    assert!(served["late_frames"].as_u64().unwrap() >= 5, "{served}");
+    assert_eq!(served["round_trip_us"]["count"], 0);
+}
