@@ -442,13 +442,25 @@ fn another_protocol_version_is_refused_clearly_on_both_sides() {
         "{e}"
     );
     assert!(c.recv().is_none(), "closed after the refusal");
+    // A bot that refuses the server's `start` (as `qsrmicro bot` does for another
+    // version) and leaves: no episode used either.
+    let mut c = Raw::connect(&server.addr);
+    c.hello("picky");
+    c.send(r#"{"type":"error","message":"protocol version mismatch: the server speaks version 1, this side speaks version 2"}"#);
+    drop(c);
     let b = bot(&server.addr, &["--agent", "builtin", "--episodes", "1"]);
     assert!(b.status.success());
     let log = server.stderr();
     let served = server.finish();
-    assert_eq!(served["refused_connections"], 1);
+    assert_eq!(served["refused_connections"], 2);
+    assert_eq!(served["disconnected_episodes"], 0);
+    assert_eq!(served["results"][0]["episodes"], 1);
     assert!(
         log.contains("protocol version mismatch: the bot speaks version 2"),
+        "{log}"
+    );
+    assert!(
+        log.contains("the bot answered `start` with: protocol version mismatch"),
         "{log}"
     );
 

@@ -136,6 +136,10 @@ struct Stats {
 enum Outcome {
     Finished(EpisodeResult),
     Disconnected(String),
+    /// The bot answered `start` with an `error` (it does not accept this server, e.g. its
+    /// protocol version) and left before answering a frame: the handshake failed, so the
+    /// episode is not used up and its trace is dropped.
+    Refused(String),
 }
 
 async fn serve(opts: &ServeOptions, s: &Scenario) -> anyhow::Result<ServeReport> {
@@ -238,6 +242,11 @@ async fn serve(opts: &ServeOptions, s: &Scenario) -> anyhow::Result<ServeReport>
                 warn!("{peer}: episode {} ended early: {why}", played - 1);
                 disconnected += 1;
             }
+            Outcome::Refused(why) => {
+                error!("{peer}: refused: the bot answered `start` with: {why}");
+                played -= 1;
+                refused += 1;
+            }
         }
     }
     let name = bot_name.unwrap_or_else(|| "none".to_string());
@@ -326,6 +335,8 @@ async fn play(
     let mut next_tick = Instant::now() + period;
     let mut obs = [Observation::default(), Observation::default()];
     let mut cmds: [Vec<Command>; 2] = [Vec::new(), Vec::new()];
+    // The bot's first `error` message, if it sent one (see `Outcome::Refused`).
+    let mut refusal: Option<String> = None;
     let outcome = loop {
         if let Some(r) = ep.result() {
             let result = match r.winner {
@@ -361,10 +372,25 @@ async fn play(
         } else {
             sent + Duration::from_millis(opts.deadline_ms as u64)
         };
-        match collect(conn, f, deadline, opts.realtime, &mut cmds[0], stats).await {
+        match collect(
+            conn,
+            f,
+            deadline,
+            opts.realtime,
+            &mut cmds[0],
+            stats,
+            &mut refusal,
+        )
+        .await
+        {
             Ok(true) => stats.round_trip.push(sent.elapsed().min(deadline - sent)),
             Ok(false) => stats.late += 1,
-            Err(why) => break Outcome::Disconnected(why),
+            Err(why) => {
+                break match refusal.take() {
+                    Some(r) if f == 0 => Outcome::Refused(r),
+                    _ => Outcome::Disconnected(why),
+                };
+            }
         }
         if opts.realtime {
             // Keep the 23.81 fps schedule; after a stall, start it again from now.
@@ -383,14 +409,20 @@ async fn play(
         }
         ep.step([&cmds[0], &cmds[1]]);
     };
+    if let Outcome::Refused(_) = outcome {
+        if let Some(t) = trace {
+            t.abandon_episode();
+        }
+        return Ok(outcome);
+    }
     if let Some(t) = trace {
         let (frames, score, winner, disconnected) = match &outcome {
             Outcome::Finished(r) => (r.frames, r.score.to_vec(), r.winner, false),
-            Outcome::Disconnected(_) => (ep.frame(), vec![ep.score(0), ep.score(1)], None, true),
+            _ => (ep.frame(), vec![ep.score(0), ep.score(1)], None, true),
         };
         let score_value = match &outcome {
             Outcome::Finished(r) => r.score_value,
-            Outcome::Disconnected(_) => score_value(s, score[0], None),
+            _ => score_value(s, score[0], None),
         };
         t.end_episode(&EpisodeEnd {
             episode: trace_episode,
@@ -416,6 +448,7 @@ async fn collect(
     realtime: bool,
     out: &mut Vec<Command>,
     stats: &mut Stats,
+    refusal: &mut Option<String>,
 ) -> Result<bool, String> {
     let mut answered = false;
     loop {
@@ -445,6 +478,7 @@ async fn collect(
             )),
             Ok(Message::Error(e)) => {
                 warn!("{}: the bot reports: {}", conn.peer, e.message);
+                refusal.get_or_insert(e.message);
                 None
             }
             Ok(other) => Some(format!(
