@@ -16,7 +16,7 @@ use anyhow::Context;
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
-use tokio::io::{BufReader, BufWriter};
+use tokio::io::{AsyncBufRead, AsyncWrite, BufReader, BufWriter};
 use tokio::net::TcpStream;
 use tokio::net::tcp::{OwnedReadHalf, OwnedWriteHalf};
 use tracing::{info, warn};
@@ -63,6 +63,8 @@ pub struct BotReport {
     pub dropped_episodes: u32,
     /// Frames answered.
     pub frames: u64,
+    /// Real time only: stale frames passed over for a newer one already received.
+    pub skipped_frames: u64,
     /// Time in the agent's `act`, microseconds per frame.
     pub decision_us: LatencySummary,
     /// From sending a frame's `commands` to receiving the next `frame`: both wire legs
@@ -82,12 +84,13 @@ pub fn bot_cli(opts: &BotOptions, json: bool) -> anyhow::Result<String> {
             .filter(|e| e.result == crate::protocol::GameResult::Win)
             .count();
         format!(
-            "bot {}: {} episodes ({} won), {} dropped, {} frames\ndecision latency: {}\nround trip (commands → next frame): {}\n",
+            "bot {}: {} episodes ({} won), {} dropped, {} frames ({} stale frames skipped)\ndecision latency: {}\nround trip (commands → next frame): {}\n",
             r.agent,
             r.episodes.len(),
             wins,
             r.dropped_episodes,
             r.frames,
+            r.skipped_frames,
             r.decision_us,
             r.round_trip_us
         )
@@ -107,6 +110,8 @@ type Writer = AsyncMessageWriter<BufWriter<OwnedWriteHalf>>;
 #[derive(Default)]
 struct Timing {
     frames: u64,
+    /// Real time: frames passed over because a newer one was already there.
+    skipped: u64,
     decision: Latencies,
     round_trip: Latencies,
 }
@@ -187,6 +192,7 @@ async fn bot(opts: &BotOptions, mut agent: Box<dyn Agent>) -> anyhow::Result<Bot
         episodes: ends,
         dropped_episodes: dropped,
         frames: timing.frames,
+        skipped_frames: timing.skipped,
         decision_us: timing.decision.summary(),
         round_trip_us: timing.round_trip.summary(),
     })
@@ -258,9 +264,9 @@ async fn handshake(
 }
 
 /// Plays one episode: answers every `frame` until `end`; `Err` when the connection drops.
-async fn play(
-    reader: &mut Reader,
-    writer: &mut Writer,
+async fn play<R: AsyncBufRead + Unpin, W: AsyncWrite + Unpin>(
+    reader: &mut AsyncMessageReader<R>,
+    writer: &mut AsyncMessageWriter<W>,
     agent: &mut dyn Agent,
     start: &Start,
     seed: Option<u64>,
@@ -274,15 +280,37 @@ async fn play(
     let map = Arc::new(start.map.clone());
     let mut cmds: Vec<Command> = Vec::new();
     let mut last_sent: Option<Instant> = None;
+    // A line read ahead while looking for a newer frame (real time), handled next.
+    let mut ahead = None;
     loop {
-        let reply = match reader.read().await {
+        let next = match ahead.take() {
+            Some(n) => n,
+            None => reader.read().await,
+        };
+        let reply = match next {
             Ok(None) => return Err("the server closed the connection mid-episode".into()),
             Err(e) => return Err(format!("reading: {e}")),
             Ok(Some(Err(e))) => {
                 warn!("{e}");
                 Some(e.to_message())
             }
-            Ok(Some(Ok(Message::Frame(frame)))) => {
+            Ok(Some(Ok(Message::Frame(mut frame)))) => {
+                if !start.lockstep {
+                    // Real time: the game went on while we thought; answer the newest
+                    // frame already here, not the stale ones before it.
+                    while let Ok(n) = tokio::time::timeout(Duration::ZERO, reader.read()).await {
+                        match n {
+                            Ok(Some(Ok(Message::Frame(newer)))) => {
+                                timing.skipped += 1;
+                                frame = newer;
+                            }
+                            other => {
+                                ahead = Some(other);
+                                break;
+                            }
+                        }
+                    }
+                }
                 if let Some(t) = last_sent.take() {
                     timing.round_trip.push(t.elapsed());
                 }
@@ -322,5 +350,76 @@ async fn play(
         {
             return Err(format!("sending an error: {e}"));
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::game::{MapInfo, Score};
+    use crate::protocol::{Frame, GameResult, PROTOCOL_VERSION, decode_line, encode_line};
+
+    fn start(lockstep: bool) -> Start {
+        Start {
+            protocol: PROTOCOL_VERSION,
+            map: MapInfo::open("m", 256, 256),
+            players: vec![],
+            self_player: 0,
+            unit_types: vec![],
+            frame_rate: 23.81,
+            lockstep,
+            deadline_ms: None,
+        }
+    }
+
+    /// Feeds three frames and an `end` at once; returns the frames the bot answered.
+    fn answered(lockstep: bool) -> (Vec<u32>, u64) {
+        let mut input = Vec::new();
+        for f in 0..3 {
+            input.extend(encode_line(&Message::Frame(Frame {
+                frame: f,
+                units: vec![],
+                score: Score::default(),
+            })));
+        }
+        input.extend(encode_line(&Message::End(End {
+            result: GameResult::Draw,
+            score: Score::default(),
+            frames: 3,
+        })));
+        let mut reader = AsyncMessageReader::new(&input[..]);
+        let mut out = Vec::new();
+        let mut timing = Timing::default();
+        let mut agent = by_name("builtin").unwrap();
+        let end = block_on(async {
+            let mut writer = AsyncMessageWriter::new(&mut out);
+            play(
+                &mut reader,
+                &mut writer,
+                agent.as_mut(),
+                &start(lockstep),
+                None,
+                &mut timing,
+            )
+            .await
+        })
+        .unwrap()
+        .unwrap();
+        assert_eq!(end.frames, 3);
+        let frames = out
+            .split(|&b| b == b'\n')
+            .filter(|l| !l.is_empty())
+            .map(|l| match decode_line(1, l).unwrap() {
+                Message::Commands(c) => c.frame,
+                m => panic!("{m:?}"),
+            })
+            .collect();
+        (frames, timing.skipped)
+    }
+
+    #[test]
+    fn lock_step_answers_every_frame_real_time_only_the_newest() {
+        assert_eq!(answered(true), (vec![0, 1, 2], 0));
+        assert_eq!(answered(false), (vec![2], 2));
     }
 }
