@@ -86,8 +86,9 @@ pub struct ServeReport {
     pub bad_lines: u64,
     /// Whether the server ran in real time (23.81 fps) rather than lock-step.
     pub realtime: bool,
-    /// From sending a `frame` to receiving its `commands`: both wire legs, decoding and
-    /// the bot's decision, microseconds.
+    /// From sending a `frame` to reading its `commands`: both wire legs, decoding and
+    /// the bot's decision, microseconds. The server's opponent decides in the same window,
+    /// so a figure is never below the opponent's decision time (a few µs for `builtin`).
     pub round_trip_us: LatencySummary,
 }
 
@@ -136,9 +137,9 @@ struct Stats {
 enum Outcome {
     Finished(EpisodeResult),
     Disconnected(String),
-    /// The bot answered `start` with an `error` (it does not accept this server, e.g. its
-    /// protocol version) and left before answering a frame: the handshake failed, so the
-    /// episode is not used up and its trace is dropped.
+    /// The handshake did not complete after all: `start` could not be sent, or the bot
+    /// answered it with an `error` (e.g. another protocol version) and left before
+    /// answering frame 0. The episode is not used up and its trace is dropped.
     Refused(String),
 }
 
@@ -243,7 +244,7 @@ async fn serve(opts: &ServeOptions, s: &Scenario) -> anyhow::Result<ServeReport>
                 disconnected += 1;
             }
             Outcome::Refused(why) => {
-                error!("{peer}: refused: the bot answered `start` with: {why}");
+                error!("{peer}: refused: {why}");
                 played -= 1;
                 refused += 1;
             }
@@ -317,7 +318,8 @@ async fn play(
         }
         .await
         {
-            return Ok(Outcome::Disconnected(format!("sending `start`: {e}")));
+            // The handshake did not complete: no episode used.
+            return Ok(Outcome::Refused(format!("sending `start` failed: {e}")));
         }
     }
     let mut opponent = by_name(s.opponent())?;
@@ -387,7 +389,9 @@ async fn play(
             Ok(false) => stats.late += 1,
             Err(why) => {
                 break match refusal.take() {
-                    Some(r) if f == 0 => Outcome::Refused(r),
+                    Some(r) if f == 0 => {
+                        Outcome::Refused(format!("the bot answered `start` with: {r}"))
+                    }
                     _ => Outcome::Disconnected(why),
                 };
             }
