@@ -639,3 +639,74 @@ fn real_time_never_waits_for_the_bot() {
     assert!(served["late_frames"].as_u64().unwrap() >= 5, "{served}");
     assert_eq!(served["round_trip_us"]["count"], 0);
 }
+
+#[test]
+fn the_bot_answers_garbage_with_errors_and_survives_a_cut_connection() {
+    let listener = TcpListener::bind("127.0.0.1:0").unwrap();
+    let addr = listener.local_addr().unwrap().to_string();
+    let child = Command::new(BIN)
+        .args([
+            "bot",
+            "--connect",
+            &addr,
+            "--episodes",
+            "1",
+            "--retries",
+            "0",
+            "--json",
+        ])
+        .args(["--agent", "expert"])
+        .stderr(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let (s, _) = listener.accept().unwrap();
+    s.set_read_timeout(Some(Duration::from_secs(60))).unwrap();
+    let mut c = Raw {
+        reader: BufReader::new(s.try_clone().unwrap()),
+        writer: s,
+    };
+    assert_eq!(c.recv().unwrap()["type"], "hello");
+    let scenario = qsrmicro::sim::Scenario::load(&map("kiting")).unwrap();
+    let start = qsrmicro::net::convert::start_of(&scenario, 0, "builtin", Some(1000));
+    c.writer
+        .write_all(&qsrmicro::protocol::encode_line(
+            &qsrmicro::protocol::Message::Start(start),
+        ))
+        .unwrap();
+    // Line 1 was the start.
+    c.send("{{{{");
+    let e = c.recv_error();
+    assert!(e.starts_with("line 2: malformed JSON"), "{e}");
+    c.send(r#"{"type":"frame","frame":0,"score":{"kills":0,"losses":0},"units":[{"id":1}]}"#);
+    let e = c.recv_error();
+    assert!(
+        e.contains("line 3: `frame` message, field `units[0]"),
+        "{e}"
+    );
+    // A real frame of the map still gets its commands.
+    let episode = qsrmicro::sim::Episode::new(&scenario, 1);
+    let frame = qsrmicro::net::convert::frame_of(&episode.observe(0));
+    c.writer
+        .write_all(&qsrmicro::protocol::encode_line(
+            &qsrmicro::protocol::Message::Frame(frame),
+        ))
+        .unwrap();
+    let answer = c.recv().unwrap();
+    assert_eq!(
+        (answer["type"].as_str(), answer["frame"].as_u64()),
+        (Some("commands"), Some(0))
+    );
+    // Cut in the middle of a line: the bot counts a dropped episode and ends normally.
+    c.writer.write_all(br#"{"type":"fra"#).unwrap();
+    drop(c);
+    let out = child.wait_with_output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(report["dropped_episodes"], 1);
+    assert_eq!(report["frames"], 1);
+}
