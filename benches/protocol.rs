@@ -87,6 +87,24 @@ fn loopback(c: &mut Criterion) {
     let mut w = MessageWriter::new(s.try_clone().unwrap());
     let mut r = MessageReader::new(BufReader::new(s));
     let mut n = 0;
+    // The figure is a percentile, which criterion does not report: 10 000 round
+    // trips first, with p50 / p99 / max printed.
+    let mut lat: Vec<std::time::Duration> = (0..10_000)
+        .map(|_| {
+            n += 1;
+            let t = std::time::Instant::now();
+            w.write(&frame(n)).unwrap();
+            black_box(r.read().unwrap().unwrap().unwrap());
+            t.elapsed()
+        })
+        .collect();
+    lat.sort();
+    eprintln!(
+        "loopback frame -> commands round trip over 10000: p50 {:?} p99 {:?} max {:?}",
+        lat[lat.len() / 2],
+        lat[lat.len() * 99 / 100],
+        lat[lat.len() - 1]
+    );
     c.bench_function("loopback frame -> commands round trip", |b| {
         b.iter(|| {
             n += 1;
