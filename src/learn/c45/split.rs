@@ -42,8 +42,8 @@ impl Test {
 /// A candidate split of one attribute at a node.
 struct Candidate {
     test: Test,
-    /// Known-value class counts per branch.
-    dist: Distribution,
+    /// Known-value class counts per branch; `None` when scored from the count table.
+    dist: Option<Box<Distribution>>,
     info_gain: f64,
     gain_ratio: f64,
 }
@@ -327,7 +327,7 @@ impl<'a> Selector<'a> {
             Some(None) => None,
             Some(Some((info_gain, gain_ratio))) => Some(Candidate {
                 test: Test::Nominal { att: a },
-                dist: Distribution::new(0, 0),
+                dist: None,
                 info_gain,
                 gain_ratio,
             }),
@@ -377,7 +377,9 @@ impl<'a> Selector<'a> {
         }
         let best = best?;
         let att = best.test.attribute();
-        let mut dist = if best.dist.num_bags() == 0 {
+        let mut dist = if let Some(d) = &best.dist {
+            Distribution::clone(d)
+        } else {
             // Scored from the count table (unit weights): its known-value counts are the
             // split's distribution, exactly (integer sums).
             let card = data.attribute(att).cardinality();
@@ -394,8 +396,6 @@ impl<'a> Selector<'a> {
                 k,
                 t[off..off + card * k].iter().map(|&c| c as f64).collect(),
             )
-        } else {
-            best.dist.clone()
         };
         // Rows of missing value exist only if the known counts fall short of the node's weight.
         let missing: Vec<(usize, f64)> = if dist.total() == total_weight {
@@ -474,7 +474,7 @@ impl<'a> Selector<'a> {
                 let ratio = gain_ratio(&dist, total_weight, gain);
                 Some(Candidate {
                     test: Test::Nominal { att: a },
-                    dist,
+                    dist: Some(Box::new(dist)),
                     info_gain: gain,
                     gain_ratio: ratio,
                 })
@@ -557,7 +557,7 @@ impl<'a> Selector<'a> {
         let ratio = gain_ratio(&dist, total_weight, gain);
         Some(Candidate {
             test: Test::Numeric { att: a, threshold },
-            dist,
+            dist: Some(Box::new(dist)),
             info_gain: gain,
             gain_ratio: ratio,
         })
@@ -590,7 +590,10 @@ pub fn split_insts(
     insts: &[Inst],
 ) -> Vec<Vec<Inst>> {
     let nb = dist.num_bags();
-    let mut parts: Vec<Vec<Inst>> = vec![Vec::new(); nb];
+    // Sized from the branch weights (exact for unit weights without missing values).
+    let mut parts: Vec<Vec<Inst>> = (0..nb)
+        .map(|b| Vec::with_capacity(dist.per_bag(b) as usize + 1))
+        .collect();
     let mut shares: Option<Vec<f64>> = None;
     for &i in insts {
         match test.branch(data, i.row as usize) {
