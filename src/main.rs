@@ -81,8 +81,11 @@ fn main() -> anyhow::Result<()> {
             };
             let report = run(&a.train, &a.test, &options)?;
             if let Some(p) = &a.predictions {
-                let mut text = report.predictions.join("\n");
-                text.push('\n');
+                let text: String = report
+                    .predictions
+                    .iter()
+                    .map(|l| format!("{l}\n"))
+                    .collect();
                 std::fs::write(p, text).map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?;
             }
             if a.tree {
