@@ -196,7 +196,12 @@ impl<'a> Selector<'a> {
         k: usize,
         total_weight: f64,
     ) -> Option<(f64, f64)> {
-        let f = |n: u32| self.nlogn[n as usize];
+        let f = |n: u32| {
+            self.nlogn
+                .get(n as usize)
+                .copied()
+                .unwrap_or_else(|| log_func(n as f64))
+        };
         let mut per_class = [0u32; 64];
         let per_class = &mut per_class[..k];
         let (mut known, mut big_bags, mut new_s, mut split_s) = (0u32, 0, 0.0, 0.0);
