@@ -78,3 +78,30 @@ pub trait Classifier: Send + Sync {
         }
     }
 }
+
+/// A learner with default options by its short name: `c45`, `nb` or `knn` (for `--learner`).
+pub fn classifier_by_name(name: &str) -> Result<Box<dyn Classifier>, LearnError> {
+    match name {
+        "c45" | "j48" => Ok(Box::new(c45::C45::default())),
+        "nb" => Ok(Box::new(naive_bayes::NaiveBayes::new())),
+        "knn" => Ok(Box::new(knn::Knn::new(knn::KnnOptions::default()))),
+        other => Err(LearnError::BadOption(format!(
+            "unknown learner `{other}` (c45, nb, knn)"
+        ))),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn learners_by_name() {
+        for n in ["c45", "nb", "knn"] {
+            assert_eq!(classifier_by_name(n).unwrap().name(), n);
+        }
+        assert!(
+            matches!(classifier_by_name("svm"), Err(LearnError::BadOption(m)) if m.contains("svm"))
+        );
+    }
+}
