@@ -42,8 +42,8 @@ impl Test {
 /// A candidate split of one attribute at a node.
 struct Candidate {
     test: Test,
-    /// Known-value class counts per branch.
-    dist: Distribution,
+    /// Known-value class counts per branch; `None` when scored from the count table.
+    dist: Option<Box<Distribution>>,
     info_gain: f64,
     gain_ratio: f64,
 }
@@ -196,7 +196,12 @@ impl<'a> Selector<'a> {
         k: usize,
         total_weight: f64,
     ) -> Option<(f64, f64)> {
-        let f = |n: u32| self.nlogn[n as usize];
+        let f = |n: u32| {
+            self.nlogn
+                .get(n as usize)
+                .copied()
+                .unwrap_or_else(|| log_func(n as f64))
+        };
         let mut per_class = [0u32; 64];
         let per_class = &mut per_class[..k];
         let (mut known, mut big_bags, mut new_s, mut split_s) = (0u32, 0, 0.0, 0.0);
@@ -327,7 +332,7 @@ impl<'a> Selector<'a> {
             Some(None) => None,
             Some(Some((info_gain, gain_ratio))) => Some(Candidate {
                 test: Test::Nominal { att: a },
-                dist: Distribution::new(0, 0),
+                dist: None,
                 info_gain,
                 gain_ratio,
             }),
@@ -377,7 +382,9 @@ impl<'a> Selector<'a> {
         }
         let best = best?;
         let att = best.test.attribute();
-        let mut dist = if best.dist.num_bags() == 0 {
+        let mut dist = if let Some(d) = &best.dist {
+            Distribution::clone(d)
+        } else {
             // Scored from the count table (unit weights): its known-value counts are the
             // split's distribution, exactly (integer sums).
             let card = data.attribute(att).cardinality();
@@ -394,8 +401,6 @@ impl<'a> Selector<'a> {
                 k,
                 t[off..off + card * k].iter().map(|&c| c as f64).collect(),
             )
-        } else {
-            best.dist.clone()
         };
         // Rows of missing value exist only if the known counts fall short of the node's weight.
         let missing: Vec<(usize, f64)> = if dist.total() == total_weight {
@@ -474,7 +479,7 @@ impl<'a> Selector<'a> {
                 let ratio = gain_ratio(&dist, total_weight, gain);
                 Some(Candidate {
                     test: Test::Nominal { att: a },
-                    dist,
+                    dist: Some(Box::new(dist)),
                     info_gain: gain,
                     gain_ratio: ratio,
                 })
@@ -557,7 +562,7 @@ impl<'a> Selector<'a> {
         let ratio = gain_ratio(&dist, total_weight, gain);
         Some(Candidate {
             test: Test::Numeric { att: a, threshold },
-            dist,
+            dist: Some(Box::new(dist)),
             info_gain: gain,
             gain_ratio: ratio,
         })
@@ -590,7 +595,10 @@ pub fn split_insts(
     insts: &[Inst],
 ) -> Vec<Vec<Inst>> {
     let nb = dist.num_bags();
-    let mut parts: Vec<Vec<Inst>> = vec![Vec::new(); nb];
+    // Sized from the branch weights (exact for unit weights without missing values).
+    let mut parts: Vec<Vec<Inst>> = (0..nb)
+        .map(|b| Vec::with_capacity(dist.per_bag(b) as usize + 1))
+        .collect();
     let mut shares: Option<Vec<f64>> = None;
     for &i in insts {
         match test.branch(data, i.row as usize) {
