@@ -1,0 +1,276 @@
+//! Learned behaviour in words: the rules of a model's trees as QSR sentences ("attack the
+//! enemy in sector 3, ring 0 when enemy 1 is in ring 1 and my weapon is ready"), and
+//! short summaries of naive Bayes and kNN components.
+
+use super::classifiers::{Classifier, Node};
+use super::features::{FeatureRole, ReprKind, StateSpec};
+use super::labels::health_word;
+use super::model::BehaviourModel;
+use std::fmt::Write;
+
+/// The role and window step (0 = current frame) of feature `f` of `state`.
+pub fn role_of(state: &StateSpec, f: usize) -> (FeatureRole, usize) {
+    let frame = state.frame_features();
+    (frame[f % frame.len()].1, f / frame.len())
+}
+
+fn who(ally: bool, slot: u8) -> String {
+    format!("{} {}", if ally { "ally" } else { "enemy" }, slot + 1)
+}
+
+/// A categorical feature value in words: "enemy 1 is in sector 3".
+pub fn condition(state: &StateSpec, f: usize, v: u16) -> String {
+    let (role, ago) = role_of(state, f);
+    let s = match role {
+        FeatureRole::WeaponReady => {
+            if v == 1 {
+                "my weapon is ready".to_string()
+            } else {
+                "my weapon is cooling down".to_string()
+            }
+        }
+        FeatureRole::OwnHealth => {
+            format!("my health is {}", health_word(state.health_bins, v as u8))
+        }
+        FeatureRole::EnemyCount => {
+            if v >= 4 {
+                "4 or more enemies are in sight".into()
+            } else {
+                format!("{v} enemies are in sight")
+            }
+        }
+        FeatureRole::Sector { ally, slot } => {
+            let m = state.sectors as u16;
+            if v == m + 1 {
+                format!("there is no {}", who(ally, slot))
+            } else if v == m {
+                format!("{} is on my spot", who(ally, slot))
+            } else {
+                format!("{} is in sector {v}", who(ally, slot))
+            }
+        }
+        FeatureRole::Ring { ally, slot } => {
+            if v == state.ring_count as u16 {
+                format!("there is no {}", who(ally, slot))
+            } else {
+                format!("{} is in ring {v}", who(ally, slot))
+            }
+        }
+        FeatureRole::Health { ally, slot } => {
+            if v == state.health_bins as u16 {
+                format!("there is no {}", who(ally, slot))
+            } else {
+                format!(
+                    "{} has {} health",
+                    who(ally, slot),
+                    health_word(state.health_bins, v as u8)
+                )
+            }
+        }
+        FeatureRole::Qtc { slot } => match v {
+            0 => format!("{} is approaching", who(false, slot)),
+            1 => format!("{} keeps its distance", who(false, slot)),
+            2 => format!("{} is moving away", who(false, slot)),
+            _ => format!("there is no {}", who(false, slot)),
+        },
+        _ => format!("feature {f} = {v}"),
+    };
+    if ago > 0 {
+        format!("{ago} frames ago {s}")
+    } else {
+        s
+    }
+}
+
+/// A numeric test in words: "the distance to enemy 1 <= 96.5 px".
+pub fn threshold(state: &StateSpec, f: usize, thr: f32, le: bool) -> String {
+    let (role, ago) = role_of(state, f);
+    let what = match role {
+        FeatureRole::OwnHealth => "my health fraction".to_string(),
+        FeatureRole::Cooldown => "my weapon cooldown (frames)".to_string(),
+        FeatureRole::EnemyCount => "the number of enemies in sight".to_string(),
+        FeatureRole::Dx { ally, slot } => format!("the x offset of {} (px)", who(ally, slot)),
+        FeatureRole::Dy { ally, slot } => format!("the y offset of {} (px)", who(ally, slot)),
+        FeatureRole::Distance { ally, slot } => format!("the distance to {} (px)", who(ally, slot)),
+        FeatureRole::Health { ally, slot } => format!("the health fraction of {}", who(ally, slot)),
+        FeatureRole::Closing { slot } => {
+            format!("the closing speed of {} (px/frame)", who(false, slot))
+        }
+        _ => format!("feature {f}"),
+    };
+    let s = format!("{what} {} {thr:.2}", if le { "<=" } else { ">" });
+    if ago > 0 {
+        format!("{ago} frames ago {s}")
+    } else {
+        s
+    }
+}
+
+/// The model's rules and summaries, at most `max_rules` rules per tree (most cases first).
+pub fn explain(m: &BehaviourModel, max_rules: usize) -> String {
+    let mut out = String::new();
+    let p = &m.provenance;
+    let _ = writeln!(
+        out,
+        "model: {} {} representation, {} action classes, {} component(s); CV accuracy {:.3}, R_K {:.3} over {} episodes",
+        p.learner,
+        p.representation,
+        m.actions.labels.len(),
+        m.components.len(),
+        p.cv_accuracy,
+        p.cv_r_k,
+        p.episodes
+    );
+    for (i, c) in m.components.iter().enumerate() {
+        let s = &c.state;
+        let _ = writeln!(out);
+        let _ = write!(out, "component {i}: {} representation", s.kind);
+        if s.kind == ReprKind::Qsr {
+            let _ = write!(
+                out,
+                " (star {} sectors, {} rings of {} px, health {} bins, QTC {}, weapon {})",
+                s.sectors,
+                s.ring_count,
+                s.ring_width,
+                s.health_bins,
+                s.qtc
+                    .map_or("off".to_string(), |t| format!("{t:.2} px/frame")),
+                if s.weapon { "on" } else { "off" }
+            );
+        }
+        let _ = writeln!(
+            out,
+            ", {} enemies, {} allies, window {}; learner {:?}",
+            s.enemies, s.allies, s.window, c.learner
+        );
+        let answers: Vec<String> = c
+            .classes
+            .iter()
+            .map(|&k| m.actions.spec.describe(&m.actions.labels[k as usize]))
+            .collect();
+        let _ = writeln!(out, "  answers: {}", answers.join("; "));
+        match &c.classifier {
+            Classifier::Tree(t) => {
+                let mut rules = Vec::new();
+                let mut path = Vec::new();
+                tree_rules(m, c, t, 0, &mut path, &mut rules);
+                rules.sort_by(|a, b| b.0.total_cmp(&a.0));
+                let n = rules.len();
+                for (cases, rule) in rules.into_iter().take(max_rules) {
+                    let _ = writeln!(out, "  {rule} [{cases:.0} cases]");
+                }
+                if n > max_rules {
+                    let _ = writeln!(out, "  … and {} more rules", n - max_rules);
+                }
+            }
+            Classifier::Bayes(b) => {
+                let _ = writeln!(out, "  naive Bayes: the most telling conditions per action");
+                let k = b.classes;
+                for &cl in &c.classes {
+                    let cl = cl as usize;
+                    let mut lifts = Vec::new();
+                    for (f, table) in b.tables.iter().enumerate() {
+                        if b.cards[f] == 0 {
+                            continue;
+                        }
+                        for v in 0..b.cards[f] as usize {
+                            let marginal: f32 = (0..k)
+                                .map(|c2| (table[v * k + c2] + b.log_prior[c2]).exp())
+                                .sum();
+                            lifts.push((table[v * k + cl] - marginal.ln(), f, v));
+                        }
+                    }
+                    lifts.sort_by(|a, b| b.0.total_cmp(&a.0));
+                    let words: Vec<String> = lifts
+                        .iter()
+                        .take(3)
+                        .map(|&(_, f, v)| condition(s, f, v as u16))
+                        .collect();
+                    let _ = writeln!(
+                        out,
+                        "  {} — most of all when {}",
+                        m.actions.spec.describe(&m.actions.labels[cl]),
+                        words.join(", ")
+                    );
+                }
+            }
+            Classifier::Knn(n) => {
+                let w = n.cards.len().max(1);
+                let _ = writeln!(
+                    out,
+                    "  k-nearest-neighbour (k = {}) over {} distinct cases",
+                    n.k,
+                    n.cases.len() / w
+                );
+                let names = s.features();
+                let mut ws: Vec<(f32, &str)> = n
+                    .weights
+                    .iter()
+                    .zip(&names)
+                    .map(|(&x, f)| (x, f.name.as_str()))
+                    .collect();
+                ws.sort_by(|a, b| b.0.total_cmp(&a.0));
+                let top: Vec<String> = ws
+                    .iter()
+                    .take(5)
+                    .map(|(x, f)| format!("{f} {x:.2}"))
+                    .collect();
+                let _ = writeln!(out, "  heaviest features: {}", top.join(", "));
+            }
+        }
+    }
+    out
+}
+
+fn tree_rules(
+    m: &BehaviourModel,
+    c: &super::model::Component,
+    t: &super::classifiers::Tree,
+    node: usize,
+    path: &mut Vec<String>,
+    rules: &mut Vec<(f32, String)>,
+) {
+    match &t.nodes[node] {
+        Node::Leaf { counts } => {
+            let n: f32 = counts.iter().sum();
+            let (k, &best) = counts
+                .iter()
+                .enumerate()
+                .max_by(|a, b| a.1.total_cmp(b.1).then(b.0.cmp(&a.0)))
+                .unwrap_or((0, &0.0));
+            if n <= 0.0 || !c.classes.contains(&(k as u16)) {
+                return;
+            }
+            let action = m.actions.spec.describe(&m.actions.labels[k]);
+            let when = if path.is_empty() {
+                "always".to_string()
+            } else {
+                format!("when {}", path.join(" and "))
+            };
+            rules.push((
+                n,
+                format!("{action} {when} ({:.0}% of {n:.0})", 100.0 * best / n),
+            ));
+        }
+        Node::Cat { feature, children } => {
+            for (v, &ch) in children.iter().enumerate() {
+                path.push(condition(&c.state, *feature as usize, v as u16));
+                tree_rules(m, c, t, ch as usize, path, rules);
+                path.pop();
+            }
+        }
+        Node::Num {
+            feature,
+            threshold: thr,
+            le,
+            gt,
+        } => {
+            path.push(threshold(&c.state, *feature as usize, *thr, true));
+            tree_rules(m, c, t, *le as usize, path, rules);
+            path.pop();
+            path.push(threshold(&c.state, *feature as usize, *thr, false));
+            tree_rules(m, c, t, *gt as usize, path, rules);
+            path.pop();
+        }
+    }
+}

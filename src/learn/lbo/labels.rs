@@ -1,0 +1,409 @@
+//! Action labels: what an own unit does in a frame, as QSRs (the thesis's learning trace
+//! LT = (t, state, action), where the action is itself qualitative).
+//!
+//! The label of frame t is read from the unit's **order as seen in the observation of
+//! frame t + 1**, not from the commands issued in frame t: commands are sparse (a unit
+//! keeps its order until told otherwise, so most frames have none) while the order is the
+//! action the unit is carrying out; the order seen after frame t's commands took effect is
+//! what the observed player chose at t; and BW replays only have orders (BWAPI reports no
+//! commands for recorded players), so traces from the emulator and from replays are
+//! labelled the same way. The last frame of an episode, and a unit that is gone in the
+//! next frame, have no label.
+//!
+//! The QSRs of the target are taken relative to the unit's position at frame t:
+//! `Move`/`AttackMove` → star sector and ring of the target point (centre distance) and
+//! the RCC5 relation of the unit's box placed at that point with the walkable area;
+//! `Attack` → star sector and ring (box distance) of the target unit and its qualitative
+//! health; `Idle` → nothing.
+
+use super::features::{health_bin, ring_of, ring_to_point, star_sector};
+use crate::game::{MapInfo, Observation, Order, Rect, UnitState, WALK_TILE};
+use serde::{Deserialize, Serialize};
+
+/// The kind of an action.
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize,
+)]
+#[serde(rename_all = "snake_case")]
+pub enum ActionKind {
+    #[default]
+    Idle,
+    Move,
+    AttackMove,
+    Attack,
+}
+
+/// RCC5 of a unit box at the target point with the walkable area (the values used in the
+/// `detail` of a move label).
+pub const REGION_DR: u8 = 0;
+/// Partly walkable (RCC5 PO).
+pub const REGION_PO: u8 = 1;
+/// Wholly walkable (RCC5 PP: inside the walkable area).
+pub const REGION_PP: u8 = 2;
+
+/// An action as QSRs: kind, star sector and ring of the target, and a detail (RCC5 region
+/// of a move target, qualitative health of an attack target; 0 when off).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+pub struct ActionQsr {
+    pub kind: ActionKind,
+    pub sector: u8,
+    pub ring: u8,
+    pub detail: u8,
+}
+
+impl ActionQsr {
+    pub const IDLE: ActionQsr = ActionQsr {
+        kind: ActionKind::Idle,
+        sector: 0,
+        ring: 0,
+        detail: 0,
+    };
+}
+
+/// The granularity of action labels. Fixed within one representation search, so that
+/// scores are compared under the same labels.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ActionSpec {
+    /// Star sectors of the target (2..=16).
+    pub sectors: u8,
+    /// Ring width of move targets, pixels (centre distance).
+    pub move_ring_width: u32,
+    /// Rings of move targets (1..=8).
+    pub move_rings: u8,
+    /// Ring width of attack targets, pixels (box distance).
+    pub attack_ring_width: u32,
+    /// Rings of attack targets (1..=8).
+    pub attack_rings: u8,
+    /// Qualitative health bins of attack targets (0 = off).
+    pub health_bins: u8,
+    /// Whether the RCC5 region of move targets is part of the label.
+    pub region: bool,
+}
+
+impl Default for ActionSpec {
+    fn default() -> Self {
+        ActionSpec {
+            sectors: 8,
+            move_ring_width: 96,
+            move_rings: 2,
+            attack_ring_width: 64,
+            attack_rings: 2,
+            health_bins: 0,
+            region: false,
+        }
+    }
+}
+
+impl ActionSpec {
+    /// Checks the parameters; the error names the offending one.
+    pub fn validate(&self) -> Result<(), String> {
+        if !(2..=16).contains(&self.sectors) {
+            return Err(format!("action sectors = {}: must be 2..=16", self.sectors));
+        }
+        for (n, w, r) in [
+            ("move", self.move_ring_width, self.move_rings),
+            ("attack", self.attack_ring_width, self.attack_rings),
+        ] {
+            if w == 0 {
+                return Err(format!("action {n} ring width = 0: must be >= 1 px"));
+            }
+            if !(1..=8).contains(&r) {
+                return Err(format!("action {n} rings = {r}: must be 1..=8"));
+            }
+        }
+        if self.health_bins == 1 || self.health_bins > 5 {
+            return Err(format!(
+                "action health bins = {}: must be 0 or 2..=5",
+                self.health_bins
+            ));
+        }
+        Ok(())
+    }
+
+    /// The QSRs of a raw action.
+    pub fn qsr(&self, a: &RawAction) -> ActionQsr {
+        match a.kind {
+            ActionKind::Idle => ActionQsr::IDLE,
+            ActionKind::Move | ActionKind::AttackMove => ActionQsr {
+                kind: a.kind,
+                sector: star_sector(self.sectors, a.dx, a.dy),
+                ring: ring_to_point(self.move_ring_width, self.move_rings, a.dx, a.dy),
+                detail: if self.region { a.region } else { 0 },
+            },
+            ActionKind::Attack => ActionQsr {
+                kind: a.kind,
+                sector: star_sector(self.sectors, a.dx, a.dy),
+                ring: ring_of(self.attack_ring_width, self.attack_rings, a.dist),
+                detail: if self.health_bins > 0 {
+                    health_bin(self.health_bins, a.health)
+                } else {
+                    0
+                },
+            },
+        }
+    }
+
+    /// The label in words: "move to the point in sector 3, ring 1 (walkable)".
+    pub fn describe(&self, a: &ActionQsr) -> String {
+        let sector = |s: u8| {
+            if s == self.sectors {
+                "on the spot".to_string()
+            } else {
+                format!("in sector {s}")
+            }
+        };
+        match a.kind {
+            ActionKind::Idle => "stay idle".to_string(),
+            ActionKind::Move | ActionKind::AttackMove => {
+                let verb = if a.kind == ActionKind::Move {
+                    "move"
+                } else {
+                    "attack-move"
+                };
+                let region = if self.region {
+                    match a.detail {
+                        REGION_PP => " (walkable)",
+                        REGION_PO => " (partly walkable)",
+                        _ => " (not walkable)",
+                    }
+                } else {
+                    ""
+                };
+                format!(
+                    "{verb} to the point {}, ring {}{region}",
+                    sector(a.sector),
+                    a.ring
+                )
+            }
+            ActionKind::Attack => {
+                let health = if self.health_bins > 0 {
+                    format!(" with {} health", health_word(self.health_bins, a.detail))
+                } else {
+                    String::new()
+                };
+                format!(
+                    "attack the enemy {}, ring {}{health}",
+                    sector(a.sector),
+                    a.ring
+                )
+            }
+        }
+    }
+
+    /// A short name for a label (ARFF class values, confusion tables).
+    pub fn short_name(&self, a: &ActionQsr) -> String {
+        match a.kind {
+            ActionKind::Idle => "idle".into(),
+            ActionKind::Move => format!("move_s{}_r{}_g{}", a.sector, a.ring, a.detail),
+            ActionKind::AttackMove => format!("amove_s{}_r{}_g{}", a.sector, a.ring, a.detail),
+            ActionKind::Attack => format!("attack_s{}_r{}_h{}", a.sector, a.ring, a.detail),
+        }
+    }
+}
+
+/// A word for a qualitative health bin.
+pub fn health_word(bins: u8, b: u8) -> &'static str {
+    match (bins, b) {
+        (2, 0) | (3, 0) => "low",
+        (2, 1) | (3, 2) => "high",
+        (3, 1) => "medium",
+        (_, 0) => "lowest",
+        (n, b) if b + 1 == n => "highest",
+        (_, b) if b >= bins => "no",
+        _ => "middling",
+    }
+}
+
+/// An action before it is made qualitative: kind and raw target geometry, relative to the
+/// unit's position in the labelled frame.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RawAction {
+    pub kind: ActionKind,
+    /// Offset of the target (point or unit centre), pixels.
+    pub dx: i32,
+    pub dy: i32,
+    /// Box distance to a target unit, pixels (0 for points).
+    pub dist: i32,
+    /// Health fraction of a target unit, 0..=1.
+    pub health: f32,
+    /// RCC5 of the unit box at a target point with the walkable area.
+    pub region: u8,
+}
+
+/// RCC5 of box `r` with the walkable area of `map`: [`REGION_PP`] when every walk tile it
+/// touches is walkable, [`REGION_DR`] when none is, [`REGION_PO`] otherwise.
+pub fn region_of(map: &MapInfo, r: &Rect) -> u8 {
+    let (mut any, mut all) = (false, true);
+    let t = WALK_TILE;
+    for ty in r.top.div_euclid(t)..=r.bottom.div_euclid(t) {
+        for tx in r.left.div_euclid(t)..=r.right.div_euclid(t) {
+            let w = map.walk.walkable(tx, ty);
+            any |= w;
+            all &= w;
+        }
+    }
+    match (any, all) {
+        (_, true) => REGION_PP,
+        (false, _) => REGION_DR,
+        _ => REGION_PO,
+    }
+}
+
+/// The raw action of own unit `me` (as seen in `obs`, frame t), read from its order in the
+/// next frame's observation `next`; `map` is the map the player knows (traces keep it in
+/// their header, not in each observation). `None` when the unit is gone in `next`, or
+/// attacks a unit seen in neither frame.
+pub fn raw_action(
+    map: &MapInfo,
+    obs: &Observation,
+    me: &UnitState,
+    next: &Observation,
+) -> Option<RawAction> {
+    let later = next.own_unit(me.id)?;
+    let point = |kind| {
+        let p = later.order_position?;
+        Some(RawAction {
+            kind,
+            dx: p.x - me.x,
+            dy: p.y - me.y,
+            dist: 0,
+            health: 0.0,
+            region: region_of(map, &Rect::unit_box(me.unit_type, p.x, p.y)),
+        })
+    };
+    match later.order {
+        Order::Idle => Some(RawAction::default()),
+        Order::Move => point(ActionKind::Move).or(Some(RawAction::default())),
+        Order::AttackMove => point(ActionKind::AttackMove).or(Some(RawAction::default())),
+        Order::AttackUnit => {
+            let id = later.order_target?;
+            let target = obs.enemy(id).or_else(|| next.enemy(id))?;
+            Some(RawAction {
+                kind: ActionKind::Attack,
+                dx: target.x - me.x,
+                dy: target.y - me.y,
+                dist: crate::game::box_distance(&me.bbox(), &target.bbox()),
+                health: target.health_fraction() as f32,
+                region: 0,
+            })
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::game::{Position, UnitType, WalkGrid};
+    use std::sync::Arc;
+
+    fn unit(id: u32, t: UnitType, x: i32, y: i32) -> UnitState {
+        let d = t.data();
+        UnitState {
+            id,
+            unit_type: t,
+            player: 0,
+            x,
+            y,
+            vx: 0.0,
+            vy: 0.0,
+            angle: 0.0,
+            hp: d.hp,
+            shields: d.shields,
+            cooldown: 0,
+            attacking: false,
+            order: Order::Idle,
+            order_target: None,
+            order_position: None,
+            visible: true,
+        }
+    }
+
+    fn obs(
+        frame: u32,
+        own: Vec<UnitState>,
+        enemies: Vec<UnitState>,
+        map: &Arc<MapInfo>,
+    ) -> Observation {
+        Observation {
+            frame,
+            player: 0,
+            map: map.clone(),
+            own,
+            enemies,
+            score: Default::default(),
+        }
+    }
+
+    #[test]
+    fn labels_come_from_the_next_frames_order() {
+        let mut m = MapInfo::open("t", 512, 512);
+        // Block the east edge: x >= 480 px is not walkable.
+        m.walk = WalkGrid::open(64, 64);
+        for ty in 0..64 {
+            for tx in 60..64 {
+                m.walk.set(tx, ty, false);
+            }
+        }
+        let map = Arc::new(m);
+        let me = unit(1, UnitType::TerranVulture, 200, 200);
+        let mut z = unit(9, UnitType::ZergZergling, 200, 260);
+        z.hp = 10;
+        let now = obs(0, vec![me.clone()], vec![z.clone()], &map);
+        let spec = ActionSpec {
+            region: true,
+            health_bins: 3,
+            ..ActionSpec::default()
+        };
+
+        // Moving west, 150 px: sector 4, ring 1 (96 px rings), walkable.
+        let mut later = me.clone();
+        later.order = Order::Move;
+        later.order_position = Some(Position::new(50, 200));
+        let a = raw_action(&map, &now, &me, &obs(1, vec![later.clone()], vec![], &map)).unwrap();
+        let q = spec.qsr(&a);
+        assert_eq!(
+            q,
+            ActionQsr {
+                kind: ActionKind::Move,
+                sector: 4,
+                ring: 1,
+                detail: REGION_PP
+            }
+        );
+        assert_eq!(
+            spec.describe(&q),
+            "move to the point in sector 4, ring 1 (walkable)"
+        );
+        // A point on the blocked edge is partly walkable; beyond it, not at all.
+        later.order_position = Some(Position::new(478, 200));
+        let a = raw_action(&map, &now, &me, &obs(1, vec![later.clone()], vec![], &map)).unwrap();
+        assert_eq!(spec.qsr(&a).detail, REGION_PO);
+        later.order_position = Some(Position::new(500, 200));
+        let a = raw_action(&map, &now, &me, &obs(1, vec![later.clone()], vec![], &map)).unwrap();
+        assert_eq!(spec.qsr(&a).detail, REGION_DR);
+
+        // Attacking the wounded zergling south of us (seen this frame, gone from view next).
+        later.order = Order::AttackUnit;
+        later.order_target = Some(9);
+        let a = raw_action(&map, &now, &me, &obs(1, vec![later.clone()], vec![], &map)).unwrap();
+        let q = spec.qsr(&a);
+        assert_eq!(
+            (q.kind, q.sector, q.ring, q.detail),
+            (ActionKind::Attack, 2, 0, 0)
+        );
+        assert_eq!(
+            spec.describe(&q),
+            "attack the enemy in sector 2, ring 0 with low health"
+        );
+        // A target seen in neither frame, or a unit gone next frame: no label.
+        later.order_target = Some(77);
+        assert!(raw_action(&map, &now, &me, &obs(1, vec![later.clone()], vec![], &map)).is_none());
+        assert!(raw_action(&map, &now, &me, &obs(1, vec![], vec![], &map)).is_none());
+        // Idle, whatever was commanded.
+        later.order = Order::Idle;
+        let a = raw_action(&map, &now, &me, &obs(1, vec![later], vec![], &map)).unwrap();
+        assert_eq!(spec.qsr(&a), ActionQsr::IDLE);
+        assert_eq!(spec.describe(&ActionQsr::IDLE), "stay idle");
+    }
+}

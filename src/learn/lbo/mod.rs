@@ -1,0 +1,30 @@
+//! Learning by observation, end to end: action labels from traces, data sets of QSR or
+//! metric features, the representation search (the thesis's Algorithm 1) and behaviour
+//! models (`models/*.json`) with their prediction and their rules in words.
+//!
+//! Traces → [`Observed`] (raw per-unit views, read once) → [`Observed::table`] under a
+//! [`StateSpec`] and a fixed [`Vocab`] of action QSRs → [`search()`] over representations,
+//! hyper-parameters and temporal windows, scored by cross-validation by episode →
+//! [`build_model`] → [`BehaviourModel`] (saved, loaded, [`BehaviourModel::predict`]).
+
+pub mod arff_export;
+pub mod classifiers;
+pub mod cv;
+pub mod explain;
+pub mod features;
+pub mod labels;
+pub mod model;
+pub mod observed;
+pub mod search;
+pub mod train;
+
+pub use classifiers::{Classifier, LearnerParams};
+pub use features::{ReprKind, StateSpec, UnitView};
+pub use labels::{ActionKind, ActionQsr, ActionSpec, RawAction};
+pub use model::{BehaviourModel, ModelError, Scratch, UnitHistory, build_model};
+pub use observed::{Observed, Table, Vocab};
+pub use search::{SearchConfig, SearchResult, search};
+pub mod synthetic;
+
+#[cfg(test)]
+mod pipeline_tests;

@@ -1,0 +1,296 @@
+//! Data sets from learning traces: one sample per own unit per frame.
+//!
+//! [`Observed::from_traces`] reads the traces once (in parallel over episodes) into raw
+//! samples: the unit's [`UnitView`], its raw action and a link to the same unit's sample
+//! one frame earlier (for temporal windows). [`Observed::table`] then encodes them with a
+//! [`StateSpec`] and labels them with the fixed [`Vocab`] of an [`ActionSpec`] — cheap
+//! enough to run once per iteration of the representation search.
+
+use super::features::{Feature, StateSpec, UnitView};
+use super::labels::{ActionQsr, ActionSpec, RawAction, raw_action};
+use crate::trace::{EpisodeTrace, Trace, TraceError, read_trace};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::collections::HashMap;
+use std::path::Path;
+
+/// No such sample (the `prev` of a unit's first frame).
+pub const NONE: u32 = u32::MAX;
+/// Label index of an unlabelled sample.
+pub const UNLABELLED: u16 = u16::MAX;
+
+/// One own unit in one frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sample {
+    /// Index of the episode over all traces read (the cross-validation group).
+    pub group: u32,
+    pub frame: u32,
+    pub unit: u32,
+    /// Index of the same unit's sample in the previous frame, or [`NONE`].
+    pub prev: u32,
+    pub view: UnitView,
+    /// What the unit did (`None`: no label, e.g. the episode's last frame).
+    pub action: Option<RawAction>,
+}
+
+/// Where a trace came from, for a model's provenance.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TraceProvenance {
+    pub path: String,
+    /// FNV-1a 64-bit hash of the file's bytes, hex.
+    pub fnv1a64: String,
+    pub map: String,
+    pub agent: String,
+    pub episodes: u32,
+}
+
+/// All samples of a set of traces.
+#[derive(Clone, Debug, Default)]
+pub struct Observed {
+    pub samples: Vec<Sample>,
+    pub episodes: u32,
+    pub sources: Vec<TraceProvenance>,
+}
+
+/// FNV-1a, 64 bits: a cheap, dependency-free fingerprint of a trace file.
+pub fn fnv1a64(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
+fn episode_samples(map: &crate::game::MapInfo, ep: &EpisodeTrace, group: u32) -> Vec<Sample> {
+    let mut out = Vec::new();
+    // Index (within this episode) of each unit's sample in the previous frame.
+    let mut last: HashMap<u32, u32> = HashMap::new();
+    let mut now: HashMap<u32, u32> = HashMap::new();
+    for (i, f) in ep.frames.iter().enumerate() {
+        let next = ep.frames.get(i + 1);
+        now.clear();
+        for me in &f.obs.own {
+            if me.hp <= 0 {
+                continue;
+            }
+            let idx = out.len() as u32;
+            now.insert(me.id, idx);
+            out.push(Sample {
+                group,
+                frame: f.obs.frame,
+                unit: me.id,
+                prev: last.get(&me.id).copied().unwrap_or(NONE),
+                view: UnitView::from_obs(&f.obs, me),
+                action: next.and_then(|n| raw_action(map, &f.obs, me, &n.obs)),
+            });
+        }
+        std::mem::swap(&mut last, &mut now);
+    }
+    out
+}
+
+impl Observed {
+    /// Samples of in-memory traces (parallel over episodes; the order is the traces'
+    /// order, so the result does not depend on the number of threads).
+    pub fn from_loaded(traces: &[Trace]) -> Self {
+        let mut jobs = Vec::new();
+        for t in traces {
+            for ep in &t.episodes {
+                jobs.push((&t.header.map_info, ep, jobs.len() as u32));
+            }
+        }
+        let parts: Vec<Vec<Sample>> = jobs
+            .par_iter()
+            .map(|(map, ep, g)| episode_samples(map, ep, *g))
+            .collect();
+        let mut samples = Vec::with_capacity(parts.iter().map(Vec::len).sum());
+        for mut p in parts {
+            let base = samples.len() as u32;
+            for s in &mut p {
+                if s.prev != NONE {
+                    s.prev += base;
+                }
+            }
+            samples.append(&mut p);
+        }
+        Observed {
+            samples,
+            episodes: jobs.len() as u32,
+            sources: Vec::new(),
+        }
+    }
+
+    /// Reads trace files (each whole episode of a torn file is kept; what was dropped is
+    /// logged) and builds their samples.
+    pub fn from_traces<P: AsRef<Path> + Sync>(paths: &[P]) -> Result<Self, TraceError> {
+        let loaded: Vec<(Trace, TraceProvenance)> = paths
+            .par_iter()
+            .map(|p| {
+                let p = p.as_ref();
+                let bytes = std::fs::read(p).map_err(|e| TraceError::Io {
+                    path: p.to_path_buf(),
+                    source: e,
+                })?;
+                let t = read_trace(p)?;
+                if let Some(d) = &t.dropped {
+                    tracing::warn!("{}: {d}", p.display());
+                }
+                let prov = TraceProvenance {
+                    path: p.display().to_string(),
+                    fnv1a64: format!("{:016x}", fnv1a64(&bytes)),
+                    map: t.header.map.clone(),
+                    agent: t.header.agent.clone(),
+                    episodes: t.episodes.len() as u32,
+                };
+                Ok((t, prov))
+            })
+            .collect::<Result<_, TraceError>>()?;
+        let (traces, sources): (Vec<Trace>, Vec<TraceProvenance>) = loaded.into_iter().unzip();
+        let mut o = Observed::from_loaded(&traces);
+        o.sources = sources;
+        Ok(o)
+    }
+
+    /// The label vocabulary of `spec` over every labelled sample, sorted.
+    pub fn vocab(&self, spec: &ActionSpec) -> Vocab {
+        let mut labels: Vec<ActionQsr> = self
+            .samples
+            .iter()
+            .filter_map(|s| s.action.as_ref().map(|a| spec.qsr(a)))
+            .collect();
+        labels.sort();
+        labels.dedup();
+        Vocab {
+            spec: spec.clone(),
+            labels,
+        }
+    }
+
+    /// Indices of the labelled samples, thinned to at most `max_rows` by keeping every
+    /// s-th one (s = ⌈labelled / max_rows⌉): consecutive frames are nearly identical, so a
+    /// regular stride keeps the variety at a fraction of the cost. `max_rows = 0`: all.
+    pub fn rows(&self, max_rows: usize) -> Vec<u32> {
+        let labelled: Vec<u32> = (0..self.samples.len() as u32)
+            .filter(|&i| self.samples[i as usize].action.is_some())
+            .collect();
+        if max_rows == 0 || labelled.len() <= max_rows {
+            return labelled;
+        }
+        let stride = labelled.len().div_ceil(max_rows);
+        labelled.into_iter().step_by(stride).collect()
+    }
+
+    /// The views of sample `i` and its `window` predecessors, current first.
+    pub fn history(&self, i: u32, window: u8, out: &mut Vec<u32>) {
+        out.clear();
+        let mut j = i;
+        out.push(j);
+        for _ in 0..window {
+            let p = self.samples[j as usize].prev;
+            if p == NONE {
+                break;
+            }
+            j = p;
+            out.push(j);
+        }
+    }
+
+    /// Encodes samples `rows` with `state` and labels them with `vocab`.
+    pub fn table(&self, state: &StateSpec, vocab: &Vocab, rows: &[u32]) -> Table {
+        let width = state.width();
+        let chunks: Vec<(Vec<f32>, Vec<u16>, Vec<u32>)> = rows
+            .par_chunks(4096)
+            .map(|chunk| {
+                let mut x = vec![0.0f32; chunk.len() * width];
+                let mut y = Vec::with_capacity(chunk.len());
+                let mut g = Vec::with_capacity(chunk.len());
+                let mut hist = Vec::with_capacity(state.window as usize + 1);
+                let mut views: Vec<&UnitView> = Vec::with_capacity(state.window as usize + 1);
+                for (r, &i) in chunk.iter().enumerate() {
+                    self.history(i, state.window, &mut hist);
+                    views.clear();
+                    views.extend(hist.iter().map(|&j| &self.samples[j as usize].view));
+                    state.encode(&views, &mut x[r * width..(r + 1) * width]);
+                    let s = &self.samples[i as usize];
+                    y.push(s.action.as_ref().map_or(UNLABELLED, |a| vocab.index(a)));
+                    g.push(s.group);
+                }
+                (x, y, g)
+            })
+            .collect();
+        let mut t = Table {
+            features: state.features(),
+            x: Vec::with_capacity(rows.len() * width),
+            y: Vec::with_capacity(rows.len()),
+            groups: Vec::with_capacity(rows.len()),
+            classes: vocab.labels.len(),
+        };
+        for (x, y, g) in chunks {
+            t.x.extend(x);
+            t.y.extend(y);
+            t.groups.extend(g);
+        }
+        t
+    }
+}
+
+/// The label vocabulary: every action QSR seen, under one fixed [`ActionSpec`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Vocab {
+    pub spec: ActionSpec,
+    pub labels: Vec<ActionQsr>,
+}
+
+impl Vocab {
+    /// Index of a raw action's label, or [`UNLABELLED`] when it is not in the vocabulary.
+    pub fn index(&self, a: &RawAction) -> u16 {
+        let q = self.spec.qsr(a);
+        self.labels
+            .binary_search(&q)
+            .map_or(UNLABELLED, |i| i as u16)
+    }
+
+    pub fn len(&self) -> usize {
+        self.labels.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.labels.is_empty()
+    }
+
+    /// Short names of the labels (ARFF class values).
+    pub fn names(&self) -> Vec<String> {
+        self.labels
+            .iter()
+            .map(|l| self.spec.short_name(l))
+            .collect()
+    }
+}
+
+/// Encoded samples, row-major: `x[r * width + f]` is feature f of row r (a categorical
+/// code, exact in f32, or a number); `y[r]` the label; `groups[r]` the episode.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Table {
+    pub features: Vec<Feature>,
+    pub x: Vec<f32>,
+    pub y: Vec<u16>,
+    pub groups: Vec<u32>,
+    pub classes: usize,
+}
+
+impl Table {
+    pub fn width(&self) -> usize {
+        self.features.len()
+    }
+    pub fn len(&self) -> usize {
+        self.y.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.y.is_empty()
+    }
+    pub fn row(&self, r: usize) -> &[f32] {
+        let w = self.width();
+        &self.x[r * w..(r + 1) * w]
+    }
+}

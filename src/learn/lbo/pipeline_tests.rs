@@ -1,0 +1,157 @@
+//! The pipeline on toy traces: data set shapes, search, model round trip.
+
+use super::*;
+use crate::trace::read_trace;
+
+fn toy(episodes: u32) -> Observed {
+    let dir = std::env::temp_dir().join(format!("qsrmicro-lbo-{}-{episodes}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join("toy.jsonl.gz");
+    synthetic::write_trace(&p, episodes, 100, 300).unwrap();
+    let o = Observed::from_traces(&[&p]).unwrap();
+    assert_eq!(o.sources.len(), 1);
+    assert_eq!(o.sources[0].episodes, episodes);
+    assert_eq!(read_trace(&p).unwrap().episodes.len(), episodes as usize);
+    o
+}
+
+#[test]
+fn data_sets_have_one_row_per_unit_and_labelled_frame_grouped_by_episode() {
+    let o = toy(6);
+    assert_eq!(o.episodes, 6);
+    let vocab = o.vocab(&ActionSpec::default());
+    let kinds: std::collections::HashSet<_> = vocab.labels.iter().map(|l| l.kind).collect();
+    assert!(kinds.contains(&ActionKind::Attack) && kinds.contains(&ActionKind::Move));
+    assert!(kinds.contains(&ActionKind::Idle));
+    let rows = o.rows(0);
+    // Every episode's last frame has no label; all others do (one unit per frame).
+    assert_eq!(rows.len(), o.samples.len() - 6);
+    let spec = StateSpec {
+        window: 3,
+        ..StateSpec::default()
+    };
+    let t = o.table(&spec, &vocab, &rows);
+    assert_eq!(t.width(), spec.width());
+    assert_eq!(t.x.len(), rows.len() * spec.width());
+    assert_eq!(t.len(), rows.len());
+    assert!(t.y.iter().all(|&y| (y as usize) < vocab.len()));
+    let mut g = t.groups.clone();
+    g.dedup();
+    assert_eq!(g, (0..6).collect::<Vec<_>>());
+    // The window: frame t-1's features are the previous sample's current features.
+    let fw = spec.frame_width();
+    let r = 10;
+    let prev = o.samples[rows[r] as usize].prev;
+    assert_eq!(prev, rows[r - 1]);
+    assert_eq!(&t.row(r)[fw..2 * fw], &t.row(r - 1)[..fw]);
+    // Thinning keeps a regular stride.
+    let few = o.rows(100);
+    assert!(few.len() <= 100 && few.len() >= 90);
+}
+
+#[test]
+fn search_improves_on_its_first_sample_and_repeats_for_a_seed() {
+    let o = toy(12);
+    let vocab = o.vocab(&ActionSpec::default());
+    let cfg = SearchConfig {
+        iterations: 24,
+        folds: 4,
+        seed: 5,
+        max_rows: 3000,
+        inner: 6,
+        ..SearchConfig::default()
+    };
+    let a = search(&o, &vocab, &cfg).unwrap();
+    let first = a.first.as_ref().unwrap();
+    let best = a.best.as_ref().unwrap();
+    assert_eq!(a.iterations_done, 24);
+    assert!(best.score >= first.score);
+    assert!(best.r_k > 0.3, "best R_K {}", best.r_k);
+    // Bit-for-bit the same result for the same seed (timing aside).
+    let mut b = search(&o, &vocab, &cfg).unwrap();
+    b.seconds = a.seconds;
+    assert_eq!(
+        serde_json::to_string(&a).unwrap(),
+        serde_json::to_string(&b).unwrap()
+    );
+    let c = search(&o, &vocab, &SearchConfig { seed: 6, ..cfg }).unwrap();
+    assert_ne!(
+        serde_json::to_string(&c.best).unwrap(),
+        serde_json::to_string(&a.best).unwrap()
+    );
+}
+
+#[test]
+fn models_round_trip_predict_and_reject_bad_files() {
+    let o = toy(8);
+    let vocab = o.vocab(&ActionSpec::default());
+    let cfg = SearchConfig {
+        iterations: 6,
+        folds: 3,
+        max_rows: 2000,
+        inner: 3,
+        ..SearchConfig::default()
+    };
+    let res = search(&o, &vocab, &cfg).unwrap();
+    let rows = o.rows(0);
+    let m = build_model(&o, &res, &rows, res.iterations_done).unwrap();
+    assert!(
+        m.provenance.cv_accuracy > 0.5,
+        "{}",
+        m.provenance.cv_accuracy
+    );
+    let dir = std::env::temp_dir().join(format!("qsrmicro-model-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join("m.json");
+    m.save(&p).unwrap();
+    let back = BehaviourModel::load(&p).unwrap();
+    // serde_json parses floats to within an ulp, not always exactly (no `float_roundtrip`):
+    // the classifiers (f32) come back equal, the f64 scores within rounding.
+    assert_eq!(back.components, m.components);
+    assert_eq!(back.class_component, m.class_component);
+    assert_eq!(back.actions, m.actions);
+    assert!((back.provenance.cv_r_k - m.provenance.cv_r_k).abs() < 1e-12);
+
+    // predict() through a unit history agrees with the table the model was fitted on.
+    let mut s = m.scratch();
+    let mut agree = 0;
+    let mut h = UnitHistory::default();
+    let (mut n, mut ep) = (0, u32::MAX);
+    for &i in rows.iter().take(500) {
+        let smp = &o.samples[i as usize];
+        if smp.group != ep {
+            h.clear();
+            ep = smp.group;
+        }
+        h.push(smp.view);
+        let (a, conf) = m.predict(&h, &mut s);
+        assert!((0.0..=1.0).contains(&conf));
+        let truth = vocab.spec.qsr(smp.action.as_ref().unwrap());
+        agree += (a == truth) as usize;
+        n += 1;
+    }
+    assert!(agree as f64 / n as f64 > 0.6, "{agree}/{n}");
+    let text = explain::explain(&m, 10);
+    assert!(text.contains("answers:"), "{text}");
+
+    // Wrong version, not a model, truncated, inconsistent.
+    let json = std::fs::read_to_string(&p).unwrap();
+    std::fs::write(&p, json.replacen("\"version\":1", "\"version\":99", 1)).unwrap();
+    let e = BehaviourModel::load(&p).unwrap_err().to_string();
+    assert!(e.contains("version 99") && e.contains("m.json"), "{e}");
+    std::fs::write(&p, &json[..json.len() / 2]).unwrap();
+    let e = BehaviourModel::load(&p).unwrap_err().to_string();
+    assert!(e.contains("corrupt"), "{e}");
+    std::fs::write(&p, "{\"format\":\"qsrmicro-trace\"}").unwrap();
+    assert!(
+        BehaviourModel::load(&p)
+            .unwrap_err()
+            .to_string()
+            .contains("not a qsrmicro model")
+    );
+    let mut bad = m.clone();
+    bad.class_component[0] = 40;
+    bad.save(&p).unwrap();
+    let e = BehaviourModel::load(&p).unwrap_err().to_string();
+    assert!(e.contains("inconsistent"), "{e}");
+}

@@ -1,0 +1,391 @@
+//! The representation search (the thesis's Algorithm 1): random search with a tabu set
+//! over the state representation, the learner's hyper-parameters and the temporal window.
+//!
+//! The outer loop perturbs the QSR parameters of the best representation so far with
+//! Gaussian noise; the inner loop samples, for that representation, hyper-parameters and
+//! a window. Every candidate is scored by k-fold cross-validation with folds by episode
+//! (the same folds for every candidate): score = R_K − λ·(bits/100)², where bits is the
+//! representation's complexity (log2 of its number of possible states), so the search
+//! prefers conservative representations. From the one multi-class confusion matrix of a
+//! candidate each action class also gets its one-vs-rest Matthews correlation, and the
+//! search keeps the best candidate **per action class** (the thesis's per-action
+//! representations). The action labels are fixed for the whole search.
+//!
+//! The candidates of one outer step are evaluated in parallel (rayon) and gathered in
+//! order, so a seed gives the same search on any number of threads. After each outer step
+//! the best-so-far is written to a checkpoint file, so an interrupted search keeps it.
+
+use super::classifiers::LearnerParams;
+use super::cv::cross_validate;
+use super::features::{ReprKind, StateSpec};
+use super::observed::{Observed, Vocab};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rand::{Rng, RngExt, SeedableRng};
+use rand_pcg::Pcg64Mcg;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::collections::HashSet;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// What a search explores and how.
+#[derive(Clone, Debug)]
+pub struct SearchConfig {
+    /// `c45`, `nb` or `knn`.
+    pub learner: String,
+    pub kind: ReprKind,
+    /// Candidates evaluated in all (the first is the default representation).
+    pub iterations: usize,
+    /// Cross-validation folds (by episode).
+    pub folds: usize,
+    pub seed: u64,
+    /// Rows the search scores on (a regular stride over the labelled samples; 0 = all).
+    pub max_rows: usize,
+    /// λ of the complexity penalty.
+    pub penalty: f64,
+    /// Candidates per outer step (hyper-parameters and windows sampled per perturbed
+    /// representation).
+    pub inner: usize,
+    /// Where the best-so-far is written after each outer step.
+    pub checkpoint: Option<PathBuf>,
+    /// Whether to draw a progress bar on stderr.
+    pub progress: bool,
+}
+
+impl Default for SearchConfig {
+    fn default() -> Self {
+        SearchConfig {
+            learner: "c45".into(),
+            kind: ReprKind::Qsr,
+            iterations: 100,
+            folds: 10,
+            seed: 1,
+            max_rows: 12_000,
+            penalty: 0.02,
+            inner: 8,
+            checkpoint: None,
+            progress: false,
+        }
+    }
+}
+
+/// One point of the search space.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Candidate {
+    pub state: StateSpec,
+    pub learner: LearnerParams,
+}
+
+/// A scored candidate.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Evaluated {
+    pub iteration: usize,
+    pub candidate: Candidate,
+    pub accuracy: f64,
+    pub r_k: f64,
+    /// One-vs-rest Matthews correlation of each action class.
+    pub class_mcc: Vec<f64>,
+    pub complexity_bits: f64,
+    /// R_K minus the complexity penalty.
+    pub score: f64,
+}
+
+/// The state of a search: what the checkpoint holds and what a model is built from.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SearchResult {
+    pub learner: String,
+    pub kind: ReprKind,
+    pub seed: u64,
+    pub folds: usize,
+    pub penalty: f64,
+    pub max_rows: usize,
+    pub rows: usize,
+    /// The fixed label vocabulary.
+    pub vocab: Vocab,
+    pub iterations_done: usize,
+    pub seconds: f64,
+    /// The first candidate (the default representation), for comparison.
+    pub first: Option<Evaluated>,
+    /// The best by overall score.
+    pub best: Option<Evaluated>,
+    /// Per action class, the candidate with the best penalised one-vs-rest MCC.
+    pub best_per_class: Vec<Option<Evaluated>>,
+}
+
+impl SearchResult {
+    /// Writes the result as JSON (to a temporary file renamed into place, so a reader
+    /// never sees half a checkpoint).
+    pub fn save(&self, path: &std::path::Path) -> std::io::Result<()> {
+        let tmp = path.with_extension("tmp");
+        std::fs::write(
+            &tmp,
+            serde_json::to_vec_pretty(self).map_err(std::io::Error::other)?,
+        )?;
+        std::fs::rename(&tmp, path)
+    }
+}
+
+fn gauss<R: Rng + ?Sized>(rng: &mut R) -> f64 {
+    // Box–Muller.
+    let u1: f64 = rng.random::<f64>().max(1e-12);
+    let u2: f64 = rng.random::<f64>();
+    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+}
+
+fn nudge<R: Rng + ?Sized>(rng: &mut R, v: u8, sd: f64, lo: u8, hi: u8) -> u8 {
+    ((v as f64 + sd * gauss(rng)).round()).clamp(lo as f64, hi as f64) as u8
+}
+
+/// The representation's QSR parameters perturbed with Gaussian noise.
+pub fn perturb<R: Rng + ?Sized>(s: &StateSpec, rng: &mut R) -> StateSpec {
+    let mut n = s.clone();
+    n.sectors = nudge(rng, s.sectors, 1.5, 2, 16);
+    n.ring_width = ((s.ring_width as f64) * (0.25 * gauss(rng)).exp())
+        .round()
+        .clamp(8.0, 512.0) as u32;
+    n.ring_count = nudge(rng, s.ring_count, 1.0, 2, 8);
+    n.health_bins = if rng.random_bool(0.15) {
+        [0, 2, 3, 4, 5][rng.random_range(0..5usize)]
+    } else if s.health_bins == 0 {
+        0
+    } else {
+        nudge(rng, s.health_bins, 0.7, 2, 5)
+    };
+    n.qtc = match s.qtc {
+        Some(_) if rng.random_bool(0.15) => None,
+        None if rng.random_bool(0.15) => Some(0.5),
+        Some(t) => Some(((t as f64) * (0.3 * gauss(rng)).exp()).clamp(0.05, 5.0) as f32),
+        None => None,
+    };
+    if rng.random_bool(0.1) {
+        n.weapon = !s.weapon;
+    }
+    n.enemies = nudge(rng, s.enemies, 0.7, 1, 4);
+    n.allies = nudge(rng, s.allies, 0.5, 0, 2);
+    if rng.random_bool(0.1) {
+        n.enemy_count = !s.enemy_count;
+    }
+    n
+}
+
+/// Hyper-parameters sampled for a learner.
+pub fn sample_learner<R: Rng + ?Sized>(name: &str, rng: &mut R) -> LearnerParams {
+    let pick = |rng: &mut R, xs: &[f32]| xs[rng.random_range(0..xs.len())];
+    match name {
+        "nb" => LearnerParams::Nb {
+            alpha: pick(rng, &[0.1, 0.25, 0.5, 1.0, 2.0]),
+        },
+        "knn" => LearnerParams::Knn {
+            k: pick(rng, &[1.0, 3.0, 5.0, 7.0, 9.0, 15.0]) as u8,
+            weighted: rng.random_bool(0.5),
+        },
+        _ => LearnerParams::C45 {
+            cf: pick(rng, &[0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.4, 0.5]),
+            min_obj: pick(rng, &[1.0, 2.0, 3.0, 5.0, 8.0, 12.0, 20.0, 30.0]) as u32,
+        },
+    }
+}
+
+/// The fields a metric representation ignores set to their defaults, so that the tabu
+/// set does not count the same metric representation twice.
+fn canonical(mut s: StateSpec) -> StateSpec {
+    if s.kind == ReprKind::Metric {
+        let d = StateSpec::metric();
+        s.sectors = d.sectors;
+        s.ring_width = d.ring_width;
+        s.ring_count = d.ring_count;
+        s.health_bins = d.health_bins;
+        s.qtc = d.qtc;
+        s.weapon = d.weapon;
+    }
+    s
+}
+
+/// Penalised score of a correlation under a representation of `bits` bits.
+pub fn penalised(r: f64, bits: f64, lambda: f64) -> f64 {
+    r - lambda * (bits / 100.0).powi(2)
+}
+
+/// Scores one candidate on the rows `rows` of `data`.
+#[allow(clippy::too_many_arguments)]
+pub fn evaluate(
+    data: &Observed,
+    vocab: &Vocab,
+    rows: &[u32],
+    c: &Candidate,
+    folds: usize,
+    seed: u64,
+    lambda: f64,
+    iteration: usize,
+) -> Evaluated {
+    let t = data.table(&c.state, vocab, rows);
+    let cv = cross_validate(&t, &c.learner, folds, seed);
+    let bits = c.state.complexity_bits();
+    Evaluated {
+        iteration,
+        candidate: c.clone(),
+        accuracy: cv.accuracy,
+        r_k: cv.r_k,
+        class_mcc: (0..vocab.len()).map(|k| cv.confusion.mcc(k)).collect(),
+        complexity_bits: bits,
+        score: penalised(cv.r_k, bits, lambda),
+    }
+}
+
+/// Errors of a search.
+#[derive(Debug, thiserror::Error)]
+pub enum SearchError {
+    #[error("no labelled samples: the traces hold no frame with a next frame")]
+    NoData,
+    #[error("unknown learner `{0}` (expected c45, nb or knn)")]
+    UnknownLearner(String),
+    #[error("cannot write the checkpoint {}: {source}", path.display())]
+    Checkpoint {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+}
+
+/// Runs the search on `data` with the fixed labels `vocab`.
+pub fn search(
+    data: &Observed,
+    vocab: &Vocab,
+    cfg: &SearchConfig,
+) -> Result<SearchResult, SearchError> {
+    if LearnerParams::default_for(&cfg.learner).is_none() {
+        return Err(SearchError::UnknownLearner(cfg.learner.clone()));
+    }
+    let rows = data.rows(cfg.max_rows);
+    if rows.is_empty() || vocab.is_empty() {
+        return Err(SearchError::NoData);
+    }
+    let start = Instant::now();
+    let mut rng = Pcg64Mcg::seed_from_u64(cfg.seed ^ 0x5eed_5ea2_c400_0001);
+    let mut res = SearchResult {
+        learner: cfg.learner.clone(),
+        kind: cfg.kind,
+        seed: cfg.seed,
+        folds: cfg.folds,
+        penalty: cfg.penalty,
+        max_rows: cfg.max_rows,
+        rows: rows.len(),
+        vocab: vocab.clone(),
+        iterations_done: 0,
+        seconds: 0.0,
+        first: None,
+        best: None,
+        best_per_class: vec![None; vocab.len()],
+    };
+    let bar = if cfg.progress {
+        ProgressBar::with_draw_target(Some(cfg.iterations as u64), ProgressDrawTarget::stderr())
+    } else {
+        ProgressBar::hidden()
+    };
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{prefix} [{elapsed_precise}] {bar:30} {pos}/{len} ETA {eta} {msg}",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    bar.set_prefix(format!("search {} {}", cfg.learner, cfg.kind));
+    let mut tabu: HashSet<String> = HashSet::new();
+    let default_state = match cfg.kind {
+        ReprKind::Qsr => StateSpec::default(),
+        ReprKind::Metric => StateSpec::metric(),
+    };
+    let default_learner = LearnerParams::default_for(&cfg.learner).expect("checked above");
+    while res.iterations_done < cfg.iterations {
+        // Outer step: perturb the best representation so far (the default at first).
+        let centre = res
+            .best
+            .as_ref()
+            .map_or(default_state.clone(), |b| b.candidate.state.clone());
+        let want = cfg.inner.max(1).min(cfg.iterations - res.iterations_done);
+        let mut batch = Vec::with_capacity(want);
+        if res.iterations_done == 0 {
+            let c = Candidate {
+                state: canonical(default_state.clone()),
+                learner: default_learner.clone(),
+            };
+            tabu.insert(serde_json::to_string(&c).unwrap_or_default());
+            batch.push(c);
+        }
+        let state = if res.iterations_done == 0 {
+            centre.clone()
+        } else {
+            perturb(&centre, &mut rng)
+        };
+        let mut tries = 0;
+        while batch.len() < want && tries < 64 * want {
+            tries += 1;
+            let mut s = if tries > 8 * want {
+                // This representation's neighbourhood is used up: move on.
+                perturb(&state, &mut rng)
+            } else {
+                state.clone()
+            };
+            s.kind = cfg.kind;
+            s.window = rng.random_range(0..=super::features::MAX_WINDOW as u8);
+            let c = Candidate {
+                state: canonical(s),
+                learner: sample_learner(&cfg.learner, &mut rng),
+            };
+            if tabu.insert(serde_json::to_string(&c).unwrap_or_default()) {
+                batch.push(c);
+            }
+        }
+        if batch.is_empty() {
+            break; // the whole neighbourhood is tabu
+        }
+        let base = res.iterations_done;
+        let done: Vec<Evaluated> = batch
+            .par_iter()
+            .enumerate()
+            .map(|(i, c)| {
+                let e = evaluate(
+                    data,
+                    vocab,
+                    &rows,
+                    c,
+                    cfg.folds,
+                    cfg.seed,
+                    cfg.penalty,
+                    base + i,
+                );
+                bar.inc(1);
+                e
+            })
+            .collect();
+        for e in done {
+            if res.first.is_none() {
+                res.first = Some(e.clone());
+            }
+            if res.best.as_ref().is_none_or(|b| e.score > b.score) {
+                res.best = Some(e.clone());
+            }
+            for (k, slot) in res.best_per_class.iter_mut().enumerate() {
+                let s = penalised(e.class_mcc[k], e.complexity_bits, cfg.penalty);
+                let better = slot
+                    .as_ref()
+                    .is_none_or(|b| s > penalised(b.class_mcc[k], b.complexity_bits, cfg.penalty));
+                if better {
+                    *slot = Some(e.clone());
+                }
+            }
+            res.iterations_done += 1;
+        }
+        res.seconds = start.elapsed().as_secs_f64();
+        if let Some(b) = &res.best {
+            bar.set_message(format!("best R_K {:.3} (score {:.3})", b.r_k, b.score));
+        }
+        if let Some(p) = &cfg.checkpoint {
+            res.save(p).map_err(|e| SearchError::Checkpoint {
+                path: p.clone(),
+                source: e,
+            })?;
+        }
+    }
+    bar.finish_and_clear();
+    res.seconds = start.elapsed().as_secs_f64();
+    Ok(res)
+}
