@@ -46,6 +46,18 @@ enum Cmd {
         #[arg(long)]
         sequential: bool,
     },
+    /// QSRlib-compatible mode: read a QSRlib CSV trace, print one JSON line per relation.
+    Qsrlib {
+        /// QSRlib CSV trace (header row; objects as name, x, y[, w, l] column groups).
+        #[arg(long)]
+        input: std::path::PathBuf,
+        /// rcc5, rcc8, cardir, argd, mos, qtcbs, qtccs or qtcbcs.
+        #[arg(long)]
+        qsr: String,
+        /// QSRlib's `dynamic_args` object, as JSON.
+        #[arg(long)]
+        args: Option<String>,
+    },
     /// Map files.
     Maps {
         #[command(subcommand)]
@@ -102,6 +114,12 @@ fn main() -> anyhow::Result<()> {
         Cmd::Maps {
             command: MapsCmd::Check { files },
         } => print!("{}", qsrmicro::bench::cli::check_maps(&files)?),
+        Cmd::Qsrlib { input, qsr, args } => {
+            let stdout = std::io::stdout();
+            let mut out = std::io::BufWriter::new(stdout.lock());
+            qsrmicro::qsr::qsrlib::run(&input, &qsr, args.as_deref(), &mut out)?;
+            std::io::Write::flush(&mut out)?;
+        }
     }
     Ok(())
 }
