@@ -60,6 +60,48 @@ enum Cmd {
     },
     /// Fit C4.5 (as Weka's J48) on a train ARFF and score it on a test ARFF.
     C45(C45Args),
+    /// Record an agent's play (player 0) on seeded episodes into a learning trace.
+    Record {
+        #[arg(long)]
+        map: std::path::PathBuf,
+        #[arg(long, default_value = "expert")]
+        agent: String,
+        /// Episodes to add (episode i is seeded as `bench` seeds it).
+        #[arg(long, default_value_t = 150)]
+        episodes: u32,
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Trace file (.jsonl or .jsonl.gz); an existing trace of the same map and agent is appended to.
+        #[arg(long)]
+        out: std::path::PathBuf,
+    },
+    /// Learn a behaviour model from traces (representation search, per-class model).
+    Train(TrainArgs),
+    /// Print a behaviour model's rules in QSR words.
+    Explain {
+        model: std::path::PathBuf,
+        /// Most rules printed per tree.
+        #[arg(long, default_value_t = 40)]
+        max_rules: usize,
+    },
+    /// Export the data set of traces (default QSR representation) for Weka or sklearn.
+    Export {
+        #[arg(long, num_args = 1.., required = true)]
+        traces: Vec<std::path::PathBuf>,
+        #[arg(long, default_value = "arff")]
+        format: String,
+        /// Output file (.arff or .arff.gz).
+        #[arg(long)]
+        out: std::path::PathBuf,
+        #[arg(long, default_value = "qsr")]
+        representation: String,
+        /// Temporal window: previous states concatenated (0-5).
+        #[arg(long, default_value_t = 0)]
+        window: u8,
+        /// At most this many rows (a regular stride over the frames; 0 = all).
+        #[arg(long, default_value_t = 0)]
+        max_rows: usize,
+    },
     /// Map files.
     Maps {
         #[command(subcommand)]
@@ -74,6 +116,57 @@ enum MapsCmd {
         #[arg(required = true)]
         files: Vec<std::path::PathBuf>,
     },
+}
+
+/// Options of `qsrmicro train`.
+#[derive(clap::Args)]
+struct TrainArgs {
+    #[arg(long, num_args = 1.., required = true)]
+    traces: Vec<std::path::PathBuf>,
+    /// Model file to write (models/NAME.json); the search checkpoint goes to NAME.search.json.
+    #[arg(long)]
+    out: std::path::PathBuf,
+    /// c45, nb or knn.
+    #[arg(long, default_value = "c45")]
+    learner: String,
+    /// qsr or metric.
+    #[arg(long, default_value = "qsr")]
+    representation: String,
+    /// Candidates the representation search evaluates.
+    #[arg(long, default_value_t = 100)]
+    iterations: usize,
+    /// Cross-validation folds (by episode).
+    #[arg(long, default_value_t = 10)]
+    folds: usize,
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Rows the search scores on (a regular stride over the labelled frames; 0 = all).
+    #[arg(long, default_value_t = 12000)]
+    max_rows: usize,
+    /// Rows the final model is fitted on (0 = all).
+    #[arg(long, default_value_t = 50000)]
+    final_rows: usize,
+    /// Lambda of the L2 penalty on representation complexity.
+    #[arg(long, default_value_t = 0.02)]
+    penalty: f64,
+    /// Action labels: star sectors of the target (fixed within the search).
+    #[arg(long, default_value_t = 8)]
+    action_sectors: u8,
+    /// Action labels: move-target rings as WIDTHxCOUNT pixels.
+    #[arg(long, default_value = "96x2")]
+    action_move_rings: String,
+    /// Action labels: attack-target rings as WIDTHxCOUNT pixels.
+    #[arg(long, default_value = "64x2")]
+    action_attack_rings: String,
+    /// Action labels: qualitative health bins of the attack target (0 = off).
+    #[arg(long, default_value_t = 0)]
+    action_health: u8,
+    /// Action labels: include the RCC5 region (walkability) of move targets.
+    #[arg(long)]
+    action_region: bool,
+    /// Build the model from a saved search checkpoint instead of searching.
+    #[arg(long)]
+    from_search: Option<std::path::PathBuf>,
 }
 
 /// Options of `qsrmicro c45` (J48's names in brackets).
@@ -145,6 +238,100 @@ fn main() -> anyhow::Result<()> {
             "{}",
             qsrmicro::bench::cli::bench(&map, &agent, episodes, seed, json, !sequential)?
         ),
+        Cmd::Record {
+            map,
+            agent,
+            episodes,
+            seed,
+            out,
+        } => {
+            use std::io::IsTerminal;
+            let opts = qsrmicro::trace::record::RecordOptions {
+                map,
+                agent,
+                episodes,
+                seed,
+                out,
+                progress: std::io::stderr().is_terminal(),
+            };
+            let r = qsrmicro::trace::record::record(&opts, &qsrmicro::bench::cli::STOP)?;
+            println!(
+                "recorded {} episodes ({} frames, mean score {:.2}); {} holds {} episodes",
+                r.written,
+                r.frames,
+                r.mean_score,
+                opts.out.display(),
+                r.total
+            );
+        }
+        Cmd::Train(a) => {
+            use qsrmicro::learn::lbo::{cli, labels::ActionSpec, train::TrainOptions};
+            use std::io::IsTerminal;
+            let rings = |s: &str| -> anyhow::Result<(u32, u8)> {
+                let (w, n) = s.split_once('x').ok_or_else(|| {
+                    anyhow::anyhow!("rings `{s}`: expected WIDTHxCOUNT, e.g. 96x2")
+                })?;
+                Ok((w.parse()?, n.parse()?))
+            };
+            let (mw, mn) = rings(&a.action_move_rings)?;
+            let (aw, an) = rings(&a.action_attack_rings)?;
+            let opts = TrainOptions {
+                traces: a.traces,
+                out: a.out,
+                learner: a.learner,
+                representation: cli::parse_repr(&a.representation)?,
+                iterations: a.iterations,
+                folds: a.folds,
+                seed: a.seed,
+                max_rows: a.max_rows,
+                final_rows: a.final_rows,
+                penalty: a.penalty,
+                actions: ActionSpec {
+                    sectors: a.action_sectors,
+                    move_ring_width: mw,
+                    move_rings: mn,
+                    attack_ring_width: aw,
+                    attack_rings: an,
+                    health_bins: a.action_health,
+                    region: a.action_region,
+                },
+                progress: std::io::stderr().is_terminal(),
+                from_search: a.from_search,
+            };
+            print!("{}", cli::train_cmd(&opts)?);
+        }
+        Cmd::Explain { model, max_rules } => {
+            print!(
+                "{}",
+                qsrmicro::learn::lbo::cli::explain_cmd(&model, max_rules)?
+            )
+        }
+        Cmd::Export {
+            traces,
+            format,
+            out,
+            representation,
+            window,
+            max_rows,
+        } => {
+            use qsrmicro::learn::lbo::{ActionSpec, StateSpec, cli};
+            let state = StateSpec {
+                kind: cli::parse_repr(&representation)?,
+                window,
+                ..StateSpec::default()
+            };
+            print!(
+                "{}",
+                cli::export_cmd(
+                    &traces,
+                    &format,
+                    &out,
+                    &state,
+                    &ActionSpec::default(),
+                    max_rows
+                )?
+            );
+        }
         Cmd::Maps {
             command: MapsCmd::Check { files },
         } => print!("{}", qsrmicro::bench::cli::check_maps(&files)?),

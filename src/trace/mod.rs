@@ -7,6 +7,7 @@
 
 mod format;
 mod reader;
+pub mod record;
 mod recorder;
 mod writer;
 

@@ -1,0 +1,116 @@
+//! `qsrmicro record`: plays seeded episodes of a map in the emulator with the observed
+//! agent as player 0, wrapped in a [`Recorder`], and writes each finished episode (its
+//! frames and its end) to a trace, flushed, before the next one starts — so Ctrl-C or a
+//! crash loses at most the episode in progress.
+//!
+//! Episode i of a trace file is seeded with `sim::episode_seed(seed, i)`, the seeds
+//! `qsrmicro bench` uses: a fresh trace of N episodes holds exactly the N episodes a bench
+//! with the same seed plays. Recording into an existing trace of the same map and agent
+//! appends N more episodes, numbered (and seeded) on from the last whole one.
+
+use super::{EpisodeEnd, Recorder, TraceHeader, TraceSource, TraceWriter};
+use crate::agents::by_name;
+use crate::sim::{Scenario, episode_seed, run_episode};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// What to record.
+#[derive(Clone, Debug)]
+pub struct RecordOptions {
+    /// Map (scenario) file.
+    pub map: PathBuf,
+    /// Spec of the observed agent (player 0).
+    pub agent: String,
+    /// Episodes to add.
+    pub episodes: u32,
+    /// Run seed.
+    pub seed: u64,
+    /// Trace file (`.gz` for gzip).
+    pub out: PathBuf,
+    pub progress: bool,
+}
+
+/// What a recording run did.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RecordSummary {
+    /// Episodes written by this run.
+    pub written: u32,
+    /// Whole episodes in the file now.
+    pub total: u32,
+    /// Frames written by this run.
+    pub frames: u64,
+    /// Mean of the scenario's score of the observed player over this run's episodes.
+    pub mean_score: f64,
+}
+
+/// Records `opts.episodes` episodes; stops early (after a whole episode) when `stop` is set.
+pub fn record(opts: &RecordOptions, stop: &AtomicBool) -> anyhow::Result<RecordSummary> {
+    let s = Scenario::load(&opts.map)?;
+    let mut agent = by_name(&opts.agent)?;
+    let mut opponent = by_name(s.opponent())?;
+    let header = TraceHeader::new(
+        (**s.map()).clone(),
+        &opts.agent,
+        0,
+        opts.seed,
+        TraceSource::Emulator,
+    );
+    let mut w = if opts.out.exists() {
+        TraceWriter::append(&opts.out, &header)?
+    } else {
+        TraceWriter::create(&opts.out, &header)?
+    };
+    let bar = if opts.progress {
+        ProgressBar::with_draw_target(Some(opts.episodes as u64), ProgressDrawTarget::stderr())
+    } else {
+        ProgressBar::hidden()
+    };
+    bar.set_style(
+        ProgressStyle::with_template(
+            "record {prefix} [{elapsed_precise}] {bar:30} {pos}/{len} ETA {eta} {msg}",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    bar.set_prefix(format!("{} {}", s.name(), opts.agent));
+    let mut sum = RecordSummary {
+        written: 0,
+        total: w.next_episode(),
+        frames: 0,
+        mean_score: 0.0,
+    };
+    let mut score_sum = 0.0;
+    for _ in 0..opts.episodes {
+        if stop.load(Ordering::Relaxed) {
+            break;
+        }
+        let index = w.next_episode();
+        let seed = episode_seed(opts.seed, index as u64);
+        let mut rec = Recorder::new(agent.as_mut());
+        rec.set_episode(index);
+        let r = run_episode(&s, [&mut rec, opponent.as_mut()], seed);
+        let frames = rec.take_frames();
+        let end = EpisodeEnd {
+            episode: index,
+            seed,
+            frames: r.frames,
+            score: r.score.to_vec(),
+            winner: r.winner,
+            score_value: r.score_value,
+        };
+        w.write_episode(seed, &frames, &end)?;
+        sum.written += 1;
+        sum.frames += frames.len() as u64;
+        score_sum += r.score_value;
+        bar.inc(1);
+        bar.set_message(format!("mean score {:.2}", score_sum / sum.written as f64));
+    }
+    bar.finish_and_clear();
+    sum.total = w.next_episode();
+    sum.mean_score = if sum.written > 0 {
+        score_sum / sum.written as f64
+    } else {
+        0.0
+    };
+    Ok(sum)
+}
