@@ -9,6 +9,7 @@
 pub mod arff;
 pub mod c45;
 pub mod dataset;
+pub mod lbo;
 pub mod metrics;
 
 pub use dataset::{Attribute, AttributeKind, Column, Dataset, DatasetError, Value};
