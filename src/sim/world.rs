@@ -41,6 +41,16 @@ pub const ZERG_REGEN_256: i32 = 4;
 const REPLAN_DISTANCE: i32 = 32;
 /// Frames without progress after which a unit replans (pushed off its path by others).
 const STUCK_FRAMES: u16 = 12;
+/// Least frames between two path searches of one unit.
+const REPLAN_PERIOD: u32 = 8;
+/// Frames between target scans of a unit without a target.
+pub const ACQUIRE_PERIOD: u32 = 4;
+/// Frames blocked on the last leg of a move after which the unit stops there.
+const GIVE_UP_FRAMES: u16 = 24;
+/// Frames a unit that sidestepped a blocking unit keeps veering to that side.
+const DETOUR_FRAMES: u8 = 10;
+/// How far a detour veers from the direction of travel, 1/256 circle (56°).
+const DETOUR_ANGLE: i32 = 40;
 
 /// One unit of the emulator (internal representation, fixed point).
 #[derive(Clone, Debug)]
@@ -84,6 +94,10 @@ pub(crate) struct Unit {
     pub path_i: usize,
     pub path_goal: Option<(i32, i32)>,
     pub stuck: u16,
+    /// Frame of the last path search.
+    pub planned_at: u32,
+    /// Detour around a blocking unit: side (+1 right, −1 left of the heading) and frames left.
+    pub detour: (i8, u8),
     /// Walk-tile clearance the unit's box needs (see `pathing::clearance_needed`).
     pub need: u8,
 }
@@ -142,6 +156,8 @@ pub struct World {
     ignored_commands: u64,
     /// Players that see the whole map (the scenario's computer side, usually).
     full_vision: [bool; 2],
+    /// Living units per player.
+    alive: [u32; 2],
 }
 
 impl World {
@@ -158,6 +174,7 @@ impl World {
             score: [Score::default(); 2],
             ignored_commands: 0,
             full_vision: [false; 2],
+            alive: [0; 2],
         }
     }
 
@@ -189,10 +206,7 @@ impl World {
 
     /// Living units of player `p`.
     pub fn alive_count(&self, p: PlayerId) -> usize {
-        self.units
-            .iter()
-            .filter(|u| u.alive && u.player == p)
-            .count()
+        self.alive.get(p as usize).map_or(0, |&n| n as usize)
     }
 
     /// Living units of player `p` whose centre lies in `r`.
@@ -244,9 +258,13 @@ impl World {
                 .any(|u| u.alive && !u.d.flyer && u.bbox().intersects(&b))
     }
 
-    /// Places a new unit of `t` for `p` at the free spot nearest pixel (x, y) (searching
-    /// outward in 8 px rings up to 512 px); its id, or None when nothing fits.
+    /// Places a new unit of `t` for player `p` (0 or 1) at the free spot nearest pixel
+    /// (x, y) (searching outward in 8 px rings up to 512 px); its id, or None when nothing
+    /// fits or `p` is not 0 or 1.
     pub fn spawn(&mut self, p: PlayerId, t: UnitType, x: i32, y: i32) -> Option<UnitId> {
+        if p > 1 {
+            return None;
+        }
         let (fx, fy) = self.free_spot(t, x, y)?;
         let d = t.data();
         let id = self.units.len() as UnitId + 1;
@@ -277,8 +295,11 @@ impl World {
             path_i: 0,
             path_goal: None,
             stuck: 0,
+            planned_at: 0,
+            detour: (0, 0),
             need: clearance_needed(d),
         });
+        self.alive[p as usize] += 1;
         Some(id)
     }
 
@@ -366,6 +387,7 @@ impl World {
                 self.grid.insert(i as u32, x, y);
             }
         }
+        self.grid.build();
         for i in 0..self.units.len() {
             if self.units[i].alive {
                 self.update(i);
@@ -410,6 +432,12 @@ impl World {
             if me.can_hit(o) && box_distance(&mb, &o.bbox()) <= keep {
                 return Some(t);
             }
+        }
+        // Units without a target scan for one every ACQUIRE_PERIOD frames, staggered by
+        // slot (BW's target acquisition is periodic too); one that just lost its target
+        // scans at once.
+        if me.auto_target.is_none() && (self.frame + i as u32) % ACQUIRE_PERIOD != 0 {
+            return None;
         }
         let margin = reach + 32;
         let mut best: Option<(bool, i32, UnitId, usize)> = None;
@@ -617,6 +645,7 @@ impl World {
                 self.score[ap as usize & 1].kills += 1;
             }
             self.score[vp as usize & 1].losses += 1;
+            self.alive[vp as usize & 1] -= 1;
         }
     }
 
@@ -647,7 +676,12 @@ impl World {
                 let u = &self.units[i];
                 let (dx, dy) = (wx * 256 + 128 - u.x, wy * 256 + 128 - u.y);
                 let dist = approx_distance(dx, dy);
-                if last && arrive && dist <= u.speed.max(accel).max(256) {
+                // Arrived; or blocked on the last leg for long (the goal is crowded, as
+                // when a group walks to one point): the order is done there too.
+                if last
+                    && arrive
+                    && (dist <= u.speed.max(accel).max(256) || u.stuck >= GIVE_UP_FRAMES)
+                {
                     arrived = true;
                 }
                 if last && arrive {
@@ -672,6 +706,13 @@ impl World {
                 u.speed = if flingy { (u.speed - accel).max(0) } else { 0 };
             }
             (_, Some((dir, dist, braking))) => {
+                // A detour around a unit veers off the direction of travel for a while.
+                let dir = if u.detour.1 > 0 {
+                    u.detour.1 -= 1;
+                    (dir + DETOUR_ANGLE * u.detour.0 as i32).rem_euclid(256)
+                } else {
+                    dir
+                };
                 u.heading = turn_towards(u.heading, dir, rate);
                 if flingy {
                     // Accelerate to top speed; brake when the goal is within the distance
@@ -730,10 +771,13 @@ impl World {
         }
         let replan = match u.path_goal {
             None => true,
+            // At most one replan per REPLAN_PERIOD frames (chasing a moving target
+            // behind a wall would otherwise search every frame).
             Some(pg) => {
-                approx_distance(pg.0 - g.0, pg.1 - g.1) > REPLAN_DISTANCE
-                    || u.stuck >= STUCK_FRAMES
-                    || u.path_i >= u.path.len()
+                u.path_i >= u.path.len()
+                    || (self.frame.wrapping_sub(u.planned_at) >= REPLAN_PERIOD
+                        && (approx_distance(pg.0 - g.0, pg.1 - g.1) > REPLAN_DISTANCE
+                            || u.stuck >= STUCK_FRAMES))
             }
         };
         if replan {
@@ -744,6 +788,7 @@ impl World {
             u.path = path;
             u.path_i = 0;
             u.path_goal = Some(g);
+            u.planned_at = self.frame;
             u.stuck = 0;
         }
         let u = &mut self.units[i];
@@ -813,7 +858,9 @@ impl World {
     }
 
     /// Moves slot `i` by (dx, dy) (1/256 px) if free, else slides along an axis or turns
-    /// 45° either way around the obstacle. Returns whether it moved.
+    /// 45° either way around the obstacle (90° once blocked for a while). Simplification:
+    /// BW also pushes idle units out of the way; here units only step around each other.
+    /// Returns whether it moved.
     fn try_move(&mut self, i: usize, dx: i32, dy: i32) -> bool {
         let h = self.units[i].heading;
         let s = self.units[i].speed;
@@ -828,13 +875,29 @@ impl World {
         } else {
             [(0, dy), (dx, 0)]
         };
-        let candidates = [(dx, dy), axis[0], axis[1], rot(32), rot(-32)];
-        for (cx, cy) in candidates {
+        // Blocked for a few frames (two units that want to pass each other): also try
+        // sidestepping at right angles, keeping right first as two units meeting head-on
+        // then step to opposite sides; a sidestep starts a short detour (see move_unit).
+        let stuck = self.units[i].stuck;
+        let n = if stuck >= 2 { 7 } else { 5 };
+        let candidates = [
+            (dx, dy),
+            axis[0],
+            axis[1],
+            rot(32),
+            rot(-32),
+            rot(64),
+            rot(-64),
+        ];
+        for (k, &(cx, cy)) in candidates[..n].iter().enumerate() {
             if (cx, cy) == (0, 0) || (cx.abs() + cy.abs()) * 4 < dx.abs() + dy.abs() {
                 continue;
             }
             if !self.blocked(i, cx, cy) {
                 let u = &mut self.units[i];
+                if k >= 5 {
+                    u.detour = (if k == 5 { 1 } else { -1 }, DETOUR_FRAMES);
+                }
                 u.x += cx;
                 u.y += cy;
                 u.vx = cx;
