@@ -32,8 +32,13 @@ enum Cmd {
     Bench {
         #[arg(long)]
         map: std::path::PathBuf,
-        /// Comma-separated agents of player 0.
-        #[arg(long, value_delimiter = ',', default_value = "builtin")]
+        /// Comma-separated agents of player 0 (builtin, expert, random, learned:PATH).
+        #[arg(
+            long = "agents",
+            alias = "agent",
+            value_delimiter = ',',
+            default_value = "builtin"
+        )]
         agent: Vec<String>,
         #[arg(long, default_value_t = 100)]
         episodes: u32,
@@ -45,6 +50,9 @@ enum Cmd {
         /// Run episodes on one core only.
         #[arg(long)]
         sequential: bool,
+        /// Also write the table as CSV to this file.
+        #[arg(long)]
+        csv: Option<std::path::PathBuf>,
     },
     /// QSRlib-compatible mode: read a QSRlib CSV trace, print one JSON line per relation.
     Qsrlib {
@@ -234,9 +242,18 @@ fn main() -> anyhow::Result<()> {
             seed,
             json,
             sequential,
+            csv,
         } => print!(
             "{}",
-            qsrmicro::bench::cli::bench(&map, &agent, episodes, seed, json, !sequential)?
+            qsrmicro::bench::cli::bench(
+                &map,
+                &agent,
+                episodes,
+                seed,
+                json,
+                !sequential,
+                csv.as_deref()
+            )?
         ),
         Cmd::Record {
             map,

@@ -2,8 +2,13 @@
 //! unit, filtered by walkability, ranked by conceptual-neighbourhood distance to the
 //! predicted QSRs, and one picked by a selection function.
 
+pub mod cn;
+mod move_point;
 mod sampler;
 mod select;
+mod target;
 
+pub use move_point::{MovePick, MoveSampler, SamplerStats};
 pub use sampler::{fits, sample_walkable_points};
 pub use select::Selection;
+pub use target::{TargetMatcher, TargetPick, describe_target};

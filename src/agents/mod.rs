@@ -4,7 +4,9 @@
 
 pub mod builtin;
 pub mod expert;
+pub mod learned;
 pub mod random;
+pub mod timed;
 
 use crate::game::{Command, MapInfo, Observation, PlayerId};
 
@@ -34,14 +36,19 @@ pub trait Agent: Send {
 
 /// An agent spec that names no known agent.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("unknown agent `{spec}` (known: {known})")]
+#[error("{}", match &self.reason {
+    Some(r) => format!("agent `{}`: {r}", self.spec),
+    None => format!("unknown agent `{}` (known: {})", self.spec, self.known),
+})]
 pub struct AgentError {
     pub spec: String,
     pub known: String,
+    /// Why a known kind of agent could not be made (e.g. a bad `learned:` model file).
+    pub reason: Option<String>,
 }
 
 /// The agent specs [`by_name`] knows.
-pub const KNOWN_AGENTS: &[&str] = &["builtin", "expert", "random"];
+pub const KNOWN_AGENTS: &[&str] = &["builtin", "expert", "random", "learned:PATH"];
 
 /// Makes a fresh agent from its spec (`"builtin"`, `"expert"`, `"random"`, …).
 pub fn by_name(spec: &str) -> Result<Box<dyn Agent>, AgentError> {
@@ -49,9 +56,20 @@ pub fn by_name(spec: &str) -> Result<Box<dyn Agent>, AgentError> {
         "builtin" => Ok(Box::new(builtin::Builtin::new())),
         "expert" => Ok(Box::new(expert::Expert::new())),
         "random" => Ok(Box::new(random::RandomAgent::new())),
-        other => Err(AgentError {
-            spec: other.to_string(),
-            known: KNOWN_AGENTS.join(", "),
-        }),
+        other => match other.strip_prefix("learned:") {
+            Some(rest) => match learned::from_spec(other, rest) {
+                Ok(a) => Ok(Box::new(a)),
+                Err(reason) => Err(AgentError {
+                    spec: other.to_string(),
+                    known: KNOWN_AGENTS.join(", "),
+                    reason: Some(reason),
+                }),
+            },
+            None => Err(AgentError {
+                spec: other.to_string(),
+                known: KNOWN_AGENTS.join(", "),
+                reason: None,
+            }),
+        },
     }
 }

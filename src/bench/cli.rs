@@ -1,7 +1,7 @@
 //! The `play`, `bench` and `maps check` subcommands: what `main.rs` calls after parsing.
 //! Each returns the text to print on stdout.
 
-use super::{BenchOptions, format_episode, format_report, run_bench};
+use super::{BenchOptions, format_csv, format_episode, format_report, run_bench};
 use crate::agents::by_name;
 use crate::sim::{Scenario, run_episode};
 use std::io::IsTerminal;
@@ -11,6 +11,20 @@ use std::sync::atomic::AtomicBool;
 /// Set by Ctrl-C (when a handler is installed): benchmarks stop between episodes and
 /// print what they have.
 pub static STOP: AtomicBool = AtomicBool::new(false);
+
+/// Installs the Ctrl-C handler that sets [`STOP`] (once per process; a second install is
+/// ignored). A second Ctrl-C after the first ends the process at once.
+pub fn install_ctrlc() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let _ = ctrlc::set_handler(|| {
+            if STOP.swap(true, std::sync::atomic::Ordering::SeqCst) {
+                std::process::exit(130);
+            }
+            eprintln!("\ninterrupted: finishing the episodes in progress, then printing partial results (Ctrl-C again to quit)");
+        });
+    });
+}
 
 /// `qsrmicro play`: one episode of `map` with `agent` as player 0.
 pub fn play(map: &Path, agent: &str, seed: u64, json: bool) -> anyhow::Result<String> {
@@ -37,7 +51,9 @@ pub fn bench(
     seed: u64,
     json: bool,
     parallel: bool,
+    csv: Option<&Path>,
 ) -> anyhow::Result<String> {
+    install_ctrlc();
     let s = Scenario::load(map)?;
     let opts = BenchOptions {
         episodes,
@@ -46,6 +62,10 @@ pub fn bench(
         parallel,
     };
     let report = run_bench(&s, agents, &opts, &STOP)?;
+    if let Some(path) = csv {
+        std::fs::write(path, format_csv(&report))
+            .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+    }
     Ok(if json {
         format!("{}\n", serde_json::to_string(&report)?)
     } else {

@@ -2,6 +2,7 @@
 
 pub mod cli;
 
+use crate::agents::timed::{DecisionTimes, Timed};
 use crate::agents::{AgentError, by_name};
 use crate::sim::{EpisodeResult, Scenario, Scoring, episode_seed, run_episode};
 use rayon::prelude::*;
@@ -38,6 +39,18 @@ pub struct AgentResult {
     pub frames_mean: f64,
     pub episodes_per_second: f64,
     pub sim_frames_per_second: f64,
+    /// Decision time per frame for the whole team (one `act` call), microseconds:
+    /// median, 99th percentile and maximum over every frame of every episode.
+    #[serde(default)]
+    pub decision_us_p50: f64,
+    #[serde(default)]
+    pub decision_us_p99: f64,
+    #[serde(default)]
+    pub decision_us_max: f64,
+    /// For a `learned:` agent benchmarked alongside `expert`: its mean score (win rate
+    /// on win/loss maps) as a fraction of the expert's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fraction_of_expert: Option<f64>,
 }
 
 /// A benchmark table: one scenario, several agents, the same episodes.
@@ -106,22 +119,18 @@ pub fn run_agent(
     } else {
         indicatif::ProgressBar::hidden()
     };
-    let play = |i: u32| -> Option<EpisodeResult> {
+    let play = |i: u32| -> Option<(EpisodeResult, Vec<u32>)> {
         if stop.load(Ordering::Relaxed) {
             return None;
         }
-        let mut a = by_name(spec).ok()?;
+        let mut a = Timed::new(by_name(spec).ok()?);
         let mut b = by_name(s.opponent()).ok()?;
-        let r = run_episode(
-            s,
-            [a.as_mut(), b.as_mut()],
-            episode_seed(opts.seed, i as u64),
-        );
+        let r = run_episode(s, [&mut a, b.as_mut()], episode_seed(opts.seed, i as u64));
         bar.inc(1);
-        Some(r)
+        Some((r, a.take_times()))
     };
     let start = Instant::now();
-    let results: Vec<EpisodeResult> = if opts.parallel {
+    let played: Vec<(EpisodeResult, Vec<u32>)> = if opts.parallel {
         (0..opts.episodes)
             .into_par_iter()
             .map(play)
@@ -139,6 +148,9 @@ pub fn run_agent(
     };
     let secs = start.elapsed().as_secs_f64().max(1e-9);
     bar.finish_and_clear();
+    let mut times: Vec<u32> = played.iter().flat_map(|p| p.1.iter().copied()).collect();
+    let dt = DecisionTimes::from_ns(&mut times);
+    let results: Vec<EpisodeResult> = played.into_iter().map(|p| p.0).collect();
     let scores: Vec<f64> = results.iter().map(|r| r.score_value).collect();
     let (score_mean, score_sd) = mean_sd(&scores);
     let wins = results.iter().filter(|r| r.winner == Some(0)).count() as u32;
@@ -159,6 +171,10 @@ pub fn run_agent(
             },
             episodes_per_second: n as f64 / secs,
             sim_frames_per_second: frames as f64 / secs,
+            decision_us_p50: dt.p50_us,
+            decision_us_p99: dt.p99_us,
+            decision_us_max: dt.max_us,
+            fraction_of_expert: None,
         },
         results,
     ))
@@ -171,32 +187,79 @@ pub fn run_bench(
     opts: &BenchOptions,
     stop: &AtomicBool,
 ) -> Result<BenchReport, AgentError> {
+    run_bench_episodes(s, specs, opts, stop).map(|(r, _)| r)
+}
+
+/// [`run_bench`], also returning every agent's episode results (in episode order), for
+/// per-episode plots.
+pub fn run_bench_episodes(
+    s: &Scenario,
+    specs: &[String],
+    opts: &BenchOptions,
+    stop: &AtomicBool,
+) -> Result<(BenchReport, Vec<Vec<EpisodeResult>>), AgentError> {
+    // Fail early on any bad spec, before hours of benchmarking.
+    for spec in specs {
+        by_name(spec)?;
+    }
     let mut results = Vec::new();
+    let mut episodes = Vec::new();
     let (mut frames, mut secs) = (0.0, 0.0);
     for spec in specs {
         if stop.load(Ordering::Relaxed) {
             break;
         }
-        let (r, _) = run_agent(s, spec, opts, stop)?;
+        let (r, eps) = run_agent(s, spec, opts, stop)?;
         frames += r.frames_mean * r.episodes as f64;
         if r.sim_frames_per_second > 0.0 {
             secs += r.frames_mean * r.episodes as f64 / r.sim_frames_per_second;
         }
         results.push(r);
+        episodes.push(eps);
     }
+    set_fractions(s.scoring(), &mut results);
     let interrupted = stop.load(Ordering::Relaxed);
-    Ok(BenchReport {
-        map: s.name().to_string(),
-        episodes: opts.episodes,
-        seed: opts.seed,
-        scoring: s.scoring(),
-        sim_frames_per_second: if secs > 0.0 { frames / secs } else { 0.0 },
-        results,
-        interrupted,
-    })
+    Ok((
+        BenchReport {
+            map: s.name().to_string(),
+            episodes: opts.episodes,
+            seed: opts.seed,
+            scoring: s.scoring(),
+            sim_frames_per_second: if secs > 0.0 { frames / secs } else { 0.0 },
+            results,
+            interrupted,
+        },
+        episodes,
+    ))
 }
 
-/// The report as a text table.
+/// The headline figure of a result: mean kills, or the win rate on win/loss maps.
+pub fn headline(scoring: Scoring, a: &AgentResult) -> f64 {
+    match scoring {
+        Scoring::Kills => a.score_mean,
+        Scoring::WinLoss => a.win_rate,
+    }
+}
+
+/// Sets each `learned:` agent's score as a fraction of the `expert`'s (when both ran).
+pub fn set_fractions(scoring: Scoring, results: &mut [AgentResult]) {
+    let Some(e) = results
+        .iter()
+        .find(|a| a.agent == "expert")
+        .map(|a| headline(scoring, a))
+    else {
+        return;
+    };
+    for a in results.iter_mut() {
+        if a.agent.starts_with("learned:") && e > 0.0 {
+            a.fraction_of_expert = Some(headline(scoring, a) / e);
+        }
+    }
+}
+
+/// The report as a text table: score mean ± sd (kills maps) or win rate with its 95 %
+/// interval (win/loss maps), mean episode length, the learned agents' fraction of the
+/// expert, and decision time per frame.
 pub fn format_report(r: &BenchReport) -> String {
     let mut out = format!(
         "map {} — {} episodes, seed {}{}\n",
@@ -209,33 +272,63 @@ pub fn format_report(r: &BenchReport) -> String {
             ""
         }
     );
+    let head = match r.scoring {
+        Scoring::Kills => "kills (mean ± sd)",
+        Scoring::WinLoss => "win rate [95 % interval]",
+    };
     out.push_str(&format!(
-        "{:<24} {:>20} {:>26} {:>11} {:>12} {:>14}\n",
-        "agent",
-        "score (mean ± sd)",
-        "win rate [95 % interval]",
-        "frames",
-        "episodes/s",
-        "sim frames/s"
+        "{:<40} {:>5} {:>26} {:>9} {:>10} {:>13} {:>13}\n",
+        "agent", "eps", head, "frames", "× expert", "decide p50 µs", "decide p99 µs"
     ));
     for a in &r.results {
         let score = match r.scoring {
             Scoring::Kills => format!("{:.2} ± {:.2}", a.score_mean, a.score_sd),
-            Scoring::WinLoss => format!("{:.3}", a.score_mean),
-        };
-        out.push_str(&format!(
-            "{:<24} {:>20} {:>26} {:>11.1} {:>12.1} {:>14.0}\n",
-            a.agent,
-            score,
-            format!(
+            Scoring::WinLoss => format!(
                 "{:.1} % [{:.1}, {:.1}]",
                 100.0 * a.win_rate,
                 100.0 * a.win_rate_ci95[0],
                 100.0 * a.win_rate_ci95[1]
             ),
+        };
+        let frac = a
+            .fraction_of_expert
+            .map_or("".to_string(), |f| format!("{:.1} %", 100.0 * f));
+        out.push_str(&format!(
+            "{:<40} {:>5} {:>26} {:>9.1} {:>10} {:>13.1} {:>13.1}\n",
+            a.agent, a.episodes, score, a.frames_mean, frac, a.decision_us_p50, a.decision_us_p99
+        ));
+    }
+    out
+}
+
+/// The report as CSV, one row per agent, with a header row.
+pub fn format_csv(r: &BenchReport) -> String {
+    let mut out = String::from(
+        "map,agent,episodes,seed,score_mean,score_sd,win_rate,win_rate_lo,win_rate_hi,frames_mean,fraction_of_expert,decision_us_p50,decision_us_p99,decision_us_max\n",
+    );
+    for a in &r.results {
+        let agent = if a.agent.contains([',', '"']) {
+            format!("\"{}\"", a.agent.replace('"', "\"\""))
+        } else {
+            a.agent.clone()
+        };
+        out.push_str(&format!(
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+            r.map,
+            agent,
+            a.episodes,
+            r.seed,
+            a.score_mean,
+            a.score_sd,
+            a.win_rate,
+            a.win_rate_ci95[0],
+            a.win_rate_ci95[1],
             a.frames_mean,
-            a.episodes_per_second,
-            a.sim_frames_per_second
+            a.fraction_of_expert
+                .map_or(String::new(), |f| f.to_string()),
+            a.decision_us_p50,
+            a.decision_us_p99,
+            a.decision_us_max
         ));
     }
     out

@@ -1,0 +1,152 @@
+//! Move: from a predicted "point in sector s, ring r (, region ρ)" to a map point.
+//!
+//! N candidate points are drawn around the unit (seeded, walkable only: a unit's box at
+//! the point must lie wholly on walkable ground, RCC5 `pp` with the walkable area), each
+//! described with the model's own [`ActionSpec`], and ranked by conceptual-neighbourhood
+//! distance to the prediction. The candidates at distance k = 0 are kept; when there are
+//! none, k is relaxed one step at a time up to `max_relax`. A [`Selection`] picks one.
+//!
+//! Simplification: "reachable" is checked as "the unit fits there"; a walkable pocket
+//! behind a wall counts as reachable (the emulator's pathing then walks around).
+
+use super::cn::{action_tuple, move_metric};
+use super::{Selection, sample_walkable_points};
+use crate::game::{MapInfo, Position, Rect, UnitState};
+use crate::learn::lbo::labels::region_of;
+use crate::learn::lbo::{ActionKind, ActionQsr, ActionSpec, RawAction};
+use crate::qsr::TupleMetric;
+
+/// The point chosen for a predicted move, and how far from the prediction it is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct MovePick {
+    pub point: Position,
+    /// CN distance of the point's QSRs to the predicted ones (0 = exact).
+    pub distance: u32,
+}
+
+/// How often the sampler found an exact match, had to relax, or found nothing.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct SamplerStats {
+    pub exact: u64,
+    pub relaxed: u64,
+    pub none: u64,
+}
+
+/// Reusable Monte-Carlo move sampler for one model's action granularity.
+#[derive(Clone, Debug)]
+pub struct MoveSampler {
+    spec: ActionSpec,
+    metric: TupleMetric,
+    /// Candidate points drawn per decision.
+    pub candidates: usize,
+    /// Largest CN distance accepted when no candidate matches exactly.
+    pub max_relax: u32,
+    pub selection: Selection,
+    pub stats: SamplerStats,
+    points: Vec<Position>,
+    best: Vec<Position>,
+}
+
+impl MoveSampler {
+    /// A sampler for actions of granularity `spec`: 64 candidates, relaxation up to the
+    /// metric's largest distance, `closest` selection.
+    pub fn new(spec: &ActionSpec) -> Self {
+        MoveSampler {
+            spec: spec.clone(),
+            metric: move_metric(spec),
+            candidates: 64,
+            max_relax: u32::MAX,
+            selection: Selection::Closest,
+            stats: SamplerStats::default(),
+            points: Vec::with_capacity(64),
+            best: Vec::with_capacity(64),
+        }
+    }
+
+    /// The action granularity the sampler describes points with.
+    pub fn spec(&self) -> &ActionSpec {
+        &self.spec
+    }
+
+    /// The move QSRs of point `p` for unit `me` (the same description as the labels).
+    pub fn describe(
+        &self,
+        map: &MapInfo,
+        me: &UnitState,
+        kind: ActionKind,
+        p: Position,
+    ) -> ActionQsr {
+        self.spec.qsr(&RawAction {
+            kind,
+            dx: p.x - me.x,
+            dy: p.y - me.y,
+            dist: 0,
+            health: 0.0,
+            region: region_of(map, &Rect::unit_box(me.unit_type, p.x, p.y)),
+        })
+    }
+
+    /// Radius (pixels) of the disc sampled for a predicted ring: the ring's outer edge,
+    /// or one ring width beyond the start of the last, open-ended ring.
+    pub fn radius(&self, ring: u8) -> i32 {
+        let w = self.spec.move_ring_width as i32;
+        let last = self.spec.move_rings.saturating_sub(1);
+        if ring >= last {
+            w * (last as i32 + 2)
+        } else {
+            w * (ring as i32 + 1)
+        }
+    }
+
+    /// A point realising the predicted move `want` for unit `me`, or `None` when no
+    /// walkable candidate lies within `max_relax` of it. Allocation-free once warm.
+    pub fn pick<R: rand::Rng + ?Sized>(
+        &mut self,
+        rng: &mut R,
+        map: &MapInfo,
+        me: &UnitState,
+        want: &ActionQsr,
+    ) -> Option<MovePick> {
+        let centre = me.position();
+        sample_walkable_points(
+            rng,
+            map,
+            me.unit_type,
+            centre,
+            self.radius(want.ring),
+            self.candidates,
+            &mut self.points,
+        );
+        let target = action_tuple(want);
+        let query = self.metric.query(&target);
+        let mut k_min = u32::MAX;
+        self.best.clear();
+        for &p in &self.points {
+            let d = query.distance(&action_tuple(&self.describe(map, me, want.kind, p)));
+            if d < k_min {
+                k_min = d;
+                self.best.clear();
+            }
+            if d == k_min {
+                self.best.push(p);
+            }
+        }
+        // Relaxing k step by step until some candidate qualifies is taking the smallest
+        // distance present, if it is within the allowed relaxation.
+        if self.best.is_empty() || k_min > self.max_relax {
+            self.stats.none += 1;
+            return None;
+        }
+        if k_min == 0 {
+            self.stats.exact += 1;
+        } else {
+            self.stats.relaxed += 1;
+        }
+        self.selection
+            .pick(centre, &self.best)
+            .map(|point| MovePick {
+                point,
+                distance: k_min,
+            })
+    }
+}
