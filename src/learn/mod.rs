@@ -11,6 +11,7 @@ pub mod c45;
 pub mod cv;
 pub mod dataset;
 pub mod knn;
+pub mod lbo;
 pub mod metrics;
 pub mod naive_bayes;
 pub mod synthetic;
