@@ -102,6 +102,31 @@ enum Cmd {
         #[arg(long, default_value_t = 0)]
         max_rows: usize,
     },
+    /// Compare learners and QSR vs metric representations on traces (each after its own search).
+    Compare {
+        #[arg(long, num_args = 1.., required = true)]
+        traces: Vec<std::path::PathBuf>,
+        #[arg(long, value_delimiter = ',', default_value = "c45,nb,knn")]
+        learners: Vec<String>,
+        #[arg(long, value_delimiter = ',', default_value = "qsr,metric")]
+        representations: Vec<String>,
+        #[arg(long, default_value_t = 50)]
+        iterations: usize,
+        #[arg(long, default_value_t = 10)]
+        folds: usize,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        #[arg(long, default_value_t = 12000)]
+        max_rows: usize,
+        #[arg(long, default_value_t = 50000)]
+        final_rows: usize,
+        /// Save each model as DIR/LEARNER-REPR.json.
+        #[arg(long)]
+        models_dir: Option<std::path::PathBuf>,
+        /// Print one JSON object instead of the table.
+        #[arg(long)]
+        json: bool,
+    },
     /// Map files.
     Maps {
         #[command(subcommand)]
@@ -331,6 +356,44 @@ fn main() -> anyhow::Result<()> {
                     max_rows
                 )?
             );
+        }
+        Cmd::Compare {
+            traces,
+            learners,
+            representations,
+            iterations,
+            folds,
+            seed,
+            max_rows,
+            final_rows,
+            models_dir,
+            json,
+        } => {
+            use qsrmicro::learn::lbo::{ActionSpec, cli, study};
+            use std::io::IsTerminal;
+            let opts = study::CompareOptions {
+                traces,
+                learners,
+                representations: representations
+                    .iter()
+                    .map(|r| cli::parse_repr(r))
+                    .collect::<anyhow::Result<_>>()?,
+                iterations,
+                folds,
+                seed,
+                max_rows,
+                final_rows,
+                penalty: 0.02,
+                actions: ActionSpec::default(),
+                models_dir,
+                progress: std::io::stderr().is_terminal(),
+            };
+            let r = study::compare(&opts)?;
+            if json {
+                println!("{}", serde_json::to_string(&r)?);
+            } else {
+                print!("{}", study::format_report(&r));
+            }
         }
         Cmd::Maps {
             command: MapsCmd::Check { files },

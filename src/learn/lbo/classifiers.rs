@@ -163,8 +163,9 @@ fn entropy(counts: &[f64], n: f64) -> f64 {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "node", rename_all = "snake_case")]
 pub enum Node {
-    /// Class counts of the training cases that reached it.
-    Leaf { counts: Vec<f32> },
+    /// Class counts of the training cases that reached it (an empty branch, which no
+    /// training case reached, predicts with its parent's counts and has `cases` = 0).
+    Leaf { counts: Vec<f32>, cases: f32 },
     /// One child per value of categorical feature `feature`.
     Cat { feature: u16, children: Vec<u32> },
     /// `x[feature] <= threshold` goes to `le`, else `gt`.
@@ -478,7 +479,10 @@ impl Tree {
 
     fn flatten(&mut self, g: &Grow, parent: Option<&[f64]>) -> u32 {
         let id = self.nodes.len() as u32;
-        self.nodes.push(Node::Leaf { counts: Vec::new() });
+        self.nodes.push(Node::Leaf {
+            counts: Vec::new(),
+            cases: 0.0,
+        });
         let node = match g {
             Grow::Leaf(c) => {
                 let n: f64 = c.iter().sum();
@@ -488,6 +492,7 @@ impl Tree {
                 };
                 Node::Leaf {
                     counts: c.iter().map(|&x| x as f32).collect(),
+                    cases: n as f32,
                 }
             }
             Grow::Cat(f, ch, c) => Node::Cat {
@@ -542,7 +547,7 @@ impl Tree {
     pub fn distribution(&self, x: &[f32], dist: &mut [f32]) {
         let i = self.leaf(x);
         match &self.nodes[i] {
-            Node::Leaf { counts } => {
+            Node::Leaf { counts, .. } => {
                 let n: f32 = counts.iter().sum();
                 let k = counts.len() as f32;
                 for (d, &c) in dist.iter_mut().zip(counts) {

@@ -231,8 +231,11 @@ fn tree_rules(
     rules: &mut Vec<(f32, String)>,
 ) {
     match &t.nodes[node] {
-        Node::Leaf { counts } => {
+        Node::Leaf { counts, cases } => {
             let n: f32 = counts.iter().sum();
+            if *cases <= 0.0 {
+                return; // an empty branch: no observed case says anything here
+            }
             let (k, &best) = counts
                 .iter()
                 .enumerate()

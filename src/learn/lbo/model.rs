@@ -297,7 +297,7 @@ fn check_classifier(c: &Classifier, state: &StateSpec) -> Result<(), String> {
             let bad_child = |i: usize, ch: u32| ch as usize >= t.nodes.len() || ch as usize <= i;
             for (i, n) in t.nodes.iter().enumerate() {
                 let ok = match n {
-                    Node::Leaf { counts } => counts.len() == k,
+                    Node::Leaf { counts, cases } => counts.len() == k && *cases >= 0.0,
                     Node::Cat { feature, children } => {
                         (*feature as usize) < t.width && !children.iter().any(|&c| bad_child(i, c))
                     }
