@@ -13,6 +13,7 @@
 //! units and from the centre for points.
 
 use crate::game::{Observation, UnitState, approx_distance, box_distance};
+use crate::qsr::{RingConfig, StarConfig};
 use serde::{Deserialize, Serialize};
 
 /// Most enemies a view keeps (the nearest by box distance).
@@ -116,20 +117,17 @@ impl UnitView {
 }
 
 /// Star sector of offset (dx, dy): m equal sectors, sector 0 starting at east, growing
-/// clockwise on screen (y down); (0, 0) is "same point" = m.
+/// clockwise on screen (y down); (0, 0) is "same point" = m. (`qsr::StarConfig`'s.)
 #[inline]
 pub fn star_sector(m: u8, dx: i32, dy: i32) -> u8 {
-    if dx == 0 && dy == 0 {
-        return m;
-    }
-    let deg = (dy as f64).atan2(dx as f64).to_degrees().rem_euclid(360.0);
-    ((deg * m as f64 / 360.0).floor() as u8).min(m - 1)
+    StarConfig::Sectors(m).relation(dx, dy)
 }
 
 /// Ring of a distance: uniform rings `width` pixels wide, the last (count − 1) open-ended.
+/// (`qsr::RingConfig`'s.)
 #[inline]
 pub fn ring_of(width: u32, count: u8, d: i32) -> u8 {
-    ((d.max(0) as u32 / width.max(1)).min(count.saturating_sub(1) as u32)) as u8
+    RingConfig { width, count }.of_distance(d)
 }
 
 /// Ring of a point around a unit centre (BW's approximate distance).

@@ -144,6 +144,54 @@ impl ActionSpec {
         }
     }
 
+    /// The label of moving unit `me` to point (x, y) — what the deployment compares its
+    /// sampled candidate points with.
+    pub fn point_label(&self, map: &MapInfo, me: &UnitState, x: i32, y: i32) -> ActionQsr {
+        self.qsr(&RawAction {
+            kind: ActionKind::Move,
+            dx: x - me.x,
+            dy: y - me.y,
+            dist: 0,
+            health: 0.0,
+            region: region_of(map, &Rect::unit_box(me.unit_type, x, y)),
+        })
+    }
+
+    /// The label of unit `me` attacking `target`.
+    pub fn target_label(&self, me: &UnitState, target: &UnitState) -> ActionQsr {
+        self.qsr(&RawAction {
+            kind: ActionKind::Attack,
+            dx: target.x - me.x,
+            dy: target.y - me.y,
+            dist: crate::game::box_distance(&me.bbox(), &target.bbox()),
+            health: target.health_fraction() as f32,
+            region: 0,
+        })
+    }
+
+    /// Conceptual-neighbourhood distance between two labels of the same kind: steps round
+    /// the star's cycle of sectors ("same point" is next to every sector), plus steps along
+    /// the rings, plus steps along the detail (health bins, or DR – PO – PP). Labels of
+    /// different kinds are [`u32::MAX`] apart.
+    pub fn cn_distance(&self, a: &ActionQsr, b: &ActionQsr) -> u32 {
+        if a.kind != b.kind {
+            return u32::MAX;
+        }
+        let m = self.sectors as u32;
+        let (sa, sb) = (a.sector as u32, b.sector as u32);
+        let sector = if sa == sb {
+            0
+        } else if sa >= m || sb >= m {
+            1
+        } else {
+            let d = sa.abs_diff(sb);
+            d.min(m - d)
+        };
+        sector
+            + (a.ring as u32).abs_diff(b.ring as u32)
+            + (a.detail as u32).abs_diff(b.detail as u32)
+    }
+
     /// The label in words: "move to the point in sector 3, ring 1 (walkable)".
     pub fn describe(&self, a: &ActionQsr) -> String {
         let sector = |s: u8| {
@@ -405,5 +453,27 @@ mod tests {
         let a = raw_action(&map, &now, &me, &obs(1, vec![later], vec![], &map)).unwrap();
         assert_eq!(spec.qsr(&a), ActionQsr::IDLE);
         assert_eq!(spec.describe(&ActionQsr::IDLE), "stay idle");
+
+        // The deployment's helpers label candidate points and targets the same way.
+        assert_eq!(
+            spec.point_label(&map, &me, 50, 200),
+            ActionQsr {
+                kind: ActionKind::Move,
+                sector: 4,
+                ring: 1,
+                detail: REGION_PP
+            }
+        );
+        assert_eq!(spec.target_label(&me, &z).sector, 2);
+        let l = |sector, ring| ActionQsr {
+            kind: ActionKind::Move,
+            sector,
+            ring,
+            detail: 0,
+        };
+        assert_eq!(spec.cn_distance(&l(0, 0), &l(7, 1)), 2); // round the cycle, one ring out
+        assert_eq!(spec.cn_distance(&l(2, 0), &l(6, 0)), 4);
+        assert_eq!(spec.cn_distance(&l(8, 0), &l(3, 0)), 1); // same point is next to all
+        assert_eq!(spec.cn_distance(&l(1, 1), &ActionQsr::IDLE), u32::MAX);
     }
 }
