@@ -282,7 +282,10 @@ fn leaf_errors(counts: &[f64], cf: f64) -> f64 {
 struct Builder<'a> {
     t: &'a Table,
     min_obj: f64,
-    order: Vec<u32>,
+    /// The numeric features (indices into the table's features).
+    numeric: Vec<usize>,
+    /// Child of each row in the split being made (scratch, indexed by table row).
+    mark: Vec<u32>,
 }
 
 impl Builder<'_> {
@@ -290,7 +293,23 @@ impl Builder<'_> {
         self.t.x[r as usize * self.t.width() + f]
     }
 
-    fn grow(&mut self, rows: &mut [u32], depth: u32) -> Grow {
+    /// The rows of each child, each numeric feature's sorted rows kept sorted: splitting
+    /// a presorted list by child preserves order, so a tree sorts each feature once.
+    fn split_sorted(&mut self, sorted: &[Vec<u32>], children: usize) -> Vec<Vec<Vec<u32>>> {
+        let mut out: Vec<Vec<Vec<u32>>> = (0..children)
+            .map(|_| vec![Vec::new(); sorted.len()])
+            .collect();
+        for (j, list) in sorted.iter().enumerate() {
+            for &r in list {
+                out[self.mark[r as usize] as usize][j].push(r);
+            }
+        }
+        out
+    }
+
+    /// Grows a subtree on `rows`; `sorted[j]` holds the same rows sorted by numeric
+    /// feature `numeric[j]`.
+    fn grow(&mut self, rows: &mut [u32], sorted: Vec<Vec<u32>>, depth: u32) -> Grow {
         let t = self.t;
         let counts = class_counts(t, rows);
         let n = rows.len() as f64;
@@ -304,32 +323,36 @@ impl Builder<'_> {
         let k = t.classes;
         let mut buf = Vec::new();
         for (f, feat) in t.features.iter().enumerate() {
-            if feat.card > 0 {
-                let card = feat.card as usize;
-                buf.clear();
-                buf.resize(card * k, 0.0f64);
-                for &r in rows.iter() {
-                    let v = self.value(r, f) as usize;
-                    buf[v * k + t.y[r as usize] as usize] += 1.0;
+            if feat.card == 0 {
+                continue;
+            }
+            let card = feat.card as usize;
+            buf.clear();
+            buf.resize(card * k, 0.0f64);
+            for &r in rows.iter() {
+                let v = self.value(r, f) as usize;
+                buf[v * k + t.y[r as usize] as usize] += 1.0;
+            }
+            let mut rem = 0.0;
+            let mut split = 0.0;
+            let mut big = 0;
+            for v in 0..card {
+                let c = &buf[v * k..(v + 1) * k];
+                let nv: f64 = c.iter().sum();
+                if nv > 0.0 {
+                    rem += nv / n * entropy(c, nv);
+                    split -= nv / n * (nv / n).log2();
                 }
-                let mut rem = 0.0;
-                let mut split = 0.0;
-                let mut big = 0;
-                for v in 0..card {
-                    let c = &buf[v * k..(v + 1) * k];
-                    let nv: f64 = c.iter().sum();
-                    if nv > 0.0 {
-                        rem += nv / n * entropy(c, nv);
-                        split -= nv / n * (nv / n).log2();
-                    }
-                    if nv >= self.min_obj {
-                        big += 1;
-                    }
+                if nv >= self.min_obj {
+                    big += 1;
                 }
-                if big >= 2 {
-                    cands.push((f, f32::NAN, h - rem, split));
-                }
-            } else if let Some(c) = self.best_threshold(rows, f, h, &counts) {
+            }
+            if big >= 2 {
+                cands.push((f, f32::NAN, h - rem, split));
+            }
+        }
+        for (j, &f) in self.numeric.iter().enumerate() {
+            if let Some(c) = self.best_threshold(&sorted[j], f, h, &counts) {
                 cands.push(c);
             }
         }
@@ -353,10 +376,18 @@ impl Builder<'_> {
         };
         if thr.is_nan() {
             let card = t.features[f].card as usize;
+            if !self.mark.is_empty() {
+                for &r in rows.iter() {
+                    self.mark[r as usize] = self.value(r, f) as u32;
+                }
+            }
+            let mut child_sorted = self.split_sorted(&sorted, card).into_iter();
+            drop(sorted);
             rows.sort_by_key(|&r| self.value(r, f) as u32);
             let mut children = Vec::with_capacity(card);
             let mut start = 0;
             for v in 0..card {
+                let cs = child_sorted.next().unwrap_or_default();
                 let mut end = start;
                 while end < rows.len() && self.value(rows[end], f) as usize == v {
                     end += 1;
@@ -365,7 +396,7 @@ impl Builder<'_> {
                     // An empty branch predicts as its parent (C4.5).
                     children.push(Grow::Leaf(counts.iter().map(|_| 0.0).collect()));
                 } else {
-                    children.push(self.grow(&mut rows[start..end], depth + 1));
+                    children.push(self.grow(&mut rows[start..end], cs, depth + 1));
                 }
                 start = end;
             }
@@ -374,46 +405,49 @@ impl Builder<'_> {
             let mut le: Vec<u32> = Vec::new();
             let mut gt: Vec<u32> = Vec::new();
             for &r in rows.iter() {
-                if self.value(r, f) <= thr {
-                    le.push(r)
-                } else {
-                    gt.push(r)
+                let left = self.value(r, f) <= thr;
+                if let Some(m) = self.mark.get_mut(r as usize) {
+                    *m = (!left) as u32;
                 }
+                if left { le.push(r) } else { gt.push(r) }
             }
-            let a = self.grow(&mut le, depth + 1);
-            let b = self.grow(&mut gt, depth + 1);
+            let mut cs = self.split_sorted(&sorted, 2).into_iter();
+            drop(sorted);
+            let (sl, sg) = (cs.next().unwrap_or_default(), cs.next().unwrap_or_default());
+            let a = self.grow(&mut le, sl, depth + 1);
+            let b = self.grow(&mut gt, sg, depth + 1);
             Grow::Num(f as u16, thr, Box::new(a), Box::new(b), counts)
         }
     }
 
-    /// The best binary threshold of numeric feature `f` (C4.5: midpoints between
-    /// distinct values, both sides ≥ min_obj, gain corrected by log2(thresholds)/N).
+    /// The best binary threshold of numeric feature `f` over `order` (the node's rows
+    /// sorted by f) — C4.5: midpoints between distinct values, both sides ≥ min_obj, gain
+    /// corrected by log2(thresholds)/N.
     fn best_threshold(
-        &mut self,
-        rows: &[u32],
+        &self,
+        order: &[u32],
         f: usize,
         h: f64,
         total: &[f64],
     ) -> Option<(usize, f32, f64, f64)> {
         let t = self.t;
-        let n = rows.len() as f64;
-        self.order.clear();
-        self.order.extend_from_slice(rows);
+        let n = order.len() as f64;
+        if order.len() < 2 {
+            return None;
+        }
         let w = t.width();
         let x = &t.x;
-        self.order
-            .sort_by(|&a, &b| x[a as usize * w + f].total_cmp(&x[b as usize * w + f]));
         let mut left = vec![0.0; t.classes];
         let mut right = total.to_vec();
-        let mut best: Option<(f64, f32)> = None;
+        let mut best: Option<(f64, f32, f64)> = None;
         let mut distinct = 0usize;
-        for i in 0..self.order.len() - 1 {
-            let r = self.order[i];
+        for i in 0..order.len() - 1 {
+            let r = order[i];
             let c = t.y[r as usize] as usize;
             left[c] += 1.0;
             right[c] -= 1.0;
             let v = x[r as usize * w + f];
-            let next = x[self.order[i + 1] as usize * w + f];
+            let next = x[order[i + 1] as usize * w + f];
             if next <= v {
                 continue;
             }
@@ -425,16 +459,11 @@ impl Builder<'_> {
             }
             let gain = h - (nl / n) * entropy(&left, nl) - (nr / n) * entropy(&right, nr);
             if best.is_none_or(|b| gain > b.0) {
-                best = Some((gain, (v + next) / 2.0));
+                best = Some((gain, (v + next) / 2.0, nl));
             }
         }
-        let (gain, thr) = best?;
+        let (gain, thr, nl) = best?;
         let gain = gain - (distinct.max(1) as f64).log2() / n;
-        let nl = self
-            .order
-            .iter()
-            .filter(|&&r| x[r as usize * w + f] <= thr)
-            .count() as f64;
         let nr = n - nl;
         let split = -(nl / n) * (nl / n).log2() - (nr / n) * (nr / n).log2();
         Some((f, thr, gain, split))
@@ -460,13 +489,30 @@ fn prune(g: &mut Grow, cf: f64) -> f64 {
 impl Tree {
     /// Grows and prunes a tree on `rows` of `t`.
     pub fn fit(t: &Table, rows: &[u32], cf: f32, min_obj: u32) -> Tree {
+        let numeric: Vec<usize> = (0..t.width())
+            .filter(|&f| t.features[f].card == 0)
+            .collect();
+        let w = t.width();
+        let sorted: Vec<Vec<u32>> = numeric
+            .iter()
+            .map(|&f| {
+                let mut o = rows.to_vec();
+                o.sort_by(|&a, &b| t.x[a as usize * w + f].total_cmp(&t.x[b as usize * w + f]));
+                o
+            })
+            .collect();
         let mut b = Builder {
             t,
             min_obj: min_obj.max(1) as f64,
-            order: Vec::new(),
+            numeric,
+            mark: if sorted.is_empty() {
+                Vec::new()
+            } else {
+                vec![0; t.len()]
+            },
         };
         let mut rows = rows.to_vec();
-        let mut g = b.grow(&mut rows, 0);
+        let mut g = b.grow(&mut rows, sorted, 0);
         prune(&mut g, (cf as f64).clamp(1e-6, 0.5));
         let mut tree = Tree {
             classes: t.classes,
@@ -682,7 +728,7 @@ fn softmax(d: &mut [f32]) {
 // ---------------------------------------------------------------- kNN
 
 /// Most reference cases a kNN keeps (a regular stride over the training rows beyond it).
-pub const KNN_MAX_CASES: usize = 4000;
+pub const KNN_MAX_CASES: usize = 2000;
 /// Largest k.
 pub const KNN_MAX_K: usize = 31;
 
