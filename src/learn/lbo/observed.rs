@@ -8,7 +8,7 @@
 
 use super::features::{Feature, StateSpec, UnitView};
 use super::labels::{ActionQsr, ActionSpec, RawAction, raw_action};
-use crate::trace::{EpisodeTrace, Trace, TraceError, read_trace};
+use crate::trace::{EpisodeTrace, Trace, TraceError, TraceReader};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
@@ -52,14 +52,38 @@ pub struct Observed {
     pub sources: Vec<TraceProvenance>,
 }
 
-/// FNV-1a, 64 bits: a cheap, dependency-free fingerprint of a trace file.
-pub fn fnv1a64(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+/// FNV-1a of a file's bytes, read in 1 MiB blocks.
+fn hash_file(p: &Path) -> Result<u64, TraceError> {
+    use std::io::Read;
+    let io = |e| TraceError::Io {
+        path: p.to_path_buf(),
+        source: e,
+    };
+    let mut f = std::fs::File::open(p).map_err(io)?;
+    let mut buf = vec![0u8; 1 << 20];
+    let mut h: u64 = FNV_OFFSET;
+    loop {
+        let n = f.read(&mut buf).map_err(io)?;
+        if n == 0 {
+            return Ok(h);
+        }
+        h = fnv1a64_from(h, &buf[..n]);
+    }
+}
+
+const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
+
+fn fnv1a64_from(mut h: u64, bytes: &[u8]) -> u64 {
     for &b in bytes {
         h ^= b as u64;
         h = h.wrapping_mul(0x0000_0100_0000_01b3);
     }
     h
+}
+
+/// FNV-1a, 64 bits: a cheap, dependency-free fingerprint of a trace file.
+pub fn fnv1a64(bytes: &[u8]) -> u64 {
+    fnv1a64_from(FNV_OFFSET, bytes)
 }
 
 fn episode_samples(map: &crate::game::MapInfo, ep: &EpisodeTrace, group: u32) -> Vec<Sample> {
@@ -122,33 +146,48 @@ impl Observed {
     }
 
     /// Reads trace files (each whole episode of a torn file is kept; what was dropped is
-    /// logged) and builds their samples.
+    /// logged) and builds their samples. Episodes are streamed: only the samples are kept,
+    /// not the observations, so a large trace does not have to fit in memory.
     pub fn from_traces<P: AsRef<Path> + Sync>(paths: &[P]) -> Result<Self, TraceError> {
-        let loaded: Vec<(Trace, TraceProvenance)> = paths
+        let per_file: Vec<(Vec<Vec<Sample>>, TraceProvenance)> = paths
             .par_iter()
             .map(|p| {
                 let p = p.as_ref();
-                let bytes = std::fs::read(p).map_err(|e| TraceError::Io {
-                    path: p.to_path_buf(),
-                    source: e,
-                })?;
-                let t = read_trace(p)?;
-                if let Some(d) = &t.dropped {
+                let hash = hash_file(p)?;
+                let mut r = TraceReader::open(p)?;
+                let map = r.header().map_info.clone();
+                let mut eps = Vec::new();
+                while let Some(ep) = r.next_episode()? {
+                    eps.push(episode_samples(&map, &ep, 0));
+                }
+                if let Some(d) = r.dropped() {
                     tracing::warn!("{}: {d}", p.display());
                 }
                 let prov = TraceProvenance {
                     path: p.display().to_string(),
-                    fnv1a64: format!("{:016x}", fnv1a64(&bytes)),
-                    map: t.header.map.clone(),
-                    agent: t.header.agent.clone(),
-                    episodes: t.episodes.len() as u32,
+                    fnv1a64: format!("{hash:016x}"),
+                    map: r.header().map.clone(),
+                    agent: r.header().agent.clone(),
+                    episodes: eps.len() as u32,
                 };
-                Ok((t, prov))
+                Ok((eps, prov))
             })
             .collect::<Result<_, TraceError>>()?;
-        let (traces, sources): (Vec<Trace>, Vec<TraceProvenance>) = loaded.into_iter().unzip();
-        let mut o = Observed::from_loaded(&traces);
-        o.sources = sources;
+        let mut o = Observed::default();
+        for (eps, prov) in per_file {
+            for mut ep in eps {
+                let base = o.samples.len() as u32;
+                for s in &mut ep {
+                    s.group = o.episodes;
+                    if s.prev != NONE {
+                        s.prev += base;
+                    }
+                }
+                o.samples.append(&mut ep);
+                o.episodes += 1;
+            }
+            o.sources.push(prov);
+        }
         Ok(o)
     }
 
