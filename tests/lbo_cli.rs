@@ -108,6 +108,24 @@ fn record_train_explain_export() {
         m.provenance.cv_accuracy
     );
 
+    // The search checkpoint alone rebuilds the model (what an interrupted search keeps).
+    let ckpt = model.with_extension("search.json");
+    let rebuilt = tmp("models/rebuilt.json");
+    let (ok, _, err) = qsrmicro(&[
+        "train",
+        "--traces",
+        s(&trace),
+        "--out",
+        s(&rebuilt),
+        "--from-search",
+        s(&ckpt),
+        "--final-rows",
+        "3000",
+    ]);
+    assert!(ok, "{err}");
+    let r = qsrmicro::learn::lbo::BehaviourModel::load(&rebuilt).unwrap();
+    assert_eq!(r.components, m.components);
+
     let (ok, out, err) = qsrmicro(&["explain", s(&model)]);
     assert!(ok, "{err}");
     assert!(out.contains("answers:") && out.contains(" when "), "{out}");
