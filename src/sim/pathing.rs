@@ -7,6 +7,12 @@
 use crate::game::{MapInfo, UnitTypeData, WALK_TILE};
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
+use std::sync::OnceLock;
+
+/// Landmarks per clearance class for the ALT heuristic.
+const LANDMARKS: usize = 4;
+/// Clearance classes with landmark fields (needs 1..=8).
+const LANDMARK_CLASSES: usize = 8;
 
 /// The static walkability of a map, prepared for pathing queries.
 #[derive(Clone, Debug)]
@@ -21,6 +27,11 @@ pub struct Terrain {
     blocked_sum: Vec<u32>,
     /// Whether any tile is blocked at all (an open arena skips every line test).
     any_blocked: bool,
+    /// Per clearance class, exact path costs from a few far-apart landmark tiles (built
+    /// on first use, shared by every episode of a scenario). They give A* the ALT
+    /// heuristic |d(L, goal) − d(L, n)|, which sees through walls where octile distance
+    /// does not (the snake of corridors).
+    landmarks: [OnceLock<Vec<Vec<u32>>>; LANDMARK_CLASSES],
 }
 
 /// The clearance (in walk tiles, see [`Terrain`]) a unit type needs on every tile its
@@ -85,7 +96,89 @@ impl Terrain {
             clearance,
             blocked_sum,
             any_blocked,
+            landmarks: Default::default(),
         }
+    }
+
+    /// Path costs (10 per straight, 14 per diagonal tile step, no corner cutting) from
+    /// tile `src` to every tile for clearance `need`; `u32::MAX` where unreachable.
+    pub fn distance_field(&self, src: (i32, i32), need: u8) -> Vec<u32> {
+        let w = self.width;
+        let mut dist = vec![u32::MAX; (w * self.height) as usize];
+        if !self.passable(src.0, src.1, need) {
+            return dist;
+        }
+        let mut heap = BinaryHeap::new();
+        let s = (src.1 * w + src.0) as usize;
+        dist[s] = 0;
+        heap.push(Reverse((0u32, s as u32)));
+        while let Some(Reverse((d, cur))) = heap.pop() {
+            if d > dist[cur as usize] {
+                continue;
+            }
+            let (cx, cy) = ((cur as i32) % w, (cur as i32) / w);
+            for (dx, dy) in NEIGHBOURS {
+                let (nx, ny) = (cx + dx, cy + dy);
+                if !self.step_ok(cx, cy, dx, dy, need) {
+                    continue;
+                }
+                let ni = (ny * w + nx) as usize;
+                let nd = d + if dx != 0 && dy != 0 { 14 } else { 10 };
+                if nd < dist[ni] {
+                    dist[ni] = nd;
+                    heap.push(Reverse((nd, ni as u32)));
+                }
+            }
+        }
+        dist
+    }
+
+    /// Whether a unit needing `need` may step from tile (x, y) by (dx, dy).
+    fn step_ok(&self, x: i32, y: i32, dx: i32, dy: i32, need: u8) -> bool {
+        self.passable(x + dx, y + dy, need)
+            && (dx == 0
+                || dy == 0
+                || (self.passable(x + dx, y, need) && self.passable(x, y + dy, need)))
+    }
+
+    /// The landmark fields of clearance class `need` (none on open maps or for very
+    /// large units).
+    fn landmark_fields(&self, need: u8) -> &[Vec<u32>] {
+        if !self.any_blocked || need == 0 || need as usize > LANDMARK_CLASSES {
+            return &[];
+        }
+        self.landmarks[need as usize - 1].get_or_init(|| {
+            let n = (self.width * self.height) as usize;
+            let Some(first) =
+                (0..n).find(|&i| self.passable(i as i32 % self.width, i as i32 / self.width, need))
+            else {
+                return Vec::new();
+            };
+            let tile = |i: usize| (i as i32 % self.width, i as i32 / self.width);
+            // Farthest-point selection: each landmark is the tile farthest (by path) from
+            // the ones chosen so far.
+            let mut nearest = self.distance_field(tile(first), need);
+            let mut fields = Vec::new();
+            for _ in 0..LANDMARKS {
+                let far = (0..n)
+                    .filter(|&i| nearest[i] != u32::MAX)
+                    .max_by_key(|&i| (nearest[i], std::cmp::Reverse(i)));
+                let Some(far) = far else { break };
+                if !fields.is_empty() && nearest[far] == 0 {
+                    break;
+                }
+                let f = self.distance_field(tile(far), need);
+                for (m, &d) in nearest.iter_mut().zip(&f) {
+                    if fields.is_empty() {
+                        *m = d;
+                    } else {
+                        *m = (*m).min(d);
+                    }
+                }
+                fields.push(f);
+            }
+            fields
+        })
     }
 
     /// Clearance of walk tile (tx, ty); 0 outside the map.
@@ -199,6 +292,8 @@ pub struct PathScratch {
     tiles: Vec<u32>,
     /// A* searches run (for statistics and tests).
     pub searches: u64,
+    /// Tiles expanded by those searches.
+    pub expanded: u64,
 }
 
 fn octile(ax: i32, ay: i32, bx: i32, by: i32) -> u32 {
@@ -252,15 +347,28 @@ pub fn plan(
         .nearest_passable(goal_raw.0, goal_raw.1, need, 8)
         .unwrap_or(goal_raw);
     let idx = |x: i32, y: i32| (y * w + x) as u32;
+    let fields = terrain.landmark_fields(need);
+    let gi = idx(goal.0, goal.1) as usize;
+    // Heuristic: the larger of octile distance and the landmark (ALT) bound; both are
+    // consistent, so A* stays optimal.
+    let h = |x: i32, y: i32| {
+        let mut best = octile(x, y, goal.0, goal.1);
+        let i = idx(x, y) as usize;
+        for f in fields {
+            let (a, b) = (f[i], f[gi]);
+            if a != u32::MAX && b != u32::MAX {
+                best = best.max(a.abs_diff(b));
+            }
+        }
+        best
+    };
     let s = idx(start.0, start.1);
     scratch.heap.clear();
     scratch.g[s as usize] = 0;
     scratch.stamp[s as usize] = gen_;
     scratch.parent[s as usize] = s;
-    scratch
-        .heap
-        .push(Reverse((octile(start.0, start.1, goal.0, goal.1), s)));
-    let mut best = (octile(start.0, start.1, goal.0, goal.1), s);
+    scratch.heap.push(Reverse((h(start.0, start.1), s)));
+    let mut best = (h(start.0, start.1), s);
     let mut reached = None;
     while let Some(Reverse((_, cur))) = scratch.heap.pop() {
         let ci = cur as usize;
@@ -268,12 +376,13 @@ pub fn plan(
             continue;
         }
         scratch.closed[ci] = gen_;
+        scratch.expanded += 1;
         let (cx, cy) = ((cur as i32) % w, (cur as i32) / w);
         if (cx, cy) == goal {
             reached = Some(cur);
             break;
         }
-        let hcur = octile(cx, cy, goal.0, goal.1);
+        let hcur = h(cx, cy);
         if hcur < best.0 {
             best = (hcur, cur);
         }
@@ -295,9 +404,7 @@ pub fn plan(
                 scratch.stamp[ni] = gen_;
                 scratch.g[ni] = ng;
                 scratch.parent[ni] = cur;
-                scratch
-                    .heap
-                    .push(Reverse((ng + octile(nx, ny, goal.0, goal.1), ni as u32)));
+                scratch.heap.push(Reverse((ng + h(nx, ny), ni as u32)));
             }
         }
     }
@@ -323,34 +430,55 @@ pub fn plan(
     } else {
         centre(end)
     };
-    // String pulling: from the current anchor, jump to the farthest waypoint in sight.
+    // String pulling: from the current anchor, jump to a far waypoint in sight, found by
+    // galloping (1, 2, 4, … tiles ahead) and then bisecting between the last waypoint in
+    // sight and the first one out of sight: O(log n) line tests per waypoint kept.
     // A unit that starts squeezed against a wall (its own tile lacks the clearance) may
     // leave along any line that gets no tighter than where it stands.
     let mut anchor = from;
     let mut anchor_need = need
         .min(terrain.clearance(from.0.div_euclid(t), from.1.div_euclid(t)))
         .max(1);
-    let mut i = 0;
     let k = scratch.tiles.len();
+    let tiles = &scratch.tiles;
+    let point = |j: usize| {
+        if j == k - 1 { last } else { centre(tiles[j]) }
+    };
+    let mut i = 0;
     while i < k {
-        let mut j = k - 1;
-        let point = |j: usize| {
-            if j == k - 1 {
-                last
-            } else {
-                centre(scratch.tiles[j])
-            }
+        let visible = |j: usize, a: (i32, i32), n: u8| {
+            let p = point(j);
+            terrain.segment_clear(a.0, a.1, p.0, p.1, n)
         };
-        while j > i
-            && !terrain.segment_clear(anchor.0, anchor.1, point(j).0, point(j).1, anchor_need)
-        {
-            j -= 1;
+        // `lo` is in sight (the next tile always counts as such), `hi` is not.
+        let mut lo = i;
+        let mut hi = None;
+        let mut step = 1;
+        while lo + 1 < k {
+            let j = (lo + step).min(k - 1);
+            if visible(j, anchor, anchor_need) {
+                lo = j;
+                step *= 2;
+            } else {
+                hi = Some(j);
+                break;
+            }
+        }
+        if let Some(mut h) = hi {
+            while h - lo > 1 {
+                let m = (lo + h) / 2;
+                if visible(m, anchor, anchor_need) {
+                    lo = m;
+                } else {
+                    h = m;
+                }
+            }
         }
         anchor_need = need;
-        let p = point(j);
+        let p = point(lo);
         out.push(p);
         anchor = p;
-        i = j + 1;
+        i = lo + 1;
     }
     true
 }
@@ -417,6 +545,35 @@ mod tests {
         let before = s.searches;
         assert!(plan(&t, &mut s, (100, 30), (150, 200), need, &mut out));
         assert_eq!((out.as_slice(), s.searches), (&[(150, 200)][..], before));
+    }
+
+    #[test]
+    fn distance_fields_and_landmarks_are_exact_path_costs() {
+        let m = wall_with_gap();
+        let t = Terrain::new(&m);
+        let f = t.distance_field((10, 15), 3);
+        let at = |x: i32, y: i32| f[(y * t.width + x) as usize];
+        assert_eq!(at(40, 15), 300, "straight through the gap");
+        assert_eq!(at(24, 5), u32::MAX, "wall tiles are unreachable");
+        // Around the wall from the top-left to the top-right: down to the gap and back up.
+        assert!(at(40, 4) > 10 * 30 + 4 * 10, "{}", at(40, 4));
+        let lm = t.landmark_fields(3);
+        assert_eq!(lm.len(), LANDMARKS);
+        // The ALT bound never exceeds the true cost (admissible).
+        for l in lm {
+            for (i, &d) in f.iter().enumerate() {
+                if d != u32::MAX && l[i] != u32::MAX {
+                    let s = (15 * t.width + 10) as usize;
+                    assert!(l[i].abs_diff(l[s]) <= d);
+                }
+            }
+        }
+        assert!(t.landmark_fields(3).len() == LANDMARKS); // built once, cached
+        assert!(
+            Terrain::new(&MapInfo::open("o", 100, 100))
+                .landmark_fields(3)
+                .is_empty()
+        );
     }
 
     #[test]

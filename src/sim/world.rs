@@ -140,6 +140,8 @@ pub struct WorldStats {
     pub ignored_commands: u64,
     /// A* searches run (straight lines that were clear need none).
     pub path_searches: u64,
+    /// Walk tiles those searches expanded.
+    pub path_tiles_expanded: u64,
 }
 
 /// The running world: units, terrain, the random stream, scores.
@@ -221,6 +223,7 @@ impl World {
         WorldStats {
             ignored_commands: self.ignored_commands,
             path_searches: self.scratch.searches,
+            path_tiles_expanded: self.scratch.expanded,
         }
     }
 
