@@ -8,9 +8,19 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
-/// Set by Ctrl-C (when a handler is installed): benchmarks stop between episodes and
-/// print what they have.
+/// Set by Ctrl-C (see [`stop_on_ctrl_c`]): benchmarks stop between episodes and print
+/// what they have.
 pub static STOP: AtomicBool = AtomicBool::new(false);
+
+/// Makes Ctrl-C set [`STOP`] (a second Ctrl-C exits at once).
+pub fn stop_on_ctrl_c() {
+    let _ = ctrlc::set_handler(|| {
+        if STOP.swap(true, std::sync::atomic::Ordering::SeqCst) {
+            std::process::exit(130);
+        }
+        eprintln!("interrupted: finishing the episodes in flight, then printing partial results");
+    });
+}
 
 /// `qsrmicro play`: one episode of `map` with `agent` as player 0.
 pub fn play(map: &Path, agent: &str, seed: u64, json: bool) -> anyhow::Result<String> {
@@ -39,6 +49,7 @@ pub fn bench(
     parallel: bool,
 ) -> anyhow::Result<String> {
     let s = Scenario::load(map)?;
+    stop_on_ctrl_c();
     let opts = BenchOptions {
         episodes,
         seed,
