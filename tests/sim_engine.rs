@@ -453,3 +453,34 @@ fn two_units_walking_head_on_get_past_each_other() {
     assert!(sa.x >= 650 && sb.x <= 350, "{sa:?} {sb:?}");
     assert!(!sa.bbox().intersects(&sb.bbox()));
 }
+
+#[test]
+fn archon_splash_hits_neighbours_by_radius() {
+    // Psionic Shockwave: 30 damage, splash 3/15/30 px (100/50/25 %).
+    let mut w = World::open(1024, 512, 6);
+    let a = w.spawn(0, UnitType::ProtossArchon, 300, 256).unwrap();
+    let z1 = w.spawn(1, UnitType::ZergZergling, 370, 256).unwrap();
+    let z2 = w.spawn(1, UnitType::ZergZergling, 370, 273).unwrap(); // 17 px: outer ring
+    let z3 = w.spawn(1, UnitType::ZergZergling, 370, 320).unwrap(); // 64 px: untouched
+    w.apply(
+        0,
+        &Command::Attack {
+            unit: a,
+            target: z1,
+        },
+    );
+    for _ in 0..4 {
+        step(&mut w, 1);
+        if w.unit(z1).unwrap().hp < 35 {
+            break;
+        }
+    }
+    // Hit points are reported rounded up (as BWAPI does) and Zerg regenerate 4/256 per
+    // frame, so 35 − 30 shows as 5 or 6.
+    assert!(
+        (5..=6).contains(&w.unit(z1).unwrap().hp),
+        "30 on the target"
+    );
+    assert_eq!(w.unit(z2).unwrap().hp, 28, "25 % (7.5) at 17 px");
+    assert_eq!(w.unit(z3).unwrap().hp, 35);
+}

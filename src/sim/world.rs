@@ -609,7 +609,8 @@ impl World {
     /// The weapon of slot `i` fires at unit `target` (the end of the attack animation).
     /// Simplifications: no projectile travel time (damage lands at once); radial splash
     /// (Archon, Firebat) uses BW's 100/50/25 % radii once per attack; line splash
-    /// (Lurker) and bounces (Mutalisk) hit the main target only.
+    /// (Lurker) and bounces (Mutalisk) hit the main target only. The Firebat's three
+    /// flames (`hits` 3) put two hits on the main target, as usually connect in BW.
     fn fire(&mut self, i: usize, target: UnitId) {
         let Some(t) = self.alive_slot(target) else {
             self.units[i].streak = false;
@@ -617,7 +618,11 @@ impl World {
         };
         let d = self.units[i].d;
         let Some(w) = d.weapon else { return };
-        for _ in 0..d.hits.max(1) {
+        let hits = match w.splash {
+            Splash::EnemyRadial { .. } => d.hits.clamp(1, 2),
+            _ => d.hits.max(1),
+        };
+        for _ in 0..hits {
             if !self.units[t].alive {
                 break;
             }
