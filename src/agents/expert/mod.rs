@@ -421,17 +421,14 @@ impl Expert {
             }
             let mut cost = 0.0;
             for th in &self.threats {
+                // Running from melee enemies faster than us is futile: they are fought
+                // where we stand (Fall of the Empire: 15.7 kills with their danger at
+                // 0.2, 16.7 without it, 20 episodes).
+                if th.outruns(our_speed) && th.outranged_by(our_range) {
+                    continue;
+                }
                 let gap = th.gap(t, x, y);
-                // Running from melee enemies faster than us is futile.
-                let futile = if th.outruns(our_speed) && th.outranged_by(our_range) {
-                    0.2
-                } else {
-                    1.0
-                };
-                cost += 2.0
-                    * futile
-                    * th.aim.weight()
-                    * threat::danger(th, gap, prof.horizon, DANGER_SOFT);
+                cost += 2.0 * th.aim.weight() * threat::danger(th, gap, prof.horizon, DANGER_SOFT);
             }
             for f in &obs.own {
                 if f.id == u.id {
