@@ -367,3 +367,77 @@ fn same_seed_same_decisions() {
     };
     assert_eq!(run(9), run(9));
 }
+
+#[test]
+fn dragoon_fights_zerglings_it_cannot_outrun_instead_of_fleeing() {
+    // Zerglings (5.49 px/frame) outrun Dragoons (5.00): running only gives free hits.
+    let map = arena();
+    let mut e = expert(&map, 10);
+    let d = unit(1, UnitType::ProtossDragoon, 0, 500, 500);
+    let z1 = unit(10, UnitType::ZergZergling, 1, 560, 500);
+    let mut z2 = unit(11, UnitType::ZergZergling, 1, 540, 540);
+    z2.hp = 20;
+    let cmds = act(&mut e, &map, 0, &[d], &[z1, z2]);
+    assert_eq!(
+        command_for(&cmds, 1),
+        Some(Command::Attack {
+            unit: 1,
+            target: 11
+        })
+    );
+}
+
+#[test]
+fn dragoon_kites_zealots_it_outruns() {
+    // Zealots (4.00 px/frame) are slower: on cooldown the Dragoon steps away.
+    let map = arena();
+    let mut e = expert(&map, 11);
+    let mut d = unit(1, UnitType::ProtossDragoon, 0, 500, 500);
+    d.cooldown = 20;
+    let z = unit(10, UnitType::ProtossZealot, 1, 560, 500);
+    let cmds = act(
+        &mut e,
+        &map,
+        0,
+        std::slice::from_ref(&d),
+        std::slice::from_ref(&z),
+    );
+    match command_for(&cmds, 1) {
+        Some(Command::Move { x, y, .. }) => {
+            assert!(
+                dist(x, y, z.x, z.y) > dist(d.x, d.y, z.x, z.y) + 40,
+                "({x},{y})"
+            );
+        }
+        other => panic!("expected a retreat, got {other:?}"),
+    }
+}
+
+#[test]
+fn kiting_vulture_circles_the_open_centre_instead_of_running_into_a_wall() {
+    // North-east of the centre, running east toward the east wall, chased from the west:
+    // the circle bends it south-east around the centre.
+    let map = arena();
+    let mut e = expert(&map, 12);
+    let mut v = unit(1, UnitType::TerranVulture, 0, 800, 200);
+    v.vx = 6.4;
+    v.cooldown = 20;
+    let z = unit(10, UnitType::ZergZergling, 1, 600, 200);
+    let mut moves = Vec::new();
+    for f in 0..4 {
+        let cmds = act(
+            &mut e,
+            &map,
+            f,
+            std::slice::from_ref(&v),
+            std::slice::from_ref(&z),
+        );
+        if let Some(Command::Move { x, y, .. }) = command_for(&cmds, 1) {
+            moves.push((x, y));
+        }
+    }
+    assert!(!moves.is_empty());
+    for &(x, y) in &moves {
+        assert!(x > v.x && y > v.y + 20, "should bend south-east: {moves:?}");
+    }
+}
