@@ -44,6 +44,8 @@ const RUNNER_CLEARANCE: f64 = 160.0;
 const ORBIT_MARGIN: f64 = 120.0;
 /// Weight of following the kiting circle.
 const CIRCLE_WEIGHT: f64 = 0.5;
+/// Distance from the rest of the group beyond which a unit is drawn back to it, pixels.
+const COHESION_RADIUS: f64 = 160.0;
 /// Softness of the danger edge, pixels.
 const DANGER_SOFT: f64 = 16.0;
 
@@ -388,6 +390,21 @@ impl Expert {
             None
         };
         let heading = self.memory[mi].heading;
+        // The centre of the other armed units of the group, if there are any: a unit
+        // that kites far from the others lets the enemy fight us one at a time.
+        let group_centre = {
+            let (mut sx, mut sy, mut n) = (0i64, 0i64, 0i64);
+            for f in obs
+                .own
+                .iter()
+                .filter(|f| f.id != u.id && f.unit_type.data().weapon.is_some())
+            {
+                sx += f.x as i64;
+                sy += f.y as i64;
+                n += 1;
+            }
+            (n > 0).then(|| ((sx / n) as i32, (sy / n) as i32))
+        };
         let orbit = if prof.fires_on_move && !self.walled && !self.threats.is_empty() {
             self.orbit_direction(u.x, u.y, heading)
         } else {
@@ -436,6 +453,10 @@ impl Expert {
                 }
                 let dd = (((f.x - x).pow(2) + (f.y - y).pow(2)) as f64).sqrt();
                 cost += 0.5 * (prof.spread - dd).max(0.0) / prof.spread;
+            }
+            if let Some((gx, gy)) = group_centre {
+                let dd = (((gx - x).pow(2) + (gy - y).pow(2)) as f64).sqrt();
+                cost += 0.5 * ((dd - COHESION_RADIUS).max(0.0) / COHESION_RADIUS).min(2.0);
             }
             let wall = self.terrain.wall_distance_px(x, y) as f64;
             cost += wall_weight * ((want_clearance - wall).max(0.0) / want_clearance).powi(2);
