@@ -3,8 +3,9 @@
 //! and the only chance (weapon cooldown jitter) comes from a seeded PCG stream, so a rerun
 //! with the same seed and commands is bit-identical.
 //!
-//! Units are updated one after the other in slot order each frame, as BW does; a unit sees
-//! the units updated before it at their new positions.
+//! Units are updated one after the other each frame, as BW does (a unit sees the units
+//! updated before it at their new positions), in an order that alternates between
+//! ascending and descending slots; shots land after every unit has been updated.
 
 use super::combat::{hit_damage, jittered_cooldown};
 use super::direction::{
@@ -162,6 +163,8 @@ pub struct World {
     alive: [u32; 2],
     /// Scratch: boxes near the unit being moved.
     near: Vec<Rect>,
+    /// Shots fired this frame (attacker slot, target slot), landed after the update.
+    shots: Vec<(u32, u32)>,
     /// Per slot, the unit's box and flags, packed for the neighbour scans (kept in step
     /// with `units`).
     slim: Vec<Slim>,
@@ -196,6 +199,7 @@ impl World {
             full_vision: [false; 2],
             alive: [0; 2],
             near: Vec::new(),
+            shots: Vec::new(),
             slim: Vec::new(),
         }
     }
@@ -422,11 +426,18 @@ impl World {
             }
         }
         self.grid.build();
-        for i in 0..self.units.len() {
+        // Simplification: BW updates units in one fixed list order; here the order
+        // alternates every frame (ascending slots, then descending) so that neither side
+        // of a symmetric fight moves first every frame (with a fixed order, 50 vs 50
+        // Dragoons went ~80 % to player 0).
+        let n = self.units.len();
+        for k in 0..n {
+            let i = if self.frame % 2 == 0 { k } else { n - 1 - k };
             if self.units[i].alive {
                 self.update(i);
             }
         }
+        self.resolve_shots();
         self.frame += 1;
     }
 
@@ -616,6 +627,34 @@ impl World {
             self.units[i].streak = false;
             return;
         };
+        let Some(w) = self.units[i].d.weapon else {
+            return;
+        };
+        let rng = &mut self.rng;
+        let u = &mut self.units[i];
+        u.cooldown = jittered_cooldown(w.cooldown, rng);
+        u.streak = true;
+        self.shots.push((i as u32, t as u32));
+    }
+
+    /// Applies the shots fired this frame, in firing order, once every unit has been
+    /// updated (as BW's bullets hit in their own pass after the units): a unit killed this
+    /// frame has still fired if its animation ended this frame, so the slot order of the
+    /// update gives neither side the first shot.
+    fn resolve_shots(&mut self) {
+        let mut shots = std::mem::take(&mut self.shots);
+        for &(i, t) in &shots {
+            self.land(i as usize, t as usize);
+        }
+        shots.clear();
+        self.shots = shots;
+    }
+
+    /// One shot of slot `i` lands on slot `t` (hits and splash).
+    fn land(&mut self, i: usize, t: usize) {
+        if !self.units[t].alive {
+            return; // killed by an earlier shot of this frame: wasted
+        }
         let d = self.units[i].d;
         let Some(w) = d.weapon else { return };
         let hits = match w.splash {
@@ -663,10 +702,6 @@ impl World {
                 self.damage(i, s, w.damage * share);
             }
         }
-        let rng = &mut self.rng;
-        let u = &mut self.units[i];
-        u.cooldown = jittered_cooldown(w.cooldown, rng);
-        u.streak = true;
     }
 
     /// One hit of `damage_256` from slot `a` on slot `t`; deaths update the scores.
