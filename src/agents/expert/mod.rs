@@ -2,14 +2,19 @@
 //!
 //! Every frame, for each of our units: sample a cloud of candidate points around it (a
 //! deterministic double ring, rotated by a seeded random offset, plus seeded random
-//! points), score each point's danger from the reach of the visible enemies (weapon
-//! range plus the distance they close meanwhile, between unit boxes), its crowding by
-//! friends, its distance to walls and, on maps with a goal, the walking distance left;
-//! if the unit stands where it is safe enough to fire and its weapon is ready, attack
-//! (in range: lowest health first, then nearest); otherwise move to the best point.
-//! Per type: the Vulture fires on the move and keeps a smooth path; the Dragoon must
-//! stop to fire, so a shot once started is never cancelled, and a hurt Dragoon is pulled
-//! back while a healthier friend takes the fire.
+//! points); score each point's danger from the reach of the visible enemies (weapon
+//! range plus the distance they close meanwhile, between unit boxes, weighted by whom
+//! each enemy is after), its crowding by friends, its distance from the rest of the
+//! group, its distance to walls and, on walled maps, the walking distance left to the
+//! goal (a flow field computed once per episode). If the unit's weapon is ready and no
+//! enemy it outruns could hit it while it stands to fire, it attacks (in range: lowest
+//! health after the shots already on their way, then nearest); otherwise it moves to
+//! the best point, drawn back toward firing distance as its cooldown runs out.
+//! Per type: the Vulture fires on the move, runs a circle around the open centre of an
+//! arena and keeps a smooth path (it slides: halt distance 57 px); the Dragoon must stop
+//! to fire, so a shot once ordered is never cancelled, a hurt Dragoon is pulled back
+//! while a healthier friend takes the fire, and melee enemies faster than it (Zerglings)
+//! are fought standing rather than run from.
 
 mod profile;
 mod targeting;
