@@ -3,8 +3,9 @@
 //! and the only chance (weapon cooldown jitter) comes from a seeded PCG stream, so a rerun
 //! with the same seed and commands is bit-identical.
 //!
-//! Units are updated one after the other in slot order each frame, as BW does; a unit sees
-//! the units updated before it at their new positions.
+//! Units are updated one after the other each frame, as BW does (a unit sees the units
+//! updated before it at their new positions), in an order that alternates between
+//! ascending and descending slots; shots land after every unit has been updated.
 
 use super::combat::{hit_damage, jittered_cooldown};
 use super::direction::{
@@ -41,6 +42,16 @@ pub const ZERG_REGEN_256: i32 = 4;
 const REPLAN_DISTANCE: i32 = 32;
 /// Frames without progress after which a unit replans (pushed off its path by others).
 const STUCK_FRAMES: u16 = 12;
+/// Least frames between two path searches of one unit.
+const REPLAN_PERIOD: u32 = 8;
+/// Frames between target scans of a unit without a target.
+pub const ACQUIRE_PERIOD: u32 = 4;
+/// Frames blocked on the last leg of a move after which the unit stops there.
+const GIVE_UP_FRAMES: u16 = 24;
+/// Frames a unit that sidestepped a blocking unit keeps veering to that side.
+const DETOUR_FRAMES: u8 = 10;
+/// How far a detour veers from the direction of travel, 1/256 circle (56°).
+const DETOUR_ANGLE: i32 = 40;
 
 /// One unit of the emulator (internal representation, fixed point).
 #[derive(Clone, Debug)]
@@ -84,6 +95,10 @@ pub(crate) struct Unit {
     pub path_i: usize,
     pub path_goal: Option<(i32, i32)>,
     pub stuck: u16,
+    /// Frame of the last path search.
+    pub planned_at: u32,
+    /// Detour around a blocking unit: side (+1 right, −1 left of the heading) and frames left.
+    pub detour: (i8, u8),
     /// Walk-tile clearance the unit's box needs (see `pathing::clearance_needed`).
     pub need: u8,
 }
@@ -126,6 +141,8 @@ pub struct WorldStats {
     pub ignored_commands: u64,
     /// A* searches run (straight lines that were clear need none).
     pub path_searches: u64,
+    /// Walk tiles those searches expanded.
+    pub path_tiles_expanded: u64,
 }
 
 /// The running world: units, terrain, the random stream, scores.
@@ -142,6 +159,28 @@ pub struct World {
     ignored_commands: u64,
     /// Players that see the whole map (the scenario's computer side, usually).
     full_vision: [bool; 2],
+    /// Living units per player.
+    alive: [u32; 2],
+    /// Scratch: boxes near the unit being moved.
+    near: Vec<Rect>,
+    /// Shots fired this frame (attacker slot, target slot), landed after the update.
+    shots: Vec<(u32, u32)>,
+    /// Per slot, the unit's box and flags, packed for the neighbour scans (kept in step
+    /// with `units`).
+    slim: Vec<Slim>,
+}
+
+/// What neighbour scans read of a unit, packed (20 bytes instead of a whole `Unit`).
+#[derive(Clone, Copy, Debug)]
+struct Slim {
+    bbox: Rect,
+    /// Centre, pixels.
+    x: i32,
+    y: i32,
+    sight: i32,
+    player: PlayerId,
+    alive: bool,
+    flyer: bool,
 }
 
 impl World {
@@ -158,6 +197,10 @@ impl World {
             score: [Score::default(); 2],
             ignored_commands: 0,
             full_vision: [false; 2],
+            alive: [0; 2],
+            near: Vec::new(),
+            shots: Vec::new(),
+            slim: Vec::new(),
         }
     }
 
@@ -184,15 +227,13 @@ impl World {
         WorldStats {
             ignored_commands: self.ignored_commands,
             path_searches: self.scratch.searches,
+            path_tiles_expanded: self.scratch.expanded,
         }
     }
 
     /// Living units of player `p`.
     pub fn alive_count(&self, p: PlayerId) -> usize {
-        self.units
-            .iter()
-            .filter(|u| u.alive && u.player == p)
-            .count()
+        self.alive.get(p as usize).map_or(0, |&n| n as usize)
     }
 
     /// Living units of player `p` whose centre lies in `r`.
@@ -244,9 +285,13 @@ impl World {
                 .any(|u| u.alive && !u.d.flyer && u.bbox().intersects(&b))
     }
 
-    /// Places a new unit of `t` for `p` at the free spot nearest pixel (x, y) (searching
-    /// outward in 8 px rings up to 512 px); its id, or None when nothing fits.
+    /// Places a new unit of `t` for player `p` (0 or 1) at the free spot nearest pixel
+    /// (x, y) (searching outward in 8 px rings up to 512 px); its id, or None when nothing
+    /// fits or `p` is not 0 or 1.
     pub fn spawn(&mut self, p: PlayerId, t: UnitType, x: i32, y: i32) -> Option<UnitId> {
+        if p > 1 {
+            return None;
+        }
         let (fx, fy) = self.free_spot(t, x, y)?;
         let d = t.data();
         let id = self.units.len() as UnitId + 1;
@@ -277,7 +322,21 @@ impl World {
             path_i: 0,
             path_goal: None,
             stuck: 0,
+            planned_at: 0,
+            detour: (0, 0),
             need: clearance_needed(d),
+        });
+        self.alive[p as usize] += 1;
+        let u = self.units.last().expect("just pushed");
+        let (ux, uy) = u.px();
+        self.slim.push(Slim {
+            bbox: u.bbox(),
+            x: ux,
+            y: uy,
+            sight: d.sight,
+            player: p,
+            alive: true,
+            flyer: d.flyer,
         });
         Some(id)
     }
@@ -366,11 +425,19 @@ impl World {
                 self.grid.insert(i as u32, x, y);
             }
         }
-        for i in 0..self.units.len() {
+        self.grid.build();
+        // Simplification: BW updates units in one fixed list order; here the order
+        // alternates every frame (ascending slots, then descending) so that neither side
+        // of a symmetric fight moves first every frame (with a fixed order, 50 vs 50
+        // Dragoons went ~80 % to player 0).
+        let n = self.units.len();
+        for k in 0..n {
+            let i = if self.frame % 2 == 0 { k } else { n - 1 - k };
             if self.units[i].alive {
                 self.update(i);
             }
         }
+        self.resolve_shots();
         self.frame += 1;
     }
 
@@ -411,6 +478,12 @@ impl World {
                 return Some(t);
             }
         }
+        // Units without a target scan for one every ACQUIRE_PERIOD frames, staggered by
+        // slot (BW's target acquisition is periodic too); one that just lost its target
+        // scans at once.
+        if me.auto_target.is_none() && (self.frame + i as u32) % ACQUIRE_PERIOD != 0 {
+            return None;
+        }
         let margin = reach + 32;
         let mut best: Option<(bool, i32, UnitId, usize)> = None;
         self.grid.for_each_in(
@@ -419,12 +492,16 @@ impl World {
             mb.right + margin,
             mb.bottom + margin,
             |s| {
-                let o = &self.units[s as usize];
-                if !o.alive || o.player == me.player || !me.can_hit(o) {
+                let so = &self.slim[s as usize];
+                if !so.alive || so.player == me.player {
                     return;
                 }
-                let d = box_distance(&mb, &o.bbox());
+                let d = box_distance(&mb, &so.bbox);
                 if d > reach {
+                    return;
+                }
+                let o = &self.units[s as usize];
+                if !me.can_hit(o) {
                     return;
                 }
                 let key = (!o.can_hit(me), d, o.id, s as usize);
@@ -543,15 +620,48 @@ impl World {
     /// The weapon of slot `i` fires at unit `target` (the end of the attack animation).
     /// Simplifications: no projectile travel time (damage lands at once); radial splash
     /// (Archon, Firebat) uses BW's 100/50/25 % radii once per attack; line splash
-    /// (Lurker) and bounces (Mutalisk) hit the main target only.
+    /// (Lurker) and bounces (Mutalisk) hit the main target only. The Firebat's three
+    /// flames (`hits` 3) put two hits on the main target, as usually connect in BW.
     fn fire(&mut self, i: usize, target: UnitId) {
         let Some(t) = self.alive_slot(target) else {
             self.units[i].streak = false;
             return;
         };
+        let Some(w) = self.units[i].d.weapon else {
+            return;
+        };
+        let rng = &mut self.rng;
+        let u = &mut self.units[i];
+        u.cooldown = jittered_cooldown(w.cooldown, rng);
+        u.streak = true;
+        self.shots.push((i as u32, t as u32));
+    }
+
+    /// Applies the shots fired this frame, in firing order, once every unit has been
+    /// updated (as BW's bullets hit in their own pass after the units): a unit killed this
+    /// frame has still fired if its animation ended this frame, so the slot order of the
+    /// update gives neither side the first shot.
+    fn resolve_shots(&mut self) {
+        let mut shots = std::mem::take(&mut self.shots);
+        for &(i, t) in &shots {
+            self.land(i as usize, t as usize);
+        }
+        shots.clear();
+        self.shots = shots;
+    }
+
+    /// One shot of slot `i` lands on slot `t` (hits and splash).
+    fn land(&mut self, i: usize, t: usize) {
+        if !self.units[t].alive {
+            return; // killed by an earlier shot of this frame: wasted
+        }
         let d = self.units[i].d;
         let Some(w) = d.weapon else { return };
-        for _ in 0..d.hits.max(1) {
+        let hits = match w.splash {
+            Splash::EnemyRadial { .. } => d.hits.clamp(1, 2),
+            _ => d.hits.max(1),
+        };
+        for _ in 0..hits {
             if !self.units[t].alive {
                 break;
             }
@@ -592,10 +702,6 @@ impl World {
                 self.damage(i, s, w.damage * share);
             }
         }
-        let rng = &mut self.rng;
-        let u = &mut self.units[i];
-        u.cooldown = jittered_cooldown(w.cooldown, rng);
-        u.streak = true;
     }
 
     /// One hit of `damage_256` from slot `a` on slot `t`; deaths update the scores.
@@ -611,18 +717,19 @@ impl World {
         if v.hp <= 0 {
             v.hp = 0;
             v.alive = false;
+            self.slim[t].alive = false;
             v.anim = 0;
             let vp = v.player;
             if vp != ap {
                 self.score[ap as usize & 1].kills += 1;
             }
             self.score[vp as usize & 1].losses += 1;
+            self.alive[vp as usize & 1] -= 1;
         }
     }
 
     /// Moves slot `i` one frame: turning, acceleration, path following, collisions.
     fn move_unit(&mut self, i: usize, legs: Legs) {
-        let terrain = Arc::clone(&self.terrain);
         let u = &self.units[i];
         if u.d.building || u.d.top_speed_256 == 0 {
             if let Legs::Face(dir) = legs {
@@ -643,11 +750,16 @@ impl World {
         let target_dir = match legs {
             Legs::Stay | Legs::Face(_) => None,
             Legs::Goto { x, y, arrive } => {
-                let (wx, wy, last) = self.waypoint(i, &terrain, (x, y));
+                let (wx, wy, last) = self.waypoint(i, (x, y));
                 let u = &self.units[i];
                 let (dx, dy) = (wx * 256 + 128 - u.x, wy * 256 + 128 - u.y);
                 let dist = approx_distance(dx, dy);
-                if last && arrive && dist <= u.speed.max(accel).max(256) {
+                // Arrived; or blocked on the last leg for long (the goal is crowded, as
+                // when a group walks to one point): the order is done there too.
+                if last
+                    && arrive
+                    && (dist <= u.speed.max(accel).max(256) || u.stuck >= GIVE_UP_FRAMES)
+                {
                     arrived = true;
                 }
                 if last && arrive {
@@ -672,6 +784,13 @@ impl World {
                 u.speed = if flingy { (u.speed - accel).max(0) } else { 0 };
             }
             (_, Some((dir, dist, braking))) => {
+                // A detour around a unit veers off the direction of travel for a while.
+                let dir = if u.detour.1 > 0 {
+                    u.detour.1 -= 1;
+                    (dir + DETOUR_ANGLE * u.detour.0 as i32).rem_euclid(256)
+                } else {
+                    dir
+                };
                 u.heading = turn_towards(u.heading, dir, rate);
                 if flingy {
                     // Accelerate to top speed; brake when the goal is within the distance
@@ -719,57 +838,20 @@ impl World {
 
     /// The next waypoint toward pixel goal `g` (planning or replanning the path when the
     /// straight line is blocked) and whether it is the goal itself.
-    fn waypoint(&mut self, i: usize, terrain: &Terrain, g: (i32, i32)) -> (i32, i32, bool) {
-        let u = &self.units[i];
-        let from = u.px();
-        if u.d.flyer || terrain.segment_clear(from.0, from.1, g.0, g.1, u.need) {
-            let u = &mut self.units[i];
-            u.path.clear();
-            u.path_goal = None;
-            return (g.0, g.1, true);
-        }
-        let replan = match u.path_goal {
-            None => true,
-            Some(pg) => {
-                approx_distance(pg.0 - g.0, pg.1 - g.1) > REPLAN_DISTANCE
-                    || u.stuck >= STUCK_FRAMES
-                    || u.path_i >= u.path.len()
-            }
-        };
-        if replan {
-            let need = u.need;
-            let mut path = std::mem::take(&mut self.units[i].path);
-            plan(terrain, &mut self.scratch, from, g, need, &mut path);
-            let u = &mut self.units[i];
-            u.path = path;
-            u.path_i = 0;
-            u.path_goal = Some(g);
-            u.stuck = 0;
-        }
-        let u = &mut self.units[i];
-        // Advance past waypoints reached (within 6 px) or already in sight of the next.
-        while u.path_i + 1 < u.path.len() {
-            let (wx, wy) = u.path[u.path_i];
-            let near = approx_distance(wx - from.0, wy - from.1) <= 6;
-            let (nx, ny) = u.path[u.path_i + 1];
-            if near || terrain.segment_clear(from.0, from.1, nx, ny, u.need) {
-                u.path_i += 1;
-            } else {
-                break;
-            }
-        }
-        match u.path.get(u.path_i) {
-            Some(&(wx, wy)) if u.path_i + 1 < u.path.len() => (wx, wy, false),
-            // The last waypoint may be the reachable point nearest an unreachable goal.
-            Some(&(wx, wy)) => (wx, wy, true),
-            None => (g.0, g.1, true),
-        }
+    fn waypoint(&mut self, i: usize, g: (i32, i32)) -> (i32, i32, bool) {
+        let World {
+            terrain,
+            scratch,
+            units,
+            frame,
+            ..
+        } = self;
+        waypoint(terrain, scratch, *frame, &mut units[i], g)
     }
 
-    /// Whether the box of slot `i` moved by (dx, dy) (1/256 px) is free of terrain and
-    /// other ground units. Units already overlapping (spawned on top of each other) may
-    /// separate.
-    fn blocked(&self, i: usize, dx: i32, dy: i32) -> bool {
+    /// Whether the box of slot `i` moved by (dx, dy) (1/256 px) leaves the map, enters
+    /// blocked terrain or overlaps one of the boxes in `near`.
+    fn blocked(&self, i: usize, dx: i32, dy: i32, near: &[Rect]) -> bool {
         let u = &self.units[i];
         let (nx, ny) = ((u.x + dx) >> 8, (u.y + dy) >> 8);
         let nb = Rect::unit_box(u.ty, nx, ny);
@@ -791,30 +873,59 @@ impl World {
         {
             return true;
         }
+        near.iter().any(|r| r.intersects(&nb))
+    }
+
+    /// The boxes of the living ground units that slot `i` could touch this frame, into
+    /// `out`; units it already overlaps (spawned on top of each other) are left out so
+    /// that they may separate.
+    fn gather_near(&self, i: usize, out: &mut Vec<Rect>) {
+        out.clear();
+        let u = &self.units[i];
+        if u.d.flyer {
+            return;
+        }
         let cb = u.bbox();
-        let m = 24 + CELL / 4;
-        let mut hit = false;
+        let step = (u.speed >> 8) + 2;
+        let reach = Rect::new(
+            cb.left - step,
+            cb.top - step,
+            cb.right + step,
+            cb.bottom + step,
+        );
+        // Other units' centres lie within 22 px of their box edges and moved at most
+        // ~10 px since the grid was built.
+        let m = step + 24 + CELL / 4;
         self.grid
-            .for_each_in(nb.left - m, nb.top - m, nb.right + m, nb.bottom + m, |s| {
+            .for_each_in(cb.left - m, cb.top - m, cb.right + m, cb.bottom + m, |s| {
                 let s = s as usize;
-                if hit || s == i {
+                if s == i {
                     return;
                 }
-                let o = &self.units[s];
-                if !o.alive || o.d.flyer {
+                let o = &self.slim[s];
+                if !o.alive || o.flyer {
                     return;
                 }
-                let ob = o.bbox();
-                if ob.intersects(&nb) && !ob.intersects(&cb) {
-                    hit = true;
+                let ob = o.bbox;
+                if ob.intersects(&reach) && !ob.intersects(&cb) {
+                    out.push(ob);
                 }
             });
-        hit
     }
 
     /// Moves slot `i` by (dx, dy) (1/256 px) if free, else slides along an axis or turns
-    /// 45° either way around the obstacle. Returns whether it moved.
+    /// 45° either way around the obstacle (90° once blocked for a while). Simplification:
+    /// BW also pushes idle units out of the way; here units only step around each other.
+    /// Returns whether it moved.
     fn try_move(&mut self, i: usize, dx: i32, dy: i32) -> bool {
+        let mut near = std::mem::take(&mut self.near);
+        self.gather_near(i, &mut near);
+        let moved = self.try_move_among(i, dx, dy, &near);
+        self.near = near;
+        moved
+    }
+
+    fn try_move_among(&mut self, i: usize, dx: i32, dy: i32, near: &[Rect]) -> bool {
         let h = self.units[i].heading;
         let s = self.units[i].speed;
         let rot = |d: i32| {
@@ -828,17 +939,40 @@ impl World {
         } else {
             [(0, dy), (dx, 0)]
         };
-        let candidates = [(dx, dy), axis[0], axis[1], rot(32), rot(-32)];
-        for (cx, cy) in candidates {
+        // Blocked for a few frames (two units that want to pass each other): also try
+        // sidestepping at right angles, keeping right first as two units meeting head-on
+        // then step to opposite sides; a sidestep starts a short detour (see move_unit).
+        let stuck = self.units[i].stuck;
+        let n = if stuck >= 2 { 7 } else { 5 };
+        let candidates = [
+            (dx, dy),
+            axis[0],
+            axis[1],
+            rot(32),
+            rot(-32),
+            rot(64),
+            rot(-64),
+        ];
+        for (k, &(cx, cy)) in candidates[..n].iter().enumerate() {
             if (cx, cy) == (0, 0) || (cx.abs() + cy.abs()) * 4 < dx.abs() + dy.abs() {
                 continue;
             }
-            if !self.blocked(i, cx, cy) {
+            if !self.blocked(i, cx, cy, near) {
                 let u = &mut self.units[i];
+                if k >= 5 {
+                    u.detour = (if k == 5 { 1 } else { -1 }, DETOUR_FRAMES);
+                }
                 u.x += cx;
                 u.y += cy;
                 u.vx = cx;
                 u.vy = cy;
+                let (ux, uy) = u.px();
+                self.slim[i] = Slim {
+                    bbox: u.bbox(),
+                    x: ux,
+                    y: uy,
+                    ..self.slim[i]
+                };
                 return true;
             }
         }
@@ -874,12 +1008,9 @@ impl World {
     /// Whether any living unit of `p` sees slot `s` (sight range between centres).
     fn seen_by(&self, p: PlayerId, s: &Unit) -> bool {
         let (sx, sy) = s.px();
-        self.units.iter().any(|u| {
-            u.alive && u.player == p && {
-                let (x, y) = u.px();
-                approx_distance(x - sx, y - sy) <= u.d.sight
-            }
-        })
+        self.slim
+            .iter()
+            .any(|u| u.alive && u.player == p && approx_distance(u.x - sx, u.y - sy) <= u.sight)
     }
 
     /// What player `p` sees now, into `out` (its buffers are reused: no allocation once
@@ -911,5 +1042,60 @@ impl World {
         let mut o = Observation::default();
         self.observe_into(p, &mut o);
         o
+    }
+}
+
+/// The next waypoint of unit `u` toward pixel goal `g` (planning or replanning its path
+/// when the straight line is blocked) and whether it is the goal itself.
+fn waypoint(
+    terrain: &Terrain,
+    scratch: &mut PathScratch,
+    frame: u32,
+    u: &mut Unit,
+    g: (i32, i32),
+) -> (i32, i32, bool) {
+    let from = u.px();
+    if u.d.flyer || terrain.segment_clear(from.0, from.1, g.0, g.1, u.need) {
+        u.path.clear();
+        u.path_goal = None;
+        return (g.0, g.1, true);
+    }
+    let replan = match u.path_goal {
+        None => true,
+        // At most one replan per REPLAN_PERIOD frames (chasing a moving target
+        // behind a wall would otherwise search every frame).
+        Some(pg) => {
+            u.path_i >= u.path.len()
+                || (frame.wrapping_sub(u.planned_at) >= REPLAN_PERIOD
+                    && (approx_distance(pg.0 - g.0, pg.1 - g.1) > REPLAN_DISTANCE
+                        || u.stuck >= STUCK_FRAMES))
+        }
+    };
+    if replan {
+        let need = u.need;
+        let mut path = std::mem::take(&mut u.path);
+        plan(terrain, scratch, from, g, need, &mut path);
+        u.path = path;
+        u.path_i = 0;
+        u.path_goal = Some(g);
+        u.planned_at = frame;
+        u.stuck = 0;
+    }
+    // Advance past waypoints reached (within 6 px) or already in sight of the next.
+    while u.path_i + 1 < u.path.len() {
+        let (wx, wy) = u.path[u.path_i];
+        let near = approx_distance(wx - from.0, wy - from.1) <= 6;
+        let (nx, ny) = u.path[u.path_i + 1];
+        if near || terrain.segment_clear(from.0, from.1, nx, ny, u.need) {
+            u.path_i += 1;
+        } else {
+            break;
+        }
+    }
+    match u.path.get(u.path_i) {
+        Some(&(wx, wy)) if u.path_i + 1 < u.path.len() => (wx, wy, false),
+        // The last waypoint may be the reachable point nearest an unreachable goal.
+        Some(&(wx, wy)) => (wx, wy, true),
+        None => (g.0, g.1, true),
     }
 }

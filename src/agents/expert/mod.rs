@@ -2,14 +2,19 @@
 //!
 //! Every frame, for each of our units: sample a cloud of candidate points around it (a
 //! deterministic double ring, rotated by a seeded random offset, plus seeded random
-//! points), score each point's danger from the reach of the visible enemies (weapon
-//! range plus the distance they close meanwhile, between unit boxes), its crowding by
-//! friends, its distance to walls and, on maps with a goal, the walking distance left;
-//! if the unit stands where it is safe enough to fire and its weapon is ready, attack
-//! (in range: lowest health first, then nearest); otherwise move to the best point.
-//! Per type: the Vulture fires on the move and keeps a smooth path; the Dragoon must
-//! stop to fire, so a shot once started is never cancelled, and a hurt Dragoon is pulled
-//! back while a healthier friend takes the fire.
+//! points); score each point's danger from the reach of the visible enemies (weapon
+//! range plus the distance they close meanwhile, between unit boxes, weighted by whom
+//! each enemy is after), its crowding by friends, its distance from the rest of the
+//! group, its distance to walls and, on walled maps, the walking distance left to the
+//! goal (a flow field computed once per episode). If the unit's weapon is ready and no
+//! enemy it outruns could hit it while it stands to fire, it attacks (in range: lowest
+//! health after the shots already on their way, then nearest); otherwise it moves to
+//! the best point, drawn back toward firing distance as its cooldown runs out.
+//! Per type: the Vulture fires on the move, runs a circle around the open centre of an
+//! arena and keeps a smooth path (it slides: halt distance 57 px); the Dragoon must stop
+//! to fire, so a shot once ordered is never cancelled, a hurt Dragoon is pulled back
+//! while a healthier friend takes the fire, and melee enemies faster than it (Zerglings)
+//! are fought standing rather than run from.
 
 mod profile;
 mod targeting;
@@ -21,7 +26,7 @@ pub(crate) mod test_util;
 
 pub use profile::Profile;
 pub use terrain::Terrain;
-pub use threat::Threat;
+pub use threat::{Aim, Threat};
 
 use super::{Agent, EpisodeInfo};
 use crate::game::{Command, Observation, Order, Rect, UnitId, UnitState, UnitType, box_distance};
@@ -38,6 +43,14 @@ const SHOT_TIMEOUT: u32 = 24;
 /// this many frames passed.
 const MOVE_SLACK: i32 = 20;
 const MOVE_REFRESH: u32 = 6;
+/// Distance to walls a running unit keeps, pixels: room to circle.
+const RUNNER_CLEARANCE: f64 = 160.0;
+/// Distance the kiting circle keeps from the arena walls, pixels.
+const ORBIT_MARGIN: f64 = 120.0;
+/// Weight of following the kiting circle.
+const CIRCLE_WEIGHT: f64 = 0.5;
+/// Distance from the rest of the group beyond which a unit is drawn back to it, pixels.
+const COHESION_RADIUS: f64 = 160.0;
 /// Softness of the danger edge, pixels.
 const DANGER_SOFT: f64 = 16.0;
 
@@ -53,22 +66,39 @@ struct Memory {
     heading: (f64, f64),
 }
 
+/// What draws a repositioning unit besides safety.
+#[derive(Clone, Copy, Debug, Default)]
+struct Pull {
+    /// The box of the enemy to come back to and our weapon range, pixels.
+    target: Option<(Rect, i32)>,
+    /// 0..1: how strongly to come back to firing distance (the weapon is nearly ready).
+    engage: f64,
+    /// The unit is running (hurt, a healthier friend takes the fire), not coming back: it needs room to run in
+    /// circles, away from walls and corners, without sharp turns.
+    runner: bool,
+}
+
 /// The hit-and-run expert.
 pub struct Expert {
     rng: Pcg32,
     terrain: Terrain,
     /// The region we route toward, if the map has one.
     goal: Option<Rect>,
+    /// Whether the map has inner walls: only then does the goal pull during fights.
+    walled: bool,
     /// Clearance (walk tiles) the flow field was computed for; 0 = not yet.
     flow_need: i32,
     /// Centre of the open space (the walkable tile farthest from walls), pixels.
     centre: (i32, i32),
+    /// Radius of the circle a kiting unit runs around `centre`, pixels.
+    orbit_radius: f64,
     /// Where we started and where an enemy was last seen, pixels.
     start: Option<(i32, i32)>,
     last_seen: Option<(i32, i32)>,
     memory: Vec<Memory>,
     threats: Vec<Threat>,
     pending: Vec<(UnitId, i32)>,
+    in_range: Vec<(targeting::Priority, (UnitId, i32, i32))>,
 }
 
 impl Default for Expert {
@@ -83,13 +113,16 @@ impl Expert {
             rng: Pcg32::seed_from_u64(0),
             terrain: Terrain::default(),
             goal: None,
+            walled: false,
             flow_need: 0,
             centre: (0, 0),
+            orbit_radius: 0.0,
             start: None,
             last_seen: None,
             memory: Vec::new(),
             threats: Vec::new(),
             pending: Vec::new(),
+            in_range: Vec::new(),
         }
     }
 
@@ -123,7 +156,7 @@ impl Expert {
         }
         let d = u.unit_type.data();
         let Some(weapon) = d.weapon else {
-            self.reposition(u, obs, mi, None, 1.0, out);
+            self.reposition(u, obs, mi, Pull::default(), out);
             return;
         };
         let prof = Profile::of(u.unit_type);
@@ -143,12 +176,16 @@ impl Expert {
         }
 
         self.threats.clear();
-        self.threats.extend(
-            obs.enemies
-                .iter()
-                .filter(|e| e.visible)
-                .filter_map(|e| Threat::new(e, u.unit_type)),
-        );
+        for e in obs.enemies.iter().filter(|e| e.visible) {
+            let aim = match e.order_target {
+                Some(t) if t == u.id => Aim::Us,
+                Some(t) if obs.own_unit(t).is_some() => Aim::Other,
+                _ => Aim::Free,
+            };
+            if let Some(th) = Threat::new(e, u.unit_type, aim) {
+                self.threats.push(th);
+            }
+        }
 
         if obs.enemies.is_empty() {
             self.advance(u, obs, mi, out);
@@ -157,25 +194,36 @@ impl Expert {
 
         let ready = u.cooldown == 0;
         let hurt = u.health_fraction() < prof.pull_back_health && self.healthier_friend(u, obs);
-        // Who could hit us while we stand and fire: melee enemies we outrange must not
-        // get close at all; ranged ones we trade shots with unless we are hurt.
-        let (mut melee, mut ranged) = (0, 0);
-        for th in &self.threats {
-            let gap = th.gap(u.unit_type, u.x, u.y);
-            if th.reaches(gap, prof.exposure) {
-                if th.outranged_by(weapon.max_range) {
-                    melee += 1;
-                } else {
-                    ranged += 1;
-                }
-            }
-        }
-        let safe_to_fire = melee == 0 && !(hurt && ranged > 0);
+        let runner = hurt;
 
-        if ready && safe_to_fire {
+        if ready && !runner {
             targeting::pending_damage(obs, &mut self.pending);
-            if let Some(t) = targeting::best_in_range(u, &obs.enemies, &self.pending) {
-                let t = t.id;
+            self.in_range.clear();
+            targeting::in_range_by_priority(u, &obs.enemies, &self.pending, &mut self.in_range);
+            if prof.fires_on_move {
+                // Shots that need a long turn cost speed and let chasers close in: among
+                // targets as good, the one needing the least turn.
+                let (ux, uy, ua) = (u.x, u.y, u.angle);
+                self.in_range.sort_by_key(|&(key, e)| {
+                    let turn = turn_frames(u.unit_type, ux, uy, ua, e.1, e.2);
+                    (key.0, key.1 / 20, turn.ceil() as i32, key.2)
+                });
+            }
+            let pick = self.in_range.iter().find(|&&(_, (_, tx, ty))| {
+                let turn = turn_frames(u.unit_type, u.x, u.y, u.angle, tx, ty);
+                // A unit that fires on the move keeps sliding while it turns, so only
+                // its short stop (animation and a frame either side) must be safe; one
+                // that stops to fire stands through the turn and the animation.
+                // (Measured on kiting.json: counting the Vulture's turns too makes it
+                // wait for gaps that never open, 0.2-2 kills instead of 9.)
+                let exposure = if prof.fires_on_move {
+                    d.attack_frames_first as f64 + 2.0
+                } else {
+                    d.attack_frames_first as f64 + turn
+                };
+                self.safe_to_fire(u, weapon.max_range, exposure)
+            });
+            if let Some(&(_, (t, _, _))) = pick {
                 self.memory[mi].shot = Some((obs.frame, t));
                 if !(u.order == Order::AttackUnit && u.order_target == Some(t)) {
                     out.push(Command::Attack {
@@ -186,31 +234,88 @@ impl Expert {
                 return;
             }
             // Nothing in range: units that must stop to fire walk up with an attack order
-            // (they fire as soon as they are in range); units that fire on the move steer
-            // toward firing distance instead.
-            if !prof.fires_on_move && !hurt {
-                if let Some(t) = targeting::nearest(u, &obs.enemies) {
-                    let t = t.id;
-                    if !(u.order == Order::AttackUnit && u.order_target == Some(t)) {
-                        out.push(Command::Attack {
-                            unit: u.id,
-                            target: t,
-                        });
-                    }
-                    return;
+            // (they fire as soon as they are in range) unless melee enemies are close;
+            // units that fire on the move steer toward firing distance instead.
+            if !prof.fires_on_move
+                && self.in_range.is_empty()
+                && self.safe_to_fire(u, weapon.max_range, prof.exposure + 8.0)
+                && let Some(t) = targeting::nearest(u, &obs.enemies)
+            {
+                let t = t.id;
+                if !(u.order == Order::AttackUnit && u.order_target == Some(t)) {
+                    out.push(Command::Attack {
+                        unit: u.id,
+                        target: t,
+                    });
                 }
+                return;
             }
         }
         // Hit-and-run: move to the best point. Near the end of the cooldown the unit is
         // drawn back toward firing distance of the nearest enemy.
         let cd = weapon.cooldown.max(1) as f64;
-        let engage = if hurt {
+        let engage = if runner {
             0.0
         } else {
             (1.0 - u.cooldown as f64 / cd).clamp(0.0, 1.0)
         };
         let target = targeting::nearest(u, &obs.enemies).map(|e| (e.bbox(), weapon.max_range));
-        self.reposition(u, obs, mi, target, engage, out);
+        let pull = Pull {
+            target,
+            engage,
+            runner,
+        };
+        self.reposition(u, obs, mi, pull, out);
+    }
+
+    /// Whether our unit `u` can stand `exposure` frames to fire: no enemy we outrange
+    /// gets to hit it meanwhile (counting how fast it closes while we turn). Ranged
+    /// enemies we trade shots with (a hurt unit is pulled back before this is asked).
+    fn safe_to_fire(&self, u: &UnitState, our_range: i32, exposure: f64) -> bool {
+        let our_speed = u.unit_type.data().top_speed();
+        for th in &self.threats {
+            if th.aim == Aim::Other || th.outruns(our_speed) {
+                continue;
+            }
+            let gap = th.gap(u.unit_type, u.x, u.y);
+            if th.outranged_by(our_range) {
+                // Our own speed away from it keeps part of the gap while we turn.
+                let (ax, ay) = ((u.x - th.x) as f64, (u.y - th.y) as f64);
+                let len = (ax * ax + ay * ay).sqrt().max(1.0);
+                let away = (u.vx * ax + u.vy * ay) / len;
+                let closing = (th.speed - 0.5 * away).max(0.5 * th.speed);
+                if gap as f64 <= th.range as f64 + closing * exposure {
+                    return false;
+                }
+            }
+        }
+        true
+    }
+
+    /// The direction (unit vector) that keeps a kiting unit on a circle around the open
+    /// centre of an arena, in the sense it already turns: chasers that cut inside the
+    /// circle never catch a faster unit, and it stays out of corners.
+    fn orbit_direction(&self, x: i32, y: i32, heading: (f64, f64)) -> Option<(f64, f64)> {
+        let (cx, cy) = self.centre;
+        let radius = self.orbit_radius;
+        if radius < 64.0 {
+            return None;
+        }
+        let (rx, ry) = ((x - cx) as f64, (y - cy) as f64);
+        let r = (rx * rx + ry * ry).sqrt();
+        if r < 1.0 {
+            return None;
+        }
+        let (ex, ey) = (rx / r, ry / r);
+        let (mut tx, mut ty) = (-ey, ex);
+        if tx * heading.0 + ty * heading.1 < 0.0 {
+            (tx, ty) = (-tx, -ty);
+        }
+        // Steer back toward the circle: outward when inside it, inward when outside.
+        let k = (1.5 * (radius - r) / radius).clamp(-1.5, 1.5);
+        let (dx, dy) = (tx + k * ex, ty + k * ey);
+        let len = (dx * dx + dy * dy).sqrt();
+        Some((dx / len, dy / len))
     }
 
     /// Whether a friend with more health left is near enough to take the enemy's fire.
@@ -265,20 +370,51 @@ impl Expert {
         u: &UnitState,
         obs: &Observation,
         mi: usize,
-        target: Option<(Rect, i32)>,
-        engage: f64,
+        pull: Pull,
         out: &mut Vec<Command>,
     ) {
+        let Pull {
+            target,
+            engage,
+            runner,
+        } = pull;
         let prof = Profile::of(u.unit_type);
+        let (want_clearance, wall_weight, smooth) = if runner {
+            (RUNNER_CLEARANCE, 1.5, prof.smooth.max(0.3))
+        } else {
+            (prof.want_clearance, 0.6, prof.smooth)
+        };
         let t = u.unit_type;
+        let our_speed = t.data().top_speed();
+        let our_range = t.data().weapon.map_or(0, |w| w.max_range);
         let need = Terrain::needed_clearance(extent(t));
-        let flow_here = if self.goal.is_some() {
+        let flow_here = if self.goal.is_some() && self.walled {
             self.ensure_flow(need);
             self.terrain.flow_px(u.x, u.y)
         } else {
             None
         };
         let heading = self.memory[mi].heading;
+        // The centre of the other armed units of the group, if there are any: a unit
+        // that kites far from the others lets the enemy fight us one at a time.
+        let group_centre = {
+            let (mut sx, mut sy, mut n) = (0i64, 0i64, 0i64);
+            for f in obs
+                .own
+                .iter()
+                .filter(|f| f.id != u.id && f.unit_type.data().weapon.is_some())
+            {
+                sx += f.x as i64;
+                sy += f.y as i64;
+                n += 1;
+            }
+            (n > 0).then(|| ((sx / n) as i32, (sy / n) as i32))
+        };
+        let orbit = if prof.fires_on_move && !self.walled && !self.threats.is_empty() {
+            self.orbit_direction(u.x, u.y, heading)
+        } else {
+            None
+        };
         let moving = (u.vx * u.vx + u.vy * u.vy).sqrt() / t.data().top_speed().max(0.1);
         let offset = self.rng.random_range(0..1024) as f64 / 1024.0;
         let mut best: Option<(f64, i32, i32)> = None;
@@ -307,7 +443,14 @@ impl Expert {
             }
             let mut cost = 0.0;
             for th in &self.threats {
-                cost += 2.0 * threat::danger(th, th.gap(t, x, y), prof.horizon, DANGER_SOFT);
+                // Running from melee enemies faster than us is futile: they are fought
+                // where we stand (Fall of the Empire: 15.7 kills with their danger at
+                // 0.2, 16.7 without it, 20 episodes).
+                if th.outruns(our_speed) && th.outranged_by(our_range) {
+                    continue;
+                }
+                let gap = th.gap(t, x, y);
+                cost += 2.0 * th.aim.weight() * threat::danger(th, gap, prof.horizon, DANGER_SOFT);
             }
             for f in &obs.own {
                 if f.id == u.id {
@@ -316,8 +459,12 @@ impl Expert {
                 let dd = (((f.x - x).pow(2) + (f.y - y).pow(2)) as f64).sqrt();
                 cost += 0.5 * (prof.spread - dd).max(0.0) / prof.spread;
             }
+            if let Some((gx, gy)) = group_centre {
+                let dd = (((gx - x).pow(2) + (gy - y).pow(2)) as f64).sqrt();
+                cost += 0.5 * ((dd - COHESION_RADIUS).max(0.0) / COHESION_RADIUS).min(2.0);
+            }
             let wall = self.terrain.wall_distance_px(x, y) as f64;
-            cost += 0.6 * ((prof.want_clearance - wall).max(0.0) / prof.want_clearance).powi(2);
+            cost += wall_weight * ((want_clearance - wall).max(0.0) / want_clearance).powi(2);
             if let (Some(here), Some(there)) = (flow_here, self.terrain.flow_px(x, y)) {
                 cost += 0.3 * (there - here) / radius;
             }
@@ -325,9 +472,12 @@ impl Expert {
                 let gap = box_distance(&Rect::unit_box(t, x, y), &tb) as f64;
                 cost += 0.8 * engage * ((gap - (range as f64 - 12.0)).abs() / 64.0).min(2.0);
             }
-            if prof.smooth > 0.0 {
+            if let Some((ox, oy)) = orbit {
+                cost += CIRCLE_WEIGHT * (1.0 - (dx * ox + dy * oy)) * 0.5;
+            }
+            if smooth > 0.0 {
                 let cos = dx * heading.0 + dy * heading.1;
-                cost += prof.smooth * moving.min(1.0) * (1.0 - cos) * 0.5;
+                cost += smooth * moving.min(1.0) * (1.0 - cos) * 0.5;
             }
             if best.is_none_or(|b| cost < b.0) {
                 best = Some((cost, x, y));
@@ -390,21 +540,45 @@ impl Expert {
     }
 }
 
+/// Frames a unit of type `t` at (x, y) facing `angle` (radians) needs to turn until its
+/// weapon bears on (tx, ty): BW fires within 22.5° of facing, and ground units turn at
+/// half their turn rate (1/256 circle per frame).
+fn turn_frames(t: UnitType, x: i32, y: i32, angle: f64, tx: i32, ty: i32) -> f64 {
+    let rate = t.data().turn_rate as f64 / 2.0 * std::f64::consts::TAU / 256.0;
+    if rate <= 0.0 || (tx == x && ty == y) {
+        return 0.0;
+    }
+    let want = ((ty - y) as f64).atan2((tx - x) as f64);
+    let mut delta = (want - angle).rem_euclid(std::f64::consts::TAU);
+    if delta > std::f64::consts::PI {
+        delta = std::f64::consts::TAU - delta;
+    }
+    ((delta - std::f64::consts::PI / 8.0).max(0.0) / rate).ceil()
+}
+
 /// The largest extent of a unit's box from its centre, pixels.
 fn extent(t: UnitType) -> i32 {
     let d = t.data();
     d.dim_left.max(d.dim_right).max(d.dim_up).max(d.dim_down)
 }
 
-/// The goal region of a map: the one whose name says so (`goal`, `exit`, `end`).
-fn goal_region(map: &crate::game::MapInfo) -> Option<Rect> {
-    map.regions
-        .iter()
-        .find(|r| {
-            let n = r.name.to_ascii_lowercase();
-            n == "goal" || n.starts_with("goal") || n == "exit" || n == "end"
-        })
+/// The goal region of player `p` on a map: `p{p}_goal`, or one named `goal`.
+fn goal_region(map: &crate::game::MapInfo, p: u8) -> Option<Rect> {
+    map.region(&format!("p{p}_goal"))
+        .or_else(|| map.region("goal"))
         .map(|r| r.rect)
+}
+
+/// The kiting circle's radius: the room around the open centre less a margin to the
+/// walls (Vulture halt distance and box), pixels.
+fn orbit_radius(terrain: &Terrain, (cx, cy): (i32, i32)) -> f64 {
+    (terrain.wall_distance_px(cx, cy) as f64 - ORBIT_MARGIN).max(0.0)
+}
+
+/// Whether the map has walls inside it (not only its edges): then routing matters.
+fn has_walls(map: &crate::game::MapInfo) -> bool {
+    (0..map.walk.height as i32)
+        .any(|ty| (0..map.walk.width as i32).any(|tx| !map.walk.walkable(tx, ty)))
 }
 
 impl Agent for Expert {
@@ -415,9 +589,11 @@ impl Agent for Expert {
     fn start_episode(&mut self, info: &EpisodeInfo<'_>) {
         self.rng = Pcg32::seed_from_u64(info.seed ^ (0x4558_5045 + info.player as u64));
         self.terrain = Terrain::new(info.map);
-        self.goal = goal_region(info.map);
+        self.goal = goal_region(info.map, info.player);
+        self.walled = has_walls(info.map);
         self.flow_need = 0;
         self.centre = self.terrain.most_open_point();
+        self.orbit_radius = orbit_radius(&self.terrain, self.centre);
         self.start = None;
         self.last_seen = None;
         self.memory.clear();
@@ -427,8 +603,10 @@ impl Agent for Expert {
         if self.terrain.w == 0 {
             // Not started (a caller that skipped start_episode): learn the map now.
             self.terrain = Terrain::new(&obs.map);
-            self.goal = goal_region(&obs.map);
+            self.goal = goal_region(&obs.map, obs.player);
+            self.walled = has_walls(&obs.map);
             self.centre = self.terrain.most_open_point();
+            self.orbit_radius = orbit_radius(&self.terrain, self.centre);
         }
         if self.start.is_none() && !obs.own.is_empty() {
             let n = obs.own.len() as i32;
