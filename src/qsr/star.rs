@@ -32,7 +32,7 @@ pub enum StarConfig {
     /// m equal sectors, 2 ≤ m ≤ 64, sector 0 starting at east.
     Sectors(u8),
     /// Explicit boundaries in degrees, strictly ascending within [0, 360); sector k
-    /// starts at angles[k]. At least 2, at most 64.
+    /// starts at `angles[k]`. At least 2, at most 64.
     Angles(Vec<f64>),
 }
 
@@ -143,8 +143,10 @@ impl StarConfig {
         match self {
             StarConfig::Sectors(m) => {
                 let m = *m as usize;
-                ((deg * m as f64 / 360.0).floor() as usize).min(m - 1) as u8
+                ((deg * m as f64 / 360.0).floor() as usize).min(m.saturating_sub(1)) as u8
             }
+            // Never panics on an unvalidated (empty) configuration.
+            StarConfig::Angles(a) if a.is_empty() => 0,
             StarConfig::Angles(a) => {
                 // The last boundary at or before deg; before the first, the last sector
                 // (it wraps round through 360°).
@@ -240,6 +242,30 @@ mod tests {
         assert_eq!(three.relation(0, -1), 2); // 270°
         assert_eq!(s.relation_f64(2.5, 2.5), 1);
         assert_eq!(s.relation_f64(0.0, -0.5), 6);
+    }
+
+    #[test]
+    fn axes_and_diagonals_match_the_integer_formula_for_every_m() {
+        // On a multiple of 45° the sector is ⌊deg · m / 360⌋ exactly, for every m.
+        for m in 2..=64u8 {
+            let s = StarConfig::Sectors(m);
+            for d in [1, 2, 7, 1000, 65_535, i32::MAX / 2] {
+                for (dx, dy, deg) in [
+                    (d, 0, 0),
+                    (d, d, 45),
+                    (0, d, 90),
+                    (-d, d, 135),
+                    (-d, 0, 180),
+                    (-d, -d, 225),
+                    (0, -d, 270),
+                    (d, -d, 315),
+                ] {
+                    let want = (deg * m as u32 / 360) as u8;
+                    assert_eq!(s.relation(dx, dy), want, "m {m} ({dx}, {dy})");
+                    assert_eq!(s.relation_f64(dx as f64, dy as f64), want, "m {m} f64");
+                }
+            }
+        }
     }
 
     #[test]
