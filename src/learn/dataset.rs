@@ -12,7 +12,7 @@ pub const MISSING_U16: u16 = u16::MAX;
 pub const MISSING_CLASS: u16 = u16::MAX;
 
 /// What kind of values an attribute holds.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum AttributeKind {
     /// Categorical, with its declared values in declaration order (code `i` is `values[i]`).
     Nominal(Vec<String>),
@@ -21,7 +21,7 @@ pub enum AttributeKind {
 }
 
 /// One input attribute (a feature): its name and kind.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Attribute {
     pub name: String,
     pub kind: AttributeKind,
@@ -42,7 +42,7 @@ impl Attribute {
 }
 
 /// The values of one attribute over all rows.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub enum Column {
     /// Categorical codes for attributes with at most 255 values; [`MISSING_U8`] is missing.
     U8(Vec<u8>),
@@ -50,6 +50,23 @@ pub enum Column {
     U16(Vec<u16>),
     /// Real values; `NaN` is missing.
     Numeric(Vec<f64>),
+}
+
+/// Equal when the same kind and the same values, a missing value (NaN) equal to a missing one.
+impl PartialEq for Column {
+    fn eq(&self, other: &Self) -> bool {
+        match (self, other) {
+            (Column::U8(a), Column::U8(b)) => a == b,
+            (Column::U16(a), Column::U16(b)) => a == b,
+            (Column::Numeric(a), Column::Numeric(b)) => {
+                a.len() == b.len()
+                    && a.iter()
+                        .zip(b)
+                        .all(|(x, y)| x == y || (x.is_nan() && y.is_nan()))
+            }
+            _ => false,
+        }
+    }
 }
 
 impl Column {
@@ -349,6 +366,33 @@ impl Dataset {
         self.class_values.iter().position(|v| v == name)
     }
 
+    /// A new data set holding only `rows` (in that order), with their weights and groups.
+    pub fn subset(&self, rows: &[u32]) -> Dataset {
+        let pick = |r: &u32| *r as usize;
+        let columns = self
+            .columns
+            .iter()
+            .map(|c| match c {
+                Column::U8(v) => Column::U8(rows.iter().map(|r| v[pick(r)]).collect()),
+                Column::U16(v) => Column::U16(rows.iter().map(|r| v[pick(r)]).collect()),
+                Column::Numeric(v) => Column::Numeric(rows.iter().map(|r| v[pick(r)]).collect()),
+            })
+            .collect();
+        Dataset {
+            relation: self.relation.clone(),
+            attributes: self.attributes.clone(),
+            columns,
+            class_name: self.class_name.clone(),
+            class_values: self.class_values.clone(),
+            labels: rows.iter().map(|r| self.labels[pick(r)]).collect(),
+            weights: rows.iter().map(|r| self.weights[pick(r)]).collect(),
+            groups: self
+                .groups
+                .as_ref()
+                .map(|g| rows.iter().map(|r| g[pick(r)]).collect()),
+        }
+    }
+
     /// All row indices `0..n` (a view over the whole set).
     pub fn all_rows(&self) -> Vec<u32> {
         (0..self.num_rows() as u32).collect()
@@ -410,6 +454,11 @@ mod tests {
         assert_eq!(d.value(0, 1), Value::Missing);
         assert_eq!(d.value(1, 1), Value::Missing);
         assert_eq!(d.class_counts(&d.all_rows()), vec![1.0, 0.5]);
+        let s = d.subset(&[1, 0, 1]);
+        assert_eq!(s.num_rows(), 3);
+        assert_eq!(s.value(1, 1), Value::Numeric(2.5));
+        assert_eq!(s.weights(), &[0.5, 1.0, 0.5]);
+        assert_eq!(s.labels(), &[1, 0, 1]);
     }
 
     #[test]

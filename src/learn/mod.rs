@@ -8,9 +8,13 @@
 
 pub mod arff;
 pub mod c45;
+pub mod cv;
 pub mod dataset;
+pub mod knn;
 pub mod lbo;
 pub mod metrics;
+pub mod naive_bayes;
+pub mod synthetic;
 
 pub use dataset::{Attribute, AttributeKind, Column, Dataset, DatasetError, Value};
 
@@ -73,5 +77,32 @@ pub trait Classifier: Send + Sync {
             confidence,
             distribution,
         }
+    }
+}
+
+/// A learner with default options by its short name: `c45`, `nb` or `knn` (for `--learner`).
+pub fn classifier_by_name(name: &str) -> Result<Box<dyn Classifier>, LearnError> {
+    match name {
+        "c45" | "j48" => Ok(Box::new(c45::C45::default())),
+        "nb" => Ok(Box::new(naive_bayes::NaiveBayes::new())),
+        "knn" => Ok(Box::new(knn::Knn::new(knn::KnnOptions::default()))),
+        other => Err(LearnError::BadOption(format!(
+            "unknown learner `{other}` (c45, nb, knn)"
+        ))),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn learners_by_name() {
+        for n in ["c45", "nb", "knn"] {
+            assert_eq!(classifier_by_name(n).unwrap().name(), n);
+        }
+        assert!(
+            matches!(classifier_by_name("svm"), Err(LearnError::BadOption(m)) if m.contains("svm"))
+        );
     }
 }

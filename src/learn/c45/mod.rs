@@ -25,14 +25,14 @@ use distribution::{Distribution, gr};
 use split::{Selector, Test};
 
 /// A training row at a node with its (possibly fractional) weight.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Inst {
     pub row: u32,
     pub w: f64,
 }
 
 /// A tree node: the test (none for a leaf), the class counts per branch, the children.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Node {
     pub(crate) test: Option<Test>,
     /// Class counts per branch for an inner node (rows of missing value spread), one bag for a leaf.
@@ -41,12 +41,33 @@ pub struct Node {
     /// No training weight reached this leaf at growth: it predicts its parent's distribution.
     pub(crate) is_empty: bool,
     /// This node's training rows, kept only while pruning with subtree raising.
+    #[serde(skip)]
     pub(crate) train: Vec<Inst>,
 }
 
 impl Node {
     pub fn is_leaf(&self) -> bool {
         self.test.is_none()
+    }
+
+    /// The test of an inner node (`None` for a leaf).
+    pub fn test(&self) -> Option<&Test> {
+        self.test.as_ref()
+    }
+
+    /// The children, one per branch of the test, in branch order.
+    pub fn children(&self) -> &[Node] {
+        &self.children
+    }
+
+    /// Class counts per branch (inner node) or of the leaf (one bag), after pruning.
+    pub fn distribution(&self) -> &Distribution {
+        &self.dist
+    }
+
+    /// No training weight reached this leaf; it predicts its parent's distribution.
+    pub fn is_empty(&self) -> bool {
+        self.is_empty
     }
 
     /// Number of leaves of the subtree (J48 `measureNumLeaves`).
@@ -109,7 +130,7 @@ impl Node {
 }
 
 /// J48's options.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct C45Options {
     /// Confidence factor CF for pessimistic pruning (J48 `-C`, a Java `float`; default 0.25).
     pub confidence: f32,
@@ -160,8 +181,8 @@ impl C45Options {
     }
 }
 
-/// A fitted C4.5 tree.
-#[derive(Debug, Clone)]
+/// A fitted C4.5 tree (serialisable, for behaviour models).
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct C45Tree {
     root: Node,
     options: C45Options,
@@ -210,6 +231,21 @@ impl C45Tree {
 
     pub fn options(&self) -> &C45Options {
         &self.options
+    }
+
+    /// The root node, for walking the tree (e.g. to print rules).
+    pub fn root(&self) -> &Node {
+        &self.root
+    }
+
+    /// The attributes the tree was trained on.
+    pub fn attributes(&self) -> &[Attribute] {
+        &self.attributes
+    }
+
+    /// The class values, in class-index order.
+    pub fn class_values(&self) -> &[String] {
+        &self.class_values
     }
 
     /// Number of leaves (Weka's "Number of Leaves").
@@ -315,7 +351,8 @@ mod tests {
     use super::*;
     use crate::learn::dataset::{AttributeKind, Value};
 
-    fn xor_data() -> Dataset {
+    /// class = a OR b, with an irrelevant third attribute; 10 rows per (a, b) pair.
+    fn or_data() -> Dataset {
         let nom = |n: &str| Attribute {
             name: n.into(),
             kind: AttributeKind::Nominal(vec!["0".into(), "1".into()]),
@@ -331,7 +368,7 @@ mod tests {
             let (a, b, z) = (i % 2, (i / 2) % 2, (i / 4) % 2);
             d.push_row(
                 &[Value::Nominal(a), Value::Nominal(b), Value::Nominal(z)],
-                a ^ b,
+                a | b,
                 1.0,
             )
             .unwrap();
@@ -340,8 +377,8 @@ mod tests {
     }
 
     #[test]
-    fn learns_xor_exactly_and_prints_it() {
-        let d = xor_data();
+    fn learns_or_exactly_and_prints_it_like_j48() {
+        let d = or_data();
         let t = C45Tree::fit(
             &C45Options {
                 pruned: false,
@@ -354,22 +391,63 @@ mod tests {
         for r in 0..d.num_rows() {
             assert_eq!(t.classify(&d, r), d.labels()[r] as usize);
         }
-        assert_eq!(t.num_leaves(), 4);
-        assert_eq!(t.size(), 7);
-        let s = t.to_weka_string();
-        assert!(
-            s.starts_with("J48 unpruned tree\n------------------\n\na = 0\n|   b = 0: n (10.0)\n"),
-            "{s}"
-        );
-        assert!(
-            s.ends_with("Number of Leaves  : \t4\n\nSize of the tree : \t7\n"),
-            "{s}"
+        assert_eq!((t.num_leaves(), t.size()), (3, 5));
+        assert_eq!(
+            t.to_weka_string(),
+            "J48 unpruned tree\n------------------\n\na = 0\n|   b = 0: n (10.0)\n|   b = 1: y (10.0)\na = 1: y (20.0)\n\nNumber of Leaves  : \t3\n\nSize of the tree : \t5\n"
         );
     }
 
     #[test]
+    fn xor_has_no_gain_at_the_root_so_c45_stops() {
+        // Greedy gain ratio cannot see XOR: every single split has zero gain.
+        let mut d = or_data();
+        let rows: Vec<u32> = d.all_rows();
+        let labels: Vec<u16> = rows
+            .iter()
+            .map(|&r| {
+                (d.nominal(0, r as usize).unwrap() ^ d.nominal(1, r as usize).unwrap()) as u16
+            })
+            .collect();
+        let mut x = Dataset::new(
+            "xor",
+            d.attributes().to_vec(),
+            "class",
+            d.class_values().to_vec(),
+        )
+        .unwrap();
+        for (r, l) in rows.iter().zip(labels) {
+            let v: Vec<Value> = (0..3).map(|a| d.value(a, *r as usize)).collect();
+            x.push_row(&v, l, 1.0).unwrap();
+        }
+        d = x;
+        let t = C45Tree::fit(
+            &C45Options {
+                pruned: false,
+                ..Default::default()
+            },
+            &d,
+            &d.all_rows(),
+        )
+        .unwrap();
+        assert_eq!(t.size(), 1);
+    }
+
+    #[test]
+    fn a_tree_survives_a_json_round_trip() {
+        let d = or_data();
+        let t = C45Tree::fit(&C45Options::default(), &d, &d.all_rows()).unwrap();
+        let back: C45Tree = serde_json::from_str(&serde_json::to_string(&t).unwrap()).unwrap();
+        assert_eq!(back.to_weka_string(), t.to_weka_string());
+        for r in 0..d.num_rows() {
+            assert_eq!(back.distribution(&d, r), t.distribution(&d, r));
+        }
+        assert_eq!(back.root().children().len(), 2);
+    }
+
+    #[test]
     fn pure_data_gives_a_single_leaf() {
-        let d = xor_data();
+        let d = or_data();
         let rows: Vec<u32> = d
             .all_rows()
             .into_iter()
@@ -382,7 +460,7 @@ mod tests {
 
     #[test]
     fn bad_options_are_errors() {
-        let d = xor_data();
+        let d = or_data();
         let o = C45Options {
             confidence: 0.0,
             ..Default::default()
