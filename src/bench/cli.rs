@@ -8,8 +8,8 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
-/// Set by Ctrl-C (when a handler is installed): benchmarks stop between episodes and
-/// print what they have.
+/// Set by Ctrl-C (see [`install_ctrlc`]): benchmarks stop between episodes and print
+/// what they have.
 pub static STOP: AtomicBool = AtomicBool::new(false);
 
 /// Installs the Ctrl-C handler that sets [`STOP`] (once per process; a second install is

@@ -2,14 +2,19 @@
 //!
 //! Every frame, for each of our units: sample a cloud of candidate points around it (a
 //! deterministic double ring, rotated by a seeded random offset, plus seeded random
-//! points), score each point's danger from the reach of the visible enemies (weapon
-//! range plus the distance they close meanwhile, between unit boxes), its crowding by
-//! friends, its distance to walls and, on maps with a goal, the walking distance left;
-//! if the unit stands where it is safe enough to fire and its weapon is ready, attack
-//! (in range: lowest health first, then nearest); otherwise move to the best point.
-//! Per type: the Vulture fires on the move and keeps a smooth path; the Dragoon must
-//! stop to fire, so a shot once started is never cancelled, and a hurt Dragoon is pulled
-//! back while a healthier friend takes the fire.
+//! points); score each point's danger from the reach of the visible enemies (weapon
+//! range plus the distance they close meanwhile, between unit boxes, weighted by whom
+//! each enemy is after), its crowding by friends, its distance from the rest of the
+//! group, its distance to walls and, on walled maps, the walking distance left to the
+//! goal (a flow field computed once per episode). If the unit's weapon is ready and no
+//! enemy it outruns could hit it while it stands to fire, it attacks (in range: lowest
+//! health after the shots already on their way, then nearest); otherwise it moves to
+//! the best point, drawn back toward firing distance as its cooldown runs out.
+//! Per type: the Vulture fires on the move, runs a circle around the open centre of an
+//! arena and keeps a smooth path (it slides: halt distance 57 px); the Dragoon must stop
+//! to fire, so a shot once ordered is never cancelled, a hurt Dragoon is pulled back
+//! while a healthier friend takes the fire, and melee enemies faster than it (Zerglings)
+//! are fought standing rather than run from.
 
 mod profile;
 mod targeting;
@@ -44,6 +49,8 @@ const RUNNER_CLEARANCE: f64 = 160.0;
 const ORBIT_MARGIN: f64 = 120.0;
 /// Weight of following the kiting circle.
 const CIRCLE_WEIGHT: f64 = 0.5;
+/// Distance from the rest of the group beyond which a unit is drawn back to it, pixels.
+const COHESION_RADIUS: f64 = 160.0;
 /// Softness of the danger edge, pixels.
 const DANGER_SOFT: f64 = 16.0;
 
@@ -388,6 +395,21 @@ impl Expert {
             None
         };
         let heading = self.memory[mi].heading;
+        // The centre of the other armed units of the group, if there are any: a unit
+        // that kites far from the others lets the enemy fight us one at a time.
+        let group_centre = {
+            let (mut sx, mut sy, mut n) = (0i64, 0i64, 0i64);
+            for f in obs
+                .own
+                .iter()
+                .filter(|f| f.id != u.id && f.unit_type.data().weapon.is_some())
+            {
+                sx += f.x as i64;
+                sy += f.y as i64;
+                n += 1;
+            }
+            (n > 0).then(|| ((sx / n) as i32, (sy / n) as i32))
+        };
         let orbit = if prof.fires_on_move && !self.walled && !self.threats.is_empty() {
             self.orbit_direction(u.x, u.y, heading)
         } else {
@@ -421,17 +443,14 @@ impl Expert {
             }
             let mut cost = 0.0;
             for th in &self.threats {
+                // Running from melee enemies faster than us is futile: they are fought
+                // where we stand (Fall of the Empire: 15.7 kills with their danger at
+                // 0.2, 16.7 without it, 20 episodes).
+                if th.outruns(our_speed) && th.outranged_by(our_range) {
+                    continue;
+                }
                 let gap = th.gap(t, x, y);
-                // Running from melee enemies faster than us is futile.
-                let futile = if th.outruns(our_speed) && th.outranged_by(our_range) {
-                    0.2
-                } else {
-                    1.0
-                };
-                cost += 2.0
-                    * futile
-                    * th.aim.weight()
-                    * threat::danger(th, gap, prof.horizon, DANGER_SOFT);
+                cost += 2.0 * th.aim.weight() * threat::danger(th, gap, prof.horizon, DANGER_SOFT);
             }
             for f in &obs.own {
                 if f.id == u.id {
@@ -439,6 +458,10 @@ impl Expert {
                 }
                 let dd = (((f.x - x).pow(2) + (f.y - y).pow(2)) as f64).sqrt();
                 cost += 0.5 * (prof.spread - dd).max(0.0) / prof.spread;
+            }
+            if let Some((gx, gy)) = group_centre {
+                let dd = (((gx - x).pow(2) + (gy - y).pow(2)) as f64).sqrt();
+                cost += 0.5 * ((dd - COHESION_RADIUS).max(0.0) / COHESION_RADIUS).min(2.0);
             }
             let wall = self.terrain.wall_distance_px(x, y) as f64;
             cost += wall_weight * ((want_clearance - wall).max(0.0) / want_clearance).powi(2);
