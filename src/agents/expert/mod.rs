@@ -217,9 +217,9 @@ impl Expert {
                 // (Measured on kiting.json: counting the Vulture's turns too makes it
                 // wait for gaps that never open, 0.2-2 kills instead of 9.)
                 let exposure = if prof.fires_on_move {
-                    d.attack_frames_first as f64 + 2.0
+                    prof.exposure
                 } else {
-                    d.attack_frames_first as f64 + turn
+                    prof.exposure + turn
                 };
                 self.safe_to_fire(u, weapon.max_range, exposure)
             });
@@ -238,7 +238,7 @@ impl Expert {
             // units that fire on the move steer toward firing distance instead.
             if !prof.fires_on_move
                 && self.in_range.is_empty()
-                && self.safe_to_fire(u, weapon.max_range, prof.exposure + 8.0)
+                && self.safe_to_fire(u, weapon.max_range, prof.exposure + 12.0)
                 && let Some(t) = targeting::nearest(u, &obs.enemies)
             {
                 let t = t.id;

@@ -2,7 +2,7 @@
 //! type's data (does it fire on the move? how long does it stand exposed to fire?) with a
 //! few tuned weights.
 
-use crate::game::{UnitType, UnitTypeData};
+use crate::game::UnitType;
 
 /// Hit-and-run parameters of one of our unit types.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -10,8 +10,9 @@ pub struct Profile {
     /// Fires on the move (Vulture: attack animation 1 frame and it keeps its momentum):
     /// it never walks up to attack, it only shoots what is already in range.
     pub fires_on_move: bool,
-    /// Frames the unit is exposed while it fires: the attack animation plus an average
-    /// turn toward the target.
+    /// Frames the unit is exposed while it fires, before the turn toward its target:
+    /// the attack animation (a Vulture, which slides on while it turns, also a frame
+    /// either side); a unit that stops to fire adds its turn toward the actual target.
     pub exposure: f64,
     /// Frames of enemy approach counted when scoring a point to move to.
     pub horizon: f64,
@@ -39,11 +40,10 @@ impl Profile {
         let d = t.data();
         let speed = d.top_speed().max(1.0);
         let fires_on_move = d.attack_frames_first <= 1 && d.acceleration > 1;
-        let turn = average_turn_frames(d);
         if fires_on_move {
             Profile {
                 fires_on_move,
-                exposure: d.attack_frames_first as f64 + turn + 2.0,
+                exposure: d.attack_frames_first as f64 + 2.0,
                 horizon: 30.0,
                 rings: [speed * 10.0, speed * 20.0],
                 min_move: (d.halt_distance as f64 / 256.0) * 2.5,
@@ -55,7 +55,7 @@ impl Profile {
         } else {
             Profile {
                 fires_on_move,
-                exposure: d.attack_frames_first as f64 + turn,
+                exposure: d.attack_frames_first as f64,
                 horizon: 6.0,
                 rings: [speed * 8.0, speed * 16.0],
                 min_move: speed * 8.0,
@@ -66,16 +66,6 @@ impl Profile {
             }
         }
     }
-}
-
-/// Frames a unit needs on average to turn toward a target: a quarter turn at BW's
-/// turn rate, which the engine halves for ground movement (turn_rate is 1/256 of a
-/// circle per frame).
-fn average_turn_frames(d: &UnitTypeData) -> f64 {
-    if d.turn_rate <= 0 {
-        return 0.0;
-    }
-    64.0 / (d.turn_rate as f64 / 2.0)
 }
 
 #[cfg(test)]
@@ -89,7 +79,8 @@ mod tests {
         assert!(v.min_move > 100.0, "{}", v.min_move);
         let d = Profile::of(UnitType::ProtossDragoon);
         assert!(!d.fires_on_move);
-        // 7 frames of animation plus a quarter turn at 20/256 circle per frame.
-        assert!((d.exposure - (7.0 + 3.2)).abs() < 1e-9);
+        // 7 frames of animation (the turn is added per target).
+        assert!((d.exposure - 7.0).abs() < 1e-9);
+        assert!((v.exposure - 3.0).abs() < 1e-9);
     }
 }
