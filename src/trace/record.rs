@@ -97,6 +97,7 @@ pub fn record(opts: &RecordOptions, stop: &AtomicBool) -> anyhow::Result<RecordS
             score: r.score.to_vec(),
             winner: r.winner,
             score_value: r.score_value,
+            disconnected: false,
         };
         w.write_episode(seed, &frames, &end)?;
         sum.written += 1;

@@ -201,6 +201,7 @@ pub fn episode(seed: u64, episode: u32, max_frames: u32) -> EpisodeTrace {
             score: vec![score, Score::default()],
             winner: None,
             score_value: score.kills as f64,
+            disconnected: false,
         },
     }
 }
