@@ -14,7 +14,10 @@ fn toy(episodes: u32) -> Observed {
     assert_eq!(read_trace(&p).unwrap().episodes.len(), episodes as usize);
     // Provenance: the file's FNV-1a (streamed) equals the hash of its bytes.
     let bytes = std::fs::read(&p).unwrap();
-    assert_eq!(o.sources[0].fnv1a64, format!("{:016x}", observed::fnv1a64(&bytes)));
+    assert_eq!(
+        o.sources[0].fnv1a64,
+        format!("{:016x}", observed::fnv1a64(&bytes))
+    );
     assert_eq!(observed::fnv1a64(b"a"), 0xaf63_dc4c_8601_ec8c); // the published test vector
     o
 }
