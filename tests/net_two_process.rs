@@ -138,8 +138,11 @@ fn outcome(v: &Value) -> Value {
     let mut results = v["results"].clone();
     for r in results.as_array_mut().unwrap() {
         let r = r.as_object_mut().unwrap();
-        r.remove("episodes_per_second");
-        r.remove("sim_frames_per_second");
+        // Wall-time figures differ from run to run.
+        r.retain(|k, _| {
+            !matches!(k.as_str(), "episodes_per_second" | "sim_frames_per_second")
+                && !k.starts_with("decision_us")
+        });
     }
     serde_json::json!({
         "map": v["map"], "episodes": v["episodes"], "seed": v["seed"],

@@ -69,7 +69,8 @@ impl ServeOptions {
 }
 
 /// What `qsrmicro serve --json` prints: the `qsrmicro bench --json` object for the
-/// connected bot (finished episodes only), plus what the network added.
+/// connected bot (finished episodes only), plus what the network added. Its
+/// `decision_us_*` figures are the round trip (`round_trip_us`), as the game waits for it.
 #[derive(Clone, Debug, Serialize)]
 pub struct ServeReport {
     #[serde(flatten)]
@@ -251,7 +252,16 @@ async fn serve(opts: &ServeOptions, s: &Scenario) -> anyhow::Result<ServeReport>
         }
     }
     let name = bot_name.unwrap_or_else(|| "none".to_string());
-    let agent = summarize(name, &results, play_secs);
+    // The bot decides in another process: its decision time as the game sees it is the
+    // round trip (frame sent → commands read), wire legs included.
+    let rt = stats.round_trip.summary();
+    let decision = crate::agents::timed::DecisionTimes {
+        frames: rt.count,
+        p50_us: rt.p50_us as f64,
+        p99_us: rt.p99_us as f64,
+        max_us: rt.max_us as f64,
+    };
+    let agent = summarize(name, &results, play_secs, decision);
     Ok(ServeReport {
         bench: BenchReport {
             map: s.name().to_string(),

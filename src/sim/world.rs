@@ -3,8 +3,9 @@
 //! and the only chance (weapon cooldown jitter) comes from a seeded PCG stream, so a rerun
 //! with the same seed and commands is bit-identical.
 //!
-//! Units are updated one after the other in slot order each frame, as BW does; a unit sees
-//! the units updated before it at their new positions.
+//! Units are updated one after the other each frame, as BW does (a unit sees the units
+//! updated before it at their new positions), in an order that alternates between
+//! ascending and descending slots; shots land after every unit has been updated.
 
 use super::combat::{hit_damage, jittered_cooldown};
 use super::direction::{
@@ -140,6 +141,8 @@ pub struct WorldStats {
     pub ignored_commands: u64,
     /// A* searches run (straight lines that were clear need none).
     pub path_searches: u64,
+    /// Walk tiles those searches expanded.
+    pub path_tiles_expanded: u64,
 }
 
 /// The running world: units, terrain, the random stream, scores.
@@ -160,6 +163,8 @@ pub struct World {
     alive: [u32; 2],
     /// Scratch: boxes near the unit being moved.
     near: Vec<Rect>,
+    /// Shots fired this frame (attacker slot, target slot), landed after the update.
+    shots: Vec<(u32, u32)>,
     /// Per slot, the unit's box and flags, packed for the neighbour scans (kept in step
     /// with `units`).
     slim: Vec<Slim>,
@@ -194,6 +199,7 @@ impl World {
             full_vision: [false; 2],
             alive: [0; 2],
             near: Vec::new(),
+            shots: Vec::new(),
             slim: Vec::new(),
         }
     }
@@ -221,6 +227,7 @@ impl World {
         WorldStats {
             ignored_commands: self.ignored_commands,
             path_searches: self.scratch.searches,
+            path_tiles_expanded: self.scratch.expanded,
         }
     }
 
@@ -419,11 +426,18 @@ impl World {
             }
         }
         self.grid.build();
-        for i in 0..self.units.len() {
+        // Simplification: BW updates units in one fixed list order; here the order
+        // alternates every frame (ascending slots, then descending) so that neither side
+        // of a symmetric fight moves first every frame (with a fixed order, 50 vs 50
+        // Dragoons went ~80 % to player 0).
+        let n = self.units.len();
+        for k in 0..n {
+            let i = if self.frame % 2 == 0 { k } else { n - 1 - k };
             if self.units[i].alive {
                 self.update(i);
             }
         }
+        self.resolve_shots();
         self.frame += 1;
     }
 
@@ -606,15 +620,48 @@ impl World {
     /// The weapon of slot `i` fires at unit `target` (the end of the attack animation).
     /// Simplifications: no projectile travel time (damage lands at once); radial splash
     /// (Archon, Firebat) uses BW's 100/50/25 % radii once per attack; line splash
-    /// (Lurker) and bounces (Mutalisk) hit the main target only.
+    /// (Lurker) and bounces (Mutalisk) hit the main target only. The Firebat's three
+    /// flames (`hits` 3) put two hits on the main target, as usually connect in BW.
     fn fire(&mut self, i: usize, target: UnitId) {
         let Some(t) = self.alive_slot(target) else {
             self.units[i].streak = false;
             return;
         };
+        let Some(w) = self.units[i].d.weapon else {
+            return;
+        };
+        let rng = &mut self.rng;
+        let u = &mut self.units[i];
+        u.cooldown = jittered_cooldown(w.cooldown, rng);
+        u.streak = true;
+        self.shots.push((i as u32, t as u32));
+    }
+
+    /// Applies the shots fired this frame, in firing order, once every unit has been
+    /// updated (as BW's bullets hit in their own pass after the units): a unit killed this
+    /// frame has still fired if its animation ended this frame, so the slot order of the
+    /// update gives neither side the first shot.
+    fn resolve_shots(&mut self) {
+        let mut shots = std::mem::take(&mut self.shots);
+        for &(i, t) in &shots {
+            self.land(i as usize, t as usize);
+        }
+        shots.clear();
+        self.shots = shots;
+    }
+
+    /// One shot of slot `i` lands on slot `t` (hits and splash).
+    fn land(&mut self, i: usize, t: usize) {
+        if !self.units[t].alive {
+            return; // killed by an earlier shot of this frame: wasted
+        }
         let d = self.units[i].d;
         let Some(w) = d.weapon else { return };
-        for _ in 0..d.hits.max(1) {
+        let hits = match w.splash {
+            Splash::EnemyRadial { .. } => d.hits.clamp(1, 2),
+            _ => d.hits.max(1),
+        };
+        for _ in 0..hits {
             if !self.units[t].alive {
                 break;
             }
@@ -655,10 +702,6 @@ impl World {
                 self.damage(i, s, w.damage * share);
             }
         }
-        let rng = &mut self.rng;
-        let u = &mut self.units[i];
-        u.cooldown = jittered_cooldown(w.cooldown, rng);
-        u.streak = true;
     }
 
     /// One hit of `damage_256` from slot `a` on slot `t`; deaths update the scores.
