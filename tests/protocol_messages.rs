@@ -67,6 +67,7 @@ fn start() -> Start {
         frame_rate: 23.81,
         lockstep: true,
         deadline_ms: Some(40),
+        seed: None,
     }
 }
 

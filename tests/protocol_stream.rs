@@ -242,6 +242,7 @@ async fn async_handshakes_agree_and_refuse_another_version() {
         frame_rate: 23.81,
         lockstep: true,
         deadline_ms: Some(40),
+        seed: None,
     };
     let (a, b) = tokio::io::duplex(4096);
     let (ar, aw) = tokio::io::split(a);

@@ -214,6 +214,7 @@ pub fn start_message(
         frame_rate: FRAMES_PER_SECOND,
         lockstep: false,
         deadline_ms: None,
+        seed: None,
     }
 }
 

@@ -22,6 +22,7 @@ fn start() -> Start {
         frame_rate: 23.81,
         lockstep: false,
         deadline_ms: None,
+        seed: None,
     }
 }
 

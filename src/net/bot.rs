@@ -2,18 +2,17 @@
 //! `frame` with `commands`, and after `end` connects again for the next episode; when
 //! the server is away it retries a bounded number of times.
 
-use super::SEED_FIELD;
 use super::block_on;
 use super::convert::observation_of;
 use super::latency::{Latencies, LatencySummary};
 use crate::agents::{Agent, EpisodeInfo, by_name};
 use crate::game::Command;
 use crate::protocol::{
-    AsyncMessageReader, AsyncMessageWriter, Commands, End, FramedLine, HandshakeError, Hello,
-    Message, Start, accept_start, decode_framed,
+    AsyncMessageReader, AsyncMessageWriter, Commands, End, HandshakeError, Hello, Message, Start,
+    accept_start,
 };
 use anyhow::Context;
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 use tokio::io::{AsyncBufRead, AsyncWrite, BufReader, BufWriter};
@@ -224,43 +223,24 @@ async fn connect(opts: &BotOptions) -> anyhow::Result<TcpStream> {
     }
 }
 
-/// The emulator's extension field of `start`.
-#[derive(Deserialize)]
-struct SeedField {
-    #[serde(default, rename = "seed")]
-    seed: Option<u64>,
-}
-
-/// Sends `hello`, accepts `start` (and reads the emulator's agent seed from its line);
+/// Sends `hello` and accepts `start` (whose `seed`, from the emulator, seeds the agent);
 /// a server of another version is told so and refused.
 async fn handshake(
     reader: &mut Reader,
     writer: &mut Writer,
     name: &str,
 ) -> Result<(Start, Option<u64>), HandshakeError> {
-    debug_assert_eq!(SEED_FIELD, "seed");
     writer.write(&Message::Hello(Hello::new(name))).await?;
-    let (first, seed) = loop {
-        let Some(framed) = reader.read_framed().await? else {
-            break (None, None);
-        };
-        let seed = match &framed {
-            FramedLine::Line { bytes, .. } => serde_json::from_slice::<SeedField>(bytes)
-                .ok()
-                .and_then(|s| s.seed),
-            _ => None,
-        };
-        if let Some(m) = decode_framed(framed, reader.max_line()) {
-            break (Some(m), seed);
-        }
-    };
-    let result = accept_start(first);
+    let result = accept_start(reader.read().await?);
     if let Err(e) = &result
         && !matches!(e, HandshakeError::Closed { .. } | HandshakeError::Peer(_))
     {
         let _ = writer.write(&e.to_message()).await;
     }
-    result.map(|s| (s, seed))
+    result.map(|s| {
+        let seed = s.seed;
+        (s, seed)
+    })
 }
 
 /// Plays one episode: answers every `frame` until `end`; `Err` when the connection drops.
@@ -369,6 +349,7 @@ mod tests {
             frame_rate: 23.81,
             lockstep,
             deadline_ms: None,
+            seed: None,
         }
     }
 

@@ -98,6 +98,7 @@ pub fn start_of(
         frame_rate: crate::game::FRAMES_PER_SECOND,
         lockstep: deadline_ms.is_some(),
         deadline_ms,
+        seed: None,
     }
 }
 

@@ -9,11 +9,9 @@
 //! * [`convert`] — observation ⇄ `frame` message, and the `start` message of a scenario.
 //! * [`latency`] — p50/p99/max summaries in microseconds.
 //!
-//! Emulator extension: the `start` message `qsrmicro serve` sends carries one field more
-//! than the protocol's typed [`crate::protocol::Start`], `"seed"` (u64): the seed the
-//! bot's agent gets in [`crate::agents::EpisodeInfo::seed`], the same as the in-process
-//! benchmark gives it, so a seeded agent plays the same over the socket. Receivers that
-//! do not know it ignore it (the protocol's forward-compatibility rule).
+//! The emulator fills `start.seed` with the seed the bot's agent gets in
+//! [`crate::agents::EpisodeInfo::seed`], the same as the in-process benchmark gives it, so a
+//! seeded agent plays the same over the socket.
 
 pub mod bot;
 pub mod convert;
@@ -23,9 +21,6 @@ pub mod serve;
 pub use bot::{BotOptions, BotReport, run_bot};
 pub use latency::{Latencies, LatencySummary};
 pub use serve::{ServeOptions, ServeReport, run_serve};
-
-/// The name of the `start` field carrying the agent seed (see the module docs).
-pub const SEED_FIELD: &str = "seed";
 
 /// Runs a future to completion on a single-threaded tokio runtime (one connection at a
 /// time needs no more; the emulator steps on this thread).

@@ -3,9 +3,9 @@
 //! player 0; the map's opponent agent plays player 1 in-process. Episode `i` is seeded
 //! as in `qsrmicro bench` (`episode_seed(seed, i)`), so results equal the in-process run.
 
+use super::block_on;
 use super::convert::{frame_of, start_of};
 use super::latency::{Latencies, LatencySummary};
-use super::{SEED_FIELD, block_on};
 use crate::agents::{EpisodeInfo, by_name};
 use crate::bench::{BenchReport, summarize};
 use crate::game::{Command, FRAMES_PER_SECOND, Observation, Score};
@@ -282,13 +282,11 @@ async fn serve(opts: &ServeOptions, s: &Scenario) -> anyhow::Result<ServeReport>
     })
 }
 
-/// The `start` line with the agent-seed extension field (see [`super`]).
-fn start_line(start: &crate::protocol::Start, agent_seed: u64) -> anyhow::Result<Vec<u8>> {
-    let mut v = serde_json::to_value(Message::Start(start.clone()))?;
-    v[SEED_FIELD] = agent_seed.into();
-    let mut line = serde_json::to_vec(&v)?;
-    line.push(b'\n');
-    Ok(line)
+/// The `start` line for one episode: the scenario's `start` with the bot's agent seed.
+fn start_line(start: &crate::protocol::Start, agent_seed: u64) -> Vec<u8> {
+    let mut start = start.clone();
+    start.seed = Some(agent_seed);
+    crate::protocol::encode_line(&Message::Start(start))
 }
 
 /// The score of player 0 so far, as the map scores it (for a disconnected episode).
@@ -312,7 +310,7 @@ async fn play(
 ) -> anyhow::Result<Outcome> {
     // The same agent seeds as `run_episode`.
     let seeds = [splitmix64(seed ^ 0xA6E7), splitmix64(seed ^ (0xA6E7 + 1))];
-    let line = start_line(start, seeds[0])?;
+    let line = start_line(start, seeds[0]);
     if line.len() - 1 > opts.max_line {
         anyhow::bail!(
             "the `start` message is {} bytes, over the maximum line length of {} bytes (raise --max-line on both sides)",
@@ -521,10 +519,12 @@ mod tests {
         )
         .unwrap();
         let start = start_of(&s, 0, s.opponent(), Some(40));
-        let line = start_line(&start, 12345).unwrap();
+        let line = start_line(&start, 12345);
         let msg = crate::protocol::decode_line(1, &line[..line.len() - 1]).unwrap();
-        assert_eq!(msg, Message::Start(start));
-        let v: serde_json::Value = serde_json::from_slice(&line).unwrap();
-        assert_eq!(v[SEED_FIELD], 12345);
+        let Message::Start(got) = msg else {
+            panic!("not a start message")
+        };
+        assert_eq!(got.seed, Some(12345));
+        assert_eq!(crate::protocol::Start { seed: None, ..got }, start);
     }
 }

@@ -166,6 +166,10 @@ pub struct Start {
     /// frame as late and steps without them.
     #[serde(default)]
     pub deadline_ms: Option<u32>,
+    /// Seed of the bot's agent for this episode (the emulator sends it so a seeded agent
+    /// plays over the socket exactly as it does in-process; absent from real StarCraft).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seed: Option<u64>,
 }
 
 impl Start {
