@@ -110,6 +110,9 @@ enum Cmd {
         #[arg(long, default_value_t = 0)]
         max_rows: usize,
     },
+    /// The thesis-style study end to end: record the expert, train QSR and metric models,
+    /// benchmark everything, write docs/results.md with tables and SVG plots.
+    Reproduce(ReproduceArgs),
     /// Map files.
     Maps {
         #[command(subcommand)]
@@ -124,6 +127,37 @@ enum MapsCmd {
         #[arg(required = true)]
         files: Vec<std::path::PathBuf>,
     },
+}
+
+/// Options of `qsrmicro reproduce`.
+#[derive(clap::Args)]
+struct ReproduceArgs {
+    /// A small run (20 recorded episodes, 10 search iterations, 20/10 benchmark episodes).
+    #[arg(long)]
+    quick: bool,
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Directory of the map files.
+    #[arg(long, default_value = "maps")]
+    maps: std::path::PathBuf,
+    /// Where the run's traces and models go.
+    #[arg(long, default_value = "target/reproduce")]
+    work: std::path::PathBuf,
+    /// The results page to write (plots go to plots/ next to it).
+    #[arg(long, default_value = "docs/results.md")]
+    doc: std::path::PathBuf,
+    /// Also copy the trained models into this directory (e.g. models, to ship them).
+    #[arg(long)]
+    models: Option<std::path::PathBuf>,
+    /// Skip the training-data study.
+    #[arg(long)]
+    no_data_study: bool,
+    /// Representation-search iterations per model (default 100; 10 with --quick).
+    #[arg(long)]
+    iterations: Option<usize>,
+    /// Iterations per metric model (default 20; 5 with --quick).
+    #[arg(long)]
+    metric_iterations: Option<usize>,
 }
 
 /// Options of `qsrmicro train`.
@@ -347,6 +381,29 @@ fn main() -> anyhow::Result<()> {
                     &ActionSpec::default(),
                     max_rows
                 )?
+            );
+        }
+        Cmd::Reproduce(a) => {
+            use std::io::IsTerminal;
+            qsrmicro::bench::cli::install_ctrlc();
+            let opts = qsrmicro::bench::reproduce::ReproduceOptions {
+                quick: a.quick,
+                seed: a.seed,
+                maps: a.maps,
+                work: a.work,
+                doc: a.doc,
+                models: a.models,
+                data_study: !a.no_data_study,
+                iterations: a.iterations,
+                metric_iterations: a.metric_iterations,
+                progress: std::io::stderr().is_terminal(),
+                command: std::env::args()
+                    .skip(1)
+                    .fold("qsrmicro".to_string(), |c, x| c + " " + &x),
+            };
+            print!(
+                "{}",
+                qsrmicro::bench::reproduce::reproduce(&opts, &qsrmicro::bench::cli::STOP)?
             );
         }
         Cmd::Maps {

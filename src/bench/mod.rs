@@ -1,6 +1,9 @@
 //! Benchmark runners: every agent on the same seeded episodes of a scenario, one table.
 
 pub mod cli;
+pub mod reproduce;
+pub mod study;
+pub mod svg;
 
 use crate::agents::timed::{DecisionTimes, Timed};
 use crate::agents::{AgentError, by_name};

@@ -1,0 +1,683 @@
+//! `qsrmicro reproduce [--quick]`: the thesis-style study end to end, in one run — record
+//! the expert on each benchmark map, train QSR and metric models from its traces (with
+//! and without qualitative health on the corridors), benchmark every agent on the same
+//! held-out seeded episodes, play the shipped-model candidates on the held-out map
+//! variants, run the training-data study, and write `docs/results.md` with the tables and
+//! SVG plots (`docs/plots/*.svg`).
+//!
+//! Recorded episodes use seed S, benchmarks seed S + 1000, so no benchmark episode was
+//! seen in training.
+
+use super::study::{rank_by_new_states, subset, train_observed};
+use super::svg::{Series, line_plot};
+use super::{AgentResult, BenchOptions, BenchReport, headline, run_bench_episodes};
+use crate::learn::lbo::BehaviourModel;
+use crate::learn::lbo::features::{ReprKind, StateSpec};
+use crate::learn::lbo::labels::ActionSpec;
+use crate::learn::lbo::observed::Observed;
+use crate::learn::lbo::train::TrainOptions;
+use crate::sim::{EpisodeResult, Scenario, Scoring};
+use crate::trace::record::{RecordOptions, record};
+use anyhow::Context;
+use std::fmt::Write;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// What to run.
+#[derive(Clone, Debug)]
+pub struct ReproduceOptions {
+    pub quick: bool,
+    pub seed: u64,
+    /// Directory of the map files (`maps/`).
+    pub maps: PathBuf,
+    /// Where traces and models of this run go.
+    pub work: PathBuf,
+    /// The results page to write (`docs/results.md`); plots go to `plots/` next to it.
+    pub doc: PathBuf,
+    /// Also copy the trained models here (`models/`), as the shipped models.
+    pub models: Option<PathBuf>,
+    /// Run the training-data study.
+    pub data_study: bool,
+    /// Representation-search iterations per QSR model (default 100, 10 with `quick`).
+    pub iterations: Option<usize>,
+    /// Iterations per metric model (default 20, 5 with `quick`): numeric C4.5 splits make
+    /// a metric candidate about 25× slower to score than a QSR one.
+    pub metric_iterations: Option<usize>,
+    pub progress: bool,
+    /// The command line, for the page.
+    pub command: String,
+}
+
+/// One benchmark map of the study.
+struct Plan {
+    name: &'static str,
+    held_out: &'static str,
+    record: u32,
+    bench: u32,
+    /// Also train a QSR model without qualitative health in the attack labels.
+    no_health_variant: bool,
+}
+
+fn plans(quick: bool) -> Vec<Plan> {
+    let (rec, bench, corridor) = if quick { (20, 20, 10) } else { (150, 100, 30) };
+    vec![
+        Plan {
+            name: "kiting",
+            held_out: "kiting_resized",
+            record: rec,
+            bench,
+            no_health_variant: false,
+        },
+        Plan {
+            name: "dragoons_vs_hydralisks",
+            held_out: "dragoons_vs_hydralisks_rotated",
+            record: rec,
+            bench,
+            no_health_variant: false,
+        },
+        Plan {
+            name: "fall_of_the_empire",
+            held_out: "fall_of_the_empire_mirrored",
+            record: rec,
+            bench: corridor,
+            no_health_variant: true,
+        },
+    ]
+}
+
+/// Attack labels with qualitative health of the target (3 bins), the thesis's
+/// "qualitative health" models.
+fn with_health() -> ActionSpec {
+    ActionSpec {
+        health_bins: 3,
+        ..ActionSpec::default()
+    }
+}
+
+/// A trained model and its summary line.
+struct Trained {
+    label: &'static str,
+    path: PathBuf,
+    model: BehaviourModel,
+    seconds: f64,
+}
+
+/// Everything measured on one map.
+struct MapResult {
+    name: &'static str,
+    scoring: Scoring,
+    recorded: u32,
+    expert_trace_score: f64,
+    models: Vec<Trained>,
+    report: BenchReport,
+    episodes: Vec<Vec<EpisodeResult>>,
+    held_out: Option<(String, BenchReport)>,
+}
+
+/// One point of the data study.
+struct StudyPoint {
+    label: String,
+    percent: f64,
+    episodes: u32,
+    result: AgentResult,
+}
+
+fn stopped(stop: &AtomicBool) -> bool {
+    stop.load(Ordering::Relaxed)
+}
+
+/// Runs the study and writes the page; returns a short summary for the terminal.
+pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<String> {
+    let iterations = opts.iterations.unwrap_or(if opts.quick { 10 } else { 100 });
+    let metric_iterations = opts
+        .metric_iterations
+        .unwrap_or(if opts.quick { 5 } else { 20 });
+    std::fs::create_dir_all(&opts.work).with_context(|| opts.work.display().to_string())?;
+    let mut maps = Vec::new();
+    let mut study = Vec::new();
+    let mut study_map = None;
+    for plan in plans(opts.quick) {
+        if stopped(stop) {
+            break;
+        }
+        let map_file = opts.maps.join(format!("{}.json", plan.name));
+        let scenario = Scenario::load(&map_file)?;
+        // 1. Record the expert.
+        let trace = opts.work.join(format!("{}.expert.trace.gz", plan.name));
+        if trace.exists() {
+            std::fs::remove_file(&trace).with_context(|| trace.display().to_string())?;
+        }
+        let rec = record(
+            &RecordOptions {
+                map: map_file.clone(),
+                agent: "expert".into(),
+                episodes: plan.record,
+                seed: opts.seed,
+                out: trace.clone(),
+                progress: opts.progress,
+            },
+            stop,
+        )?;
+        tracing::info!("{}: recorded {} expert episodes", plan.name, rec.written);
+        // 2. Train QSR and metric models from the same samples.
+        let data = Observed::from_traces(&[&trace])?;
+        let mut variants: Vec<(&'static str, ReprKind, ActionSpec, String)> = vec![
+            ("qsr", ReprKind::Qsr, with_health(), plan.name.to_string()),
+            (
+                "metric",
+                ReprKind::Metric,
+                with_health(),
+                format!("{}-metric", plan.name),
+            ),
+        ];
+        if plan.no_health_variant {
+            variants.push((
+                "qsr, no health",
+                ReprKind::Qsr,
+                ActionSpec::default(),
+                format!("{}-nohealth", plan.name),
+            ));
+        }
+        let mut models = Vec::new();
+        for (label, kind, actions, file) in variants {
+            if stopped(stop) {
+                break;
+            }
+            let path = opts.work.join(format!("{file}.json"));
+            let t0 = std::time::Instant::now();
+            let model = train_observed(
+                &data,
+                &TrainOptions {
+                    traces: vec![trace.clone()],
+                    out: path.clone(),
+                    representation: kind,
+                    iterations: if kind == ReprKind::Metric {
+                        metric_iterations
+                    } else {
+                        iterations
+                    },
+                    folds: 5,
+                    seed: opts.seed,
+                    actions,
+                    progress: opts.progress,
+                    ..TrainOptions::default()
+                },
+            )?;
+            if let Some(dir) = &opts.models {
+                std::fs::create_dir_all(dir)?;
+                let to = dir.join(format!("{file}.json"));
+                std::fs::copy(&path, &to).with_context(|| to.display().to_string())?;
+            }
+            models.push(Trained {
+                label,
+                path,
+                model,
+                seconds: t0.elapsed().as_secs_f64(),
+            });
+        }
+        // 3. Benchmark everything on the same held-out episodes.
+        let mut specs: Vec<String> = ["builtin", "random", "expert"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        specs.extend(
+            models
+                .iter()
+                .map(|m| format!("learned:{}", m.path.display())),
+        );
+        let bopts = BenchOptions {
+            episodes: plan.bench,
+            seed: opts.seed + 1000,
+            progress: opts.progress,
+            parallel: true,
+        };
+        let (report, episodes) = run_bench_episodes(&scenario, &specs, &bopts, stop)?;
+        // 4. Held-out map variant: expert and the learned models, unchanged.
+        let held_file = opts.maps.join(format!("{}.json", plan.held_out));
+        let held_out = if held_file.exists() && !stopped(stop) {
+            let hs = Scenario::load(&held_file)?;
+            let mut hspecs = vec!["expert".to_string()];
+            hspecs.extend(
+                models
+                    .iter()
+                    .map(|m| format!("learned:{}", m.path.display())),
+            );
+            let (r, _) = run_bench_episodes(&hs, &hspecs, &bopts, stop)?;
+            Some((plan.held_out.to_string(), r))
+        } else {
+            None
+        };
+        // 5. Training-data study on the kiting map.
+        if opts.data_study && plan.name == "kiting" && !stopped(stop) {
+            study = data_study(&data, &scenario, &trace, &opts.work, iterations, opts, stop)?;
+            study_map = Some(plan.name);
+        }
+        maps.push(MapResult {
+            name: plan.name,
+            scoring: scenario.scoring(),
+            recorded: rec.written,
+            expert_trace_score: rec.mean_score,
+            models,
+            report,
+            episodes,
+            held_out,
+        });
+    }
+    let page = write_page(
+        opts,
+        (iterations, metric_iterations),
+        &maps,
+        study_map,
+        &study,
+        stopped(stop),
+    )?;
+    Ok(page)
+}
+
+fn data_study(
+    data: &Observed,
+    scenario: &Scenario,
+    trace: &Path,
+    work: &Path,
+    iterations: usize,
+    opts: &ReproduceOptions,
+    stop: &AtomicBool,
+) -> anyhow::Result<Vec<StudyPoint>> {
+    let n = data.episodes;
+    let mut runs: Vec<(String, f64, Vec<u32>)> = [1.0, 3.0, 5.0, 10.0, 25.0, 50.0, 100.0]
+        .iter()
+        .map(|&p| {
+            let k = ((n as f64 * p / 100.0).ceil() as u32).clamp(1, n);
+            (format!("first {p} %"), p, (0..k).collect())
+        })
+        .collect();
+    let k5 = ((n as f64 * 0.05).ceil() as u32).clamp(1, n);
+    let ranked = rank_by_new_states(data, &StateSpec::default());
+    runs.push((
+        "5 % ranked (most new QSR states first)".into(),
+        5.0,
+        ranked[..k5 as usize].to_vec(),
+    ));
+    let mut out = Vec::new();
+    for (i, (label, percent, eps)) in runs.into_iter().enumerate() {
+        if stopped(stop) {
+            break;
+        }
+        let sub = subset(data, &eps);
+        let path = work.join(format!("{}-study-{i}.json", scenario.name()));
+        train_observed(
+            &sub,
+            &TrainOptions {
+                traces: vec![trace.to_path_buf()],
+                out: path.clone(),
+                iterations,
+                folds: 5,
+                seed: opts.seed,
+                actions: with_health(),
+                ..TrainOptions::default()
+            },
+        )?;
+        let bopts = BenchOptions {
+            episodes: if opts.quick { 10 } else { 30 },
+            seed: opts.seed + 1000,
+            progress: opts.progress,
+            parallel: true,
+        };
+        let spec = format!("learned:{}", path.display());
+        let (r, _) = run_bench_episodes(scenario, &[spec], &bopts, stop)?;
+        if let Some(result) = r.results.into_iter().next() {
+            out.push(StudyPoint {
+                label,
+                percent,
+                episodes: eps.len() as u32,
+                result,
+            });
+        }
+    }
+    Ok(out)
+}
+
+fn score_cell(scoring: Scoring, a: &AgentResult) -> String {
+    match scoring {
+        Scoring::Kills => format!("{:.2} ± {:.2}", a.score_mean, a.score_sd),
+        Scoring::WinLoss => format!(
+            "{:.1} % [{:.1}, {:.1}]",
+            100.0 * a.win_rate,
+            100.0 * a.win_rate_ci95[0],
+            100.0 * a.win_rate_ci95[1]
+        ),
+    }
+}
+
+/// The display name of an agent spec: `learned:…/kiting-metric.json` → `learned (metric)`.
+fn display_name(spec: &str, models: &[Trained]) -> String {
+    for m in models {
+        if spec == format!("learned:{}", m.path.display()) {
+            return format!("learned from expert ({})", m.label);
+        }
+    }
+    spec.to_string()
+}
+
+fn pct(x: f64) -> String {
+    format!("{:.1} %", 100.0 * x)
+}
+
+fn write_page(
+    opts: &ReproduceOptions,
+    (iterations, metric_iterations): (usize, usize),
+    maps: &[MapResult],
+    study_map: Option<&str>,
+    study: &[StudyPoint],
+    interrupted: bool,
+) -> anyhow::Result<String> {
+    let plots = opts.doc.parent().unwrap_or(Path::new(".")).join("plots");
+    std::fs::create_dir_all(&plots).with_context(|| plots.display().to_string())?;
+    let mut p = String::new();
+    writeln!(
+        p,
+        "# Results: learning by observation on the benchmark maps\n"
+    )?;
+    writeln!(
+        p,
+        "Written by `{}` (qsrmicro {}, seed {}; {} representation-search iterations per QSR \
+         model, {} per metric model, 5-fold cross-validation by episode). Expert episodes are recorded with seed {}, \
+         benchmarks play seed {} (episodes never seen in training). The emulator is \
+         qsrmicro's own, not StarCraft: absolute numbers differ from the thesis's.{}\n",
+        opts.command,
+        env!("CARGO_PKG_VERSION"),
+        opts.seed,
+        iterations,
+        metric_iterations,
+        opts.seed,
+        opts.seed + 1000,
+        if interrupted {
+            " **The run was interrupted: the tables below are partial.**"
+        } else {
+            ""
+        }
+    )?;
+    writeln!(
+        p,
+        "\"learned (qsr)\" models use QSR states and attack labels with the target's \
+         qualitative health (3 bins); \"qsr, no health\" drops the health from the attack \
+         labels; \"metric\" is the same learner on metric features. Decision time is one \
+         `act` call for the whole team per frame, measured while episodes run in parallel on \
+         a shared 2-core machine.\n"
+    )?;
+    let mut checks = Vec::new();
+    for m in maps {
+        writeln!(p, "## {}\n", m.name)?;
+        writeln!(
+            p,
+            "{} expert episodes recorded (mean score {:.2}); {} benchmark episodes per agent.\n",
+            m.recorded, m.expert_trace_score, m.report.episodes
+        )?;
+        let head = match m.scoring {
+            Scoring::Kills => "kills (mean ± sd)",
+            Scoring::WinLoss => "win rate [95 % interval]",
+        };
+        writeln!(
+            p,
+            "| agent | episodes | {head} | frames (mean) | × expert | decision p50 / p99 / max (µs) |"
+        )?;
+        writeln!(p, "| --- | ---: | ---: | ---: | ---: | ---: |")?;
+        for a in &m.report.results {
+            writeln!(
+                p,
+                "| {} | {} | {} | {:.0} | {} | {:.1} / {:.1} / {:.1} |",
+                display_name(&a.agent, &m.models),
+                a.episodes,
+                score_cell(m.scoring, a),
+                a.frames_mean,
+                a.fraction_of_expert.map_or(String::new(), pct),
+                a.decision_us_p50,
+                a.decision_us_p99,
+                a.decision_us_max
+            )?;
+        }
+        writeln!(p)?;
+        writeln!(
+            p,
+            "| model | classes | components | CV accuracy | CV R_K | training (s) |"
+        )?;
+        writeln!(p, "| --- | ---: | ---: | ---: | ---: | ---: |")?;
+        for t in &m.models {
+            let pr = &t.model.provenance;
+            writeln!(
+                p,
+                "| {} | {} | {} | {:.3} | {:.3} | {:.1} |",
+                t.label,
+                t.model.actions.labels.len(),
+                t.model.components.len(),
+                pr.cv_accuracy,
+                pr.cv_r_k,
+                t.seconds
+            )?;
+        }
+        writeln!(p)?;
+        // Per-episode plot.
+        let find = |label: &str| {
+            m.models
+                .iter()
+                .find(|t| t.label == label)
+                .map(|t| format!("learned:{}", t.path.display()))
+        };
+        let mut series = Vec::new();
+        let colours = ["black", "#d62728", "#1f77b4", "#2ca02c"];
+        let mut wanted = vec![("expert".to_string(), "expert".to_string())];
+        for label in ["qsr", "metric", "qsr, no health"] {
+            if let Some(s) = find(label) {
+                wanted.push((s, format!("learned ({label})")));
+            }
+        }
+        for (i, (spec, name)) in wanted.iter().enumerate() {
+            if let Some(j) = m.report.results.iter().position(|a| &a.agent == spec) {
+                let eps = &m.episodes[j];
+                let pts: Vec<(f64, f64)> = match m.scoring {
+                    Scoring::Kills => eps
+                        .iter()
+                        .enumerate()
+                        .map(|(k, r)| (k as f64, r.score_value))
+                        .collect(),
+                    Scoring::WinLoss => {
+                        let mut wins = 0.0;
+                        eps.iter()
+                            .enumerate()
+                            .map(|(k, r)| {
+                                wins += r.score_value;
+                                (k as f64, wins / (k as f64 + 1.0))
+                            })
+                            .collect()
+                    }
+                };
+                series.push((name.clone(), colours[i % colours.len()], pts));
+            }
+        }
+        let series: Vec<Series<'_>> = series
+            .iter()
+            .map(|(n, c, pts)| Series {
+                name: n,
+                colour: c,
+                points: pts.clone(),
+            })
+            .collect();
+        let (ylabel, title) = match m.scoring {
+            Scoring::Kills => ("kills", format!("{}: kills per episode", m.name)),
+            Scoring::WinLoss => (
+                "win rate so far",
+                format!("{}: running win rate over the episodes", m.name),
+            ),
+        };
+        let svg = line_plot(&title, "benchmark episode", ylabel, &series);
+        let file = format!("{}.svg", m.name);
+        std::fs::write(plots.join(&file), svg)?;
+        writeln!(p, "![{title}](plots/{file})\n")?;
+
+        // Checks on this map.
+        let get = |spec: &Option<String>| {
+            spec.as_ref()
+                .and_then(|s| m.report.results.iter().find(|a| &a.agent == s))
+        };
+        let qsr = get(&find("qsr"));
+        let metric = get(&find("metric"));
+        let target = match m.name {
+            "dragoons_vs_hydralisks" => 0.90,
+            _ => 0.85,
+        };
+        if let Some(q) = qsr {
+            if let Some(f) = q.fraction_of_expert {
+                checks.push((
+                    format!("{}: learned (qsr) ≥ {} of the expert", m.name, pct(target)),
+                    pct(f),
+                    f >= target,
+                ));
+            }
+            if let Some(mt) = metric {
+                let (a, b) = (headline(m.scoring, q), headline(m.scoring, mt));
+                checks.push((
+                    format!("{}: QSR beats metric", m.name),
+                    format!("{a:.3} vs {b:.3}"),
+                    a > b,
+                ));
+            }
+            let p99 = m
+                .report
+                .results
+                .iter()
+                .filter(|a| a.agent.starts_with("learned:"))
+                .map(|a| a.decision_us_p99)
+                .fold(0.0, f64::max);
+            checks.push((
+                format!("{}: learned decision time p99 < 1 ms per frame", m.name),
+                format!("{p99:.1} µs"),
+                p99 < 1000.0,
+            ));
+        }
+        if let Some(nh) = get(&find("qsr, no health"))
+            && let Some(q) = qsr
+        {
+            let (a, b) = (headline(m.scoring, q), headline(m.scoring, nh));
+            checks.push((
+                format!("{}: qualitative health helps", m.name),
+                format!("{a:.2} vs {b:.2} without"),
+                a > b,
+            ));
+        }
+        if let Some((variant, hr)) = &m.held_out {
+            writeln!(p, "### Held-out variant: {variant}\n")?;
+            writeln!(
+                p,
+                "| agent | {head} | × expert (variant) | × own score on {} |",
+                m.name
+            )?;
+            writeln!(p, "| --- | ---: | ---: | ---: |")?;
+            for a in &hr.results {
+                let orig = m.report.results.iter().find(|o| o.agent == a.agent);
+                let keep = orig
+                    .map(|o| headline(m.scoring, o))
+                    .filter(|&o| o > 0.0)
+                    .map(|o| headline(m.scoring, a) / o);
+                writeln!(
+                    p,
+                    "| {} | {} | {} | {} |",
+                    display_name(&a.agent, &m.models),
+                    score_cell(m.scoring, a),
+                    a.fraction_of_expert.map_or(String::new(), pct),
+                    keep.map_or(String::new(), pct)
+                )?;
+                if Some(a.agent.clone()) == find("qsr")
+                    && let Some(k) = keep
+                {
+                    checks.push((
+                        format!("{variant}: learned (qsr) keeps ≥ 80 % of its score"),
+                        pct(k),
+                        k >= 0.8,
+                    ));
+                }
+            }
+            writeln!(p)?;
+        }
+    }
+    if !study.is_empty() {
+        let map = study_map.unwrap_or("kiting");
+        writeln!(p, "## Training-data study ({map})\n")?;
+        writeln!(
+            p,
+            "The learned (qsr) agent trained on part of the expert episodes, benchmarked on \
+             {} episodes each (the thesis's Figure 6.35). \"Ranked\" takes the episodes that \
+             add the most not-yet-seen QSR states (default representation) first.\n",
+            study[0].result.episodes
+        )?;
+        writeln!(
+            p,
+            "| training data | episodes | kills (mean ± sd) | decision p99 (µs) |"
+        )?;
+        writeln!(p, "| --- | ---: | ---: | ---: |")?;
+        for s in study {
+            writeln!(
+                p,
+                "| {} | {} | {:.2} ± {:.2} | {:.1} |",
+                s.label,
+                s.episodes,
+                s.result.score_mean,
+                s.result.score_sd,
+                s.result.decision_us_p99
+            )?;
+        }
+        writeln!(p)?;
+        let first: Vec<(f64, f64)> = study
+            .iter()
+            .filter(|s| s.label.starts_with("first"))
+            .map(|s| (s.percent, s.result.score_mean))
+            .collect();
+        let ranked: Vec<(f64, f64)> = study
+            .iter()
+            .filter(|s| s.label.starts_with("5 % ranked"))
+            .map(|s| (s.percent, s.result.score_mean))
+            .collect();
+        let svg = line_plot(
+            &format!("{map}: kills vs share of expert episodes"),
+            "% of the expert episodes",
+            "kills (mean)",
+            &[
+                Series {
+                    name: "first p %",
+                    colour: "#d62728",
+                    points: first,
+                },
+                Series {
+                    name: "5 % ranked",
+                    colour: "#1f77b4",
+                    points: ranked,
+                },
+            ],
+        );
+        std::fs::write(plots.join("data_study.svg"), svg)?;
+        writeln!(p, "![training-data study](plots/data_study.svg)\n")?;
+    }
+    writeln!(p, "## Targets\n")?;
+    writeln!(p, "| target | measured | met |")?;
+    writeln!(p, "| --- | ---: | :---: |")?;
+    for (what, value, ok) in &checks {
+        writeln!(
+            p,
+            "| {what} | {value} | {} |",
+            if *ok { "yes" } else { "**no**" }
+        )?;
+    }
+    writeln!(p)?;
+    if let Some(dir) = opts.doc.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)?;
+    }
+    std::fs::write(&opts.doc, &p).with_context(|| opts.doc.display().to_string())?;
+    let mut summary = format!("wrote {} and {}\n", opts.doc.display(), plots.display());
+    for (what, value, ok) in &checks {
+        writeln!(
+            summary,
+            "{} {what}: {value}",
+            if *ok { "ok " } else { "NO " }
+        )?;
+    }
+    Ok(summary)
+}

@@ -1,0 +1,148 @@
+//! From predicted action QSRs back to commands: the Monte-Carlo move sampler and the
+//! attack target matcher.
+
+use qsrmicro::act::{MoveSampler, Selection, TargetMatcher, describe_target};
+use qsrmicro::game::{MapInfo, Order, UnitState, UnitType};
+use qsrmicro::learn::lbo::{ActionKind, ActionQsr, ActionSpec};
+use rand::SeedableRng;
+use rand_pcg::Pcg64Mcg;
+
+fn unit(id: u32, t: UnitType, x: i32, y: i32) -> UnitState {
+    let d = t.data();
+    UnitState {
+        id,
+        unit_type: t,
+        player: 0,
+        x,
+        y,
+        vx: 0.0,
+        vy: 0.0,
+        angle: 0.0,
+        hp: d.hp,
+        shields: d.shields,
+        cooldown: 0,
+        attacking: false,
+        order: Order::Idle,
+        order_target: None,
+        order_position: None,
+        visible: true,
+    }
+}
+
+fn mv(sector: u8, ring: u8) -> ActionQsr {
+    ActionQsr {
+        kind: ActionKind::Move,
+        sector,
+        ring,
+        detail: 0,
+    }
+}
+
+#[test]
+fn move_sampler_returns_a_point_with_the_predicted_qsrs() {
+    let map = MapInfo::open("open", 1024, 1024);
+    let me = unit(1, UnitType::TerranVulture, 512, 512);
+    let spec = ActionSpec::default(); // 8 sectors, move rings 96 px × 2
+    let mut s = MoveSampler::new(&spec);
+    let mut rng = Pcg64Mcg::seed_from_u64(3);
+    for sector in 0..8 {
+        for ring in 0..2 {
+            let want = mv(sector, ring);
+            let p = s.pick(&mut rng, &map, &me, &want).expect("open ground");
+            assert_eq!(p.distance, 0, "{want:?}");
+            assert_eq!(s.describe(&map, &me, ActionKind::Move, p.point), want);
+        }
+    }
+    // `closest` picks the nearest matching point, `furthest` one further out.
+    let want = mv(2, 1);
+    let near = s
+        .pick(&mut Pcg64Mcg::seed_from_u64(9), &map, &me, &want)
+        .unwrap();
+    s.selection = Selection::Furthest;
+    let far = s
+        .pick(&mut Pcg64Mcg::seed_from_u64(9), &map, &me, &want)
+        .unwrap();
+    let d2 = |p: qsrmicro::game::Position| (p.x - me.x).pow(2) + (p.y - me.y).pow(2);
+    assert!(d2(near.point) < d2(far.point));
+    // Same seed, same point.
+    s.selection = Selection::Closest;
+    let again = s
+        .pick(&mut Pcg64Mcg::seed_from_u64(9), &map, &me, &want)
+        .unwrap();
+    assert_eq!(again, near);
+}
+
+#[test]
+fn move_sampler_relaxes_k_when_the_predicted_cell_is_blocked() {
+    // Everything east of x = 540 px is unwalkable: sector 0 (east), ring 1 cannot be met.
+    let mut map = MapInfo::open("wall", 1024, 1024);
+    for ty in 0..128 {
+        for tx in (540 / 8)..128 {
+            map.walk.set(tx, ty, false);
+        }
+    }
+    let me = unit(1, UnitType::TerranVulture, 512, 512);
+    let mut s = MoveSampler::new(&ActionSpec::default());
+    // Enough candidates to cover the thin walkable slivers one step from the prediction.
+    s.candidates = 2000;
+    let mut rng = Pcg64Mcg::seed_from_u64(4);
+    let want = mv(0, 1);
+    let p = s
+        .pick(&mut rng, &map, &me, &want)
+        .expect("some walkable point");
+    assert!(p.distance > 0, "{p:?}");
+    assert!(qsrmicro::act::fits(&map, me.unit_type, p.point));
+    assert!(p.point.x < 540);
+    // The nearest relaxation: one step away (a neighbouring sector or the inner ring).
+    assert_eq!(p.distance, 1, "{p:?}");
+    assert_eq!(s.stats.relaxed, 1);
+    // With no relaxation allowed there is no point.
+    s.max_relax = 0;
+    assert!(s.pick(&mut rng, &map, &me, &want).is_none());
+}
+
+#[test]
+fn target_matcher_picks_the_described_enemy() {
+    let me = unit(1, UnitType::ProtossDragoon, 500, 500);
+    let healthy_east = unit(10, UnitType::ZergHydralisk, 560, 500);
+    let mut wounded_east = unit(11, UnitType::ZergHydralisk, 560, 520);
+    wounded_east.hp = 15;
+    let far_west = unit(12, UnitType::ZergHydralisk, 300, 500);
+    let mut hidden = unit(13, UnitType::ZergHydralisk, 300, 490);
+    hidden.visible = false;
+    let enemies = vec![
+        healthy_east.clone(),
+        wounded_east.clone(),
+        far_west.clone(),
+        hidden,
+    ];
+    let spec = ActionSpec {
+        health_bins: 3,
+        ..ActionSpec::default()
+    };
+    let m = TargetMatcher::new(&spec);
+    // The enemy far to the west, described exactly.
+    let want = describe_target(&spec, &me, &far_west);
+    assert_eq!(want.sector, 4);
+    let t = m.pick(&me, &enemies, &want).unwrap();
+    assert_eq!((t.target, t.distance), (12, 0));
+    // "The wounded one to the east".
+    let want = describe_target(&spec, &me, &wounded_east);
+    assert_eq!(m.pick(&me, &enemies, &want).unwrap().target, 11);
+    // Without health in the description the two eastern ones tie: the lower health wins.
+    let spec = ActionSpec::default();
+    let m = TargetMatcher::new(&spec);
+    let want = describe_target(&spec, &me, &healthy_east);
+    assert_eq!(m.pick(&me, &enemies, &want).unwrap().target, 11);
+    // A description matching nobody exactly goes to the nearest in CN distance: south-west
+    // of the unit (sector 3) is one sector from the far-west enemy (sector 4).
+    let want = ActionQsr {
+        kind: ActionKind::Attack,
+        sector: 3,
+        ring: 1,
+        detail: 0,
+    };
+    let t = m.pick(&me, &enemies, &want).unwrap();
+    assert_eq!((t.target, t.distance), (12, 1));
+    assert!(m.pick(&me, &[], &want).is_none());
+}

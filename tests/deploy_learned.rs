@@ -1,0 +1,160 @@
+//! The learned agent: a fixed hand-made policy plays whole episodes through the move
+//! sampler and the target matcher, deterministically; bench JSON carries decision times.
+
+use qsrmicro::agents::learned::{Learned, Policy};
+use qsrmicro::agents::by_name;
+use qsrmicro::learn::lbo::features::{ring_of, star_sector};
+use qsrmicro::learn::lbo::{ActionKind, ActionQsr, ActionSpec, UnitHistory};
+use qsrmicro::sim::{Scenario, run_episode};
+use std::path::Path;
+
+/// Kiting by hand, in action QSRs: shoot the nearest enemy when the weapon is ready,
+/// otherwise move to the point opposite it, ring 1.
+struct HandKiter {
+    spec: ActionSpec,
+}
+
+impl Policy for HandKiter {
+    fn actions(&self) -> &ActionSpec {
+        &self.spec
+    }
+    fn predict(&mut self, h: &UnitHistory) -> (ActionQsr, f32) {
+        let v = h.get(0);
+        let e = v.enemies[0];
+        if !e.present {
+            return (ActionQsr::IDLE, 1.0);
+        }
+        let s = &self.spec;
+        if v.cooldown == 0 {
+            let a = ActionQsr {
+                kind: ActionKind::Attack,
+                sector: star_sector(s.sectors, e.dx, e.dy),
+                ring: ring_of(s.attack_ring_width, s.attack_rings, e.dist),
+                detail: 0,
+            };
+            return (a, 1.0);
+        }
+        let away = ActionQsr {
+            kind: ActionKind::Move,
+            sector: star_sector(s.sectors, -e.dx, -e.dy),
+            ring: 1,
+            detail: 0,
+        };
+        (away, 1.0)
+    }
+}
+
+fn map(name: &str) -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("maps")
+        .join(name)
+}
+
+#[test]
+fn a_hand_made_policy_plays_deterministically() {
+    let s = Scenario::load(&map("kiting.json")).unwrap();
+    let play = |seed| {
+        let mut a = Learned::new(
+            "learned:hand",
+            HandKiter {
+                spec: ActionSpec::default(),
+            },
+        );
+        let mut b = by_name(s.opponent()).unwrap();
+        let r = run_episode(&s, [&mut a, b.as_mut()], seed);
+        (r, a.stats())
+    };
+    let (r1, st1) = play(11);
+    let (r2, st2) = play(11);
+    assert_eq!(r1, r2, "same seed, same episode");
+    assert_eq!(st1, st2);
+    // The policy's actions were realised as commands: shots and retreats.
+    assert!(st1.attacks > 0 && st1.moves > 0, "{st1:?}");
+    assert!(st1.sampler.exact > 0, "{st1:?}");
+    assert!(r1.score[0].kills > 0, "{r1:?}");
+}
+
+#[test]
+fn a_bad_model_file_is_a_clear_error() {
+    let dir = std::env::temp_dir().join(format!("qsrmicro-deploy-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let bad = dir.join("bad.json");
+    std::fs::write(&bad, "{\"format\": \"something else\"}").unwrap();
+    let spec = format!("learned:{}", bad.display());
+    let e = by_name(&spec)
+        .err()
+        .expect("a bad model is refused")
+        .to_string();
+    assert!(
+        e.contains("bad.json") && e.contains("not a qsrmicro model"),
+        "{e}"
+    );
+    let e = by_name("learned:/no/such/model.json")
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(e.contains("/no/such/model.json"), "{e}");
+    let e = by_name("learned:").err().unwrap().to_string();
+    assert!(e.contains("learned:PATH"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bench_json_has_decision_times_and_the_fraction_of_the_expert() {
+    let model = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/kiting.json");
+    let mut agents = "expert,random".to_string();
+    if model.exists() {
+        agents.push_str(&format!(",learned:{}", model.display()));
+    } else {
+        eprintln!("note: models/kiting.json not found; benchmarking without a learned agent");
+    }
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_qsrmicro"))
+        .args(["bench", "--map"])
+        .arg(map("kiting.json"))
+        .args([
+            "--agents",
+            &agents,
+            "--episodes",
+            "2",
+            "--seed",
+            "5",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for key in [
+        "map",
+        "episodes",
+        "seed",
+        "sim_frames_per_second",
+        "results",
+    ] {
+        assert!(v.get(key).is_some(), "missing {key}: {v}");
+    }
+    let results = v["results"].as_array().unwrap();
+    for r in results {
+        for key in ["agent", "score_mean", "score_sd", "win_rate", "frames_mean"] {
+            assert!(r.get(key).is_some(), "missing {key}: {r}");
+        }
+        let p50 = r["decision_us_p50"].as_f64().unwrap();
+        let p99 = r["decision_us_p99"].as_f64().unwrap();
+        assert!(p50 >= 0.0 && p99 >= p50, "{r}");
+    }
+    if model.exists() {
+        assert!(results[2]["fraction_of_expert"].as_f64().is_some(), "{v}");
+    }
+    // --agent still works as an alias.
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_qsrmicro"))
+        .args(["bench", "--map"])
+        .arg(map("kiting.json"))
+        .args(["--agent", "builtin", "--episodes", "1", "--json"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+}
