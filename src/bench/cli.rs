@@ -8,8 +8,8 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
-/// Set by Ctrl-C (when a handler is installed): benchmarks stop between episodes and
-/// print what they have.
+/// Set by Ctrl-C (see [`stop_on_ctrl_c`]): benchmarks stop between episodes and print
+/// what they have.
 pub static STOP: AtomicBool = AtomicBool::new(false);
 
 /// Installs the Ctrl-C handler that sets [`STOP`] (once per process; a second install is
@@ -24,6 +24,12 @@ pub fn install_ctrlc() {
             eprintln!("\ninterrupted: finishing the episodes in progress, then printing partial results (Ctrl-C again to quit)");
         });
     });
+}
+
+/// Makes Ctrl-C set [`STOP`] (a second Ctrl-C exits at once); the same handler as
+/// [`install_ctrlc`].
+pub fn stop_on_ctrl_c() {
+    install_ctrlc();
 }
 
 /// `qsrmicro play`: one episode of `map` with `agent` as player 0.
