@@ -1,8 +1,8 @@
 //! The learned agent: a fixed hand-made policy plays whole episodes through the move
 //! sampler and the target matcher, deterministically; bench JSON carries decision times.
 
-use qsrmicro::agents::learned::{Learned, Policy};
 use qsrmicro::agents::by_name;
+use qsrmicro::agents::learned::{Learned, Policy};
 use qsrmicro::learn::lbo::features::{ring_of, star_sector};
 use qsrmicro::learn::lbo::{ActionKind, ActionQsr, ActionSpec, UnitHistory};
 use qsrmicro::sim::{Scenario, run_episode};
