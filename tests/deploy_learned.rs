@@ -101,12 +101,12 @@ fn a_bad_model_file_is_a_clear_error() {
 
 #[test]
 fn bench_json_has_decision_times_and_the_fraction_of_the_expert() {
-    let model = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/kiting.json");
+    let model = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/kiting.json.gz");
     let mut agents = "expert,random".to_string();
     if model.exists() {
         agents.push_str(&format!(",learned:{}", model.display()));
     } else {
-        eprintln!("note: models/kiting.json not found; benchmarking without a learned agent");
+        eprintln!("note: models/kiting.json.gz not found; benchmarking without a learned agent");
     }
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_qsrmicro"))
         .args(["bench", "--map"])
