@@ -34,7 +34,7 @@ pub struct ReproduceOptions {
     pub work: PathBuf,
     /// The results page to write (`docs/results.md`); plots go to `plots/` next to it.
     pub doc: PathBuf,
-    /// Also copy the trained models here (`models/`), as the shipped models.
+    /// Also copy the trained models here (`models/`, gzip-compressed), as the shipped models.
     pub models: Option<PathBuf>,
     /// Run the training-data study.
     pub data_study: bool,
@@ -205,8 +205,13 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
             )?;
             if let Some(dir) = &opts.models {
                 std::fs::create_dir_all(dir)?;
-                let to = dir.join(format!("{file}.json"));
-                std::fs::copy(&path, &to).with_context(|| to.display().to_string())?;
+                // Shipped gzip-compressed: the JSON of a per-class model is large.
+                let to = dir.join(format!("{file}.json.gz"));
+                let bytes = std::fs::read(&path).with_context(|| path.display().to_string())?;
+                let out = std::fs::File::create(&to).with_context(|| to.display().to_string())?;
+                let mut gz = flate2::write::GzEncoder::new(out, flate2::Compression::best());
+                std::io::Write::write_all(&mut gz, &bytes)?;
+                gz.finish().with_context(|| to.display().to_string())?;
             }
             models.push(Trained {
                 label,
