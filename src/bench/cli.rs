@@ -26,6 +26,12 @@ pub fn install_ctrlc() {
     });
 }
 
+/// Makes Ctrl-C set [`STOP`] (a second Ctrl-C exits at once); the same handler as
+/// [`install_ctrlc`].
+pub fn stop_on_ctrl_c() {
+    install_ctrlc();
+}
+
 /// `qsrmicro play`: one episode of `map` with `agent` as player 0.
 pub fn play(map: &Path, agent: &str, seed: u64, json: bool) -> anyhow::Result<String> {
     let s = Scenario::load(map)?;
