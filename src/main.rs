@@ -126,6 +126,9 @@ enum Cmd {
         /// Print one JSON object instead of the table.
         #[arg(long)]
         json: bool,
+        /// Also cross-validate learn::'s reference learners (C4.5 with J48 parity, NB, kNN).
+        #[arg(long)]
+        reference: bool,
     },
     /// Map files.
     Maps {
@@ -368,6 +371,7 @@ fn main() -> anyhow::Result<()> {
             final_rows,
             models_dir,
             json,
+            reference,
         } => {
             use qsrmicro::learn::lbo::{ActionSpec, cli, study};
             use std::io::IsTerminal;
@@ -387,6 +391,7 @@ fn main() -> anyhow::Result<()> {
                 actions: ActionSpec::default(),
                 models_dir,
                 progress: std::io::stderr().is_terminal(),
+                reference,
             };
             let r = study::compare(&opts)?;
             if json {

@@ -332,4 +332,41 @@ impl Table {
         let w = self.width();
         &self.x[r * w..(r + 1) * w]
     }
+
+    /// The table as a `learn::Dataset` (nominal attributes for categorical features, numeric
+    /// ones otherwise, episodes as groups), to run the project's reference learners
+    /// (`learn::c45`, J48 parity) on exactly the same rows.
+    pub fn to_dataset(
+        &self,
+        class_values: Vec<String>,
+    ) -> Result<crate::learn::Dataset, crate::learn::DatasetError> {
+        use crate::learn::{Attribute, AttributeKind, Dataset, Value};
+        let attributes: Vec<Attribute> = self
+            .features
+            .iter()
+            .map(|f| Attribute {
+                name: f.name.clone(),
+                kind: if f.card == 0 {
+                    AttributeKind::Numeric
+                } else {
+                    AttributeKind::Nominal((0..f.card).map(|v| v.to_string()).collect())
+                },
+            })
+            .collect();
+        let mut d = Dataset::new("qsrmicro", attributes, "action", class_values)?;
+        let mut vals = Vec::with_capacity(self.width());
+        for r in 0..self.len() {
+            vals.clear();
+            vals.extend(self.row(r).iter().zip(&self.features).map(|(&v, f)| {
+                if f.card == 0 {
+                    Value::Numeric(v as f64)
+                } else {
+                    Value::Nominal(v as u16)
+                }
+            }));
+            d.push_row(&vals, self.y[r], 1.0)?;
+        }
+        d.set_groups(self.groups.clone())?;
+        Ok(d)
+    }
 }

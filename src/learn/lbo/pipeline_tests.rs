@@ -14,7 +14,10 @@ fn toy(episodes: u32) -> Observed {
     assert_eq!(read_trace(&p).unwrap().episodes.len(), episodes as usize);
     // Provenance: the file's FNV-1a (streamed) equals the hash of its bytes.
     let bytes = std::fs::read(&p).unwrap();
-    assert_eq!(o.sources[0].fnv1a64, format!("{:016x}", observed::fnv1a64(&bytes)));
+    assert_eq!(
+        o.sources[0].fnv1a64,
+        format!("{:016x}", observed::fnv1a64(&bytes))
+    );
     assert_eq!(observed::fnv1a64(b"a"), 0xaf63_dc4c_8601_ec8c); // the published test vector
     o
 }
@@ -48,6 +51,14 @@ fn data_sets_have_one_row_per_unit_and_labelled_frame_grouped_by_episode() {
     let prev = o.samples[rows[r] as usize].prev;
     assert_eq!(prev, rows[r - 1]);
     assert_eq!(&t.row(r)[fw..2 * fw], &t.row(r - 1)[..fw]);
+    // The same rows as a learn::Dataset, for the reference learners.
+    let d = t.to_dataset(vocab.names()).unwrap();
+    assert_eq!(
+        (d.num_rows(), d.num_attributes(), d.num_classes()),
+        (t.len(), t.width(), vocab.len())
+    );
+    assert_eq!(d.labels(), &t.y[..]);
+    assert_eq!(d.groups().unwrap(), &t.groups[..]);
     // Thinning keeps a regular stride.
     let few = o.rows(100);
     assert!(few.len() <= 100 && few.len() >= 90);

@@ -28,6 +28,9 @@ pub struct CompareOptions {
     /// Where to save each model (`DIR/LEARNER-REPR.json`), if anywhere.
     pub models_dir: Option<PathBuf>,
     pub progress: bool,
+    /// Also cross-validate the project's reference learners (`learn::c45` with J48 parity,
+    /// `learn::naive_bayes`, `learn::knn`) on the default representation's rows.
+    pub reference: bool,
 }
 
 /// One line of the table.
@@ -48,6 +51,10 @@ pub struct CompareRow {
     pub iterations: usize,
     pub search_seconds: f64,
     pub model_seconds: f64,
+    /// The reference learner's CV scores on the default representation (stratified folds
+    /// by episode, `learn::cv`), when asked for.
+    pub reference_accuracy: Option<f64>,
+    pub reference_r_k: Option<f64>,
 }
 
 /// The whole comparison.
@@ -102,6 +109,24 @@ pub fn compare(o: &CompareOptions) -> anyhow::Result<CompareReport> {
                 m.save(&dir.join(format!("{learner}-{kind}.json")))?;
             }
             let (f, b) = (res.first.as_ref(), res.best.as_ref());
+            let reference = if o.reference {
+                let state = f.map(|e| e.candidate.state.clone()).unwrap_or_default();
+                let rows = data.rows(o.max_rows);
+                let t = data.table(&state, &vocab, &rows);
+                let d = t.to_dataset(vocab.names())?;
+                let all: Vec<u32> = (0..d.num_rows() as u32).collect();
+                let name = learner.clone();
+                let r = crate::learn::cv::cross_validate(
+                    || crate::learn::classifier_by_name(&name).expect("known learner"),
+                    &d,
+                    &all,
+                    o.folds.max(2),
+                    o.seed,
+                )?;
+                Some((r.accuracy(), r.r_k()))
+            } else {
+                None
+            };
             rep.rows.push(CompareRow {
                 learner: learner.clone(),
                 representation: kind,
@@ -115,6 +140,8 @@ pub fn compare(o: &CompareOptions) -> anyhow::Result<CompareReport> {
                 iterations: res.iterations_done,
                 search_seconds: res.seconds,
                 model_seconds,
+                reference_accuracy: reference.map(|r| r.0),
+                reference_r_k: reference.map(|r| r.1),
             });
         }
     }
@@ -150,6 +177,26 @@ pub fn format_report(r: &CompareReport) -> String {
             x.iterations,
             x.search_seconds
         );
+    }
+    if r.rows.iter().any(|x| x.reference_r_k.is_some()) {
+        let _ = writeln!(
+            s,
+            "\nreference learners (learn::), default representation, same rows:"
+        );
+        let _ = writeln!(
+            s,
+            "| learner | repr | accuracy | R_K | this module's default acc | R_K |"
+        );
+        let _ = writeln!(s, "|---|---|---|---|---|---|");
+        for x in &r.rows {
+            if let (Some(a), Some(k)) = (x.reference_accuracy, x.reference_r_k) {
+                let _ = writeln!(
+                    s,
+                    "| {} | {} | {a:.3} | {k:.3} | {:.3} | {:.3} |",
+                    x.learner, x.representation, x.default_accuracy, x.default_r_k
+                );
+            }
+        }
     }
     s
 }
