@@ -165,7 +165,11 @@ fn entropy(counts: &[f64], n: f64) -> f64 {
 pub enum Node {
     /// Class counts of the training cases that reached it (an empty branch, which no
     /// training case reached, predicts with its parent's counts and has `cases` = 0).
-    Leaf { counts: Vec<f32>, cases: f32 },
+    Leaf {
+        #[serde(with = "sparse_counts")]
+        counts: Vec<f32>,
+        cases: f32,
+    },
     /// One child per value of categorical feature `feature`.
     Cat { feature: u16, children: Vec<u32> },
     /// `x[feature] <= threshold` goes to `le`, else `gt`.
@@ -175,6 +179,48 @@ pub enum Node {
         le: u32,
         gt: u32,
     },
+}
+
+/// Leaf class counts in files as `{"n": classes, "nz": [[class, count], …]}`: most of a
+/// leaf's classes are 0, and dense arrays made models of many classes tens of MB.
+mod sparse_counts {
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    #[derive(Serialize, Deserialize)]
+    struct Sparse {
+        n: usize,
+        nz: Vec<(u32, f32)>,
+    }
+
+    pub fn serialize<S: Serializer>(c: &[f32], s: S) -> Result<S::Ok, S::Error> {
+        Sparse {
+            n: c.len(),
+            nz: c
+                .iter()
+                .enumerate()
+                .filter(|(_, x)| **x != 0.0)
+                .map(|(i, &x)| (i as u32, x))
+                .collect(),
+        }
+        .serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<f32>, D::Error> {
+        let sp = Sparse::deserialize(d)?;
+        if sp.n > 65_535 {
+            return Err(serde::de::Error::custom(format!(
+                "{} classes in a leaf",
+                sp.n
+            )));
+        }
+        let mut v = vec![0.0; sp.n];
+        for (i, x) in sp.nz {
+            *v.get_mut(i as usize).ok_or_else(|| {
+                serde::de::Error::custom(format!("class {i} of a leaf with {} classes", sp.n))
+            })? = x;
+        }
+        Ok(v)
+    }
 }
 
 /// A C4.5 decision tree.
