@@ -57,11 +57,14 @@ pub fn train_cmd(opts: &TrainOptions) -> anyhow::Result<String> {
         p.cv_accuracy,
         p.cv_r_k
     )?;
-    writeln!(
-        out,
-        "search checkpoint: {}",
-        checkpoint_path(&opts.out).display()
-    )?;
+    match &opts.from_search {
+        Some(p) => writeln!(out, "built from the search checkpoint {}", p.display())?,
+        None => writeln!(
+            out,
+            "search checkpoint: {}",
+            checkpoint_path(&opts.out).display()
+        )?,
+    }
     Ok(out)
 }
 
