@@ -2,31 +2,13 @@
 //! attack target matcher.
 
 use qsrmicro::act::{MoveSampler, Selection, TargetMatcher, describe_target};
-use qsrmicro::game::{MapInfo, Order, UnitState, UnitType};
+use qsrmicro::game::{MapInfo, UnitState, UnitType};
 use qsrmicro::learn::lbo::{ActionKind, ActionQsr, ActionSpec};
 use rand::SeedableRng;
 use rand_pcg::Pcg64Mcg;
 
 fn unit(id: u32, t: UnitType, x: i32, y: i32) -> UnitState {
-    let d = t.data();
-    UnitState {
-        id,
-        unit_type: t,
-        player: 0,
-        x,
-        y,
-        vx: 0.0,
-        vy: 0.0,
-        angle: 0.0,
-        hp: d.hp,
-        shields: d.shields,
-        cooldown: 0,
-        attacking: false,
-        order: Order::Idle,
-        order_target: None,
-        order_position: None,
-        visible: true,
-    }
+    UnitState::new(id, t, 0, x, y)
 }
 
 fn mv(sector: u8, ring: u8) -> ActionQsr {

@@ -85,6 +85,30 @@ fn yes() -> bool {
 }
 
 impl UnitState {
+    /// A unit of type `unit_type` at (x, y) pixels: full hit points and shields, weapon
+    /// ready, standing still, idle and visible.
+    pub fn new(id: UnitId, unit_type: UnitType, player: PlayerId, x: i32, y: i32) -> Self {
+        let d = unit_type.data();
+        UnitState {
+            id,
+            unit_type,
+            player,
+            x,
+            y,
+            vx: 0.0,
+            vy: 0.0,
+            angle: 0.0,
+            hp: d.hp,
+            shields: d.shields,
+            cooldown: 0,
+            attacking: false,
+            order: Order::Idle,
+            order_target: None,
+            order_position: None,
+            visible: true,
+        }
+    }
+
     pub fn position(&self) -> Position {
         Position::new(self.x, self.y)
     }

@@ -17,25 +17,7 @@ use std::sync::Arc;
 pub const SIZE: i32 = 640;
 
 fn unit(id: u32, t: UnitType, player: u8, x: i32, y: i32) -> UnitState {
-    let d = t.data();
-    UnitState {
-        id,
-        unit_type: t,
-        player,
-        x,
-        y,
-        vx: 0.0,
-        vy: 0.0,
-        angle: 0.0,
-        hp: d.hp,
-        shields: d.shields,
-        cooldown: 0,
-        attacking: false,
-        order: Order::Idle,
-        order_target: None,
-        order_position: None,
-        visible: true,
-    }
+    UnitState::new(id, t, player, x, y)
 }
 
 /// The toy expert's decision for the Vulture.
