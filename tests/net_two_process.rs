@@ -166,6 +166,42 @@ impl Raw {
         }
     }
 
+    /// Starts `qsrmicro bot` (one episode, no retries, plus `args`) against a listener of
+    /// the test's own, which plays the server's side over the returned connection.
+    fn accept_bot(args: &[&str]) -> (Child, Raw) {
+        let listener = TcpListener::bind("127.0.0.1:0").unwrap();
+        let addr = listener.local_addr().unwrap().to_string();
+        let child = Command::new(BIN)
+            .args([
+                "bot",
+                "--connect",
+                &addr,
+                "--episodes",
+                "1",
+                "--retries",
+                "0",
+            ])
+            .args(args)
+            .stderr(Stdio::piped())
+            .stdout(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let (s, _) = listener.accept().unwrap();
+        s.set_read_timeout(Some(Duration::from_secs(60))).unwrap();
+        let raw = Raw {
+            reader: BufReader::new(s.try_clone().unwrap()),
+            writer: s,
+        };
+        (child, raw)
+    }
+
+    /// Sends a typed protocol message (as the server would).
+    fn send_message(&mut self, m: qsrmicro::protocol::Message) {
+        self.writer
+            .write_all(&qsrmicro::protocol::encode_line(&m))
+            .unwrap();
+    }
+
     fn send(&mut self, line: &str) {
         self.writer.write_all(line.as_bytes()).unwrap();
         self.writer.write_all(b"\n").unwrap();
@@ -468,28 +504,7 @@ fn another_protocol_version_is_refused_clearly_on_both_sides() {
     );
 
     // A server of version 2 against the bot.
-    let listener = TcpListener::bind("127.0.0.1:0").unwrap();
-    let addr = listener.local_addr().unwrap().to_string();
-    let child = Command::new(BIN)
-        .args([
-            "bot",
-            "--connect",
-            &addr,
-            "--episodes",
-            "1",
-            "--retries",
-            "0",
-        ])
-        .stderr(Stdio::piped())
-        .stdout(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let (s, _) = listener.accept().unwrap();
-    s.set_read_timeout(Some(Duration::from_secs(60))).unwrap();
-    let mut c = Raw {
-        reader: BufReader::new(s.try_clone().unwrap()),
-        writer: s,
-    };
+    let (child, mut c) = Raw::accept_bot(&[]);
     let hello = c.recv().unwrap();
     assert_eq!(
         (hello["type"].as_str(), hello["protocol"].as_u64()),
@@ -498,8 +513,7 @@ fn another_protocol_version_is_refused_clearly_on_both_sides() {
     let scenario = qsrmicro::sim::Scenario::load(&map("kiting")).unwrap();
     let mut start = qsrmicro::net::convert::start_of(&scenario, 0, "builtin", None);
     start.protocol = 2;
-    let line = qsrmicro::protocol::encode_line(&qsrmicro::protocol::Message::Start(start));
-    c.writer.write_all(&line).unwrap();
+    c.send_message(qsrmicro::protocol::Message::Start(start));
     let e = c.recv_error();
     assert!(
         e.contains("the server speaks version 2, this side speaks version 1"),
@@ -645,38 +659,11 @@ fn real_time_never_waits_for_the_bot() {
 
 #[test]
 fn the_bot_answers_garbage_with_errors_and_survives_a_cut_connection() {
-    let listener = TcpListener::bind("127.0.0.1:0").unwrap();
-    let addr = listener.local_addr().unwrap().to_string();
-    let child = Command::new(BIN)
-        .args([
-            "bot",
-            "--connect",
-            &addr,
-            "--episodes",
-            "1",
-            "--retries",
-            "0",
-            "--json",
-        ])
-        .args(["--agent", "expert"])
-        .stderr(Stdio::piped())
-        .stdout(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let (s, _) = listener.accept().unwrap();
-    s.set_read_timeout(Some(Duration::from_secs(60))).unwrap();
-    let mut c = Raw {
-        reader: BufReader::new(s.try_clone().unwrap()),
-        writer: s,
-    };
+    let (child, mut c) = Raw::accept_bot(&["--json", "--agent", "expert"]);
     assert_eq!(c.recv().unwrap()["type"], "hello");
     let scenario = qsrmicro::sim::Scenario::load(&map("kiting")).unwrap();
     let start = qsrmicro::net::convert::start_of(&scenario, 0, "builtin", Some(1000));
-    c.writer
-        .write_all(&qsrmicro::protocol::encode_line(
-            &qsrmicro::protocol::Message::Start(start),
-        ))
-        .unwrap();
+    c.send_message(qsrmicro::protocol::Message::Start(start));
     // Line 1 was the start.
     c.send("{{{{");
     let e = c.recv_error();
@@ -690,11 +677,7 @@ fn the_bot_answers_garbage_with_errors_and_survives_a_cut_connection() {
     // A real frame of the map still gets its commands.
     let episode = qsrmicro::sim::Episode::new(&scenario, 1);
     let frame = qsrmicro::net::convert::frame_of(&episode.observe(0));
-    c.writer
-        .write_all(&qsrmicro::protocol::encode_line(
-            &qsrmicro::protocol::Message::Frame(frame),
-        ))
-        .unwrap();
+    c.send_message(qsrmicro::protocol::Message::Frame(frame));
     let answer = c.recv().unwrap();
     assert_eq!(
         (answer["type"].as_str(), answer["frame"].as_u64()),
