@@ -1037,6 +1037,68 @@ impl World {
         }
     }
 
+    /// A 64-bit hash (FNV-1a) of the complete state of the world: frame, scores, the
+    /// random stream and every unit's internal fields (1/256 px position, heading, speed,
+    /// hit points, shields, cooldown, animation, orders, targets, path, detour). Two runs
+    /// are bit-identical exactly when these agree every frame; tests pin it so that a
+    /// speed-up cannot change a result unnoticed.
+    pub fn fingerprint(&self) -> u64 {
+        let mut h = Fnv64::new();
+        h.u64(self.frame as u64);
+        for s in &self.score {
+            h.u64(s.kills as u64);
+            h.u64(s.losses as u64);
+        }
+        h.u64(self.alive[0] as u64);
+        h.u64(self.alive[1] as u64);
+        h.u64(self.ignored_commands);
+        // The stream's next draw stands for its state (a clone: the world is untouched).
+        h.u64(rand::Rng::next_u64(&mut self.rng.clone()));
+        let opt = |h: &mut Fnv64, v: Option<UnitId>| h.u64(v.map_or(u64::MAX, |v| v as u64));
+        let opt_pos = |h: &mut Fnv64, p: Option<(i32, i32)>| match p {
+            Some((x, y)) => {
+                h.i32(x);
+                h.i32(y)
+            }
+            None => h.u64(u64::MAX),
+        };
+        for u in &self.units {
+            h.u64(u.id as u64);
+            h.u64(u.ty as u64);
+            h.u64(u.player as u64);
+            h.u64(u.alive as u64);
+            for v in [u.x, u.y, u.heading, u.speed, u.vx, u.vy, u.hp, u.shields] {
+                h.i32(v);
+            }
+            for v in [u.cooldown, u.anim, u.anim_target as i32] {
+                h.i32(v);
+            }
+            h.u64(u.streak as u64);
+            h.u64(u.order as u64);
+            opt(&mut h, u.order_target);
+            opt_pos(&mut h, u.order_pos);
+            opt(&mut h, u.auto_target);
+            match u.attacked_by {
+                Some((a, f)) => {
+                    h.u64(a as u64);
+                    h.u64(f as u64)
+                }
+                None => h.u64(u64::MAX),
+            }
+            h.u64(u.path.len() as u64);
+            for &p in &u.path {
+                opt_pos(&mut h, Some(p));
+            }
+            h.u64(u.path_i as u64);
+            opt_pos(&mut h, u.path_goal);
+            h.u64(u.stuck as u64);
+            h.u64(u.planned_at as u64);
+            h.i32(u.detour.0 as i32);
+            h.u64(u.detour.1 as u64);
+        }
+        h.finish()
+    }
+
     /// What player `p` sees now (see [`World::observe_into`]).
     pub fn observe(&self, p: PlayerId) -> Observation {
         let mut o = Observation::default();
@@ -1097,5 +1159,26 @@ fn waypoint(
         // The last waypoint may be the reachable point nearest an unreachable goal.
         Some(&(wx, wy)) => (wx, wy, true),
         None => (g.0, g.1, true),
+    }
+}
+
+/// FNV-1a, 64 bit: a tiny hash that is the same on every platform and Rust version (the
+/// standard library's is not promised to be), for [`World::fingerprint`].
+struct Fnv64(u64);
+
+impl Fnv64 {
+    fn new() -> Self {
+        Fnv64(0xcbf2_9ce4_8422_2325)
+    }
+    fn u64(&mut self, v: u64) {
+        for b in v.to_le_bytes() {
+            self.0 = (self.0 ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+    fn i32(&mut self, v: i32) {
+        self.u64(v as u32 as u64);
+    }
+    fn finish(&self) -> u64 {
+        self.0
     }
 }

@@ -1,0 +1,319 @@
+//! The emulator's reproducibility promise, pinned: the same scenario, agents and seed give
+//! the same world every frame, bit for bit, on every machine and across refactorings.
+//!
+//! Each case plays full episodes and folds, every frame, the world's complete internal
+//! state (`World::fingerprint`), both players' observations and their commands into one
+//! hash. A speed-up must leave every hash unchanged. A *deliberate* change of behaviour
+//! (unit data, movement, combat rules) changes them: then update the pinned values below
+//! with the ones the failure message prints (`cargo test --test sim_fingerprint`), and
+//! say so in the commit message.
+
+use qsrmicro::agents::{EpisodeInfo, by_name};
+use qsrmicro::game::{Command, Observation, UnitState};
+use qsrmicro::sim::{Episode, EpisodeResult, Scenario, run_episode, splitmix64};
+use std::path::Path;
+
+/// Agents of player 0 in every case (player 1 plays the scenario's opponent).
+const AGENTS: [&str; 3] = ["builtin", "expert", "random"];
+/// Episode seeds of every case.
+const SEEDS: [u64; 2] = [1, 0x5E_ED0F_2026];
+
+/// FNV-1a, 64 bit (the same on every platform).
+struct Fnv(u64);
+
+impl Fnv {
+    fn new() -> Self {
+        Fnv(0xcbf2_9ce4_8422_2325)
+    }
+    fn u64(&mut self, v: u64) {
+        for b in v.to_le_bytes() {
+            self.0 = (self.0 ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+    fn i64(&mut self, v: i64) {
+        self.u64(v as u64);
+    }
+    fn unit(&mut self, u: &UnitState) {
+        self.u64(u.id as u64);
+        self.u64(u.unit_type as u64);
+        self.u64(u.player as u64);
+        self.i64(u.x as i64);
+        self.i64(u.y as i64);
+        self.u64(u.vx.to_bits());
+        self.u64(u.vy.to_bits());
+        self.u64(u.angle.to_bits());
+        self.i64(u.hp as i64);
+        self.i64(u.shields as i64);
+        self.i64(u.cooldown as i64);
+        self.u64(u.attacking as u64);
+        self.u64(u.order as u64);
+        self.u64(u.order_target.map_or(u64::MAX, |t| t as u64));
+        match u.order_position {
+            Some(p) => {
+                self.i64(p.x as i64);
+                self.i64(p.y as i64);
+            }
+            None => self.u64(u64::MAX),
+        }
+        self.u64(u.visible as u64);
+    }
+    fn observation(&mut self, o: &Observation) {
+        self.u64(o.frame as u64);
+        self.u64(o.player as u64);
+        self.u64(o.score.kills as u64);
+        self.u64(o.score.losses as u64);
+        self.u64(o.own.len() as u64);
+        o.own.iter().for_each(|u| self.unit(u));
+        self.u64(o.enemies.len() as u64);
+        o.enemies.iter().for_each(|u| self.unit(u));
+    }
+    fn command(&mut self, c: &Command) {
+        match *c {
+            Command::Move { unit, x, y } => [0, unit as i64, x as i64, y as i64],
+            Command::AttackMove { unit, x, y } => [1, unit as i64, x as i64, y as i64],
+            Command::Attack { unit, target } => [2, unit as i64, target as i64, 0],
+            Command::Stop { unit } => [3, unit as i64, 0, 0],
+        }
+        .into_iter()
+        .for_each(|v| self.i64(v));
+    }
+}
+
+/// Plays one episode as `run_episode` does, hashing world, observations and commands every
+/// frame; the hash and the result.
+fn play_hashed(s: &Scenario, agent: &str, seed: u64) -> (u64, EpisodeResult) {
+    let mut agents = [
+        by_name(agent).expect("known agent"),
+        by_name(s.opponent()).expect("known opponent"),
+    ];
+    let mut ep = Episode::new(s, seed);
+    for (p, a) in agents.iter_mut().enumerate() {
+        a.start_episode(&EpisodeInfo {
+            map: s.map(),
+            player: p as u8,
+            seed: splitmix64(seed ^ (0xA6E7 + p as u64)),
+        });
+    }
+    let mut h = Fnv::new();
+    let mut obs = [Observation::default(), Observation::default()];
+    let mut cmds: [Vec<Command>; 2] = [Vec::new(), Vec::new()];
+    loop {
+        h.u64(ep.world().fingerprint());
+        if let Some(r) = ep.result() {
+            h.u64(r.frames as u64);
+            for sc in r.score {
+                h.u64(sc.kills as u64);
+                h.u64(sc.losses as u64);
+            }
+            h.u64(r.winner.map_or(u64::MAX, |w| w as u64));
+            return (h.0, r);
+        }
+        for p in 0..2 {
+            ep.observe_into(p as u8, &mut obs[p]);
+            cmds[p].clear();
+            agents[p].act(&obs[p], &mut cmds[p]);
+            h.observation(&obs[p]);
+            cmds[p].iter().for_each(|c| h.command(c));
+        }
+        ep.step([&cmds[0], &cmds[1]]);
+    }
+}
+
+/// The 50 vs 50 Dragoons fight of `benches/sim.rs` (two blocks of 5 × 10, 40 px apart).
+fn fifty_v_fifty() -> Scenario {
+    let units = |x: i32| {
+        (0..50)
+            .map(|i| {
+                format!(
+                    r#"{{"type": "Protoss_Dragoon", "x": {}, "y": {}}}"#,
+                    x + (i / 10) * 40,
+                    200 + (i % 10) * 40
+                )
+            })
+            .collect::<Vec<_>>()
+            .join(",")
+    };
+    let text = format!(
+        r#"{{"name": "50v50", "width": 1536, "height": 800,
+            "players": [{{"units": [{}]}}, {{"units": [{}], "vision": "full"}}],
+            "opponent": "builtin", "scoring": "win_loss",
+            "end": {{"eliminated": [0, 1], "frame_limit": 20000}}}}"#,
+        units(300),
+        units(1040)
+    );
+    Scenario::from_json(&text, "50v50").expect("valid")
+}
+
+/// Checks every (agent, seed) case of `s` against `pinned` (agent, seed, hash); the
+/// failure lists all actual hashes ready to paste.
+fn check(name: &str, s: &Scenario, agents: &[&str], pinned: &[(&str, u64, u64)]) {
+    let mut actual = Vec::new();
+    for &a in agents {
+        for seed in SEEDS {
+            let (h, r) = play_hashed(s, a, seed);
+            // The hashed loop is the real episode loop: same result as `run_episode`.
+            let mut agents = [by_name(a).unwrap(), by_name(s.opponent()).unwrap()];
+            let [a0, a1] = &mut agents;
+            assert_eq!(
+                run_episode(s, [a0.as_mut(), a1.as_mut()], seed),
+                r,
+                "{name} {a} seed {seed}: hashed loop differs from run_episode"
+            );
+            actual.push((a, seed, h));
+        }
+    }
+    let table: String = actual
+        .iter()
+        .map(|(a, s, h)| format!("        (\"{a}\", {s:#x}, {h:#018x}),\n"))
+        .collect();
+    let expected: Vec<(&str, u64, u64)> = pinned.to_vec();
+    assert!(
+        actual == expected,
+        "{name}: the emulator's frame-by-frame state changed for the same seeds \
+         (reproducibility broken). If this is a deliberate behaviour change, update the \
+         pinned hashes of {name} in tests/sim_fingerprint.rs to:\n{table}"
+    );
+}
+
+fn map(file: &str) -> Scenario {
+    Scenario::load(
+        &Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("maps")
+            .join(file),
+    )
+    .expect("map")
+}
+
+#[test]
+fn dragoons_vs_hydralisks_is_reproducible() {
+    check(
+        "dragoons_vs_hydralisks",
+        &map("dragoons_vs_hydralisks.json"),
+        &AGENTS,
+        &[
+            ("builtin", 0x1, 0x4f107902a9102386),
+            ("builtin", 0x5eed0f2026, 0x0177008fef462b4b),
+            ("expert", 0x1, 0x2726177907afb5bd),
+            ("expert", 0x5eed0f2026, 0x048508c04c208d17),
+            ("random", 0x1, 0xa9b3c08cfc055a11),
+            ("random", 0x5eed0f2026, 0xd45c301163f56d5e),
+        ],
+    );
+}
+
+#[test]
+fn dragoons_vs_hydralisks_rotated_is_reproducible() {
+    check(
+        "dragoons_vs_hydralisks_rotated",
+        &map("dragoons_vs_hydralisks_rotated.json"),
+        &AGENTS,
+        &[
+            ("builtin", 0x1, 0x37bf7b2cfd7436a6),
+            ("builtin", 0x5eed0f2026, 0x6dd565f307a1e30b),
+            ("expert", 0x1, 0xe6ff76ec8a49623c),
+            ("expert", 0x5eed0f2026, 0xd9369e1ee98b9fcb),
+            ("random", 0x1, 0xb3bbc4faf1622254),
+            ("random", 0x5eed0f2026, 0x46022cd2fc4e7f0c),
+        ],
+    );
+}
+
+#[test]
+fn kiting_is_reproducible() {
+    check(
+        "kiting",
+        &map("kiting.json"),
+        &AGENTS,
+        &[
+            ("builtin", 0x1, 0x2322946e11a5562c),
+            ("builtin", 0x5eed0f2026, 0x1f6dc44e48938fb4),
+            ("expert", 0x1, 0xa07f1e8bcf9ab0dc),
+            ("expert", 0x5eed0f2026, 0x998e99ae2344b4e5),
+            ("random", 0x1, 0x98e8910227fbb276),
+            ("random", 0x5eed0f2026, 0xf744856bb94ef16b),
+        ],
+    );
+}
+
+#[test]
+fn kiting_resized_is_reproducible() {
+    check(
+        "kiting_resized",
+        &map("kiting_resized.json"),
+        &AGENTS,
+        &[
+            ("builtin", 0x1, 0xbb988723fc85b03b),
+            ("builtin", 0x5eed0f2026, 0x78a44cb388313c14),
+            ("expert", 0x1, 0x21a4a77aaee6a261),
+            ("expert", 0x5eed0f2026, 0x7aa4c79a1b995298),
+            ("random", 0x1, 0x4c739586e9373c11),
+            ("random", 0x5eed0f2026, 0xe523b878d2d0f3b0),
+        ],
+    );
+}
+
+#[test]
+fn fall_of_the_empire_is_reproducible() {
+    check(
+        "fall_of_the_empire",
+        &map("fall_of_the_empire.json"),
+        &AGENTS,
+        &[
+            ("builtin", 0x1, 0x291091abd4b6c85e),
+            ("builtin", 0x5eed0f2026, 0x188cb11d40235ff4),
+            ("expert", 0x1, 0xac91665557771ee4),
+            ("expert", 0x5eed0f2026, 0x3fdac0899a128d06),
+            ("random", 0x1, 0x9e26160d7b9c21ee),
+            ("random", 0x5eed0f2026, 0x108246c06fc2eef1),
+        ],
+    );
+}
+
+#[test]
+fn fall_of_the_empire_mirrored_is_reproducible() {
+    check(
+        "fall_of_the_empire_mirrored",
+        &map("fall_of_the_empire_mirrored.json"),
+        &AGENTS,
+        &[
+            ("builtin", 0x1, 0x2d3cec3ed8fc531b),
+            ("builtin", 0x5eed0f2026, 0xf156864838aaf751),
+            ("expert", 0x1, 0x35511326b3489f5e),
+            ("expert", 0x5eed0f2026, 0x2849fb0124c67ae0),
+            ("random", 0x1, 0x86b1eff8990f59bd),
+            ("random", 0x5eed0f2026, 0x03fd11af230450ec),
+        ],
+    );
+}
+
+#[test]
+fn fifty_v_fifty_dragoons_is_reproducible() {
+    check(
+        "50v50",
+        &fifty_v_fifty(),
+        &["builtin"],
+        &[
+            ("builtin", 0x1, 0x00888aee780a55d2),
+            ("builtin", 0x5eed0f2026, 0x1dccf157fd7d482c),
+        ],
+    );
+}
+
+#[test]
+fn fingerprint_sees_a_one_subpixel_difference() {
+    // Two worlds that differ only in one unit's spawn pixel must not share a fingerprint.
+    use qsrmicro::game::UnitType;
+    use qsrmicro::sim::World;
+    let mut a = World::open(640, 480, 1);
+    let mut b = World::open(640, 480, 1);
+    a.spawn(0, UnitType::ProtossDragoon, 100, 100);
+    b.spawn(0, UnitType::ProtossDragoon, 100, 101);
+    assert_ne!(a.fingerprint(), b.fingerprint());
+    let mut c = World::open(640, 480, 2);
+    c.spawn(0, UnitType::ProtossDragoon, 100, 100);
+    assert_ne!(
+        a.fingerprint(),
+        c.fingerprint(),
+        "the random stream is part of it"
+    );
+}
