@@ -1,34 +1,23 @@
-//! A spatial index over the units, rebuilt once per frame (a counting sort into horizontal
-//! bands, then each band sorted by x; flat arrays, no allocation in steady state), so
-//! collision and target queries only look at nearby units: near-linear in the number of
-//! units.
-//!
-//! A query visits, in each band its rectangle overlaps, exactly the units whose centre x
-//! lies in the rectangle's x range (a binary search, then a contiguous run), so it sees
-//! fewer far-away units than square cells would and costs one slice per band.
+//! A uniform spatial grid over the units, rebuilt once per frame (a counting sort into
+//! flat arrays: no allocation in steady state), so collision and target queries only look
+//! at nearby units: near-linear in the number of units.
 
-/// Band height in pixels.
-pub const CELL: i32 = 32;
+/// Cell edge in pixels.
+pub const CELL: i32 = 64;
 
-/// With at most this many units, queries scan every unit instead (faster than bands).
+/// With at most this many units, queries scan every unit instead (faster than cells).
 const SMALL: usize = 24;
 
-/// One indexed unit: its centre x at the start of the frame (pixels) and its slot.
-#[derive(Clone, Copy, Debug, Default)]
-struct Entry {
-    x: i32,
-    slot: u32,
-}
-
-/// Unit slots bucketed by the band of their centre at the start of the frame.
+/// Unit slots bucketed by the cell of their centre at the start of the frame.
 #[derive(Clone, Debug, Default)]
 pub struct SpatialGrid {
+    cols: i32,
     rows: i32,
-    /// Entries of band r are `items[start[r]..start[r + 1]]`, sorted by x.
+    /// Slots of cell c are `items[start[c]..start[c + 1]]`.
     start: Vec<u32>,
-    items: Vec<Entry>,
-    /// (band, entry) of every unit inserted since the last build.
-    pending: Vec<(u32, Entry)>,
+    items: Vec<u32>,
+    /// (cell, slot) of every unit inserted since the last build.
+    pending: Vec<(u32, u32)>,
     /// Every slot inserted (for small worlds).
     all: Vec<u32>,
     /// Fill positions while building.
@@ -36,21 +25,26 @@ pub struct SpatialGrid {
 }
 
 impl SpatialGrid {
-    /// An index covering a map of `width × height` pixels.
-    pub fn new(_width: u32, height: u32) -> Self {
+    /// A grid covering a map of `width × height` pixels.
+    pub fn new(width: u32, height: u32) -> Self {
+        let cols = (width as i32).div_euclid(CELL) + 1;
         let rows = (height as i32).div_euclid(CELL) + 1;
         SpatialGrid {
+            cols,
             rows,
-            start: vec![0; (rows + 1) as usize],
+            start: vec![0; (cols * rows + 1) as usize],
             ..Default::default()
         }
     }
 
-    fn row_of(&self, y: i32) -> i32 {
-        y.div_euclid(CELL).clamp(0, self.rows - 1)
+    fn cell_of(&self, x: i32, y: i32) -> (i32, i32) {
+        (
+            x.div_euclid(CELL).clamp(0, self.cols - 1),
+            y.div_euclid(CELL).clamp(0, self.rows - 1),
+        )
     }
 
-    /// Empties the index (keeping capacity).
+    /// Empties the grid (keeping capacity).
     pub fn clear(&mut self) {
         self.pending.clear();
         self.all.clear();
@@ -58,42 +52,36 @@ impl SpatialGrid {
 
     /// Adds unit slot `slot` at pixel (x, y); call [`SpatialGrid::build`] before querying.
     pub fn insert(&mut self, slot: u32, x: i32, y: i32) {
-        let r = self.row_of(y);
-        self.pending.push((r as u32, Entry { x, slot }));
+        let (cx, cy) = self.cell_of(x, y);
+        self.pending.push(((cy * self.cols + cx) as u32, slot));
         self.all.push(slot);
     }
 
-    /// Sorts the inserted slots into their bands, each by x.
+    /// Sorts the inserted slots into their cells.
     pub fn build(&mut self) {
         if self.all.len() <= SMALL {
             return;
         }
-        self.start.fill(0);
-        for &(r, _) in &self.pending {
-            self.start[r as usize + 1] += 1;
+        self.start.iter_mut().for_each(|s| *s = 0);
+        for &(c, _) in &self.pending {
+            self.start[c as usize + 1] += 1;
         }
-        for r in 1..self.start.len() {
-            self.start[r] += self.start[r - 1];
+        for c in 1..self.start.len() {
+            self.start[c] += self.start[c - 1];
         }
         self.items.clear();
-        self.items.resize(self.pending.len(), Entry::default());
+        self.items.resize(self.pending.len(), 0);
+        // Fill from the back of each cell so slots keep their order within a cell.
         self.cursor.clear();
-        self.cursor
-            .extend_from_slice(&self.start[..self.start.len() - 1]);
-        for &(r, e) in &self.pending {
-            let c = &mut self.cursor[r as usize];
-            self.items[*c as usize] = e;
-            *c += 1;
-        }
-        for r in 0..self.rows as usize {
-            let (a, b) = (self.start[r] as usize, self.start[r + 1] as usize);
-            self.items[a..b].sort_unstable_by_key(|e| (e.x, e.slot));
+        self.cursor.extend_from_slice(&self.start[1..]);
+        for &(c, s) in self.pending.iter().rev() {
+            self.cursor[c as usize] -= 1;
+            self.items[self.cursor[c as usize] as usize] = s;
         }
     }
 
-    /// Calls `f` with every slot whose centre (at build time) lies in a band overlapping
-    /// [y0, y1] and at an x in [x0, x1], pixels (in a small world: every slot). The
-    /// order of the calls is unspecified.
+    /// Calls `f` with every slot whose cell overlaps the pixel rectangle
+    /// [x0, x1] × [y0, y1] (in a small world: every slot).
     pub fn for_each_in(&self, x0: i32, y0: i32, x1: i32, y1: i32, mut f: impl FnMut(u32)) {
         if self.all.len() <= SMALL {
             for &s in &self.all {
@@ -101,52 +89,17 @@ impl SpatialGrid {
             }
             return;
         }
-        let (r0, r1) = (self.row_of(y0), self.row_of(y1));
-        for r in r0..=r1 {
-            let band =
-                &self.items[self.start[r as usize] as usize..self.start[r as usize + 1] as usize];
-            let k = band.partition_point(|e| e.x < x0);
-            for e in &band[k..] {
-                if e.x > x1 {
-                    break;
-                }
-                f(e.slot);
+        let (cx0, cy0) = self.cell_of(x0, y0);
+        let (cx1, cy1) = self.cell_of(x1, y1);
+        for cy in cy0..=cy1 {
+            let row = (cy * self.cols) as usize;
+            let (a, b) = (
+                self.start[row + cx0 as usize] as usize,
+                self.start[row + cx1 as usize + 1] as usize,
+            );
+            for &s in &self.items[a..b] {
+                f(s);
             }
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn query_finds_exactly_the_centres_in_range() {
-        let mut g = SpatialGrid::new(1000, 1000);
-        g.clear();
-        let pts: Vec<(i32, i32)> = (0..200)
-            .map(|i| ((i * 37) % 1000, (i * 91) % 1000))
-            .collect();
-        for (s, &(x, y)) in pts.iter().enumerate() {
-            g.insert(s as u32, x, y);
-        }
-        g.build();
-        let (x0, y0, x1, y1) = (300, 250, 520, 470);
-        let mut got = Vec::new();
-        g.for_each_in(x0, y0, x1, y1, |s| got.push(s));
-        got.sort_unstable();
-        // Bands are CELL px tall: rows overlapping [y0, y1] are included whole.
-        let (b0, b1) = (
-            y0.div_euclid(CELL) * CELL,
-            (y1.div_euclid(CELL) + 1) * CELL - 1,
-        );
-        let want: Vec<u32> = (0..pts.len() as u32)
-            .filter(|&s| {
-                let (x, y) = pts[s as usize];
-                x >= x0 && x <= x1 && y >= b0 && y <= b1
-            })
-            .collect();
-        assert!(!want.is_empty());
-        assert_eq!(got, want);
     }
 }

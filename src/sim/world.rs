@@ -11,7 +11,7 @@ use super::combat::{hit_damage, jittered_cooldown};
 use super::direction::{
     cos65536, direction_delta, direction_of, sin65536, to_radians, turn_towards,
 };
-use super::grid::SpatialGrid;
+use super::grid::{CELL, SpatialGrid};
 use super::pathing::{PathScratch, Terrain, clearance_needed, plan};
 use crate::game::{
     Command, MapInfo, Observation, Order, PlayerId, Position, Race, Rect, Score, Splash, UnitId,
@@ -419,10 +419,10 @@ impl World {
             }
         }
         self.grid.clear();
-        // `slim` holds every unit's centre in pixels (kept in step with `units`).
-        for (i, u) in self.slim.iter().enumerate() {
+        for (i, u) in self.units.iter().enumerate() {
             if u.alive {
-                self.grid.insert(i as u32, u.x, u.y);
+                let (x, y) = u.px();
+                self.grid.insert(i as u32, x, y);
             }
         }
         self.grid.build();
@@ -894,8 +894,8 @@ impl World {
             cb.bottom + step,
         );
         // Other units' centres lie within 22 px of their box edges and moved at most
-        // ~10 px since the grid was built (16 px of slack).
-        let m = step + 24 + 16;
+        // ~10 px since the grid was built.
+        let m = step + 24 + CELL / 4;
         self.grid
             .for_each_in(cb.left - m, cb.top - m, cb.right + m, cb.bottom + m, |s| {
                 let s = s as usize;
