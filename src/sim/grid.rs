@@ -16,8 +16,8 @@ pub struct SpatialGrid {
     /// Slots of cell c are `items[start[c]..start[c + 1]]`.
     start: Vec<u32>,
     items: Vec<u32>,
-    /// (cell, slot) of every unit inserted since the last build.
-    pending: Vec<(u32, u32)>,
+    /// (x, y, slot) of every unit inserted since the last build, pixels.
+    pending: Vec<(i32, i32, u32)>,
     /// Every slot inserted (for small worlds).
     all: Vec<u32>,
     /// Fill positions while building.
@@ -52,8 +52,7 @@ impl SpatialGrid {
 
     /// Adds unit slot `slot` at pixel (x, y); call [`SpatialGrid::build`] before querying.
     pub fn insert(&mut self, slot: u32, x: i32, y: i32) {
-        let (cx, cy) = self.cell_of(x, y);
-        self.pending.push(((cy * self.cols + cx) as u32, slot));
+        self.pending.push((x, y, slot));
         self.all.push(slot);
     }
 
@@ -62,8 +61,16 @@ impl SpatialGrid {
         if self.all.len() <= SMALL {
             return;
         }
+        // Cells are worked out here, not on insert: small worlds never need them.
+        for e in self.pending.iter_mut() {
+            let (cx, cy) = (
+                e.0.div_euclid(CELL).clamp(0, self.cols - 1),
+                e.1.div_euclid(CELL).clamp(0, self.rows - 1),
+            );
+            e.0 = cy * self.cols + cx;
+        }
         self.start.iter_mut().for_each(|s| *s = 0);
-        for &(c, _) in &self.pending {
+        for &(c, _, _) in &self.pending {
             self.start[c as usize + 1] += 1;
         }
         for c in 1..self.start.len() {
@@ -74,7 +81,7 @@ impl SpatialGrid {
         // Fill from the back of each cell so slots keep their order within a cell.
         self.cursor.clear();
         self.cursor.extend_from_slice(&self.start[1..]);
-        for &(c, s) in self.pending.iter().rev() {
+        for &(c, _, s) in self.pending.iter().rev() {
             self.cursor[c as usize] -= 1;
             self.items[self.cursor[c as usize] as usize] = s;
         }

@@ -15,7 +15,7 @@ use super::grid::{CELL, SpatialGrid};
 use super::pathing::{PathScratch, Terrain, clearance_needed, plan};
 use crate::game::{
     Command, MapInfo, Observation, Order, PlayerId, Position, Race, Rect, Score, Splash, UnitId,
-    UnitState, UnitType, UnitTypeData, approx_distance, box_distance,
+    UnitState, UnitType, UnitTypeData, approx_distance, box_distance, box_gaps,
 };
 use rand::SeedableRng;
 use rand_pcg::Pcg32;
@@ -52,6 +52,9 @@ const GIVE_UP_FRAMES: u16 = 24;
 const DETOUR_FRAMES: u8 = 10;
 /// How far a detour veers from the direction of travel, 1/256 circle (56°).
 const DETOUR_ANGLE: i32 = 40;
+/// Worlds with more units than this work out each frame's sight once after the step
+/// (see `World::update_sight`); smaller ones scan in `observe_into`.
+const SIGHT_CACHE_MIN: usize = 24;
 
 /// One unit of the emulator (internal representation, fixed point).
 #[derive(Clone, Debug)]
@@ -168,6 +171,14 @@ pub struct World {
     /// Per slot, the unit's box and flags, packed for the neighbour scans (kept in step
     /// with `units`).
     slim: Vec<Slim>,
+    /// Per slot, bit p: whether player p (without full vision) sees the unit, as of the
+    /// end of the last step (valid while `sight_fresh`).
+    seen: Vec<u8>,
+    /// Per slot and player, the slot that saw the unit last (checked first next frame;
+    /// `u32::MAX`: none).
+    seer: Vec<[u32; 2]>,
+    /// Whether `seen` reflects the current units (spawns and vision changes clear it).
+    sight_fresh: bool,
 }
 
 /// What neighbour scans read of a unit, packed (20 bytes instead of a whole `Unit`).
@@ -181,6 +192,65 @@ struct Slim {
     player: PlayerId,
     alive: bool,
     flyer: bool,
+}
+
+/// What the collision test reads of the unit being moved, gathered once per move.
+struct Mover {
+    /// Centre, 1/256 px.
+    x: i32,
+    y: i32,
+    /// Box extents around the centre, pixels (as `Rect::unit_box`).
+    left: i32,
+    up: i32,
+    right: i32,
+    down: i32,
+    flyer: bool,
+    need: u8,
+    /// Map size, pixels.
+    width: i32,
+    height: i32,
+}
+
+impl Mover {
+    fn new(u: &Unit, map: &MapInfo) -> Mover {
+        Mover {
+            x: u.x,
+            y: u.y,
+            left: u.d.dim_left,
+            up: u.d.dim_up,
+            right: u.d.dim_right,
+            down: u.d.dim_down,
+            flyer: u.d.flyer,
+            need: u.need,
+            width: map.width as i32,
+            height: map.height as i32,
+        }
+    }
+
+    /// Whether the unit's box moved by (dx, dy) (1/256 px) leaves the map, enters
+    /// blocked terrain or overlaps one of the boxes in `near`.
+    fn blocked(&self, terrain: &Terrain, map: &MapInfo, dx: i32, dy: i32, near: &[Rect]) -> bool {
+        let (nx, ny) = ((self.x + dx) >> 8, (self.y + dy) >> 8);
+        let nb = Rect::new(
+            nx - self.left,
+            ny - self.up,
+            nx + self.right,
+            ny + self.down,
+        );
+        if nb.left < 0 || nb.top < 0 || nb.right >= self.width || nb.bottom >= self.height {
+            return true;
+        }
+        if self.flyer {
+            return false;
+        }
+        let t = crate::game::WALK_TILE;
+        if !terrain.passable(nx.div_euclid(t), ny.div_euclid(t), self.need)
+            && !map.walk.rect_walkable(&nb)
+        {
+            return true;
+        }
+        near.iter().any(|r| r.intersects(&nb))
+    }
 }
 
 impl World {
@@ -201,6 +271,9 @@ impl World {
             near: Vec::new(),
             shots: Vec::new(),
             slim: Vec::new(),
+            seen: Vec::new(),
+            seer: Vec::new(),
+            sight_fresh: false,
         }
     }
 
@@ -222,6 +295,7 @@ impl World {
     }
     pub fn set_full_vision(&mut self, p: PlayerId, on: bool) {
         self.full_vision[p as usize & 1] = on;
+        self.sight_fresh = false;
     }
     pub fn stats(&self) -> WorldStats {
         WorldStats {
@@ -327,6 +401,7 @@ impl World {
             need: clearance_needed(d),
         });
         self.alive[p as usize] += 1;
+        self.sight_fresh = false;
         let u = self.units.last().expect("just pushed");
         let (ux, uy) = u.px();
         self.slim.push(Slim {
@@ -419,10 +494,10 @@ impl World {
             }
         }
         self.grid.clear();
-        for (i, u) in self.units.iter().enumerate() {
+        // `slim` holds every unit's centre in pixels (kept in step with `units`).
+        for (i, u) in self.slim.iter().enumerate() {
             if u.alive {
-                let (x, y) = u.px();
-                self.grid.insert(i as u32, x, y);
+                self.grid.insert(i as u32, u.x, u.y);
             }
         }
         self.grid.build();
@@ -439,6 +514,75 @@ impl World {
         }
         self.resolve_shots();
         self.frame += 1;
+        // Small worlds: observe_into's direct scan is as cheap.
+        if self.slim.len() > SIGHT_CACHE_MIN {
+            self.update_sight();
+        } else {
+            self.sight_fresh = false;
+        }
+    }
+
+    /// Works out which enemies each player without full vision sees now (the same rule as
+    /// [`World::seen_by`], with the last frame's seer tried first and a bounding box of
+    /// the player's sight to rule out far enemies at once), for [`World::observe_into`].
+    fn update_sight(&mut self) {
+        let n = self.slim.len();
+        self.seen.clear();
+        self.seen.resize(n, 0);
+        self.seer.resize(n, [u32::MAX; 2]);
+        for p in 0..2usize {
+            if self.full_vision[p] {
+                continue;
+            }
+            let pl = p as PlayerId;
+            // Centres of p's units, grown by the largest sight: nothing outside is seen.
+            let (mut x0, mut y0, mut x1, mut y1, mut sight) =
+                (i32::MAX, i32::MAX, i32::MIN, i32::MIN, 0);
+            for u in self.slim.iter().filter(|u| u.alive && u.player == pl) {
+                (x0, y0) = (x0.min(u.x), y0.min(u.y));
+                (x1, y1) = (x1.max(u.x), y1.max(u.y));
+                sight = sight.max(u.sight);
+            }
+            if x0 > x1 {
+                continue; // no living unit: sees nothing
+            }
+            let slim = &self.slim;
+            for (s, t) in slim.iter().enumerate() {
+                if !t.alive
+                    || t.player == pl
+                    || t.x < x0 - sight
+                    || t.x > x1 + sight
+                    || t.y < y0 - sight
+                    || t.y > y1 + sight
+                {
+                    continue;
+                }
+                let sees = |u: &Slim| {
+                    if !u.alive || u.player != pl {
+                        return false;
+                    }
+                    let (dx, dy) = (u.x - t.x, u.y - t.y);
+                    // approx_distance ≥ 59/64 of the larger axis: a cheap rejection.
+                    if dx.abs().max(dy.abs()) as i64 * 59 > u.sight as i64 * 64 {
+                        return false;
+                    }
+                    approx_distance(dx, dy) <= u.sight
+                };
+                let hint = self.seer[s][p] as usize;
+                let seen = if hint < n && sees(&slim[hint]) {
+                    true
+                } else if let Some(k) = slim.iter().position(sees) {
+                    self.seer[s][p] = k as u32;
+                    true
+                } else {
+                    false
+                };
+                if seen {
+                    self.seen[s] |= 1 << p;
+                }
+            }
+        }
+        self.sight_fresh = true;
     }
 
     fn update(&mut self, i: usize) {
@@ -496,7 +640,12 @@ impl World {
                 if !so.alive || so.player == me.player {
                     return;
                 }
-                let d = box_distance(&mb, &so.bbox);
+                let (gx, gy) = box_gaps(&mb, &so.bbox);
+                // approx_distance ≥ 59/64 of the larger gap: a cheap rejection.
+                if gx.max(gy) as i64 * 59 > reach as i64 * 64 {
+                    return;
+                }
+                let d = approx_distance(gx, gy);
                 if d > reach {
                     return;
                 }
@@ -849,36 +998,9 @@ impl World {
         waypoint(terrain, scratch, *frame, &mut units[i], g)
     }
 
-    /// Whether the box of slot `i` moved by (dx, dy) (1/256 px) leaves the map, enters
-    /// blocked terrain or overlaps one of the boxes in `near`.
-    fn blocked(&self, i: usize, dx: i32, dy: i32, near: &[Rect]) -> bool {
-        let u = &self.units[i];
-        let (nx, ny) = ((u.x + dx) >> 8, (u.y + dy) >> 8);
-        let nb = Rect::unit_box(u.ty, nx, ny);
-        if nb.left < 0
-            || nb.top < 0
-            || nb.right >= self.map.width as i32
-            || nb.bottom >= self.map.height as i32
-        {
-            return true;
-        }
-        if u.d.flyer {
-            return false;
-        }
-        let t = crate::game::WALK_TILE;
-        if !self
-            .terrain
-            .passable(nx.div_euclid(t), ny.div_euclid(t), u.need)
-            && !self.map.walk.rect_walkable(&nb)
-        {
-            return true;
-        }
-        near.iter().any(|r| r.intersects(&nb))
-    }
-
     /// The boxes of the living ground units that slot `i` could touch this frame, into
     /// `out`; units it already overlaps (spawned on top of each other) are left out so
-    /// that they may separate.
+    /// that they may separate (and so is the unit itself: its box is `cb`).
     fn gather_near(&self, i: usize, out: &mut Vec<Rect>) {
         out.clear();
         let u = &self.units[i];
@@ -896,19 +1018,13 @@ impl World {
         // Other units' centres lie within 22 px of their box edges and moved at most
         // ~10 px since the grid was built.
         let m = step + 24 + CELL / 4;
+        let slim = &self.slim[..];
         self.grid
             .for_each_in(cb.left - m, cb.top - m, cb.right + m, cb.bottom + m, |s| {
-                let s = s as usize;
-                if s == i {
-                    return;
-                }
-                let o = &self.slim[s];
-                if !o.alive || o.flyer {
-                    return;
-                }
-                let ob = o.bbox;
-                if ob.intersects(&reach) && !ob.intersects(&cb) {
-                    out.push(ob);
+                let o = &slim[s as usize];
+                // The cheap box test first: most candidates are out of reach.
+                if o.bbox.intersects(&reach) && o.alive && !o.flyer && !o.bbox.intersects(&cb) {
+                    out.push(o.bbox);
                 }
             });
     }
@@ -926,8 +1042,8 @@ impl World {
     }
 
     fn try_move_among(&mut self, i: usize, dx: i32, dy: i32, near: &[Rect]) -> bool {
-        let h = self.units[i].heading;
-        let s = self.units[i].speed;
+        let u = &self.units[i];
+        let (h, s) = (u.heading, u.speed);
         let rot = |d: i32| {
             (
                 (s as i64 * cos65536(h + d) as i64 / 65536) as i32,
@@ -942,8 +1058,9 @@ impl World {
         // Blocked for a few frames (two units that want to pass each other): also try
         // sidestepping at right angles, keeping right first as two units meeting head-on
         // then step to opposite sides; a sidestep starts a short detour (see move_unit).
-        let stuck = self.units[i].stuck;
-        let n = if stuck >= 2 { 7 } else { 5 };
+        let n = if u.stuck >= 2 { 7 } else { 5 };
+        let mover = Mover::new(u, &self.map);
+        let full = dx.abs() + dy.abs();
         let candidates = [
             (dx, dy),
             axis[0],
@@ -954,10 +1071,10 @@ impl World {
             rot(-64),
         ];
         for (k, &(cx, cy)) in candidates[..n].iter().enumerate() {
-            if (cx, cy) == (0, 0) || (cx.abs() + cy.abs()) * 4 < dx.abs() + dy.abs() {
+            if (cx, cy) == (0, 0) || (cx.abs() + cy.abs()) * 4 < full {
                 continue;
             }
-            if !self.blocked(i, cx, cy, near) {
+            if !mover.blocked(&self.terrain, &self.map, cx, cy, near) {
                 let u = &mut self.units[i];
                 if k >= 5 {
                     u.detour = (if k == 5 { 1 } else { -1 }, DETOUR_FRAMES);
@@ -1025,13 +1142,21 @@ impl World {
         out.own.clear();
         out.enemies.clear();
         out.score = self.score(p);
-        for u in &self.units {
+        let full = self.full_vision[p as usize & 1];
+        let fresh = self.sight_fresh && p < 2;
+        for (s, u) in self.units.iter().enumerate() {
             if !u.alive {
                 continue;
             }
             if u.player == p {
                 out.own.push(self.state_of(u));
-            } else if self.full_vision[p as usize & 1] || self.seen_by(p, u) {
+            } else if full
+                || if fresh {
+                    self.seen[s] >> p & 1 != 0
+                } else {
+                    self.seen_by(p, u)
+                }
+            {
                 out.enemies.push(self.state_of(u));
             }
         }
