@@ -13,15 +13,27 @@ const QUARTER_SINE: [i32; 65] = [
     63572, 63944, 64277, 64571, 64827, 65043, 65220, 65358, 65457, 65516, 65536,
 ];
 
+/// sin(i · 2π/256) · 65536 for every direction i in 0..256, unfolded from the quarter
+/// table at compile time (one lookup instead of four cases).
+const SINE: [i32; 256] = {
+    let mut t = [0; 256];
+    let mut d = 0;
+    while d < 256 {
+        t[d] = match d {
+            0..=64 => QUARTER_SINE[d],
+            65..=128 => QUARTER_SINE[128 - d],
+            129..=192 => -QUARTER_SINE[d - 128],
+            _ => -QUARTER_SINE[256 - d],
+        };
+        d += 1;
+    }
+    t
+};
+
 /// Sine of direction `d` (1/256 circle), scaled by 65536.
 pub fn sin65536(d: i32) -> i32 {
-    let d = d.rem_euclid(256);
-    match d {
-        0..=64 => QUARTER_SINE[d as usize],
-        65..=128 => QUARTER_SINE[(128 - d) as usize],
-        129..=192 => -QUARTER_SINE[(d - 128) as usize],
-        _ => -QUARTER_SINE[(256 - d) as usize],
-    }
+    // d & 255 is d.rem_euclid(256) for every i32 (two's complement).
+    SINE[(d & 255) as usize]
 }
 
 /// Cosine of direction `d` (1/256 circle), scaled by 65536.

@@ -179,6 +179,9 @@ pub struct World {
     seer: Vec<[u32; 2]>,
     /// Whether `seen` reflects the current units (spawns and vision changes clear it).
     sight_fresh: bool,
+    /// How far beyond its reach a ground unit's centre at the start of the frame can be
+    /// from a box it may touch, pixels (see `World::gather_near`).
+    near_slack: i32,
 }
 
 /// What neighbour scans read of a unit, packed (20 bytes instead of a whole `Unit`).
@@ -192,6 +195,21 @@ struct Slim {
     player: PlayerId,
     alive: bool,
     flyer: bool,
+}
+
+/// The largest box extent of a ground unit type plus the most pixels a unit's centre moves
+/// in one frame (top speed, rounded up, plus one for the 1/256 px remainder): a box that
+/// touches a rectangle has its centre at the start of the frame within this of it.
+fn near_slack() -> i32 {
+    let (mut dim, mut speed) = (0, 0);
+    for t in UnitType::ALL {
+        let d = t.data();
+        if !d.flyer {
+            dim = dim.max(d.dim_left.max(d.dim_up).max(d.dim_right).max(d.dim_down));
+        }
+        speed = speed.max(d.top_speed_256.max(d.top_speed_upgraded_256));
+    }
+    dim + (speed >> 8) + 2
 }
 
 /// What the collision test reads of the unit being moved, gathered once per move.
@@ -274,6 +292,7 @@ impl World {
             seen: Vec::new(),
             seer: Vec::new(),
             sight_fresh: false,
+            near_slack: near_slack(),
         }
     }
 
@@ -1016,8 +1035,9 @@ impl World {
             cb.bottom + step,
         );
         // Other units' centres lie within 22 px of their box edges and moved at most
-        // ~10 px since the grid was built.
-        let m = step + 24 + CELL / 4;
+        // ~10 px since the grid was built. The exact bound from the unit table
+        // (`near_slack`) is tighter; the smaller of the two finds the same boxes.
+        let m = step + (24 + CELL / 4).min(self.near_slack);
         let slim = &self.slim[..];
         self.grid
             .for_each_in(cb.left - m, cb.top - m, cb.right + m, cb.bottom + m, |s| {
