@@ -34,7 +34,8 @@ fn dragoon_walks_at_top_speed() {
 #[test]
 fn dragoon_turns_before_walking_back() {
     // A Dragoon faces east (player 0 starts facing east); sent west it turns in place at
-    // 20/256 circle per frame (turn rate 40, halved) before walking.
+    // 40/256 circle per frame (its full turn rate: OpenBW halves the turn rate only for
+    // units that are not moved by their animation script) before walking.
     let mut w = World::open(1024, 512, 1);
     let d = w.spawn(0, UnitType::ProtossDragoon, 500, 256).unwrap();
     w.apply(
@@ -47,7 +48,7 @@ fn dragoon_turns_before_walking_back() {
     );
     step(&mut w, 1);
     let s = w.unit(d).unwrap();
-    let per_frame = 20.0 * std::f64::consts::TAU / 256.0;
+    let per_frame = 40.0 * std::f64::consts::TAU / 256.0;
     assert!(
         (s.angle - per_frame).abs() < 1e-9
             || (s.angle - (std::f64::consts::TAU - per_frame)).abs() < 1e-9,
@@ -55,13 +56,13 @@ fn dragoon_turns_before_walking_back() {
         s.angle
     );
     assert_eq!(s.x, 500, "no step while facing away");
-    step(&mut w, 3);
+    step(&mut w, 1);
     assert_eq!(
         w.unit(d).unwrap().x,
         500,
-        "still turning after 4 frames (80/256 turned, 128 needed)"
+        "still turning after 2 frames (80/256 turned, 128 needed; it walks within 32)"
     );
-    step(&mut w, 6);
+    step(&mut w, 3);
     let s = w.unit(d).unwrap();
     assert!(
         s.x < 500 && s.vx < 0.0,
@@ -297,9 +298,10 @@ fn hydralisk_needs_twenty_hits_and_cooldown_jitters_within_bounds() {
         on_hp[..on_hp.len() - 1].iter().all(|h| h.1 == 9),
         "9 per hit on hp: {hits:?}"
     );
-    // Between shots: cooldown 15 + jitter −1..+2, plus the 2-frame repeat animation.
+    // Between shots: cooldown 15 + jitter −1..+2 (the cooldown starts with the attack, as
+    // in BW, so the repeat animation does not add to it).
     let gaps: Vec<u32> = hits.windows(2).map(|p| p[1].0 - p[0].0).collect();
-    assert!(gaps.iter().all(|g| (16..=19).contains(g)), "{gaps:?}");
+    assert!(gaps.iter().all(|g| (14..=17).contains(g)), "{gaps:?}");
     let distinct: std::collections::BTreeSet<_> = gaps.iter().collect();
     assert!(distinct.len() >= 2, "jitter varies: {gaps:?}");
     assert_eq!(w.score(1).kills, 1);
@@ -483,4 +485,61 @@ fn archon_splash_hits_neighbours_by_radius() {
     );
     assert_eq!(w.unit(z2).unwrap().hp, 28, "25 % (7.5) at 17 px");
     assert_eq!(w.unit(z3).unwrap().hp, 35);
+}
+
+#[test]
+fn vulture_turns_to_fire_behind_it_while_it_slides_on() {
+    // BW (OpenBW `update_unit_heading` / `unit_turn_rate`): the facing turns at the full
+    // turn rate (40/256 per frame) while a flingy unit's direction of travel keeps its
+    // momentum, so a Vulture running east can fire at a Zergling behind it within a few
+    // frames without sliding back toward it: the "moving shot".
+    let mut w = World::open(4096, 512, 1);
+    let v = w.spawn(0, UnitType::TerranVulture, 300, 256).unwrap();
+    w.apply(
+        0,
+        &Command::Move {
+            unit: v,
+            x: 4000,
+            y: 256,
+        },
+    );
+    step(&mut w, 30);
+    let s = w.unit(v).unwrap();
+    assert!(s.vx >= 6.39, "top speed east: {s:?}");
+    let z = w.spawn(1, UnitType::ZergZergling, s.x - 120, 256).unwrap();
+    let x0 = s.x;
+    w.apply(0, &Command::Attack { unit: v, target: z });
+    let mut fired_at = None;
+    for f in 1..=10 {
+        step(&mut w, 1);
+        let s = w.unit(v).unwrap();
+        assert!(s.x >= x0, "never slides back toward the target: {s:?}");
+        if fired_at.is_none() && w.unit(z).unwrap().hp < 35 {
+            fired_at = Some(f);
+        }
+    }
+    // 128/256 to turn, within 16 of it suffices: 3 frames at 40, then the 1-frame shot.
+    let f = fired_at.expect("the grenade lands");
+    assert!((3..=5).contains(&f), "fired after {f} frames");
+    let s = w.unit(v).unwrap();
+    assert!(s.x - x0 > 30, "slid on east meanwhile: {} px", s.x - x0);
+}
+
+#[test]
+fn zergling_turns_at_its_full_turn_rate() {
+    // Movement by animation (flingy.dat type 2): no halving, 27/256 circle per frame.
+    let mut w = World::open(1024, 512, 1);
+    let z = w.spawn(0, UnitType::ZergZergling, 500, 256).unwrap();
+    w.apply(
+        0,
+        &Command::Move {
+            unit: z,
+            x: 500,
+            y: 500,
+        },
+    );
+    step(&mut w, 1);
+    let a = w.unit(z).unwrap().angle;
+    let per_frame = 27.0 * std::f64::consts::TAU / 256.0;
+    assert!((a - per_frame).abs() < 1e-9, "{a}");
 }

@@ -178,7 +178,7 @@ fn maps_check_names_file_and_field_of_errors() {
             "Zerg_Queen",
         ),
         (
-            good.replace("\"every\": 360", "\"every\": 0"),
+            good.replace("\"every\": 300", "\"every\": 0"),
             "waves[0].every",
             "at least 1",
         ),

@@ -152,6 +152,30 @@ impl UnitTypeData {
     pub fn height(&self) -> i32 {
         self.dim_up + self.dim_down + 1
     }
+    /// Whether the unit's motion comes from its animation script (flingy.dat movement
+    /// type 2, "iscript"): Marines, Zerglings, Hydralisks, Zealots, Dragoons… In our table
+    /// these are the units with acceleration 1; those with real acceleration (Vulture,
+    /// workers, Mutalisk, Archon) are flingy-controlled (type 0). Simplification: the Dark
+    /// Templar is listed with acceleration 27 by BWAPI and moves as a flingy unit here.
+    pub fn iscript_movement(&self) -> bool {
+        self.acceleration <= 1
+    }
+    /// How fast the unit's facing turns, 1/256 circle per frame: the full flingy.dat turn
+    /// rate (OpenBW `update_unit_heading` clamps the heading change to `flingy_turn_rate`).
+    pub fn facing_turn_rate(&self) -> i32 {
+        self.turn_rate.max(1)
+    }
+    /// How fast the unit's direction of travel turns, 1/256 circle per frame: OpenBW's
+    /// `unit_turn_rate` halves the turn rate unless the movement type is iscript (2), so a
+    /// Vulture's path bends at 20/256 (28°) per frame while a Zergling's turns at its full
+    /// 27/256 (38°).
+    pub fn travel_turn_rate(&self) -> i32 {
+        if self.iscript_movement() {
+            self.turn_rate.max(1)
+        } else {
+            (self.turn_rate / 2).max(1)
+        }
+    }
 }
 
 macro_rules! unit_types {

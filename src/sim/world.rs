@@ -66,6 +66,10 @@ pub(crate) struct Unit {
     pub y: i32,
     /// Facing, 1/256 circle (0 = east, clockwise).
     pub heading: i32,
+    /// Direction of travel, 1/256 circle: BW's velocity direction, which for units with
+    /// acceleration turns slower than the facing and keeps the momentum of a slide
+    /// (see `turn_legs`); the same as `heading` for units that walk by animation.
+    pub travel: i32,
     /// Current speed along the heading, 1/256 px per frame.
     pub speed: i32,
     /// Displacement of the last frame, 1/256 px.
@@ -304,6 +308,7 @@ impl World {
             x: fx * 256 + 128,
             y: fy * 256 + 128,
             heading: if p == 0 { 0 } else { 128 },
+            travel: if p == 0 { 0 } else { 128 },
             speed: 0,
             vx: 0,
             vy: 0,
@@ -594,7 +599,7 @@ impl World {
         if d <= w.max_range && d >= w.min_range {
             let (ux, uy) = u.px();
             let dir = direction_of((tx - ux) as i64, (ty - uy) as i64);
-            if u.cooldown == 0 && direction_delta(u.heading, dir).abs() <= ATTACK_ANGLE {
+            if u.cooldown == 0 && in_attack_angle(u.heading, dir) {
                 u.anim = if u.streak {
                     u.d.attack_frames_repeat
                 } else {
@@ -602,6 +607,10 @@ impl World {
                 }
                 .max(1);
                 u.anim_target = tid;
+                // BW starts the weapon cooldown with the attack, not when the shot lands:
+                // shots are `cooldown + jitter` frames apart (Dragoon 29–32), and a shot
+                // cancelled inside its animation still costs the cooldown.
+                u.cooldown = jittered_cooldown(w.cooldown, &mut self.rng);
             }
             Legs::Face(dir)
         } else if chase && !u.d.building {
@@ -627,13 +636,10 @@ impl World {
             self.units[i].streak = false;
             return;
         };
-        let Some(w) = self.units[i].d.weapon else {
+        if self.units[i].d.weapon.is_none() {
             return;
-        };
-        let rng = &mut self.rng;
-        let u = &mut self.units[i];
-        u.cooldown = jittered_cooldown(w.cooldown, rng);
-        u.streak = true;
+        }
+        self.units[i].streak = true;
         self.shots.push((i as u32, t as u32));
     }
 
@@ -733,15 +739,11 @@ impl World {
         let u = &self.units[i];
         if u.d.building || u.d.top_speed_256 == 0 {
             if let Legs::Face(dir) = legs {
-                let rate = (u.d.turn_rate / 2).max(1);
                 let u = &mut self.units[i];
-                u.heading = turn_towards(u.heading, dir, rate);
+                turn_legs(u, dir, true);
             }
             return;
         }
-        // BW halves the turn rate for most movement types (DESIGN.md): 40 → 20/256 circle
-        // (28°) per frame. Simplification: halved for every unit type.
-        let rate = (u.d.turn_rate / 2).max(1);
         let accel = u.d.acceleration.max(1);
         let top = u.d.top_speed_256;
         let flingy = accel > 1;
@@ -780,7 +782,7 @@ impl World {
         }
         match (legs, target_dir) {
             (Legs::Face(dir), _) => {
-                u.heading = turn_towards(u.heading, dir, rate);
+                turn_legs(u, dir, true);
                 u.speed = if flingy { (u.speed - accel).max(0) } else { 0 };
             }
             (_, Some((dir, dist, braking))) => {
@@ -791,7 +793,7 @@ impl World {
                 } else {
                     dir
                 };
-                u.heading = turn_towards(u.heading, dir, rate);
+                turn_legs(u, dir, false);
                 if flingy {
                     // Accelerate to top speed; brake when the goal is within the distance
                     // needed to stop (v² / 2a, 1/256 px), keeping at least one step of
@@ -820,8 +822,8 @@ impl World {
             u.vy = 0;
             return;
         }
-        let dx = (step as i64 * cos65536(u.heading) as i64 / 65536) as i32;
-        let dy = (step as i64 * sin65536(u.heading) as i64 / 65536) as i32;
+        let dx = (step as i64 * cos65536(u.travel) as i64 / 65536) as i32;
+        let dy = (step as i64 * sin65536(u.travel) as i64 / 65536) as i32;
         let moved = self.try_move(i, dx, dy);
         let u = &mut self.units[i];
         if !moved {
@@ -926,7 +928,7 @@ impl World {
     }
 
     fn try_move_among(&mut self, i: usize, dx: i32, dy: i32, near: &[Rect]) -> bool {
-        let h = self.units[i].heading;
+        let h = self.units[i].travel;
         let s = self.units[i].speed;
         let rot = |d: i32| {
             (
@@ -1042,6 +1044,30 @@ impl World {
         let mut o = Observation::default();
         self.observe_into(p, &mut o);
         o
+    }
+}
+
+/// Whether a weapon facing `heading` bears on direction `dir` (both 1/256 circle): BW's
+/// `unit_target_in_attack_angle` (OpenBW) compares the direction to the target with the
+/// facing against the weapon's attack angle (16 for the ground weapons we model).
+fn in_attack_angle(heading: i32, dir: i32) -> bool {
+    direction_delta(heading, dir).abs() <= ATTACK_ANGLE
+}
+
+/// Turns unit `u` one frame toward direction `dir` (1/256 circle), as OpenBW does: the
+/// facing turns at the full flingy.dat turn rate (`update_unit_heading`); the direction
+/// of travel turns at half of it for units with acceleration and at the full rate for
+/// units that walk by animation (`unit_turn_rate`). `face_only` (standing to fire, or
+/// sliding to a halt): units with acceleration keep sliding along their old direction of
+/// travel while they face the target (the Vulture's shot on the move).
+fn turn_legs(u: &mut Unit, dir: i32, face_only: bool) {
+    u.heading = turn_towards(u.heading, dir, u.d.facing_turn_rate());
+    if u.d.iscript_movement() {
+        u.travel = u.heading;
+    } else if !face_only {
+        // At rest, a unit sets off the way it faces.
+        let from = if u.speed == 0 { u.heading } else { u.travel };
+        u.travel = turn_towards(from, dir, u.d.travel_turn_rate());
     }
 }
 

@@ -541,10 +541,10 @@ impl Expert {
 }
 
 /// Frames a unit of type `t` at (x, y) facing `angle` (radians) needs to turn until its
-/// weapon bears on (tx, ty): BW fires within 22.5° of facing, and ground units turn at
-/// half their turn rate (1/256 circle per frame).
+/// weapon bears on (tx, ty): BW fires within 22.5° of facing, and the facing turns at the
+/// full turn rate (1/256 circle per frame, `UnitTypeData::facing_turn_rate`).
 fn turn_frames(t: UnitType, x: i32, y: i32, angle: f64, tx: i32, ty: i32) -> f64 {
-    let rate = t.data().turn_rate as f64 / 2.0 * std::f64::consts::TAU / 256.0;
+    let rate = t.data().facing_turn_rate() as f64 * std::f64::consts::TAU / 256.0;
     if rate <= 0.0 || (tx == x && ty == y) {
         return 0.0;
     }
