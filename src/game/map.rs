@@ -141,6 +141,48 @@ impl WalkGrid {
         })
     }
 
+    /// Clearance of every walk tile, row-major: the Chebyshev distance (walk tiles) to the
+    /// nearest blocked tile, the map edge counting as blocked tiles just outside the grid
+    /// (0 on a blocked tile, 1 along the edge). Exact: a breadth-first search seeded with
+    /// every blocked tile at distance 0 (all seeds on one level, unit steps), then the
+    /// distance to the edge, min(tx + 1, ty + 1, width − tx, height − ty), folded in.
+    pub fn clearance(&self) -> Vec<u16> {
+        let (w, h) = (self.width as i32, self.height as i32);
+        let mut c = vec![u16::MAX; self.cells.len()];
+        let mut queue = std::collections::VecDeque::new();
+        for (i, &walkable) in self.cells.iter().enumerate() {
+            if !walkable {
+                c[i] = 0;
+                queue.push_back(i as i32);
+            }
+        }
+        while let Some(i) = queue.pop_front() {
+            let (tx, ty) = (i % w, i / w);
+            let next = c[i as usize] + 1;
+            for dy in -1..=1 {
+                for dx in -1..=1 {
+                    let (nx, ny) = (tx + dx, ty + dy);
+                    if nx < 0 || ny < 0 || nx >= w || ny >= h {
+                        continue;
+                    }
+                    let j = (ny * w + nx) as usize;
+                    if c[j] == u16::MAX {
+                        c[j] = next;
+                        queue.push_back(j as i32);
+                    }
+                }
+            }
+        }
+        for ty in 0..h {
+            for tx in 0..w {
+                let edge = (tx + 1).min(ty + 1).min(w - tx).min(h - ty);
+                let j = (ty * w + tx) as usize;
+                c[j] = c[j].min(edge.clamp(0, u16::MAX as i32) as u16);
+            }
+        }
+        c
+    }
+
     /// The rows of `.`/`#`.
     pub fn to_rows(&self) -> Vec<String> {
         (0..self.height as usize)
@@ -223,6 +265,50 @@ impl MapInfo {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn clearance_is_the_exact_chebyshev_distance_to_walls_and_edge() {
+        // A pseudo-random grid (fixed LCG), checked against brute force; a wall next to
+        // the edge is where a BFS seeded with walls (0) and edge tiles (1) together, that
+        // keeps the first visit, can overstate the distance.
+        let (w, h) = (23, 17);
+        let mut g = WalkGrid::open(w, h);
+        let mut x: u32 = 12345;
+        for ty in 0..h as i32 {
+            for tx in 0..w as i32 {
+                x = x.wrapping_mul(1_103_515_245).wrapping_add(12345);
+                if (x >> 16) % 9 == 0 {
+                    g.set(tx, ty, false);
+                }
+            }
+        }
+        g.set(1, 8, false);
+        let c = g.clearance();
+        for ty in 0..h as i32 {
+            for tx in 0..w as i32 {
+                let mut best = (tx + 1).min(ty + 1).min(w as i32 - tx).min(h as i32 - ty);
+                for by in 0..h as i32 {
+                    for bx in 0..w as i32 {
+                        if !g.walkable(bx, by) {
+                            best = best.min((bx - tx).abs().max((by - ty).abs()));
+                        }
+                    }
+                }
+                assert_eq!(
+                    c[(ty * w as i32 + tx) as usize] as i32,
+                    best,
+                    "tile ({tx}, {ty})"
+                );
+            }
+        }
+        let open = WalkGrid::open(6, 4).clearance();
+        assert_eq!(
+            open,
+            vec![
+                1, 1, 1, 1, 1, 1, 1, 2, 2, 2, 2, 1, 1, 2, 2, 2, 2, 1, 1, 1, 1, 1, 1, 1
+            ]
+        );
+    }
 
     #[test]
     fn walk_grid_round_trips_and_rejects_bad_rows() {

@@ -48,38 +48,15 @@ pub fn clearance_needed(d: &UnitTypeData) -> u8 {
 impl Terrain {
     pub fn new(map: &MapInfo) -> Terrain {
         let (w, h) = (map.walk.width as i32, map.walk.height as i32);
-        let n = (w * h) as usize;
-        // Multi-source BFS (8-neighbour) from blocked tiles and the edge: Chebyshev distance.
-        let mut clearance = vec![u8::MAX; n];
-        let mut queue = std::collections::VecDeque::new();
-        let mut any_blocked = false;
-        for ty in 0..h {
-            for tx in 0..w {
-                let i = (ty * w + tx) as usize;
-                if !map.walk.walkable(tx, ty) {
-                    clearance[i] = 0;
-                    queue.push_back((tx, ty));
-                    any_blocked = true;
-                } else if tx == 0 || ty == 0 || tx == w - 1 || ty == h - 1 {
-                    clearance[i] = 1;
-                    queue.push_back((tx, ty));
-                }
-            }
-        }
-        while let Some((tx, ty)) = queue.pop_front() {
-            let c = clearance[(ty * w + tx) as usize];
-            for (dx, dy) in NEIGHBOURS {
-                let (nx, ny) = (tx + dx, ty + dy);
-                if nx < 0 || ny < 0 || nx >= w || ny >= h {
-                    continue;
-                }
-                let j = (ny * w + nx) as usize;
-                if clearance[j] == u8::MAX {
-                    clearance[j] = c.saturating_add(1);
-                    queue.push_back((nx, ny));
-                }
-            }
-        }
+        // Chebyshev distance to the nearest blocked tile or the edge (shared with the
+        // expert's terrain analysis), saturated at 255 walk tiles.
+        let clearance: Vec<u8> = map
+            .walk
+            .clearance()
+            .iter()
+            .map(|&c| c.min(u8::MAX as u16) as u8)
+            .collect();
+        let any_blocked = clearance.contains(&0);
         let mut blocked_sum = vec![0u32; ((w + 1) * (h + 1)) as usize];
         for ty in 0..h {
             for tx in 0..w {

@@ -4,7 +4,7 @@
 //! per-frame path search.
 
 use crate::game::{MapInfo, Rect, WALK_TILE};
-use std::collections::{BinaryHeap, VecDeque};
+use std::collections::BinaryHeap;
 
 /// Cost of an orthogonal / diagonal step in the flow field (octile distance, 1/10 tile).
 const STRAIGHT: u32 = 10;
@@ -26,39 +26,11 @@ pub struct Terrain {
 }
 
 impl Terrain {
-    /// Clearance of every tile of `map`, by a breadth-first search from the walls.
+    /// Clearance of every tile of `map` (`WalkGrid::clearance`).
     pub fn new(map: &MapInfo) -> Terrain {
         let (w, h) = (map.walk.width as i32, map.walk.height as i32);
         let n = (w * h).max(0) as usize;
-        let mut clearance = vec![u16::MAX; n];
-        let mut queue = VecDeque::with_capacity(n / 4 + 1);
-        for ty in 0..h {
-            for tx in 0..w {
-                let i = (ty * w + tx) as usize;
-                if !map.walk.walkable(tx, ty) {
-                    clearance[i] = 0;
-                    queue.push_back((tx, ty));
-                } else if tx == 0 || ty == 0 || tx == w - 1 || ty == h - 1 {
-                    // The map edge counts as a wall just outside the grid.
-                    clearance[i] = 1;
-                    queue.push_back((tx, ty));
-                }
-            }
-        }
-        while let Some((tx, ty)) = queue.pop_front() {
-            let c = clearance[(ty * w + tx) as usize];
-            for (dx, dy) in NEIGHBOURS {
-                let (nx, ny) = (tx + dx, ty + dy);
-                if nx < 0 || ny < 0 || nx >= w || ny >= h {
-                    continue;
-                }
-                let j = (ny * w + nx) as usize;
-                if clearance[j] > c + 1 {
-                    clearance[j] = c + 1;
-                    queue.push_back((nx, ny));
-                }
-            }
-        }
+        let clearance = map.walk.clearance();
         Terrain {
             w,
             h,
