@@ -331,6 +331,48 @@ fn without_enemies_it_routes_around_walls_to_the_goal() {
 }
 
 #[test]
+fn between_fights_dragoons_wait_for_their_shields_before_walking_on() {
+    // The same walled map: with shields down and no enemy in sight the expert holds (the
+    // next group of a scripted map only comes when it walks on); with shields back it
+    // routes on to the goal.
+    let mut m = MapInfo::open("corridor", 1024, 1024);
+    for tx in 0..128 {
+        if !(100..113).contains(&tx) {
+            for ty in 60..65 {
+                m.walk.set(tx, ty, false);
+            }
+        }
+    }
+    m.regions.push(Region {
+        name: "goal".into(),
+        rect: Rect::new(150, 850, 250, 950),
+    });
+    let map = Arc::new(m);
+    let mut e = expert(&map, 8);
+    let mut d = unit(1, UnitType::ProtossDragoon, 0, 200, 300);
+    d.shields = 30;
+    d.order = Order::Move;
+    let cmds = act(&mut e, &map, 0, &[d.clone()], &[]);
+    assert!(
+        matches!(command_for(&cmds, 1), Some(Command::Stop { .. })),
+        "holds while its shields regenerate: {cmds:?}"
+    );
+    d.order = Order::Idle;
+    assert!(
+        act(&mut e, &map, 1, &[d.clone()], &[]).is_empty(),
+        "keeps holding"
+    );
+    d.shields = 80;
+    assert!(
+        matches!(
+            command_for(&act(&mut e, &map, 2, &[d], &[]), 1),
+            Some(Command::Move { .. })
+        ),
+        "walks on with full shields"
+    );
+}
+
+#[test]
 fn same_seed_same_decisions() {
     let map = arena();
     let run = |seed| {

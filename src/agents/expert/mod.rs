@@ -14,7 +14,9 @@
 //! arena and keeps a smooth path (it slides: halt distance 57 px); the Dragoon must stop
 //! to fire, so a shot once ordered is never cancelled, a hurt Dragoon is pulled back
 //! while a healthier friend takes the fire, and melee enemies faster than it (Zerglings)
-//! are fought standing rather than run from.
+//! are fought standing rather than run from. On walled maps an enemy behind a wall only
+//! threatens with its weapon range (it must walk around to close in), and between fights
+//! the group waits for its shields before it walks on to the next scripted group.
 
 mod profile;
 mod targeting;
@@ -53,6 +55,9 @@ const CIRCLE_WEIGHT: f64 = 0.5;
 const COHESION_RADIUS: f64 = 160.0;
 /// Softness of the danger edge, pixels.
 const DANGER_SOFT: f64 = 16.0;
+/// Share of their shields our units get back before they walk on to the next fight of a
+/// scripted map.
+const REGEN_TO: f64 = 0.95;
 
 /// What the expert remembers about one of its units between frames.
 #[derive(Clone, Copy, Debug, Default)]
@@ -331,6 +336,14 @@ impl Expert {
     /// No enemy in sight: follow the flow field to the goal, or head for the last place
     /// an enemy was seen, or the open centre of the map, or its far side.
     fn advance(&mut self, u: &UnitState, obs: &Observation, mi: usize, out: &mut Vec<Command>) {
+        if self.walled && self.goal.is_some() && shields_down(obs) {
+            // Between fights on a scripted map (the next group only comes when we walk
+            // on): wait for the shields to come back before walking into it.
+            if u.order == Order::Move {
+                out.push(Command::Stop { unit: u.id });
+            }
+            return;
+        }
         let need = Terrain::needed_clearance(extent(u.unit_type));
         let point = if self.goal.is_some() {
             self.ensure_flow(need);
@@ -450,7 +463,14 @@ impl Expert {
                     continue;
                 }
                 let gap = th.gap(t, x, y);
-                cost += 2.0 * th.aim.weight() * threat::danger(th, gap, prof.horizon, DANGER_SOFT);
+                // Behind a wall an enemy can still shoot over it but must walk around to
+                // close in: only its weapon range counts.
+                let horizon = if self.walled && !self.terrain.segment_clear(th.x, th.y, x, y, 1) {
+                    0.0
+                } else {
+                    prof.horizon
+                };
+                cost += 2.0 * th.aim.weight() * threat::danger(th, gap, horizon, DANGER_SOFT);
             }
             for f in &obs.own {
                 if f.id == u.id {
@@ -554,6 +574,17 @@ fn turn_frames(t: UnitType, x: i32, y: i32, angle: f64, tx: i32, ty: i32) -> f64
         delta = std::f64::consts::TAU - delta;
     }
     ((delta - std::f64::consts::PI / 8.0).max(0.0) / rate).ceil()
+}
+
+/// Whether our units' shields, together, are below `REGEN_TO` of their maximum (Protoss
+/// shields regenerate, 7/256 per frame; hit points do not).
+fn shields_down(obs: &Observation) -> bool {
+    let (mut now, mut max) = (0i64, 0i64);
+    for u in &obs.own {
+        now += u.shields as i64;
+        max += u.unit_type.data().shields as i64;
+    }
+    max > 0 && (now as f64) < REGEN_TO * max as f64
 }
 
 /// The largest extent of a unit's box from its centre, pixels.
