@@ -33,10 +33,11 @@ fn expert_beats_builtin_at_kiting() {
     let map = scenario("kiting.json");
     let expert = mean_score(&map, "expert", 3);
     let builtin = mean_score(&map, "builtin", 3);
-    // 100 episodes give 16.9 against 3.4 (maps/README.md); 3 episodes leave room for noise.
+    // 100 episodes give 25.3 against 3.0 (maps/README.md); 3 episodes leave room for noise.
     assert!(expert >= 12.0, "expert {expert}");
+    // The calibration: the builtin under a quarter of the expert.
     assert!(
-        expert >= 3.0 * builtin.max(1.0),
+        expert >= 4.0 * builtin.max(1.0),
         "expert {expert} builtin {builtin}"
     );
 }
@@ -46,7 +47,8 @@ fn expert_beats_builtin_through_the_corridors() {
     let map = scenario("fall_of_the_empire.json");
     let expert = mean_score(&map, "expert", 3);
     let builtin = mean_score(&map, "builtin", 3);
-    assert!(expert > builtin + 2.0, "expert {expert} builtin {builtin}");
+    // 100 episodes give 27.2 against 10.6 (maps/README.md).
+    assert!(expert > builtin + 6.0, "expert {expert} builtin {builtin}");
 }
 
 #[test]

@@ -30,8 +30,9 @@ pub const CHASE_LEASH: i32 = 96;
 /// Facing tolerance before a weapon fires, 1/256 circle (BWAPI's weapon attack angle 16,
 /// about 22.5°).
 pub const ATTACK_ANGLE: i32 = 16;
-/// Units with acceleration 1 turn in place while they face more than this far (1/256
-/// circle, 45°) from their direction of travel, and walk at top speed otherwise.
+/// Units with acceleration 1 turn in place while they face this far or more (1/256
+/// circle, 45°) from their direction of travel, and walk at top speed otherwise (OpenBW
+/// `update_current_speed_towards_waypoint`, movement type iscript).
 pub const WALK_ANGLE: i32 = 32;
 /// Protoss shield regeneration, 1/256 shield point per frame.
 pub const SHIELD_REGEN_256: i32 = 7;
@@ -805,7 +806,7 @@ impl World {
                         u.speed = (u.speed + accel).min(top);
                     }
                 } else {
-                    u.speed = if direction_delta(u.heading, dir).abs() > WALK_ANGLE {
+                    u.speed = if direction_delta(u.heading, dir).abs() >= WALK_ANGLE {
                         0
                     } else {
                         top
