@@ -332,7 +332,36 @@ fn a_new_order_inside_the_attack_animation_cancels_the_shot() {
     );
     step(&mut w, 10);
     assert_eq!(w.unit(h).unwrap().hp, 80, "the shot was cancelled");
-    assert!(!w.unit(d).unwrap().attacking);
+    let s = w.unit(d).unwrap();
+    assert!(!s.attacking);
+    // The cooldown started with the attack 16 frames ago (30 + jitter): still running.
+    assert!((12..=16).contains(&s.cooldown), "cooldown {}", s.cooldown);
+}
+
+#[test]
+fn a_one_frame_attack_fires_even_when_a_new_order_follows_at_once() {
+    // The Vulture's grenade leaves in the frame the attack starts (animation 1): an order
+    // on the next frame cannot cancel it.
+    let mut w = World::open(1024, 512, 1);
+    let v = w.spawn(0, UnitType::TerranVulture, 300, 256).unwrap();
+    let z = w.spawn(1, UnitType::ZergZergling, 420, 256).unwrap();
+    w.apply(0, &Command::Attack { unit: v, target: z });
+    let mut frames = 0;
+    while !w.unit(v).unwrap().attacking {
+        step(&mut w, 1);
+        frames += 1;
+        assert!(frames < 30);
+    }
+    w.apply(
+        0,
+        &Command::Move {
+            unit: v,
+            x: 100,
+            y: 256,
+        },
+    );
+    step(&mut w, 1);
+    assert_eq!(w.unit(z).unwrap().hp, 15, "35 - 20: the grenade landed");
 }
 
 #[test]

@@ -71,7 +71,7 @@ pub(crate) struct Unit {
     /// acceleration turns slower than the facing and keeps the momentum of a slide
     /// (see `turn_legs`); the same as `heading` for units that walk by animation.
     pub travel: i32,
-    /// Current speed along the heading, 1/256 px per frame.
+    /// Current speed along the direction of travel, 1/256 px per frame.
     pub speed: i32,
     /// Displacement of the last frame, 1/256 px.
     pub vx: i32,
@@ -373,7 +373,7 @@ impl World {
 
     /// Applies one command of player `p`; commands for dead, unknown or foreign units are
     /// ignored and counted. A new order cancels an attack animation in progress (the shot
-    /// is lost, as in BW).
+    /// is lost, as in BW), except a one-frame attack (see `fires_regardless`).
     pub fn apply(&mut self, p: PlayerId, c: &Command) {
         let Some(i) = self
             .alive_slot(c.unit())
@@ -394,8 +394,10 @@ impl World {
             self.ignored_commands += 1;
             return;
         }
-        u.anim = 0;
-        u.streak = false;
+        if !fires_regardless(u) {
+            u.anim = 0;
+            u.streak = false;
+        }
         u.auto_target = None;
         u.order_target = None;
         u.order_pos = None;
@@ -1053,6 +1055,14 @@ impl World {
 /// facing against the weapon's attack angle (16 for the ground weapons we model).
 fn in_attack_angle(heading: i32, dir: i32) -> bool {
     direction_delta(heading, dir).abs() <= ATTACK_ANGLE
+}
+
+/// Whether the attack unit `u` has started fires even if a new order comes now: a
+/// one-frame attack (Vulture, Goliath, workers…) has its bullet out in the frame it
+/// starts in BW, so only longer animations (Dragoon 7/3, Marine 8/6…) can be cancelled,
+/// which loses the shot and not the cooldown.
+fn fires_regardless(u: &Unit) -> bool {
+    u.anim == 1 && u.d.attack_frames_first.max(u.d.attack_frames_repeat) <= 1
 }
 
 /// Turns unit `u` one frame toward direction `dir` (1/256 circle), as OpenBW does: the
