@@ -30,8 +30,9 @@ pub const CHASE_LEASH: i32 = 96;
 /// Facing tolerance before a weapon fires, 1/256 circle (BWAPI's weapon attack angle 16,
 /// about 22.5°).
 pub const ATTACK_ANGLE: i32 = 16;
-/// Units with acceleration 1 turn in place while they face more than this far (1/256
-/// circle, 45°) from their direction of travel, and walk at top speed otherwise.
+/// Units with acceleration 1 turn in place while they face this far or more (1/256
+/// circle, 45°) from their direction of travel, and walk at top speed otherwise (OpenBW
+/// `update_current_speed_towards_waypoint`, movement type iscript).
 pub const WALK_ANGLE: i32 = 32;
 /// Protoss shield regeneration, 1/256 shield point per frame.
 pub const SHIELD_REGEN_256: i32 = 7;
@@ -69,7 +70,11 @@ pub(crate) struct Unit {
     pub y: i32,
     /// Facing, 1/256 circle (0 = east, clockwise).
     pub heading: i32,
-    /// Current speed along the heading, 1/256 px per frame.
+    /// Direction of travel, 1/256 circle: BW's velocity direction, which for units with
+    /// acceleration turns slower than the facing and keeps the momentum of a slide
+    /// (see `turn_legs`); the same as `heading` for units that walk by animation.
+    pub travel: i32,
+    /// Current speed along the direction of travel, 1/256 px per frame.
     pub speed: i32,
     /// Displacement of the last frame, 1/256 px.
     pub vx: i32,
@@ -397,6 +402,7 @@ impl World {
             x: fx * 256 + 128,
             y: fy * 256 + 128,
             heading: if p == 0 { 0 } else { 128 },
+            travel: if p == 0 { 0 } else { 128 },
             speed: 0,
             vx: 0,
             vy: 0,
@@ -461,7 +467,7 @@ impl World {
 
     /// Applies one command of player `p`; commands for dead, unknown or foreign units are
     /// ignored and counted. A new order cancels an attack animation in progress (the shot
-    /// is lost, as in BW).
+    /// is lost, as in BW), except a one-frame attack (see `fires_regardless`).
     pub fn apply(&mut self, p: PlayerId, c: &Command) {
         let Some(i) = self
             .alive_slot(c.unit())
@@ -482,8 +488,10 @@ impl World {
             self.ignored_commands += 1;
             return;
         }
-        u.anim = 0;
-        u.streak = false;
+        if !fires_regardless(u) {
+            u.anim = 0;
+            u.streak = false;
+        }
         u.auto_target = None;
         u.order_target = None;
         u.order_pos = None;
@@ -762,7 +770,7 @@ impl World {
         if d <= w.max_range && d >= w.min_range {
             let (ux, uy) = u.px();
             let dir = direction_of((tx - ux) as i64, (ty - uy) as i64);
-            if u.cooldown == 0 && direction_delta(u.heading, dir).abs() <= ATTACK_ANGLE {
+            if u.cooldown == 0 && in_attack_angle(u.heading, dir) {
                 u.anim = if u.streak {
                     u.d.attack_frames_repeat
                 } else {
@@ -770,6 +778,10 @@ impl World {
                 }
                 .max(1);
                 u.anim_target = tid;
+                // BW starts the weapon cooldown with the attack, not when the shot lands:
+                // shots are `cooldown + jitter` frames apart (Dragoon 29–32), and a shot
+                // cancelled inside its animation still costs the cooldown.
+                u.cooldown = jittered_cooldown(w.cooldown, &mut self.rng);
             }
             Legs::Face(dir)
         } else if chase && !u.d.building {
@@ -795,13 +807,10 @@ impl World {
             self.units[i].streak = false;
             return;
         };
-        let Some(w) = self.units[i].d.weapon else {
+        if self.units[i].d.weapon.is_none() {
             return;
-        };
-        let rng = &mut self.rng;
-        let u = &mut self.units[i];
-        u.cooldown = jittered_cooldown(w.cooldown, rng);
-        u.streak = true;
+        }
+        self.units[i].streak = true;
         self.shots.push((i as u32, t as u32));
     }
 
@@ -901,15 +910,11 @@ impl World {
         let u = &self.units[i];
         if u.d.building || u.d.top_speed_256 == 0 {
             if let Legs::Face(dir) = legs {
-                let rate = (u.d.turn_rate / 2).max(1);
                 let u = &mut self.units[i];
-                u.heading = turn_towards(u.heading, dir, rate);
+                turn_legs(u, dir, true);
             }
             return;
         }
-        // BW halves the turn rate for most movement types (DESIGN.md): 40 → 20/256 circle
-        // (28°) per frame. Simplification: halved for every unit type.
-        let rate = (u.d.turn_rate / 2).max(1);
         let accel = u.d.acceleration.max(1);
         let top = u.d.top_speed_256;
         let flingy = accel > 1;
@@ -948,7 +953,7 @@ impl World {
         }
         match (legs, target_dir) {
             (Legs::Face(dir), _) => {
-                u.heading = turn_towards(u.heading, dir, rate);
+                turn_legs(u, dir, true);
                 u.speed = if flingy { (u.speed - accel).max(0) } else { 0 };
             }
             (_, Some((dir, dist, braking))) => {
@@ -959,7 +964,7 @@ impl World {
                 } else {
                     dir
                 };
-                u.heading = turn_towards(u.heading, dir, rate);
+                turn_legs(u, dir, false);
                 if flingy {
                     // Accelerate to top speed; brake when the goal is within the distance
                     // needed to stop (v² / 2a, 1/256 px), keeping at least one step of
@@ -971,7 +976,7 @@ impl World {
                         u.speed = (u.speed + accel).min(top);
                     }
                 } else {
-                    u.speed = if direction_delta(u.heading, dir).abs() > WALK_ANGLE {
+                    u.speed = if direction_delta(u.heading, dir).abs() >= WALK_ANGLE {
                         0
                     } else {
                         top
@@ -988,8 +993,8 @@ impl World {
             u.vy = 0;
             return;
         }
-        let dx = (step as i64 * cos65536(u.heading) as i64 / 65536) as i32;
-        let dy = (step as i64 * sin65536(u.heading) as i64 / 65536) as i32;
+        let dx = (step as i64 * cos65536(u.travel) as i64 / 65536) as i32;
+        let dy = (step as i64 * sin65536(u.travel) as i64 / 65536) as i32;
         let moved = self.try_move(i, dx, dy);
         let u = &mut self.units[i];
         if !moved {
@@ -1063,7 +1068,7 @@ impl World {
 
     fn try_move_among(&mut self, i: usize, dx: i32, dy: i32, near: &[Rect]) -> bool {
         let u = &self.units[i];
-        let (h, s) = (u.heading, u.speed);
+        let (h, s) = (u.travel, u.speed);
         let rot = |d: i32| {
             (
                 (s as i64 * cos65536(h + d) as i64 / 65536) as i32,
@@ -1212,7 +1217,7 @@ impl World {
             h.u64(u.ty as u64);
             h.u64(u.player as u64);
             h.u64(u.alive as u64);
-            for v in [u.x, u.y, u.heading, u.speed, u.vx, u.vy, u.hp, u.shields] {
+            for v in [u.x, u.y, u.heading, u.travel, u.speed, u.vx, u.vy, u.hp, u.shields] {
                 h.i32(v);
             }
             for v in [u.cooldown, u.anim, u.anim_target as i32] {
@@ -1249,6 +1254,38 @@ impl World {
         let mut o = Observation::default();
         self.observe_into(p, &mut o);
         o
+    }
+}
+
+/// Whether a weapon facing `heading` bears on direction `dir` (both 1/256 circle): BW's
+/// `unit_target_in_attack_angle` (OpenBW) compares the direction to the target with the
+/// facing against the weapon's attack angle (16 for the ground weapons we model).
+fn in_attack_angle(heading: i32, dir: i32) -> bool {
+    direction_delta(heading, dir).abs() <= ATTACK_ANGLE
+}
+
+/// Whether the attack unit `u` has started fires even if a new order comes now: a
+/// one-frame attack (Vulture, Goliath, workers…) has its bullet out in the frame it
+/// starts in BW, so only longer animations (Dragoon 7/3, Marine 8/6…) can be cancelled,
+/// which loses the shot and not the cooldown.
+fn fires_regardless(u: &Unit) -> bool {
+    u.anim == 1 && u.d.attack_frames_first.max(u.d.attack_frames_repeat) <= 1
+}
+
+/// Turns unit `u` one frame toward direction `dir` (1/256 circle), as OpenBW does: the
+/// facing turns at the full flingy.dat turn rate (`update_unit_heading`); the direction
+/// of travel turns at half of it for units with acceleration and at the full rate for
+/// units that walk by animation (`unit_turn_rate`). `face_only` (standing to fire, or
+/// sliding to a halt): units with acceleration keep sliding along their old direction of
+/// travel while they face the target (the Vulture's shot on the move).
+fn turn_legs(u: &mut Unit, dir: i32, face_only: bool) {
+    u.heading = turn_towards(u.heading, dir, u.d.facing_turn_rate());
+    if u.d.iscript_movement() {
+        u.travel = u.heading;
+    } else if !face_only {
+        // At rest, a unit sets off the way it faces.
+        let from = if u.speed == 0 { u.heading } else { u.travel };
+        u.travel = turn_towards(from, dir, u.d.travel_turn_rate());
     }
 }
 
