@@ -148,6 +148,8 @@ enum Cmd {
     },
     /// The emulator as a server: bots connect over TCP (protocol: bridge/PROTOCOL.md).
     Serve(ServeArgs),
+    /// DAgger: the learner plays, the expert labels the states it visits, refit; repeat.
+    Dagger(DaggerArgs),
     /// A bot process: plays an agent against a server (emulator or BWAPI relay).
     Bot(BotArgs),
 }
@@ -188,6 +190,38 @@ struct ServeArgs {
     /// Maximum line length, bytes.
     #[arg(long, default_value_t = qsrmicro::protocol::DEFAULT_MAX_LINE)]
     max_line: usize,
+}
+
+/// Options of `qsrmicro dagger`.
+#[derive(clap::Args)]
+struct DaggerArgs {
+    #[arg(long)]
+    map: std::path::PathBuf,
+    /// The expert traces (plain LbO's data).
+    #[arg(long, num_args = 1.., required = true)]
+    traces: Vec<std::path::PathBuf>,
+    /// Final model; each iteration's model and trace are kept next to it.
+    #[arg(long)]
+    model_out: std::path::PathBuf,
+    /// A model already trained on the traces (else one is trained first).
+    #[arg(long)]
+    base_model: Option<std::path::PathBuf>,
+    #[arg(long, default_value_t = 3)]
+    iterations: u32,
+    /// Learner episodes per iteration.
+    #[arg(long, default_value_t = 50)]
+    episodes: u32,
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// qsr or metric (for the base model trained here).
+    #[arg(long, default_value = "qsr")]
+    representation: String,
+    /// Representation-search iterations of the base model trained here.
+    #[arg(long, default_value_t = 100)]
+    search_iterations: usize,
+    /// Realisation options of the playing learner (e.g. `guard=1&commit=0`).
+    #[arg(long, default_value = "")]
+    realise: String,
 }
 
 /// Options of `qsrmicro bot`.
@@ -254,6 +288,13 @@ struct ReproduceArgs {
     /// Iterations per metric model (default 20; 5 with --quick).
     #[arg(long)]
     metric_iterations: Option<usize>,
+    /// DAgger iterations on top of each plain QSR and metric model (default 3; 1 with
+    /// --quick; 0: no DAgger).
+    #[arg(long)]
+    dagger_iterations: Option<u32>,
+    /// Learner episodes per DAgger iteration (default 30; 10 with --quick).
+    #[arg(long)]
+    dagger_episodes: Option<u32>,
 }
 
 /// Options of `qsrmicro train`.
@@ -401,6 +442,8 @@ fn main() -> anyhow::Result<()> {
                 out,
                 progress: std::io::stderr().is_terminal(),
             };
+            // Ctrl-C stops after the episode in progress is written, then reports.
+            qsrmicro::bench::cli::install_ctrlc();
             let r = qsrmicro::trace::record::record(&opts, &qsrmicro::bench::cli::STOP)?;
             println!(
                 "recorded {} episodes ({} frames, mean score {:.2}); {} holds {} episodes",
@@ -532,6 +575,8 @@ fn main() -> anyhow::Result<()> {
                 data_study: !a.no_data_study,
                 iterations: a.iterations,
                 metric_iterations: a.metric_iterations,
+                dagger_iterations: a.dagger_iterations,
+                dagger_episodes: a.dagger_episodes,
                 progress: std::io::stderr().is_terminal(),
                 command: std::env::args()
                     .skip(1)
@@ -600,6 +645,29 @@ fn main() -> anyhow::Result<()> {
             o.handshake_timeout_ms = a.handshake_timeout_ms;
             o.max_line = a.max_line;
             print!("{}", qsrmicro::net::serve::serve_cli(&o, a.json)?)
+        }
+        Cmd::Dagger(a) => {
+            use std::io::IsTerminal;
+            qsrmicro::bench::cli::install_ctrlc();
+            let opts = qsrmicro::bench::dagger::DaggerOptions {
+                map: a.map,
+                traces: a.traces,
+                model_out: a.model_out,
+                base_model: a.base_model,
+                iterations: a.iterations,
+                episodes: a.episodes,
+                seed: a.seed,
+                representation: qsrmicro::learn::lbo::cli::parse_repr(&a.representation)?,
+                search_iterations: a.search_iterations,
+                realise: a.realise,
+                progress: std::io::stderr().is_terminal(),
+                ..Default::default()
+            };
+            let its = qsrmicro::bench::dagger::dagger(&opts, &qsrmicro::bench::cli::STOP)?;
+            print!(
+                "{}",
+                qsrmicro::bench::dagger::format_iterations(&its, &opts.model_out)
+            );
         }
         Cmd::Bot(a) => {
             let mut o = qsrmicro::net::BotOptions::new(&a.connect, &a.agent);

@@ -4,11 +4,13 @@
 
 pub mod cn;
 mod move_point;
+pub mod realise;
 mod sampler;
 mod select;
 mod target;
 
-pub use move_point::{MovePick, MoveSampler, SamplerStats};
+pub use move_point::{MovePick, MoveSampler, SamplerStats, line_walkable};
+pub use realise::{RealiseOptions, RealiseStats, Realiser};
 pub use sampler::{fits, sample_walkable_points};
 pub use select::Selection;
 pub use target::{TargetMatcher, TargetPick, describe_target};

@@ -6,8 +6,9 @@
 //! distance to the prediction. The candidates at distance k = 0 are kept; when there are
 //! none, k is relaxed one step at a time up to `max_relax`. A [`Selection`] picks one.
 //!
-//! Simplification: "reachable" is checked as "the unit fits there"; a walkable pocket
-//! behind a wall counts as reachable (the emulator's pathing then walks around).
+//! Simplification: "reachable" is checked as "the unit fits there" and, with `path` on,
+//! "the straight line from the unit's centre to the point crosses only walkable tiles" —
+//! not a full path search; a point reachable only around a wall is dropped then.
 
 use super::cn::{action_tuple, move_metric};
 use super::{Selection, sample_walkable_points};
@@ -42,6 +43,8 @@ pub struct MoveSampler {
     /// Largest CN distance accepted when no candidate matches exactly.
     pub max_relax: u32,
     pub selection: Selection,
+    /// Keep only candidates reachable in a straight walkable line from the unit.
+    pub path: bool,
     pub stats: SamplerStats,
     points: Vec<Position>,
     best: Vec<Position>,
@@ -57,6 +60,7 @@ impl MoveSampler {
             candidates: 64,
             max_relax: u32::MAX,
             selection: Selection::Closest,
+            path: false,
             stats: SamplerStats::default(),
             points: Vec::with_capacity(64),
             best: Vec::with_capacity(64),
@@ -117,6 +121,9 @@ impl MoveSampler {
             self.candidates,
             &mut self.points,
         );
+        if self.path && !me.unit_type.data().flyer {
+            self.points.retain(|&p| line_walkable(map, centre, p));
+        }
         let target = action_tuple(want);
         let query = self.metric.query(&target);
         let mut k_min = u32::MAX;
@@ -149,4 +156,17 @@ impl MoveSampler {
                 distance: k_min,
             })
     }
+}
+
+/// Whether every walk tile under the segment from `a` to `b` (centres, sampled every 4 px)
+/// is walkable.
+pub fn line_walkable(map: &MapInfo, a: Position, b: Position) -> bool {
+    let (dx, dy) = (b.x - a.x, b.y - a.y);
+    let steps = (dx.abs().max(dy.abs()) / 4).max(1);
+    let t = crate::game::WALK_TILE;
+    (0..=steps).all(|i| {
+        let x = a.x + dx * i / steps;
+        let y = a.y + dy * i / steps;
+        map.walk.walkable(x.div_euclid(t), y.div_euclid(t))
+    })
 }

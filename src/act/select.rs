@@ -18,16 +18,20 @@ pub enum Selection {
     MaxY,
     MinX,
     MinY,
+    /// The candidate nearest the centroid of the candidates: the middle of the matching
+    /// QSR cell (sector × ring), the least-biased guess of the point the expert chose.
+    Centre,
 }
 
 impl Selection {
-    pub const ALL: [Selection; 6] = [
+    pub const ALL: [Selection; 7] = [
         Selection::Closest,
         Selection::Furthest,
         Selection::MaxX,
         Selection::MaxY,
         Selection::MinX,
         Selection::MinY,
+        Selection::Centre,
     ];
 
     pub fn name(self) -> &'static str {
@@ -38,6 +42,7 @@ impl Selection {
             Selection::MaxY => "max_y",
             Selection::MinX => "min_x",
             Selection::MinY => "min_y",
+            Selection::Centre => "centre",
         }
     }
 
@@ -51,12 +56,22 @@ impl Selection {
             Selection::MaxY => -(p.y as i64),
             Selection::MinX => p.x as i64,
             Selection::MinY => p.y as i64,
+            // Keyed against the centroid in `pick`.
+            Selection::Centre => dx * dx + dy * dy,
         }
     }
 
     /// Picks one candidate; ties go to the earliest candidate, so the choice is
     /// deterministic for a given sample order.
     pub fn pick(self, origin: Position, candidates: &[Position]) -> Option<Position> {
+        let origin = if self == Selection::Centre && !candidates.is_empty() {
+            let n = candidates.len() as i64;
+            let sx: i64 = candidates.iter().map(|p| p.x as i64).sum();
+            let sy: i64 = candidates.iter().map(|p| p.y as i64).sum();
+            Position::new((sx / n) as i32, (sy / n) as i32)
+        } else {
+            origin
+        };
         let mut best: Option<(i64, Position)> = None;
         for &p in candidates {
             let k = self.key(origin, p);
@@ -76,7 +91,7 @@ impl FromStr for Selection {
             .find(|sel| sel.name() == s)
             .ok_or_else(|| {
                 format!(
-                    "unknown selection `{s}` (known: closest, furthest, max_x, max_y, min_x, min_y)"
+                    "unknown selection `{s}` (known: closest, furthest, max_x, max_y, min_x, min_y, centre)"
                 )
             })
     }
@@ -103,6 +118,16 @@ mod tests {
         assert_eq!(Selection::MaxY.pick(o, &c), Some(c[2]));
         assert_eq!(Selection::MinY.pick(o, &c), Some(c[3]));
         assert_eq!(Selection::Closest.pick(o, &[]), None);
+        // Centroid (92, 108): (90, 100) is nearest it (distance² 68).
+        assert_eq!(Selection::Centre.pick(o, &c), Some(c[4]));
+        let square = [
+            Position::new(0, 0),
+            Position::new(20, 0),
+            Position::new(10, 10),
+            Position::new(0, 20),
+            Position::new(20, 20),
+        ];
+        assert_eq!(Selection::Centre.pick(o, &square), Some(square[2]));
         for s in Selection::ALL {
             assert_eq!(s.name().parse::<Selection>().unwrap(), s);
         }

@@ -8,16 +8,13 @@
 //! expert's labels are read from the order being carried out. Buffers are reused: no
 //! allocation in the frame loop once the first frames have sized them.
 //!
-//! Spec: `learned:PATH[?select=closest|furthest|max_x|…&n=CANDIDATES]`.
+//! Spec: `learned:PATH[?select=closest|furthest|max_x|…&n=CANDIDATES&guard=0|1&commit=0|1&hold=FRAMES&path=0|1&raw=1]`
+//! (the realisation options of [`crate::act::realise`]; `raw=1`: none of the guards).
 
 use super::{Agent, EpisodeInfo};
-use crate::act::{MoveSampler, SamplerStats, Selection, TargetMatcher};
-use crate::game::{Command, Observation, Order, UnitId};
-use crate::learn::lbo::{
-    ActionKind, ActionQsr, ActionSpec, BehaviourModel, Scratch, UnitHistory, UnitView,
-};
-use rand::SeedableRng;
-use rand_pcg::Pcg64Mcg;
+use crate::act::{RealiseOptions, RealiseStats, Realiser, Selection};
+use crate::game::{Command, Observation, UnitId};
+use crate::learn::lbo::{ActionQsr, ActionSpec, BehaviourModel, Scratch, UnitHistory, UnitView};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex, OnceLock};
@@ -51,29 +48,16 @@ impl Policy for ModelPolicy {
     }
 }
 
-/// Counts of what the agent did, for reports.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct LearnedStats {
-    pub decisions: u64,
-    pub kept: u64,
-    pub moves: u64,
-    pub attacks: u64,
-    pub stops: u64,
-    /// Predicted attacks with no visible enemy, moves with no walkable candidate.
-    pub unrealised: u64,
-    pub sampler: SamplerStats,
-}
+/// Counts of what the agent did, for reports (the realisation step's).
+pub type LearnedStats = RealiseStats;
 
 /// A learned agent driven by a [`Policy`].
 pub struct Learned<P: Policy> {
     name: String,
     policy: P,
-    sampler: MoveSampler,
-    matcher: TargetMatcher,
-    rng: Pcg64Mcg,
+    realiser: Realiser,
     /// (unit, last frame seen, its recent views).
     units: Vec<(UnitId, u32, UnitHistory)>,
-    stats: LearnedStats,
 }
 
 impl<P: Policy> Learned<P> {
@@ -81,31 +65,37 @@ impl<P: Policy> Learned<P> {
         let spec = policy.actions().clone();
         Learned {
             name: name.into(),
-            sampler: MoveSampler::new(&spec),
-            matcher: TargetMatcher::new(&spec),
+            realiser: Realiser::new(&spec),
             policy,
-            rng: Pcg64Mcg::seed_from_u64(0),
             units: Vec::with_capacity(16),
-            stats: LearnedStats::default(),
         }
     }
 
     /// Sets the selection function of move points.
     pub fn with_selection(mut self, s: Selection) -> Self {
-        self.sampler.selection = s;
+        self.realiser.sampler.selection = s;
         self
     }
 
     /// Sets the number of candidate points per move decision.
     pub fn with_candidates(mut self, n: usize) -> Self {
-        self.sampler.candidates = n.max(1);
+        self.realiser.sampler.candidates = n.max(1);
         self
     }
 
+    /// Sets the realisation guards.
+    pub fn with_options(mut self, o: RealiseOptions) -> Self {
+        self.realiser.options = o;
+        self
+    }
+
+    /// The realisation step (its options can be changed).
+    pub fn realiser_mut(&mut self) -> &mut Realiser {
+        &mut self.realiser
+    }
+
     pub fn stats(&self) -> LearnedStats {
-        let mut s = self.stats;
-        s.sampler = self.sampler.stats;
-        s
+        self.realiser.stats()
     }
 }
 
@@ -115,12 +105,11 @@ impl<P: Policy> Agent for Learned<P> {
     }
 
     fn start_episode(&mut self, info: &EpisodeInfo<'_>) {
-        self.rng = Pcg64Mcg::seed_from_u64(info.seed);
+        self.realiser.start_episode(info.seed);
         self.units.clear();
     }
 
     fn act(&mut self, obs: &Observation, out: &mut Vec<Command>) {
-        let map = &*obs.map;
         for me in obs.own.iter().filter(|u| u.hp > 0) {
             let i = match self.units.iter().position(|u| u.0 == me.id) {
                 Some(i) => i,
@@ -133,64 +122,15 @@ impl<P: Policy> Agent for Learned<P> {
             slot.1 = obs.frame;
             slot.2.push(UnitView::from_obs(obs, me));
             let (want, _confidence) = self.policy.predict(&slot.2);
-            self.stats.decisions += 1;
-            match want.kind {
-                ActionKind::Idle => {
-                    // Stop only a walk: an idle unit that acquired a target in range
-                    // attacks by itself (the expert's labels call that an attack).
-                    if matches!(me.order, Order::Move | Order::AttackMove) {
-                        out.push(Command::Stop { unit: me.id });
-                        self.stats.stops += 1;
-                    } else {
-                        self.stats.kept += 1;
-                    }
-                }
-                ActionKind::Move | ActionKind::AttackMove => {
-                    let order = if want.kind == ActionKind::Move {
-                        Order::Move
-                    } else {
-                        Order::AttackMove
-                    };
-                    if me.order == order
-                        && me
-                            .order_position
-                            .is_some_and(|p| self.sampler.describe(map, me, want.kind, p) == want)
-                    {
-                        self.stats.kept += 1;
-                        continue;
-                    }
-                    match self.sampler.pick(&mut self.rng, map, me, &want) {
-                        Some(p) => {
-                            let (unit, x, y) = (me.id, p.point.x, p.point.y);
-                            out.push(if want.kind == ActionKind::Move {
-                                Command::Move { unit, x, y }
-                            } else {
-                                Command::AttackMove { unit, x, y }
-                            });
-                            self.stats.moves += 1;
-                        }
-                        None => self.stats.unrealised += 1,
-                    }
-                }
-                ActionKind::Attack => match self.matcher.pick(me, &obs.enemies, &want) {
-                    Some(t)
-                        if me.order == Order::AttackUnit && me.order_target == Some(t.target) =>
-                    {
-                        self.stats.kept += 1;
-                    }
-                    Some(t) => {
-                        out.push(Command::Attack {
-                            unit: me.id,
-                            target: t.target,
-                        });
-                        self.stats.attacks += 1;
-                    }
-                    None => self.stats.unrealised += 1,
-                },
-            }
+            self.realiser.realise(obs, me, &want, out);
         }
         let frame = obs.frame;
         self.units.retain(|u| u.1 == frame);
+        self.realiser.end_frame(frame);
+    }
+
+    fn counters(&self) -> Vec<(&'static str, u64)> {
+        self.stats().counters()
     }
 }
 
@@ -266,17 +206,23 @@ pub fn from_spec(spec: &str, rest: &str) -> Result<Learned<ModelPolicy>, String>
     }
     let model = load_model(Path::new(path))?;
     let mut agent = Learned::new(spec, ModelPolicy::new(model));
+    set_options(agent.realiser_mut(), query)?;
+    Ok(agent)
+}
+
+/// Applies the `k=v&k=v` realisation options of an agent spec.
+pub fn set_options(r: &mut Realiser, query: &str) -> Result<(), String> {
     for kv in query.split('&').filter(|s| !s.is_empty()) {
-        match kv.split_once('=') {
-            Some(("select", v)) => agent = agent.with_selection(v.parse()?),
-            Some(("n", v)) => {
-                let n: usize = v
-                    .parse()
-                    .map_err(|_| format!("n = `{v}`: expected a number of candidate points"))?;
-                agent = agent.with_candidates(n);
-            }
-            _ => return Err(format!("unknown option `{kv}` (known: select=…, n=…)")),
+        let known = match kv.split_once('=') {
+            Some((k, v)) => r.set_option(k, v)?,
+            None => false,
+        };
+        if !known {
+            return Err(format!(
+                "unknown option `{kv}` (known: {})",
+                crate::act::realise::REALISE_KEYS
+            ));
         }
     }
-    Ok(agent)
+    Ok(())
 }

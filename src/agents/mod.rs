@@ -5,6 +5,7 @@
 pub mod builtin;
 pub mod expert;
 pub mod learned;
+pub mod oracle;
 pub mod random;
 pub mod timed;
 
@@ -32,6 +33,12 @@ pub trait Agent: Send {
     /// Decides this frame's commands; pushes them onto `out` (which is empty on entry).
     /// Units not commanded keep their current order.
     fn act(&mut self, obs: &Observation, out: &mut Vec<Command>);
+
+    /// Counts the agent keeps about its play this episode (name, value), summed over
+    /// episodes by benchmarks; e.g. the learned agent's flips and cancelled shots.
+    fn counters(&self) -> Vec<(&'static str, u64)> {
+        Vec::new()
+    }
 }
 
 /// An agent spec that names no known agent.
@@ -48,7 +55,14 @@ pub struct AgentError {
 }
 
 /// The agent specs [`by_name`] knows.
-pub const KNOWN_AGENTS: &[&str] = &["builtin", "expert", "random", "learned:PATH"];
+pub const KNOWN_AGENTS: &[&str] = &[
+    "builtin",
+    "expert",
+    "random",
+    "learned:PATH",
+    "oracle",
+    "oracle:PATH",
+];
 
 /// Makes a fresh agent from its spec (`"builtin"`, `"expert"`, `"random"`, …).
 pub fn by_name(spec: &str) -> Result<Box<dyn Agent>, AgentError> {
@@ -56,9 +70,16 @@ pub fn by_name(spec: &str) -> Result<Box<dyn Agent>, AgentError> {
         "builtin" => Ok(Box::new(builtin::Builtin::new())),
         "expert" => Ok(Box::new(expert::Expert::new())),
         "random" => Ok(Box::new(random::RandomAgent::new())),
-        other => match other.strip_prefix("learned:") {
-            Some(rest) => match learned::from_spec(other, rest) {
-                Ok(a) => Ok(Box::new(a)),
+        other => match other
+            .strip_prefix("learned:")
+            .map(|rest| learned::from_spec(other, rest).map(|a| Box::new(a) as Box<dyn Agent>))
+            .or_else(|| {
+                oracle::spec_rest(other).map(|rest| {
+                    oracle::from_spec(other, rest).map(|a| Box::new(a) as Box<dyn Agent>)
+                })
+            }) {
+            Some(made) => match made {
+                Ok(a) => Ok(a),
                 Err(reason) => Err(AgentError {
                     spec: other.to_string(),
                     known: KNOWN_AGENTS.join(", "),

@@ -46,6 +46,10 @@ impl Agent for Timed {
         let ns = t.elapsed().as_nanos().min(u32::MAX as u128) as u32;
         self.times_ns.push(ns);
     }
+
+    fn counters(&self) -> Vec<(&'static str, u64)> {
+        self.inner.counters()
+    }
 }
 
 /// Quantiles of per-frame decision times, microseconds.

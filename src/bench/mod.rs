@@ -1,6 +1,7 @@
 //! Benchmark runners: every agent on the same seeded episodes of a scenario, one table.
 
 pub mod cli;
+pub mod dagger;
 pub mod reproduce;
 pub mod study;
 pub mod svg;
@@ -54,6 +55,10 @@ pub struct AgentResult {
     /// on win/loss maps) as a fraction of the expert's.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub fraction_of_expert: Option<f64>,
+    /// The agent's own counts (`Agent::counters`) summed over the episodes, e.g. the
+    /// learned agent's `flips` and `cancelled_shots`.
+    #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    pub counters: std::collections::BTreeMap<String, u64>,
 }
 
 /// A benchmark table: one scenario, several agents, the same episodes.
@@ -122,7 +127,9 @@ pub fn run_agent(
     } else {
         indicatif::ProgressBar::hidden()
     };
-    let play = |i: u32| -> Option<(EpisodeResult, Vec<u32>)> {
+    // An episode's result, its decision times (ns) and the agent's counters.
+    type Played = (EpisodeResult, Vec<u32>, Vec<(&'static str, u64)>);
+    let play = |i: u32| -> Option<Played> {
         if stop.load(Ordering::Relaxed) {
             return None;
         }
@@ -130,10 +137,11 @@ pub fn run_agent(
         let mut b = by_name(s.opponent()).ok()?;
         let r = run_episode(s, [&mut a, b.as_mut()], episode_seed(opts.seed, i as u64));
         bar.inc(1);
-        Some((r, a.take_times()))
+        let counters = crate::agents::Agent::counters(&a);
+        Some((r, a.take_times(), counters))
     };
     let start = Instant::now();
-    let played: Vec<(EpisodeResult, Vec<u32>)> = if opts.parallel {
+    let played: Vec<Played> = if opts.parallel {
         (0..opts.episodes)
             .into_par_iter()
             .map(play)
@@ -153,8 +161,14 @@ pub fn run_agent(
     bar.finish_and_clear();
     let mut times: Vec<u32> = played.iter().flat_map(|p| p.1.iter().copied()).collect();
     let dt = DecisionTimes::from_ns(&mut times);
+    let mut counters = std::collections::BTreeMap::new();
+    for (k, v) in played.iter().flat_map(|p| p.2.iter()) {
+        *counters.entry(k.to_string()).or_insert(0) += v;
+    }
     let results: Vec<EpisodeResult> = played.into_iter().map(|p| p.0).collect();
-    Ok((summarize(name, &results, secs, dt), results))
+    let mut summary = summarize(name, &results, secs, dt);
+    summary.counters = counters;
+    Ok((summary, results))
 }
 
 /// The scores of agent `name` over `results` (player 0's episodes), played in `secs`
@@ -190,6 +204,7 @@ pub fn summarize(
         decision_us_p99: dt.p99_us,
         decision_us_max: dt.max_us,
         fraction_of_expert: None,
+        counters: Default::default(),
     }
 }
 
@@ -264,7 +279,7 @@ pub fn set_fractions(scoring: Scoring, results: &mut [AgentResult]) {
         return;
     };
     for a in results.iter_mut() {
-        if a.agent.starts_with("learned:") && e > 0.0 {
+        if (a.agent.starts_with("learned:") || a.agent.starts_with("oracle")) && e > 0.0 {
             a.fraction_of_expert = Some(headline(scoring, a) / e);
         }
     }
@@ -311,7 +326,33 @@ pub fn format_report(r: &BenchReport) -> String {
             a.agent, a.episodes, score, a.frames_mean, frac, a.decision_us_p50, a.decision_us_p99
         ));
     }
+    for a in r.results.iter().filter(|a| !a.counters.is_empty()) {
+        out.push_str(&format!(
+            "  {}: {}\n",
+            a.agent,
+            format_realisation(&a.counters)
+        ));
+    }
     out
+}
+
+/// The realisation counts of a learned or oracle agent in words: attack/move flips per
+/// decision, shots cancelled inside the attack animation and pending shots interrupted
+/// (per episode), and how often the realised command missed the predicted QSR.
+pub fn format_realisation(c: &std::collections::BTreeMap<String, u64>) -> String {
+    let g = |k: &str| c.get(k).copied().unwrap_or(0);
+    let decisions = g("decisions").max(1) as f64;
+    let commands = (g("moves") + g("attacks") + g("stops")).max(1) as f64;
+    format!(
+        "flips {:.2} % of decisions, cancelled shots {}, interrupted pending shots {}, commands {:.1} % of decisions, inexact {:.1} % of commands (mean CN distance {:.2}), guarded {}",
+        100.0 * g("flips") as f64 / decisions,
+        g("cancelled_shots"),
+        g("interrupted_shots"),
+        100.0 * commands / decisions,
+        100.0 * g("inexact") as f64 / commands,
+        g("distance_sum") as f64 / g("inexact").max(1) as f64,
+        g("guarded"),
+    )
 }
 
 /// The report as CSV, one row per agent, with a header row.

@@ -43,6 +43,10 @@ pub struct ReproduceOptions {
     /// Iterations per metric model (default 20, 5 with `quick`): numeric C4.5 splits make
     /// a metric candidate about 25× slower to score than a QSR one.
     pub metric_iterations: Option<usize>,
+    /// DAgger iterations after each plain-LbO model (default 3, 1 with `quick`; 0: none).
+    pub dagger_iterations: Option<u32>,
+    /// Learner episodes per DAgger iteration (default 30, 10 with `quick`).
+    pub dagger_episodes: Option<u32>,
     pub progress: bool,
     /// The command line, for the page.
     pub command: String,
@@ -96,10 +100,15 @@ fn with_health() -> ActionSpec {
 
 /// A trained model and its summary line.
 struct Trained {
-    label: &'static str,
+    label: String,
     path: PathBuf,
     model: BehaviourModel,
     seconds: f64,
+    /// DAgger iterations on top of plain LbO (0: plain; its CV scores are then the base
+    /// model's, not recomputed).
+    dagger: u32,
+    /// The learner's mean score while it played each DAgger iteration's episodes.
+    dagger_scores: Vec<f64>,
 }
 
 /// Everything measured on one map.
@@ -132,6 +141,12 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
     let metric_iterations = opts
         .metric_iterations
         .unwrap_or(if opts.quick { 5 } else { 20 });
+    let dagger_iterations = opts
+        .dagger_iterations
+        .unwrap_or(if opts.quick { 1 } else { 3 });
+    let dagger_episodes = opts
+        .dagger_episodes
+        .unwrap_or(if opts.quick { 10 } else { 30 });
     std::fs::create_dir_all(&opts.work).with_context(|| opts.work.display().to_string())?;
     let mut maps = Vec::new();
     let mut study = Vec::new();
@@ -214,14 +229,64 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
                 gz.finish().with_context(|| to.display().to_string())?;
             }
             models.push(Trained {
-                label,
+                label: label.to_string(),
                 path,
                 model,
                 seconds: t0.elapsed().as_secs_f64(),
+                dagger: 0,
+                dagger_scores: Vec::new(),
             });
         }
+        // 2b. DAgger on top of the plain QSR and metric models.
+        if dagger_iterations > 0 {
+            let plain: Vec<(String, PathBuf)> = models
+                .iter()
+                .filter(|m| m.label == "qsr" || m.label == "metric")
+                .map(|m| (m.label.clone(), m.path.clone()))
+                .collect();
+            for (label, base) in plain {
+                if stopped(stop) {
+                    break;
+                }
+                let t0 = std::time::Instant::now();
+                let stem = base.file_stem().map(|s| s.to_string_lossy().to_string());
+                let out = opts
+                    .work
+                    .join(format!("{}-dagger.json", stem.unwrap_or_default()));
+                // Fresh iterations: this run's base model is new.
+                for i in 0..=dagger_iterations {
+                    let (m, t) = super::dagger::iteration_paths(&out, i);
+                    let _ = std::fs::remove_file(m);
+                    let _ = std::fs::remove_file(t);
+                }
+                let its = super::dagger::dagger(
+                    &super::dagger::DaggerOptions {
+                        map: map_file.clone(),
+                        traces: vec![trace.clone()],
+                        model_out: out.clone(),
+                        base_model: Some(base.clone()),
+                        iterations: dagger_iterations,
+                        episodes: dagger_episodes,
+                        seed: opts.seed,
+                        progress: opts.progress,
+                        ..Default::default()
+                    },
+                    stop,
+                )?;
+                if its.len() as u32 == dagger_iterations {
+                    models.push(Trained {
+                        label: format!("{label} + DAgger"),
+                        model: BehaviourModel::load(&out)?,
+                        path: out,
+                        seconds: t0.elapsed().as_secs_f64(),
+                        dagger: dagger_iterations,
+                        dagger_scores: its.iter().map(|d| d.learner_score).collect(),
+                    });
+                }
+            }
+        }
         // 3. Benchmark everything on the same held-out episodes.
-        let mut specs: Vec<String> = ["builtin", "random", "expert"]
+        let mut specs: Vec<String> = ["builtin", "random", "expert", "oracle"]
             .iter()
             .map(|s| s.to_string())
             .collect();
@@ -241,7 +306,7 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
         let held_file = opts.maps.join(format!("{}.json", plan.held_out));
         let held_out = if held_file.exists() && !stopped(stop) {
             let hs = Scenario::load(&held_file)?;
-            let mut hspecs = vec!["expert".to_string()];
+            let mut hspecs = vec!["expert".to_string(), "oracle".to_string()];
             hspecs.extend(
                 models
                     .iter()
@@ -270,7 +335,12 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
     }
     let page = write_page(
         opts,
-        (iterations, metric_iterations),
+        (
+            iterations,
+            metric_iterations,
+            dagger_iterations,
+            dagger_episodes,
+        ),
         &maps,
         study_map,
         &study,
@@ -356,6 +426,9 @@ fn score_cell(scoring: Scoring, a: &AgentResult) -> String {
 
 /// The display name of an agent spec: `learned:…/kiting-metric.json` → `learned (metric)`.
 fn display_name(spec: &str, models: &[Trained]) -> String {
+    if spec == "oracle" {
+        return "oracle (expert → action QSR → realised)".into();
+    }
     for m in models {
         if spec == format!("learned:{}", m.path.display()) {
             return format!("learned from expert ({})", m.label);
@@ -368,9 +441,65 @@ fn pct(x: f64) -> String {
     format!("{:.1} %", 100.0 * x)
 }
 
+/// The headline table: each agent's share of the expert on each map and on its held-out
+/// variant (plain LbO and with DAgger, QSR and metric, and the oracle).
+fn write_summary(p: &mut String, maps: &[MapResult]) -> anyhow::Result<()> {
+    writeln!(p, "## Summary: share of the expert's score\n")?;
+    writeln!(
+        p,
+        "Kills on kiting and the corridors, win rate on 2 Dragoons vs 3 Hydralisks, as a \
+         fraction of the expert's on the same episodes; held-out: on the map variant, against \
+         the expert there.\n"
+    )?;
+    let rows = [
+        "oracle",
+        "qsr",
+        "metric",
+        "qsr, no health",
+        "qsr + DAgger",
+        "metric + DAgger",
+    ];
+    write!(p, "| map |")?;
+    for r in rows {
+        write!(p, " {r} |")?;
+    }
+    writeln!(p)?;
+    writeln!(p, "|---|{}", "---:|".repeat(rows.len()))?;
+    let cell = |results: &[AgentResult], spec: Option<String>| -> String {
+        spec.and_then(|s| results.iter().find(|a| a.agent == s))
+            .and_then(|a| a.fraction_of_expert)
+            .map_or("–".to_string(), pct)
+    };
+    for m in maps {
+        let spec = |r: &str| -> Option<String> {
+            if r == "oracle" {
+                return Some("oracle".into());
+            }
+            m.models
+                .iter()
+                .find(|t| t.label == r)
+                .map(|t| format!("learned:{}", t.path.display()))
+        };
+        write!(p, "| {} |", m.name)?;
+        for r in rows {
+            write!(p, " {} |", cell(&m.report.results, spec(r)))?;
+        }
+        writeln!(p)?;
+        if let Some((variant, hr)) = &m.held_out {
+            write!(p, "| {variant} (held out) |")?;
+            for r in rows {
+                write!(p, " {} |", cell(&hr.results, spec(r)))?;
+            }
+            writeln!(p)?;
+        }
+    }
+    writeln!(p)?;
+    Ok(())
+}
+
 fn write_page(
     opts: &ReproduceOptions,
-    (iterations, metric_iterations): (usize, usize),
+    (iterations, metric_iterations, dagger_iterations, dagger_episodes): (usize, usize, u32, u32),
     maps: &[MapResult],
     study_map: Option<&str>,
     study: &[StudyPoint],
@@ -410,6 +539,19 @@ fn write_page(
          `act` call for the whole team per frame, measured while episodes run in parallel on \
          a shared 2-core machine.\n"
     )?;
+    writeln!(
+        p,
+        "\"oracle\" is the expert seen through the action QSRs: its every command becomes the \
+         action QSR a model is trained to predict and is realised by the same sampler and \
+         target matcher as the learned agent — a perfect model, so expert − oracle is what \
+         the QSR → command step loses and oracle − learned what the model loses. \
+         \"+ DAgger\" models are the plain models after {dagger_iterations} DAgger \
+         iterations (Ross, Gordon & Bagnell 2011) of {dagger_episodes} learner episodes each: \
+         the learner plays, the expert labels every state it visits, the classifiers are refit \
+         on all data so far (same representations). The learned and oracle agents use the \
+         default realisation (no command inside an attack animation, a pending shot kept).\n"
+    )?;
+    write_summary(&mut p, maps)?;
     let mut checks = Vec::new();
     for m in maps {
         writeln!(p, "## {}\n", m.name)?;
@@ -449,18 +591,35 @@ fn write_page(
         writeln!(p, "| --- | ---: | ---: | ---: | ---: | ---: |")?;
         for t in &m.models {
             let pr = &t.model.provenance;
+            let (acc, rk) = if t.dagger > 0 {
+                ("(refit)".to_string(), "(refit)".to_string())
+            } else {
+                (
+                    format!("{:.3}", pr.cv_accuracy),
+                    format!("{:.3}", pr.cv_r_k),
+                )
+            };
             writeln!(
                 p,
-                "| {} | {} | {} | {:.3} | {:.3} | {:.1} |",
+                "| {} | {} | {} | {acc} | {rk} | {:.1} |",
                 t.label,
                 t.model.actions.labels.len(),
                 t.model.components.len(),
-                pr.cv_accuracy,
-                pr.cv_r_k,
                 t.seconds
             )?;
         }
         writeln!(p)?;
+        for t in m.models.iter().filter(|t| t.dagger > 0) {
+            let scores: Vec<String> = t.dagger_scores.iter().map(|s| format!("{s:.2}")).collect();
+            writeln!(
+                p,
+                "DAgger ({}): the learner's mean score while it played iterations 1..{} (models 0..{}): {}.\n",
+                t.label,
+                t.dagger,
+                t.dagger - 1,
+                scores.join(", ")
+            )?;
+        }
         // Per-episode plot.
         let find = |label: &str| {
             m.models
@@ -469,9 +628,9 @@ fn write_page(
                 .map(|t| format!("learned:{}", t.path.display()))
         };
         let mut series = Vec::new();
-        let colours = ["black", "#d62728", "#1f77b4", "#2ca02c"];
+        let colours = ["black", "#d62728", "#1f77b4", "#2ca02c", "#9467bd"];
         let mut wanted = vec![("expert".to_string(), "expert".to_string())];
-        for label in ["qsr", "metric", "qsr, no health"] {
+        for label in ["qsr", "metric", "qsr, no health", "qsr + DAgger"] {
             if let Some(s) = find(label) {
                 wanted.push((s, format!("learned ({label})")));
             }
@@ -524,12 +683,31 @@ fn write_page(
             spec.as_ref()
                 .and_then(|s| m.report.results.iter().find(|a| &a.agent == s))
         };
-        let qsr = get(&find("qsr"));
-        let metric = get(&find("metric"));
         let target = match m.name {
             "dragoons_vs_hydralisks" => 0.90,
             _ => 0.85,
         };
+        for (q, mt) in [("qsr + DAgger", "metric + DAgger")] {
+            if let Some(a) = get(&find(q)) {
+                if let Some(f) = a.fraction_of_expert {
+                    checks.push((
+                        format!("{}: learned ({q}) ≥ {} of the expert", m.name, pct(target)),
+                        pct(f),
+                        f >= target,
+                    ));
+                }
+                if let Some(b) = get(&find(mt)) {
+                    let (x, y) = (headline(m.scoring, a), headline(m.scoring, b));
+                    checks.push((
+                        format!("{}: QSR beats metric with DAgger", m.name),
+                        format!("{x:.3} vs {y:.3}"),
+                        x > y,
+                    ));
+                }
+            }
+        }
+        let qsr = get(&find("qsr"));
+        let metric = get(&find("metric"));
         if let Some(q) = qsr {
             if let Some(f) = q.fraction_of_expert {
                 checks.push((
@@ -591,14 +769,16 @@ fn write_page(
                     a.fraction_of_expert.map_or(String::new(), pct),
                     keep.map_or(String::new(), pct)
                 )?;
-                if Some(a.agent.clone()) == find("qsr")
-                    && let Some(k) = keep
-                {
-                    checks.push((
-                        format!("{variant}: learned (qsr) keeps ≥ 80 % of its score"),
-                        pct(k),
-                        k >= 0.8,
-                    ));
+                for label in ["qsr", "qsr + DAgger"] {
+                    if Some(a.agent.clone()) == find(label)
+                        && let Some(k) = keep
+                    {
+                        checks.push((
+                            format!("{variant}: learned ({label}) keeps ≥ 80 % of its score"),
+                            pct(k),
+                            k >= 0.8,
+                        ));
+                    }
                 }
             }
             writeln!(p)?;

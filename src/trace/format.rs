@@ -48,6 +48,14 @@ pub struct TraceHeader {
     /// Run seed (episode seeds are in each `episode_start`).
     pub seed: u64,
     pub source: TraceSource,
+    /// Where the action labels come from: absent, the observed player's orders (read from
+    /// the next frame); `"commands"`, each frame's `commands` are a labeller's, not the
+    /// actor's (DAgger: the learner plays, the expert says what it would do).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub labels: Option<String>,
+    /// The agent whose commands are the labels (with `"labels": "commands"`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub labeller: Option<String>,
 }
 
 impl TraceHeader {
@@ -69,6 +77,8 @@ impl TraceHeader {
             player,
             seed,
             source,
+            labels: None,
+            labeller: None,
         }
     }
 }

@@ -5,6 +5,7 @@
 //! [`Observation`](crate::game::Observation) and the action the raw commands, so any
 //! QSR representation can be computed from a trace later, by the learner's search.
 
+pub mod dagger;
 mod format;
 mod reader;
 pub mod record;

@@ -67,6 +67,8 @@ pub struct TraceReader {
     done: bool,
 }
 
+// One value at a time on the stack; boxing the line would allocate for every frame.
+#[allow(clippy::large_enum_variant)]
 enum Next {
     Line(TraceLine),
     /// End of the input (with the reason when it was torn).

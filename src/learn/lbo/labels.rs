@@ -17,7 +17,9 @@
 //! health; `Idle` → nothing.
 
 use super::features::{health_bin, ring_of, ring_to_point, star_sector};
-use crate::game::{MapInfo, Observation, Order, Rect, UnitState, WALK_TILE};
+use crate::game::{
+    Command, MapInfo, Observation, Order, Position, Rect, UnitId, UnitState, WALK_TILE,
+};
 use serde::{Deserialize, Serialize};
 
 /// The kind of an action.
@@ -335,6 +337,127 @@ pub fn raw_action(
                 health: target.health_fraction() as f32,
                 region: 0,
             })
+        }
+    }
+}
+
+/// The `labels` value of a trace header whose frames carry a labeller's commands
+/// (DAgger: the learner plays, the expert says what it would have done).
+pub const LABELS_COMMANDS: &str = "commands";
+
+/// Frames a labeller's move stays the label of a unit still walking without a new command
+/// (the expert re-issues a move it still wants only every few frames; 8 > its 6).
+pub const LABEL_MOVE_MEMORY: u32 = 8;
+
+/// The raw move of unit `me` (frame t) to point `p`.
+fn move_action(map: &MapInfo, me: &UnitState, kind: ActionKind, p: Position) -> RawAction {
+    RawAction {
+        kind,
+        dx: p.x - me.x,
+        dy: p.y - me.y,
+        dist: 0,
+        health: 0.0,
+        region: region_of(map, &Rect::unit_box(me.unit_type, p.x, p.y)),
+    }
+}
+
+/// The raw attack of unit `me` on `target`.
+fn attack_action(me: &UnitState, target: &UnitState) -> RawAction {
+    RawAction {
+        kind: ActionKind::Attack,
+        dx: target.x - me.x,
+        dy: target.y - me.y,
+        dist: crate::game::box_distance(&me.bbox(), &target.bbox()),
+        health: target.health_fraction() as f32,
+        region: 0,
+    }
+}
+
+/// Labels from a labeller's commands (traces with `"labels": "commands"`, and the oracle
+/// agent): the label of a unit in frame t is the labeller's command for it in that frame;
+/// without one, the unit's current order at t (the labeller let it run) — except that a
+/// unit still walking keeps the labeller's own last move point for [`LABEL_MOVE_MEMORY`]
+/// frames, since a labeller that does not re-issue a move it considers under way means
+/// its point, not the one the actor chose. Feed every frame of an episode, in order.
+#[derive(Clone, Debug, Default)]
+pub struct CommandLabeller {
+    /// (unit, the labeller's last move point, frame it was given).
+    moves: Vec<(UnitId, Position, u32)>,
+}
+
+impl CommandLabeller {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Forgets the last episode.
+    pub fn clear(&mut self) {
+        self.moves.clear();
+    }
+
+    /// The raw action of own unit `me` in frame `obs` given the labeller's commands of
+    /// that frame, and notes the labeller's moves. `None`: an attack on a unit not in
+    /// sight. Call once per unit per frame.
+    pub fn label(
+        &mut self,
+        map: &MapInfo,
+        obs: &Observation,
+        me: &UnitState,
+        commands: &[Command],
+    ) -> Option<RawAction> {
+        let slot = self.moves.iter().position(|m| m.0 == me.id);
+        match commands.iter().rev().find(|c| c.unit() == me.id) {
+            Some(&Command::Move { x, y, .. }) => {
+                let p = Position::new(x, y);
+                match slot {
+                    Some(i) => self.moves[i] = (me.id, p, obs.frame),
+                    None => self.moves.push((me.id, p, obs.frame)),
+                }
+                Some(move_action(map, me, ActionKind::Move, p))
+            }
+            Some(c) => {
+                if let Some(i) = slot {
+                    self.moves.swap_remove(i);
+                }
+                match *c {
+                    Command::AttackMove { x, y, .. } => Some(move_action(
+                        map,
+                        me,
+                        ActionKind::AttackMove,
+                        Position::new(x, y),
+                    )),
+                    Command::Attack { target, .. } => {
+                        obs.enemy(target).map(|t| attack_action(me, t))
+                    }
+                    _ => Some(RawAction::default()),
+                }
+            }
+            None => {
+                let remembered = slot
+                    .map(|i| self.moves[i])
+                    .filter(|m| obs.frame.saturating_sub(m.2) < LABEL_MOVE_MEMORY);
+                match (me.order, remembered) {
+                    (Order::Move, Some((_, p, _))) => {
+                        Some(move_action(map, me, ActionKind::Move, p))
+                    }
+                    (Order::Idle, _) => Some(RawAction::default()),
+                    (Order::Move | Order::AttackMove, _) => {
+                        let kind = if me.order == Order::Move {
+                            ActionKind::Move
+                        } else {
+                            ActionKind::AttackMove
+                        };
+                        Some(
+                            me.order_position
+                                .map_or(RawAction::default(), |p| move_action(map, me, kind, p)),
+                        )
+                    }
+                    (Order::AttackUnit, _) => {
+                        let t = obs.enemy(me.order_target?)?;
+                        Some(attack_action(me, t))
+                    }
+                }
+            }
         }
     }
 }

@@ -7,7 +7,9 @@
 //! enough to run once per iteration of the representation search.
 
 use super::features::{Feature, StateSpec, UnitView};
-use super::labels::{ActionQsr, ActionSpec, RawAction, raw_action};
+use super::labels::{
+    ActionQsr, ActionSpec, CommandLabeller, LABELS_COMMANDS, RawAction, raw_action,
+};
 use crate::trace::{EpisodeTrace, Trace, TraceError, TraceReader};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -86,8 +88,20 @@ pub fn fnv1a64(bytes: &[u8]) -> u64 {
     fnv1a64_from(FNV_OFFSET, bytes)
 }
 
-fn episode_samples(map: &crate::game::MapInfo, ep: &EpisodeTrace, group: u32) -> Vec<Sample> {
+/// Whether a trace's labels are its frames' commands (a labeller's, e.g. DAgger's expert)
+/// rather than the observed player's next-frame orders.
+fn labels_from_commands(h: &crate::trace::TraceHeader) -> bool {
+    h.labels.as_deref() == Some(LABELS_COMMANDS)
+}
+
+fn episode_samples(
+    map: &crate::game::MapInfo,
+    ep: &EpisodeTrace,
+    group: u32,
+    by_commands: bool,
+) -> Vec<Sample> {
     let mut out = Vec::new();
+    let mut labeller = CommandLabeller::new();
     // Index (within this episode) of each unit's sample in the previous frame.
     let mut last: HashMap<u32, u32> = HashMap::new();
     let mut now: HashMap<u32, u32> = HashMap::new();
@@ -106,7 +120,11 @@ fn episode_samples(map: &crate::game::MapInfo, ep: &EpisodeTrace, group: u32) ->
                 unit: me.id,
                 prev: last.get(&me.id).copied().unwrap_or(NONE),
                 view: UnitView::from_obs(&f.obs, me),
-                action: next.and_then(|n| raw_action(map, &f.obs, me, &n.obs)),
+                action: if by_commands {
+                    labeller.label(map, &f.obs, me, &f.commands)
+                } else {
+                    next.and_then(|n| raw_action(map, &f.obs, me, &n.obs))
+                },
             });
         }
         std::mem::swap(&mut last, &mut now);
@@ -121,12 +139,17 @@ impl Observed {
         let mut jobs = Vec::new();
         for t in traces {
             for ep in &t.episodes {
-                jobs.push((&t.header.map_info, ep, jobs.len() as u32));
+                jobs.push((
+                    &t.header.map_info,
+                    ep,
+                    jobs.len() as u32,
+                    labels_from_commands(&t.header),
+                ));
             }
         }
         let parts: Vec<Vec<Sample>> = jobs
             .par_iter()
-            .map(|(map, ep, g)| episode_samples(map, ep, *g))
+            .map(|(map, ep, g, c)| episode_samples(map, ep, *g, *c))
             .collect();
         let mut samples = Vec::with_capacity(parts.iter().map(Vec::len).sum());
         for mut p in parts {
@@ -156,9 +179,10 @@ impl Observed {
                 let hash = hash_file(p)?;
                 let mut r = TraceReader::open(p)?;
                 let map = r.header().map_info.clone();
+                let by_commands = labels_from_commands(r.header());
                 let mut eps = Vec::new();
                 while let Some(ep) = r.next_episode()? {
-                    eps.push(episode_samples(&map, &ep, 0));
+                    eps.push(episode_samples(&map, &ep, 0, by_commands));
                 }
                 if let Some(d) = r.dropped() {
                     tracing::warn!("{}: {d}", p.display());

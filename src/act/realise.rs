@@ -1,0 +1,368 @@
+//! The realisation step: a predicted action QSR per unit per frame becomes a command (or
+//! none) — a Monte-Carlo point for a move ([`MoveSampler`]), the best-matching visible
+//! enemy for an attack ([`TargetMatcher`]), a stop for idle — shared by the `learned`
+//! agent (the QSR comes from a model) and the `oracle` agent (from the expert's own
+//! command), so that the two differ only in where the QSR comes from.
+//!
+//! Guards, each an option (BW bots' practice; all measured in docs/results.md):
+//! - `guard`: no command to a unit inside its attack animation (any new order cancels the
+//!   shot in BW: the damage is never dealt and the weapon is not on cooldown either).
+//! - `commit`: a unit ordered to attack with a ready weapon and its target in range keeps
+//!   that order for up to [`Realiser::commit_frames`] frames, until it fires (a Dragoon must
+//!   stop and turn to fire; a move in between loses the shot).
+//! - `hold`: a move whose predicted QSR is unchanged keeps its point for up to `hold`
+//!   frames instead of re-sampling a fresh one every frame (jitter slows units down).
+
+use super::{MoveSampler, SamplerStats, Selection, TargetMatcher};
+use crate::game::{Command, Observation, Order, UnitId, UnitState, box_distance};
+use crate::learn::lbo::{ActionKind, ActionQsr, ActionSpec};
+use rand::SeedableRng;
+use rand_pcg::Pcg64Mcg;
+
+/// Options of the realisation step (agent spec `?guard=0|1&commit=0|1&hold=N&path=0|1`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RealiseOptions {
+    /// No command inside an attack animation.
+    pub guard: bool,
+    /// Keep an attack order whose shot is pending (weapon ready, target in range).
+    pub commit: bool,
+    /// Frames a move point is kept while the predicted QSR stays the same (0: off).
+    pub hold: u32,
+    /// Candidate move points must be reachable in a straight walkable line.
+    pub path: bool,
+}
+
+impl RealiseOptions {
+    /// The realisation as first shipped: no guards (for before/after measurements).
+    pub const RAW: RealiseOptions = RealiseOptions {
+        guard: false,
+        commit: false,
+        hold: 0,
+        path: false,
+    };
+}
+
+impl Default for RealiseOptions {
+    /// The measured best (docs/results.md, "The realisation step").
+    fn default() -> Self {
+        RealiseOptions {
+            guard: true,
+            commit: true,
+            hold: 0,
+            path: false,
+        }
+    }
+}
+
+/// Counts of what the realisation did, for reports (`bench` prints them per agent).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct RealiseStats {
+    /// Units × frames decided.
+    pub decisions: u64,
+    /// The unit's current order already realised the QSR: no command.
+    pub kept: u64,
+    pub moves: u64,
+    pub attacks: u64,
+    pub stops: u64,
+    /// Predicted attacks with no visible enemy, moves with no walkable candidate.
+    pub unrealised: u64,
+    /// Decisions where the predicted kind switched between attack and move (either way)
+    /// from the same unit's previous frame.
+    pub flips: u64,
+    /// Commands given to a unit inside its attack animation (each loses a shot).
+    pub cancelled_shots: u64,
+    /// Commands that took a unit off a pending shot (ordered to attack, weapon ready,
+    /// target in range, not yet fired).
+    pub interrupted_shots: u64,
+    /// Decisions where a guard (animation, pending shot, move hold) kept the order.
+    pub guarded: u64,
+    /// Realised commands whose QSR differs from the prediction (CN distance > 0), and the
+    /// sum of those distances.
+    pub inexact: u64,
+    pub distance_sum: u64,
+    pub sampler: SamplerStats,
+}
+
+impl RealiseStats {
+    /// The counts as (name, value) pairs, for [`crate::agents::Agent::counters`].
+    pub fn counters(&self) -> Vec<(&'static str, u64)> {
+        vec![
+            ("decisions", self.decisions),
+            ("kept", self.kept),
+            ("moves", self.moves),
+            ("attacks", self.attacks),
+            ("stops", self.stops),
+            ("unrealised", self.unrealised),
+            ("flips", self.flips),
+            ("cancelled_shots", self.cancelled_shots),
+            ("interrupted_shots", self.interrupted_shots),
+            ("guarded", self.guarded),
+            ("inexact", self.inexact),
+            ("distance_sum", self.distance_sum),
+            ("sampler_exact", self.sampler.exact),
+            ("sampler_relaxed", self.sampler.relaxed),
+            ("sampler_none", self.sampler.none),
+        ]
+    }
+}
+
+/// What the realisation remembers about one unit between frames.
+#[derive(Clone, Copy, Debug)]
+struct Memo {
+    id: UnitId,
+    seen: u32,
+    last_want: Option<ActionQsr>,
+    /// The move QSR last realised with a fresh point, and the frame.
+    moved: Option<(ActionQsr, u32)>,
+    /// First frame of the current pending shot.
+    pending_since: Option<u32>,
+}
+
+/// Turns predicted action QSRs into commands, per unit per frame.
+#[derive(Clone, Debug)]
+pub struct Realiser {
+    pub sampler: MoveSampler,
+    pub matcher: TargetMatcher,
+    pub options: RealiseOptions,
+    /// Longest a pending shot is protected by `commit`, frames (the expert's 24).
+    pub commit_frames: u32,
+    rng: Pcg64Mcg,
+    units: Vec<Memo>,
+    stats: RealiseStats,
+}
+
+/// Whether unit `me` has a shot pending: ordered to attack a visible target within weapon
+/// range (plus 8 px slack) with its weapon ready.
+pub fn shot_pending(me: &UnitState, obs: &Observation) -> bool {
+    let Some(w) = me.unit_type.data().weapon else {
+        return false;
+    };
+    me.order == Order::AttackUnit
+        && me.cooldown <= 0
+        && me
+            .order_target
+            .and_then(|t| obs.enemy(t))
+            .is_some_and(|t| t.hp > 0 && box_distance(&me.bbox(), &t.bbox()) <= w.max_range + 8)
+}
+
+impl Realiser {
+    pub fn new(spec: &ActionSpec) -> Self {
+        Realiser {
+            sampler: MoveSampler::new(spec),
+            matcher: TargetMatcher::new(spec),
+            options: RealiseOptions::default(),
+            commit_frames: 24,
+            rng: Pcg64Mcg::seed_from_u64(0),
+            units: Vec::with_capacity(16),
+            stats: RealiseStats::default(),
+        }
+    }
+
+    pub fn with_selection(mut self, s: Selection) -> Self {
+        self.sampler.selection = s;
+        self
+    }
+
+    pub fn spec(&self) -> &ActionSpec {
+        self.sampler.spec()
+    }
+
+    /// Seeds the candidate points of an episode and forgets the last one.
+    pub fn start_episode(&mut self, seed: u64) {
+        self.rng = Pcg64Mcg::seed_from_u64(seed);
+        self.units.clear();
+    }
+
+    pub fn stats(&self) -> RealiseStats {
+        let mut s = self.stats;
+        s.sampler = self.sampler.stats;
+        s
+    }
+
+    fn memo(&mut self, id: UnitId, frame: u32) -> usize {
+        let i = match self.units.iter().position(|u| u.id == id) {
+            Some(i) => i,
+            None => {
+                self.units.push(Memo {
+                    id,
+                    seen: frame,
+                    last_want: None,
+                    moved: None,
+                    pending_since: None,
+                });
+                self.units.len() - 1
+            }
+        };
+        self.units[i].seen = frame;
+        i
+    }
+
+    /// Forgets units not decided for in `frame` (dead or gone). Call after each frame.
+    pub fn end_frame(&mut self, frame: u32) {
+        self.units.retain(|u| u.seen == frame);
+    }
+
+    /// Realises the predicted action `want` of own unit `me` in `obs`: pushes at most one
+    /// command onto `out`, and returns the CN distance between the QSR of that command and
+    /// `want` (0 = exact; a stop is exact), or `None` when no command was given.
+    pub fn realise(
+        &mut self,
+        obs: &Observation,
+        me: &UnitState,
+        want: &ActionQsr,
+        out: &mut Vec<Command>,
+    ) -> Option<u32> {
+        let map = &*obs.map;
+        let i = self.memo(me.id, obs.frame);
+        self.stats.decisions += 1;
+        let is_attack = |k: ActionKind| k == ActionKind::Attack;
+        let is_move = |k: ActionKind| matches!(k, ActionKind::Move | ActionKind::AttackMove);
+        if let Some(last) = self.units[i].last_want
+            && ((is_attack(last.kind) && is_move(want.kind))
+                || (is_move(last.kind) && is_attack(want.kind)))
+        {
+            self.stats.flips += 1;
+        }
+        self.units[i].last_want = Some(*want);
+        let pending = shot_pending(me, obs);
+        if pending {
+            self.units[i].pending_since.get_or_insert(obs.frame);
+        } else {
+            self.units[i].pending_since = None;
+        }
+        if self.options.guard && me.attacking {
+            self.stats.guarded += 1;
+            return None;
+        }
+        let committed = pending
+            && self.options.commit
+            && self.units[i]
+                .pending_since
+                .is_some_and(|f| obs.frame.saturating_sub(f) <= self.commit_frames);
+
+        let before = out.len();
+        let mut distance = None;
+        match want.kind {
+            ActionKind::Idle => {
+                if committed {
+                    self.stats.guarded += 1;
+                // Stop only a walk: an idle unit that acquired a target in range
+                // attacks by itself (the expert's labels call that an attack).
+                } else if matches!(me.order, Order::Move | Order::AttackMove) {
+                    out.push(Command::Stop { unit: me.id });
+                    self.stats.stops += 1;
+                    distance = Some(0);
+                } else {
+                    self.stats.kept += 1;
+                }
+            }
+            ActionKind::Move | ActionKind::AttackMove => {
+                let order = if want.kind == ActionKind::Move {
+                    Order::Move
+                } else {
+                    Order::AttackMove
+                };
+                if committed {
+                    self.stats.guarded += 1;
+                } else if me.order == order
+                    && me
+                        .order_position
+                        .is_some_and(|p| self.sampler.describe(map, me, want.kind, p) == *want)
+                {
+                    self.stats.kept += 1;
+                } else if me.order == order
+                    && self.options.hold > 0
+                    && self.units[i].moved.is_some_and(|(q, f)| {
+                        q == *want && obs.frame.saturating_sub(f) < self.options.hold
+                    })
+                {
+                    self.stats.guarded += 1;
+                } else {
+                    self.sampler.path = self.options.path;
+                    match self.sampler.pick(&mut self.rng, map, me, want) {
+                        Some(p) => {
+                            let (unit, x, y) = (me.id, p.point.x, p.point.y);
+                            out.push(if want.kind == ActionKind::Move {
+                                Command::Move { unit, x, y }
+                            } else {
+                                Command::AttackMove { unit, x, y }
+                            });
+                            self.units[i].moved = Some((*want, obs.frame));
+                            self.stats.moves += 1;
+                            distance = Some(p.distance);
+                            if p.distance > 0 {
+                                self.stats.inexact += 1;
+                                self.stats.distance_sum += p.distance as u64;
+                            }
+                        }
+                        None => self.stats.unrealised += 1,
+                    }
+                }
+            }
+            ActionKind::Attack => match self.matcher.pick(me, &obs.enemies, want) {
+                Some(t) if me.order == Order::AttackUnit && me.order_target == Some(t.target) => {
+                    self.stats.kept += 1;
+                }
+                Some(_) if committed => self.stats.guarded += 1,
+                Some(t) => {
+                    out.push(Command::Attack {
+                        unit: me.id,
+                        target: t.target,
+                    });
+                    self.stats.attacks += 1;
+                    distance = Some(t.distance);
+                    if t.distance > 0 {
+                        self.stats.inexact += 1;
+                        self.stats.distance_sum += t.distance as u64;
+                    }
+                }
+                None => self.stats.unrealised += 1,
+            },
+        }
+        if out.len() > before {
+            if me.attacking {
+                self.stats.cancelled_shots += 1;
+            } else if pending {
+                self.stats.interrupted_shots += 1;
+            }
+        }
+        distance
+    }
+
+    /// Parses one `key=value` realisation option of an agent spec; `Ok(false)` when the
+    /// key is not a realisation option.
+    pub fn set_option(&mut self, key: &str, value: &str) -> Result<bool, String> {
+        let flag = |v: &str| match v {
+            "1" | "true" | "on" => Ok(true),
+            "0" | "false" | "off" => Ok(false),
+            _ => Err(format!("{key} = `{v}`: expected 0 or 1")),
+        };
+        match key {
+            "select" => self.sampler.selection = value.parse()?,
+            "n" => {
+                let n: usize = value
+                    .parse()
+                    .map_err(|_| format!("n = `{value}`: expected a number of candidate points"))?;
+                self.sampler.candidates = n.max(1);
+            }
+            "guard" => self.options.guard = flag(value)?,
+            "commit" => self.options.commit = flag(value)?,
+            "path" => self.options.path = flag(value)?,
+            "hold" => {
+                self.options.hold = value
+                    .parse()
+                    .map_err(|_| format!("hold = `{value}`: expected a number of frames"))?
+            }
+            "raw" => {
+                if flag(value)? {
+                    self.options = RealiseOptions::RAW;
+                }
+            }
+            _ => return Ok(false),
+        }
+        Ok(true)
+    }
+}
+
+/// The realisation options an agent spec knows (for error messages).
+pub const REALISE_KEYS: &str = "select=…, n=…, guard=0|1, commit=0|1, hold=FRAMES, path=0|1, raw=1";
