@@ -262,7 +262,9 @@ enum MapsCmd {
 /// Options of `qsrmicro reproduce`.
 #[derive(clap::Args)]
 struct ReproduceArgs {
-    /// A small run (20 recorded episodes, 10 search iterations, 20/10 benchmark episodes).
+    /// A small run (20 recorded episodes, 10 search iterations, 20/10 benchmark episodes,
+    /// 1 DAgger iteration of 10 episodes). Default: 100 recorded, 20 iterations (metric 5),
+    /// 60/30 benchmark episodes, 3 DAgger iterations of 30 episodes.
     #[arg(long)]
     quick: bool,
     #[arg(long, default_value_t = 1)]
@@ -282,10 +284,10 @@ struct ReproduceArgs {
     /// Skip the training-data study.
     #[arg(long)]
     no_data_study: bool,
-    /// Representation-search iterations per model (default 100; 10 with --quick).
+    /// Representation-search iterations per model (default 20; 10 with --quick).
     #[arg(long)]
     iterations: Option<usize>,
-    /// Iterations per metric model (default 20; 5 with --quick).
+    /// Iterations per metric model (default 5; 3 with --quick).
     #[arg(long)]
     metric_iterations: Option<usize>,
     /// DAgger iterations on top of each plain QSR and metric model (default 3; 1 with

@@ -11,7 +11,12 @@
 //!   that order for up to [`Realiser::commit_frames`] frames, until it fires (a Dragoon must
 //!   stop and turn to fire; a move in between loses the shot).
 //! - `hold`: a move whose predicted QSR is unchanged keeps its point for up to `hold`
-//!   frames instead of re-sampling a fresh one every frame (jitter slows units down).
+//!   frames instead of re-sampling a fresh one every frame (off: it measured worse).
+//! - `path`: candidate points must be reachable in a straight walkable line (off: no
+//!   effect measured).
+//!
+//! Move points are chosen with the `centre` selection by default (the middle of the
+//! matching QSR cell), which measured better than the thesis's `closest`.
 
 use super::{MoveSampler, SamplerStats, Selection, TargetMatcher};
 use crate::game::{Command, Observation, Order, UnitId, UnitState, box_distance};
@@ -146,9 +151,13 @@ pub fn shot_pending(me: &UnitState, obs: &Observation) -> bool {
 }
 
 impl Realiser {
+    /// The default realisation: guard and commit on, `centre` selection (the measured
+    /// best; `raw=1` restores the first shipped one: no guards, `closest`).
     pub fn new(spec: &ActionSpec) -> Self {
+        let mut sampler = MoveSampler::new(spec);
+        sampler.selection = Selection::Centre;
         Realiser {
-            sampler: MoveSampler::new(spec),
+            sampler,
             matcher: TargetMatcher::new(spec),
             options: RealiseOptions::default(),
             commit_frames: 24,
@@ -356,6 +365,7 @@ impl Realiser {
             "raw" => {
                 if flag(value)? {
                     self.options = RealiseOptions::RAW;
+                    self.sampler.selection = Selection::Closest;
                 }
             }
             _ => return Ok(false),

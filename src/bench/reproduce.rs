@@ -38,9 +38,9 @@ pub struct ReproduceOptions {
     pub models: Option<PathBuf>,
     /// Run the training-data study.
     pub data_study: bool,
-    /// Representation-search iterations per QSR model (default 100, 10 with `quick`).
+    /// Representation-search iterations per QSR model (default 20, 10 with `quick`).
     pub iterations: Option<usize>,
-    /// Iterations per metric model (default 20, 5 with `quick`): numeric C4.5 splits make
+    /// Iterations per metric model (default 5, 3 with `quick`): numeric C4.5 splits make
     /// a metric candidate about 25× slower to score than a QSR one.
     pub metric_iterations: Option<usize>,
     /// DAgger iterations after each plain-LbO model (default 3, 1 with `quick`; 0: none).
@@ -63,7 +63,8 @@ struct Plan {
 }
 
 fn plans(quick: bool) -> Vec<Plan> {
-    let (rec, bench, corridor) = if quick { (20, 20, 10) } else { (150, 100, 30) };
+    // Sized so that the whole run takes about 15 minutes on 2 cores (see docs/results.md).
+    let (rec, bench, corridor) = if quick { (20, 20, 10) } else { (100, 60, 30) };
     vec![
         Plan {
             name: "kiting",
@@ -121,6 +122,8 @@ struct MapResult {
     report: BenchReport,
     episodes: Vec<Vec<EpisodeResult>>,
     held_out: Option<(String, BenchReport)>,
+    /// The realisation step, one change at a time (plain QSR model and the oracle).
+    ablation: Option<BenchReport>,
 }
 
 /// One point of the data study.
@@ -137,10 +140,10 @@ fn stopped(stop: &AtomicBool) -> bool {
 
 /// Runs the study and writes the page; returns a short summary for the terminal.
 pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<String> {
-    let iterations = opts.iterations.unwrap_or(if opts.quick { 10 } else { 100 });
+    let iterations = opts.iterations.unwrap_or(if opts.quick { 10 } else { 20 });
     let metric_iterations = opts
         .metric_iterations
-        .unwrap_or(if opts.quick { 5 } else { 20 });
+        .unwrap_or(if opts.quick { 3 } else { 5 });
     let dagger_iterations = opts
         .dagger_iterations
         .unwrap_or(if opts.quick { 1 } else { 3 });
@@ -302,6 +305,23 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
             parallel: true,
         };
         let (report, episodes) = run_bench_episodes(&scenario, &specs, &bopts, stop)?;
+        // 3b. The realisation step, one change at a time.
+        let ablation = match models.iter().find(|m| m.label == "qsr") {
+            Some(q) if !stopped(stop) => {
+                let l = format!("learned:{}", q.path.display());
+                let specs: Vec<String> = vec![
+                    "expert".into(),
+                    "oracle?raw=1".into(),
+                    "oracle".into(),
+                    format!("{l}?raw=1"),
+                    format!("{l}?raw=1&guard=1"),
+                    format!("{l}?raw=1&guard=1&commit=1"),
+                    l.clone(),
+                ];
+                Some(run_bench_episodes(&scenario, &specs, &bopts, stop)?.0)
+            }
+            _ => None,
+        };
         // 4. Held-out map variant: expert and the learned models, unchanged.
         let held_file = opts.maps.join(format!("{}.json", plan.held_out));
         let held_out = if held_file.exists() && !stopped(stop) {
@@ -331,6 +351,7 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
             report,
             episodes,
             held_out,
+            ablation,
         });
     }
     let page = write_page(
@@ -393,7 +414,7 @@ fn data_study(
             },
         )?;
         let bopts = BenchOptions {
-            episodes: if opts.quick { 10 } else { 30 },
+            episodes: if opts.quick { 10 } else { 20 },
             seed: opts.seed + 1000,
             progress: opts.progress,
             parallel: true,
@@ -746,6 +767,50 @@ fn write_page(
                 format!("{a:.2} vs {b:.2} without"),
                 a > b,
             ));
+        }
+        if let Some(ab) = &m.ablation {
+            writeln!(p, "### The realisation step, one change at a time\n")?;
+            writeln!(
+                p,
+                "The plain QSR model and the oracle with the realisation of the first release \
+                 (`raw=1`: no guards, `closest` points), then adding: no command inside an attack \
+                 animation (`guard`), a pending shot kept (`commit`), points from the middle of \
+                 the QSR cell (`centre`, the default). Flips: attack ↔ move switches per \
+                 decision; cancelled: commands inside an attack animation (the shot is lost); \
+                 interrupted: commands that took a unit off a pending shot (per episode).\n"
+            )?;
+            writeln!(
+                p,
+                "| agent | {head} | × expert | flips | cancelled shots / episode | interrupted / episode |"
+            )?;
+            writeln!(p, "| --- | ---: | ---: | ---: | ---: | ---: |")?;
+            for a in &ab.results {
+                let g = |k: &str| a.counters.get(k).copied().unwrap_or(0) as f64;
+                let per_ep = |k: &str| g(k) / (a.episodes.max(1) as f64);
+                let (flips, canc, intr) = if a.counters.is_empty() {
+                    (String::new(), String::new(), String::new())
+                } else {
+                    (
+                        pct(g("flips") / g("decisions").max(1.0)),
+                        format!("{:.2}", per_ep("cancelled_shots")),
+                        format!("{:.2}", per_ep("interrupted_shots")),
+                    )
+                };
+                let name = display_name(a.agent.split('?').next().unwrap_or(""), &m.models);
+                let opts = a.agent.split_once('?').map_or("default", |(_, q)| q);
+                let name = if a.agent == "expert" {
+                    "expert".to_string()
+                } else {
+                    format!("{name} [{opts}]")
+                };
+                writeln!(
+                    p,
+                    "| {name} | {} | {} | {flips} | {canc} | {intr} |",
+                    score_cell(m.scoring, a),
+                    a.fraction_of_expert.map_or(String::new(), pct),
+                )?;
+            }
+            writeln!(p)?;
         }
         if let Some((variant, hr)) = &m.held_out {
             writeln!(p, "### Held-out variant: {variant}\n")?;
