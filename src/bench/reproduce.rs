@@ -339,7 +339,10 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
         };
         // 5. Training-data study on the kiting map.
         if opts.data_study && plan.name == "kiting" && !stopped(stop) {
-            study = data_study(&data, &scenario, &trace, &opts.work, iterations, opts, stop)?;
+            // At most 10 search iterations per study model: eight models, and the study
+            // compares data sizes, not representations (keeps the run near 15 minutes).
+            let it = iterations.min(10);
+            study = data_study(&data, &scenario, &trace, &opts.work, it, opts, stop)?;
             study_map = Some(plan.name);
         }
         maps.push(MapResult {
@@ -854,8 +857,8 @@ fn write_page(
         writeln!(p, "## Training-data study ({map})\n")?;
         writeln!(
             p,
-            "The learned (qsr) agent trained on part of the expert episodes, benchmarked on \
-             {} episodes each (the thesis's Figure 6.35). \"Ranked\" takes the episodes that \
+            "The learned (qsr) agent trained on part of the expert episodes (at most 10 \
+             search iterations each), benchmarked on {} episodes each (the thesis's Figure 6.35). \"Ranked\" takes the episodes that \
              add the most not-yet-seen QSR states (default representation) first.\n",
             study[0].result.episodes
         )?;
