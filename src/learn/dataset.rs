@@ -274,6 +274,70 @@ impl Dataset {
         })
     }
 
+    /// Builds a data set from whole columns (fast path for encoded traces): a `u8` column
+    /// per nominal attribute of at most 255 values, a numeric column per numeric one; all
+    /// weights 1. Every code and length is checked.
+    pub fn from_columns(
+        relation: impl Into<String>,
+        attributes: Vec<Attribute>,
+        columns: Vec<Column>,
+        class_name: impl Into<String>,
+        class_values: Vec<String>,
+        labels: Vec<u16>,
+    ) -> Result<Self, DatasetError> {
+        if attributes.len() != columns.len() {
+            return Err(DatasetError::Shape("one column per attribute".into()));
+        }
+        for (a, c) in attributes.iter().zip(&columns) {
+            if c.len() != labels.len() {
+                return Err(DatasetError::Shape(format!(
+                    "column `{}` has {} rows, labels {}",
+                    a.name,
+                    c.len(),
+                    labels.len()
+                )));
+            }
+            match (c, a.is_numeric()) {
+                (Column::Numeric(_), true) => {}
+                (Column::U8(v), false) if a.cardinality() <= MISSING_U8 as usize => {
+                    let card = a.cardinality();
+                    if let Some(&bad) = v.iter().find(|&&x| x != MISSING_U8 && x as usize >= card) {
+                        return Err(DatasetError::BadValue {
+                            attribute: a.name.clone(),
+                            message: format!("code {bad} >= {card}"),
+                        });
+                    }
+                }
+                _ => {
+                    return Err(DatasetError::Shape(format!(
+                        "attribute `{}`: column of the wrong kind",
+                        a.name
+                    )));
+                }
+            }
+        }
+        if let Some(&bad) = labels
+            .iter()
+            .find(|&&l| l != MISSING_CLASS && l as usize >= class_values.len())
+        {
+            return Err(DatasetError::BadClass {
+                label: bad as usize,
+                classes: class_values.len(),
+            });
+        }
+        let n = labels.len();
+        Ok(Self {
+            relation: relation.into(),
+            attributes,
+            columns,
+            class_name: class_name.into(),
+            class_values,
+            labels,
+            weights: vec![1.0; n],
+            groups: None,
+        })
+    }
+
     /// Sets the group (episode) id of every row, for episode-wise cross-validation.
     pub fn set_groups(&mut self, groups: Vec<u32>) -> Result<(), DatasetError> {
         if groups.len() != self.num_rows() {

@@ -2,7 +2,7 @@
 //! Matthews correlation R_K, per-class precision and recall.
 
 /// A K×K confusion matrix: `counts[true][predicted]` (weighted).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Confusion {
     k: usize,
     counts: Vec<f64>,
@@ -103,6 +103,22 @@ impl Confusion {
         }
     }
 
+    /// Matthews correlation of class `c` against the rest (one-vs-rest), 0 when undefined:
+    /// how well the classifier tells `c` apart, the search's per-action-class score.
+    pub fn mcc(&self, c: usize) -> f64 {
+        let n = self.total();
+        let tp = self.get(c, c);
+        let fp = self.predicted_count(c) - tp;
+        let fn_ = self.true_count(c) - tp;
+        let tn = n - tp - fp - fn_;
+        let den = ((tp + fp) * (tp + fn_) * (tn + fp) * (tn + fn_)).sqrt();
+        if den > 0.0 {
+            (tp * tn - fp * fn_) / den
+        } else {
+            0.0
+        }
+    }
+
     /// Precision of class `c`: correct among rows predicted `c` (0 when never predicted).
     pub fn precision(&self, c: usize) -> f64 {
         let p = self.predicted_count(c);
@@ -113,5 +129,25 @@ impl Confusion {
     pub fn recall(&self, c: usize) -> f64 {
         let t = self.true_count(c);
         if t == 0.0 { 0.0 } else { self.get(c, c) / t }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn one_vs_rest_mcc_by_hand() {
+        // Class 1: tp 40, fn 10, fp 5, tn 45.
+        let c = Confusion::from_matrix(&[vec![45.0, 5.0], vec![10.0, 40.0]]);
+        let mcc = (40.0 * 45.0 - 5.0 * 10.0) / (45.0f64 * 50.0 * 50.0 * 55.0).sqrt();
+        assert!((c.mcc(1) - mcc).abs() < 1e-12);
+        // For two classes R_K equals the MCC.
+        assert!((c.r_k() - mcc).abs() < 1e-12);
+        // A class never predicted nor present: undefined, 0.
+        assert_eq!(
+            Confusion::from_matrix(&[vec![3.0, 0.0], vec![0.0, 0.0]]).mcc(1),
+            0.0
+        );
     }
 }

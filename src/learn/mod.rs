@@ -14,9 +14,11 @@ pub mod knn;
 pub mod lbo;
 pub mod metrics;
 pub mod naive_bayes;
+pub mod row;
 pub mod synthetic;
 
 pub use dataset::{Attribute, AttributeKind, Column, Dataset, DatasetError, Value};
+pub use row::FeatureRow;
 
 /// Errors of fitting or applying a learner.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

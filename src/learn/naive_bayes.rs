@@ -1,29 +1,115 @@
 //! Naive Bayes: categorical attributes with Laplace-smoothed value counts per class, numeric
 //! ones (for the metric baseline) with a normal density per class. Missing values are skipped
-//! in training and in prediction, as Weka's `NaiveBayes` does.
+//! in training and in prediction, as Weka's `NaiveBayes` does. Serialisable, and predicting
+//! from a [`FeatureRow`] without allocating (for behaviour models).
 
 use crate::learn::dataset::{AttributeKind, Dataset, MISSING_CLASS};
-use crate::learn::{Classifier, LearnError};
+use crate::learn::{Classifier, FeatureRow, LearnError};
 
 /// Per-attribute, per-class statistics.
-#[derive(Debug, Clone)]
-enum Model {
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub enum Model {
     /// `log P(value | class)` at `[class * values + value]`.
     Nominal { values: usize, log_p: Vec<f64> },
     /// Mean and standard deviation per class.
     Numeric { mean: Vec<f64>, sd: Vec<f64> },
 }
 
-/// Naive Bayes with Laplace smoothing (add one to every count).
-#[derive(Debug, Clone, Default)]
+/// Naive Bayes with additive smoothing of the nominal value counts (Laplace: add one).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct NaiveBayes {
+    /// Added to every nominal value count (1 = Laplace, Weka's choice).
+    #[serde(default = "one")]
+    pub alpha: f64,
     log_prior: Vec<f64>,
     models: Vec<Model>,
 }
 
+fn one() -> f64 {
+    1.0
+}
+
+impl Default for NaiveBayes {
+    fn default() -> Self {
+        Self::with_alpha(1.0)
+    }
+}
+
 impl NaiveBayes {
+    /// Laplace smoothing (add one).
     pub fn new() -> Self {
         Self::default()
+    }
+
+    /// Additive smoothing by `alpha` (> 0) instead of one.
+    pub fn with_alpha(alpha: f64) -> Self {
+        Self {
+            alpha,
+            log_prior: Vec::new(),
+            models: Vec::new(),
+        }
+    }
+
+    /// Number of classes (0 before fitting).
+    pub fn num_classes(&self) -> usize {
+        self.log_prior.len()
+    }
+
+    /// `ln P(class)` and the per-attribute statistics, for summaries of a fitted model.
+    pub fn log_prior(&self) -> &[f64] {
+        &self.log_prior
+    }
+    pub fn models(&self) -> &[Model] {
+        &self.models
+    }
+
+    /// Checks a model read from a file against `k` classes and the attributes' cardinalities
+    /// (0 for numeric), so that prediction cannot index out of bounds.
+    pub fn check(&self, k: usize, cards: &[usize]) -> Result<(), String> {
+        if self.log_prior.len() != k || self.models.len() != cards.len() {
+            return Err("naive Bayes tables do not match the classes or attributes".into());
+        }
+        for (a, (m, &card)) in self.models.iter().zip(cards).enumerate() {
+            let ok = match m {
+                Model::Nominal { values, log_p } => *values == card && log_p.len() == k * card,
+                Model::Numeric { mean, sd } => card == 0 && mean.len() == k && sd.len() == k,
+            };
+            if !ok {
+                return Err(format!("naive Bayes table of attribute {a} does not match"));
+            }
+        }
+        Ok(())
+    }
+
+    /// The class distribution of a feature row into `out` (length: classes); no allocation.
+    pub fn distribution_row<R: FeatureRow + ?Sized>(&self, row: &R, out: &mut [f64]) {
+        out.copy_from_slice(&self.log_prior);
+        for (a, m) in self.models.iter().enumerate() {
+            match m {
+                Model::Nominal { values, log_p } => {
+                    if let Some(x) = row.nominal(a).filter(|&x| x < *values) {
+                        for (c, l) in out.iter_mut().enumerate() {
+                            *l += log_p[c * values + x];
+                        }
+                    }
+                }
+                Model::Numeric { mean, sd } => {
+                    if let Some(x) = row.numeric(a) {
+                        for (c, l) in out.iter_mut().enumerate() {
+                            let z = (x - mean[c]) / sd[c];
+                            *l += -0.5 * z * z - sd[c].ln();
+                        }
+                    }
+                }
+            }
+        }
+        let max = out.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        let mut s = 0.0;
+        for l in out.iter_mut() {
+            *l = (*l - max).exp();
+            s += *l;
+        }
+        out.iter_mut().for_each(|x| *x /= s);
     }
 }
 
@@ -44,6 +130,13 @@ impl Classifier for NaiveBayes {
         if rows.is_empty() {
             return Err(LearnError::EmptyTraining);
         }
+        if !(self.alpha.is_finite() && self.alpha > 0.0) {
+            return Err(LearnError::BadOption(format!(
+                "smoothing alpha {} must be > 0",
+                self.alpha
+            )));
+        }
+        let alpha = self.alpha;
         let class_w = {
             let mut c = vec![0.0; k];
             for &r in &rows {
@@ -70,7 +163,7 @@ impl Classifier for NaiveBayes {
                         }
                     }
                     let log_p = (0..k * v)
-                        .map(|i| ((counts[i] + 1.0) / (known[i / v] + v as f64)).ln())
+                        .map(|i| ((counts[i] + alpha) / (known[i / v] + alpha * v as f64)).ln())
                         .collect();
                     Model::Nominal { values: v, log_p }
                 }
@@ -111,34 +204,11 @@ impl Classifier for NaiveBayes {
     }
 
     fn distribution(&self, data: &Dataset, row: usize) -> Vec<f64> {
-        let k = self.log_prior.len();
-        if k == 0 {
+        let mut p = vec![0.0; self.log_prior.len()];
+        if p.is_empty() {
             return vec![0.0; data.num_classes()];
         }
-        let mut lp = self.log_prior.clone();
-        for (a, m) in self.models.iter().enumerate() {
-            match m {
-                Model::Nominal { values, log_p } => {
-                    if let Some(x) = data.nominal(a, row).filter(|&x| x < *values) {
-                        for (c, l) in lp.iter_mut().enumerate() {
-                            *l += log_p[c * values + x];
-                        }
-                    }
-                }
-                Model::Numeric { mean, sd } => {
-                    if let Some(x) = data.numeric(a, row) {
-                        for (c, l) in lp.iter_mut().enumerate() {
-                            let z = (x - mean[c]) / sd[c];
-                            *l += -0.5 * z * z - sd[c].ln();
-                        }
-                    }
-                }
-            }
-        }
-        let max = lp.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-        let mut p: Vec<f64> = lp.iter().map(|&l| (l - max).exp()).collect();
-        let s: f64 = p.iter().sum();
-        p.iter_mut().for_each(|x| *x /= s);
+        self.distribution_row(&crate::learn::row::DataRow(data, row), &mut p);
         p
     }
 }

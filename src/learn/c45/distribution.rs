@@ -29,8 +29,11 @@ pub fn sm_or_eq(a: f64, b: f64) -> bool {
     (a - b < SMALL) || (a <= b)
 }
 
-/// Weighted class counts per bag (branch), with per-bag and per-class totals.
+/// Weighted class counts per bag (branch), with per-bag and per-class totals. In files the
+/// counts are sparse ([`CompactDistribution`]): most classes of a node are 0, and dense
+/// counts made models of many classes tens of MB.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(into = "CompactDistribution", try_from = "CompactDistribution")]
 pub struct Distribution {
     k: usize,
     /// `pcb[bag * k + class]`.
@@ -38,6 +41,68 @@ pub struct Distribution {
     per_bag: Vec<f64>,
     per_class: Vec<f64>,
     total: f64,
+}
+
+/// A [`Distribution`] as stored: the non-zero `(bag × k + class, count)` entries and the
+/// non-zero per-class totals, with the per-bag totals and the total as they were (so a
+/// tree read back predicts bit for bit as before).
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+pub struct CompactDistribution {
+    k: usize,
+    per_bag: Vec<f64>,
+    nz: Vec<(u32, f64)>,
+    per_class: Vec<(u32, f64)>,
+    total: f64,
+}
+
+fn sparse(v: &[f64]) -> Vec<(u32, f64)> {
+    v.iter()
+        .enumerate()
+        .filter(|(_, x)| **x != 0.0)
+        .map(|(i, &x)| (i as u32, x))
+        .collect()
+}
+
+impl From<Distribution> for CompactDistribution {
+    fn from(d: Distribution) -> Self {
+        CompactDistribution {
+            k: d.k,
+            nz: sparse(&d.pcb),
+            per_class: sparse(&d.per_class),
+            per_bag: d.per_bag,
+            total: d.total,
+        }
+    }
+}
+
+impl TryFrom<CompactDistribution> for Distribution {
+    type Error = String;
+
+    fn try_from(c: CompactDistribution) -> Result<Self, String> {
+        let bags = c.per_bag.len();
+        if c.k == 0 || c.k > 65_535 || bags > 65_535 {
+            return Err(format!("distribution of {bags} bags × {} classes", c.k));
+        }
+        let mut pcb = vec![0.0; bags * c.k];
+        for (i, x) in c.nz {
+            *pcb.get_mut(i as usize)
+                .ok_or_else(|| format!("count index {i} beyond {bags} bags × {} classes", c.k))? =
+                x;
+        }
+        let mut per_class = vec![0.0; c.k];
+        for (i, x) in c.per_class {
+            *per_class
+                .get_mut(i as usize)
+                .ok_or_else(|| format!("class {i} beyond {} classes", c.k))? = x;
+        }
+        Ok(Distribution {
+            k: c.k,
+            pcb,
+            per_bag: c.per_bag,
+            per_class,
+            total: c.total,
+        })
+    }
 }
 
 impl Distribution {

@@ -19,7 +19,7 @@ pub mod split;
 pub mod stats;
 
 use crate::learn::dataset::{Attribute, Dataset, MISSING_CLASS};
-use crate::learn::{Classifier, LearnError};
+use crate::learn::{Classifier, FeatureRow, LearnError};
 
 use distribution::{Distribution, gr};
 use split::{Selector, Test};
@@ -32,7 +32,7 @@ pub struct Inst {
 }
 
 /// A tree node: the test (none for a leaf), the class counts per branch, the children.
-#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Node {
     pub(crate) test: Option<Test>,
     /// Class counts per branch for an inner node (rows of missing value spread), one bag for a leaf.
@@ -129,6 +129,41 @@ impl Node {
     }
 }
 
+impl Node {
+    /// Adds `weight` × this subtree's class distribution for a feature row to `out` (the
+    /// row form of [`Node::probs`], accumulating so a missing value needs no buffer).
+    fn probs_row<R: FeatureRow + ?Sized>(&self, row: &R, weight: f64, out: &mut [f64]) {
+        let Some(test) = &self.test else {
+            for (c, o) in out.iter_mut().enumerate() {
+                *o += weight * self.dist.prob(c);
+            }
+            return;
+        };
+        match test.branch_row(row) {
+            None => {
+                let total = self.dist.total();
+                for (b, child) in self.children.iter().enumerate() {
+                    if !child.is_empty {
+                        child.probs_row(row, weight * self.dist.per_bag(b) / total, out);
+                    }
+                }
+            }
+            Some(b) if b >= self.children.len() => {
+                // A code beyond the declared values: as the node's own distribution.
+                for (c, o) in out.iter_mut().enumerate() {
+                    *o += weight * self.dist.prob(c);
+                }
+            }
+            Some(b) if self.children[b].is_empty => {
+                for (c, o) in out.iter_mut().enumerate() {
+                    *o += weight * self.dist.prob_in_bag(c, b);
+                }
+            }
+            Some(b) => self.children[b].probs_row(row, weight, out),
+        }
+    }
+}
+
 /// J48's options.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct C45Options {
@@ -182,7 +217,7 @@ impl C45Options {
 }
 
 /// A fitted C4.5 tree (serialisable, for behaviour models).
-#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct C45Tree {
     root: Node,
     options: C45Options,
@@ -273,6 +308,61 @@ impl C45Tree {
         let mut out = vec![0.0; self.class_values.len()];
         self.root.probs(data, row, 1.0, &mut out);
         out
+    }
+
+    /// The class distribution of a feature row (attributes in training order) into `out`
+    /// (length [`num_classes`](Self::num_classes)); no allocation. Same figures as
+    /// [`distribution`](Self::distribution) up to the order of summation for missing values.
+    pub fn distribution_row<R: FeatureRow + ?Sized>(&self, row: &R, out: &mut [f64]) {
+        out.iter_mut().for_each(|o| *o = 0.0);
+        self.root.probs_row(row, 1.0, out);
+    }
+
+    /// Checks a tree read from a file: every test names a training attribute of the right
+    /// kind, every node has one child and one class-count bag per branch, so that
+    /// prediction cannot index out of bounds. The error names the problem.
+    pub fn check(&self) -> Result<(), String> {
+        let k = self.class_values.len();
+        let mut stack = vec![&self.root];
+        while let Some(n) = stack.pop() {
+            if n.dist.num_classes() != k {
+                return Err(format!(
+                    "a node counts {} classes, the tree has {k}",
+                    n.dist.num_classes()
+                ));
+            }
+            let Some(t) = &n.test else {
+                if !n.children.is_empty() {
+                    return Err("a leaf with children".into());
+                }
+                continue;
+            };
+            let a = t.attribute();
+            let att = self
+                .attributes
+                .get(a)
+                .ok_or_else(|| format!("a test on attribute {a} of {}", self.attributes.len()))?;
+            let branches = match t {
+                Test::Nominal { .. } if !att.is_numeric() => att.cardinality(),
+                Test::Numeric { .. } if att.is_numeric() => 2,
+                _ => return Err(format!("a test of the wrong kind on `{}`", att.name)),
+            };
+            if n.children.len() != branches || n.dist.num_bags() != branches {
+                return Err(format!(
+                    "a test on `{}` with {} children and {} bags for {branches} branches",
+                    att.name,
+                    n.children.len(),
+                    n.dist.num_bags()
+                ));
+            }
+            stack.extend(n.children.iter());
+        }
+        Ok(())
+    }
+
+    /// Number of classes.
+    pub fn num_classes(&self) -> usize {
+        self.class_values.len()
     }
 
     /// J48's `classifyInstance`: the first class whose probability beats all earlier ones by

@@ -27,6 +27,17 @@ impl Test {
         }
     }
 
+    /// The branch a feature row takes; `None` when its value is missing.
+    #[inline]
+    pub fn branch_row<R: crate::learn::FeatureRow + ?Sized>(&self, row: &R) -> Option<usize> {
+        match *self {
+            Test::Nominal { att } => row.nominal(att),
+            Test::Numeric { att, threshold } => {
+                row.numeric(att).map(|v| usize::from(v > threshold))
+            }
+        }
+    }
+
     /// The branch `row` of `data` takes; `None` when its value is missing.
     #[inline]
     pub fn branch(&self, data: &Dataset, row: usize) -> Option<usize> {

@@ -2,10 +2,12 @@
 //! enemy in sector 3, ring 0 when enemy 1 is in ring 1 and my weapon is ready"), and
 //! short summaries of naive Bayes and kNN components.
 
-use super::classifiers::{Classifier, Node};
+use super::classifiers::Classifier;
 use super::features::{FeatureRole, ReprKind, StateSpec};
 use super::labels::health_word;
 use super::model::BehaviourModel;
+use crate::learn::c45::{Node, split::Test};
+use crate::learn::naive_bayes::Model;
 use std::fmt::Write;
 
 /// The role and window step (0 = current frame) of feature `f` of `state`.
@@ -150,10 +152,10 @@ pub fn explain(m: &BehaviourModel, max_rules: usize) -> String {
             .collect();
         let _ = writeln!(out, "  answers: {}", answers.join("; "));
         match &c.classifier {
-            Classifier::Tree(t) => {
+            Classifier::C45(t) => {
                 let mut rules = Vec::new();
                 let mut path = Vec::new();
-                tree_rules(m, c, t, 0, &mut path, &mut rules);
+                tree_rules(m, c, t.root(), &mut path, &mut rules);
                 rules.sort_by(|a, b| b.0.total_cmp(&a.0));
                 let n = rules.len();
                 for (cases, rule) in rules.into_iter().take(max_rules) {
@@ -163,21 +165,22 @@ pub fn explain(m: &BehaviourModel, max_rules: usize) -> String {
                     let _ = writeln!(out, "  … and {} more rules", n - max_rules);
                 }
             }
-            Classifier::Bayes(b) => {
+            Classifier::Nb(b) => {
                 let _ = writeln!(out, "  naive Bayes: the most telling conditions per action");
-                let k = b.classes;
+                let k = b.num_classes();
+                let prior = b.log_prior();
                 for &cl in &c.classes {
                     let cl = cl as usize;
                     let mut lifts = Vec::new();
-                    for (f, table) in b.tables.iter().enumerate() {
-                        if b.cards[f] == 0 {
+                    for (f, model) in b.models().iter().enumerate() {
+                        let Model::Nominal { values, log_p } = model else {
                             continue;
-                        }
-                        for v in 0..b.cards[f] as usize {
-                            let marginal: f32 = (0..k)
-                                .map(|c2| (table[v * k + c2] + b.log_prior[c2]).exp())
+                        };
+                        for v in 0..*values {
+                            let marginal: f64 = (0..k)
+                                .map(|c2| (log_p[c2 * values + v] + prior[c2]).exp())
                                 .sum();
-                            lifts.push((table[v * k + cl] - marginal.ln(), f, v));
+                            lifts.push((log_p[cl * values + v] - marginal.ln(), f, v));
                         }
                     }
                     lifts.sort_by(|a, b| b.0.total_cmp(&a.0));
@@ -195,16 +198,15 @@ pub fn explain(m: &BehaviourModel, max_rules: usize) -> String {
                 }
             }
             Classifier::Knn(n) => {
-                let w = n.cards.len().max(1);
                 let _ = writeln!(
                     out,
-                    "  k-nearest-neighbour (k = {}) over {} distinct cases",
-                    n.k,
-                    n.cases.len() / w
+                    "  k-nearest-neighbour (k = {}) over {} cases",
+                    n.options.k,
+                    n.num_cases()
                 );
                 let names = s.features();
-                let mut ws: Vec<(f32, &str)> = n
-                    .weights
+                let mut ws: Vec<(f64, &str)> = n
+                    .weights()
                     .iter()
                     .zip(&names)
                     .map(|(&x, f)| (x, f.name.as_str()))
@@ -225,25 +227,22 @@ pub fn explain(m: &BehaviourModel, max_rules: usize) -> String {
 fn tree_rules(
     m: &BehaviourModel,
     c: &super::model::Component,
-    t: &super::classifiers::Tree,
-    node: usize,
+    node: &Node,
     path: &mut Vec<String>,
-    rules: &mut Vec<(f32, String)>,
+    rules: &mut Vec<(f64, String)>,
 ) {
-    match &t.nodes[node] {
-        Node::Leaf { counts, cases } => {
-            let n: f32 = counts.iter().sum();
-            if *cases <= 0.0 {
+    match node.test() {
+        None => {
+            let d = node.distribution();
+            let n = d.total();
+            if node.is_empty() || n <= 0.0 {
                 return; // an empty branch: no observed case says anything here
             }
-            let (k, &best) = counts
-                .iter()
-                .enumerate()
-                .max_by(|a, b| a.1.total_cmp(b.1).then(b.0.cmp(&a.0)))
-                .unwrap_or((0, &0.0));
-            if n <= 0.0 || !c.classes.contains(&(k as u16)) {
+            let k = d.max_class();
+            if !c.classes.contains(&(k as u16)) {
                 return;
             }
+            let best = d.per_class(k);
             let action = m.actions.spec.describe(&m.actions.labels[k]);
             let when = if path.is_empty() {
                 "always".to_string()
@@ -255,25 +254,22 @@ fn tree_rules(
                 format!("{action} {when} ({:.0}% of {n:.0})", 100.0 * best / n),
             ));
         }
-        Node::Cat { feature, children } => {
-            for (v, &ch) in children.iter().enumerate() {
-                path.push(condition(&c.state, *feature as usize, v as u16));
-                tree_rules(m, c, t, ch as usize, path, rules);
+        Some(Test::Nominal { att }) => {
+            for (v, ch) in node.children().iter().enumerate() {
+                path.push(condition(&c.state, *att, v as u16));
+                tree_rules(m, c, ch, path, rules);
                 path.pop();
             }
         }
-        Node::Num {
-            feature,
+        Some(Test::Numeric {
+            att,
             threshold: thr,
-            le,
-            gt,
-        } => {
-            path.push(threshold(&c.state, *feature as usize, *thr, true));
-            tree_rules(m, c, t, *le as usize, path, rules);
-            path.pop();
-            path.push(threshold(&c.state, *feature as usize, *thr, false));
-            tree_rules(m, c, t, *gt as usize, path, rules);
-            path.pop();
+        }) => {
+            for (b, ch) in node.children().iter().enumerate() {
+                path.push(threshold(&c.state, *att, *thr as f32, b == 0));
+                tree_rules(m, c, ch, path, rules);
+                path.pop();
+            }
         }
     }
 }

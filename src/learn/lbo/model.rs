@@ -9,18 +9,21 @@
 //! probability, and the most confident class wins.
 
 use super::classifiers::{Classifier, LearnerParams};
-use super::cv::{Confusion, folds_by_group};
+use super::cv::Folds;
 use super::features::{MAX_WINDOW, ReprKind, StateSpec, UnitView};
 use super::labels::ActionQsr;
 use super::observed::{Observed, TraceProvenance, Vocab};
 use super::search::SearchResult;
+use crate::learn::metrics::Confusion;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 /// The `format` field of every model file.
 pub const MODEL_FORMAT: &str = "qsrmicro-model";
 /// The model version this build writes and reads.
-pub const MODEL_VERSION: u32 = 1;
+/// 2: the learners are `learn::c45` (J48 with subtree raising), `learn::naive_bayes` and
+/// `learn::knn`; version-1 files (lbo's own tree) no longer load.
+pub const MODEL_VERSION: u32 = 2;
 
 /// One representation and the classifier fitted through it.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -138,7 +141,7 @@ impl UnitHistory {
 #[derive(Clone, Debug)]
 pub struct Scratch {
     x: Vec<f32>,
-    dists: Vec<Vec<f32>>,
+    dists: Vec<Vec<f64>>,
 }
 
 impl BehaviourModel {
@@ -189,7 +192,7 @@ impl BehaviourModel {
         }
         let mut best = (0u16, f32::NEG_INFINITY);
         for (c, &comp) in self.class_component.iter().enumerate() {
-            let p = s.dists[comp as usize][c];
+            let p = s.dists[comp as usize][c] as f32;
             if p > best.1 {
                 best = (c as u16, p);
             }
@@ -266,14 +269,10 @@ impl BehaviourModel {
                     c.classifier.classes()
                 ));
             }
-            if c.classifier.width() != c.state.width() {
-                return Err(format!(
-                    "component {i}: classifier reads {} features, its representation has {}",
-                    c.classifier.width(),
-                    c.state.width()
-                ));
-            }
-            check_classifier(&c.classifier, &c.state).map_err(|e| format!("component {i}: {e}"))?;
+            let cards: Vec<usize> = c.state.features().iter().map(|f| f.card as usize).collect();
+            c.classifier
+                .check(k, &cards)
+                .map_err(|e| format!("component {i}: {e}"))?;
         }
         if let Some(&bad) = self
             .class_component
@@ -284,59 +283,6 @@ impl BehaviourModel {
         }
         Ok(())
     }
-}
-
-fn check_classifier(c: &Classifier, state: &StateSpec) -> Result<(), String> {
-    let k = c.classes();
-    match c {
-        Classifier::Tree(t) => {
-            if t.nodes.is_empty() {
-                return Err("empty tree".into());
-            }
-            use super::classifiers::Node;
-            let bad_child = |i: usize, ch: u32| ch as usize >= t.nodes.len() || ch as usize <= i;
-            for (i, n) in t.nodes.iter().enumerate() {
-                let ok = match n {
-                    Node::Leaf { counts, cases } => counts.len() == k && *cases >= 0.0,
-                    Node::Cat { feature, children } => {
-                        (*feature as usize) < t.width && !children.iter().any(|&c| bad_child(i, c))
-                    }
-                    Node::Num {
-                        feature, le, gt, ..
-                    } => (*feature as usize) < t.width && !bad_child(i, *le) && !bad_child(i, *gt),
-                };
-                if !ok {
-                    return Err(format!("tree node {i}: bad class counts, feature or child"));
-                }
-            }
-        }
-        Classifier::Bayes(b) => {
-            let feats = state.features();
-            if b.log_prior.len() != k || b.tables.len() != b.cards.len() {
-                return Err("naive Bayes tables do not match".into());
-            }
-            for (f, (t, feat)) in b.tables.iter().zip(&feats).enumerate() {
-                let want = if feat.card > 0 {
-                    feat.card as usize * k
-                } else {
-                    2 * k
-                };
-                if t.len() != want || b.cards[f] != feat.card {
-                    return Err(format!("naive Bayes table of feature {f} does not match"));
-                }
-            }
-        }
-        Classifier::Knn(n) => {
-            let w = n.cards.len();
-            if n.weights.len() != w || n.scale.len() != w || (w > 0 && n.cases.len() % w != 0) {
-                return Err("kNN case base does not match".into());
-            }
-            if w > 0 && n.counts.len() != n.cases.len() / w * k {
-                return Err("kNN class counts do not match".into());
-            }
-        }
-    }
-    Ok(())
 }
 
 /// Encodes a unit's history with a representation (no allocation).
@@ -389,28 +335,33 @@ pub fn build_model(
         .map(|c| data.table(&c.state, vocab, rows))
         .collect();
 
-    // Cross-validate the combined model (same folds as the search).
-    let groups = &tables[0].groups;
-    let (k, fold) = folds_by_group(groups, res.folds, res.seed);
+    // Cross-validate the combined model (stratified folds by episode, the search's seed).
+    let names = vocab.names();
+    let datasets: Vec<_> = tables
+        .iter()
+        .map(|t| t.to_dataset(names.clone()))
+        .collect::<Result<_, _>>()
+        .map_err(|e| e.to_string())?;
+    let folds = Folds::new(&tables[0], names.clone(), res.folds, res.seed);
     let mut conf = Confusion::new(vocab.len());
-    for f in 0..k as u8 {
-        let train: Vec<u32> = (0..rows.len() as u32)
-            .filter(|&r| k == 1 || fold[r as usize] != f)
-            .collect();
+    for (test, train) in folds.test.iter().zip(&folds.train) {
         let comps: Vec<Component> = cands
             .iter()
-            .zip(&tables)
-            .map(|(c, t)| Component {
-                state: c.state.clone(),
-                learner: c.learner.clone(),
-                classifier: c.learner.fit(t, &train),
-                classes: Vec::new(),
+            .zip(&datasets)
+            .map(|(c, d)| {
+                Ok(Component {
+                    state: c.state.clone(),
+                    learner: c.learner.clone(),
+                    classifier: c.learner.fit(d, train).map_err(|e| e.to_string())?,
+                    classes: Vec::new(),
+                })
             })
-            .collect();
+            .collect::<Result<_, String>>()?;
         let m = assemble(vocab, comps, class_component.clone(), empty_provenance(res));
         let mut s = m.scratch();
-        for (r, &fr) in fold.iter().enumerate() {
-            if (k > 1 && fr != f) || tables[0].y[r] as usize >= vocab.len() {
+        for &r in test {
+            let r = r as usize;
+            if tables[0].y[r] as usize >= vocab.len() {
                 continue;
             }
             let (p, _) = m.predict_class(
@@ -424,20 +375,22 @@ pub fn build_model(
                 },
                 &mut s,
             );
-            conf.add(tables[0].y[r], p);
+            conf.add(tables[0].y[r] as usize, p as usize, 1.0);
         }
     }
     let all: Vec<u32> = (0..rows.len() as u32).collect();
     let comps: Vec<Component> = cands
         .iter()
-        .zip(&tables)
-        .map(|(c, t)| Component {
-            state: c.state.clone(),
-            learner: c.learner.clone(),
-            classifier: c.learner.fit(t, &all),
-            classes: Vec::new(),
+        .zip(&datasets)
+        .map(|(c, d)| {
+            Ok(Component {
+                state: c.state.clone(),
+                learner: c.learner.clone(),
+                classifier: c.learner.fit(d, &all).map_err(|e| e.to_string())?,
+                classes: Vec::new(),
+            })
         })
-        .collect();
+        .collect::<Result<_, String>>()?;
     let mut prov = empty_provenance(res);
     prov.traces = data.sources.clone();
     prov.episodes = data.episodes;
@@ -448,15 +401,12 @@ pub fn build_model(
         .labels
         .iter()
         .enumerate()
-        .map(|(c, l)| {
-            let (precision, recall) = conf.precision_recall(c);
-            ClassScore {
-                label: vocab.spec.short_name(l),
-                support: conf.m[c * vocab.len()..(c + 1) * vocab.len()].iter().sum(),
-                precision,
-                recall,
-                mcc: conf.mcc(c),
-            }
+        .map(|(c, l)| ClassScore {
+            label: vocab.spec.short_name(l),
+            support: conf.true_count(c) as u64,
+            precision: conf.precision(c),
+            recall: conf.recall(c),
+            mcc: conf.mcc(c),
         })
         .collect();
     let m = assemble(vocab, comps, class_component, prov);

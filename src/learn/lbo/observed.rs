@@ -334,38 +334,41 @@ impl Table {
     }
 
     /// The table as a `learn::Dataset` (nominal attributes for categorical features, numeric
-    /// ones otherwise, episodes as groups), to run the project's reference learners
-    /// (`learn::c45`, J48 parity) on exactly the same rows.
+    /// ones otherwise, episodes as groups): what the learners fit on. Built column by column,
+    /// once per representation (the folds of a cross-validation are row subsets of it).
     pub fn to_dataset(
         &self,
         class_values: Vec<String>,
     ) -> Result<crate::learn::Dataset, crate::learn::DatasetError> {
-        use crate::learn::{Attribute, AttributeKind, Dataset, Value};
-        let attributes: Vec<Attribute> = self
-            .features
-            .iter()
-            .map(|f| Attribute {
-                name: f.name.clone(),
-                kind: if f.card == 0 {
-                    AttributeKind::Numeric
-                } else {
-                    AttributeKind::Nominal((0..f.card).map(|v| v.to_string()).collect())
-                },
-            })
-            .collect();
-        let mut d = Dataset::new("qsrmicro", attributes, "action", class_values)?;
-        let mut vals = Vec::with_capacity(self.width());
-        for r in 0..self.len() {
-            vals.clear();
-            vals.extend(self.row(r).iter().zip(&self.features).map(|(&v, f)| {
-                if f.card == 0 {
-                    Value::Numeric(v as f64)
-                } else {
-                    Value::Nominal(v as u16)
-                }
-            }));
-            d.push_row(&vals, self.y[r], 1.0)?;
+        use crate::learn::{Attribute, AttributeKind, Column, Dataset};
+        let w = self.width();
+        let n = self.len();
+        let mut attributes = Vec::with_capacity(w);
+        let mut columns = Vec::with_capacity(w);
+        for (f, feat) in self.features.iter().enumerate() {
+            let values = (0..n).map(|r| self.x[r * w + f]);
+            if feat.card == 0 {
+                attributes.push(Attribute {
+                    name: feat.name.clone(),
+                    kind: AttributeKind::Numeric,
+                });
+                columns.push(Column::Numeric(values.map(|v| v as f64).collect()));
+            } else {
+                attributes.push(Attribute {
+                    name: feat.name.clone(),
+                    kind: AttributeKind::Nominal((0..feat.card).map(|v| v.to_string()).collect()),
+                });
+                columns.push(Column::U8(values.map(|v| v as u8).collect()));
+            }
         }
+        let mut d = Dataset::from_columns(
+            "qsrmicro",
+            attributes,
+            columns,
+            "action",
+            class_values,
+            self.y.clone(),
+        )?;
         d.set_groups(self.groups.clone())?;
         Ok(d)
     }

@@ -120,8 +120,7 @@ fn models_round_trip_predict_and_reject_bad_files() {
     let p = dir.join("m.json");
     m.save(&p).unwrap();
     let back = BehaviourModel::load(&p).unwrap();
-    // serde_json parses floats to within an ulp, not always exactly (no `float_roundtrip`):
-    // the classifiers (f32) come back equal, the f64 scores within rounding.
+    // The classifiers come back equal; the f64 scores within rounding.
     assert_eq!(back.components, m.components);
     assert_eq!(back.class_component, m.class_component);
     assert_eq!(back.actions, m.actions);
@@ -151,7 +150,15 @@ fn models_round_trip_predict_and_reject_bad_files() {
 
     // Wrong version, not a model, truncated, inconsistent.
     let json = std::fs::read_to_string(&p).unwrap();
-    std::fs::write(&p, json.replacen("\"version\":1", "\"version\":99", 1)).unwrap();
+    std::fs::write(
+        &p,
+        json.replacen(
+            &format!("\"version\":{}", super::model::MODEL_VERSION),
+            "\"version\":99",
+            1,
+        ),
+    )
+    .unwrap();
     let e = BehaviourModel::load(&p).unwrap_err().to_string();
     assert!(e.contains("version 99") && e.contains("m.json"), "{e}");
     std::fs::write(&p, &json[..json.len() / 2]).unwrap();

@@ -16,9 +16,10 @@
 //! the best-so-far is written to a checkpoint file, so an interrupted search keeps it.
 
 use super::classifiers::LearnerParams;
-use super::cv::cross_validate;
+use super::cv::{Folds, cross_validate};
 use super::features::{ReprKind, StateSpec};
 use super::observed::{Observed, Vocab};
+use crate::learn::LearnError;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rand::{Rng, RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
@@ -206,30 +207,33 @@ pub fn penalised(r: f64, bits: f64, lambda: f64) -> f64 {
     r - lambda * (bits / 100.0).powi(2)
 }
 
-/// Scores one candidate on the rows `rows` of `data`.
+/// Scores one candidate on the rows `rows` of `data` with the search's `folds` (over those
+/// rows) and the vocabulary's class names.
 #[allow(clippy::too_many_arguments)]
 pub fn evaluate(
     data: &Observed,
     vocab: &Vocab,
+    names: &[String],
     rows: &[u32],
     c: &Candidate,
-    folds: usize,
-    seed: u64,
+    folds: &Folds,
     lambda: f64,
     iteration: usize,
-) -> Evaluated {
+) -> Result<Evaluated, SearchError> {
     let t = data.table(&c.state, vocab, rows);
-    let cv = cross_validate(&t, &c.learner, folds, seed);
+    let d = t.to_dataset(names.to_vec()).map_err(LearnError::from)?;
+    let cv = cross_validate(&t, &d, &c.learner, folds)?;
     let bits = c.state.complexity_bits();
-    Evaluated {
+    let r_k = cv.r_k();
+    Ok(Evaluated {
         iteration,
         candidate: c.clone(),
-        accuracy: cv.accuracy,
-        r_k: cv.r_k,
-        class_mcc: (0..vocab.len()).map(|k| cv.confusion.mcc(k)).collect(),
+        accuracy: cv.accuracy(),
+        r_k,
+        class_mcc: (0..vocab.len()).map(|k| cv.mcc(k)).collect(),
         complexity_bits: bits,
-        score: penalised(cv.r_k, bits, lambda),
-    }
+        score: penalised(r_k, bits, lambda),
+    })
 }
 
 /// Errors of a search.
@@ -239,6 +243,8 @@ pub enum SearchError {
     NoData,
     #[error("unknown learner `{0}` (expected c45, nb or knn)")]
     UnknownLearner(String),
+    #[error(transparent)]
+    Learn(#[from] LearnError),
     #[error("cannot write the checkpoint {}: {source}", path.display())]
     Checkpoint {
         path: PathBuf,
@@ -260,6 +266,18 @@ pub fn search(
         return Err(SearchError::NoData);
     }
     let start = Instant::now();
+    let names = vocab.names();
+    // The folds depend only on the labels and episodes: the same for every candidate.
+    let labels = data.table(
+        &StateSpec {
+            window: 0,
+            ..StateSpec::default()
+        },
+        vocab,
+        &rows,
+    );
+    let folds = Folds::new(&labels, names.clone(), cfg.folds, cfg.seed);
+    drop(labels);
     let mut rng = Pcg64Mcg::seed_from_u64(cfg.seed ^ 0x5eed_5ea2_c400_0001);
     let mut res = SearchResult {
         learner: cfg.learner.clone(),
@@ -342,20 +360,11 @@ pub fn search(
             .par_iter()
             .enumerate()
             .map(|(i, c)| {
-                let e = evaluate(
-                    data,
-                    vocab,
-                    &rows,
-                    c,
-                    cfg.folds,
-                    cfg.seed,
-                    cfg.penalty,
-                    base + i,
-                );
+                let e = evaluate(data, vocab, &names, &rows, c, &folds, cfg.penalty, base + i);
                 bar.inc(1);
                 e
             })
-            .collect();
+            .collect::<Result<_, _>>()?;
         for e in done {
             if res.first.is_none() {
                 res.first = Some(e.clone());
