@@ -59,6 +59,8 @@ pub struct Calculi {
     pub weapon: bool,
     /// RCC5 of the unit's box with each named map region.
     pub regions: bool,
+    /// The number of visible enemies (0, 1, 2, 3, 4 or more): how crowded the fight is.
+    pub count: bool,
 }
 
 impl Default for Calculi {
@@ -71,6 +73,7 @@ impl Default for Calculi {
             own_health: true,
             weapon: true,
             regions: true,
+            count: false,
         }
     }
 }
@@ -214,6 +217,7 @@ impl Config {
             own_health: rng.random_bool(0.5),
             weapon: rng.random_bool(0.5),
             regions: rng.random_bool(0.5),
+            count: rng.random_bool(0.5),
         };
         if !calculi.star && !calculi.ring {
             // A representation must locate the enemies somehow.
@@ -298,6 +302,7 @@ impl Config {
             &mut cal.own_health,
             &mut cal.weapon,
             &mut cal.regions,
+            &mut cal.count,
         ] {
             if rng.random_bool(p) {
                 *flag = !*flag;
@@ -375,6 +380,7 @@ mod tests {
                 own_health: true,
                 weapon: true,
                 regions: false,
+                count: false,
             },
             ..Config::default()
         };

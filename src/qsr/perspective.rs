@@ -8,7 +8,8 @@
 //! value, "empty"):
 //! `star`, `ring`, `qtc_q1`, `qtc_q2`, [`qtc_q3` faster/slower], [`qtc_q4`, `qtc_q5`],
 //! `health` — each only when its calculus is on; then `own.health`, `own.weapon`
-//! (0 ready, 1 cooling), `region.<name>.rcc5` per named region.
+//! (0 ready, 1 cooling), `region.<name>.rcc5` per named region, `own.enemies` (visible
+//! enemies 0, 1, 2, 3, 4+; only with the `count` calculus).
 //!
 //! QTC velocities: `UnitState.vx/vy` (px/frame) are taken as the step from the previous
 //! frame to this one, so the previous position is (x − vx, y − vy) and a single frame
@@ -17,7 +18,8 @@
 //! Metric features, per slot: `present` (0/1), `dx`, `dy` (px, other − self, y down),
 //! `dist` (BW box distance, px), `health` (fraction 0..1), `dvx`, `dvy` (other's velocity
 //! − own, px/frame); own: `health`, `cooldown` (frames), `vx`, `vy`; per region: `dx`,
-//! `dy` (px to the region's centre), `inside` (0/1, centre in the region).
+//! `dy` (px to the region's centre), `inside` (0/1, centre in the region); `own.enemies`
+//! (visible enemies; only with the `count` calculus).
 
 use super::config::{Config, ConfigError};
 use super::neighbourhood::{Neighbourhood, TupleMetric};
@@ -49,6 +51,9 @@ pub struct Layout {
     /// Metric feature names.
     pub metric_names: Vec<String>,
 }
+
+/// Values of the enemy-count feature: 0, 1, 2, 3, 4 or more.
+const COUNT_VALUES: usize = 5;
 
 /// Per-slot metric feature names.
 const SLOT_METRIC: [&str; 7] = ["present", "dx", "dy", "dist", "health", "dvx", "dvy"];
@@ -138,6 +143,10 @@ impl Layout {
                 l.push(&prefix, "rcc5", Rcc5::neighbourhood(), names.clone());
             }
         }
+        if c.count {
+            let names = ["0", "1", "2", "3", "4+"].map(String::from).to_vec();
+            l.push("own", "enemies", Neighbourhood::path(COUNT_VALUES), names);
+        }
         for m in ["health", "cooldown", "vx", "vy"] {
             l.metric_names.push(format!("own.{m}"));
         }
@@ -145,6 +154,9 @@ impl Layout {
             for m in ["dx", "dy", "inside"] {
                 l.metric_names.push(format!("region.{}.{m}", r.name));
             }
+        }
+        if c.count {
+            l.metric_names.push("own.enemies".to_string());
         }
         l
     }
@@ -204,6 +216,19 @@ pub struct PerspectiveBuf {
     near: Vec<(i32, UnitId, u32)>,
 }
 
+impl PerspectiveBuf {
+    /// A buffer with room for `qsr` categorical and `metric` metric features and `units`
+    /// candidate slot units, so that even its first use does not allocate.
+    pub fn with_capacity(qsr: usize, metric: usize, units: usize) -> Self {
+        PerspectiveBuf {
+            unit: 0,
+            qsr: Vec::with_capacity(qsr),
+            metric: Vec::with_capacity(metric),
+            near: Vec::with_capacity(units),
+        }
+    }
+}
+
 /// The QSR state of one unit; see the module documentation for the layout.
 pub struct Perspective;
 
@@ -218,11 +243,38 @@ impl Perspective {
         unit: UnitId,
         buf: &mut PerspectiveBuf,
     ) -> Result<(), PerspectiveError> {
-        cfg.validate()?;
         let me = obs
             .own_unit(unit)
             .ok_or(PerspectiveError::UnknownUnit(unit))?;
-        buf.unit = unit;
+        let enemies = obs.enemies.iter().filter(|e| e.visible && e.hp > 0).count();
+        Self::compute_parts(
+            cfg,
+            me,
+            &obs.enemies,
+            &obs.own,
+            enemies,
+            &obs.map.regions,
+            buf,
+        )
+    }
+
+    /// The perspective of `me` from its candidate slot units: `enemies` (those visible and
+    /// alive count), `allies` (those alive other than `me` count; `me` may be among them),
+    /// `enemy_count` visible enemies in all (for the `count` calculus) and the map's named
+    /// `regions`. What [`compute_into`](Self::compute_into) computes from a whole
+    /// observation; a learner that kept only the nearest units of each frame gets the same
+    /// result as long as it kept at least `k` of each.
+    pub fn compute_parts(
+        cfg: &Config,
+        me: &UnitState,
+        enemies: &[UnitState],
+        allies: &[UnitState],
+        enemy_count: usize,
+        regions: &[Region],
+        buf: &mut PerspectiveBuf,
+    ) -> Result<(), PerspectiveError> {
+        cfg.validate()?;
+        buf.unit = me.id;
         buf.qsr.clear();
         buf.metric.clear();
         let my_box = me.bbox();
@@ -230,19 +282,19 @@ impl Perspective {
         nearest(
             &mut buf.near,
             &my_box,
-            &obs.enemies,
+            enemies,
             |e| e.visible && e.hp > 0,
             cfg.k_enemies as usize,
         );
-        slots(cfg, me, &my_box, &obs.enemies, buf, cfg.k_enemies as usize);
+        slots(cfg, me, &my_box, enemies, buf, cfg.k_enemies as usize);
         nearest(
             &mut buf.near,
             &my_box,
-            &obs.own,
+            allies,
             |a| a.id != me.id && a.hp > 0,
             cfg.k_allies as usize,
         );
-        slots(cfg, me, &my_box, &obs.own, buf, cfg.k_allies as usize);
+        slots(cfg, me, &my_box, allies, buf, cfg.k_allies as usize);
 
         let c = &cfg.calculi;
         let max = me.unit_type.data().max_health();
@@ -252,11 +304,13 @@ impl Perspective {
         if c.weapon {
             buf.qsr.push(if me.weapon_ready() { 0 } else { 1 });
         }
-        let regions = &obs.map.regions;
         if c.regions {
             for r in regions {
                 buf.qsr.push(Rcc5::between_rects(&my_box, &r.rect) as u8);
             }
+        }
+        if c.count {
+            buf.qsr.push(enemy_count.min(COUNT_VALUES - 1) as u8);
         }
         buf.metric.extend_from_slice(&[
             me.health_fraction() as f32,
@@ -275,6 +329,9 @@ impl Perspective {
                     0.0
                 },
             ]);
+        }
+        if c.count {
+            buf.metric.push(enemy_count as f32);
         }
         Ok(())
     }

@@ -3,109 +3,50 @@
 //! short summaries of naive Bayes and kNN components.
 
 use super::classifiers::Classifier;
-use super::features::{FeatureRole, ReprKind, StateSpec};
-use super::labels::health_word;
+use super::features::{ReprKind, StateSpec};
 use super::model::BehaviourModel;
 use crate::learn::c45::{Node, split::Test};
 use crate::learn::naive_bayes::Model;
 use std::fmt::Write;
 
-/// The role and window step (0 = current frame) of feature `f` of `state`.
-pub fn role_of(state: &StateSpec, f: usize) -> (FeatureRole, usize) {
-    let frame = state.frame_features();
-    (frame[f % frame.len()].1, f / frame.len())
+/// The window step (0 = current frame) and the within-frame index of feature `f`.
+fn frame_index(state: &StateSpec, f: usize) -> (usize, usize) {
+    let fw = state.frame_width().max(1);
+    (f / fw, f % fw)
 }
 
-fn who(ally: bool, slot: u8) -> String {
-    format!("{} {}", if ally { "ally" } else { "enemy" }, slot + 1)
+fn ago(step: usize, s: String) -> String {
+    if step > 0 {
+        format!("{step} frames ago {s}")
+    } else {
+        s
+    }
 }
 
-/// A categorical feature value in words: "enemy 1 is in sector 3".
+/// A categorical feature value in words, from the perspective's layout:
+/// "enemy0.star is s3", "own.weapon is ready".
 pub fn condition(state: &StateSpec, f: usize, v: u16) -> String {
-    let (role, ago) = role_of(state, f);
-    let s = match role {
-        FeatureRole::WeaponReady => {
-            if v == 1 {
-                "my weapon is ready".to_string()
-            } else {
-                "my weapon is cooling down".to_string()
-            }
-        }
-        FeatureRole::OwnHealth => {
-            format!("my health is {}", health_word(state.health_bins, v as u8))
-        }
-        FeatureRole::EnemyCount => {
-            if v >= 4 {
-                "4 or more enemies are in sight".into()
-            } else {
-                format!("{v} enemies are in sight")
-            }
-        }
-        FeatureRole::Sector { ally, slot } => {
-            let m = state.sectors as u16;
-            if v == m + 1 {
-                format!("there is no {}", who(ally, slot))
-            } else if v == m {
-                format!("{} is on my spot", who(ally, slot))
-            } else {
-                format!("{} is in sector {v}", who(ally, slot))
-            }
-        }
-        FeatureRole::Ring { ally, slot } => {
-            if v == state.ring_count as u16 {
-                format!("there is no {}", who(ally, slot))
-            } else {
-                format!("{} is in ring {v}", who(ally, slot))
-            }
-        }
-        FeatureRole::Health { ally, slot } => {
-            if v == state.health_bins as u16 {
-                format!("there is no {}", who(ally, slot))
-            } else {
-                format!(
-                    "{} has {} health",
-                    who(ally, slot),
-                    health_word(state.health_bins, v as u8)
-                )
-            }
-        }
-        FeatureRole::Qtc { slot } => match v {
-            0 => format!("{} is approaching", who(false, slot)),
-            1 => format!("{} keeps its distance", who(false, slot)),
-            2 => format!("{} is moving away", who(false, slot)),
-            _ => format!("there is no {}", who(false, slot)),
-        },
-        _ => format!("feature {f} = {v}"),
-    };
-    if ago > 0 {
-        format!("{ago} frames ago {s}")
-    } else {
-        s
-    }
+    let (step, i) = frame_index(state, f);
+    let l = state.layout();
+    let name = l.names.get(i).map_or("?", String::as_str);
+    let value = l
+        .value_names
+        .get(i)
+        .and_then(|n| n.get(v as usize))
+        .cloned()
+        .unwrap_or_else(|| v.to_string());
+    ago(step, format!("{name} is {value}"))
 }
 
-/// A numeric test in words: "the distance to enemy 1 <= 96.5 px".
+/// A numeric test in words: "enemy0.dist <= 96.50".
 pub fn threshold(state: &StateSpec, f: usize, thr: f32, le: bool) -> String {
-    let (role, ago) = role_of(state, f);
-    let what = match role {
-        FeatureRole::OwnHealth => "my health fraction".to_string(),
-        FeatureRole::Cooldown => "my weapon cooldown (frames)".to_string(),
-        FeatureRole::EnemyCount => "the number of enemies in sight".to_string(),
-        FeatureRole::Dx { ally, slot } => format!("the x offset of {} (px)", who(ally, slot)),
-        FeatureRole::Dy { ally, slot } => format!("the y offset of {} (px)", who(ally, slot)),
-        FeatureRole::Distance { ally, slot } => format!("the distance to {} (px)", who(ally, slot)),
-        FeatureRole::Health { ally, slot } => format!("the health fraction of {}", who(ally, slot)),
-        FeatureRole::Closing { slot } => {
-            format!("the closing speed of {} (px/frame)", who(false, slot))
-        }
-        _ => format!("feature {f}"),
-    };
-    let s = format!("{what} {} {thr:.2}", if le { "<=" } else { ">" });
-    if ago > 0 {
-        format!("{ago} frames ago {s}")
-    } else {
-        s
-    }
+    let (step, i) = frame_index(state, f);
+    let l = state.layout();
+    let name = l.metric_names.get(i).map_or("?", String::as_str);
+    ago(
+        step,
+        format!("{name} {} {thr:.2}", if le { "<=" } else { ">" }),
+    )
 }
 
 /// The model's rules and summaries, at most `max_rules` rules per tree (most cases first).
@@ -128,22 +69,23 @@ pub fn explain(m: &BehaviourModel, max_rules: usize) -> String {
         let _ = writeln!(out);
         let _ = write!(out, "component {i}: {} representation", s.kind);
         if s.kind == ReprKind::Qsr {
+            let q = &s.qsr;
             let _ = write!(
                 out,
-                " (star {} sectors, {} rings of {} px, health {} bins, QTC {}, weapon {})",
-                s.sectors,
-                s.ring_count,
-                s.ring_width,
-                s.health_bins,
-                s.qtc
-                    .map_or("off".to_string(), |t| format!("{t:.2} px/frame")),
-                if s.weapon { "on" } else { "off" }
+                " (star {:?}, {} rings of {} px, QTC {:?} threshold {:.2} px/frame, health thresholds {:?} %, calculi {:?})",
+                q.star,
+                q.ring.count,
+                q.ring.width,
+                q.qtc.variant,
+                q.qtc.threshold,
+                q.health.thresholds,
+                q.calculi
             );
         }
         let _ = writeln!(
             out,
             ", {} enemies, {} allies, window {}; learner {:?}",
-            s.enemies, s.allies, s.window, c.learner
+            s.qsr.k_enemies, s.qsr.k_allies, s.window, c.learner
         );
         let answers: Vec<String> = c
             .classes

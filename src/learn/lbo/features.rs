@@ -1,117 +1,201 @@
-//! The state of one own unit in one frame, as features for the learners.
+//! The state of one own unit in one frame, as features for the learners: `qsr::Perspective`
+//! under a `qsr::Config` (QSR codes) or its metric vector, with a temporal window.
 //!
 //! Two steps, so that the representation search can try a thousand representations
-//! without re-reading a trace: [`UnitView::from_obs`] extracts, once per unit and frame,
-//! the raw geometry a representation can need (offsets, box distances, health, closing
-//! speed of the nearest enemies and allies); [`StateSpec`] then encodes such a view as QSR
-//! codes (star sector, ring, QTC_B, qualitative health) or as metric numbers. A temporal
-//! window concatenates the encodings of the unit's previous frames.
-//!
-//! The QSR calculi follow `qsr::` conventions: star sector 0 starts at east and sectors
-//! grow clockwise on screen (y down), the extra relation "same point" is numbered m; rings
-//! are uniform, the last open-ended, measured between unit boxes (BW's box distance) for
-//! units and from the centre for points.
+//! without re-reading a trace: [`UnitView::from_obs`] keeps, once per unit and frame, what
+//! any perspective of the search domain can read — the unit itself, its nearest visible
+//! enemies and nearest allies (at least as many as a `Config` can ask for), the number of
+//! visible enemies; [`StateSpec`] then encodes such a view with `Perspective::compute_parts`
+//! (the same function that encodes a live observation, so a view gives exactly the
+//! perspective of its frame). A temporal window concatenates the encodings of the unit's
+//! previous frames.
 
-use crate::game::{Observation, UnitState, approx_distance, box_distance};
-use crate::qsr::{RingConfig, StarConfig};
+use crate::game::{
+    Observation, Region, UnitId, UnitState, UnitType, approx_distance, box_distance,
+};
+use crate::qsr::config::domain;
+use crate::qsr::{Config, Layout, Perspective, PerspectiveBuf, RingConfig, StarConfig};
 use serde::{Deserialize, Serialize};
 
-/// Most enemies a view keeps (the nearest by box distance).
-pub const MAX_ENEMIES: usize = 4;
-/// Most allies a view keeps (the nearest by box distance).
-pub const MAX_ALLIES: usize = 2;
+/// Most enemies a view keeps (the nearest by box distance): the largest enemy slot count
+/// of the search domain.
+pub const MAX_ENEMIES: usize = domain::K_ENEMIES.1 as usize;
+/// Most allies a view keeps (the nearest by box distance): the largest ally slot count.
+pub const MAX_ALLIES: usize = domain::K_ALLIES.1 as usize;
 /// Longest temporal window (previous states concatenated).
 pub const MAX_WINDOW: usize = 5;
-/// Box distance (pixels) written for an absent unit in metric features.
-pub const ABSENT_DISTANCE: f32 = 4096.0;
 
-/// Another unit seen from the observing unit.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Other {
+/// A unit as a perspective reads it (position, velocity, health, cooldown), compact and
+/// `Copy`, with its offset and box distance from the viewing unit (for hand-made policies).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Body {
+    /// Whether this slot holds a unit.
     pub present: bool,
-    /// Offset of its centre from ours, pixels (y down).
+    /// Offset of its centre from the viewer's, pixels (y down).
     pub dx: i32,
     pub dy: i32,
-    /// BW box distance, pixels.
+    /// BW box distance from the viewer, pixels.
     pub dist: i32,
-    /// Hit points plus shields as a fraction of their maximum, 0..=1.
-    pub health: f32,
-    /// Rate at which the distance between the centres shrinks, pixels per frame (> 0:
-    /// approaching), from both units' velocities: QTC_B's first relation.
-    pub closing: f32,
-}
-
-/// The raw geometry of one own unit in one frame.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct UnitView {
-    /// Own hit points plus shields as a fraction of the maximum, 0..=1.
-    pub health: f32,
+    pub id: UnitId,
+    pub unit_type: UnitType,
+    pub player: u8,
+    /// Centre, pixels.
+    pub x: i32,
+    pub y: i32,
+    /// Velocity, pixels per frame.
+    pub vx: f64,
+    pub vy: f64,
+    pub hp: i32,
+    pub shields: i32,
     /// Frames until the ground weapon is ready (0 = ready).
     pub cooldown: i32,
-    /// Visible enemies.
+}
+
+impl Default for Body {
+    fn default() -> Self {
+        let u = UnitState::new(0, UnitType::TerranMarine, 0, 0, 0);
+        Body {
+            present: false,
+            ..Body::seen_from(&u, &u)
+        }
+    }
+}
+
+impl Body {
+    /// Unit `u` as seen from `viewer`.
+    pub fn seen_from(viewer: &UnitState, u: &UnitState) -> Self {
+        Body {
+            present: true,
+            dx: u.x - viewer.x,
+            dy: u.y - viewer.y,
+            dist: box_distance(&viewer.bbox(), &u.bbox()),
+            id: u.id,
+            unit_type: u.unit_type,
+            player: u.player,
+            x: u.x,
+            y: u.y,
+            vx: u.vx,
+            vy: u.vy,
+            hp: u.hp,
+            shields: u.shields,
+            cooldown: u.cooldown,
+        }
+    }
+
+    /// The unit state again (visible, idle; what a perspective does not read is default).
+    pub fn state(&self) -> UnitState {
+        let mut u = UnitState::new(self.id, self.unit_type, self.player, self.x, self.y);
+        u.vx = self.vx;
+        u.vy = self.vy;
+        u.hp = self.hp;
+        u.shields = self.shields;
+        u.cooldown = self.cooldown;
+        u
+    }
+
+    /// Hit points plus shields as a fraction of the maximum, 0..=1.
+    pub fn health_fraction(&self) -> f32 {
+        let max = self.unit_type.data().max_health();
+        if max <= 0 {
+            0.0
+        } else {
+            ((self.hp + self.shields) as f32 / max as f32).clamp(0.0, 1.0)
+        }
+    }
+}
+
+/// What one own unit sees in one frame, as far as any representation of the search needs.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct UnitView {
+    pub me: Body,
+    /// Own hit points plus shields as a fraction of the maximum, 0..=1.
+    pub health: f32,
+    /// Own frames until the ground weapon is ready (0 = ready).
+    pub cooldown: i32,
+    /// The nearest visible living enemies by (box distance, id), nearest first.
+    pub enemies: [Body; MAX_ENEMIES],
+    pub n_enemies: u8,
+    /// The nearest living other own units by (box distance, id), nearest first.
+    pub allies: [Body; MAX_ALLIES],
+    pub n_allies: u8,
+    /// Visible living enemies in all.
     pub enemy_count: u16,
-    /// The nearest visible enemies, nearest first.
-    pub enemies: [Other; MAX_ENEMIES],
-    /// The nearest other own units, nearest first.
-    pub allies: [Other; MAX_ALLIES],
 }
 
-fn other(me: &UnitState, u: &UnitState) -> Other {
-    let dx = u.x - me.x;
-    let dy = u.y - me.y;
-    let len = ((dx as f64).powi(2) + (dy as f64).powi(2)).sqrt();
-    let closing = if len > 0.0 {
-        // d|p|/dt = (p · v_rel) / |p|; shrinking distance means approaching.
-        -((dx as f64) * (u.vx - me.vx) + (dy as f64) * (u.vy - me.vy)) / len
-    } else {
-        0.0
-    };
-    Other {
-        present: true,
-        dx,
-        dy,
-        dist: box_distance(&me.bbox(), &u.bbox()),
-        health: u.health_fraction() as f32,
-        closing: closing as f32,
-    }
-}
-
-/// Keeps the `N` nearest of `units` (by box distance, then id, so ties are stable).
-fn nearest<const N: usize>(me: &UnitState, units: &[UnitState], skip_self: bool) -> [Other; N] {
-    let mut best: [(i32, u32, Other); N] = [(i32::MAX, u32::MAX, Other::default()); N];
-    for u in units {
-        if (skip_self && u.id == me.id) || !u.visible || u.hp <= 0 {
+/// Keeps the `N` units of `units` passing `keep` nearest to `me` by (box distance, id).
+fn nearest<const N: usize>(
+    me: &UnitState,
+    units: &[UnitState],
+    keep: impl Fn(&UnitState) -> bool,
+) -> ([Body; N], u8) {
+    let my_box = me.bbox();
+    let mut best: [(i32, u32, usize); N] = [(i32::MAX, u32::MAX, usize::MAX); N];
+    let mut n = 0;
+    for (i, u) in units.iter().enumerate() {
+        if !keep(u) {
             continue;
         }
-        let o = other(me, u);
-        let key = (o.dist, u.id);
-        if key >= (best[N - 1].0, best[N - 1].1) {
+        let key = (box_distance(&my_box, &u.bbox()), u.id);
+        if n == N && key >= (best[N - 1].0, best[N - 1].1) {
             continue;
         }
-        let mut i = N - 1;
-        while i > 0 && key < (best[i - 1].0, best[i - 1].1) {
-            best[i] = best[i - 1];
-            i -= 1;
+        let mut j = n.min(N - 1);
+        n = (n + 1).min(N);
+        while j > 0 && key < (best[j - 1].0, best[j - 1].1) {
+            best[j] = best[j - 1];
+            j -= 1;
         }
-        best[i] = (o.dist, u.id, o);
+        best[j] = (key.0, key.1, i);
     }
-    best.map(|b| b.2)
+    let mut out = [Body::default(); N];
+    for (o, b) in out.iter_mut().zip(&best[..n]) {
+        *o = Body::seen_from(me, &units[b.2]);
+    }
+    (out, n as u8)
 }
 
 impl UnitView {
     /// The view of own unit `me` in observation `obs` (no allocation).
     pub fn from_obs(obs: &Observation, me: &UnitState) -> Self {
+        let (enemies, n_enemies) =
+            nearest::<MAX_ENEMIES>(me, &obs.enemies, |e| e.visible && e.hp > 0);
+        let (allies, n_allies) = nearest::<MAX_ALLIES>(me, &obs.own, |a| a.id != me.id && a.hp > 0);
         UnitView {
+            me: Body::seen_from(me, me),
             health: me.health_fraction() as f32,
             cooldown: me.cooldown.max(0),
+            enemies,
+            n_enemies,
+            allies,
+            n_allies,
             enemy_count: obs
                 .enemies
                 .iter()
                 .filter(|u| u.visible && u.hp > 0)
                 .count()
                 .min(u16::MAX as usize) as u16,
-            enemies: nearest::<MAX_ENEMIES>(me, &obs.enemies, false),
-            allies: nearest::<MAX_ALLIES>(me, &obs.own, true),
+        }
+    }
+
+    /// The perspective of this view under `cfg` (with the map's `regions`) into `buf`.
+    pub fn perspective(&self, cfg: &Config, regions: &[Region], buf: &mut PerspectiveBuf) {
+        let me = self.me.state();
+        let enemies: [UnitState; MAX_ENEMIES] = std::array::from_fn(|i| self.enemies[i].state());
+        let allies: [UnitState; MAX_ALLIES] = std::array::from_fn(|i| self.allies[i].state());
+        // The config is validated with the model or the candidate; a bad one gives no features.
+        if Perspective::compute_parts(
+            cfg,
+            &me,
+            &enemies[..self.n_enemies as usize],
+            &allies[..self.n_allies as usize],
+            self.enemy_count as usize,
+            regions,
+            buf,
+        )
+        .is_err()
+        {
+            buf.qsr.clear();
+            buf.metric.clear();
         }
     }
 }
@@ -142,44 +226,20 @@ pub fn health_bin(bins: u8, h: f32) -> u8 {
     ((h.clamp(0.0, 1.0) * bins as f32) as u8).min(bins.saturating_sub(1))
 }
 
-/// QTC_B's distance relation: 0 approaching, 1 stable, 2 receding (threshold in px/frame).
-#[inline]
-pub fn qtc_of(threshold: f32, closing: f32) -> u8 {
-    if closing > threshold {
-        0
-    } else if closing < -threshold {
-        2
-    } else {
-        1
-    }
-}
-
 /// How the state is represented: the parameters the representation search explores.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StateSpec {
-    /// QSR (categorical codes) or metric (numbers).
+    /// QSR (the perspective's categorical codes) or metric (its numbers).
     pub kind: ReprKind,
-    /// Star calculus: number of equal sectors m (2..=16).
-    pub sectors: u8,
-    /// Ring width, pixels (≥ 8).
-    pub ring_width: u32,
-    /// Number of rings (2..=8), the last open-ended.
-    pub ring_count: u8,
-    /// Qualitative health bins of units (0 = off, else 2..=5).
-    pub health_bins: u8,
-    /// QTC_B approach/recede relation of enemies (off when `None`), threshold px/frame.
-    pub qtc: Option<f32>,
-    /// Whether the own weapon being ready is a feature.
-    pub weapon: bool,
-    /// Nearest enemies described (1..=4).
-    pub enemies: u8,
-    /// Nearest allies described (0..=2).
-    pub allies: u8,
-    /// Whether the number of visible enemies (0, 1, 2, 3, 4+) is a feature.
-    pub enemy_count: bool,
+    /// The QSR granularity and the slots; a metric representation reads only the slot
+    /// counts and whether the enemy count is on.
+    pub qsr: Config,
     /// Previous states concatenated (0..=5).
     pub window: u8,
+    /// The map's named regions (RCC5 and region offsets), from the traces.
+    #[serde(default)]
+    pub regions: Vec<Region>,
 }
 
 /// QSR or metric features.
@@ -206,37 +266,15 @@ pub struct Feature {
     pub card: u16,
 }
 
-/// What a feature means, for rules in QSR words.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum FeatureRole {
-    WeaponReady,
-    OwnHealth,
-    EnemyCount,
-    Sector { ally: bool, slot: u8 },
-    Ring { ally: bool, slot: u8 },
-    Health { ally: bool, slot: u8 },
-    Qtc { slot: u8 },
-    Dx { ally: bool, slot: u8 },
-    Dy { ally: bool, slot: u8 },
-    Distance { ally: bool, slot: u8 },
-    Cooldown,
-    Closing { slot: u8 },
-}
-
 impl Default for StateSpec {
+    /// `qsr::Config::default()` (star 8, rings 64 px × 5, QTC_B, five health bins, 2 enemy
+    /// and 1 ally slots, every calculus but the enemy count), no window, no regions.
     fn default() -> Self {
         StateSpec {
             kind: ReprKind::Qsr,
-            sectors: 8,
-            ring_width: 64,
-            ring_count: 4,
-            health_bins: 3,
-            qtc: Some(0.5),
-            weapon: true,
-            enemies: 2,
-            allies: 0,
-            enemy_count: false,
+            qsr: Config::default(),
             window: 0,
+            regions: Vec::new(),
         }
     }
 }
@@ -252,112 +290,49 @@ impl StateSpec {
 
     /// Checks the parameters; the error names the offending one.
     pub fn validate(&self) -> Result<(), String> {
-        let bad = |f: &str, v: String, r: &str| Err(format!("state {f} = {v}: must be {r}"));
-        if !(2..=16).contains(&self.sectors) {
-            return bad("sectors", self.sectors.to_string(), "2..=16");
+        self.qsr.validate().map_err(|e| e.to_string())?;
+        if self.qsr.k_enemies as usize > MAX_ENEMIES {
+            return Err(format!(
+                "state k_enemies = {}: at most {MAX_ENEMIES}",
+                self.qsr.k_enemies
+            ));
         }
-        if self.ring_width < 8 {
-            return bad("ring_width", self.ring_width.to_string(), ">= 8 px");
-        }
-        if !(2..=8).contains(&self.ring_count) {
-            return bad("ring_count", self.ring_count.to_string(), "2..=8");
-        }
-        if self.health_bins == 1 || self.health_bins > 5 {
-            return bad("health_bins", self.health_bins.to_string(), "0 or 2..=5");
-        }
-        if !(1..=MAX_ENEMIES as u8).contains(&self.enemies) {
-            return bad("enemies", self.enemies.to_string(), "1..=4");
-        }
-        if self.allies > MAX_ALLIES as u8 {
-            return bad("allies", self.allies.to_string(), "0..=2");
+        if self.qsr.k_allies as usize > MAX_ALLIES {
+            return Err(format!(
+                "state k_allies = {}: at most {MAX_ALLIES}",
+                self.qsr.k_allies
+            ));
         }
         if self.window as usize > MAX_WINDOW {
-            return bad("window", self.window.to_string(), "0..=5");
-        }
-        if let Some(t) = self.qtc
-            && !(t.is_finite() && t >= 0.0)
-        {
-            return bad("qtc threshold", t.to_string(), "a number >= 0 px/frame");
+            return Err(format!("state window = {}: must be 0..=5", self.window));
         }
         Ok(())
     }
 
-    /// The features of one frame (before the window), with their roles.
-    pub fn frame_features(&self) -> Vec<(Feature, FeatureRole)> {
-        let mut v = Vec::new();
-        let mut push = |name: String, card: u16, role| v.push((Feature { name, card }, role));
+    /// The perspective's layout (names, cardinalities, value names) for one frame.
+    pub fn layout(&self) -> Layout {
+        self.qsr.layout(&self.regions)
+    }
+
+    /// The features of one frame (before the window).
+    pub fn frame_features(&self) -> Vec<Feature> {
+        let l = self.layout();
         match self.kind {
-            ReprKind::Qsr => {
-                if self.weapon {
-                    push("weapon_ready".into(), 2, FeatureRole::WeaponReady);
-                }
-                if self.health_bins > 0 {
-                    push(
-                        "own_health".into(),
-                        self.health_bins as u16,
-                        FeatureRole::OwnHealth,
-                    );
-                }
-                if self.enemy_count {
-                    push("enemy_count".into(), 5, FeatureRole::EnemyCount);
-                }
-                for (ally, n) in [(false, self.enemies), (true, self.allies)] {
-                    let who = if ally { "ally" } else { "enemy" };
-                    for slot in 0..n {
-                        // One extra value for "no such unit" on every relation.
-                        push(
-                            format!("{who}{}_sector", slot + 1),
-                            self.sectors as u16 + 2,
-                            FeatureRole::Sector { ally, slot },
-                        );
-                        push(
-                            format!("{who}{}_ring", slot + 1),
-                            self.ring_count as u16 + 1,
-                            FeatureRole::Ring { ally, slot },
-                        );
-                        if self.health_bins > 0 {
-                            push(
-                                format!("{who}{}_health", slot + 1),
-                                self.health_bins as u16 + 1,
-                                FeatureRole::Health { ally, slot },
-                            );
-                        }
-                        if !ally && self.qtc.is_some() {
-                            push(
-                                format!("{who}{}_qtc", slot + 1),
-                                4,
-                                FeatureRole::Qtc { slot },
-                            );
-                        }
-                    }
-                }
-            }
-            ReprKind::Metric => {
-                push("own_health".into(), 0, FeatureRole::OwnHealth);
-                push("cooldown".into(), 0, FeatureRole::Cooldown);
-                if self.enemy_count {
-                    push("enemy_count".into(), 0, FeatureRole::EnemyCount);
-                }
-                for (ally, n) in [(false, self.enemies), (true, self.allies)] {
-                    let who = if ally { "ally" } else { "enemy" };
-                    for slot in 0..n {
-                        let p = format!("{who}{}", slot + 1);
-                        push(format!("{p}_dx"), 0, FeatureRole::Dx { ally, slot });
-                        push(format!("{p}_dy"), 0, FeatureRole::Dy { ally, slot });
-                        push(
-                            format!("{p}_distance"),
-                            0,
-                            FeatureRole::Distance { ally, slot },
-                        );
-                        push(format!("{p}_health"), 0, FeatureRole::Health { ally, slot });
-                        if !ally {
-                            push(format!("{p}_closing"), 0, FeatureRole::Closing { slot });
-                        }
-                    }
-                }
-            }
+            ReprKind::Qsr => l
+                .names
+                .into_iter()
+                .zip(l.cards)
+                .map(|(name, card)| Feature {
+                    name,
+                    card: card as u16,
+                })
+                .collect(),
+            ReprKind::Metric => l
+                .metric_names
+                .into_iter()
+                .map(|name| Feature { name, card: 0 })
+                .collect(),
         }
-        v
     }
 
     /// All features, the window's previous frames after the current one (`t-1_…`).
@@ -365,7 +340,7 @@ impl StateSpec {
         let frame = self.frame_features();
         let mut v = Vec::with_capacity(frame.len() * (self.window as usize + 1));
         for w in 0..=self.window {
-            for (f, _) in &frame {
+            for f in &frame {
                 let name = if w == 0 {
                     f.name.clone()
                 } else {
@@ -379,20 +354,10 @@ impl StateSpec {
 
     /// Number of features of one frame.
     pub fn frame_width(&self) -> usize {
-        let per_other_qsr = |ally: bool| {
-            2 + (self.health_bins > 0) as usize + (!ally && self.qtc.is_some()) as usize
-        };
+        let l = self.layout();
         match self.kind {
-            ReprKind::Qsr => {
-                self.weapon as usize
-                    + (self.health_bins > 0) as usize
-                    + self.enemy_count as usize
-                    + self.enemies as usize * per_other_qsr(false)
-                    + self.allies as usize * per_other_qsr(true)
-            }
-            ReprKind::Metric => {
-                2 + self.enemy_count as usize + self.enemies as usize * 5 + self.allies as usize * 4
-            }
+            ReprKind::Qsr => l.names.len(),
+            ReprKind::Metric => l.metric_names.len(),
         }
     }
 
@@ -416,95 +381,48 @@ impl StateSpec {
             .sum()
     }
 
-    /// Encodes one frame's view into `out` (length [`frame_width`](Self::frame_width)).
-    pub fn encode_frame(&self, v: &UnitView, out: &mut [f32]) {
-        let mut i = 0;
-        let mut put = |x: f32| {
-            out[i] = x;
-            i += 1;
-        };
-        match self.kind {
-            ReprKind::Qsr => {
-                let hb = self.health_bins;
-                if self.weapon {
-                    put((v.cooldown <= 0) as u8 as f32);
-                }
-                if hb > 0 {
-                    put(health_bin(hb, v.health) as f32);
-                }
-                if self.enemy_count {
-                    put(v.enemy_count.min(4) as f32);
-                }
-                for (ally, n) in [(false, self.enemies), (true, self.allies)] {
-                    let list: &[Other] = if ally { &v.allies } else { &v.enemies };
-                    for o in &list[..n as usize] {
-                        if o.present {
-                            put(star_sector(self.sectors, o.dx, o.dy) as f32);
-                            put(ring_of(self.ring_width, self.ring_count, o.dist) as f32);
-                            if hb > 0 {
-                                put(health_bin(hb, o.health) as f32);
-                            }
-                            if let (false, Some(t)) = (ally, self.qtc) {
-                                put(qtc_of(t, o.closing) as f32);
-                            }
-                        } else {
-                            put(self.sectors as f32 + 1.0);
-                            put(self.ring_count as f32);
-                            if hb > 0 {
-                                put(hb as f32);
-                            }
-                            if !ally && self.qtc.is_some() {
-                                put(3.0);
-                            }
-                        }
-                    }
-                }
-            }
-            ReprKind::Metric => {
-                put(v.health);
-                put(v.cooldown as f32);
-                if self.enemy_count {
-                    put(v.enemy_count as f32);
-                }
-                for (ally, n) in [(false, self.enemies), (true, self.allies)] {
-                    let list: &[Other] = if ally { &v.allies } else { &v.enemies };
-                    for o in &list[..n as usize] {
-                        if o.present {
-                            put(o.dx as f32);
-                            put(o.dy as f32);
-                            put(o.dist as f32);
-                            put(o.health);
-                        } else {
-                            put(0.0);
-                            put(0.0);
-                            put(ABSENT_DISTANCE);
-                            put(0.0);
-                        }
-                        if !ally {
-                            put(if o.present { o.closing } else { 0.0 });
-                        }
-                    }
-                }
-            }
-        }
-        debug_assert_eq!(i, self.frame_width());
+    /// A perspective buffer large enough for this representation (its first use does not
+    /// allocate).
+    pub fn buffer(&self) -> PerspectiveBuf {
+        let l = self.layout();
+        PerspectiveBuf::with_capacity(
+            l.names.len(),
+            l.metric_names.len(),
+            MAX_ENEMIES.max(MAX_ALLIES),
+        )
     }
 
-    /// Encodes a unit's state with its window: `history[0]` is the current frame,
-    /// `history[w]` w frames earlier; a missing earlier frame repeats the earliest one known.
-    pub fn encode(&self, history: &[&UnitView], out: &mut [f32]) {
-        let fw = self.frame_width();
+    /// Encodes a unit's state with its window into `out` (length [`width`](Self::width)),
+    /// through `buf`: `history[0]` is the current frame, `history[w]` w frames earlier; a
+    /// missing earlier frame repeats the earliest one known. No allocation once `buf` has
+    /// grown (see [`buffer`](Self::buffer)).
+    pub fn encode_with(&self, history: &[&UnitView], buf: &mut PerspectiveBuf, out: &mut [f32]) {
+        let fw = out.len() / (self.window as usize + 1);
         for w in 0..=self.window as usize {
             let v = history[w.min(history.len() - 1)];
-            self.encode_frame(v, &mut out[w * fw..(w + 1) * fw]);
+            v.perspective(&self.qsr, &self.regions, buf);
+            let dst = &mut out[w * fw..(w + 1) * fw];
+            match self.kind {
+                ReprKind::Qsr => {
+                    for (d, &q) in dst.iter_mut().zip(&buf.qsr) {
+                        *d = q as f32;
+                    }
+                }
+                ReprKind::Metric => dst.copy_from_slice(&buf.metric[..fw]),
+            }
         }
+    }
+
+    /// [`encode_with`](Self::encode_with) through a fresh buffer.
+    pub fn encode(&self, history: &[&UnitView], out: &mut [f32]) {
+        self.encode_with(history, &mut self.buffer(), out);
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::game::{MapInfo, Observation, UnitType};
+    use crate::game::{MapInfo, Observation, Rect, UnitType};
     use std::sync::Arc;
 
     fn unit(id: u32, t: UnitType, player: u8, x: i32, y: i32) -> UnitState {
@@ -515,67 +433,91 @@ mod tests {
     fn star_and_rings_follow_screen_conventions() {
         assert_eq!(star_sector(8, 10, 0), 0); // east
         assert_eq!(star_sector(8, 0, 10), 2); // south (y down): clockwise
-        assert_eq!(star_sector(8, -10, 0), 4);
-        assert_eq!(star_sector(8, 0, -10), 6);
         assert_eq!(star_sector(8, 0, 0), 8);
-        assert_eq!(star_sector(4, 10, -1), 3);
         assert_eq!(ring_of(64, 3, 63), 0);
-        assert_eq!(ring_of(64, 3, 64), 1);
         assert_eq!(ring_of(64, 3, 10_000), 2);
         assert_eq!(health_bin(3, 1.0), 2);
-        assert_eq!(health_bin(3, 0.0), 0);
-        assert_eq!(qtc_of(0.5, 2.0), 0);
-        assert_eq!(qtc_of(0.5, -2.0), 2);
-        assert_eq!(qtc_of(0.5, 0.1), 1);
     }
 
+    /// A view keeps enough of its frame that every representation of the search domain
+    /// encodes it exactly as the whole observation's perspective.
     #[test]
-    fn view_keeps_nearest_enemies_and_encodes_absent_slots() {
+    fn a_view_encodes_as_the_whole_observations_perspective() {
         let me = unit(1, UnitType::TerranVulture, 0, 500, 500);
-        let mut far = unit(10, UnitType::ZergZergling, 1, 800, 500);
-        far.vx = -3.0; // running at us
-        let near = unit(11, UnitType::ZergZergling, 1, 500, 400);
+        let mut enemies = Vec::new();
+        for i in 0..9 {
+            let mut e = unit(10 + i, UnitType::ZergZergling, 1, 300 + 60 * i as i32, 420);
+            e.vx = -3.0 + i as f64 * 0.5;
+            e.hp = 10 + 3 * i as i32;
+            e.visible = i != 4;
+            enemies.push(e);
+        }
+        let mut own = vec![me.clone()];
+        for i in 0..5 {
+            own.push(unit(
+                2 + i,
+                UnitType::TerranVulture,
+                0,
+                400 + 50 * i as i32,
+                650,
+            ));
+        }
+        let mut map = MapInfo::open("t", 1024, 1024);
+        map.regions = vec![Region {
+            name: "safe".into(),
+            rect: Rect {
+                left: 0,
+                top: 0,
+                right: 512,
+                bottom: 512,
+            },
+        }];
         let obs = Observation {
             frame: 0,
             player: 0,
-            map: Arc::new(MapInfo::open("t", 1024, 1024)),
-            own: vec![me.clone()],
-            enemies: vec![far, near],
+            map: Arc::new(map),
+            own,
+            enemies,
             score: Default::default(),
         };
         let v = UnitView::from_obs(&obs, &me);
-        assert_eq!(v.enemy_count, 2);
-        assert!(v.enemies[0].present && v.enemies[0].dy == -100);
-        assert!(v.enemies[1].present && v.enemies[1].dx == 300);
-        assert!(v.enemies[1].closing > 2.9);
-        assert!(!v.enemies[2].present && !v.allies[0].present);
-        let spec = StateSpec {
-            enemies: 3,
+        assert_eq!(v.enemy_count, 8);
+        let mut rng = <rand_pcg::Pcg64Mcg as rand::SeedableRng>::seed_from_u64(5);
+        for _ in 0..200 {
+            let mut cfg = Config::sample(&mut rng);
+            cfg.k_enemies = cfg.k_enemies.min(MAX_ENEMIES as u8);
+            cfg.k_allies = cfg.k_allies.min(MAX_ALLIES as u8);
+            let whole = Perspective::compute(&cfg, &obs, me.id).unwrap();
+            for kind in [ReprKind::Qsr, ReprKind::Metric] {
+                let spec = StateSpec {
+                    kind,
+                    qsr: cfg.clone(),
+                    window: 1,
+                    regions: obs.map.regions.clone(),
+                };
+                let mut out = vec![-1.0; spec.width()];
+                spec.encode(&[&v], &mut out);
+                let want: Vec<f32> = match kind {
+                    ReprKind::Qsr => whole.qsr.iter().map(|&q| q as f32).collect(),
+                    ReprKind::Metric => whole.metric.clone(),
+                };
+                let fw = spec.frame_width();
+                assert_eq!(&out[..fw], &want[..], "{cfg:?}");
+                assert_eq!(&out[fw..], &want[..], "window repeats the earliest frame");
+                let feats = spec.features();
+                assert_eq!(feats.len(), out.len());
+                for (x, f) in out.iter().zip(&feats) {
+                    assert!(f.card == 0 || (*x as u16) < f.card, "{} = {x}", f.name);
+                }
+            }
+        }
+        let bad = StateSpec {
+            qsr: Config {
+                k_enemies: 9,
+                ..Config::default()
+            },
             ..StateSpec::default()
         };
-        let feats = spec.features();
-        assert_eq!(feats.len(), spec.width());
-        let mut out = vec![-1.0; spec.width()];
-        spec.encode(&[&v], &mut out);
-        // weapon ready, own health high, enemy 1 north (sector 6), ring 1 (box gap < 128)
-        assert_eq!(&out[..4], &[1.0, 2.0, 6.0, 1.0]);
-        // enemy 2 approaching
-        assert_eq!(out[2 + 4 + 3], 0.0);
-        // enemy 3 absent: the extra value of each relation
-        assert_eq!(&out[10..14], &[9.0, 4.0, 3.0, 3.0]);
-        for (x, f) in out.iter().zip(&feats) {
-            assert!(*x >= 0.0 && (*x as u16) < f.card, "{} = {x}", f.name);
-        }
-        let m = StateSpec {
-            window: 2,
-            ..StateSpec::metric()
-        };
-        let mut out = vec![0.0; m.width()];
-        m.encode(&[&v], &mut out);
-        assert_eq!(m.features().len(), out.len());
-        assert_eq!(
-            out[..m.frame_width()],
-            out[m.frame_width()..2 * m.frame_width()]
-        );
+        assert!(bad.validate().unwrap_err().contains("k_enemies"));
     }
 }

@@ -15,6 +15,7 @@ use super::labels::ActionQsr;
 use super::observed::{Observed, TraceProvenance, Vocab};
 use super::search::SearchResult;
 use crate::learn::metrics::Confusion;
+use crate::qsr::PerspectiveBuf;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -137,25 +138,24 @@ impl UnitHistory {
     }
 }
 
-/// Scratch space for [`BehaviourModel::predict`], made once per agent.
+/// Scratch space for [`BehaviourModel::predict`], made once per agent: per component its
+/// feature width, a perspective buffer and a class distribution.
 #[derive(Clone, Debug)]
 pub struct Scratch {
     x: Vec<f32>,
+    widths: Vec<usize>,
+    bufs: Vec<PerspectiveBuf>,
     dists: Vec<Vec<f64>>,
 }
 
 impl BehaviourModel {
     /// Scratch space sized for this model.
     pub fn scratch(&self) -> Scratch {
+        let widths: Vec<usize> = self.components.iter().map(|c| c.state.width()).collect();
         Scratch {
-            x: vec![
-                0.0;
-                self.components
-                    .iter()
-                    .map(|c| c.state.width())
-                    .max()
-                    .unwrap_or(0)
-            ],
+            x: vec![0.0; widths.iter().copied().max().unwrap_or(0)],
+            widths,
+            bufs: self.components.iter().map(|c| c.state.buffer()).collect(),
             dists: self
                 .components
                 .iter()
@@ -175,19 +175,23 @@ impl BehaviourModel {
 
     /// The predicted action of a unit and its confidence (0..=1). No allocation.
     pub fn predict(&self, history: &UnitHistory, s: &mut Scratch) -> (ActionQsr, f32) {
-        let c = self.predict_class(|state, out| encode_history(state, history, out), s);
+        let c = self.predict_class(
+            |_, state, buf, out| encode_history(state, history, buf, out),
+            s,
+        );
         (self.actions.labels[c.0 as usize], c.1)
     }
 
-    /// The predicted class index, with the state encoded by `encode(state, out)`.
+    /// The predicted class index, with component `i`'s state encoded by
+    /// `encode(i, state, buffer, out)`.
     pub fn predict_class(
         &self,
-        mut encode: impl FnMut(&StateSpec, &mut [f32]),
+        mut encode: impl FnMut(usize, &StateSpec, &mut PerspectiveBuf, &mut [f32]),
         s: &mut Scratch,
     ) -> (u16, f32) {
         for (i, comp) in self.components.iter().enumerate() {
-            let x = &mut s.x[..comp.state.width()];
-            encode(&comp.state, x);
+            let x = &mut s.x[..s.widths[i]];
+            encode(i, &comp.state, &mut s.bufs[i], x);
             comp.classifier.distribution(x, &mut s.dists[i]);
         }
         let mut best = (0u16, f32::NEG_INFINITY);
@@ -285,10 +289,16 @@ impl BehaviourModel {
     }
 }
 
-/// Encodes a unit's history with a representation (no allocation).
-pub fn encode_history(state: &StateSpec, h: &UnitHistory, out: &mut [f32]) {
+/// Encodes a unit's history with a representation through `buf` (no allocation once `buf`
+/// has grown; [`StateSpec::buffer`] makes one that has).
+pub fn encode_history(
+    state: &StateSpec,
+    h: &UnitHistory,
+    buf: &mut PerspectiveBuf,
+    out: &mut [f32],
+) {
     let views: [&UnitView; MAX_WINDOW + 1] = std::array::from_fn(|i| h.get(i));
-    state.encode(&views[..=state.window as usize], out);
+    state.encode_with(&views[..=state.window as usize], buf, out);
 }
 
 /// Builds the combined model from a search: one component per distinct representation
@@ -364,17 +374,8 @@ pub fn build_model(
             if tables[0].y[r] as usize >= vocab.len() {
                 continue;
             }
-            let (p, _) = m.predict_class(
-                |state, out| {
-                    let i = m
-                        .components
-                        .iter()
-                        .position(|c| &c.state == state)
-                        .unwrap_or(0);
-                    out.copy_from_slice(tables[i].row(r));
-                },
-                &mut s,
-            );
+            let (p, _) =
+                m.predict_class(|i, _, _, out| out.copy_from_slice(tables[i].row(r)), &mut s);
             conf.add(tables[0].y[r] as usize, p as usize, 1.0);
         }
     }

@@ -42,6 +42,9 @@ pub struct TraceProvenance {
     pub map: String,
     pub agent: String,
     pub episodes: u32,
+    /// The map's named regions (what RCC5 and the region features are computed against).
+    #[serde(default)]
+    pub regions: Vec<crate::game::Region>,
 }
 
 /// All samples of a set of traces.
@@ -141,7 +144,17 @@ impl Observed {
         Observed {
             samples,
             episodes: jobs.len() as u32,
-            sources: Vec::new(),
+            sources: traces
+                .iter()
+                .map(|t| TraceProvenance {
+                    path: "(in memory)".into(),
+                    fnv1a64: String::new(),
+                    map: t.header.map.clone(),
+                    agent: t.header.agent.clone(),
+                    episodes: t.episodes.len() as u32,
+                    regions: t.header.map_info.regions.clone(),
+                })
+                .collect(),
         }
     }
 
@@ -169,6 +182,7 @@ impl Observed {
                     map: r.header().map.clone(),
                     agent: r.header().agent.clone(),
                     episodes: eps.len() as u32,
+                    regions: map.regions.clone(),
                 };
                 Ok((eps, prov))
             })
@@ -189,6 +203,13 @@ impl Observed {
             o.sources.push(prov);
         }
         Ok(o)
+    }
+
+    /// The named regions of the (first) trace's map: what a representation's RCC5 and region
+    /// features are computed against. (A model is learnt for one map; traces of other maps
+    /// are encoded against the first map's regions.)
+    pub fn regions(&self) -> &[crate::game::Region] {
+        self.sources.first().map_or(&[], |s| &s.regions)
     }
 
     /// The label vocabulary of `spec` over every labelled sample, sorted.
@@ -246,11 +267,12 @@ impl Observed {
                 let mut g = Vec::with_capacity(chunk.len());
                 let mut hist = Vec::with_capacity(state.window as usize + 1);
                 let mut views: Vec<&UnitView> = Vec::with_capacity(state.window as usize + 1);
+                let mut buf = state.buffer();
                 for (r, &i) in chunk.iter().enumerate() {
                     self.history(i, state.window, &mut hist);
                     views.clear();
                     views.extend(hist.iter().map(|&j| &self.samples[j as usize].view));
-                    state.encode(&views, &mut x[r * width..(r + 1) * width]);
+                    state.encode_with(&views, &mut buf, &mut x[r * width..(r + 1) * width]);
                     let s = &self.samples[i as usize];
                     y.push(s.action.as_ref().map_or(UNLABELLED, |a| vocab.index(a)));
                     g.push(s.group);

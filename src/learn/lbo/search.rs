@@ -126,46 +126,16 @@ impl SearchResult {
     }
 }
 
-fn gauss<R: Rng + ?Sized>(rng: &mut R) -> f64 {
-    // Box–Muller.
-    let u1: f64 = rng.random::<f64>().max(1e-12);
-    let u2: f64 = rng.random::<f64>();
-    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
-}
+/// How far an outer step moves the representation: the standard deviation of
+/// `qsr::Config::perturb`'s Gaussian steps as a fraction of each parameter's range.
+pub const PERTURB_SIGMA: f64 = 0.15;
 
-fn nudge<R: Rng + ?Sized>(rng: &mut R, v: u8, sd: f64, lo: u8, hi: u8) -> u8 {
-    ((v as f64 + sd * gauss(rng)).round()).clamp(lo as f64, hi as f64) as u8
-}
-
-/// The representation's QSR parameters perturbed with Gaussian noise.
+/// The representation's QSR parameters perturbed with Gaussian noise
+/// (`qsr::Config::perturb`: star sectors, ring width and count, QTC variant and threshold,
+/// health thresholds, slot counts, which calculi are on).
 pub fn perturb<R: Rng + ?Sized>(s: &StateSpec, rng: &mut R) -> StateSpec {
     let mut n = s.clone();
-    n.sectors = nudge(rng, s.sectors, 1.5, 2, 16);
-    n.ring_width = ((s.ring_width as f64) * (0.25 * gauss(rng)).exp())
-        .round()
-        .clamp(8.0, 512.0) as u32;
-    n.ring_count = nudge(rng, s.ring_count, 1.0, 2, 8);
-    n.health_bins = if rng.random_bool(0.15) {
-        [0, 2, 3, 4, 5][rng.random_range(0..5usize)]
-    } else if s.health_bins == 0 {
-        0
-    } else {
-        nudge(rng, s.health_bins, 0.7, 2, 5)
-    };
-    n.qtc = match s.qtc {
-        Some(_) if rng.random_bool(0.15) => None,
-        None if rng.random_bool(0.15) => Some(0.5),
-        Some(t) => Some(((t as f64) * (0.3 * gauss(rng)).exp()).clamp(0.05, 5.0) as f32),
-        None => None,
-    };
-    if rng.random_bool(0.1) {
-        n.weapon = !s.weapon;
-    }
-    n.enemies = nudge(rng, s.enemies, 0.7, 1, 4);
-    n.allies = nudge(rng, s.allies, 0.5, 0, 2);
-    if rng.random_bool(0.1) {
-        n.enemy_count = !s.enemy_count;
-    }
+    n.qsr = s.qsr.perturb(rng, PERTURB_SIGMA);
     n
 }
 
@@ -188,16 +158,18 @@ pub fn sample_learner<R: Rng + ?Sized>(name: &str, rng: &mut R) -> LearnerParams
 }
 
 /// The fields a metric representation ignores set to their defaults, so that the tabu
-/// set does not count the same metric representation twice.
+/// set does not count the same metric representation twice (a metric perspective reads
+/// only the slot counts and whether the enemy count is on).
 fn canonical(mut s: StateSpec) -> StateSpec {
     if s.kind == ReprKind::Metric {
-        let d = StateSpec::metric();
-        s.sectors = d.sectors;
-        s.ring_width = d.ring_width;
-        s.ring_count = d.ring_count;
-        s.health_bins = d.health_bins;
-        s.qtc = d.qtc;
-        s.weapon = d.weapon;
+        let d = crate::qsr::Config::default();
+        let (k_enemies, k_allies, count) = (s.qsr.k_enemies, s.qsr.k_allies, s.qsr.calculi.count);
+        s.qsr = crate::qsr::Config {
+            k_enemies,
+            k_allies,
+            ..d
+        };
+        s.qsr.calculi.count = count;
     }
     s
 }
@@ -307,9 +279,10 @@ pub fn search(
     );
     bar.set_prefix(format!("search {} {}", cfg.learner, cfg.kind));
     let mut tabu: HashSet<String> = HashSet::new();
-    let default_state = match cfg.kind {
-        ReprKind::Qsr => StateSpec::default(),
-        ReprKind::Metric => StateSpec::metric(),
+    let default_state = StateSpec {
+        kind: cfg.kind,
+        regions: data.regions().to_vec(),
+        ..StateSpec::default()
     };
     let default_learner = LearnerParams::default_for(&cfg.learner).expect("checked above");
     while res.iterations_done < cfg.iterations {
