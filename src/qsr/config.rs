@@ -61,6 +61,9 @@ pub struct Calculi {
     pub regions: bool,
     /// The number of visible enemies (0, 1, 2, 3, 4 or more): how crowded the fight is.
     pub count: bool,
+    /// The star sector of the unit's own motion (its velocity; "same" when it moves no
+    /// faster than the QTC threshold): where it is heading, absolute, not relative to a unit.
+    pub motion: bool,
 }
 
 impl Default for Calculi {
@@ -74,6 +77,7 @@ impl Default for Calculi {
             weapon: true,
             regions: true,
             count: false,
+            motion: false,
         }
     }
 }
@@ -218,6 +222,7 @@ impl Config {
             weapon: rng.random_bool(0.5),
             regions: rng.random_bool(0.5),
             count: rng.random_bool(0.5),
+            motion: rng.random_bool(0.5),
         };
         if !calculi.star && !calculi.ring {
             // A representation must locate the enemies somehow.
@@ -303,6 +308,7 @@ impl Config {
             &mut cal.weapon,
             &mut cal.regions,
             &mut cal.count,
+            &mut cal.motion,
         ] {
             if rng.random_bool(p) {
                 *flag = !*flag;
@@ -381,6 +387,7 @@ mod tests {
                 weapon: true,
                 regions: false,
                 count: false,
+                motion: false,
             },
             ..Config::default()
         };

@@ -9,7 +9,8 @@
 //! `star`, `ring`, `qtc_q1`, `qtc_q2`, [`qtc_q3` faster/slower], [`qtc_q4`, `qtc_q5`],
 //! `health` — each only when its calculus is on; then `own.health`, `own.weapon`
 //! (0 ready, 1 cooling), `region.<name>.rcc5` per named region, `own.enemies` (visible
-//! enemies 0, 1, 2, 3, 4+; only with the `count` calculus).
+//! enemies 0, 1, 2, 3, 4+; only with the `count` calculus), `own.motion` (star sector of the
+//! unit's velocity, "same" when not faster than the QTC threshold; only with `motion`).
 //!
 //! QTC velocities: `UnitState.vx/vy` (px/frame) are taken as the step from the previous
 //! frame to this one, so the previous position is (x − vx, y − vy) and a single frame
@@ -146,6 +147,14 @@ impl Layout {
         if c.count {
             let names = ["0", "1", "2", "3", "4+"].map(String::from).to_vec();
             l.push("own", "enemies", Neighbourhood::path(COUNT_VALUES), names);
+        }
+        if c.motion {
+            l.push(
+                "own",
+                "motion",
+                cfg.star.neighbourhood(),
+                star_names.clone(),
+            );
         }
         for m in ["health", "cooldown", "vx", "vy"] {
             l.metric_names.push(format!("own.{m}"));
@@ -311,6 +320,14 @@ impl Perspective {
         }
         if c.count {
             buf.qsr.push(enemy_count.min(COUNT_VALUES - 1) as u8);
+        }
+        if c.motion {
+            let moving = me.vx.hypot(me.vy) > cfg.qtc.threshold.max(1e-9);
+            buf.qsr.push(if moving {
+                cfg.star.relation_f64(me.vx, me.vy)
+            } else {
+                cfg.star.same()
+            });
         }
         buf.metric.extend_from_slice(&[
             me.health_fraction() as f32,

@@ -511,6 +511,32 @@ mod tests {
                 }
             }
         }
+        // Own motion: heading east is sector 0; standing still is "same".
+        let cfg = Config {
+            calculi: crate::qsr::Calculi {
+                star: false,
+                ring: true,
+                qtc: false,
+                health: false,
+                own_health: false,
+                weapon: false,
+                regions: false,
+                count: false,
+                motion: true,
+            },
+            ..Config::default()
+        };
+        let spec = StateSpec {
+            qsr: cfg,
+            ..StateSpec::default()
+        };
+        let mut moving = v;
+        moving.me.vx = 4.0;
+        let mut out = vec![0.0; spec.width()];
+        spec.encode(&[&moving], &mut out);
+        assert_eq!(out.last(), Some(&0.0));
+        spec.encode(&[&v], &mut out);
+        assert_eq!(out.last(), Some(&8.0));
         let bad = StateSpec {
             qsr: Config {
                 k_enemies: 9,

@@ -6,6 +6,11 @@
 //! [`StateSpec`] and a fixed [`Vocab`] of action QSRs → [`search()`] over representations,
 //! hyper-parameters and temporal windows, scored by cross-validation by episode →
 //! [`build_model`] → [`BehaviourModel`] (saved, loaded, [`BehaviourModel::predict`]).
+//!
+//! Nothing here is a second copy of the library: states are `qsr::Perspective` under a
+//! `qsr::Config` (the search samples and perturbs the config), the learners are `learn::c45`
+//! (J48 parity), `learn::naive_bayes` and `learn::knn`, folds and scores `learn::cv` and
+//! `learn::metrics`. See `docs/lbo.md`.
 
 pub mod arff_export;
 pub mod classifiers;
