@@ -268,11 +268,14 @@ pub struct Feature {
 
 impl Default for StateSpec {
     /// `qsr::Config::default()` (star 8, rings 64 px × 5, QTC_B, five health bins, 2 enemy
-    /// and 1 ally slots, every calculus but the enemy count), no window, no regions.
+    /// and 1 ally slots, every calculus but the enemy count) with the own-motion calculus on
+    /// (it lifts kiting C4.5 R_K from 0.45 to 0.63, docs/lbo.md), no window, no regions.
     fn default() -> Self {
+        let mut qsr = Config::default();
+        qsr.calculi.motion = true;
         StateSpec {
             kind: ReprKind::Qsr,
-            qsr: Config::default(),
+            qsr,
             window: 0,
             regions: Vec::new(),
         }
