@@ -59,6 +59,11 @@ pub struct Calculi {
     pub weapon: bool,
     /// RCC5 of the unit's box with each named map region.
     pub regions: bool,
+    /// The number of visible enemies (0, 1, 2, 3, 4 or more): how crowded the fight is.
+    pub count: bool,
+    /// The star sector of the unit's own motion (its velocity; "same" when it moves no
+    /// faster than the QTC threshold): where it is heading, absolute, not relative to a unit.
+    pub motion: bool,
 }
 
 impl Default for Calculi {
@@ -71,6 +76,8 @@ impl Default for Calculi {
             own_health: true,
             weapon: true,
             regions: true,
+            count: false,
+            motion: false,
         }
     }
 }
@@ -214,6 +221,8 @@ impl Config {
             own_health: rng.random_bool(0.5),
             weapon: rng.random_bool(0.5),
             regions: rng.random_bool(0.5),
+            count: rng.random_bool(0.5),
+            motion: rng.random_bool(0.5),
         };
         if !calculi.star && !calculi.ring {
             // A representation must locate the enemies somehow.
@@ -298,6 +307,8 @@ impl Config {
             &mut cal.own_health,
             &mut cal.weapon,
             &mut cal.regions,
+            &mut cal.count,
+            &mut cal.motion,
         ] {
             if rng.random_bool(p) {
                 *flag = !*flag;
@@ -375,6 +386,8 @@ mod tests {
                 own_health: true,
                 weapon: true,
                 regions: false,
+                count: false,
+                motion: false,
             },
             ..Config::default()
         };

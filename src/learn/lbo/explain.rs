@@ -2,108 +2,51 @@
 //! enemy in sector 3, ring 0 when enemy 1 is in ring 1 and my weapon is ready"), and
 //! short summaries of naive Bayes and kNN components.
 
-use super::classifiers::{Classifier, Node};
-use super::features::{FeatureRole, ReprKind, StateSpec};
-use super::labels::health_word;
+use super::classifiers::Classifier;
+use super::features::{ReprKind, StateSpec};
 use super::model::BehaviourModel;
+use crate::learn::c45::{Node, split::Test};
+use crate::learn::naive_bayes::Model;
 use std::fmt::Write;
 
-/// The role and window step (0 = current frame) of feature `f` of `state`.
-pub fn role_of(state: &StateSpec, f: usize) -> (FeatureRole, usize) {
-    let frame = state.frame_features();
-    (frame[f % frame.len()].1, f / frame.len())
+/// The window step (0 = current frame) and the within-frame index of feature `f`.
+fn frame_index(state: &StateSpec, f: usize) -> (usize, usize) {
+    let fw = state.frame_width().max(1);
+    (f / fw, f % fw)
 }
 
-fn who(ally: bool, slot: u8) -> String {
-    format!("{} {}", if ally { "ally" } else { "enemy" }, slot + 1)
+fn ago(step: usize, s: String) -> String {
+    if step > 0 {
+        format!("{step} frames ago {s}")
+    } else {
+        s
+    }
 }
 
-/// A categorical feature value in words: "enemy 1 is in sector 3".
+/// A categorical feature value in words, from the perspective's layout:
+/// "enemy0.star is s3", "own.weapon is ready".
 pub fn condition(state: &StateSpec, f: usize, v: u16) -> String {
-    let (role, ago) = role_of(state, f);
-    let s = match role {
-        FeatureRole::WeaponReady => {
-            if v == 1 {
-                "my weapon is ready".to_string()
-            } else {
-                "my weapon is cooling down".to_string()
-            }
-        }
-        FeatureRole::OwnHealth => {
-            format!("my health is {}", health_word(state.health_bins, v as u8))
-        }
-        FeatureRole::EnemyCount => {
-            if v >= 4 {
-                "4 or more enemies are in sight".into()
-            } else {
-                format!("{v} enemies are in sight")
-            }
-        }
-        FeatureRole::Sector { ally, slot } => {
-            let m = state.sectors as u16;
-            if v == m + 1 {
-                format!("there is no {}", who(ally, slot))
-            } else if v == m {
-                format!("{} is on my spot", who(ally, slot))
-            } else {
-                format!("{} is in sector {v}", who(ally, slot))
-            }
-        }
-        FeatureRole::Ring { ally, slot } => {
-            if v == state.ring_count as u16 {
-                format!("there is no {}", who(ally, slot))
-            } else {
-                format!("{} is in ring {v}", who(ally, slot))
-            }
-        }
-        FeatureRole::Health { ally, slot } => {
-            if v == state.health_bins as u16 {
-                format!("there is no {}", who(ally, slot))
-            } else {
-                format!(
-                    "{} has {} health",
-                    who(ally, slot),
-                    health_word(state.health_bins, v as u8)
-                )
-            }
-        }
-        FeatureRole::Qtc { slot } => match v {
-            0 => format!("{} is approaching", who(false, slot)),
-            1 => format!("{} keeps its distance", who(false, slot)),
-            2 => format!("{} is moving away", who(false, slot)),
-            _ => format!("there is no {}", who(false, slot)),
-        },
-        _ => format!("feature {f} = {v}"),
-    };
-    if ago > 0 {
-        format!("{ago} frames ago {s}")
-    } else {
-        s
-    }
+    let (step, i) = frame_index(state, f);
+    let l = state.layout();
+    let name = l.names.get(i).map_or("?", String::as_str);
+    let value = l
+        .value_names
+        .get(i)
+        .and_then(|n| n.get(v as usize))
+        .cloned()
+        .unwrap_or_else(|| v.to_string());
+    ago(step, format!("{name} is {value}"))
 }
 
-/// A numeric test in words: "the distance to enemy 1 <= 96.5 px".
+/// A numeric test in words: "enemy0.dist <= 96.50".
 pub fn threshold(state: &StateSpec, f: usize, thr: f32, le: bool) -> String {
-    let (role, ago) = role_of(state, f);
-    let what = match role {
-        FeatureRole::OwnHealth => "my health fraction".to_string(),
-        FeatureRole::Cooldown => "my weapon cooldown (frames)".to_string(),
-        FeatureRole::EnemyCount => "the number of enemies in sight".to_string(),
-        FeatureRole::Dx { ally, slot } => format!("the x offset of {} (px)", who(ally, slot)),
-        FeatureRole::Dy { ally, slot } => format!("the y offset of {} (px)", who(ally, slot)),
-        FeatureRole::Distance { ally, slot } => format!("the distance to {} (px)", who(ally, slot)),
-        FeatureRole::Health { ally, slot } => format!("the health fraction of {}", who(ally, slot)),
-        FeatureRole::Closing { slot } => {
-            format!("the closing speed of {} (px/frame)", who(false, slot))
-        }
-        _ => format!("feature {f}"),
-    };
-    let s = format!("{what} {} {thr:.2}", if le { "<=" } else { ">" });
-    if ago > 0 {
-        format!("{ago} frames ago {s}")
-    } else {
-        s
-    }
+    let (step, i) = frame_index(state, f);
+    let l = state.layout();
+    let name = l.metric_names.get(i).map_or("?", String::as_str);
+    ago(
+        step,
+        format!("{name} {} {thr:.2}", if le { "<=" } else { ">" }),
+    )
 }
 
 /// The model's rules and summaries, at most `max_rules` rules per tree (most cases first).
@@ -126,22 +69,23 @@ pub fn explain(m: &BehaviourModel, max_rules: usize) -> String {
         let _ = writeln!(out);
         let _ = write!(out, "component {i}: {} representation", s.kind);
         if s.kind == ReprKind::Qsr {
+            let q = &s.qsr;
             let _ = write!(
                 out,
-                " (star {} sectors, {} rings of {} px, health {} bins, QTC {}, weapon {})",
-                s.sectors,
-                s.ring_count,
-                s.ring_width,
-                s.health_bins,
-                s.qtc
-                    .map_or("off".to_string(), |t| format!("{t:.2} px/frame")),
-                if s.weapon { "on" } else { "off" }
+                " (star {:?}, {} rings of {} px, QTC {:?} threshold {:.2} px/frame, health thresholds {:?} %, calculi {:?})",
+                q.star,
+                q.ring.count,
+                q.ring.width,
+                q.qtc.variant,
+                q.qtc.threshold,
+                q.health.thresholds,
+                q.calculi
             );
         }
         let _ = writeln!(
             out,
             ", {} enemies, {} allies, window {}; learner {:?}",
-            s.enemies, s.allies, s.window, c.learner
+            s.qsr.k_enemies, s.qsr.k_allies, s.window, c.learner
         );
         let answers: Vec<String> = c
             .classes
@@ -150,10 +94,10 @@ pub fn explain(m: &BehaviourModel, max_rules: usize) -> String {
             .collect();
         let _ = writeln!(out, "  answers: {}", answers.join("; "));
         match &c.classifier {
-            Classifier::Tree(t) => {
+            Classifier::C45(t) => {
                 let mut rules = Vec::new();
                 let mut path = Vec::new();
-                tree_rules(m, c, t, 0, &mut path, &mut rules);
+                tree_rules(m, c, t.root(), &mut path, &mut rules);
                 rules.sort_by(|a, b| b.0.total_cmp(&a.0));
                 let n = rules.len();
                 for (cases, rule) in rules.into_iter().take(max_rules) {
@@ -163,21 +107,22 @@ pub fn explain(m: &BehaviourModel, max_rules: usize) -> String {
                     let _ = writeln!(out, "  … and {} more rules", n - max_rules);
                 }
             }
-            Classifier::Bayes(b) => {
+            Classifier::Nb(b) => {
                 let _ = writeln!(out, "  naive Bayes: the most telling conditions per action");
-                let k = b.classes;
+                let k = b.num_classes();
+                let prior = b.log_prior();
                 for &cl in &c.classes {
                     let cl = cl as usize;
                     let mut lifts = Vec::new();
-                    for (f, table) in b.tables.iter().enumerate() {
-                        if b.cards[f] == 0 {
+                    for (f, model) in b.models().iter().enumerate() {
+                        let Model::Nominal { values, log_p } = model else {
                             continue;
-                        }
-                        for v in 0..b.cards[f] as usize {
-                            let marginal: f32 = (0..k)
-                                .map(|c2| (table[v * k + c2] + b.log_prior[c2]).exp())
+                        };
+                        for v in 0..*values {
+                            let marginal: f64 = (0..k)
+                                .map(|c2| (log_p[c2 * values + v] + prior[c2]).exp())
                                 .sum();
-                            lifts.push((table[v * k + cl] - marginal.ln(), f, v));
+                            lifts.push((log_p[cl * values + v] - marginal.ln(), f, v));
                         }
                     }
                     lifts.sort_by(|a, b| b.0.total_cmp(&a.0));
@@ -195,16 +140,15 @@ pub fn explain(m: &BehaviourModel, max_rules: usize) -> String {
                 }
             }
             Classifier::Knn(n) => {
-                let w = n.cards.len().max(1);
                 let _ = writeln!(
                     out,
-                    "  k-nearest-neighbour (k = {}) over {} distinct cases",
-                    n.k,
-                    n.cases.len() / w
+                    "  k-nearest-neighbour (k = {}) over {} cases",
+                    n.options.k,
+                    n.num_cases()
                 );
                 let names = s.features();
-                let mut ws: Vec<(f32, &str)> = n
-                    .weights
+                let mut ws: Vec<(f64, &str)> = n
+                    .weights()
                     .iter()
                     .zip(&names)
                     .map(|(&x, f)| (x, f.name.as_str()))
@@ -225,25 +169,22 @@ pub fn explain(m: &BehaviourModel, max_rules: usize) -> String {
 fn tree_rules(
     m: &BehaviourModel,
     c: &super::model::Component,
-    t: &super::classifiers::Tree,
-    node: usize,
+    node: &Node,
     path: &mut Vec<String>,
-    rules: &mut Vec<(f32, String)>,
+    rules: &mut Vec<(f64, String)>,
 ) {
-    match &t.nodes[node] {
-        Node::Leaf { counts, cases } => {
-            let n: f32 = counts.iter().sum();
-            if *cases <= 0.0 {
+    match node.test() {
+        None => {
+            let d = node.distribution();
+            let n = d.total();
+            if node.is_empty() || n <= 0.0 {
                 return; // an empty branch: no observed case says anything here
             }
-            let (k, &best) = counts
-                .iter()
-                .enumerate()
-                .max_by(|a, b| a.1.total_cmp(b.1).then(b.0.cmp(&a.0)))
-                .unwrap_or((0, &0.0));
-            if n <= 0.0 || !c.classes.contains(&(k as u16)) {
+            let k = d.max_class();
+            if !c.classes.contains(&(k as u16)) {
                 return;
             }
+            let best = d.per_class(k);
             let action = m.actions.spec.describe(&m.actions.labels[k]);
             let when = if path.is_empty() {
                 "always".to_string()
@@ -255,25 +196,22 @@ fn tree_rules(
                 format!("{action} {when} ({:.0}% of {n:.0})", 100.0 * best / n),
             ));
         }
-        Node::Cat { feature, children } => {
-            for (v, &ch) in children.iter().enumerate() {
-                path.push(condition(&c.state, *feature as usize, v as u16));
-                tree_rules(m, c, t, ch as usize, path, rules);
+        Some(Test::Nominal { att }) => {
+            for (v, ch) in node.children().iter().enumerate() {
+                path.push(condition(&c.state, *att, v as u16));
+                tree_rules(m, c, ch, path, rules);
                 path.pop();
             }
         }
-        Node::Num {
-            feature,
+        Some(Test::Numeric {
+            att,
             threshold: thr,
-            le,
-            gt,
-        } => {
-            path.push(threshold(&c.state, *feature as usize, *thr, true));
-            tree_rules(m, c, t, *le as usize, path, rules);
-            path.pop();
-            path.push(threshold(&c.state, *feature as usize, *thr, false));
-            tree_rules(m, c, t, *gt as usize, path, rules);
-            path.pop();
+        }) => {
+            for (b, ch) in node.children().iter().enumerate() {
+                path.push(threshold(&c.state, *att, *thr as f32, b == 0));
+                tree_rules(m, c, ch, path, rules);
+                path.pop();
+            }
         }
     }
 }

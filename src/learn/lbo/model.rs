@@ -9,18 +9,22 @@
 //! probability, and the most confident class wins.
 
 use super::classifiers::{Classifier, LearnerParams};
-use super::cv::{Confusion, folds_by_group};
+use super::cv::Folds;
 use super::features::{MAX_WINDOW, ReprKind, StateSpec, UnitView};
 use super::labels::ActionQsr;
 use super::observed::{Observed, TraceProvenance, Vocab};
 use super::search::SearchResult;
+use crate::learn::metrics::Confusion;
+use crate::qsr::PerspectiveBuf;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 /// The `format` field of every model file.
 pub const MODEL_FORMAT: &str = "qsrmicro-model";
 /// The model version this build writes and reads.
-pub const MODEL_VERSION: u32 = 1;
+/// 2: the learners are `learn::c45` (J48 with subtree raising), `learn::naive_bayes` and
+/// `learn::knn`; version-1 files (lbo's own tree) no longer load.
+pub const MODEL_VERSION: u32 = 2;
 
 /// One representation and the classifier fitted through it.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -134,25 +138,24 @@ impl UnitHistory {
     }
 }
 
-/// Scratch space for [`BehaviourModel::predict`], made once per agent.
+/// Scratch space for [`BehaviourModel::predict`], made once per agent: per component its
+/// feature width, a perspective buffer and a class distribution.
 #[derive(Clone, Debug)]
 pub struct Scratch {
     x: Vec<f32>,
-    dists: Vec<Vec<f32>>,
+    widths: Vec<usize>,
+    bufs: Vec<PerspectiveBuf>,
+    dists: Vec<Vec<f64>>,
 }
 
 impl BehaviourModel {
     /// Scratch space sized for this model.
     pub fn scratch(&self) -> Scratch {
+        let widths: Vec<usize> = self.components.iter().map(|c| c.state.width()).collect();
         Scratch {
-            x: vec![
-                0.0;
-                self.components
-                    .iter()
-                    .map(|c| c.state.width())
-                    .max()
-                    .unwrap_or(0)
-            ],
+            x: vec![0.0; widths.iter().copied().max().unwrap_or(0)],
+            widths,
+            bufs: self.components.iter().map(|c| c.state.buffer()).collect(),
             dists: self
                 .components
                 .iter()
@@ -172,24 +175,28 @@ impl BehaviourModel {
 
     /// The predicted action of a unit and its confidence (0..=1). No allocation.
     pub fn predict(&self, history: &UnitHistory, s: &mut Scratch) -> (ActionQsr, f32) {
-        let c = self.predict_class(|state, out| encode_history(state, history, out), s);
+        let c = self.predict_class(
+            |_, state, buf, out| encode_history(state, history, buf, out),
+            s,
+        );
         (self.actions.labels[c.0 as usize], c.1)
     }
 
-    /// The predicted class index, with the state encoded by `encode(state, out)`.
+    /// The predicted class index, with component `i`'s state encoded by
+    /// `encode(i, state, buffer, out)`.
     pub fn predict_class(
         &self,
-        mut encode: impl FnMut(&StateSpec, &mut [f32]),
+        mut encode: impl FnMut(usize, &StateSpec, &mut PerspectiveBuf, &mut [f32]),
         s: &mut Scratch,
     ) -> (u16, f32) {
         for (i, comp) in self.components.iter().enumerate() {
-            let x = &mut s.x[..comp.state.width()];
-            encode(&comp.state, x);
+            let x = &mut s.x[..s.widths[i]];
+            encode(i, &comp.state, &mut s.bufs[i], x);
             comp.classifier.distribution(x, &mut s.dists[i]);
         }
         let mut best = (0u16, f32::NEG_INFINITY);
         for (c, &comp) in self.class_component.iter().enumerate() {
-            let p = s.dists[comp as usize][c];
+            let p = s.dists[comp as usize][c] as f32;
             if p > best.1 {
                 best = (c as u16, p);
             }
@@ -266,14 +273,10 @@ impl BehaviourModel {
                     c.classifier.classes()
                 ));
             }
-            if c.classifier.width() != c.state.width() {
-                return Err(format!(
-                    "component {i}: classifier reads {} features, its representation has {}",
-                    c.classifier.width(),
-                    c.state.width()
-                ));
-            }
-            check_classifier(&c.classifier, &c.state).map_err(|e| format!("component {i}: {e}"))?;
+            let cards: Vec<usize> = c.state.features().iter().map(|f| f.card as usize).collect();
+            c.classifier
+                .check(k, &cards)
+                .map_err(|e| format!("component {i}: {e}"))?;
         }
         if let Some(&bad) = self
             .class_component
@@ -286,63 +289,16 @@ impl BehaviourModel {
     }
 }
 
-fn check_classifier(c: &Classifier, state: &StateSpec) -> Result<(), String> {
-    let k = c.classes();
-    match c {
-        Classifier::Tree(t) => {
-            if t.nodes.is_empty() {
-                return Err("empty tree".into());
-            }
-            use super::classifiers::Node;
-            let bad_child = |i: usize, ch: u32| ch as usize >= t.nodes.len() || ch as usize <= i;
-            for (i, n) in t.nodes.iter().enumerate() {
-                let ok = match n {
-                    Node::Leaf { counts, cases } => counts.len() == k && *cases >= 0.0,
-                    Node::Cat { feature, children } => {
-                        (*feature as usize) < t.width && !children.iter().any(|&c| bad_child(i, c))
-                    }
-                    Node::Num {
-                        feature, le, gt, ..
-                    } => (*feature as usize) < t.width && !bad_child(i, *le) && !bad_child(i, *gt),
-                };
-                if !ok {
-                    return Err(format!("tree node {i}: bad class counts, feature or child"));
-                }
-            }
-        }
-        Classifier::Bayes(b) => {
-            let feats = state.features();
-            if b.log_prior.len() != k || b.tables.len() != b.cards.len() {
-                return Err("naive Bayes tables do not match".into());
-            }
-            for (f, (t, feat)) in b.tables.iter().zip(&feats).enumerate() {
-                let want = if feat.card > 0 {
-                    feat.card as usize * k
-                } else {
-                    2 * k
-                };
-                if t.len() != want || b.cards[f] != feat.card {
-                    return Err(format!("naive Bayes table of feature {f} does not match"));
-                }
-            }
-        }
-        Classifier::Knn(n) => {
-            let w = n.cards.len();
-            if n.weights.len() != w || n.scale.len() != w || (w > 0 && n.cases.len() % w != 0) {
-                return Err("kNN case base does not match".into());
-            }
-            if w > 0 && n.counts.len() != n.cases.len() / w * k {
-                return Err("kNN class counts do not match".into());
-            }
-        }
-    }
-    Ok(())
-}
-
-/// Encodes a unit's history with a representation (no allocation).
-pub fn encode_history(state: &StateSpec, h: &UnitHistory, out: &mut [f32]) {
+/// Encodes a unit's history with a representation through `buf` (no allocation once `buf`
+/// has grown; [`StateSpec::buffer`] makes one that has).
+pub fn encode_history(
+    state: &StateSpec,
+    h: &UnitHistory,
+    buf: &mut PerspectiveBuf,
+    out: &mut [f32],
+) {
     let views: [&UnitView; MAX_WINDOW + 1] = std::array::from_fn(|i| h.get(i));
-    state.encode(&views[..=state.window as usize], out);
+    state.encode_with(&views[..=state.window as usize], buf, out);
 }
 
 /// Builds the combined model from a search: one component per distinct representation
@@ -389,55 +345,53 @@ pub fn build_model(
         .map(|c| data.table(&c.state, vocab, rows))
         .collect();
 
-    // Cross-validate the combined model (same folds as the search).
-    let groups = &tables[0].groups;
-    let (k, fold) = folds_by_group(groups, res.folds, res.seed);
+    // Cross-validate the combined model (stratified folds by episode, the search's seed).
+    let names = vocab.names();
+    let datasets: Vec<_> = tables
+        .iter()
+        .map(|t| t.to_dataset(names.clone()))
+        .collect::<Result<_, _>>()
+        .map_err(|e| e.to_string())?;
+    let folds = Folds::new(&tables[0], names.clone(), res.folds, res.seed);
     let mut conf = Confusion::new(vocab.len());
-    for f in 0..k as u8 {
-        let train: Vec<u32> = (0..rows.len() as u32)
-            .filter(|&r| k == 1 || fold[r as usize] != f)
-            .collect();
+    for (test, train) in folds.test.iter().zip(&folds.train) {
         let comps: Vec<Component> = cands
             .iter()
-            .zip(&tables)
-            .map(|(c, t)| Component {
-                state: c.state.clone(),
-                learner: c.learner.clone(),
-                classifier: c.learner.fit(t, &train),
-                classes: Vec::new(),
+            .zip(&datasets)
+            .map(|(c, d)| {
+                Ok(Component {
+                    state: c.state.clone(),
+                    learner: c.learner.clone(),
+                    classifier: c.learner.fit(d, train).map_err(|e| e.to_string())?,
+                    classes: Vec::new(),
+                })
             })
-            .collect();
+            .collect::<Result<_, String>>()?;
         let m = assemble(vocab, comps, class_component.clone(), empty_provenance(res));
         let mut s = m.scratch();
-        for (r, &fr) in fold.iter().enumerate() {
-            if (k > 1 && fr != f) || tables[0].y[r] as usize >= vocab.len() {
+        for &r in test {
+            let r = r as usize;
+            if tables[0].y[r] as usize >= vocab.len() {
                 continue;
             }
-            let (p, _) = m.predict_class(
-                |state, out| {
-                    let i = m
-                        .components
-                        .iter()
-                        .position(|c| &c.state == state)
-                        .unwrap_or(0);
-                    out.copy_from_slice(tables[i].row(r));
-                },
-                &mut s,
-            );
-            conf.add(tables[0].y[r], p);
+            let (p, _) =
+                m.predict_class(|i, _, _, out| out.copy_from_slice(tables[i].row(r)), &mut s);
+            conf.add(tables[0].y[r] as usize, p as usize, 1.0);
         }
     }
     let all: Vec<u32> = (0..rows.len() as u32).collect();
     let comps: Vec<Component> = cands
         .iter()
-        .zip(&tables)
-        .map(|(c, t)| Component {
-            state: c.state.clone(),
-            learner: c.learner.clone(),
-            classifier: c.learner.fit(t, &all),
-            classes: Vec::new(),
+        .zip(&datasets)
+        .map(|(c, d)| {
+            Ok(Component {
+                state: c.state.clone(),
+                learner: c.learner.clone(),
+                classifier: c.learner.fit(d, &all).map_err(|e| e.to_string())?,
+                classes: Vec::new(),
+            })
         })
-        .collect();
+        .collect::<Result<_, String>>()?;
     let mut prov = empty_provenance(res);
     prov.traces = data.sources.clone();
     prov.episodes = data.episodes;
@@ -448,15 +402,12 @@ pub fn build_model(
         .labels
         .iter()
         .enumerate()
-        .map(|(c, l)| {
-            let (precision, recall) = conf.precision_recall(c);
-            ClassScore {
-                label: vocab.spec.short_name(l),
-                support: conf.m[c * vocab.len()..(c + 1) * vocab.len()].iter().sum(),
-                precision,
-                recall,
-                mcc: conf.mcc(c),
-            }
+        .map(|(c, l)| ClassScore {
+            label: vocab.spec.short_name(l),
+            support: conf.true_count(c) as u64,
+            precision: conf.precision(c),
+            recall: conf.recall(c),
+            mcc: conf.mcc(c),
         })
         .collect();
     let m = assemble(vocab, comps, class_component, prov);

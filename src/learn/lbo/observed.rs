@@ -44,6 +44,9 @@ pub struct TraceProvenance {
     pub map: String,
     pub agent: String,
     pub episodes: u32,
+    /// The map's named regions (what RCC5 and the region features are computed against).
+    #[serde(default)]
+    pub regions: Vec<crate::game::Region>,
 }
 
 /// All samples of a set of traces.
@@ -164,7 +167,17 @@ impl Observed {
         Observed {
             samples,
             episodes: jobs.len() as u32,
-            sources: Vec::new(),
+            sources: traces
+                .iter()
+                .map(|t| TraceProvenance {
+                    path: "(in memory)".into(),
+                    fnv1a64: String::new(),
+                    map: t.header.map.clone(),
+                    agent: t.header.agent.clone(),
+                    episodes: t.episodes.len() as u32,
+                    regions: t.header.map_info.regions.clone(),
+                })
+                .collect(),
         }
     }
 
@@ -193,6 +206,7 @@ impl Observed {
                     map: r.header().map.clone(),
                     agent: r.header().agent.clone(),
                     episodes: eps.len() as u32,
+                    regions: map.regions.clone(),
                 };
                 Ok((eps, prov))
             })
@@ -213,6 +227,13 @@ impl Observed {
             o.sources.push(prov);
         }
         Ok(o)
+    }
+
+    /// The named regions of the (first) trace's map: what a representation's RCC5 and region
+    /// features are computed against. (A model is learnt for one map; traces of other maps
+    /// are encoded against the first map's regions.)
+    pub fn regions(&self) -> &[crate::game::Region] {
+        self.sources.first().map_or(&[], |s| &s.regions)
     }
 
     /// The label vocabulary of `spec` over every labelled sample, sorted.
@@ -270,11 +291,12 @@ impl Observed {
                 let mut g = Vec::with_capacity(chunk.len());
                 let mut hist = Vec::with_capacity(state.window as usize + 1);
                 let mut views: Vec<&UnitView> = Vec::with_capacity(state.window as usize + 1);
+                let mut buf = state.buffer();
                 for (r, &i) in chunk.iter().enumerate() {
                     self.history(i, state.window, &mut hist);
                     views.clear();
                     views.extend(hist.iter().map(|&j| &self.samples[j as usize].view));
-                    state.encode(&views, &mut x[r * width..(r + 1) * width]);
+                    state.encode_with(&views, &mut buf, &mut x[r * width..(r + 1) * width]);
                     let s = &self.samples[i as usize];
                     y.push(s.action.as_ref().map_or(UNLABELLED, |a| vocab.index(a)));
                     g.push(s.group);
@@ -358,38 +380,41 @@ impl Table {
     }
 
     /// The table as a `learn::Dataset` (nominal attributes for categorical features, numeric
-    /// ones otherwise, episodes as groups), to run the project's reference learners
-    /// (`learn::c45`, J48 parity) on exactly the same rows.
+    /// ones otherwise, episodes as groups): what the learners fit on. Built column by column,
+    /// once per representation (the folds of a cross-validation are row subsets of it).
     pub fn to_dataset(
         &self,
         class_values: Vec<String>,
     ) -> Result<crate::learn::Dataset, crate::learn::DatasetError> {
-        use crate::learn::{Attribute, AttributeKind, Dataset, Value};
-        let attributes: Vec<Attribute> = self
-            .features
-            .iter()
-            .map(|f| Attribute {
-                name: f.name.clone(),
-                kind: if f.card == 0 {
-                    AttributeKind::Numeric
-                } else {
-                    AttributeKind::Nominal((0..f.card).map(|v| v.to_string()).collect())
-                },
-            })
-            .collect();
-        let mut d = Dataset::new("qsrmicro", attributes, "action", class_values)?;
-        let mut vals = Vec::with_capacity(self.width());
-        for r in 0..self.len() {
-            vals.clear();
-            vals.extend(self.row(r).iter().zip(&self.features).map(|(&v, f)| {
-                if f.card == 0 {
-                    Value::Numeric(v as f64)
-                } else {
-                    Value::Nominal(v as u16)
-                }
-            }));
-            d.push_row(&vals, self.y[r], 1.0)?;
+        use crate::learn::{Attribute, AttributeKind, Column, Dataset};
+        let w = self.width();
+        let n = self.len();
+        let mut attributes = Vec::with_capacity(w);
+        let mut columns = Vec::with_capacity(w);
+        for (f, feat) in self.features.iter().enumerate() {
+            let values = (0..n).map(|r| self.x[r * w + f]);
+            if feat.card == 0 {
+                attributes.push(Attribute {
+                    name: feat.name.clone(),
+                    kind: AttributeKind::Numeric,
+                });
+                columns.push(Column::Numeric(values.map(|v| v as f64).collect()));
+            } else {
+                attributes.push(Attribute {
+                    name: feat.name.clone(),
+                    kind: AttributeKind::Nominal((0..feat.card).map(|v| v.to_string()).collect()),
+                });
+                columns.push(Column::U8(values.map(|v| v as u8).collect()));
+            }
         }
+        let mut d = Dataset::from_columns(
+            "qsrmicro",
+            attributes,
+            columns,
+            "action",
+            class_values,
+            self.y.clone(),
+        )?;
         d.set_groups(self.groups.clone())?;
         Ok(d)
     }
