@@ -191,12 +191,12 @@ fn dragoons_vs_hydralisks_is_reproducible() {
         &map("dragoons_vs_hydralisks.json"),
         &AGENTS,
         &[
-        ("builtin", 0x1, 0xa45e731026b4af10),
-        ("builtin", 0x5eed0f2026, 0x603252ce91b10ef5),
-        ("expert", 0x1, 0x7dba309fc3a41a93),
-        ("expert", 0x5eed0f2026, 0x6cc70766ce32c417),
-        ("random", 0x1, 0x66fc8ad709d95748),
-        ("random", 0x5eed0f2026, 0x9a42fac6346a8d3a),
+            ("builtin", 0x1, 0xa45e731026b4af10),
+            ("builtin", 0x5eed0f2026, 0x603252ce91b10ef5),
+            ("expert", 0x1, 0x7dba309fc3a41a93),
+            ("expert", 0x5eed0f2026, 0x6cc70766ce32c417),
+            ("random", 0x1, 0x66fc8ad709d95748),
+            ("random", 0x5eed0f2026, 0x9a42fac6346a8d3a),
         ],
     );
 }
@@ -208,12 +208,12 @@ fn dragoons_vs_hydralisks_rotated_is_reproducible() {
         &map("dragoons_vs_hydralisks_rotated.json"),
         &AGENTS,
         &[
-        ("builtin", 0x1, 0x76380f2123677328),
-        ("builtin", 0x5eed0f2026, 0x9493e0cea4733ed8),
-        ("expert", 0x1, 0x39bad55fb0920ce6),
-        ("expert", 0x5eed0f2026, 0xeeafddcd37ba34bd),
-        ("random", 0x1, 0xab4356ee0648615b),
-        ("random", 0x5eed0f2026, 0x81e3b3bafff97e17),
+            ("builtin", 0x1, 0x76380f2123677328),
+            ("builtin", 0x5eed0f2026, 0x9493e0cea4733ed8),
+            ("expert", 0x1, 0x39bad55fb0920ce6),
+            ("expert", 0x5eed0f2026, 0xeeafddcd37ba34bd),
+            ("random", 0x1, 0xab4356ee0648615b),
+            ("random", 0x5eed0f2026, 0x81e3b3bafff97e17),
         ],
     );
 }
@@ -225,12 +225,12 @@ fn kiting_is_reproducible() {
         &map("kiting.json"),
         &AGENTS,
         &[
-        ("builtin", 0x1, 0x27ea3c320962cd4b),
-        ("builtin", 0x5eed0f2026, 0xe31901ff1a2ccf2e),
-        ("expert", 0x1, 0xcf9d0f393a94af00),
-        ("expert", 0x5eed0f2026, 0x317f20e0c11c8839),
-        ("random", 0x1, 0x75022af8326c3521),
-        ("random", 0x5eed0f2026, 0x31e2d65a2c3f79e7),
+            ("builtin", 0x1, 0x27ea3c320962cd4b),
+            ("builtin", 0x5eed0f2026, 0xe31901ff1a2ccf2e),
+            ("expert", 0x1, 0xcf9d0f393a94af00),
+            ("expert", 0x5eed0f2026, 0x317f20e0c11c8839),
+            ("random", 0x1, 0x75022af8326c3521),
+            ("random", 0x5eed0f2026, 0x31e2d65a2c3f79e7),
         ],
     );
 }
@@ -242,12 +242,12 @@ fn kiting_resized_is_reproducible() {
         &map("kiting_resized.json"),
         &AGENTS,
         &[
-        ("builtin", 0x1, 0x70e549b209676cb8),
-        ("builtin", 0x5eed0f2026, 0xf2088334cd6f4125),
-        ("expert", 0x1, 0xc3e73b7521eccf28),
-        ("expert", 0x5eed0f2026, 0xe75fdfa17eb176c1),
-        ("random", 0x1, 0x3dd49845cba4b71f),
-        ("random", 0x5eed0f2026, 0x52fbd70b92768c08),
+            ("builtin", 0x1, 0x70e549b209676cb8),
+            ("builtin", 0x5eed0f2026, 0xf2088334cd6f4125),
+            ("expert", 0x1, 0xc3e73b7521eccf28),
+            ("expert", 0x5eed0f2026, 0xe75fdfa17eb176c1),
+            ("random", 0x1, 0x3dd49845cba4b71f),
+            ("random", 0x5eed0f2026, 0x52fbd70b92768c08),
         ],
     );
 }
@@ -259,12 +259,12 @@ fn fall_of_the_empire_is_reproducible() {
         &map("fall_of_the_empire.json"),
         &AGENTS,
         &[
-        ("builtin", 0x1, 0xeb6e27f18ccdea39),
-        ("builtin", 0x5eed0f2026, 0xb81c0fbbe642e1a5),
-        ("expert", 0x1, 0x7e00cf9438e657fd),
-        ("expert", 0x5eed0f2026, 0xae19e5472b16d281),
-        ("random", 0x1, 0x688924c69a22ca17),
-        ("random", 0x5eed0f2026, 0xb05b550abd02ffb6),
+            ("builtin", 0x1, 0xeb6e27f18ccdea39),
+            ("builtin", 0x5eed0f2026, 0xb81c0fbbe642e1a5),
+            ("expert", 0x1, 0x7e00cf9438e657fd),
+            ("expert", 0x5eed0f2026, 0xae19e5472b16d281),
+            ("random", 0x1, 0x688924c69a22ca17),
+            ("random", 0x5eed0f2026, 0xb05b550abd02ffb6),
         ],
     );
 }
@@ -276,12 +276,12 @@ fn fall_of_the_empire_mirrored_is_reproducible() {
         &map("fall_of_the_empire_mirrored.json"),
         &AGENTS,
         &[
-        ("builtin", 0x1, 0x3b71eacdc49f1154),
-        ("builtin", 0x5eed0f2026, 0x3f7b708dbcf57f99),
-        ("expert", 0x1, 0xb810c96666b7b7e5),
-        ("expert", 0x5eed0f2026, 0x6d2c6492c832c7b8),
-        ("random", 0x1, 0x0c6a48d132822d72),
-        ("random", 0x5eed0f2026, 0xca818882aa93ec5a),
+            ("builtin", 0x1, 0x3b71eacdc49f1154),
+            ("builtin", 0x5eed0f2026, 0x3f7b708dbcf57f99),
+            ("expert", 0x1, 0xb810c96666b7b7e5),
+            ("expert", 0x5eed0f2026, 0x6d2c6492c832c7b8),
+            ("random", 0x1, 0x0c6a48d132822d72),
+            ("random", 0x5eed0f2026, 0xca818882aa93ec5a),
         ],
     );
 }
@@ -293,8 +293,8 @@ fn fifty_v_fifty_dragoons_is_reproducible() {
         &fifty_v_fifty(),
         &["builtin"],
         &[
-        ("builtin", 0x1, 0x06fc5cc1be5c5ffa),
-        ("builtin", 0x5eed0f2026, 0xb85d456119829a11),
+            ("builtin", 0x1, 0x06fc5cc1be5c5ffa),
+            ("builtin", 0x5eed0f2026, 0xb85d456119829a11),
         ],
     );
 }

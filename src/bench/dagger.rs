@@ -105,17 +105,23 @@ pub fn iteration_paths(out: &Path, i: u32) -> (PathBuf, PathBuf) {
 
 /// Refits every component of `base` (same representation, learner and hyper-parameters)
 /// on the labelled samples of `data`; labels outside `base`'s vocabulary are skipped.
-pub fn refit(base: &BehaviourModel, data: &Observed, final_rows: usize) -> BehaviourModel {
+pub fn refit(
+    base: &BehaviourModel,
+    data: &Observed,
+    final_rows: usize,
+) -> anyhow::Result<BehaviourModel> {
     let rows = data.rows(final_rows);
     let index: Vec<u32> = (0..rows.len() as u32).collect();
     let mut m = base.clone();
+    let names = m.actions.names();
     for c in &mut m.components {
         let t = data.table(&c.state, &m.actions, &rows);
-        c.classifier = c.learner.fit(&t, &index);
+        let d = t.to_dataset(names.clone())?;
+        c.classifier = c.learner.fit(&d, &index)?;
     }
     m.provenance.traces = data.sources.clone();
     m.provenance.episodes = data.episodes;
-    m
+    Ok(m)
 }
 
 /// Runs DAgger; returns one entry per iteration done (those done by an earlier run too).
@@ -201,7 +207,7 @@ pub fn dagger(opts: &DaggerOptions, stop: &AtomicBool) -> anyhow::Result<Vec<Dag
         let data = Observed::from_traces(&traces)?;
         let samples = data.samples.iter().filter(|s| s.action.is_some()).count();
         if !model_i.exists() {
-            let m = refit(&base, &data, opts.final_rows);
+            let m = refit(&base, &data, opts.final_rows)?;
             m.save(&model_i)?;
         }
         // Always on stderr: an iteration takes minutes, and this is what it found.

@@ -222,14 +222,7 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
                 },
             )?;
             if let Some(dir) = &opts.models {
-                std::fs::create_dir_all(dir)?;
-                // Shipped gzip-compressed: the JSON of a per-class model is large.
-                let to = dir.join(format!("{file}.json.gz"));
-                let bytes = std::fs::read(&path).with_context(|| path.display().to_string())?;
-                let out = std::fs::File::create(&to).with_context(|| to.display().to_string())?;
-                let mut gz = flate2::write::GzEncoder::new(out, flate2::Compression::best());
-                std::io::Write::write_all(&mut gz, &bytes)?;
-                gz.finish().with_context(|| to.display().to_string())?;
+                ship(&path, dir, &file)?;
             }
             models.push(Trained {
                 label: label.to_string(),
@@ -277,6 +270,10 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
                     stop,
                 )?;
                 if its.len() as u32 == dagger_iterations {
+                    // Shipped as e.g. `kiting-dagger.json.gz`, `kiting-metric-dagger.json.gz`.
+                    if let (Some(dir), Some(name)) = (&opts.models, out.file_stem()) {
+                        ship(&out, dir, &name.to_string_lossy())?;
+                    }
                     models.push(Trained {
                         label: format!("{label} + DAgger"),
                         model: BehaviourModel::load(&out)?,
@@ -933,4 +930,17 @@ fn write_page(
         )?;
     }
     Ok(summary)
+}
+
+/// Copies a trained model into `dir` as `NAME.json.gz` (shipped gzip-compressed: the JSON
+/// of a per-class model is large).
+fn ship(path: &Path, dir: &Path, name: &str) -> anyhow::Result<()> {
+    std::fs::create_dir_all(dir)?;
+    let to = dir.join(format!("{name}.json.gz"));
+    let bytes = std::fs::read(path).with_context(|| path.display().to_string())?;
+    let out = std::fs::File::create(&to).with_context(|| to.display().to_string())?;
+    let mut gz = flate2::write::GzEncoder::new(out, flate2::Compression::best());
+    std::io::Write::write_all(&mut gz, &bytes)?;
+    gz.finish().with_context(|| to.display().to_string())?;
+    Ok(())
 }

@@ -1217,7 +1217,9 @@ impl World {
             h.u64(u.ty as u64);
             h.u64(u.player as u64);
             h.u64(u.alive as u64);
-            for v in [u.x, u.y, u.heading, u.travel, u.speed, u.vx, u.vy, u.hp, u.shields] {
+            for v in [
+                u.x, u.y, u.heading, u.travel, u.speed, u.vx, u.vy, u.hp, u.shields,
+            ] {
                 h.i32(v);
             }
             for v in [u.cooldown, u.anim, u.anim_target as i32] {
