@@ -488,7 +488,12 @@ fn another_protocol_version_is_refused_clearly_on_both_sides() {
     c.send(r#"{"type":"error","message":"protocol version mismatch: the server speaks version 1, this side speaks version 2"}"#);
     drop(c);
     let b = bot(&server.addr, &["--agent", "builtin", "--episodes", "1"]);
-    assert!(b.status.success());
+    assert!(
+        b.status.success(),
+        "the next bot must play: {}\nserver: {}",
+        String::from_utf8_lossy(&b.stderr),
+        server.stderr()
+    );
     let log = server.stderr();
     let served = server.finish();
     assert_eq!(served["refused_connections"], 2);
@@ -498,8 +503,11 @@ fn another_protocol_version_is_refused_clearly_on_both_sides() {
         log.contains("protocol version mismatch: the bot speaks version 2"),
         "{log}"
     );
+    // Its `error` line is read when it arrives before the close; a close with frame 0
+    // unread resets the connection and can lose the line (refused all the same).
     assert!(
-        log.contains("the bot answered `start` with: protocol version mismatch"),
+        log.contains("the bot answered `start` with: protocol version mismatch")
+            || log.contains("the bot left before answering frame 0"),
         "{log}"
     );
 

@@ -369,6 +369,16 @@ async fn play(
         ep.observe_into(0, &mut obs[0]);
         ep.observe_into(1, &mut obs[1]);
         if let Err(e) = conn.writer.write(&Message::Frame(frame_of(&obs[0]))).await {
+            if f == 0 {
+                // Gone before the first frame: a bot that answered `start` with an error
+                // and left may close its side before frame 0 is out. What it said is
+                // still in the socket; without a word, it played nothing either.
+                let said = last_error(conn).await;
+                break Outcome::Refused(match said.or(refusal.take()) {
+                    Some(r) => format!("the bot answered `start` with: {r}"),
+                    None => format!("the bot left before frame 0 ({e})"),
+                });
+            }
             break Outcome::Disconnected(format!("sending frame {f}: {e}"));
         }
         let sent = Instant::now();
@@ -399,6 +409,12 @@ async fn play(
                 break match refusal.take() {
                     Some(r) if f == 0 => {
                         Outcome::Refused(format!("the bot answered `start` with: {r}"))
+                    }
+                    // Gone without answering the first frame: it played nothing, so no
+                    // episode is used. (A bot that sends an `error` and closes at once
+                    // can have its line lost to the reset its close causes.)
+                    None if f == 0 && cmds[0].is_empty() => {
+                        Outcome::Refused(format!("the bot left before answering frame 0 ({why})"))
                     }
                     _ => Outcome::Disconnected(why),
                 };
@@ -447,6 +463,19 @@ async fn play(
         })?;
     }
     Ok(outcome)
+}
+
+/// The first `error` message among the lines the bot already sent (read for at most
+/// 100 ms): why a bot that left before its first frame refused to play.
+async fn last_error(conn: &mut Conn) -> Option<String> {
+    let until = Instant::now() + Duration::from_millis(100);
+    loop {
+        match timeout_at(until.into(), conn.reader.read()).await {
+            Ok(Ok(Some(Ok(Message::Error(e))))) => return Some(e.message),
+            Ok(Ok(Some(_))) => continue,
+            _ => return None,
+        }
+    }
 }
 
 /// Reads the bot's lines until `deadline`, or in lock-step until the `commands` of frame
