@@ -10,27 +10,8 @@ use std::hint::black_box;
 use std::path::Path;
 
 fn fifty_v_fifty() -> Scenario {
-    let units = |x: i32| {
-        (0..50)
-            .map(|i| {
-                format!(
-                    r#"{{"type": "Protoss_Dragoon", "x": {}, "y": {}}}"#,
-                    x + (i / 10) * 40,
-                    200 + (i % 10) * 40
-                )
-            })
-            .collect::<Vec<_>>()
-            .join(",")
-    };
-    let text = format!(
-        r#"{{"name": "50v50", "width": 1536, "height": 800,
-            "players": [{{"units": [{}]}}, {{"units": [{}], "vision": "full"}}],
-            "opponent": "builtin", "scoring": "win_loss",
-            "end": {{"eliminated": [0, 1], "frame_limit": 20000}}}}"#,
-        units(300),
-        units(1040)
-    );
-    Scenario::from_json(&text, "50v50").expect("valid")
+    Scenario::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/fifty_v_fifty.json"))
+        .expect("benches/fifty_v_fifty.json")
 }
 
 fn fights(c: &mut Criterion) {

@@ -119,29 +119,11 @@ fn play_hashed(s: &Scenario, agent: &str, seed: u64) -> (u64, EpisodeResult) {
     }
 }
 
-/// The 50 vs 50 Dragoons fight of `benches/sim.rs` (two blocks of 5 × 10, 40 px apart).
+/// The 50 vs 50 Dragoons fight of `benches/sim.rs` (benches/fifty_v_fifty.json: two blocks
+/// of 5 × 10, 40 px apart).
 fn fifty_v_fifty() -> Scenario {
-    let units = |x: i32| {
-        (0..50)
-            .map(|i| {
-                format!(
-                    r#"{{"type": "Protoss_Dragoon", "x": {}, "y": {}}}"#,
-                    x + (i / 10) * 40,
-                    200 + (i % 10) * 40
-                )
-            })
-            .collect::<Vec<_>>()
-            .join(",")
-    };
-    let text = format!(
-        r#"{{"name": "50v50", "width": 1536, "height": 800,
-            "players": [{{"units": [{}]}}, {{"units": [{}], "vision": "full"}}],
-            "opponent": "builtin", "scoring": "win_loss",
-            "end": {{"eliminated": [0, 1], "frame_limit": 20000}}}}"#,
-        units(300),
-        units(1040)
-    );
-    Scenario::from_json(&text, "50v50").expect("valid")
+    Scenario::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/fifty_v_fifty.json"))
+        .expect("benches/fifty_v_fifty.json")
 }
 
 /// Checks every (agent, seed) case of `s` against `pinned` (agent, seed, hash); the
