@@ -472,7 +472,16 @@ fn a_disconnect_mid_episode_keeps_its_trace_and_the_next_episode_is_played() {
 #[test]
 fn another_protocol_version_is_refused_clearly_on_both_sides() {
     // A bot of version 2 against the server.
-    let server = Server::start(&["--map", map("kiting").to_str().unwrap(), "--json"]);
+    let dir = std::env::temp_dir().join(format!("qsrmicro-refused-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let trace = dir.join("served.jsonl");
+    let server = Server::start(&[
+        "--map",
+        map("kiting").to_str().unwrap(),
+        "--json",
+        "--record",
+        trace.to_str().unwrap(),
+    ]);
     let mut c = Raw::connect(&server.addr);
     c.send(r#"{"type":"hello","protocol":2,"name":"future"}"#);
     let e = c.recv_error();
@@ -499,6 +508,12 @@ fn another_protocol_version_is_refused_clearly_on_both_sides() {
     assert_eq!(served["refused_connections"], 2);
     assert_eq!(served["disconnected_episodes"], 0);
     assert_eq!(served["results"][0]["episodes"], 1);
+    // The refused bot played nothing, so neither the run nor its trace is named for it.
+    assert_eq!(served["results"][0]["agent"], "builtin", "{served}");
+    let t = qsrmicro::trace::read_trace(&trace).unwrap();
+    assert_eq!(t.header.agent, "builtin");
+    assert_eq!(t.episodes.len(), 1);
+    let _ = std::fs::remove_dir_all(&dir);
     assert!(
         log.contains("protocol version mismatch: the bot speaks version 2"),
         "{log}"

@@ -205,6 +205,8 @@ async fn serve(opts: &ServeOptions, s: &Scenario) -> anyhow::Result<ServeReport>
             "{peer}: bot `{}` connected for episode {played}",
             hello.name
         );
+        // The run is named for its first bot that plays; a refused one names nothing.
+        let first = bot_name.is_none();
         match &bot_name {
             None => bot_name = Some(hello.name.clone()),
             Some(n) if *n != hello.name => warn!(
@@ -248,6 +250,12 @@ async fn serve(opts: &ServeOptions, s: &Scenario) -> anyhow::Result<ServeReport>
                 error!("{peer}: refused: {why}");
                 played -= 1;
                 refused += 1;
+                if first {
+                    // Its trace holds only a header with its name: the next bot's
+                    // connection writes the file afresh under its own.
+                    bot_name = None;
+                    trace = None;
+                }
             }
         }
     }
@@ -370,14 +378,7 @@ async fn play(
         ep.observe_into(1, &mut obs[1]);
         if let Err(e) = conn.writer.write(&Message::Frame(frame_of(&obs[0]))).await {
             if f == 0 {
-                // Gone before the first frame: a bot that answered `start` with an error
-                // and left may close its side before frame 0 is out. What it said is
-                // still in the socket; without a word, it played nothing either.
-                let said = last_error(conn).await;
-                break Outcome::Refused(match said.or(refusal.take()) {
-                    Some(r) => format!("the bot answered `start` with: {r}"),
-                    None => format!("the bot left before frame 0 ({e})"),
-                });
+                break Outcome::Refused(refusal_reason(conn, refusal.take(), &e).await);
             }
             break Outcome::Disconnected(format!("sending frame {f}: {e}"));
         }
@@ -406,18 +407,10 @@ async fn play(
             Ok(true) => stats.round_trip.push(sent.elapsed().min(deadline - sent)),
             Ok(false) => stats.late += 1,
             Err(why) => {
-                break match refusal.take() {
-                    Some(r) if f == 0 => {
-                        Outcome::Refused(format!("the bot answered `start` with: {r}"))
-                    }
-                    // Gone without answering the first frame: it played nothing, so no
-                    // episode is used. (A bot that sends an `error` and closes at once
-                    // can have its line lost to the reset its close causes.)
-                    None if f == 0 && cmds[0].is_empty() => {
-                        Outcome::Refused(format!("the bot left before answering frame 0 ({why})"))
-                    }
-                    _ => Outcome::Disconnected(why),
-                };
+                if f == 0 && (refusal.is_some() || cmds[0].is_empty()) {
+                    break Outcome::Refused(refusal_reason(conn, refusal.take(), &why).await);
+                }
+                break Outcome::Disconnected(why);
             }
         }
         if opts.realtime {
@@ -465,8 +458,27 @@ async fn play(
     Ok(outcome)
 }
 
+/// Why a bot that left before answering frame 0 played nothing (one rule for both ways
+/// of noticing: the frame could not be sent, or no answer came): the `error` it sent —
+/// already read (`refusal`) or still in the socket — else how it left. A bot that sends
+/// an `error` and closes at once can have its line lost to the reset its close causes.
+async fn refusal_reason(
+    conn: &mut Conn,
+    refusal: Option<String>,
+    how: &dyn std::fmt::Display,
+) -> String {
+    let said = match refusal {
+        Some(r) => Some(r),
+        None => last_error(conn).await,
+    };
+    match said {
+        Some(r) => format!("the bot answered `start` with: {r}"),
+        None => format!("the bot left before answering frame 0 ({how})"),
+    }
+}
+
 /// The first `error` message among the lines the bot already sent (read for at most
-/// 100 ms): why a bot that left before its first frame refused to play.
+/// 100 ms).
 async fn last_error(conn: &mut Conn) -> Option<String> {
     let until = Instant::now() + Duration::from_millis(100);
     loop {
