@@ -74,6 +74,19 @@ pub struct WalkGrid {
 }
 
 impl WalkGrid {
+    /// The eight steps from a tile to its neighbours, tiles (straight ones first; the
+    /// order is the emulator's and the expert's tie-break, so it is fixed).
+    pub const NEIGHBOURS: [(i32, i32); 8] = [
+        (1, 0),
+        (-1, 0),
+        (0, 1),
+        (0, -1),
+        (1, 1),
+        (1, -1),
+        (-1, 1),
+        (-1, -1),
+    ];
+
     /// A grid of `width × height` walk tiles, all walkable.
     pub fn open(width: u32, height: u32) -> Self {
         WalkGrid {

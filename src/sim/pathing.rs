@@ -4,7 +4,7 @@
 //! Simplification of BW (which paths on regions and a 32 px grid, then lets units push
 //! each other): paths here ignore other units; collisions are resolved while moving.
 
-use crate::game::{MapInfo, UnitTypeData, WALK_TILE};
+use crate::game::{MapInfo, UnitTypeData, WALK_TILE, WalkGrid};
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 use std::sync::OnceLock;
@@ -94,7 +94,7 @@ impl Terrain {
                 continue;
             }
             let (cx, cy) = ((cur as i32) % w, (cur as i32) / w);
-            for (dx, dy) in NEIGHBOURS {
+            for (dx, dy) in WalkGrid::NEIGHBOURS {
                 let (nx, ny) = (cx + dx, cy + dy);
                 if !self.step_ok(cx, cy, dx, dy, need) {
                     continue;
@@ -245,17 +245,6 @@ impl Terrain {
     }
 }
 
-const NEIGHBOURS: [(i32, i32); 8] = [
-    (1, 0),
-    (-1, 0),
-    (0, 1),
-    (0, -1),
-    (1, 1),
-    (1, -1),
-    (-1, 1),
-    (-1, -1),
-];
-
 /// Reusable A* buffers (sized once per map, so planning does not allocate per call
 /// beyond the path it returns into).
 #[derive(Default, Debug, Clone)]
@@ -364,7 +353,7 @@ pub fn plan(
             best = (hcur, cur);
         }
         let gc = scratch.g[ci];
-        for (dx, dy) in NEIGHBOURS {
+        for (dx, dy) in WalkGrid::NEIGHBOURS {
             let (nx, ny) = (cx + dx, cy + dy);
             if !terrain.passable(nx, ny, need) {
                 continue;

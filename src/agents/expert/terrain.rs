@@ -3,7 +3,7 @@
 //! distance to the goal along the walk grid), so corridors are routed without a
 //! per-frame path search.
 
-use crate::game::{MapInfo, Rect, WALK_TILE};
+use crate::game::{MapInfo, Rect, WALK_TILE, WalkGrid};
 use std::collections::BinaryHeap;
 
 /// Cost of an orthogonal / diagonal step in the flow field (octile distance, 1/10 tile).
@@ -113,7 +113,7 @@ impl Terrain {
             if d > self.flow[(ty * w + tx) as usize] {
                 continue;
             }
-            for (dx, dy) in NEIGHBOURS {
+            for (dx, dy) in WalkGrid::NEIGHBOURS {
                 let (nx, ny) = (tx + dx, ty + dy);
                 if nx < 0 || ny < 0 || nx >= w || ny >= self.h {
                     continue;
@@ -163,7 +163,7 @@ impl Terrain {
         let mut d = self.flow_at(tx, ty)?;
         for _ in 0..(lookahead / WALK_TILE).max(1) {
             let mut best = None;
-            for (dx, dy) in NEIGHBOURS {
+            for (dx, dy) in WalkGrid::NEIGHBOURS {
                 if let Some(nd) = self.flow_at(tx + dx, ty + dy)
                     && nd < d
                     && best.is_none_or(|(bd, _, _)| nd < bd)
@@ -192,17 +192,6 @@ impl Terrain {
         }
     }
 }
-
-const NEIGHBOURS: [(i32, i32); 8] = [
-    (1, 0),
-    (-1, 0),
-    (0, 1),
-    (0, -1),
-    (1, 1),
-    (1, -1),
-    (-1, 1),
-    (-1, -1),
-];
 
 #[cfg(test)]
 mod tests {
