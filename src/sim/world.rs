@@ -109,6 +109,29 @@ pub(crate) struct Unit {
     pub detour: (i8, u8),
     /// Walk-tile clearance the unit's box needs (see `pathing::clearance_needed`).
     pub need: u8,
+    /// The last step this unit found blocked, to skip the same search while nothing
+    /// around it has changed (see `World::try_move`).
+    pub(crate) blocked: Option<BlockedStep>,
+}
+
+/// A step a ground unit found blocked on every side: the inputs of the collision search
+/// and the world's change count then. The search is a pure function of these and of the
+/// ground units' boxes within its reach, so while those boxes are unchanged (no stamp of
+/// `World::stamps` under the reach is newer than `seq`) the same step is blocked again
+/// and need not be searched: a cache that changes no result.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct BlockedStep {
+    /// Centre, 1/256 px.
+    x: i32,
+    y: i32,
+    /// The step tried, 1/256 px.
+    dx: i32,
+    dy: i32,
+    travel: i32,
+    speed: i32,
+    /// Whether the sidesteps at right angles were tried too (`stuck >= 2`).
+    wide: bool,
+    seq: u64,
 }
 
 impl Unit {
@@ -187,7 +210,18 @@ pub struct World {
     /// How far beyond its reach a ground unit's centre at the start of the frame can be
     /// from a box it may touch, pixels (see `World::gather_near`).
     near_slack: i32,
+    /// Per `STAMP_CELL` px cell of the map, the value of `changes` when a ground unit's
+    /// box over it last appeared, moved or vanished (see `BlockedStep`).
+    stamps: Vec<u64>,
+    stamp_cols: i32,
+    stamp_rows: i32,
+    /// Changes of ground units' boxes so far.
+    changes: u64,
 }
+
+/// Cell edge of the change stamps, pixels (a little less than a small unit's box, so a
+/// unit moving nearby rarely stamps a blocked unit's reach without touching it).
+const STAMP_CELL: i32 = 16;
 
 /// What neighbour scans read of a unit, packed (20 bytes instead of a whole `Unit`).
 #[derive(Clone, Copy, Debug)]
@@ -279,6 +313,8 @@ impl Mover {
 impl World {
     /// An empty world on `map` (with its prepared `terrain`), cooldown jitter seeded by `seed`.
     pub fn new(map: Arc<MapInfo>, terrain: Arc<Terrain>, seed: u64) -> World {
+        let stamp_cols = map.width as i32 / STAMP_CELL + 1;
+        let stamp_rows = map.height as i32 / STAMP_CELL + 1;
         World {
             frame: 0,
             grid: SpatialGrid::new(map.width, map.height),
@@ -298,6 +334,10 @@ impl World {
             seer: Vec::new(),
             sight_fresh: false,
             near_slack: near_slack(),
+            stamps: vec![0; (stamp_cols * stamp_rows) as usize],
+            stamp_cols,
+            stamp_rows,
+            changes: 0,
         }
     }
 
@@ -424,13 +464,18 @@ impl World {
             planned_at: 0,
             detour: (0, 0),
             need: clearance_needed(d),
+            blocked: None,
         });
         self.alive[p as usize] += 1;
         self.sight_fresh = false;
         let u = self.units.last().expect("just pushed");
         let (ux, uy) = u.px();
+        let bbox = u.bbox();
+        if !d.flyer {
+            self.stamp(&bbox);
+        }
         self.slim.push(Slim {
-            bbox: u.bbox(),
+            bbox,
             x: ux,
             y: uy,
             sight: d.sight,
@@ -895,6 +940,7 @@ impl World {
             v.hp = 0;
             v.alive = false;
             self.slim[t].alive = false;
+            let ground = !v.d.flyer;
             v.anim = 0;
             let vp = v.player;
             if vp != ap {
@@ -902,6 +948,10 @@ impl World {
             }
             self.score[vp as usize & 1].losses += 1;
             self.alive[vp as usize & 1] -= 1;
+            if ground {
+                let b = self.slim[t].bbox;
+                self.stamp(&b);
+            }
         }
     }
 
@@ -1058,12 +1108,80 @@ impl World {
     /// 45° either way around the obstacle (90° once blocked for a while). Simplification:
     /// BW also pushes idle units out of the way; here units only step around each other.
     /// Returns whether it moved.
+    ///
+    /// A ground unit that finds the same step blocked as last time, with no ground unit's
+    /// box changed within its reach since, is blocked again without a search (see
+    /// `BlockedStep`: the result is the same, only cheaper; a crowd of stuck units is
+    /// most of the work of a big fight).
     fn try_move(&mut self, i: usize, dx: i32, dy: i32) -> bool {
+        let u = &self.units[i];
+        let key = (!u.d.flyer).then_some(BlockedStep {
+            x: u.x,
+            y: u.y,
+            dx,
+            dy,
+            travel: u.travel,
+            speed: u.speed,
+            wide: u.stuck >= 2,
+            seq: self.changes,
+        });
+        if let (Some(k), Some(b)) = (key, u.blocked)
+            && (BlockedStep { seq: b.seq, ..k }) == b
+            && self.unchanged_since(&Self::reach(u), b.seq)
+        {
+            return false;
+        }
         let mut near = std::mem::take(&mut self.near);
         self.gather_near(i, &mut near);
         let moved = self.try_move_among(i, dx, dy, &near);
         self.near = near;
+        self.units[i].blocked = if moved { None } else { key };
         moved
+    }
+
+    /// The pixel rectangle a ground unit's box can reach this frame: its box grown by its
+    /// speed (rounded down) plus 2 px (every candidate step lies within it).
+    fn reach(u: &Unit) -> Rect {
+        let cb = u.bbox();
+        let step = (u.speed >> 8) + 2;
+        Rect::new(
+            cb.left - step,
+            cb.top - step,
+            cb.right + step,
+            cb.bottom + step,
+        )
+    }
+
+    /// The stamp cells under pixel rectangle `r` (clamped to the map), inclusive.
+    fn stamp_cells(&self, r: &Rect) -> (usize, usize, usize, usize) {
+        let c = |v: i32, n: i32| (v.div_euclid(STAMP_CELL)).clamp(0, n - 1) as usize;
+        (
+            c(r.left, self.stamp_cols),
+            c(r.top, self.stamp_rows),
+            c(r.right, self.stamp_cols),
+            c(r.bottom, self.stamp_rows),
+        )
+    }
+
+    /// Records that a ground unit's box covering pixel rectangle `r` changed now.
+    fn stamp(&mut self, r: &Rect) {
+        self.changes += 1;
+        let (x0, y0, x1, y1) = self.stamp_cells(r);
+        let (cols, now) = (self.stamp_cols as usize, self.changes);
+        for y in y0..=y1 {
+            self.stamps[y * cols + x0..=y * cols + x1].fill(now);
+        }
+    }
+
+    /// Whether no ground unit's box over pixel rectangle `r` changed after change `seq`.
+    fn unchanged_since(&self, r: &Rect, seq: u64) -> bool {
+        let (x0, y0, x1, y1) = self.stamp_cells(r);
+        let cols = self.stamp_cols as usize;
+        (y0..=y1).all(|y| {
+            self.stamps[y * cols + x0..=y * cols + x1]
+                .iter()
+                .all(|&s| s <= seq)
+        })
     }
 
     fn try_move_among(&mut self, i: usize, dx: i32, dy: i32, near: &[Rect]) -> bool {
@@ -1109,12 +1227,21 @@ impl World {
                 u.vx = cx;
                 u.vy = cy;
                 let (ux, uy) = u.px();
+                let (old, new) = (self.slim[i].bbox, u.bbox());
                 self.slim[i] = Slim {
-                    bbox: u.bbox(),
+                    bbox: new,
                     x: ux,
                     y: uy,
                     ..self.slim[i]
                 };
+                if old != new && !mover.flyer {
+                    self.stamp(&Rect::new(
+                        old.left.min(new.left),
+                        old.top.min(new.top),
+                        old.right.max(new.right),
+                        old.bottom.max(new.bottom),
+                    ));
+                }
                 return true;
             }
         }
