@@ -115,10 +115,11 @@ pub(crate) struct Unit {
 }
 
 /// A step a ground unit found blocked on every side: the inputs of the collision search
-/// and the world's change count then. The search is a pure function of these and of the
-/// ground units' boxes within its reach, so while those boxes are unchanged (no stamp of
-/// `World::stamps` under the reach is newer than `seq`) the same step is blocked again
-/// and need not be searched: a cache that changes no result.
+/// and, per candidate step, the unit whose box blocked it (with that box's version in
+/// `World::box_ver`). With the same inputs, every candidate whose blocker has not moved
+/// is blocked again (terrain and map edges do not change, and more units only block
+/// more), so the same step is blocked again and need not be searched: a cache that
+/// changes no result.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) struct BlockedStep {
     /// Centre, 1/256 px.
@@ -131,8 +132,14 @@ pub(crate) struct BlockedStep {
     speed: i32,
     /// Whether the sidesteps at right angles were tried too (`stuck >= 2`).
     wide: bool,
-    seq: u64,
+    /// Per candidate step (see `World::try_move_among`): the slot that blocked it and
+    /// its box version; `(NO_BLOCKER, 0)` for a step blocked by terrain or the map edge
+    /// or not tried.
+    blockers: [(u32, u32); 7],
 }
+
+/// `BlockedStep::blockers` entry of a step no unit blocked.
+const NO_BLOCKER: u32 = u32::MAX;
 
 impl Unit {
     pub fn px(&self) -> (i32, i32) {
@@ -193,7 +200,7 @@ pub struct World {
     /// Living units per player.
     alive: [u32; 2],
     /// Scratch: boxes near the unit being moved.
-    near: Vec<Rect>,
+    near: Vec<(Rect, u32)>,
     /// Shots fired this frame (attacker slot, target slot), landed after the update.
     shots: Vec<(u32, u32)>,
     /// Per slot, the unit's box and flags, packed for the neighbour scans (kept in step
@@ -210,18 +217,10 @@ pub struct World {
     /// How far beyond its reach a ground unit's centre at the start of the frame can be
     /// from a box it may touch, pixels (see `World::gather_near`).
     near_slack: i32,
-    /// Per `STAMP_CELL` px cell of the map, the value of `changes` when a ground unit's
-    /// box over it last appeared, moved or vanished (see `BlockedStep`).
-    stamps: Vec<u64>,
-    stamp_cols: i32,
-    stamp_rows: i32,
-    /// Changes of ground units' boxes so far.
-    changes: u64,
+    /// Per slot, a count of the changes of the unit's box (moves and death), for
+    /// `BlockedStep`.
+    box_ver: Vec<u32>,
 }
-
-/// Cell edge of the change stamps, pixels (a little less than a small unit's box, so a
-/// unit moving nearby rarely stamps a blocked unit's reach without touching it).
-const STAMP_CELL: i32 = 16;
 
 /// What neighbour scans read of a unit, packed (20 bytes instead of a whole `Unit`).
 #[derive(Clone, Copy, Debug)]
@@ -236,19 +235,13 @@ struct Slim {
     flyer: bool,
 }
 
-/// The largest box extent of a ground unit type plus the most pixels a unit's centre moves
-/// in one frame (top speed, rounded up, plus one for the 1/256 px remainder): a box that
-/// touches a rectangle has its centre at the start of the frame within this of it.
-fn near_slack() -> i32 {
-    let (mut dim, mut speed) = (0, 0);
-    for t in UnitType::ALL {
-        let d = t.data();
-        if !d.flyer {
-            dim = dim.max(d.dim_left.max(d.dim_up).max(d.dim_right).max(d.dim_down));
-        }
-        speed = speed.max(d.top_speed_256.max(d.top_speed_upgraded_256));
-    }
-    dim + (speed >> 8) + 2
+/// The largest box extent of ground unit type `d` plus the most pixels its centre moves
+/// in one frame (top speed, rounded up, plus one for the 1/256 px remainder): a box of
+/// this type that touches a rectangle has its centre at the start of the frame within
+/// this of it. A world keeps the largest over the ground types it has spawned.
+fn near_slack(d: &UnitTypeData) -> i32 {
+    let dim = d.dim_left.max(d.dim_up).max(d.dim_right).max(d.dim_down);
+    dim + (d.top_speed_256.max(d.top_speed_upgraded_256) >> 8) + 2
 }
 
 /// What the collision test reads of the unit being moved, gathered once per move.
@@ -284,9 +277,17 @@ impl Mover {
         }
     }
 
-    /// Whether the unit's box moved by (dx, dy) (1/256 px) leaves the map, enters
-    /// blocked terrain or overlaps one of the boxes in `near`.
-    fn blocked(&self, terrain: &Terrain, map: &MapInfo, dx: i32, dy: i32, near: &[Rect]) -> bool {
+    /// What blocks the unit's box moved by (dx, dy) (1/256 px): None when nothing does;
+    /// `NO_BLOCKER` when it leaves the map or enters blocked terrain; else the slot of
+    /// the first box in `near` it overlaps.
+    fn blocker(
+        &self,
+        terrain: &Terrain,
+        map: &MapInfo,
+        dx: i32,
+        dy: i32,
+        near: &[(Rect, u32)],
+    ) -> Option<u32> {
         let (nx, ny) = ((self.x + dx) >> 8, (self.y + dy) >> 8);
         let nb = Rect::new(
             nx - self.left,
@@ -295,26 +296,26 @@ impl Mover {
             ny + self.down,
         );
         if nb.left < 0 || nb.top < 0 || nb.right >= self.width || nb.bottom >= self.height {
-            return true;
+            return Some(NO_BLOCKER);
         }
         if self.flyer {
-            return false;
+            return None;
         }
         let t = crate::game::WALK_TILE;
         if !terrain.passable(nx.div_euclid(t), ny.div_euclid(t), self.need)
             && !map.walk.rect_walkable(&nb)
         {
-            return true;
+            return Some(NO_BLOCKER);
         }
-        near.iter().any(|r| r.intersects(&nb))
+        near.iter()
+            .find(|(r, _)| r.intersects(&nb))
+            .map(|&(_, s)| s)
     }
 }
 
 impl World {
     /// An empty world on `map` (with its prepared `terrain`), cooldown jitter seeded by `seed`.
     pub fn new(map: Arc<MapInfo>, terrain: Arc<Terrain>, seed: u64) -> World {
-        let stamp_cols = map.width as i32 / STAMP_CELL + 1;
-        let stamp_rows = map.height as i32 / STAMP_CELL + 1;
         World {
             frame: 0,
             grid: SpatialGrid::new(map.width, map.height),
@@ -333,11 +334,8 @@ impl World {
             seen: Vec::new(),
             seer: Vec::new(),
             sight_fresh: false,
-            near_slack: near_slack(),
-            stamps: vec![0; (stamp_cols * stamp_rows) as usize],
-            stamp_cols,
-            stamp_rows,
-            changes: 0,
+            near_slack: 0,
+            box_ver: Vec::new(),
         }
     }
 
@@ -472,8 +470,9 @@ impl World {
         let (ux, uy) = u.px();
         let bbox = u.bbox();
         if !d.flyer {
-            self.stamp(&bbox);
+            self.near_slack = self.near_slack.max(near_slack(d));
         }
+        self.box_ver.push(0);
         self.slim.push(Slim {
             bbox,
             x: ux,
@@ -940,7 +939,6 @@ impl World {
             v.hp = 0;
             v.alive = false;
             self.slim[t].alive = false;
-            let ground = !v.d.flyer;
             v.anim = 0;
             let vp = v.player;
             if vp != ap {
@@ -948,10 +946,7 @@ impl World {
             }
             self.score[vp as usize & 1].losses += 1;
             self.alive[vp as usize & 1] -= 1;
-            if ground {
-                let b = self.slim[t].bbox;
-                self.stamp(&b);
-            }
+            self.box_ver[t] = self.box_ver[t].wrapping_add(1);
         }
     }
 
@@ -1075,7 +1070,7 @@ impl World {
     /// The boxes of the living ground units that slot `i` could touch this frame, into
     /// `out`; units it already overlaps (spawned on top of each other) are left out so
     /// that they may separate (and so is the unit itself: its box is `cb`).
-    fn gather_near(&self, i: usize, out: &mut Vec<Rect>) {
+    fn gather_near(&self, i: usize, out: &mut Vec<(Rect, u32)>) {
         out.clear();
         let u = &self.units[i];
         if u.d.flyer {
@@ -1099,7 +1094,7 @@ impl World {
                 let o = &slim[s as usize];
                 // The cheap box test first: most candidates are out of reach.
                 if o.bbox.intersects(&reach) && o.alive && !o.flyer && !o.bbox.intersects(&cb) {
-                    out.push(o.bbox);
+                    out.push((o.bbox, s));
                 }
             });
     }
@@ -1115,7 +1110,7 @@ impl World {
     /// most of the work of a big fight).
     fn try_move(&mut self, i: usize, dx: i32, dy: i32) -> bool {
         let u = &self.units[i];
-        let key = (!u.d.flyer).then_some(BlockedStep {
+        let mut key = BlockedStep {
             x: u.x,
             y: u.y,
             dx,
@@ -1123,68 +1118,38 @@ impl World {
             travel: u.travel,
             speed: u.speed,
             wide: u.stuck >= 2,
-            seq: self.changes,
-        });
-        if let (Some(k), Some(b)) = (key, u.blocked)
-            && (BlockedStep { seq: b.seq, ..k }) == b
-            && self.unchanged_since(&Self::reach(u), b.seq)
+            blockers: [(NO_BLOCKER, 0); 7],
+        };
+        if let Some(b) = &u.blocked
+            && (BlockedStep {
+                blockers: b.blockers,
+                ..key
+            }) == *b
+            && b.blockers
+                .iter()
+                .all(|&(s, v)| s == NO_BLOCKER || self.box_ver[s as usize] == v)
         {
             return false;
         }
         let mut near = std::mem::take(&mut self.near);
         self.gather_near(i, &mut near);
-        let moved = self.try_move_among(i, dx, dy, &near);
+        let moved = self.try_move_among(i, dx, dy, &near, &mut key.blockers);
         self.near = near;
-        self.units[i].blocked = if moved { None } else { key };
+        let u = &mut self.units[i];
+        u.blocked = (!moved && !u.d.flyer).then_some(key);
         moved
     }
 
-    /// The pixel rectangle a ground unit's box can reach this frame: its box grown by its
-    /// speed (rounded down) plus 2 px (every candidate step lies within it).
-    fn reach(u: &Unit) -> Rect {
-        let cb = u.bbox();
-        let step = (u.speed >> 8) + 2;
-        Rect::new(
-            cb.left - step,
-            cb.top - step,
-            cb.right + step,
-            cb.bottom + step,
-        )
-    }
-
-    /// The stamp cells under pixel rectangle `r` (clamped to the map), inclusive.
-    fn stamp_cells(&self, r: &Rect) -> (usize, usize, usize, usize) {
-        let c = |v: i32, n: i32| (v.div_euclid(STAMP_CELL)).clamp(0, n - 1) as usize;
-        (
-            c(r.left, self.stamp_cols),
-            c(r.top, self.stamp_rows),
-            c(r.right, self.stamp_cols),
-            c(r.bottom, self.stamp_rows),
-        )
-    }
-
-    /// Records that a ground unit's box covering pixel rectangle `r` changed now.
-    fn stamp(&mut self, r: &Rect) {
-        self.changes += 1;
-        let (x0, y0, x1, y1) = self.stamp_cells(r);
-        let (cols, now) = (self.stamp_cols as usize, self.changes);
-        for y in y0..=y1 {
-            self.stamps[y * cols + x0..=y * cols + x1].fill(now);
-        }
-    }
-
-    /// Whether no ground unit's box over pixel rectangle `r` changed after change `seq`.
-    fn unchanged_since(&self, r: &Rect, seq: u64) -> bool {
-        let (x0, y0, x1, y1) = self.stamp_cells(r);
-        let cols = self.stamp_cols as usize;
-        (y0..=y1).all(|y| {
-            self.stamps[y * cols + x0..=y * cols + x1]
-                .iter()
-                .all(|&s| s <= seq)
-        })
-    }
-
-    fn try_move_among(&mut self, i: usize, dx: i32, dy: i32, near: &[Rect]) -> bool {
+    /// Tries the candidate steps in order; on failure `blockers` holds, per candidate,
+    /// the slot whose box blocked it and that box's version (see `BlockedStep`).
+    fn try_move_among(
+        &mut self,
+        i: usize,
+        dx: i32,
+        dy: i32,
+        near: &[(Rect, u32)],
+        blockers: &mut [(u32, u32); 7],
+    ) -> bool {
         let u = &self.units[i];
         let (h, s) = (u.travel, u.speed);
         let rot = |d: i32| {
@@ -1217,7 +1182,12 @@ impl World {
             if (cx, cy) == (0, 0) || (cx.abs() + cy.abs()) * 4 < full {
                 continue;
             }
-            if !mover.blocked(&self.terrain, &self.map, cx, cy, near) {
+            let blocker = mover.blocker(&self.terrain, &self.map, cx, cy, near);
+            if let Some(b) = blocker {
+                if b != NO_BLOCKER {
+                    blockers[k] = (b, self.box_ver[b as usize]);
+                }
+            } else {
                 let u = &mut self.units[i];
                 if k >= 5 {
                     u.detour = (if k == 5 { 1 } else { -1 }, DETOUR_FRAMES);
@@ -1234,13 +1204,8 @@ impl World {
                     y: uy,
                     ..self.slim[i]
                 };
-                if old != new && !mover.flyer {
-                    self.stamp(&Rect::new(
-                        old.left.min(new.left),
-                        old.top.min(new.top),
-                        old.right.max(new.right),
-                        old.bottom.max(new.bottom),
-                    ));
+                if old != new {
+                    self.box_ver[i] = self.box_ver[i].wrapping_add(1);
                 }
                 return true;
             }
