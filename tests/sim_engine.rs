@@ -572,3 +572,48 @@ fn zergling_turns_at_its_full_turn_rate() {
     let per_frame = 27.0 * std::f64::consts::TAU / 256.0;
     assert!((a - per_frame).abs() < 1e-9, "{a}");
 }
+
+#[test]
+fn a_boxed_in_unit_walks_on_once_the_unit_blocking_it_leaves() {
+    // A Dragoon ringed by eight others stays put; when the one in its way walks off, it
+    // follows on the next frames (a blocked unit's search is skipped only while the units
+    // that blocked it have not moved).
+    let mut w = World::open(1024, 512, 1);
+    let (cx, cy) = (300, 256);
+    let me = w.spawn(0, UnitType::ProtossDragoon, cx, cy).unwrap();
+    let mut east = 0;
+    for (dx, dy) in [
+        (-1, -1),
+        (0, -1),
+        (1, -1),
+        (-1, 0),
+        (1, 0),
+        (-1, 1),
+        (0, 1),
+        (1, 1),
+    ] {
+        let id = w.spawn(0, UnitType::ProtossDragoon, cx + 33 * dx, cy + 33 * dy);
+        let id = id.expect("ring spot free");
+        assert_eq!(
+            w.unit(id).map(|s| (s.x, s.y)),
+            Some((cx + 33 * dx, cy + 33 * dy))
+        );
+        if (dx, dy) == (1, 0) {
+            east = id;
+        }
+    }
+    let go = |unit, x| Command::Move { unit, x, y: cy };
+    w.apply(0, &go(me, 900));
+    step(&mut w, 12);
+    let s = w.unit(me).unwrap();
+    assert_eq!((s.x, s.y), (cx, cy), "boxed in: no step is free");
+    assert_eq!(s.order, Order::Move, "still trying");
+    w.apply(0, &go(east, 1000));
+    step(&mut w, 20);
+    let s = w.unit(me).unwrap();
+    assert!(
+        s.x >= cx + 40,
+        "walks on behind the leaving unit: x {}",
+        s.x
+    );
+}
