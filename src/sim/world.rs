@@ -1110,21 +1110,10 @@ impl World {
     /// most of the work of a big fight).
     fn try_move(&mut self, i: usize, dx: i32, dy: i32) -> bool {
         let u = &self.units[i];
-        let mut key = BlockedStep {
-            x: u.x,
-            y: u.y,
-            dx,
-            dy,
-            travel: u.travel,
-            speed: u.speed,
-            wide: u.stuck >= 2,
-            blockers: [(NO_BLOCKER, 0); 7],
-        };
+        let wide = u.stuck >= 2;
         if let Some(b) = &u.blocked
-            && (BlockedStep {
-                blockers: b.blockers,
-                ..key
-            }) == *b
+            && (b.x, b.y, b.dx, b.dy) == (u.x, u.y, dx, dy)
+            && (b.travel, b.speed, b.wide) == (u.travel, u.speed, wide)
             && b.blockers
                 .iter()
                 .all(|&(s, v)| s == NO_BLOCKER || self.box_ver[s as usize] == v)
@@ -1133,10 +1122,25 @@ impl World {
         }
         let mut near = std::mem::take(&mut self.near);
         self.gather_near(i, &mut near);
-        let moved = self.try_move_among(i, dx, dy, &near, &mut key.blockers);
+        let mut blockers = [(NO_BLOCKER, 0); 7];
+        let moved = self.try_move_among(i, dx, dy, &near, &mut blockers);
         self.near = near;
         let u = &mut self.units[i];
-        u.blocked = (!moved && !u.d.flyer).then_some(key);
+        if !moved && !u.d.flyer {
+            // The inputs are those of before the search (a failed one changes nothing).
+            u.blocked = Some(BlockedStep {
+                x: u.x,
+                y: u.y,
+                dx,
+                dy,
+                travel: u.travel,
+                speed: u.speed,
+                wide,
+                blockers,
+            });
+        } else if u.blocked.is_some() {
+            u.blocked = None;
+        }
         moved
     }
 
