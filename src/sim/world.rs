@@ -109,7 +109,37 @@ pub(crate) struct Unit {
     pub detour: (i8, u8),
     /// Walk-tile clearance the unit's box needs (see `pathing::clearance_needed`).
     pub need: u8,
+    /// The last step this unit found blocked, to skip the same search while nothing
+    /// around it has changed (see `World::try_move`).
+    pub(crate) blocked: Option<BlockedStep>,
 }
+
+/// A step a ground unit found blocked on every side: the inputs of the collision search
+/// and, per candidate step, the unit whose box blocked it (with that box's version in
+/// `World::box_ver`). With the same inputs, every candidate whose blocker has not moved
+/// is blocked again (terrain and map edges do not change, and more units only block
+/// more), so the same step is blocked again and need not be searched: a cache that
+/// changes no result.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct BlockedStep {
+    /// Centre, 1/256 px.
+    x: i32,
+    y: i32,
+    /// The step tried, 1/256 px.
+    dx: i32,
+    dy: i32,
+    travel: i32,
+    speed: i32,
+    /// Whether the sidesteps at right angles were tried too (`stuck >= 2`).
+    wide: bool,
+    /// Per candidate step (see `World::try_move_among`): the slot that blocked it and
+    /// its box version; `(NO_BLOCKER, 0)` for a step blocked by terrain or the map edge
+    /// or not tried.
+    blockers: [(u32, u32); 7],
+}
+
+/// `BlockedStep::blockers` entry of a step no unit blocked.
+const NO_BLOCKER: u32 = u32::MAX;
 
 impl Unit {
     pub fn px(&self) -> (i32, i32) {
@@ -170,7 +200,7 @@ pub struct World {
     /// Living units per player.
     alive: [u32; 2],
     /// Scratch: boxes near the unit being moved.
-    near: Vec<Rect>,
+    near: Vec<(Rect, u32)>,
     /// Shots fired this frame (attacker slot, target slot), landed after the update.
     shots: Vec<(u32, u32)>,
     /// Per slot, the unit's box and flags, packed for the neighbour scans (kept in step
@@ -187,6 +217,9 @@ pub struct World {
     /// How far beyond its reach a ground unit's centre at the start of the frame can be
     /// from a box it may touch, pixels (see `World::gather_near`).
     near_slack: i32,
+    /// Per slot, a count of the changes of the unit's box (moves and death), for
+    /// `BlockedStep`.
+    box_ver: Vec<u32>,
 }
 
 /// What neighbour scans read of a unit, packed (20 bytes instead of a whole `Unit`).
@@ -202,19 +235,13 @@ struct Slim {
     flyer: bool,
 }
 
-/// The largest box extent of a ground unit type plus the most pixels a unit's centre moves
-/// in one frame (top speed, rounded up, plus one for the 1/256 px remainder): a box that
-/// touches a rectangle has its centre at the start of the frame within this of it.
-fn near_slack() -> i32 {
-    let (mut dim, mut speed) = (0, 0);
-    for t in UnitType::ALL {
-        let d = t.data();
-        if !d.flyer {
-            dim = dim.max(d.dim_left.max(d.dim_up).max(d.dim_right).max(d.dim_down));
-        }
-        speed = speed.max(d.top_speed_256.max(d.top_speed_upgraded_256));
-    }
-    dim + (speed >> 8) + 2
+/// The largest box extent of ground unit type `d` plus the most pixels its centre moves
+/// in one frame (top speed, rounded up, plus one for the 1/256 px remainder): a box of
+/// this type that touches a rectangle has its centre at the start of the frame within
+/// this of it. A world keeps the largest over the ground types it has spawned.
+fn near_slack(d: &UnitTypeData) -> i32 {
+    let dim = d.dim_left.max(d.dim_up).max(d.dim_right).max(d.dim_down);
+    dim + (d.top_speed_256.max(d.top_speed_upgraded_256) >> 8) + 2
 }
 
 /// What the collision test reads of the unit being moved, gathered once per move.
@@ -250,9 +277,17 @@ impl Mover {
         }
     }
 
-    /// Whether the unit's box moved by (dx, dy) (1/256 px) leaves the map, enters
-    /// blocked terrain or overlaps one of the boxes in `near`.
-    fn blocked(&self, terrain: &Terrain, map: &MapInfo, dx: i32, dy: i32, near: &[Rect]) -> bool {
+    /// What blocks the unit's box moved by (dx, dy) (1/256 px): None when nothing does;
+    /// `NO_BLOCKER` when it leaves the map or enters blocked terrain; else the slot of
+    /// the first box in `near` it overlaps.
+    fn blocker(
+        &self,
+        terrain: &Terrain,
+        map: &MapInfo,
+        dx: i32,
+        dy: i32,
+        near: &[(Rect, u32)],
+    ) -> Option<u32> {
         let (nx, ny) = ((self.x + dx) >> 8, (self.y + dy) >> 8);
         let nb = Rect::new(
             nx - self.left,
@@ -261,18 +296,20 @@ impl Mover {
             ny + self.down,
         );
         if nb.left < 0 || nb.top < 0 || nb.right >= self.width || nb.bottom >= self.height {
-            return true;
+            return Some(NO_BLOCKER);
         }
         if self.flyer {
-            return false;
+            return None;
         }
         let t = crate::game::WALK_TILE;
         if !terrain.passable(nx.div_euclid(t), ny.div_euclid(t), self.need)
             && !map.walk.rect_walkable(&nb)
         {
-            return true;
+            return Some(NO_BLOCKER);
         }
-        near.iter().any(|r| r.intersects(&nb))
+        near.iter()
+            .find(|(r, _)| r.intersects(&nb))
+            .map(|&(_, s)| s)
     }
 }
 
@@ -297,7 +334,8 @@ impl World {
             seen: Vec::new(),
             seer: Vec::new(),
             sight_fresh: false,
-            near_slack: near_slack(),
+            near_slack: 0,
+            box_ver: Vec::new(),
         }
     }
 
@@ -424,13 +462,19 @@ impl World {
             planned_at: 0,
             detour: (0, 0),
             need: clearance_needed(d),
+            blocked: None,
         });
         self.alive[p as usize] += 1;
         self.sight_fresh = false;
         let u = self.units.last().expect("just pushed");
         let (ux, uy) = u.px();
+        let bbox = u.bbox();
+        if !d.flyer {
+            self.near_slack = self.near_slack.max(near_slack(d));
+        }
+        self.box_ver.push(0);
         self.slim.push(Slim {
-            bbox: u.bbox(),
+            bbox,
             x: ux,
             y: uy,
             sight: d.sight,
@@ -902,6 +946,7 @@ impl World {
             }
             self.score[vp as usize & 1].losses += 1;
             self.alive[vp as usize & 1] -= 1;
+            self.box_ver[t] = self.box_ver[t].wrapping_add(1);
         }
     }
 
@@ -1025,7 +1070,7 @@ impl World {
     /// The boxes of the living ground units that slot `i` could touch this frame, into
     /// `out`; units it already overlaps (spawned on top of each other) are left out so
     /// that they may separate (and so is the unit itself: its box is `cb`).
-    fn gather_near(&self, i: usize, out: &mut Vec<Rect>) {
+    fn gather_near(&self, i: usize, out: &mut Vec<(Rect, u32)>) {
         out.clear();
         let u = &self.units[i];
         if u.d.flyer {
@@ -1049,7 +1094,7 @@ impl World {
                 let o = &slim[s as usize];
                 // The cheap box test first: most candidates are out of reach.
                 if o.bbox.intersects(&reach) && o.alive && !o.flyer && !o.bbox.intersects(&cb) {
-                    out.push(o.bbox);
+                    out.push((o.bbox, s));
                 }
             });
     }
@@ -1058,15 +1103,57 @@ impl World {
     /// 45° either way around the obstacle (90° once blocked for a while). Simplification:
     /// BW also pushes idle units out of the way; here units only step around each other.
     /// Returns whether it moved.
+    ///
+    /// A ground unit that finds the same step blocked as last time, with no ground unit's
+    /// box changed within its reach since, is blocked again without a search (see
+    /// `BlockedStep`: the result is the same, only cheaper; a crowd of stuck units is
+    /// most of the work of a big fight).
     fn try_move(&mut self, i: usize, dx: i32, dy: i32) -> bool {
+        let u = &self.units[i];
+        let wide = u.stuck >= 2;
+        if let Some(b) = &u.blocked
+            && (b.x, b.y, b.dx, b.dy) == (u.x, u.y, dx, dy)
+            && (b.travel, b.speed, b.wide) == (u.travel, u.speed, wide)
+            && b.blockers
+                .iter()
+                .all(|&(s, v)| s == NO_BLOCKER || self.box_ver[s as usize] == v)
+        {
+            return false;
+        }
         let mut near = std::mem::take(&mut self.near);
         self.gather_near(i, &mut near);
-        let moved = self.try_move_among(i, dx, dy, &near);
+        let mut blockers = [(NO_BLOCKER, 0); 7];
+        let moved = self.try_move_among(i, dx, dy, &near, &mut blockers);
         self.near = near;
+        let u = &mut self.units[i];
+        if !moved && !u.d.flyer {
+            // The inputs are those of before the search (a failed one changes nothing).
+            u.blocked = Some(BlockedStep {
+                x: u.x,
+                y: u.y,
+                dx,
+                dy,
+                travel: u.travel,
+                speed: u.speed,
+                wide,
+                blockers,
+            });
+        } else if u.blocked.is_some() {
+            u.blocked = None;
+        }
         moved
     }
 
-    fn try_move_among(&mut self, i: usize, dx: i32, dy: i32, near: &[Rect]) -> bool {
+    /// Tries the candidate steps in order; on failure `blockers` holds, per candidate,
+    /// the slot whose box blocked it and that box's version (see `BlockedStep`).
+    fn try_move_among(
+        &mut self,
+        i: usize,
+        dx: i32,
+        dy: i32,
+        near: &[(Rect, u32)],
+        blockers: &mut [(u32, u32); 7],
+    ) -> bool {
         let u = &self.units[i];
         let (h, s) = (u.travel, u.speed);
         let rot = |d: i32| {
@@ -1099,7 +1186,12 @@ impl World {
             if (cx, cy) == (0, 0) || (cx.abs() + cy.abs()) * 4 < full {
                 continue;
             }
-            if !mover.blocked(&self.terrain, &self.map, cx, cy, near) {
+            let blocker = mover.blocker(&self.terrain, &self.map, cx, cy, near);
+            if let Some(b) = blocker {
+                if b != NO_BLOCKER {
+                    blockers[k] = (b, self.box_ver[b as usize]);
+                }
+            } else {
                 let u = &mut self.units[i];
                 if k >= 5 {
                     u.detour = (if k == 5 { 1 } else { -1 }, DETOUR_FRAMES);
@@ -1109,12 +1201,16 @@ impl World {
                 u.vx = cx;
                 u.vy = cy;
                 let (ux, uy) = u.px();
+                let (old, new) = (self.slim[i].bbox, u.bbox());
                 self.slim[i] = Slim {
-                    bbox: u.bbox(),
+                    bbox: new,
                     x: ux,
                     y: uy,
                     ..self.slim[i]
                 };
+                if old != new {
+                    self.box_ver[i] = self.box_ver[i].wrapping_add(1);
+                }
                 return true;
             }
         }
