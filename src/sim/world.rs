@@ -1104,10 +1104,10 @@ impl World {
     /// BW also pushes idle units out of the way; here units only step around each other.
     /// Returns whether it moved.
     ///
-    /// A ground unit that finds the same step blocked as last time, with no ground unit's
-    /// box changed within its reach since, is blocked again without a search (see
-    /// `BlockedStep`: the result is the same, only cheaper; a crowd of stuck units is
-    /// most of the work of a big fight).
+    /// A ground unit that tries the same step as last time, when it was blocked, while
+    /// none of the units that blocked it has moved or died since, is blocked again
+    /// without a search (see `BlockedStep`: the result is the same, only cheaper; the
+    /// stuck units of a crowd were most of the work of a big fight).
     fn try_move(&mut self, i: usize, dx: i32, dy: i32) -> bool {
         let u = &self.units[i];
         let wide = u.stuck >= 2;
