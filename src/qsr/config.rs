@@ -1,13 +1,16 @@
 //! `qsr::Config`: the granularity of a QSR representation (star sectors, ring width and
-//! count, QTC variant and threshold, health bins, how many enemy and ally slots, which
-//! calculi are on). It goes into model files (serde) and describes its own search domain
+//! count, QTC variant and threshold, health bins, reach margin, cooldown bins, landmark
+//! rings, how many enemy and ally slots, which calculi are on). It goes into model files (serde) and describes its own search domain
 //! so the learner can sample and perturb it.
 
 use super::health::HealthBins;
+use super::landmark::LandmarkConfig;
 use super::perspective::Layout;
 use super::qtc::QtcVariant;
+use super::reach::ReachConfig;
 use super::ring::RingConfig;
 use super::star::StarConfig;
+use super::timing::TimingConfig;
 use crate::game::Region;
 use rand::{Rng, RngExt};
 use serde::{Deserialize, Serialize};
@@ -64,6 +67,17 @@ pub struct Calculi {
     /// The star sector of the unit's own motion (its velocity; "same" when it moves no
     /// faster than the QTC threshold): where it is heading, absolute, not relative to a unit.
     pub motion: bool,
+    /// Weapon reach with each enemy slot unit: whether my weapon reaches it and whether
+    /// its weapon reaches me (in / near / out, [`super::reach`]). Off in model files
+    /// written before it existed.
+    #[serde(default)]
+    pub reach: bool,
+    /// The own weapon cooldown as ready / soon / cooling ([`super::timing`]).
+    #[serde(default)]
+    pub timing: bool,
+    /// Star sector and ring of each named region's centre ([`super::landmark`]).
+    #[serde(default)]
+    pub landmarks: bool,
 }
 
 impl Default for Calculi {
@@ -78,6 +92,9 @@ impl Default for Calculi {
             regions: true,
             count: false,
             motion: false,
+            reach: false,
+            timing: false,
+            landmarks: false,
         }
     }
 }
@@ -90,6 +107,12 @@ pub struct Config {
     pub ring: RingConfig,
     pub qtc: QtcConfig,
     pub health: HealthBins,
+    /// The `near` margin of the reach calculus.
+    pub reach: ReachConfig,
+    /// The `soon` threshold of the timing calculus.
+    pub timing: TimingConfig,
+    /// The rings of the landmark calculus.
+    pub landmark: LandmarkConfig,
     /// Number of enemy slots (nearest visible enemies), 0..=16.
     pub k_enemies: u8,
     /// Number of ally slots (nearest own units other than the unit itself), 0..=16.
@@ -104,6 +127,9 @@ impl Default for Config {
             ring: RingConfig::default(),
             qtc: QtcConfig::default(),
             health: HealthBins::default(),
+            reach: ReachConfig::default(),
+            timing: TimingConfig::default(),
+            landmark: LandmarkConfig::default(),
             k_enemies: 2,
             k_allies: 1,
             calculi: Calculi::default(),
@@ -130,6 +156,16 @@ pub mod domain {
     pub const K_ENEMIES: (u8, u8) = (1, 4);
     /// Ally slots range.
     pub const K_ALLIES: (u8, u8) = (0, 3);
+    /// Reach margin range, pixels, in steps of [`REACH_MARGIN_STEP`].
+    pub const REACH_MARGIN: (u32, u32) = (0, 128);
+    pub const REACH_MARGIN_STEP: u32 = 8;
+    /// Timing `soon` threshold range, frames.
+    pub const TIMING_SOON: (u32, u32) = (1, 24);
+    /// Landmark ring width range, pixels, in steps of [`LANDMARK_WIDTH_STEP`].
+    pub const LANDMARK_WIDTH: (u32, u32) = (32, 384);
+    pub const LANDMARK_WIDTH_STEP: u32 = 32;
+    /// Landmark ring count range.
+    pub const LANDMARK_COUNT: (u8, u8) = (2, 8);
 }
 
 impl Config {
@@ -138,6 +174,9 @@ impl Config {
         self.star.validate().map_err(ConfigError)?;
         self.ring.validate().map_err(ConfigError)?;
         self.health.validate().map_err(ConfigError)?;
+        self.reach.validate().map_err(ConfigError)?;
+        self.timing.validate().map_err(ConfigError)?;
+        self.landmark.validate().map_err(ConfigError)?;
         if !self.qtc.threshold.is_finite() || self.qtc.threshold < 0.0 {
             return Err(ConfigError(format!(
                 "qtc threshold = {}: must be a finite number ≥ 0 px/frame",
@@ -223,6 +262,23 @@ impl Config {
             regions: rng.random_bool(0.5),
             count: rng.random_bool(0.5),
             motion: rng.random_bool(0.5),
+            reach: rng.random_bool(0.5),
+            timing: rng.random_bool(0.5),
+            landmarks: rng.random_bool(0.5),
+        };
+        let margin_steps = (REACH_MARGIN.1 - REACH_MARGIN.0) / REACH_MARGIN_STEP;
+        let reach = ReachConfig {
+            margin: REACH_MARGIN.0 + REACH_MARGIN_STEP * rng.random_range(0..=margin_steps),
+        };
+        let timing = TimingConfig {
+            soon: rng.random_range(TIMING_SOON.0..=TIMING_SOON.1),
+        };
+        let width_steps = (LANDMARK_WIDTH.1 - LANDMARK_WIDTH.0) / LANDMARK_WIDTH_STEP;
+        let landmark = LandmarkConfig {
+            ring: RingConfig {
+                width: LANDMARK_WIDTH.0 + LANDMARK_WIDTH_STEP * rng.random_range(0..=width_steps),
+                count: rng.random_range(LANDMARK_COUNT.0..=LANDMARK_COUNT.1),
+            },
         };
         if !calculi.star && !calculi.ring {
             // A representation must locate the enemies somehow.
@@ -233,6 +289,9 @@ impl Config {
             ring,
             qtc,
             health: HealthBins { thresholds },
+            reach,
+            timing,
+            landmark,
             k_enemies: rng.random_range(K_ENEMIES.0..=K_ENEMIES.1),
             k_allies: rng.random_range(K_ALLIES.0..=K_ALLIES.1),
             calculi,
@@ -297,6 +356,20 @@ impl Config {
         c.k_enemies = (k.round() as i64).clamp(K_ENEMIES.0 as i64, K_ENEMIES.1 as i64) as u8;
         let k = c.k_allies as f64 + normal(rng) * sigma * (K_ALLIES.1 - K_ALLIES.0) as f64;
         c.k_allies = (k.round() as i64).clamp(K_ALLIES.0 as i64, K_ALLIES.1 as i64) as u8;
+        let m =
+            c.reach.margin as f64 + normal(rng) * sigma * (REACH_MARGIN.1 - REACH_MARGIN.0) as f64;
+        c.reach.margin = (round_to(m, REACH_MARGIN_STEP as f64).max(0.0) as u32)
+            .clamp(REACH_MARGIN.0, REACH_MARGIN.1);
+        let t = c.timing.soon as f64 + normal(rng) * sigma * (TIMING_SOON.1 - TIMING_SOON.0) as f64;
+        c.timing.soon = (t.round() as i64).clamp(TIMING_SOON.0 as i64, TIMING_SOON.1 as i64) as u32;
+        let w = c.landmark.ring.width as f64
+            + normal(rng) * sigma * (LANDMARK_WIDTH.1 - LANDMARK_WIDTH.0) as f64;
+        c.landmark.ring.width = (round_to(w, LANDMARK_WIDTH_STEP as f64).max(0.0) as u32)
+            .clamp(LANDMARK_WIDTH.0, LANDMARK_WIDTH.1);
+        let n = c.landmark.ring.count as f64
+            + normal(rng) * sigma * (LANDMARK_COUNT.1 - LANDMARK_COUNT.0) as f64;
+        c.landmark.ring.count =
+            (n.round() as i64).clamp(LANDMARK_COUNT.0 as i64, LANDMARK_COUNT.1 as i64) as u8;
         let p = sigma / 4.0;
         let cal = &mut c.calculi;
         for flag in [
@@ -309,6 +382,9 @@ impl Config {
             &mut cal.regions,
             &mut cal.count,
             &mut cal.motion,
+            &mut cal.reach,
+            &mut cal.timing,
+            &mut cal.landmarks,
         ] {
             if rng.random_bool(p) {
                 *flag = !*flag;
@@ -388,6 +464,7 @@ mod tests {
                 regions: false,
                 count: false,
                 motion: false,
+                ..Calculi::default()
             },
             ..Config::default()
         };

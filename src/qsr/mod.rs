@@ -6,7 +6,10 @@
 //!
 //! * [`star`] — direction sectors; [`ring`] — distance rings and QSRlib's `argd`;
 //! * [`qtc`] — the Qualitative Trajectory Calculus; [`rcc`] — RCC8 / RCC5 on boxes;
-//! * [`health`] — qualitative health; [`cardir`], [`mos`] — QSRlib's cardinal directions
+//! * [`health`] — qualitative health; [`reach`] — inside / near / out of a weapon's range;
+//! * [`timing`] — weapon cooldown as ready / soon / cooling; [`landmark`] — direction and
+//!   distance of fixed map points (the region centres);
+//! * [`cardir`], [`mos`] — QSRlib's cardinal directions
 //!   and moving-or-stationary;
 //! * [`neighbourhood`] — neighbourhood graphs, shortest-path tables, tuple distance;
 //! * [`config`] — the granularity of a representation and its search domain;
@@ -18,20 +21,26 @@ pub mod action;
 pub mod cardir;
 pub mod config;
 pub mod health;
+pub mod landmark;
 pub mod mos;
 pub mod neighbourhood;
 pub mod perspective;
 pub mod qsrlib;
 pub mod qtc;
 pub mod rcc;
+pub mod reach;
 pub mod ring;
 pub mod star;
+pub mod timing;
 
 pub use config::{Calculi, Config, ConfigError, QtcConfig};
 pub use health::HealthBins;
+pub use landmark::LandmarkConfig;
 pub use neighbourhood::{CnQuery, Neighbourhood, TupleMetric};
 pub use perspective::{Layout, Perspective, PerspectiveBuf, PerspectiveError};
 pub use qtc::QtcVariant;
 pub use rcc::{BoxF, Rcc5, Rcc8};
+pub use reach::ReachConfig;
 pub use ring::{Argd, RingConfig};
 pub use star::StarConfig;
+pub use timing::TimingConfig;

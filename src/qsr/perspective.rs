@@ -7,10 +7,14 @@
 //! BW box distance, ties by unit id; a slot without a unit holds each feature's last
 //! value, "empty"):
 //! `star`, `ring`, `qtc_q1`, `qtc_q2`, [`qtc_q3` faster/slower], [`qtc_q4`, `qtc_q5`],
-//! `health` — each only when its calculus is on; then `own.health`, `own.weapon`
-//! (0 ready, 1 cooling), `region.<name>.rcc5` per named region, `own.enemies` (visible
-//! enemies 0, 1, 2, 3, 4+; only with the `count` calculus), `own.motion` (star sector of the
-//! unit's velocity, "same" when not faster than the QTC threshold; only with `motion`).
+//! `health`, and for enemy slots only `my_reach` (my weapon against it) and `its_reach`
+//! (its weapon against me; in / near / out, [`super::reach`], with `reach`) — each only
+//! when its calculus is on; then `own.health`, `own.weapon` (0 ready, 1 cooling),
+//! `own.timing` (ready / soon / cooling; with `timing`), per named region
+//! `region.<name>.rcc5` and, with `landmarks`, `region.<name>.star` / `region.<name>.ring`
+//! (direction and distance of its centre), `own.enemies` (visible enemies 0, 1, 2, 3, 4+;
+//! only with the `count` calculus), `own.motion` (star sector of the unit's velocity, "same"
+//! when not faster than the QTC threshold; only with `motion`).
 //!
 //! QTC velocities: `UnitState.vx/vy` (px/frame) are taken as the step from the previous
 //! frame to this one, so the previous position is (x − vx, y − vy) and a single frame
@@ -26,7 +30,9 @@ use super::config::{Config, ConfigError};
 use super::neighbourhood::{Neighbourhood, TupleMetric};
 use super::qtc::{self, QtcVariant};
 use super::rcc::Rcc5;
-use crate::game::{Observation, Rect, Region, UnitId, UnitState, box_distance};
+use super::reach::{self, ReachConfig};
+use super::timing::TimingConfig;
+use crate::game::{Observation, Rect, Region, UnitId, UnitState, UnitType, box_distance};
 
 /// Why a perspective cannot be computed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -84,9 +90,9 @@ impl Layout {
         let c = &cfg.calculi;
         let comp = qtc::component_neighbourhood().with_empty();
         let slots = (0..cfg.k_enemies)
-            .map(|i| format!("enemy{i}"))
-            .chain((0..cfg.k_allies).map(|i| format!("ally{i}")));
-        for slot in slots {
+            .map(|i| (format!("enemy{i}"), true))
+            .chain((0..cfg.k_allies).map(|i| (format!("ally{i}"), false)));
+        for (slot, is_enemy) in slots {
             if c.star {
                 let n = cfg.star.neighbourhood().with_empty();
                 l.push(&slot, "star", n, empty(star_names.clone()));
@@ -126,6 +132,11 @@ impl Layout {
                 let n = cfg.health.neighbourhood().with_empty();
                 l.push(&slot, "health", n, empty(health_names.clone()));
             }
+            if c.reach && is_enemy {
+                let n = ReachConfig::neighbourhood().with_empty();
+                l.push(&slot, "my_reach", n.clone(), empty(ReachConfig::names()));
+                l.push(&slot, "its_reach", n, empty(ReachConfig::names()));
+            }
             for m in SLOT_METRIC {
                 l.metric_names.push(format!("{slot}.{m}"));
             }
@@ -137,11 +148,38 @@ impl Layout {
             let names = vec!["ready".to_string(), "cooling".to_string()];
             l.push("own", "weapon", Neighbourhood::path(2), names);
         }
-        if c.regions {
+        if c.timing {
+            l.push(
+                "own",
+                "timing",
+                TimingConfig::neighbourhood(),
+                TimingConfig::names(),
+            );
+        }
+        if c.regions || c.landmarks {
             let names: Vec<String> = Rcc5::ALL.iter().map(|r| r.label().to_string()).collect();
+            let lm_rings: Vec<String> = (0..cfg.landmark.ring.count)
+                .map(|r| format!("ring{r}"))
+                .collect();
             for r in regions {
                 let prefix = format!("region.{}", r.name);
-                l.push(&prefix, "rcc5", Rcc5::neighbourhood(), names.clone());
+                if c.regions {
+                    l.push(&prefix, "rcc5", Rcc5::neighbourhood(), names.clone());
+                }
+                if c.landmarks {
+                    l.push(
+                        &prefix,
+                        "star",
+                        cfg.star.neighbourhood(),
+                        star_names.clone(),
+                    );
+                    l.push(
+                        &prefix,
+                        "ring",
+                        cfg.landmark.ring.neighbourhood(),
+                        lm_rings.clone(),
+                    );
+                }
             }
         }
         if c.count {
@@ -295,7 +333,7 @@ impl Perspective {
             |e| e.visible && e.hp > 0,
             cfg.k_enemies as usize,
         );
-        slots(cfg, me, &my_box, enemies, buf, cfg.k_enemies as usize);
+        slots(cfg, me, &my_box, enemies, buf, cfg.k_enemies as usize, true);
         nearest(
             &mut buf.near,
             &my_box,
@@ -303,7 +341,7 @@ impl Perspective {
             |a| a.id != me.id && a.hp > 0,
             cfg.k_allies as usize,
         );
-        slots(cfg, me, &my_box, allies, buf, cfg.k_allies as usize);
+        slots(cfg, me, &my_box, allies, buf, cfg.k_allies as usize, false);
 
         let c = &cfg.calculi;
         let max = me.unit_type.data().max_health();
@@ -313,9 +351,20 @@ impl Perspective {
         if c.weapon {
             buf.qsr.push(if me.weapon_ready() { 0 } else { 1 });
         }
-        if c.regions {
+        if c.timing {
+            buf.qsr.push(cfg.timing.of(me.cooldown));
+        }
+        if c.regions || c.landmarks {
             for r in regions {
-                buf.qsr.push(Rcc5::between_rects(&my_box, &r.rect) as u8);
+                if c.regions {
+                    buf.qsr.push(Rcc5::between_rects(&my_box, &r.rect) as u8);
+                }
+                if c.landmarks {
+                    let (px, py) = r.rect.centre();
+                    let (s, g) = cfg.landmark.of(&cfg.star, me.x, me.y, px, py);
+                    buf.qsr.push(s);
+                    buf.qsr.push(g);
+                }
             }
         }
         if c.count {
@@ -398,6 +447,7 @@ fn slots(
     pool: &[UnitState],
     buf: &mut PerspectiveBuf,
     k: usize,
+    is_enemy: bool,
 ) {
     for s in 0..k {
         match buf.near.get(s) {
@@ -406,12 +456,25 @@ fn slots(
                 me,
                 my_box,
                 &pool[i as usize],
+                is_enemy,
                 &mut buf.qsr,
                 &mut buf.metric,
             ),
-            None => empty_slot(cfg, &mut buf.qsr, &mut buf.metric),
+            None => empty_slot(cfg, is_enemy, &mut buf.qsr, &mut buf.metric),
         }
     }
+}
+
+/// The (minimum, maximum) range in pixels between boxes of `attacker`'s weapon against a
+/// unit of type `target`, `None` if it has none that hits it (no weapon, or a ground-only
+/// weapon against a flyer). Simplification: the base range, no range upgrades (the
+/// benchmark maps give none).
+pub fn weapon_range(attacker: UnitType, target: UnitType) -> Option<(i32, i32)> {
+    let w = attacker.data().weapon?;
+    if target.data().flyer && !w.hits_air {
+        return None;
+    }
+    Some((w.min_range, w.max_range))
 }
 
 /// The relations of `o` from `me`'s point of view.
@@ -420,6 +483,7 @@ fn pair_features(
     me: &UnitState,
     my_box: &Rect,
     o: &UnitState,
+    is_enemy: bool,
     qsr: &mut Vec<u8>,
     metric: &mut Vec<f32>,
 ) {
@@ -476,6 +540,10 @@ fn pair_features(
     if c.health {
         qsr.push(cfg.health.of(o.health(), o.unit_type.data().max_health()));
     }
+    if c.reach && is_enemy {
+        qsr.push(cfg.reach.of(dist, weapon_range(me.unit_type, o.unit_type)));
+        qsr.push(cfg.reach.of(dist, weapon_range(o.unit_type, me.unit_type)));
+    }
     metric.extend_from_slice(&[
         1.0,
         dx as f32,
@@ -488,7 +556,7 @@ fn pair_features(
 }
 
 /// An empty slot: every feature's last value; metric all zero.
-fn empty_slot(cfg: &Config, qsr: &mut Vec<u8>, metric: &mut Vec<f32>) {
+fn empty_slot(cfg: &Config, is_enemy: bool, qsr: &mut Vec<u8>, metric: &mut Vec<f32>) {
     let c = &cfg.calculi;
     if c.star {
         qsr.push(cfg.star.cardinality() as u8);
@@ -516,6 +584,10 @@ fn empty_slot(cfg: &Config, qsr: &mut Vec<u8>, metric: &mut Vec<f32>) {
     }
     if c.health {
         qsr.push(cfg.health.cardinality() as u8);
+    }
+    if c.reach && is_enemy {
+        qsr.push(reach::VALUES as u8);
+        qsr.push(reach::VALUES as u8);
     }
     metric.extend_from_slice(&[0.0; SLOT_METRIC.len()]);
 }

@@ -526,6 +526,7 @@ mod tests {
                 regions: false,
                 count: false,
                 motion: true,
+                ..crate::qsr::Calculi::default()
             },
             ..Config::default()
         };
