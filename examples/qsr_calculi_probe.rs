@@ -29,11 +29,58 @@ fn variants(base: &StateSpec) -> Vec<(String, StateSpec)> {
             "landmarks".into(),
             with(&|s| s.qsr.calculi.landmarks = true),
         ),
+        ("shields".into(), with(&|s| s.qsr.calculi.shields = true)),
+        (
+            "reach+landmarks".into(),
+            with(&|s| {
+                s.qsr.calculi.reach = true;
+                s.qsr.calculi.landmarks = true;
+            }),
+        ),
+        (
+            "landmarks+shields".into(),
+            with(&|s| {
+                s.qsr.calculi.landmarks = true;
+                s.qsr.calculi.shields = true;
+            }),
+        ),
+        (
+            "all+shields".into(),
+            with(&|s| {
+                s.qsr.calculi.reach = true;
+                s.qsr.calculi.timing = true;
+                s.qsr.calculi.landmarks = true;
+                s.qsr.calculi.shields = true;
+            }),
+        ),
         (
             "reach+timing".into(),
             with(&|s| {
                 s.qsr.calculi.reach = true;
                 s.qsr.calculi.timing = true;
+            }),
+        ),
+        (
+            "fine".into(),
+            with(&|s| {
+                s.qsr.star = qsrmicro::qsr::StarConfig::Sectors(16);
+                s.qsr.ring = qsrmicro::qsr::RingConfig {
+                    width: 32,
+                    count: 8,
+                };
+            }),
+        ),
+        (
+            "fine+all".into(),
+            with(&|s| {
+                s.qsr.star = qsrmicro::qsr::StarConfig::Sectors(16);
+                s.qsr.ring = qsrmicro::qsr::RingConfig {
+                    width: 32,
+                    count: 8,
+                };
+                s.qsr.calculi.reach = true;
+                s.qsr.calculi.timing = true;
+                s.qsr.calculi.landmarks = true;
             }),
         ),
         (

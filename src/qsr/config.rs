@@ -9,6 +9,7 @@ use super::perspective::Layout;
 use super::qtc::QtcVariant;
 use super::reach::ReachConfig;
 use super::ring::RingConfig;
+use super::shields::ShieldBins;
 use super::star::StarConfig;
 use super::timing::TimingConfig;
 use crate::game::Region;
@@ -78,6 +79,9 @@ pub struct Calculi {
     /// Star sector and ring of each named region's centre ([`super::landmark`]).
     #[serde(default)]
     pub landmarks: bool,
+    /// The unit's own and its team's qualitative shields ([`super::shields`]).
+    #[serde(default)]
+    pub shields: bool,
 }
 
 impl Default for Calculi {
@@ -95,6 +99,7 @@ impl Default for Calculi {
             reach: false,
             timing: false,
             landmarks: false,
+            shields: false,
         }
     }
 }
@@ -113,6 +118,8 @@ pub struct Config {
     pub timing: TimingConfig,
     /// The rings of the landmark calculus.
     pub landmark: LandmarkConfig,
+    /// The bins of the shields calculus.
+    pub shields: ShieldBins,
     /// Number of enemy slots (nearest visible enemies), 0..=16.
     pub k_enemies: u8,
     /// Number of ally slots (nearest own units other than the unit itself), 0..=16.
@@ -130,6 +137,7 @@ impl Default for Config {
             reach: ReachConfig::default(),
             timing: TimingConfig::default(),
             landmark: LandmarkConfig::default(),
+            shields: ShieldBins::default(),
             k_enemies: 2,
             k_allies: 1,
             calculi: Calculi::default(),
@@ -177,6 +185,7 @@ impl Config {
         self.reach.validate().map_err(ConfigError)?;
         self.timing.validate().map_err(ConfigError)?;
         self.landmark.validate().map_err(ConfigError)?;
+        self.shields.validate().map_err(ConfigError)?;
         if !self.qtc.threshold.is_finite() || self.qtc.threshold < 0.0 {
             return Err(ConfigError(format!(
                 "qtc threshold = {}: must be a finite number ≥ 0 px/frame",
@@ -265,7 +274,17 @@ impl Config {
             reach: rng.random_bool(0.5),
             timing: rng.random_bool(0.5),
             landmarks: rng.random_bool(0.5),
+            shields: rng.random_bool(0.5),
         };
+        // Shield thresholds: 1..=3 distinct multiples of 5 in 5..=95 %.
+        let n = rng.random_range(1..=3usize);
+        let mut pool: Vec<u8> = (1..=19).map(|i| i * 5).collect();
+        let mut shield_thresholds = Vec::with_capacity(n);
+        for _ in 0..n {
+            let i = rng.random_range(0..pool.len());
+            shield_thresholds.push(pool.swap_remove(i));
+        }
+        shield_thresholds.sort_unstable();
         let margin_steps = (REACH_MARGIN.1 - REACH_MARGIN.0) / REACH_MARGIN_STEP;
         let reach = ReachConfig {
             margin: REACH_MARGIN.0 + REACH_MARGIN_STEP * rng.random_range(0..=margin_steps),
@@ -292,6 +311,9 @@ impl Config {
             reach,
             timing,
             landmark,
+            shields: ShieldBins {
+                thresholds: shield_thresholds,
+            },
             k_enemies: rng.random_range(K_ENEMIES.0..=K_ENEMIES.1),
             k_allies: rng.random_range(K_ALLIES.0..=K_ALLIES.1),
             calculi,
@@ -370,6 +392,18 @@ impl Config {
             + normal(rng) * sigma * (LANDMARK_COUNT.1 - LANDMARK_COUNT.0) as f64;
         c.landmark.ring.count =
             (n.round() as i64).clamp(LANDMARK_COUNT.0 as i64, LANDMARK_COUNT.1 as i64) as u8;
+        let mut th: Vec<u8> = c
+            .shields
+            .thresholds
+            .iter()
+            .map(|&t| {
+                let x = t as f64 + normal(rng) * sigma * 45.0;
+                (round_to(x, 5.0) as i64).clamp(5, 95) as u8
+            })
+            .collect();
+        th.sort_unstable();
+        th.dedup();
+        c.shields.thresholds = th;
         let p = sigma / 4.0;
         let cal = &mut c.calculi;
         for flag in [
@@ -385,6 +419,7 @@ impl Config {
             &mut cal.reach,
             &mut cal.timing,
             &mut cal.landmarks,
+            &mut cal.shields,
         ] {
             if rng.random_bool(p) {
                 *flag = !*flag;

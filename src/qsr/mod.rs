@@ -8,7 +8,7 @@
 //! * [`qtc`] — the Qualitative Trajectory Calculus; [`rcc`] — RCC8 / RCC5 on boxes;
 //! * [`health`] — qualitative health; [`reach`] — inside / near / out of a weapon's range;
 //! * [`timing`] — weapon cooldown as ready / soon / cooling; [`landmark`] — direction and
-//!   distance of fixed map points (the region centres);
+//!   distance of fixed map points (the region centres); [`shields`] — own and team shields;
 //! * [`cardir`], [`mos`] — QSRlib's cardinal directions
 //!   and moving-or-stationary;
 //! * [`neighbourhood`] — neighbourhood graphs, shortest-path tables, tuple distance;
@@ -30,6 +30,7 @@ pub mod qtc;
 pub mod rcc;
 pub mod reach;
 pub mod ring;
+pub mod shields;
 pub mod star;
 pub mod timing;
 
@@ -42,5 +43,6 @@ pub use qtc::QtcVariant;
 pub use rcc::{BoxF, Rcc5, Rcc8};
 pub use reach::ReachConfig;
 pub use ring::{Argd, RingConfig};
+pub use shields::ShieldBins;
 pub use star::StarConfig;
 pub use timing::TimingConfig;

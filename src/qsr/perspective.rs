@@ -10,7 +10,8 @@
 //! `health`, and for enemy slots only `my_reach` (my weapon against it) and `its_reach`
 //! (its weapon against me; in / near / out, [`super::reach`], with `reach`) — each only
 //! when its calculus is on; then `own.health`, `own.weapon` (0 ready, 1 cooling),
-//! `own.timing` (ready / soon / cooling; with `timing`), per named region
+//! `own.timing` (ready / soon / cooling; with `timing`), `own.shields` and `team.shields`
+//! (own and own-team shields, [`super::shields`]; with `shields`), per named region
 //! `region.<name>.rcc5` and, with `landmarks`, `region.<name>.star` / `region.<name>.ring`
 //! (direction and distance of its centre), `own.enemies` (visible enemies 0, 1, 2, 3, 4+;
 //! only with the `count` calculus), `own.motion` (star sector of the unit's velocity, "same"
@@ -155,6 +156,11 @@ impl Layout {
                 TimingConfig::neighbourhood(),
                 TimingConfig::names(),
             );
+        }
+        if c.shields {
+            let n = cfg.shields.neighbourhood();
+            l.push("own", "shields", n.clone(), cfg.shields.names());
+            l.push("team", "shields", n, cfg.shields.names());
         }
         if c.regions || c.landmarks {
             let names: Vec<String> = Rcc5::ALL.iter().map(|r| r.label().to_string()).collect();
@@ -353,6 +359,18 @@ impl Perspective {
         }
         if c.timing {
             buf.qsr.push(cfg.timing.of(me.cooldown));
+        }
+        if c.shields {
+            let max = me.unit_type.data().shields as i64;
+            buf.qsr.push(cfg.shields.of(me.shields as i64, max));
+            // The team: this unit and the other living allies given (all of them from an
+            // observation; the nearest few from a learner's view).
+            let (mut now, mut max) = (me.shields.max(0) as i64, max);
+            for a in allies.iter().filter(|a| a.id != me.id && a.hp > 0) {
+                now += a.shields.max(0) as i64;
+                max += a.unit_type.data().shields as i64;
+            }
+            buf.qsr.push(cfg.shields.of(now, max));
         }
         if c.regions || c.landmarks {
             for r in regions {
