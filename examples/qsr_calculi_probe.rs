@@ -31,6 +31,17 @@ fn variants(base: &StateSpec) -> Vec<(String, StateSpec)> {
         ),
         ("shields".into(), with(&|s| s.qsr.calculi.shields = true)),
         (
+            "health_cmp".into(),
+            with(&|s| s.qsr.calculi.health_cmp = true),
+        ),
+        (
+            "health_cmp+landmarks".into(),
+            with(&|s| {
+                s.qsr.calculi.health_cmp = true;
+                s.qsr.calculi.landmarks = true;
+            }),
+        ),
+        (
             "reach+landmarks".into(),
             with(&|s| {
                 s.qsr.calculi.reach = true;

@@ -1,4 +1,4 @@
-//! The reach, timing, landmark and shields calculi: their relations in concrete scenes
+//! The reach, timing, landmark, shields and health-comparison calculi: their relations in concrete scenes
 //! (a Vulture kiting Zerglings, Dragoons regenerating shields), their place in the
 //! perspective's layout, the monotonicity a user relies on (farther never reaches more,
 //! more cooldown is never readier, more shields never a lower bin), and that model files
@@ -53,6 +53,7 @@ fn with_new() -> Config {
             timing: true,
             landmarks: true,
             shields: true,
+            health_cmp: true,
             ..Calculi::default()
         },
         ..Config::default()
@@ -124,6 +125,13 @@ fn dragoon_team_shields() {
     let p = Perspective::compute(&cfg, &o, 1).unwrap();
     assert_eq!(value(&cfg, &o, &p, "team.shields"), "full");
     assert_eq!(value(&cfg, &o, &p, "own.timing"), "ready");
+    // Me 120 / 180 = 66 %, the friend 176 / 180 = 97 %: it is healthier.
+    assert_eq!(value(&cfg, &o, &p, "ally0.health_cmp"), "healthier");
+    assert!(
+        !cfg.feature_names(&o.map.regions)
+            .iter()
+            .any(|n| n == "enemy0.health_cmp")
+    );
 }
 
 #[test]
@@ -132,6 +140,7 @@ fn model_files_without_the_new_calculi_load_with_them_off() {
         "health":true,"own_health":true,"weapon":true,"regions":true,"count":false,"motion":true}}"#;
     let c: Config = serde_json::from_str(old).unwrap();
     assert!(!c.calculi.reach && !c.calculi.timing && !c.calculi.landmarks && !c.calculi.shields);
+    assert!(!c.calculi.health_cmp);
     let mut same = Config::default();
     same.calculi.motion = true;
     assert_eq!(c.feature_names(&[]), same.feature_names(&[]));

@@ -4,6 +4,7 @@
 //! so the learner can sample and perturb it.
 
 use super::health::HealthBins;
+use super::health_cmp::HealthCmpConfig;
 use super::landmark::LandmarkConfig;
 use super::perspective::Layout;
 use super::qtc::QtcVariant;
@@ -82,6 +83,10 @@ pub struct Calculi {
     /// The unit's own and its team's qualitative shields ([`super::shields`]).
     #[serde(default)]
     pub shields: bool,
+    /// Each ally slot unit weaker / similar / healthier than the unit
+    /// ([`super::health_cmp`]).
+    #[serde(default)]
+    pub health_cmp: bool,
 }
 
 impl Default for Calculi {
@@ -100,6 +105,7 @@ impl Default for Calculi {
             timing: false,
             landmarks: false,
             shields: false,
+            health_cmp: false,
         }
     }
 }
@@ -120,6 +126,8 @@ pub struct Config {
     pub landmark: LandmarkConfig,
     /// The bins of the shields calculus.
     pub shields: ShieldBins,
+    /// The tolerance of the health comparison.
+    pub health_cmp: HealthCmpConfig,
     /// Number of enemy slots (nearest visible enemies), 0..=16.
     pub k_enemies: u8,
     /// Number of ally slots (nearest own units other than the unit itself), 0..=16.
@@ -138,6 +146,7 @@ impl Default for Config {
             timing: TimingConfig::default(),
             landmark: LandmarkConfig::default(),
             shields: ShieldBins::default(),
+            health_cmp: HealthCmpConfig::default(),
             k_enemies: 2,
             k_allies: 1,
             calculi: Calculi::default(),
@@ -172,6 +181,8 @@ pub mod domain {
     /// Landmark ring width range, pixels, in steps of [`LANDMARK_WIDTH_STEP`].
     pub const LANDMARK_WIDTH: (u32, u32) = (32, 384);
     pub const LANDMARK_WIDTH_STEP: u32 = 32;
+    /// Health comparison tolerance range, percentage points, in steps of 5.
+    pub const HEALTH_CMP_TOLERANCE: (u8, u8) = (0, 50);
     /// Landmark ring count range.
     pub const LANDMARK_COUNT: (u8, u8) = (2, 8);
 }
@@ -186,6 +197,7 @@ impl Config {
         self.timing.validate().map_err(ConfigError)?;
         self.landmark.validate().map_err(ConfigError)?;
         self.shields.validate().map_err(ConfigError)?;
+        self.health_cmp.validate().map_err(ConfigError)?;
         if !self.qtc.threshold.is_finite() || self.qtc.threshold < 0.0 {
             return Err(ConfigError(format!(
                 "qtc threshold = {}: must be a finite number ≥ 0 px/frame",
@@ -275,6 +287,10 @@ impl Config {
             timing: rng.random_bool(0.5),
             landmarks: rng.random_bool(0.5),
             shields: rng.random_bool(0.5),
+            health_cmp: rng.random_bool(0.5),
+        };
+        let health_cmp = HealthCmpConfig {
+            tolerance: 5 * rng.random_range(0..=HEALTH_CMP_TOLERANCE.1 / 5),
         };
         // Shield thresholds: 1..=3 distinct multiples of 5 in 5..=95 %.
         let n = rng.random_range(1..=3usize);
@@ -314,6 +330,7 @@ impl Config {
             shields: ShieldBins {
                 thresholds: shield_thresholds,
             },
+            health_cmp,
             k_enemies: rng.random_range(K_ENEMIES.0..=K_ENEMIES.1),
             k_allies: rng.random_range(K_ALLIES.0..=K_ALLIES.1),
             calculi,
@@ -404,6 +421,11 @@ impl Config {
         th.sort_unstable();
         th.dedup();
         c.shields.thresholds = th;
+        let t = c.health_cmp.tolerance as f64
+            + normal(rng) * sigma * (HEALTH_CMP_TOLERANCE.1 - HEALTH_CMP_TOLERANCE.0) as f64;
+        c.health_cmp.tolerance = (round_to(t, 5.0) as i64)
+            .clamp(HEALTH_CMP_TOLERANCE.0 as i64, HEALTH_CMP_TOLERANCE.1 as i64)
+            as u8;
         let p = sigma / 4.0;
         let cal = &mut c.calculi;
         for flag in [
@@ -420,6 +442,7 @@ impl Config {
             &mut cal.timing,
             &mut cal.landmarks,
             &mut cal.shields,
+            &mut cal.health_cmp,
         ] {
             if rng.random_bool(p) {
                 *flag = !*flag;

@@ -6,7 +6,7 @@
 //!
 //! * [`star`] — direction sectors; [`ring`] — distance rings and QSRlib's `argd`;
 //! * [`qtc`] — the Qualitative Trajectory Calculus; [`rcc`] — RCC8 / RCC5 on boxes;
-//! * [`health`] — qualitative health; [`reach`] — inside / near / out of a weapon's range;
+//! * [`health`] — qualitative health; [`health_cmp`] — an ally weaker / similar / healthier; [`reach`] — inside / near / out of a weapon's range;
 //! * [`timing`] — weapon cooldown as ready / soon / cooling; [`landmark`] — direction and
 //!   distance of fixed map points (the region centres); [`shields`] — own and team shields;
 //! * [`cardir`], [`mos`] — QSRlib's cardinal directions
@@ -21,6 +21,7 @@ pub mod action;
 pub mod cardir;
 pub mod config;
 pub mod health;
+pub mod health_cmp;
 pub mod landmark;
 pub mod mos;
 pub mod neighbourhood;
@@ -36,6 +37,7 @@ pub mod timing;
 
 pub use config::{Calculi, Config, ConfigError, QtcConfig};
 pub use health::HealthBins;
+pub use health_cmp::HealthCmpConfig;
 pub use landmark::LandmarkConfig;
 pub use neighbourhood::{CnQuery, Neighbourhood, TupleMetric};
 pub use perspective::{Layout, Perspective, PerspectiveBuf, PerspectiveError};

@@ -8,7 +8,8 @@
 //! value, "empty"):
 //! `star`, `ring`, `qtc_q1`, `qtc_q2`, [`qtc_q3` faster/slower], [`qtc_q4`, `qtc_q5`],
 //! `health`, and for enemy slots only `my_reach` (my weapon against it) and `its_reach`
-//! (its weapon against me; in / near / out, [`super::reach`], with `reach`) — each only
+//! (its weapon against me; in / near / out, [`super::reach`], with `reach`), for ally
+//! slots only `health_cmp` (weaker / similar / healthier than me; with `health_cmp`) — each only
 //! when its calculus is on; then `own.health`, `own.weapon` (0 ready, 1 cooling),
 //! `own.timing` (ready / soon / cooling; with `timing`), `own.shields` and `team.shields`
 //! (own and own-team shields, [`super::shields`]; with `shields`), per named region
@@ -28,6 +29,7 @@
 //! (visible enemies; only with the `count` calculus).
 
 use super::config::{Config, ConfigError};
+use super::health_cmp::{self, HealthCmpConfig};
 use super::neighbourhood::{Neighbourhood, TupleMetric};
 use super::qtc::{self, QtcVariant};
 use super::rcc::Rcc5;
@@ -137,6 +139,10 @@ impl Layout {
                 let n = ReachConfig::neighbourhood().with_empty();
                 l.push(&slot, "my_reach", n.clone(), empty(ReachConfig::names()));
                 l.push(&slot, "its_reach", n, empty(ReachConfig::names()));
+            }
+            if c.health_cmp && !is_enemy {
+                let n = HealthCmpConfig::neighbourhood().with_empty();
+                l.push(&slot, "health_cmp", n, empty(HealthCmpConfig::names()));
             }
             for m in SLOT_METRIC {
                 l.metric_names.push(format!("{slot}.{m}"));
@@ -562,6 +568,14 @@ fn pair_features(
         qsr.push(cfg.reach.of(dist, weapon_range(me.unit_type, o.unit_type)));
         qsr.push(cfg.reach.of(dist, weapon_range(o.unit_type, me.unit_type)));
     }
+    if c.health_cmp && !is_enemy {
+        qsr.push(cfg.health_cmp.of(
+            me.health(),
+            me.unit_type.data().max_health(),
+            o.health(),
+            o.unit_type.data().max_health(),
+        ));
+    }
     metric.extend_from_slice(&[
         1.0,
         dx as f32,
@@ -606,6 +620,9 @@ fn empty_slot(cfg: &Config, is_enemy: bool, qsr: &mut Vec<u8>, metric: &mut Vec<
     if c.reach && is_enemy {
         qsr.push(reach::VALUES as u8);
         qsr.push(reach::VALUES as u8);
+    }
+    if c.health_cmp && !is_enemy {
+        qsr.push(health_cmp::VALUES as u8);
     }
     metric.extend_from_slice(&[0.0; SLOT_METRIC.len()]);
 }
