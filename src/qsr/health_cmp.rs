@@ -87,7 +87,7 @@ mod tests {
         assert_eq!(c.of(90, 180, 180, 180), HEALTHIER);
         assert_eq!(c.of(180, 180, 90, 180), WEAKER);
         assert_eq!(c.of(160, 180, 180, 180), SIMILAR); // 88 % vs 100 %
-        assert_eq!(c.of(10, 0, 5, 180), HEALTHIER, "no maximum counts as 0 %");
+        assert_eq!(c.of(10, 0, 90, 180), HEALTHIER, "no maximum counts as 0 %");
         assert_eq!(
             HealthCmpConfig { tolerance: 0 }.of(179, 180, 180, 180),
             HEALTHIER
