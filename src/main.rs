@@ -222,6 +222,13 @@ struct DaggerArgs {
     /// Realisation options of the playing learner (e.g. `guard=1&commit=0`).
     #[arg(long, default_value = "")]
     realise: String,
+    /// Representation-search iterations on the aggregated data at every iteration (0:
+    /// refit the base model's representations).
+    #[arg(long, default_value_t = 0)]
+    research_iterations: usize,
+    /// Output the last iterate instead of the best-scoring one.
+    #[arg(long)]
+    last: bool,
 }
 
 /// Options of `qsrmicro bot`.
@@ -662,6 +669,8 @@ fn main() -> anyhow::Result<()> {
                 representation: qsrmicro::learn::lbo::cli::parse_repr(&a.representation)?,
                 search_iterations: a.search_iterations,
                 realise: a.realise,
+                research_iterations: a.research_iterations,
+                select_best: !a.last,
                 progress: std::io::stderr().is_terminal(),
                 ..Default::default()
             };

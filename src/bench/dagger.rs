@@ -4,16 +4,26 @@
 //! in every visited state what it would do ([`crate::trace::dagger`]), aggregates those
 //! labelled states with all earlier data and refits; a few iterations.
 //!
-//! The model's representations (the components the representation search chose, their
-//! hyper-parameters and the class → component map) stay those of the base model; each
-//! iteration refits the classifiers on the aggregated data (labels outside the base
-//! model's vocabulary are skipped). Every iteration's trace (`STEM.dagger-I.trace.gz`) and
+//! By default the model's representations (the components the representation search
+//! chose, their hyper-parameters, the class → component map and the combination) stay
+//! those of the base model and each iteration refits the classifiers on the aggregated
+//! data ([`BehaviourModel::refit_on`]; labels outside the base model's vocabulary are
+//! skipped). With `research_iterations > 0` each iteration instead runs a short
+//! representation search on the aggregated data (the representation that predicts the
+//! expert best on the *learner's* states may differ from the one on the expert's).
+//!
+//! Every iterate is measured: model i by the learner's mean score while it played
+//! iteration i + 1's episodes, the last one by `episodes` more evaluation episodes
+//! (`STEM.dagger-eval.trace.gz`). With `select_best` the output is the best-scoring iterate
+//! (DAgger's guarantee is for the best policy of the sequence, not the last; Ross et al.
+//! 2011, Theorem 3.2), else the last. Every iteration's trace (`STEM.dagger-I.trace.gz`) and
 //! model (`STEM.dagger-I.json`) are kept next to `--model-out`; a rerun skips iterations
 //! whose model exists, so an interruption loses nothing finished.
 
 use crate::learn::lbo::observed::Observed;
 use crate::learn::lbo::train::TrainOptions;
 use crate::learn::lbo::{BehaviourModel, ReprKind};
+use crate::learn::lbo::{LearnerParams, build_model};
 use crate::trace::dagger::{DaggerRecordOptions, record_dagger};
 use anyhow::Context;
 use std::path::{Path, PathBuf};
@@ -43,6 +53,12 @@ pub struct DaggerOptions {
     pub actions: crate::learn::lbo::ActionSpec,
     /// Rows each refit uses (a regular stride over the labelled samples; 0 = all).
     pub final_rows: usize,
+    /// Representation-search iterations run on the aggregated data at every iteration
+    /// (0: refit the base model's representations).
+    pub research_iterations: usize,
+    /// Output the best-scoring iterate (by the learner's measured mean score) instead of
+    /// the last.
+    pub select_best: bool,
     pub progress: bool,
 }
 
@@ -65,6 +81,8 @@ impl Default for DaggerOptions {
                 ..Default::default()
             },
             final_rows: 50_000,
+            research_iterations: 0,
+            select_best: true,
             progress: false,
         }
     }
@@ -83,6 +101,26 @@ pub struct DaggerIteration {
     /// Labelled samples the refit used (all traces so far).
     pub samples: usize,
     pub seconds: f64,
+}
+
+/// What a DAgger run did and which iterate it output.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DaggerRun {
+    pub iterations: Vec<DaggerIteration>,
+    /// Mean score of the last iterate on its evaluation episodes (NaN: not measured,
+    /// e.g. interrupted).
+    pub final_score: f64,
+    /// The iterate written to `model_out` (0 = the base model).
+    pub chosen: u32,
+    /// Its measured mean score.
+    pub chosen_score: f64,
+}
+
+/// Episode seed base of DAgger iteration `i` (the evaluation of the last iterate is
+/// iteration n + 1): S + 100 i, moved off S + 1000, the benchmark's seed.
+pub fn iteration_seed(seed: u64, i: u32) -> u64 {
+    let off = 100 * i as u64;
+    seed.wrapping_add(if off == 1000 { 1050 } else { off })
 }
 
 /// `STEM.dagger-I.json` / `STEM.dagger-I.trace.gz` next to `out`.
@@ -104,28 +142,50 @@ pub fn iteration_paths(out: &Path, i: u32) -> (PathBuf, PathBuf) {
 }
 
 /// Refits every component of `base` (same representation, learner and hyper-parameters)
-/// on the labelled samples of `data`; labels outside `base`'s vocabulary are skipped.
+/// on the labelled samples of `data` (at most `final_rows`, a regular stride); labels
+/// outside `base`'s vocabulary are skipped.
 pub fn refit(
     base: &BehaviourModel,
     data: &Observed,
     final_rows: usize,
 ) -> anyhow::Result<BehaviourModel> {
-    let rows = data.rows(final_rows);
-    let index: Vec<u32> = (0..rows.len() as u32).collect();
-    let mut m = base.clone();
-    let names = m.actions.names();
-    for c in &mut m.components {
-        let t = data.table(&c.state, &m.actions, &rows);
-        let d = t.to_dataset(names.clone())?;
-        c.classifier = c.learner.fit(&d, &index)?;
-    }
-    m.provenance.traces = data.sources.clone();
-    m.provenance.episodes = data.episodes;
-    Ok(m)
+    base.refit_on(data, &data.rows(final_rows))
+        .map_err(anyhow::Error::msg)
 }
 
-/// Runs DAgger; returns one entry per iteration done (those done by an earlier run too).
-pub fn dagger(opts: &DaggerOptions, stop: &AtomicBool) -> anyhow::Result<Vec<DaggerIteration>> {
+/// A short representation search on the aggregated `data` with `base`'s learner, kind and
+/// action labels, and the model built from it.
+pub fn research(
+    base: &BehaviourModel,
+    data: &Observed,
+    iterations: usize,
+    seed: u64,
+    final_rows: usize,
+) -> anyhow::Result<BehaviourModel> {
+    use crate::learn::lbo::search::{SearchConfig, search};
+    let learner = LearnerParams::default_for(&base.provenance.learner)
+        .map(|l| l.name().to_string())
+        .unwrap_or_else(|| "c45".into());
+    let vocab = data.vocab(&base.actions.spec);
+    let cfg = SearchConfig {
+        learner,
+        kind: base.provenance.representation,
+        iterations: iterations.max(1),
+        folds: base.provenance.folds.max(2),
+        seed,
+        max_rows: base.provenance.max_rows,
+        penalty: base.provenance.penalty,
+        checkpoint: None,
+        progress: false,
+        ..SearchConfig::default()
+    };
+    let res = search(data, &vocab, &cfg)?;
+    build_model(data, &res, &data.rows(final_rows), res.iterations_done).map_err(anyhow::Error::msg)
+}
+
+/// Runs DAgger; returns one entry per iteration done (those done by an earlier run too)
+/// and the iterate it wrote to `model_out`.
+pub fn dagger(opts: &DaggerOptions, stop: &AtomicBool) -> anyhow::Result<DaggerRun> {
     if opts.traces.is_empty() {
         anyhow::bail!("no expert trace files given (--traces FILE...)");
     }
@@ -189,8 +249,7 @@ pub fn dagger(opts: &DaggerOptions, stop: &AtomicBool) -> anyhow::Result<Vec<Dag
                     actor,
                     labeller: opts.labeller.clone(),
                     episodes: opts.episodes,
-                    // Seeds of iteration i: S + 100 i (never the benchmark's S + 1000).
-                    seed: opts.seed.wrapping_add(100 * i as u64),
+                    seed: iteration_seed(opts.seed, i),
                     out: trace_i.clone(),
                     progress: opts.progress,
                 },
@@ -207,7 +266,17 @@ pub fn dagger(opts: &DaggerOptions, stop: &AtomicBool) -> anyhow::Result<Vec<Dag
         let data = Observed::from_traces(&traces)?;
         let samples = data.samples.iter().filter(|s| s.action.is_some()).count();
         if !model_i.exists() {
-            let m = refit(&base, &data, opts.final_rows)?;
+            let m = if opts.research_iterations > 0 {
+                research(
+                    &base,
+                    &data,
+                    opts.research_iterations,
+                    opts.seed.wrapping_add(i as u64),
+                    opts.final_rows,
+                )?
+            } else {
+                refit(&base, &data, opts.final_rows)?
+            };
             m.save(&model_i)?;
         }
         // Always on stderr: an iteration takes minutes, and this is what it found.
@@ -227,15 +296,84 @@ pub fn dagger(opts: &DaggerOptions, stop: &AtomicBool) -> anyhow::Result<Vec<Dag
         });
         previous = model_i;
     }
-    if previous.exists() {
-        std::fs::copy(&previous, &opts.model_out)
+    // Measure the last iterate on fresh episodes (the others were measured while they
+    // played the next iteration).
+    let n = done.len() as u32;
+    let mut final_score = f64::NAN;
+    if n > 0 && !stop.load(Ordering::Relaxed) {
+        let (_, eval_trace) = iteration_paths(&opts.model_out, n);
+        let eval_trace = eval_trace.with_file_name(
+            eval_trace
+                .file_name()
+                .map(|f| {
+                    f.to_string_lossy()
+                        .replace(&format!("dagger-{n}."), "dagger-eval.")
+                })
+                .unwrap_or_else(|| "dagger-eval.trace.gz".into()),
+        );
+        if eval_trace.exists() {
+            std::fs::remove_file(&eval_trace).with_context(|| eval_trace.display().to_string())?;
+        }
+        let actor = if opts.realise.is_empty() {
+            format!("learned:{}", previous.display())
+        } else {
+            format!("learned:{}?{}", previous.display(), opts.realise)
+        };
+        let (written, s) = record_dagger(
+            &DaggerRecordOptions {
+                map: opts.map.clone(),
+                actor,
+                labeller: opts.labeller.clone(),
+                episodes: opts.episodes,
+                seed: iteration_seed(opts.seed, n + 1),
+                out: eval_trace,
+                progress: opts.progress,
+            },
+            stop,
+        )?;
+        if written == opts.episodes {
+            final_score = s;
+        }
+        eprintln!(
+            "dagger: the last iterate ({n}) scored {final_score:.2} on {written} evaluation episodes"
+        );
+    }
+    // Model i's score: measured while it played iteration i + 1 (the last: its evaluation).
+    let scores: Vec<f64> = done
+        .iter()
+        .map(|d| d.learner_score)
+        .chain(std::iter::once(final_score))
+        .collect();
+    let mut chosen = n;
+    if opts.select_best {
+        for (i, &s) in scores.iter().enumerate() {
+            let cur = scores[chosen as usize];
+            // NaN (an earlier run's iteration, or unmeasured) never wins; ties: the later.
+            if !s.is_nan() && (cur.is_nan() || s > cur) {
+                chosen = i as u32;
+            }
+        }
+    }
+    let chosen_path = if chosen == n {
+        previous.clone()
+    } else {
+        iteration_paths(&opts.model_out, chosen).0
+    };
+    if chosen_path.exists() {
+        std::fs::copy(&chosen_path, &opts.model_out)
             .with_context(|| opts.model_out.display().to_string())?;
     }
-    Ok(done)
+    Ok(DaggerRun {
+        iterations: done,
+        final_score,
+        chosen,
+        chosen_score: scores.get(chosen as usize).copied().unwrap_or(f64::NAN),
+    })
 }
 
 /// The iterations as a text table (for `qsrmicro dagger`).
-pub fn format_iterations(its: &[DaggerIteration], out: &Path) -> String {
+pub fn format_iterations(run: &DaggerRun, out: &Path) -> String {
+    let its = &run.iterations;
     let mut s =
         String::from("iteration  episodes  learner score  labelled samples  seconds  model\n");
     for d in its {
@@ -253,6 +391,28 @@ pub fn format_iterations(its: &[DaggerIteration], out: &Path) -> String {
             d.model.display()
         ));
     }
-    s.push_str(&format!("final model: {}\n", out.display()));
+    s.push_str(&format!(
+        "last iterate scored {:.2} on its evaluation episodes\nfinal model: {} (iterate {}, measured {:.2})\n",
+        run.final_score,
+        out.display(),
+        run.chosen,
+        run.chosen_score
+    ));
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn iteration_seeds_are_distinct_and_never_the_benchmark_seed() {
+        let seeds: Vec<u64> = (0..=20).map(|i| iteration_seed(1, i)).collect();
+        assert!(!seeds.contains(&1001));
+        let mut d = seeds.clone();
+        d.sort_unstable();
+        d.dedup();
+        assert_eq!(d.len(), seeds.len());
+        assert_eq!(iteration_seed(1, 3), 301);
+    }
 }

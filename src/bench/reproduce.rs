@@ -108,8 +108,11 @@ struct Trained {
     /// DAgger iterations on top of plain LbO (0: plain; its CV scores are then the base
     /// model's, not recomputed).
     dagger: u32,
-    /// The learner's mean score while it played each DAgger iteration's episodes.
+    /// The learner's mean score while it played each DAgger iteration's episodes, then
+    /// the last iterate's on its evaluation episodes (iterates 0..=dagger).
     dagger_scores: Vec<f64>,
+    /// The iterate shipped (the best-scoring).
+    dagger_chosen: u32,
 }
 
 /// Everything measured on one map.
@@ -231,6 +234,7 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
                 seconds: t0.elapsed().as_secs_f64(),
                 dagger: 0,
                 dagger_scores: Vec::new(),
+                dagger_chosen: 0,
             });
         }
         // 2b. DAgger on top of the plain QSR and metric models.
@@ -255,7 +259,7 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
                     let _ = std::fs::remove_file(m);
                     let _ = std::fs::remove_file(t);
                 }
-                let its = super::dagger::dagger(
+                let run = super::dagger::dagger(
                     &super::dagger::DaggerOptions {
                         map: map_file.clone(),
                         traces: vec![trace.clone()],
@@ -269,6 +273,7 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
                     },
                     stop,
                 )?;
+                let its = &run.iterations;
                 if its.len() as u32 == dagger_iterations {
                     // Shipped as e.g. `kiting-dagger.json.gz`, `kiting-metric-dagger.json.gz`.
                     if let (Some(dir), Some(name)) = (&opts.models, out.file_stem()) {
@@ -280,7 +285,12 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
                         path: out,
                         seconds: t0.elapsed().as_secs_f64(),
                         dagger: dagger_iterations,
-                        dagger_scores: its.iter().map(|d| d.learner_score).collect(),
+                        dagger_scores: its
+                            .iter()
+                            .map(|d| d.learner_score)
+                            .chain(std::iter::once(run.final_score))
+                            .collect(),
+                        dagger_chosen: run.chosen,
                     });
                 }
             }
@@ -634,11 +644,11 @@ fn write_page(
             let scores: Vec<String> = t.dagger_scores.iter().map(|s| format!("{s:.2}")).collect();
             writeln!(
                 p,
-                "DAgger ({}): the learner's mean score while it played iterations 1..{} (models 0..{}): {}.\n",
+                "DAgger ({}): mean score of iterates 0..{} (each while it played the next iteration's episodes, the last on its own evaluation episodes): {}; iterate {} shipped.\n",
                 t.label,
                 t.dagger,
-                t.dagger - 1,
-                scores.join(", ")
+                scores.join(", "),
+                t.dagger_chosen
             )?;
         }
         // Per-episode plot.

@@ -6,7 +6,11 @@
 //! action class is answered by the component whose representation predicted that class
 //! best (one-vs-rest). At prediction each component reads the unit's state through its own
 //! representation and gives its distribution; a class's confidence is its own component's
-//! probability, and the most confident class wins.
+//! probability, and the most confident class wins ([`Combination::PerClass`], the thesis's).
+//! [`build_model`] also cross-validates, on the same folds and fitted components, the best
+//! single representation alone and the mean of the components' distributions
+//! ([`Combination::Mean`]), and keeps whichever has the highest R_K (recorded in the
+//! provenance): the per-action search stays, the combination is decided by measurement.
 
 use super::classifiers::{Classifier, LearnerParams};
 use super::cv::Folds;
@@ -34,6 +38,30 @@ pub struct Component {
     pub classifier: Classifier,
     /// The action classes this component answers.
     pub classes: Vec<u16>,
+}
+
+/// How the components' class distributions become one prediction.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Combination {
+    /// Class c's confidence is its own component's probability of c; the most confident
+    /// class wins (the thesis's "most confident wins"). With one component this is plain
+    /// multi-class prediction.
+    #[default]
+    PerClass,
+    /// The mean of all components' distributions; its most probable class wins (soft
+    /// voting of the chosen representations: no comparison of differently calibrated leaf
+    /// estimates of different trees for different classes).
+    Mean,
+}
+
+/// Cross-validated R_K of one way of combining (measured by [`build_model`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CombinationScore {
+    /// `per_class`, `single` (the best overall representation alone), `mean`.
+    pub name: String,
+    pub accuracy: f64,
+    pub r_k: f64,
 }
 
 /// Cross-validated scores of a class.
@@ -69,6 +97,10 @@ pub struct Provenance {
     pub cv_accuracy: f64,
     pub cv_r_k: f64,
     pub per_class: Vec<ClassScore>,
+    /// Cross-validated scores of the candidate combinations (same folds, same fitted
+    /// components); the model keeps the best. Empty in files written before it existed.
+    #[serde(default)]
+    pub combinations: Vec<CombinationScore>,
 }
 
 /// A learned behaviour.
@@ -84,6 +116,9 @@ pub struct BehaviourModel {
     pub components: Vec<Component>,
     /// For each action class, the index of the component that answers it.
     pub class_component: Vec<u16>,
+    /// How the components combine (files written before it existed: per class).
+    #[serde(default)]
+    pub combination: Combination,
     pub provenance: Provenance,
 }
 
@@ -194,14 +229,44 @@ impl BehaviourModel {
             encode(i, &comp.state, &mut s.bufs[i], x);
             comp.classifier.distribution(x, &mut s.dists[i]);
         }
-        let mut best = (0u16, f32::NEG_INFINITY);
-        for (c, &comp) in self.class_component.iter().enumerate() {
-            let p = s.dists[comp as usize][c] as f32;
-            if p > best.1 {
-                best = (c as u16, p);
-            }
-        }
-        best
+        combine(self.combination, &self.class_component, &s.dists)
+    }
+
+    /// Refits every component's classifier (same representation, learner and
+    /// hyper-parameters, same class → component map and combination) on samples `rows`
+    /// of `data`; labels outside the model's vocabulary are skipped. What `build_model`
+    /// does after its cross-validation and what a DAgger iteration does on the aggregated
+    /// data. The provenance keeps its search figures and names the new data.
+    pub fn refit_on(&self, data: &Observed, rows: &[u32]) -> Result<BehaviourModel, String> {
+        let names = self.actions.names();
+        let datasets: Vec<crate::learn::Dataset> = self
+            .components
+            .iter()
+            .map(|c| {
+                data.table(&c.state, &self.actions, rows)
+                    .to_dataset(names.clone())
+                    .map_err(|e| e.to_string())
+            })
+            .collect::<Result<_, _>>()?;
+        let parts: Vec<(StateSpec, LearnerParams)> = self
+            .components
+            .iter()
+            .map(|c| (c.state.clone(), c.learner.clone()))
+            .collect();
+        let all: Vec<u32> = (0..rows.len() as u32).collect();
+        let comps = fit_components(&parts, &datasets, &all)?;
+        let mut prov = self.provenance.clone();
+        prov.traces = data.sources.clone();
+        prov.episodes = data.episodes;
+        let m = assemble(
+            &self.actions,
+            comps,
+            self.class_component.clone(),
+            self.combination,
+            prov,
+        );
+        m.check()?;
+        Ok(m)
     }
 
     /// Writes the model as pretty JSON.
@@ -303,7 +368,8 @@ pub fn encode_history(
 
 /// Builds the combined model from a search: one component per distinct representation
 /// chosen for some class (classes no candidate predicted better than chance go to the best
-/// overall), fitted on `rows`; and its cross-validated scores with the search's folds.
+/// overall), fitted on `rows`; the combination (per class, the best representation alone,
+/// or the mean) with the best cross-validated R_K on the search's folds, and its scores.
 pub fn build_model(
     data: &Observed,
     res: &SearchResult,
@@ -331,21 +397,20 @@ pub fn build_model(
         };
         class_component.push(i as u16);
     }
-    // Drop candidates no class uses (the best overall may answer none).
-    let used: Vec<usize> = (0..cands.len())
-        .filter(|i| class_component.contains(&(*i as u16)))
-        .collect();
-    let cands: Vec<_> = used.iter().map(|&i| cands[i].clone()).collect();
-    let class_component: Vec<u16> = class_component
-        .iter()
-        .map(|&c| used.iter().position(|&u| u == c as usize).unwrap_or(0) as u16)
-        .collect();
+    // The best overall representation stays a component while the combinations are
+    // measured (`single` needs it), even if no class chose it.
+    let best_index = 0usize;
     let tables: Vec<_> = cands
         .iter()
         .map(|c| data.table(&c.state, vocab, rows))
         .collect();
+    let parts: Vec<(StateSpec, LearnerParams)> = cands
+        .iter()
+        .map(|c| (c.state.clone(), c.learner.clone()))
+        .collect();
 
-    // Cross-validate the combined model (stratified folds by episode, the search's seed).
+    // Cross-validate the combinations (stratified folds by episode, the search's seed) on
+    // the same fitted components of each fold.
     let names = vocab.names();
     let datasets: Vec<_> = tables
         .iter()
@@ -353,51 +418,70 @@ pub fn build_model(
         .collect::<Result<_, _>>()
         .map_err(|e| e.to_string())?;
     let folds = Folds::new(&tables[0], names.clone(), res.folds, res.seed);
-    let mut conf = Confusion::new(vocab.len());
+    let single_map = vec![best_index as u16; vocab.len()];
+    let rules: [(&str, Combination, &[u16]); 3] = [
+        ("per_class", Combination::PerClass, &class_component),
+        ("single", Combination::PerClass, &single_map),
+        ("mean", Combination::Mean, &class_component),
+    ];
+    let mut confs: Vec<Confusion> = rules.iter().map(|_| Confusion::new(vocab.len())).collect();
+    let mut dists: Vec<Vec<f64>> = cands.iter().map(|_| vec![0.0; vocab.len()]).collect();
     for (test, train) in folds.test.iter().zip(&folds.train) {
-        let comps: Vec<Component> = cands
-            .iter()
-            .zip(&datasets)
-            .map(|(c, d)| {
-                Ok(Component {
-                    state: c.state.clone(),
-                    learner: c.learner.clone(),
-                    classifier: c.learner.fit(d, train).map_err(|e| e.to_string())?,
-                    classes: Vec::new(),
-                })
-            })
-            .collect::<Result<_, String>>()?;
-        let m = assemble(vocab, comps, class_component.clone(), empty_provenance(res));
-        let mut s = m.scratch();
+        let comps = fit_components(&parts, &datasets, train)?;
         for &r in test {
             let r = r as usize;
-            if tables[0].y[r] as usize >= vocab.len() {
+            let y = tables[0].y[r] as usize;
+            if y >= vocab.len() {
                 continue;
             }
-            let (p, _) =
-                m.predict_class(|i, _, _, out| out.copy_from_slice(tables[i].row(r)), &mut s);
-            conf.add(tables[0].y[r] as usize, p as usize, 1.0);
+            for (i, c) in comps.iter().enumerate() {
+                c.classifier.distribution(tables[i].row(r), &mut dists[i]);
+            }
+            for ((_, comb, map), conf) in rules.iter().zip(&mut confs) {
+                let (p, _) = combine(*comb, map, &dists);
+                conf.add(y, p as usize, 1.0);
+            }
         }
     }
-    let all: Vec<u32> = (0..rows.len() as u32).collect();
-    let comps: Vec<Component> = cands
+    let scores: Vec<CombinationScore> = rules
         .iter()
-        .zip(&datasets)
-        .map(|(c, d)| {
-            Ok(Component {
-                state: c.state.clone(),
-                learner: c.learner.clone(),
-                classifier: c.learner.fit(d, &all).map_err(|e| e.to_string())?,
-                classes: Vec::new(),
-            })
+        .zip(&confs)
+        .map(|((name, _, _), c)| CombinationScore {
+            name: name.to_string(),
+            accuracy: c.accuracy(),
+            r_k: c.r_k(),
         })
-        .collect::<Result<_, String>>()?;
+        .collect();
+    // The best by R_K; ties keep the earlier (the thesis's per-class first).
+    let mut pick = 0;
+    for (i, sc) in scores.iter().enumerate() {
+        if sc.r_k > scores[pick].r_k + 1e-12 {
+            pick = i;
+        }
+    }
+    let (_, combination, map) = rules[pick];
+    let map = map.to_vec();
+    let conf = &confs[pick];
+
+    // Keep the components the chosen combination reads.
+    let used: Vec<usize> = (0..cands.len())
+        .filter(|i| combination == Combination::Mean || map.contains(&(*i as u16)))
+        .collect();
+    let class_component: Vec<u16> = map
+        .iter()
+        .map(|&c| used.iter().position(|&u| u == c as usize).unwrap_or(0) as u16)
+        .collect();
+    let parts: Vec<_> = used.iter().map(|&i| parts[i].clone()).collect();
+    let datasets: Vec<_> = used.iter().map(|&i| datasets[i].clone()).collect();
+    let all: Vec<u32> = (0..rows.len() as u32).collect();
+    let comps = fit_components(&parts, &datasets, &all)?;
     let mut prov = empty_provenance(res);
     prov.traces = data.sources.clone();
     prov.episodes = data.episodes;
     prov.iterations = iterations;
     prov.cv_accuracy = conf.accuracy();
     prov.cv_r_k = conf.r_k();
+    prov.combinations = scores;
     prov.per_class = vocab
         .labels
         .iter()
@@ -410,9 +494,54 @@ pub fn build_model(
             mcc: conf.mcc(c),
         })
         .collect();
-    let m = assemble(vocab, comps, class_component, prov);
+    let m = assemble(vocab, comps, class_component, combination, prov);
     m.check()?;
     Ok(m)
+}
+
+/// The predicted class and its confidence from the components' distributions `dists`.
+fn combine(combination: Combination, class_component: &[u16], dists: &[Vec<f64>]) -> (u16, f32) {
+    let mut best = (0u16, f32::NEG_INFINITY);
+    match combination {
+        Combination::PerClass => {
+            for (c, &comp) in class_component.iter().enumerate() {
+                let p = dists[comp as usize][c] as f32;
+                if p > best.1 {
+                    best = (c as u16, p);
+                }
+            }
+        }
+        Combination::Mean => {
+            let n = dists.len().max(1) as f64;
+            for c in 0..class_component.len() {
+                let p = (dists.iter().map(|d| d[c]).sum::<f64>() / n) as f32;
+                if p > best.1 {
+                    best = (c as u16, p);
+                }
+            }
+        }
+    }
+    best
+}
+
+/// Fits one classifier per (representation, learner) on rows `train` of its data set.
+fn fit_components(
+    parts: &[(StateSpec, LearnerParams)],
+    datasets: &[crate::learn::Dataset],
+    train: &[u32],
+) -> Result<Vec<Component>, String> {
+    parts
+        .iter()
+        .zip(datasets)
+        .map(|((state, learner), d)| {
+            Ok(Component {
+                state: state.clone(),
+                learner: learner.clone(),
+                classifier: learner.fit(d, train).map_err(|e| e.to_string())?,
+                classes: Vec::new(),
+            })
+        })
+        .collect()
 }
 
 fn empty_provenance(res: &SearchResult) -> Provenance {
@@ -434,6 +563,7 @@ fn empty_provenance(res: &SearchResult) -> Provenance {
         cv_accuracy: 0.0,
         cv_r_k: 0.0,
         per_class: Vec::new(),
+        combinations: Vec::new(),
     }
 }
 
@@ -441,6 +571,7 @@ fn assemble(
     vocab: &Vocab,
     mut comps: Vec<Component>,
     class_component: Vec<u16>,
+    combination: Combination,
     provenance: Provenance,
 ) -> BehaviourModel {
     for (c, &i) in class_component.iter().enumerate() {
@@ -453,6 +584,27 @@ fn assemble(
         actions: vocab.clone(),
         components: comps,
         class_component,
+        combination,
         provenance,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn per_class_reads_each_class_from_its_component_and_mean_averages() {
+        // Component 0 answers class 0, component 1 classes 1 and 2.
+        let map = [0u16, 1, 1];
+        let dists = vec![vec![0.5, 0.1, 0.4], vec![0.2, 0.45, 0.35]];
+        // Per class: 0.5 (c0 from comp 0) vs 0.45 (c1 from comp 1) vs 0.35.
+        assert_eq!(combine(Combination::PerClass, &map, &dists), (0, 0.5));
+        // Mean: c0 0.35, c1 0.275, c2 0.375.
+        let (c, p) = combine(Combination::Mean, &map, &dists);
+        assert_eq!(c, 2);
+        assert!((p - 0.375).abs() < 1e-6);
+        // One component answering everything is plain multi-class prediction.
+        assert_eq!(combine(Combination::PerClass, &[1, 1, 1], &dists).0, 1);
     }
 }

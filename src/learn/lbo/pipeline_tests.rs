@@ -177,3 +177,78 @@ fn models_round_trip_predict_and_reject_bad_files() {
     let e = BehaviourModel::load(&p).unwrap_err().to_string();
     assert!(e.contains("inconsistent"), "{e}");
 }
+
+#[test]
+fn build_model_measures_the_combinations_and_refit_on_reproduces_its_fit() {
+    let o = toy(8);
+    let vocab = o.vocab(&ActionSpec::default());
+    let cfg = SearchConfig {
+        iterations: 8,
+        folds: 3,
+        max_rows: 2000,
+        inner: 3,
+        ..SearchConfig::default()
+    };
+    let res = search(&o, &vocab, &cfg).unwrap();
+    let rows = o.rows(1500);
+    let m = build_model(&o, &res, &rows, res.iterations_done).unwrap();
+    let names: Vec<&str> = m
+        .provenance
+        .combinations
+        .iter()
+        .map(|c| c.name.as_str())
+        .collect();
+    assert_eq!(names, ["per_class", "single", "mean"]);
+    // The model keeps the best-measured combination and reports its scores.
+    let best = m
+        .provenance
+        .combinations
+        .iter()
+        .map(|c| c.r_k)
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert_eq!(m.provenance.cv_r_k, best);
+    assert!(
+        m.components.iter().all(|c| !c.classes.is_empty())
+            || m.combination == model::Combination::Mean
+    );
+    // Refitting on the same rows gives the same classifiers (the fit is deterministic).
+    let again = m.refit_on(&o, &rows).unwrap();
+    assert_eq!(again.components, m.components);
+    assert_eq!(again.class_component, m.class_component);
+    assert_eq!(again.combination, m.combination);
+    // On fewer rows the classifiers change but the representations stay.
+    let fewer = m.refit_on(&o, &o.rows(300)).unwrap();
+    assert_ne!(fewer.components, m.components);
+    for (a, b) in fewer.components.iter().zip(&m.components) {
+        assert_eq!((&a.state, &a.learner), (&b.state, &b.learner));
+    }
+}
+
+#[test]
+fn model_files_without_the_combination_fields_load_as_per_class() {
+    let o = toy(6);
+    let vocab = o.vocab(&ActionSpec::default());
+    let cfg = SearchConfig {
+        iterations: 4,
+        folds: 3,
+        max_rows: 1500,
+        inner: 2,
+        ..SearchConfig::default()
+    };
+    let res = search(&o, &vocab, &cfg).unwrap();
+    let m = build_model(&o, &res, &o.rows(1000), res.iterations_done).unwrap();
+    let mut v = serde_json::to_value(&m).unwrap();
+    v.as_object_mut().unwrap().remove("combination");
+    v["provenance"]
+        .as_object_mut()
+        .unwrap()
+        .remove("combinations");
+    let dir = std::env::temp_dir().join(format!("qsrmicro-model-old-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join("old.json");
+    std::fs::write(&p, serde_json::to_vec(&v).unwrap()).unwrap();
+    let back = BehaviourModel::load(&p).unwrap();
+    assert_eq!(back.combination, model::Combination::PerClass);
+    assert!(back.provenance.combinations.is_empty());
+    assert_eq!(back.components, m.components);
+}
