@@ -270,8 +270,8 @@ enum MapsCmd {
 #[derive(clap::Args)]
 struct ReproduceArgs {
     /// A small run (20 recorded episodes, 10 search iterations, 20/10 benchmark episodes,
-    /// 1 DAgger iteration of 10 episodes). Default: 100 recorded, 20 iterations (metric 5),
-    /// 60/30 benchmark episodes, 3 DAgger iterations of 30 episodes.
+    /// 1 DAgger iteration of 10 episodes). Default: 150 recorded, 20 iterations (metric 5),
+    /// 100/30 benchmark episodes, 5 DAgger iterations of 30 episodes.
     #[arg(long)]
     quick: bool,
     #[arg(long, default_value_t = 1)]
@@ -297,7 +297,7 @@ struct ReproduceArgs {
     /// Iterations per metric model (default 5; 3 with --quick).
     #[arg(long)]
     metric_iterations: Option<usize>,
-    /// DAgger iterations on top of each plain QSR and metric model (default 3; 1 with
+    /// DAgger iterations on top of each plain QSR and metric model (default 5; 1 with
     /// --quick; 0: no DAgger).
     #[arg(long)]
     dagger_iterations: Option<u32>,

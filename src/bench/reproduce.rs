@@ -43,7 +43,7 @@ pub struct ReproduceOptions {
     /// Iterations per metric model (default 5, 3 with `quick`): numeric C4.5 splits make
     /// a metric candidate about 25× slower to score than a QSR one.
     pub metric_iterations: Option<usize>,
-    /// DAgger iterations after each plain-LbO model (default 3, 1 with `quick`; 0: none).
+    /// DAgger iterations after each plain-LbO model (default 5, 1 with `quick`; 0: none).
     pub dagger_iterations: Option<u32>,
     /// Learner episodes per DAgger iteration (default 30, 10 with `quick`).
     pub dagger_episodes: Option<u32>,
@@ -63,8 +63,9 @@ struct Plan {
 }
 
 fn plans(quick: bool) -> Vec<Plan> {
-    // Sized so that the whole run takes about 15 minutes on 2 cores (see docs/results.md).
-    let (rec, bench, corridor) = if quick { (20, 20, 10) } else { (100, 60, 30) };
+    // The figures: 150 recorded expert episodes per map, 100 benchmark episodes
+    // (30 on the corridors, whose learned episodes run up to the 40 000-frame guard).
+    let (rec, bench, corridor) = if quick { (20, 20, 10) } else { (150, 100, 30) };
     vec![
         Plan {
             name: "kiting",
@@ -149,7 +150,7 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
         .unwrap_or(if opts.quick { 3 } else { 5 });
     let dagger_iterations = opts
         .dagger_iterations
-        .unwrap_or(if opts.quick { 1 } else { 3 });
+        .unwrap_or(if opts.quick { 1 } else { 5 });
     let dagger_episodes = opts
         .dagger_episodes
         .unwrap_or(if opts.quick { 10 } else { 30 });
