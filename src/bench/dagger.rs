@@ -344,16 +344,11 @@ pub fn dagger(opts: &DaggerOptions, stop: &AtomicBool) -> anyhow::Result<DaggerR
         .map(|d| d.learner_score)
         .chain(std::iter::once(final_score))
         .collect();
-    let mut chosen = n;
-    if opts.select_best {
-        for (i, &s) in scores.iter().enumerate() {
-            let cur = scores[chosen as usize];
-            // NaN (an earlier run's iteration, or unmeasured) never wins; ties: the later.
-            if !s.is_nan() && (cur.is_nan() || s > cur) {
-                chosen = i as u32;
-            }
-        }
-    }
+    let chosen = if opts.select_best {
+        best_iterate(&scores)
+    } else {
+        n
+    };
     let chosen_path = if chosen == n {
         previous.clone()
     } else {
@@ -369,6 +364,21 @@ pub fn dagger(opts: &DaggerOptions, stop: &AtomicBool) -> anyhow::Result<DaggerR
         chosen,
         chosen_score: scores.get(chosen as usize).copied().unwrap_or(f64::NAN),
     })
+}
+
+/// The iterate with the highest measured score (`scores[i]`: iterate i's); NaN (an
+/// earlier run's iteration, or unmeasured) never wins, ties go to the later iterate (it
+/// has seen more data); all NaN: the last.
+pub fn best_iterate(scores: &[f64]) -> u32 {
+    let mut chosen = scores.len().saturating_sub(1);
+    for (i, &s) in scores.iter().enumerate() {
+        let cur = scores[chosen];
+        let better = cur.is_nan() || s > cur || (s == cur && i > chosen);
+        if !s.is_nan() && better {
+            chosen = i;
+        }
+    }
+    chosen as u32
 }
 
 /// The iterations as a text table (for `qsrmicro dagger`).
@@ -414,5 +424,14 @@ mod tests {
         d.dedup();
         assert_eq!(d.len(), seeds.len());
         assert_eq!(iteration_seed(1, 3), 301);
+    }
+
+    #[test]
+    fn the_best_measured_iterate_is_chosen_later_on_ties_never_unmeasured() {
+        assert_eq!(best_iterate(&[0.3, 0.8, 0.5, 0.6]), 1);
+        assert_eq!(best_iterate(&[0.3, 0.8, 0.8, 0.6]), 2);
+        assert_eq!(best_iterate(&[f64::NAN, 0.2, 0.4, f64::NAN]), 2);
+        assert_eq!(best_iterate(&[f64::NAN, f64::NAN]), 1);
+        assert_eq!(best_iterate(&[0.5]), 0);
     }
 }
