@@ -43,7 +43,7 @@ pub struct ReproduceOptions {
     /// Iterations per metric model (default 5, 3 with `quick`): numeric C4.5 splits make
     /// a metric candidate about 25× slower to score than a QSR one.
     pub metric_iterations: Option<usize>,
-    /// DAgger iterations after each plain-LbO model (default 3, 1 with `quick`; 0: none).
+    /// DAgger iterations after each plain-LbO model (default 5, 1 with `quick`; 0: none).
     pub dagger_iterations: Option<u32>,
     /// Learner episodes per DAgger iteration (default 30, 10 with `quick`).
     pub dagger_episodes: Option<u32>,
@@ -63,8 +63,9 @@ struct Plan {
 }
 
 fn plans(quick: bool) -> Vec<Plan> {
-    // Sized so that the whole run takes about 15 minutes on 2 cores (see docs/results.md).
-    let (rec, bench, corridor) = if quick { (20, 20, 10) } else { (100, 60, 30) };
+    // The figures: 150 recorded expert episodes per map, 100 benchmark episodes
+    // (30 on the corridors, whose learned episodes run up to the 40 000-frame guard).
+    let (rec, bench, corridor) = if quick { (20, 20, 10) } else { (150, 100, 30) };
     vec![
         Plan {
             name: "kiting",
@@ -108,8 +109,11 @@ struct Trained {
     /// DAgger iterations on top of plain LbO (0: plain; its CV scores are then the base
     /// model's, not recomputed).
     dagger: u32,
-    /// The learner's mean score while it played each DAgger iteration's episodes.
+    /// The learner's mean score while it played each DAgger iteration's episodes, then
+    /// the last iterate's on its evaluation episodes (iterates 0..=dagger).
     dagger_scores: Vec<f64>,
+    /// The iterate shipped (the best-scoring).
+    dagger_chosen: u32,
 }
 
 /// Everything measured on one map.
@@ -146,7 +150,7 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
         .unwrap_or(if opts.quick { 3 } else { 5 });
     let dagger_iterations = opts
         .dagger_iterations
-        .unwrap_or(if opts.quick { 1 } else { 3 });
+        .unwrap_or(if opts.quick { 1 } else { 5 });
     let dagger_episodes = opts
         .dagger_episodes
         .unwrap_or(if opts.quick { 10 } else { 30 });
@@ -231,6 +235,7 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
                 seconds: t0.elapsed().as_secs_f64(),
                 dagger: 0,
                 dagger_scores: Vec::new(),
+                dagger_chosen: 0,
             });
         }
         // 2b. DAgger on top of the plain QSR and metric models.
@@ -255,7 +260,7 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
                     let _ = std::fs::remove_file(m);
                     let _ = std::fs::remove_file(t);
                 }
-                let its = super::dagger::dagger(
+                let run = super::dagger::dagger(
                     &super::dagger::DaggerOptions {
                         map: map_file.clone(),
                         traces: vec![trace.clone()],
@@ -269,6 +274,7 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
                     },
                     stop,
                 )?;
+                let its = &run.iterations;
                 if its.len() as u32 == dagger_iterations {
                     // Shipped as e.g. `kiting-dagger.json.gz`, `kiting-metric-dagger.json.gz`.
                     if let (Some(dir), Some(name)) = (&opts.models, out.file_stem()) {
@@ -280,7 +286,12 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
                         path: out,
                         seconds: t0.elapsed().as_secs_f64(),
                         dagger: dagger_iterations,
-                        dagger_scores: its.iter().map(|d| d.learner_score).collect(),
+                        dagger_scores: its
+                            .iter()
+                            .map(|d| d.learner_score)
+                            .chain(std::iter::once(run.final_score))
+                            .collect(),
+                        dagger_chosen: run.chosen,
                     });
                 }
             }
@@ -634,11 +645,11 @@ fn write_page(
             let scores: Vec<String> = t.dagger_scores.iter().map(|s| format!("{s:.2}")).collect();
             writeln!(
                 p,
-                "DAgger ({}): the learner's mean score while it played iterations 1..{} (models 0..{}): {}.\n",
+                "DAgger ({}): mean score of iterates 0..{} (each while it played the next iteration's episodes, the last on its own evaluation episodes): {}; iterate {} shipped.\n",
                 t.label,
                 t.dagger,
-                t.dagger - 1,
-                scores.join(", ")
+                scores.join(", "),
+                t.dagger_chosen
             )?;
         }
         // Per-episode plot.
