@@ -224,6 +224,34 @@ pub enum SearchError {
     },
 }
 
+/// The default QSR representation with the domain-specific calculi switched on, alone
+/// and together, most promising first (none for a metric representation, which does not
+/// read them).
+fn seeded_variants(default: &StateSpec) -> Vec<StateSpec> {
+    if default.kind != ReprKind::Qsr {
+        return Vec::new();
+    }
+    let with = |f: &dyn Fn(&mut crate::qsr::Calculi)| {
+        let mut s = default.clone();
+        f(&mut s.qsr.calculi);
+        s
+    };
+    vec![
+        with(&|c| c.reach = true),
+        with(&|c| {
+            c.reach = true;
+            c.landmarks = true;
+        }),
+        with(&|c| {
+            c.reach = true;
+            c.timing = true;
+            c.landmarks = true;
+        }),
+        with(&|c| c.landmarks = true),
+        with(&|c| c.shields = true),
+    ]
+}
+
 /// Runs the search on `data` with the fixed labels `vocab`.
 pub fn search(
     data: &Observed,
@@ -300,6 +328,21 @@ pub fn search(
             };
             tabu.insert(serde_json::to_string(&c).unwrap_or_default());
             batch.push(c);
+            // The domain-specific calculi (weapon reach, cooldown timing, landmarks,
+            // shields) are off in the default and a perturbation flips a switch rarely:
+            // try them on the default once, so a short search sees what they add (in at
+            // most half of the first batch: the rest stays random).
+            for s in seeded_variants(&default_state) {
+                let c = Candidate {
+                    state: canonical(s),
+                    learner: default_learner.clone(),
+                };
+                if batch.len() < want.div_ceil(2)
+                    && tabu.insert(serde_json::to_string(&c).unwrap_or_default())
+                {
+                    batch.push(c);
+                }
+            }
         }
         let state = if res.iterations_done == 0 {
             centre.clone()
@@ -370,4 +413,29 @@ pub fn search(
     bar.finish_and_clear();
     res.seconds = start.elapsed().as_secs_f64();
     Ok(res)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn qsr_searches_seed_the_domain_calculi_and_metric_searches_do_not() {
+        let qsr = StateSpec::default();
+        assert_eq!(qsr.kind, ReprKind::Qsr);
+        let v = seeded_variants(&qsr);
+        assert!(v[0].qsr.calculi.reach && !v[0].qsr.calculi.landmarks);
+        let mut seen: HashSet<String> = HashSet::new();
+        seen.insert(serde_json::to_string(&canonical(qsr.clone())).unwrap());
+        for s in &v {
+            // Each differs from the default only in its calculi, and from the others.
+            assert_eq!((s.window, s.qsr.k_enemies), (qsr.window, qsr.qsr.k_enemies));
+            assert!(seen.insert(serde_json::to_string(&canonical(s.clone())).unwrap()));
+        }
+        let metric = StateSpec {
+            kind: ReprKind::Metric,
+            ..StateSpec::default()
+        };
+        assert!(seeded_variants(&metric).is_empty());
+    }
 }
