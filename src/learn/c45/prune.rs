@@ -8,25 +8,44 @@ use super::split::{distribution_at, split_insts};
 use super::stats::add_errs;
 use super::{Inst, Node};
 
-/// Training errors of the subtree (sum over its leaves).
-fn training_errors(node: &Node) -> f64 {
-    if node.is_leaf() {
+/// Training errors of every subtree (sum over its leaves), in pre-order, each with the
+/// number of nodes of its subtree: one bottom-up pass, the same sums as summing the
+/// leaves again under every node.
+fn training_errors(node: &Node, out: &mut Vec<(f64, usize)>) -> f64 {
+    let at = out.len();
+    out.push((0.0, 0));
+    let errors = if node.is_leaf() {
         node.dist.num_incorrect()
     } else {
-        node.children.iter().map(training_errors).sum()
-    }
+        node.children.iter().map(|c| training_errors(c, out)).sum()
+    };
+    out[at] = (errors, out.len() - at);
+    errors
 }
 
 /// Replaces every subtree that does not make fewer training errors than its root would as a
 /// leaf by that leaf (top-down), as J48 does even for unpruned trees.
 pub fn collapse(node: &mut Node) {
+    let mut errors = Vec::new();
+    training_errors(node, &mut errors);
+    collapse_with(node, &errors, &mut 0);
+}
+
+/// [`collapse`] with the pre-order subtree errors; `at` is this node's pre-order index.
+fn collapse_with(node: &mut Node, errors: &[(f64, usize)], at: &mut usize) {
+    let (e, size) = errors[*at];
     if node.is_leaf() {
+        *at += 1;
         return;
     }
-    if training_errors(node) >= node.dist.num_incorrect() - 1e-3 {
+    if e >= node.dist.num_incorrect() - 1e-3 {
         node.make_leaf();
+        *at += size;
     } else {
-        node.children.iter_mut().for_each(collapse);
+        *at += 1;
+        for c in &mut node.children {
+            collapse_with(c, errors, at);
+        }
     }
 }
 

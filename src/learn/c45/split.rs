@@ -230,6 +230,73 @@ impl<'a> Selector<'a> {
                 big_bags += 1;
             }
         }
+        self.score_tail(per_class, known, big_bags, new_s, split_s, total_weight)
+    }
+
+    /// `n·log2(n)` of a unit-weight count (from the table when in range).
+    #[inline]
+    fn nlogn(&self, n: u32) -> f64 {
+        self.nlogn
+            .get(n as usize)
+            .copied()
+            .unwrap_or_else(|| log_func(n as f64))
+    }
+
+    /// [`Selector::score_counts`] from the sorted keys `value × k + class` of a node's rows
+    /// (missing values keyed with value `card`, so they sort last): the same sums in the same
+    /// order over the non-zero counts only (a zero count adds `0·log 0 = +0.0`, which changes
+    /// no sum), so the figures are bit for bit the table's — without a zeroed table of
+    /// `card × k` counts for a node of a few rows.
+    fn score_sorted(
+        &self,
+        keys: &[u32],
+        card: usize,
+        k: usize,
+        total_weight: f64,
+    ) -> Option<(f64, f64)> {
+        let mut per_class = [0u32; 64];
+        let per_class = &mut per_class[..k];
+        let (mut known, mut big_bags, mut new_s, mut split_s) = (0u32, 0, 0.0, 0.0);
+        let mut i = 0;
+        while i < keys.len() {
+            let b = keys[i] as usize / k;
+            if b >= card {
+                break; // the missing bag, last
+            }
+            let mut bag = 0u32;
+            while i < keys.len() && keys[i] as usize / k == b {
+                let key = keys[i];
+                let mut j = i + 1;
+                while j < keys.len() && keys[j] == key {
+                    j += 1;
+                }
+                let n = (j - i) as u32;
+                new_s += self.nlogn(n);
+                per_class[key as usize % k] += n;
+                bag += n;
+                i = j;
+            }
+            new_s -= self.nlogn(bag);
+            split_s -= self.nlogn(bag);
+            known += bag;
+            if gr_or_eq(bag as f64, self.min_obj) {
+                big_bags += 1;
+            }
+        }
+        self.score_tail(per_class, known, big_bags, new_s, split_s, total_weight)
+    }
+
+    /// The end of a nominal split's scoring from its unit-weight sums.
+    fn score_tail(
+        &self,
+        per_class: &[u32],
+        known: u32,
+        big_bags: u32,
+        new_s: f64,
+        split_s: f64,
+        total_weight: f64,
+    ) -> Option<(f64, f64)> {
+        let f = |n: u32| self.nlogn(n);
         if big_bags < 2 {
             return None;
         }
@@ -255,9 +322,19 @@ impl<'a> Selector<'a> {
         Some((gain, ratio))
     }
 
+    /// Whether a node of `n` unit-weight rows is scored through a count table (its rows ×
+    /// `u8` attributes are at least a quarter of the table) or from sorted keys
+    /// ([`Selector::score_sorted`]): zeroing and scanning a table of every (value, class)
+    /// pair costs more than sorting a few rows.
+    fn dense(&self, n: usize) -> bool {
+        n * self.rows.atts.len() * 4 >= self.rows.table_len
+    }
+
     /// Count tables of the children of a node whose table is `parent`, when every child has
-    /// unit weights and together they hold exactly the parent's rows: each child is counted,
-    /// except the largest, whose table is the parent's minus the others' (exact: integers).
+    /// unit weights and together they hold exactly the parent's rows: the largest child's
+    /// table is the parent's minus the others' rows (exact: integers); the others are
+    /// counted. A child too small for a table ([`Selector::dense`]) or that will be a leaf
+    /// (fewer than 2·min-obj rows) gets none.
     pub fn child_tables(
         &self,
         parent: &[u32],
@@ -272,6 +349,7 @@ impl<'a> Selector<'a> {
         }
         let labels = self.data.labels();
         let k = self.data.num_classes();
+        let wanted = |p: &[Inst]| self.dense(p.len()) && !sm(p.len() as f64, 2.0 * self.min_obj);
         let largest = (0..parts.len())
             .max_by_key(|&i| (parts[i].len(), std::cmp::Reverse(i)))
             .unwrap_or(0);
@@ -279,18 +357,56 @@ impl<'a> Selector<'a> {
             .iter()
             .enumerate()
             .map(|(i, p)| {
-                (i != largest).then(|| {
+                (i != largest && wanted(p)).then(|| {
                     let l: Vec<u16> = p.iter().map(|x| labels[x.row as usize]).collect();
                     self.rows.count(p, &l, k)
                 })
             })
             .collect();
-        let mut big = parent.to_vec();
-        for t in out.iter().flatten() {
-            big.iter_mut().zip(t).for_each(|(b, x)| *b -= x);
+        if wanted(&parts[largest]) {
+            let mut big = parent.to_vec();
+            let m = self.rows.atts.len();
+            for (i, p) in parts.iter().enumerate() {
+                if i == largest {
+                    continue;
+                }
+                match &out[i] {
+                    Some(t) if p.len() * m >= t.len() => {
+                        big.iter_mut().zip(t).for_each(|(b, x)| *b -= x);
+                    }
+                    _ => {
+                        for x in p {
+                            let r = x.row as usize;
+                            let l = labels[r] as usize;
+                            let codes = &self.rows.codes[r * m..(r + 1) * m];
+                            for (&c, &off) in codes.iter().zip(&self.rows.offsets) {
+                                big[off + c as usize * k + l] -= 1;
+                            }
+                        }
+                    }
+                }
+            }
+            out[largest] = Some(big);
         }
-        out[largest] = Some(big);
         out
+    }
+
+    /// Per `u8` attribute (in `rows.atts` order), the sorted keys `code × k + class` of
+    /// `insts`, side by side (`n` keys each).
+    fn sorted_keys(&self, insts: &[Inst], labels: &[u16], k: usize) -> Vec<u32> {
+        let m = self.rows.atts.len();
+        let n = insts.len();
+        let mut keys = vec![0u32; n * m];
+        for (r, (i, &l)) in insts.iter().zip(labels).enumerate() {
+            let codes = &self.rows.codes[i.row as usize * m..(i.row as usize + 1) * m];
+            for (j, &c) in codes.iter().enumerate() {
+                keys[j * n + r] = c as u32 * k as u32 + l as u32;
+            }
+        }
+        for j in 0..m {
+            keys[j * n..(j + 1) * n].sort_unstable();
+        }
+        keys
     }
 
     /// True when this selector keeps unit-weight count tables (some `u8` nominal attribute).
@@ -331,12 +447,23 @@ impl<'a> Selector<'a> {
         let k = data.num_classes();
         let mut fast = vec![None; data.num_attributes()];
         if unit && k <= 64 && !self.rows.atts.is_empty() {
-            // All u8 nominal attributes in one pass; only the scores are kept per attribute.
-            let table = table.get_or_insert_with(|| self.rows.count(insts, &labels, k));
-            for (j, &a) in self.rows.atts.iter().enumerate() {
-                let card = data.attribute(a).cardinality();
-                let t = &table[self.rows.offsets[j]..self.rows.offsets[j] + (card + 1) * k];
-                fast[a] = Some(self.score_counts(t, card, k, total_weight));
+            if table.is_some() || self.dense(insts.len()) {
+                // All u8 nominal attributes in one pass; only the scores are kept per attribute.
+                let table = table.get_or_insert_with(|| self.rows.count(insts, &labels, k));
+                for (j, &a) in self.rows.atts.iter().enumerate() {
+                    let card = data.attribute(a).cardinality();
+                    let t = &table[self.rows.offsets[j]..self.rows.offsets[j] + (card + 1) * k];
+                    fast[a] = Some(self.score_counts(t, card, k, total_weight));
+                }
+            } else {
+                // A small node: the same scores from sorted keys, no table.
+                let keys = self.sorted_keys(insts, &labels, k);
+                let n = insts.len();
+                for (j, &a) in self.rows.atts.iter().enumerate() {
+                    let card = data.attribute(a).cardinality();
+                    let kj = &keys[j * n..(j + 1) * n];
+                    fast[a] = Some(self.score_sorted(kj, card, k, total_weight));
+                }
             }
         }
         let eval = |a: usize| match fast[a] {
@@ -405,13 +532,24 @@ impl<'a> Selector<'a> {
                 .iter()
                 .position(|&a| a == att)
                 .expect("fast path is a u8 attribute");
-            let t = table.as_ref().expect("fast path has a table");
-            let off = self.rows.offsets[j];
-            Distribution::from_counts(
-                card,
-                k,
-                t[off..off + card * k].iter().map(|&c| c as f64).collect(),
-            )
+            let counts: Vec<f64> = match table.as_ref() {
+                Some(t) => {
+                    let off = self.rows.offsets[j];
+                    t[off..off + card * k].iter().map(|&c| c as f64).collect()
+                }
+                None => {
+                    // Scored from sorted keys: count this attribute's known values again.
+                    let m = self.rows.atts.len();
+                    let mut c = vec![0.0f64; (card + 1) * k];
+                    for (i, &l) in insts.iter().zip(&labels) {
+                        let v = self.rows.codes[i.row as usize * m + j] as usize;
+                        c[v * k + l as usize] += 1.0;
+                    }
+                    c.truncate(card * k);
+                    c
+                }
+            };
+            Distribution::from_counts(card, k, counts)
         };
         // Rows of missing value exist only if the known counts fall short of the node's weight.
         let missing: Vec<(usize, f64)> = if dist.total() == total_weight {
@@ -628,4 +766,77 @@ pub fn split_insts(
         }
     }
     parts
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::learn::dataset::{Attribute, AttributeKind};
+    use rand::{RngExt, SeedableRng};
+
+    /// A small node's scores from sorted keys are the count table's, bit for bit (the tree
+    /// must not depend on which path scored a node), for every attribute, with missing
+    /// values, on random subsets of rows.
+    #[test]
+    fn sorted_key_scores_equal_table_scores() {
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(7);
+        let (n, k) = (400usize, 6usize);
+        let cards = [2usize, 5, 9, 13];
+        let attributes = cards
+            .iter()
+            .enumerate()
+            .map(|(i, &c)| Attribute {
+                name: format!("a{i}"),
+                kind: AttributeKind::Nominal((0..c).map(|v| v.to_string()).collect()),
+            })
+            .collect();
+        let columns = cards
+            .iter()
+            .map(|&c| {
+                Column::U8(
+                    (0..n)
+                        .map(|_| {
+                            if rng.random_bool(0.05) {
+                                MISSING_U8
+                            } else {
+                                rng.random_range(0..c as u8)
+                            }
+                        })
+                        .collect(),
+                )
+            })
+            .collect();
+        let labels: Vec<u16> = (0..n).map(|_| rng.random_range(0..k as u16)).collect();
+        let classes = (0..k).map(|c| c.to_string()).collect();
+        let data =
+            Dataset::from_columns("t", attributes, columns, "class", classes, labels).unwrap();
+        let all: Vec<u32> = (0..n as u32).collect();
+        for min_obj in [1.0, 2.0, 5.0] {
+            let sel = Selector::new(&data, &all, min_obj);
+            for _ in 0..50 {
+                let size = rng.random_range(2..n);
+                let insts: Vec<Inst> = (0..size)
+                    .map(|_| Inst {
+                        row: rng.random_range(0..n as u32),
+                        w: 1.0,
+                    })
+                    .collect();
+                let l: Vec<u16> = insts
+                    .iter()
+                    .map(|i| data.labels()[i.row as usize])
+                    .collect();
+                let table = sel.rows.count(&insts, &l, k);
+                let keys = sel.sorted_keys(&insts, &l, k);
+                for (j, &card) in cards.iter().enumerate() {
+                    let off = sel.rows.offsets[j];
+                    let dense =
+                        sel.score_counts(&table[off..off + (card + 1) * k], card, k, size as f64);
+                    let sparse =
+                        sel.score_sorted(&keys[j * size..(j + 1) * size], card, k, size as f64);
+                    let bits = |s: Option<(f64, f64)>| s.map(|(g, r)| (g.to_bits(), r.to_bits()));
+                    assert_eq!(bits(dense), bits(sparse), "attribute {j}, {size} rows");
+                }
+            }
+        }
+    }
 }

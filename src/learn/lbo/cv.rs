@@ -1,13 +1,15 @@
 //! Cross-validation as the search runs it: `learn::cv`'s stratified folds by episode,
 //! computed once per search (they depend only on the labels and episodes, not on the
 //! representation) and `learn::metrics`' confusion matrix. Each fold fits on a row subset
-//! of the representation's `learn::Dataset` and predicts the encoded rows of its [`Table`].
+//! of the representation's `learn::Dataset` and predicts the encoded rows of its [`Table`];
+//! the folds run in parallel.
 
 use super::classifiers::LearnerParams;
 use super::observed::Table;
 use crate::learn::cv::stratified_group_folds;
 use crate::learn::metrics::Confusion;
 use crate::learn::{Dataset, LearnError};
+use rayon::prelude::*;
 
 /// The test folds of a cross-validation (row indices of the table), and whether training is
 /// on the other folds or (fewer than two episodes) on every row.
@@ -63,26 +65,39 @@ impl Folds {
 }
 
 /// Cross-validates `learner` on a representation: fits on each fold's training rows of `d`,
-/// predicts its test rows from `t` (the same rows, encoded). Folds one after another (the
-/// search parallelises over candidates). The pooled confusion matrix.
+/// predicts its test rows from `t` (the same rows, encoded). The folds run in parallel
+/// (rayon; nested in the search's parallel candidates, so a thread that finishes its
+/// candidate early helps with another's folds); each fold's confusion matrix is merged in
+/// fold order, and its counts are whole numbers, so the result does not depend on the
+/// number of threads. The pooled confusion matrix.
 pub fn cross_validate(
     t: &Table,
     d: &Dataset,
     learner: &LearnerParams,
     folds: &Folds,
 ) -> Result<Confusion, LearnError> {
-    let mut conf = Confusion::new(t.classes);
-    let mut dist = vec![0.0f64; t.classes];
-    for (test, train) in folds.test.iter().zip(&folds.train) {
-        let c = learner.fit(d, train)?;
-        for &r in test {
-            let y = t.y[r as usize];
-            if y as usize >= t.classes {
-                continue;
+    let per_fold: Vec<Confusion> = folds
+        .test
+        .par_iter()
+        .zip(&folds.train)
+        .map(|(test, train)| {
+            let c = learner.fit(d, train)?;
+            let mut conf = Confusion::new(t.classes);
+            let mut dist = vec![0.0f64; t.classes];
+            for &r in test {
+                let y = t.y[r as usize];
+                if y as usize >= t.classes {
+                    continue;
+                }
+                let (p, _) = c.predict(t.row(r as usize), &mut dist);
+                conf.add(y as usize, p as usize, 1.0);
             }
-            let (p, _) = c.predict(t.row(r as usize), &mut dist);
-            conf.add(y as usize, p as usize, 1.0);
-        }
+            Ok(conf)
+        })
+        .collect::<Result<_, LearnError>>()?;
+    let mut conf = Confusion::new(t.classes);
+    for c in &per_fold {
+        conf.merge(c);
     }
     Ok(conf)
 }
