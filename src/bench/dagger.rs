@@ -123,6 +123,16 @@ pub fn iteration_seed(seed: u64, i: u32) -> u64 {
     seed.wrapping_add(if off == 1000 { 1050 } else { off })
 }
 
+/// The agent spec of the learned agent playing `model` with the realiser options
+/// `realise` (`learned:PATH` or `learned:PATH?OPTS`).
+fn learned_spec(model: &std::path::Path, realise: &str) -> String {
+    if realise.is_empty() {
+        format!("learned:{}", model.display())
+    } else {
+        format!("learned:{}?{realise}", model.display())
+    }
+}
+
 /// `STEM.dagger-I.json` / `STEM.dagger-I.trace.gz` next to `out`.
 pub fn iteration_paths(out: &Path, i: u32) -> (PathBuf, PathBuf) {
     let name = out
@@ -238,15 +248,10 @@ pub fn dagger(opts: &DaggerOptions, stop: &AtomicBool) -> anyhow::Result<DaggerR
             if trace_i.exists() {
                 std::fs::remove_file(&trace_i).with_context(|| trace_i.display().to_string())?;
             }
-            let actor = if opts.realise.is_empty() {
-                format!("learned:{}", previous.display())
-            } else {
-                format!("learned:{}?{}", previous.display(), opts.realise)
-            };
             let (written, s) = record_dagger(
                 &DaggerRecordOptions {
                     map: opts.map.clone(),
-                    actor,
+                    actor: learned_spec(&previous, &opts.realise),
                     labeller: opts.labeller.clone(),
                     episodes: opts.episodes,
                     seed: iteration_seed(opts.seed, i),
@@ -314,15 +319,10 @@ pub fn dagger(opts: &DaggerOptions, stop: &AtomicBool) -> anyhow::Result<DaggerR
         if eval_trace.exists() {
             std::fs::remove_file(&eval_trace).with_context(|| eval_trace.display().to_string())?;
         }
-        let actor = if opts.realise.is_empty() {
-            format!("learned:{}", previous.display())
-        } else {
-            format!("learned:{}?{}", previous.display(), opts.realise)
-        };
         let (written, s) = record_dagger(
             &DaggerRecordOptions {
                 map: opts.map.clone(),
-                actor,
+                actor: learned_spec(&previous, &opts.realise),
                 labeller: opts.labeller.clone(),
                 episodes: opts.episodes,
                 seed: iteration_seed(opts.seed, n + 1),
