@@ -74,6 +74,33 @@ fn naive_bayes_numeric_attribute_separates_two_normal_classes() {
     ));
 }
 
+#[test]
+fn naive_bayes_numeric_classes_unseen_or_constant_in_training_do_not_take_over() {
+    // Three classes; "absent" has no training row, "flat" always has x = 0 (an empty
+    // slot), "spread" has x around 0 and 1. A query x = 0.01 is nearly 0: with the old
+    // 1/1000-of-range floor, "absent" (mean 0, floor-wide) beat everything on any 0.
+    let mut d = Dataset::new(
+        "z",
+        vec![numeric("x")],
+        "class",
+        vec!["spread".into(), "flat".into(), "absent".into()],
+    )
+    .unwrap();
+    for i in 0..40 {
+        let (x, l) = if i % 4 == 0 { (0.0, 1) } else { ((i % 3) as f64 * 0.5, 0) };
+        d.push_row(&[Value::Numeric(x)], l, 1.0).unwrap();
+    }
+    d.push_row(&[Value::Numeric(0.0)], 1, 1.0).unwrap();
+    d.push_row(&[Value::Numeric(0.5)], 0, 1.0).unwrap();
+    let mut nb = NaiveBayes::new();
+    nb.fit(&d, &(0..40).collect::<Vec<_>>()).unwrap();
+    let p0 = nb.distribution(&d, 40);
+    assert_ne!(nb.predict(&d, 40).class, 2, "{p0:?}");
+    assert!(p0[2] < 0.05, "an unseen class gets no boost from x = 0: {p0:?}");
+    // Away from 0 the constant class's density is finite and the spread class wins.
+    assert_eq!(nb.predict(&d, 41).class, 0, "{:?}", nb.distribution(&d, 41));
+}
+
 /// Train rows (n, c, class): (0,r,A) (1,r,A) (10,g,B) (11,g,B); queries after them.
 fn knn_data() -> Dataset {
     let mut d = Dataset::new(

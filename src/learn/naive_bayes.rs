@@ -169,33 +169,39 @@ impl Classifier for NaiveBayes {
                 }
                 AttributeKind::Numeric => {
                     let (mut sw, mut s1, mut s2) = (vec![0.0; k], vec![0.0; k], vec![0.0; k]);
-                    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+                    let mut seen = Vec::with_capacity(rows.len());
                     for &r in &rows {
                         if let Some(x) = data.numeric(a, r) {
                             let c = labels[r] as usize;
                             sw[c] += weights[r];
                             s1[c] += weights[r] * x;
                             s2[c] += weights[r] * x * x;
-                            lo = lo.min(x);
-                            hi = hi.max(x);
+                            seen.push(x);
                         }
                     }
-                    // Floor on the spread so a constant attribute within a class does not give an
-                    // infinite density: 1/1000 of the attribute's training range (or 1e-6).
-                    let floor = if hi > lo { (hi - lo) * 1e-3 } else { 1e-6 };
-                    let mean: Vec<f64> = (0..k)
-                        .map(|c| if sw[c] > 0.0 { s1[c] / sw[c] } else { 0.0 })
-                        .collect();
-                    let sd = (0..k)
+                    let floor = sd_floor(&mut seen);
+                    let moments = |w: f64, t1: f64, t2: f64| {
+                        let m = t1 / w;
+                        (m, (t2 / w - m * m).max(0.0).sqrt().max(floor))
+                    };
+                    // A class with no value of this attribute in training says nothing
+                    // about it: all classes' pooled normal (a zero-mean, floor-wide
+                    // normal would reward every 0 — an empty slot — with a huge density).
+                    let (tw, t1, t2) = (sw.iter().sum(), s1.iter().sum(), s2.iter().sum());
+                    let pooled = if tw > 0.0 {
+                        moments(tw, t1, t2)
+                    } else {
+                        (0.0, floor)
+                    };
+                    let (mean, sd): (Vec<f64>, Vec<f64>) = (0..k)
                         .map(|c| {
-                            let var = if sw[c] > 0.0 {
-                                (s2[c] / sw[c] - mean[c] * mean[c]).max(0.0)
+                            if sw[c] > 0.0 {
+                                moments(sw[c], s1[c], s2[c])
                             } else {
-                                0.0
-                            };
-                            var.sqrt().max(floor)
+                                pooled
+                            }
                         })
-                        .collect();
+                        .unzip();
                     Model::Numeric { mean, sd }
                 }
             })
@@ -210,5 +216,28 @@ impl Classifier for NaiveBayes {
         }
         self.distribution_row(&crate::learn::row::DataRow(data, row), &mut p);
         p
+    }
+}
+
+/// The smallest standard deviation of a numeric attribute, from its training values
+/// (reordered): a sixth of their precision, the mean gap between distinct values, as
+/// Weka's `NaiveBayes` does, so a value constant within a class (an empty slot's 0) does
+/// not make every other value infinitely unlikely. 1e-6 when fewer than two distinct.
+fn sd_floor(values: &mut [f64]) -> f64 {
+    values.sort_unstable_by(f64::total_cmp);
+    let (mut gaps, mut distinct, mut last) = (0.0, 0usize, None::<f64>);
+    for &x in values.iter() {
+        if last.is_none_or(|l| x > l) {
+            if let Some(l) = last {
+                gaps += x - l;
+            }
+            distinct += 1;
+            last = Some(x);
+        }
+    }
+    if distinct < 2 {
+        1e-6
+    } else {
+        (gaps / (distinct - 1) as f64 / 6.0).max(1e-6)
     }
 }
