@@ -87,7 +87,11 @@ fn naive_bayes_numeric_classes_unseen_or_constant_in_training_do_not_take_over()
     )
     .unwrap();
     for i in 0..40 {
-        let (x, l) = if i % 4 == 0 { (0.0, 1) } else { ((i % 3) as f64 * 0.5, 0) };
+        let (x, l) = if i % 4 == 0 {
+            (0.0, 1)
+        } else {
+            ((i % 3) as f64 * 0.5, 0)
+        };
         d.push_row(&[Value::Numeric(x)], l, 1.0).unwrap();
     }
     d.push_row(&[Value::Numeric(0.0)], 1, 1.0).unwrap();
@@ -96,7 +100,10 @@ fn naive_bayes_numeric_classes_unseen_or_constant_in_training_do_not_take_over()
     nb.fit(&d, &(0..40).collect::<Vec<_>>()).unwrap();
     let p0 = nb.distribution(&d, 40);
     assert_ne!(nb.predict(&d, 40).class, 2, "{p0:?}");
-    assert!(p0[2] < 0.05, "an unseen class gets no boost from x = 0: {p0:?}");
+    assert!(
+        p0[2] < 0.05,
+        "an unseen class gets no boost from x = 0: {p0:?}"
+    );
     // Away from 0 the constant class's density is finite and the spread class wins.
     assert_eq!(nb.predict(&d, 41).class, 0, "{:?}", nb.distribution(&d, 41));
 }
