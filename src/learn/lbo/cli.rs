@@ -5,7 +5,7 @@ use super::arff_export::write_arff;
 use super::explain::explain;
 use super::features::{ReprKind, StateSpec};
 use super::labels::ActionSpec;
-use super::model::BehaviourModel;
+use super::model::{BehaviourModel, Combination};
 use super::observed::Observed;
 use super::train::{TrainOptions, checkpoint_path, train};
 use std::fmt::Write;
@@ -49,9 +49,24 @@ pub fn train_cmd(opts: &TrainOptions) -> anyhow::Result<String> {
             b.candidate.learner
         )?;
     }
+    let how = match (m.combination, m.components.len()) {
+        (Combination::Mean, _) => "the mean of the components' distributions",
+        (_, 1) => "one representation for all classes",
+        _ => "per class, the most confident wins",
+    };
+    let tried: Vec<String> = p
+        .combinations
+        .iter()
+        .map(|c| format!("{} {:.3}", c.name, c.r_k))
+        .collect();
     writeln!(
         out,
-        "combined per-class model: {} component(s); {}-fold CV by episode: accuracy {:.3}, R_K {:.3}",
+        "combined model ({how}{}): {} component(s); {}-fold CV by episode: accuracy {:.3}, R_K {:.3}",
+        if tried.is_empty() {
+            String::new()
+        } else {
+            format!("; R_K by combination: {}", tried.join(", "))
+        },
         m.components.len(),
         p.folds,
         p.cv_accuracy,
