@@ -355,17 +355,11 @@ impl Config {
                 STAR_SECTORS[j.clamp(0.0, (STAR_SECTORS.len() - 1) as f64) as usize],
             );
         }
-        let w = c.ring.width as f64 + normal(rng) * sigma * (RING_WIDTH.1 - RING_WIDTH.0) as f64;
-        c.ring.width =
-            (round_to(w, RING_WIDTH_STEP as f64) as u32).clamp(RING_WIDTH.0, RING_WIDTH.1);
-        let n = c.ring.count as f64 + normal(rng) * sigma * (RING_COUNT.1 - RING_COUNT.0) as f64;
-        c.ring.count = (n.round() as i64).clamp(RING_COUNT.0 as i64, RING_COUNT.1 as i64) as u8;
+        c.ring.width = jitter(rng, c.ring.width, sigma, RING_WIDTH, RING_WIDTH_STEP);
+        c.ring.count = jitter(rng, c.ring.count, sigma, RING_COUNT, 1);
         let t = c.qtc.threshold + normal(rng) * sigma * (QTC_THRESHOLD.1 - QTC_THRESHOLD.0);
         c.qtc.threshold = round_to(t.clamp(QTC_THRESHOLD.0, QTC_THRESHOLD.1), 0.05);
-        let d = c.qtc.bc_distance as f64
-            + normal(rng) * sigma * (QTC_BC_DISTANCE.1 - QTC_BC_DISTANCE.0) as f64;
-        c.qtc.bc_distance =
-            (d.round() as i64).clamp(QTC_BC_DISTANCE.0 as i64, QTC_BC_DISTANCE.1 as i64) as u32;
+        c.qtc.bc_distance = jitter(rng, c.qtc.bc_distance, sigma, QTC_BC_DISTANCE, 1);
         if rng.random_bool(sigma / 4.0) {
             c.qtc.variant = [QtcVariant::B, QtcVariant::C, QtcVariant::Bc][rng.random_range(0..3)];
         }
@@ -373,15 +367,7 @@ impl Config {
             c.qtc.speed = !c.qtc.speed;
         }
         // Health thresholds: jitter each, then keep distinct multiples of 5 in 5..=95.
-        let mut th: Vec<u8> = c
-            .health
-            .thresholds
-            .iter()
-            .map(|&t| {
-                let x = t as f64 + normal(rng) * sigma * 45.0;
-                (round_to(x, 5.0) as i64).clamp(5, 95) as u8
-            })
-            .collect();
+        let mut th = jitter_percents(rng, &c.health.thresholds, sigma);
         if rng.random_bool(sigma / 4.0) && th.len() < HEALTH_THRESHOLDS.1 {
             th.push(rng.random_range(1..=19u8) * 5);
         } else if rng.random_bool(sigma / 4.0) && th.len() > HEALTH_THRESHOLDS.0 {
@@ -391,41 +377,24 @@ impl Config {
         th.sort_unstable();
         th.dedup();
         c.health.thresholds = th;
-        let k = c.k_enemies as f64 + normal(rng) * sigma * (K_ENEMIES.1 - K_ENEMIES.0) as f64;
-        c.k_enemies = (k.round() as i64).clamp(K_ENEMIES.0 as i64, K_ENEMIES.1 as i64) as u8;
-        let k = c.k_allies as f64 + normal(rng) * sigma * (K_ALLIES.1 - K_ALLIES.0) as f64;
-        c.k_allies = (k.round() as i64).clamp(K_ALLIES.0 as i64, K_ALLIES.1 as i64) as u8;
-        let m =
-            c.reach.margin as f64 + normal(rng) * sigma * (REACH_MARGIN.1 - REACH_MARGIN.0) as f64;
-        c.reach.margin = (round_to(m, REACH_MARGIN_STEP as f64).max(0.0) as u32)
-            .clamp(REACH_MARGIN.0, REACH_MARGIN.1);
-        let t = c.timing.soon as f64 + normal(rng) * sigma * (TIMING_SOON.1 - TIMING_SOON.0) as f64;
-        c.timing.soon = (t.round() as i64).clamp(TIMING_SOON.0 as i64, TIMING_SOON.1 as i64) as u32;
-        let w = c.landmark.ring.width as f64
-            + normal(rng) * sigma * (LANDMARK_WIDTH.1 - LANDMARK_WIDTH.0) as f64;
-        c.landmark.ring.width = (round_to(w, LANDMARK_WIDTH_STEP as f64).max(0.0) as u32)
-            .clamp(LANDMARK_WIDTH.0, LANDMARK_WIDTH.1);
-        let n = c.landmark.ring.count as f64
-            + normal(rng) * sigma * (LANDMARK_COUNT.1 - LANDMARK_COUNT.0) as f64;
-        c.landmark.ring.count =
-            (n.round() as i64).clamp(LANDMARK_COUNT.0 as i64, LANDMARK_COUNT.1 as i64) as u8;
-        let mut th: Vec<u8> = c
-            .shields
-            .thresholds
-            .iter()
-            .map(|&t| {
-                let x = t as f64 + normal(rng) * sigma * 45.0;
-                (round_to(x, 5.0) as i64).clamp(5, 95) as u8
-            })
-            .collect();
+        c.k_enemies = jitter(rng, c.k_enemies, sigma, K_ENEMIES, 1);
+        c.k_allies = jitter(rng, c.k_allies, sigma, K_ALLIES, 1);
+        c.reach.margin = jitter(rng, c.reach.margin, sigma, REACH_MARGIN, REACH_MARGIN_STEP);
+        c.timing.soon = jitter(rng, c.timing.soon, sigma, TIMING_SOON, 1);
+        c.landmark.ring.width = jitter(
+            rng,
+            c.landmark.ring.width,
+            sigma,
+            LANDMARK_WIDTH,
+            LANDMARK_WIDTH_STEP,
+        );
+        c.landmark.ring.count = jitter(rng, c.landmark.ring.count, sigma, LANDMARK_COUNT, 1);
+        let mut th = jitter_percents(rng, &c.shields.thresholds, sigma);
         th.sort_unstable();
         th.dedup();
         c.shields.thresholds = th;
-        let t = c.health_cmp.tolerance as f64
-            + normal(rng) * sigma * (HEALTH_CMP_TOLERANCE.1 - HEALTH_CMP_TOLERANCE.0) as f64;
-        c.health_cmp.tolerance = (round_to(t, 5.0) as i64)
-            .clamp(HEALTH_CMP_TOLERANCE.0 as i64, HEALTH_CMP_TOLERANCE.1 as i64)
-            as u8;
+        c.health_cmp.tolerance =
+            jitter(rng, c.health_cmp.tolerance, sigma, HEALTH_CMP_TOLERANCE, 5);
         let p = sigma / 4.0;
         let cal = &mut c.calculi;
         for flag in [
@@ -456,6 +425,32 @@ impl Config {
 }
 
 /// x rounded to the nearest multiple of `step`.
+/// An integer parameter `v` moved by a normal draw of standard deviation `sigma` × the
+/// width of its `range`, rounded to a multiple of `step` and kept in `range` (one step
+/// of [`Config::perturb`]).
+fn jitter<T, R>(rng: &mut R, v: T, sigma: f64, range: (T, T), step: u32) -> T
+where
+    T: Copy + Into<i64> + TryFrom<i64>,
+    R: Rng + ?Sized,
+{
+    let (lo, hi): (i64, i64) = (range.0.into(), range.1.into());
+    let x = v.into() as f64 + normal(rng) * sigma * (hi - lo) as f64;
+    let k = (round_to(x, step as f64) as i64).clamp(lo, hi);
+    T::try_from(k).unwrap_or(range.0)
+}
+
+/// Percentage thresholds each moved by a normal draw of standard deviation `sigma` × 45
+/// points, rounded to multiples of 5 in 5..=95 (not yet sorted or deduplicated).
+fn jitter_percents<R: Rng + ?Sized>(rng: &mut R, thresholds: &[u8], sigma: f64) -> Vec<u8> {
+    thresholds
+        .iter()
+        .map(|&t| {
+            let x = t as f64 + normal(rng) * sigma * 45.0;
+            (round_to(x, 5.0) as i64).clamp(5, 95) as u8
+        })
+        .collect()
+}
+
 fn round_to(x: f64, step: f64) -> f64 {
     (x / step).round() * step
 }
