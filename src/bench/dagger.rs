@@ -125,7 +125,7 @@ pub fn iteration_seed(seed: u64, i: u32) -> u64 {
 
 /// The agent spec of the learned agent playing `model` with the realiser options
 /// `realise` (`learned:PATH` or `learned:PATH?OPTS`).
-fn learned_spec(model: &std::path::Path, realise: &str) -> String {
+fn learned_spec(model: &Path, realise: &str) -> String {
     if realise.is_empty() {
         format!("learned:{}", model.display())
     } else {
@@ -135,6 +135,12 @@ fn learned_spec(model: &std::path::Path, realise: &str) -> String {
 
 /// `STEM.dagger-I.json` / `STEM.dagger-I.trace.gz` next to `out`.
 pub fn iteration_paths(out: &Path, i: u32) -> (PathBuf, PathBuf) {
+    let tag = i.to_string();
+    (beside(out, &tag, "json"), beside(out, &tag, "trace.gz"))
+}
+
+/// `STEM.dagger-TAG.EXT` next to `out` (`STEM`: its name without `.json[.gz]`).
+fn beside(out: &Path, tag: &str, ext: &str) -> PathBuf {
     let name = out
         .file_name()
         .map(|n| n.to_string_lossy().to_string())
@@ -142,13 +148,10 @@ pub fn iteration_paths(out: &Path, i: u32) -> (PathBuf, PathBuf) {
     let stem = name
         .strip_suffix(".json.gz")
         .or_else(|| name.strip_suffix(".json"))
-        .unwrap_or(&name)
-        .to_string();
-    let dir = out.parent().unwrap_or(Path::new(""));
-    (
-        dir.join(format!("{stem}.dagger-{i}.json")),
-        dir.join(format!("{stem}.dagger-{i}.trace.gz")),
-    )
+        .unwrap_or(&name);
+    out.parent()
+        .unwrap_or(Path::new(""))
+        .join(format!("{stem}.dagger-{tag}.{ext}"))
 }
 
 /// Refits every component of `base` (same representation, learner and hyper-parameters)
@@ -232,6 +235,21 @@ pub fn dagger(opts: &DaggerOptions, stop: &AtomicBool) -> anyhow::Result<DaggerR
     if !m0.exists() {
         base.save(&m0)?;
     }
+    // The learner `model` plays iteration `i`'s episodes, the expert labelling them.
+    let play = |model: &Path, i: u32, out: PathBuf| {
+        record_dagger(
+            &DaggerRecordOptions {
+                map: opts.map.clone(),
+                actor: learned_spec(model, &opts.realise),
+                labeller: opts.labeller.clone(),
+                episodes: opts.episodes,
+                seed: iteration_seed(opts.seed, i),
+                out,
+                progress: opts.progress,
+            },
+            stop,
+        )
+    };
     let mut done = Vec::new();
     let mut traces = opts.traces.clone();
     let mut previous = m0.clone();
@@ -248,18 +266,7 @@ pub fn dagger(opts: &DaggerOptions, stop: &AtomicBool) -> anyhow::Result<DaggerR
             if trace_i.exists() {
                 std::fs::remove_file(&trace_i).with_context(|| trace_i.display().to_string())?;
             }
-            let (written, s) = record_dagger(
-                &DaggerRecordOptions {
-                    map: opts.map.clone(),
-                    actor: learned_spec(&previous, &opts.realise),
-                    labeller: opts.labeller.clone(),
-                    episodes: opts.episodes,
-                    seed: iteration_seed(opts.seed, i),
-                    out: trace_i.clone(),
-                    progress: opts.progress,
-                },
-                stop,
-            )?;
+            let (written, s) = play(&previous, i, trace_i.clone())?;
             if written < opts.episodes {
                 // Interrupted: the partial trace is not trained on.
                 break;
@@ -306,31 +313,11 @@ pub fn dagger(opts: &DaggerOptions, stop: &AtomicBool) -> anyhow::Result<DaggerR
     let n = done.len() as u32;
     let mut final_score = f64::NAN;
     if n > 0 && !stop.load(Ordering::Relaxed) {
-        let (_, eval_trace) = iteration_paths(&opts.model_out, n);
-        let eval_trace = eval_trace.with_file_name(
-            eval_trace
-                .file_name()
-                .map(|f| {
-                    f.to_string_lossy()
-                        .replace(&format!("dagger-{n}."), "dagger-eval.")
-                })
-                .unwrap_or_else(|| "dagger-eval.trace.gz".into()),
-        );
+        let eval_trace = beside(&opts.model_out, "eval", "trace.gz");
         if eval_trace.exists() {
             std::fs::remove_file(&eval_trace).with_context(|| eval_trace.display().to_string())?;
         }
-        let (written, s) = record_dagger(
-            &DaggerRecordOptions {
-                map: opts.map.clone(),
-                actor: learned_spec(&previous, &opts.realise),
-                labeller: opts.labeller.clone(),
-                episodes: opts.episodes,
-                seed: iteration_seed(opts.seed, n + 1),
-                out: eval_trace,
-                progress: opts.progress,
-            },
-            stop,
-        )?;
+        let (written, s) = play(&previous, n + 1, eval_trace)?;
         if written == opts.episodes {
             final_score = s;
         }
@@ -349,11 +336,9 @@ pub fn dagger(opts: &DaggerOptions, stop: &AtomicBool) -> anyhow::Result<DaggerR
     } else {
         n
     };
-    let chosen_path = if chosen == n {
-        previous.clone()
-    } else {
-        iteration_paths(&opts.model_out, chosen).0
-    };
+    // Iterations 1..=n are contiguous (the loop stops at the first unfinished one), so
+    // iterate `chosen`'s model is the file of that number (0: the base model, saved above).
+    let chosen_path = iteration_paths(&opts.model_out, chosen).0;
     if chosen_path.exists() {
         std::fs::copy(&chosen_path, &opts.model_out)
             .with_context(|| opts.model_out.display().to_string())?;

@@ -1126,21 +1126,17 @@ impl World {
         let moved = self.try_move_among(i, dx, dy, &near, &mut blockers);
         self.near = near;
         let u = &mut self.units[i];
-        if !moved && !u.d.flyer {
-            // The inputs are those of before the search (a failed one changes nothing).
-            u.blocked = Some(BlockedStep {
-                x: u.x,
-                y: u.y,
-                dx,
-                dy,
-                travel: u.travel,
-                speed: u.speed,
-                wide,
-                blockers,
-            });
-        } else if u.blocked.is_some() {
-            u.blocked = None;
-        }
+        // The inputs are those of before the search (a failed one changes nothing).
+        u.blocked = (!moved && !u.d.flyer).then_some(BlockedStep {
+            x: u.x,
+            y: u.y,
+            dx,
+            dy,
+            travel: u.travel,
+            speed: u.speed,
+            wide,
+            blockers,
+        });
         moved
     }
 
