@@ -136,6 +136,12 @@ pub struct UnitTypeData {
 }
 
 impl UnitTypeData {
+    /// The weapon this type attacks a unit of type `target` with: `None` without a
+    /// weapon, or with a ground-only weapon against a flyer.
+    #[inline]
+    pub fn weapon_against(&self, target: &UnitTypeData) -> Option<WeaponType> {
+        self.weapon.filter(|w| !target.flyer || w.hits_air)
+    }
     /// Top speed in pixels per frame.
     pub fn top_speed(&self) -> f64 {
         self.top_speed_256 as f64 / 256.0

@@ -494,10 +494,7 @@ fn slots(
 /// weapon against a flyer). Simplification: the base range, no range upgrades (the
 /// benchmark maps give none).
 pub fn weapon_range(attacker: UnitType, target: UnitType) -> Option<(i32, i32)> {
-    let w = attacker.data().weapon?;
-    if target.data().flyer && !w.hits_air {
-        return None;
-    }
+    let w = attacker.data().weapon_against(target.data())?;
     Some((w.min_range, w.max_range))
 }
 

@@ -154,10 +154,7 @@ impl Unit {
     }
     /// Whether this unit's weapon can hit `other`.
     fn can_hit(&self, other: &Unit) -> bool {
-        match self.d.weapon {
-            Some(w) => !other.d.flyer || w.hits_air,
-            None => false,
-        }
+        self.d.weapon_against(other.d).is_some()
     }
 }
 

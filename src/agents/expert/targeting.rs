@@ -79,10 +79,10 @@ pub fn nearest<'a>(u: &UnitState, enemies: &'a [UnitState]) -> Option<&'a UnitSt
 
 /// Whether `u`'s weapon can hit `e` (ground weapons do not hit flyers unless they can).
 fn can_target(u: &UnitState, e: &UnitState) -> bool {
-    match u.unit_type.data().weapon {
-        Some(w) => !e.unit_type.data().flyer || w.hits_air,
-        None => false,
-    }
+    u.unit_type
+        .data()
+        .weapon_against(e.unit_type.data())
+        .is_some()
 }
 
 #[cfg(test)]

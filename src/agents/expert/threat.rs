@@ -48,11 +48,8 @@ impl Threat {
     /// The threat `enemy` poses to a unit of type `ours`; `None` if it cannot attack it.
     pub fn new(enemy: &UnitState, ours: UnitType, aim: Aim) -> Option<Threat> {
         let ed = enemy.unit_type.data();
-        let w = ed.weapon?;
         let od = ours.data();
-        if od.flyer && !w.hits_air {
-            return None;
-        }
+        let w = ed.weapon_against(od)?;
         let seen = (enemy.vx * enemy.vx + enemy.vy * enemy.vy).sqrt();
         let speed = if ed.building {
             0.0
