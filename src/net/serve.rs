@@ -437,23 +437,19 @@ async fn play(
         return Ok(outcome);
     }
     if let Some(t) = trace {
-        let (frames, score, winner, disconnected) = match &outcome {
-            Outcome::Finished(r) => (r.frames, r.score.to_vec(), r.winner, false),
-            _ => (ep.frame(), vec![ep.score(0), ep.score(1)], None, true),
+        let end = match &outcome {
+            Outcome::Finished(r) => EpisodeEnd::finished(trace_episode, r),
+            _ => EpisodeEnd {
+                episode: trace_episode,
+                seed,
+                frames: ep.frame(),
+                score: vec![ep.score(0), ep.score(1)],
+                winner: None,
+                score_value: score_value(s, ep.score(0), None),
+                disconnected: true,
+            },
         };
-        let score_value = match &outcome {
-            Outcome::Finished(r) => r.score_value,
-            _ => score_value(s, score[0], None),
-        };
-        t.end_episode(&EpisodeEnd {
-            episode: trace_episode,
-            seed,
-            frames,
-            score,
-            winner,
-            score_value,
-            disconnected,
-        })?;
+        t.end_episode(&end)?;
     }
     Ok(outcome)
 }

@@ -154,19 +154,7 @@ pub fn record_dagger(
                 let r = run_episode(&s, [&mut rec, opponent.as_mut()], seed);
                 let frames = rec.take_frames();
                 bar.inc(1);
-                Ok((
-                    seed,
-                    frames,
-                    EpisodeEnd {
-                        episode: index,
-                        seed,
-                        frames: r.frames,
-                        score: r.score.to_vec(),
-                        winner: r.winner,
-                        score_value: r.score_value,
-                        disconnected: false,
-                    },
-                ))
+                Ok((seed, frames, EpisodeEnd::finished(index, &r)))
             })
             .collect();
         for p in played {

@@ -111,6 +111,21 @@ pub struct EpisodeEnd {
     pub disconnected: bool,
 }
 
+impl EpisodeEnd {
+    /// The end line of trace episode `episode`, played to its end with result `r`.
+    pub fn finished(episode: u32, r: &crate::sim::EpisodeResult) -> Self {
+        EpisodeEnd {
+            episode,
+            seed: r.seed,
+            frames: r.frames,
+            score: r.score.to_vec(),
+            winner: r.winner,
+            score_value: r.score_value,
+            disconnected: false,
+        }
+    }
+}
+
 /// One line of a trace file.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "type", rename_all = "snake_case")]

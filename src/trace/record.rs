@@ -90,15 +90,7 @@ pub fn record(opts: &RecordOptions, stop: &AtomicBool) -> anyhow::Result<RecordS
         rec.set_episode(index);
         let r = run_episode(&s, [&mut rec, opponent.as_mut()], seed);
         let frames = rec.take_frames();
-        let end = EpisodeEnd {
-            episode: index,
-            seed,
-            frames: r.frames,
-            score: r.score.to_vec(),
-            winner: r.winner,
-            score_value: r.score_value,
-            disconnected: false,
-        };
+        let end = EpisodeEnd::finished(index, &r);
         w.write_episode(seed, &frames, &end)?;
         sum.written += 1;
         sum.frames += frames.len() as u64;

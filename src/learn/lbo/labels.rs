@@ -311,17 +311,7 @@ pub fn raw_action(
     next: &Observation,
 ) -> Option<RawAction> {
     let later = next.own_unit(me.id)?;
-    let point = |kind| {
-        let p = later.order_position?;
-        Some(RawAction {
-            kind,
-            dx: p.x - me.x,
-            dy: p.y - me.y,
-            dist: 0,
-            health: 0.0,
-            region: region_of(map, &Rect::unit_box(me.unit_type, p.x, p.y)),
-        })
-    };
+    let point = |kind| Some(move_action(map, me, kind, later.order_position?));
     match later.order {
         Order::Idle => Some(RawAction::default()),
         Order::Move => point(ActionKind::Move).or(Some(RawAction::default())),
