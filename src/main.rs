@@ -352,6 +352,10 @@ struct TrainArgs {
     /// Action labels: include the RCC5 region (walkability) of move targets.
     #[arg(long)]
     action_region: bool,
+    /// Reference frame of the action labels and of the search's default state: map
+    /// (sector 0 = east), enemy (towards the nearest enemy) or facing (own heading).
+    #[arg(long, default_value = "map")]
+    frame: String,
     /// Build the model from a saved search checkpoint instead of searching.
     #[arg(long)]
     from_search: Option<std::path::PathBuf>,
@@ -493,6 +497,7 @@ fn main() -> anyhow::Result<()> {
                     attack_rings: an,
                     health_bins: a.action_health,
                     region: a.action_region,
+                    frame: a.frame.parse().map_err(anyhow::Error::msg)?,
                 },
                 progress: std::io::stderr().is_terminal(),
                 from_search: a.from_search,

@@ -4,6 +4,13 @@
 use qsrmicro::act::{MoveSampler, Selection, TargetMatcher, describe_target};
 use qsrmicro::game::{MapInfo, UnitState, UnitType};
 use qsrmicro::learn::lbo::{ActionKind, ActionQsr, ActionSpec};
+use qsrmicro::qsr::FrameRefs;
+
+/// The map frame's references (no enemy in these tests' move decisions).
+const MAP: FrameRefs = FrameRefs {
+    enemy: None,
+    facing: 0.0,
+};
 use rand::SeedableRng;
 use rand_pcg::Pcg64Mcg;
 
@@ -30,26 +37,28 @@ fn move_sampler_returns_a_point_with_the_predicted_qsrs() {
     for sector in 0..8 {
         for ring in 0..2 {
             let want = mv(sector, ring);
-            let p = s.pick(&mut rng, &map, &me, &want).expect("open ground");
+            let p = s
+                .pick(&mut rng, &map, &me, &MAP, &want)
+                .expect("open ground");
             assert_eq!(p.distance, 0, "{want:?}");
-            assert_eq!(s.describe(&map, &me, ActionKind::Move, p.point), want);
+            assert_eq!(s.describe(&map, &me, &MAP, ActionKind::Move, p.point), want);
         }
     }
     // `closest` picks the nearest matching point, `furthest` one further out.
     let want = mv(2, 1);
     let near = s
-        .pick(&mut Pcg64Mcg::seed_from_u64(9), &map, &me, &want)
+        .pick(&mut Pcg64Mcg::seed_from_u64(9), &map, &me, &MAP, &want)
         .unwrap();
     s.selection = Selection::Furthest;
     let far = s
-        .pick(&mut Pcg64Mcg::seed_from_u64(9), &map, &me, &want)
+        .pick(&mut Pcg64Mcg::seed_from_u64(9), &map, &me, &MAP, &want)
         .unwrap();
     let d2 = |p: qsrmicro::game::Position| (p.x - me.x).pow(2) + (p.y - me.y).pow(2);
     assert!(d2(near.point) < d2(far.point));
     // Same seed, same point.
     s.selection = Selection::Closest;
     let again = s
-        .pick(&mut Pcg64Mcg::seed_from_u64(9), &map, &me, &want)
+        .pick(&mut Pcg64Mcg::seed_from_u64(9), &map, &me, &MAP, &want)
         .unwrap();
     assert_eq!(again, near);
 }
@@ -70,7 +79,7 @@ fn move_sampler_relaxes_k_when_the_predicted_cell_is_blocked() {
     let mut rng = Pcg64Mcg::seed_from_u64(4);
     let want = mv(0, 1);
     let p = s
-        .pick(&mut rng, &map, &me, &want)
+        .pick(&mut rng, &map, &me, &MAP, &want)
         .expect("some walkable point");
     assert!(p.distance > 0, "{p:?}");
     assert!(qsrmicro::act::fits(&map, me.unit_type, p.point));
@@ -80,7 +89,7 @@ fn move_sampler_relaxes_k_when_the_predicted_cell_is_blocked() {
     assert_eq!(s.stats.relaxed, 1);
     // With no relaxation allowed there is no point.
     s.max_relax = 0;
-    assert!(s.pick(&mut rng, &map, &me, &want).is_none());
+    assert!(s.pick(&mut rng, &map, &me, &MAP, &want).is_none());
 }
 
 #[test]
@@ -104,18 +113,18 @@ fn target_matcher_picks_the_described_enemy() {
     };
     let m = TargetMatcher::new(&spec);
     // The enemy far to the west, described exactly.
-    let want = describe_target(&spec, &me, &far_west);
+    let want = describe_target(&spec, &me, &MAP, &far_west);
     assert_eq!(want.sector, 4);
-    let t = m.pick(&me, &enemies, &want).unwrap();
+    let t = m.pick(&me, &enemies, &MAP, &want).unwrap();
     assert_eq!((t.target, t.distance), (12, 0));
     // "The wounded one to the east".
-    let want = describe_target(&spec, &me, &wounded_east);
-    assert_eq!(m.pick(&me, &enemies, &want).unwrap().target, 11);
+    let want = describe_target(&spec, &me, &MAP, &wounded_east);
+    assert_eq!(m.pick(&me, &enemies, &MAP, &want).unwrap().target, 11);
     // Without health in the description the two eastern ones tie: the lower health wins.
     let spec = ActionSpec::default();
     let m = TargetMatcher::new(&spec);
-    let want = describe_target(&spec, &me, &healthy_east);
-    assert_eq!(m.pick(&me, &enemies, &want).unwrap().target, 11);
+    let want = describe_target(&spec, &me, &MAP, &healthy_east);
+    assert_eq!(m.pick(&me, &enemies, &MAP, &want).unwrap().target, 11);
     // A description matching nobody exactly goes to the nearest in CN distance: south-west
     // of the unit (sector 3) is one sector from the far-west enemy (sector 4).
     let want = ActionQsr {
@@ -124,7 +133,7 @@ fn target_matcher_picks_the_described_enemy() {
         ring: 1,
         detail: 0,
     };
-    let t = m.pick(&me, &enemies, &want).unwrap();
+    let t = m.pick(&me, &enemies, &MAP, &want).unwrap();
     assert_eq!((t.target, t.distance), (12, 1));
-    assert!(m.pick(&me, &[], &want).is_none());
+    assert!(m.pick(&me, &[], &MAP, &want).is_none());
 }

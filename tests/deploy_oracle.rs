@@ -43,13 +43,13 @@ fn round_trip(map_name: &str, seed: u64) {
             Command::Move { x, y, .. } => {
                 moves += 1;
                 assert_eq!(d.want.kind, ActionKind::Move);
-                (spec.point_label(&f.obs.map, me, x, y), move_metric(&spec))
+                (spec.point_label(&f.obs, me, x, y), move_metric(&spec))
             }
             Command::Attack { target, .. } => {
                 attacks += 1;
                 assert_eq!(d.want.kind, ActionKind::Attack);
                 let t = f.obs.enemy(target).expect("the target is in sight");
-                (spec.target_label(me, t), attack_metric(&spec))
+                (spec.target_label(&f.obs, me, t), attack_metric(&spec))
             }
             Command::Stop { .. } => {
                 assert_eq!(d.want.kind, ActionKind::Idle);

@@ -195,8 +195,8 @@ proptest! {
                                          d in 0i32..1500, step in 0i32..500) {
         let l = LandmarkConfig::default();
         let s = StarConfig::Sectors(8);
-        let (sec, r) = l.of(&s, cx, cy, cx + d, cy);
-        let (sec2, r2) = l.of(&s, cx, cy, cx + d + step, cy);
+        let (sec, r) = l.of(&s, &qsrmicro::qsr::Axis::Map, cx, cy, cx + d, cy);
+        let (sec2, r2) = l.of(&s, &qsrmicro::qsr::Axis::Map, cx, cy, cx + d + step, cy);
         prop_assert!(r <= r2);
         if d > 0 {
             prop_assert_eq!(sec, sec2);

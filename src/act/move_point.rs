@@ -15,7 +15,7 @@ use super::{Selection, sample_walkable_points};
 use crate::game::{MapInfo, Position, Rect, UnitState};
 use crate::learn::lbo::labels::region_of;
 use crate::learn::lbo::{ActionKind, ActionQsr, ActionSpec, RawAction};
-use crate::qsr::TupleMetric;
+use crate::qsr::{FrameRefs, TupleMetric};
 
 /// The point chosen for a predicted move, and how far from the prediction it is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -72,11 +72,13 @@ impl MoveSampler {
         &self.spec
     }
 
-    /// The move QSRs of point `p` for unit `me` (the same description as the labels).
+    /// The move QSRs of point `p` for unit `me` with frame references `refs` (the same
+    /// description as the labels).
     pub fn describe(
         &self,
         map: &MapInfo,
         me: &UnitState,
+        refs: &FrameRefs,
         kind: ActionKind,
         p: Position,
     ) -> ActionQsr {
@@ -87,6 +89,7 @@ impl MoveSampler {
             dist: 0,
             health: 0.0,
             region: region_of(map, &Rect::unit_box(me.unit_type, p.x, p.y)),
+            refs: *refs,
         })
     }
 
@@ -102,13 +105,15 @@ impl MoveSampler {
         }
     }
 
-    /// A point realising the predicted move `want` for unit `me`, or `None` when no
+    /// A point realising the predicted move `want` for unit `me` (its frame references
+    /// `refs`, computed once for the decision: `FrameRefs::of`), or `None` when no
     /// walkable candidate lies within `max_relax` of it. Allocation-free once warm.
     pub fn pick<R: rand::Rng + ?Sized>(
         &mut self,
         rng: &mut R,
         map: &MapInfo,
         me: &UnitState,
+        refs: &FrameRefs,
         want: &ActionQsr,
     ) -> Option<MovePick> {
         let centre = me.position();
@@ -129,7 +134,7 @@ impl MoveSampler {
         let mut k_min = u32::MAX;
         self.best.clear();
         for &p in &self.points {
-            let d = query.distance(&action_tuple(&self.describe(map, me, want.kind, p)));
+            let d = query.distance(&action_tuple(&self.describe(map, me, refs, want.kind, p)));
             if d < k_min {
                 k_min = d;
                 self.best.clear();

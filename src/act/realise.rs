@@ -21,6 +21,7 @@
 use super::{MoveSampler, SamplerStats, Selection, TargetMatcher};
 use crate::game::{Command, Observation, Order, UnitId, UnitState, box_distance};
 use crate::learn::lbo::{ActionKind, ActionQsr, ActionSpec};
+use crate::qsr::FrameRefs;
 use rand::SeedableRng;
 use rand_pcg::Pcg64Mcg;
 
@@ -222,6 +223,9 @@ impl Realiser {
         out: &mut Vec<Command>,
     ) -> Option<u32> {
         let map = &*obs.map;
+        // The unit's frame in this observation, once for the decision: the labels took
+        // theirs from the observation of the labelled frame in the same way.
+        let refs = FrameRefs::of(me, &obs.enemies);
         let i = self.memo(me.id, obs.frame);
         self.stats.decisions += 1;
         let is_attack = |k: ActionKind| k == ActionKind::Attack;
@@ -274,9 +278,9 @@ impl Realiser {
                 if committed {
                     self.stats.guarded += 1;
                 } else if me.order == order
-                    && me
-                        .order_position
-                        .is_some_and(|p| self.sampler.describe(map, me, want.kind, p) == *want)
+                    && me.order_position.is_some_and(|p| {
+                        self.sampler.describe(map, me, &refs, want.kind, p) == *want
+                    })
                 {
                     self.stats.kept += 1;
                 } else if me.order == order
@@ -288,7 +292,7 @@ impl Realiser {
                     self.stats.guarded += 1;
                 } else {
                     self.sampler.path = self.options.path;
-                    match self.sampler.pick(&mut self.rng, map, me, want) {
+                    match self.sampler.pick(&mut self.rng, map, me, &refs, want) {
                         Some(p) => {
                             let (unit, x, y) = (me.id, p.point.x, p.point.y);
                             out.push(if want.kind == ActionKind::Move {
@@ -308,7 +312,7 @@ impl Realiser {
                     }
                 }
             }
-            ActionKind::Attack => match self.matcher.pick(me, &obs.enemies, want) {
+            ActionKind::Attack => match self.matcher.pick(me, &obs.enemies, &refs, want) {
                 Some(t) if me.order == Order::AttackUnit && me.order_target == Some(t.target) => {
                     self.stats.kept += 1;
                 }

@@ -6,10 +6,16 @@
 use super::cn::{action_tuple, attack_metric};
 use crate::game::{UnitId, UnitState, box_distance};
 use crate::learn::lbo::{ActionKind, ActionQsr, ActionSpec, RawAction};
-use crate::qsr::TupleMetric;
+use crate::qsr::{FrameRefs, TupleMetric};
 
-/// The attack target QSRs of `target` for unit `me` (the same description as the labels).
-pub fn describe_target(spec: &ActionSpec, me: &UnitState, target: &UnitState) -> ActionQsr {
+/// The attack target QSRs of `target` for unit `me` with frame references `refs` (the
+/// same description as the labels).
+pub fn describe_target(
+    spec: &ActionSpec,
+    me: &UnitState,
+    refs: &FrameRefs,
+    target: &UnitState,
+) -> ActionQsr {
     spec.qsr(&RawAction {
         kind: ActionKind::Attack,
         dx: target.x - me.x,
@@ -17,6 +23,7 @@ pub fn describe_target(spec: &ActionSpec, me: &UnitState, target: &UnitState) ->
         dist: box_distance(&me.bbox(), &target.bbox()),
         health: target.health_fraction() as f32,
         region: 0,
+        refs: *refs,
     })
 }
 
@@ -42,19 +49,21 @@ impl TargetMatcher {
         }
     }
 
-    /// The visible, living enemy nearest to the description `want`, or `None` when no
-    /// enemy is visible. No allocation.
+    /// The visible, living enemy nearest to the description `want` (in the frame of
+    /// `refs`, computed once for the decision: `FrameRefs::of`), or `None` when no enemy
+    /// is visible. No allocation.
     pub fn pick(
         &self,
         me: &UnitState,
         enemies: &[UnitState],
+        refs: &FrameRefs,
         want: &ActionQsr,
     ) -> Option<TargetPick> {
         let query = self.metric.query(&action_tuple(want));
         let my_box = me.bbox();
         let mut best: Option<((u32, i32, i32, UnitId), UnitId)> = None;
         for e in enemies.iter().filter(|e| e.visible && e.hp > 0) {
-            let d = query.distance(&action_tuple(&describe_target(&self.spec, me, e)));
+            let d = query.distance(&action_tuple(&describe_target(&self.spec, me, refs, e)));
             let key = (d, e.health(), box_distance(&my_box, &e.bbox()), e.id);
             if best.is_none_or(|(k, _)| key < k) {
                 best = Some((key, e.id));

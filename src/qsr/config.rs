@@ -3,6 +3,7 @@
 //! rings, how many enemy and ally slots, which calculi are on). It goes into model files (serde) and describes its own search domain
 //! so the learner can sample and perturb it.
 
+use super::frame::Frame;
 use super::health::HealthBins;
 use super::health_cmp::HealthCmpConfig;
 use super::landmark::LandmarkConfig;
@@ -133,6 +134,10 @@ pub struct Config {
     /// Number of ally slots (nearest own units other than the unit itself), 0..=16.
     pub k_allies: u8,
     pub calculi: Calculi,
+    /// The reference frame of the star relations ([`super::frame`]); the map's frame in
+    /// model files written before frames existed (and not written when it is the map's).
+    #[serde(default, skip_serializing_if = "Frame::is_map")]
+    pub frame: Frame,
 }
 
 impl Default for Config {
@@ -150,6 +155,7 @@ impl Default for Config {
             k_enemies: 2,
             k_allies: 1,
             calculi: Calculi::default(),
+            frame: Frame::Map,
         }
     }
 }
@@ -334,12 +340,14 @@ impl Config {
             k_enemies: rng.random_range(K_ENEMIES.0..=K_ENEMIES.1),
             k_allies: rng.random_range(K_ALLIES.0..=K_ALLIES.1),
             calculi,
+            // Drawn last, so the other fields are drawn as before frames existed.
+            frame: Frame::ALL[rng.random_range(0..Frame::ALL.len())],
         }
     }
 
     /// A neighbour of this configuration in the search domain: every numeric parameter
     /// moves by a normal step of `sigma` × its range (rounded, clamped), each switch flips
-    /// with probability sigma / 4. sigma = 0 returns a copy; explicit star angles are
+    /// with probability sigma / 4 (and the frame is redrawn with that probability). sigma = 0 returns a copy; explicit star angles are
     /// kept as they are.
     pub fn perturb<R: Rng + ?Sized>(&self, rng: &mut R, sigma: f64) -> Config {
         use domain::*;
@@ -419,6 +427,10 @@ impl Config {
         }
         if !cal.star && !cal.ring {
             cal.star = true;
+        }
+        // The frame last, so the other steps are drawn as before frames existed.
+        if rng.random_bool(p) {
+            c.frame = Frame::ALL[rng.random_range(0..Frame::ALL.len())];
         }
         c
     }

@@ -7,6 +7,7 @@
 //! for move targets ([`RingConfig::to_point`]); direction: the star sector of the offset
 //! (the perspective's star configuration).
 
+use super::frame::Axis;
 use super::ring::RingConfig;
 use super::star::StarConfig;
 use serde::{Deserialize, Serialize};
@@ -38,12 +39,20 @@ impl LandmarkConfig {
         self.ring.validate().map_err(|e| format!("landmark {e}"))
     }
 
-    /// (star sector, ring) of point (px, py) from a unit centred at (cx, cy); a unit on
-    /// the point gets the star's "same".
+    /// (star sector in the frame `axis`, ring) of point (px, py) from a unit centred at
+    /// (cx, cy); a unit on the point gets the star's "same".
     #[inline]
-    pub fn of(&self, star: &StarConfig, cx: i32, cy: i32, px: i32, py: i32) -> (u8, u8) {
+    pub fn of(
+        &self,
+        star: &StarConfig,
+        axis: &Axis,
+        cx: i32,
+        cy: i32,
+        px: i32,
+        py: i32,
+    ) -> (u8, u8) {
         (
-            star.relation(px - cx, py - cy),
+            axis.star(star, px - cx, py - cy),
             self.ring.to_point(cx, cy, px, py),
         )
     }
@@ -58,13 +67,13 @@ mod tests {
         let l = LandmarkConfig::default();
         let s = StarConfig::Sectors(4);
         // Point due east, 200 px: the east sector, ring 1 (128..255).
-        let (sec, ring) = l.of(&s, 100, 100, 300, 100);
+        let (sec, ring) = l.of(&s, &Axis::Map, 100, 100, 300, 100);
         assert_eq!(sec, s.relation(1, 0));
         assert_eq!(ring, 1);
         // On the point: "same", ring 0.
-        assert_eq!(l.of(&s, 5, 5, 5, 5), (s.same(), 0));
+        assert_eq!(l.of(&s, &Axis::Map, 5, 5, 5, 5), (s.same(), 0));
         // Far away: the open last ring.
-        assert_eq!(l.of(&s, 0, 0, 0, 2000).1, 3);
+        assert_eq!(l.of(&s, &Axis::Map, 0, 0, 0, 2000).1, 3);
     }
 
     #[test]

@@ -12,6 +12,7 @@
 //! * [`cardir`], [`mos`] — QSRlib's cardinal directions
 //!   and moving-or-stationary;
 //! * [`neighbourhood`] — neighbourhood graphs, shortest-path tables, tuple distance;
+//! * [`frame`] — reference frames (map, nearest enemy, own heading) of the star relations;
 //! * [`config`] — the granularity of a representation and its search domain;
 //! * [`perspective`] — the QSR (and metric) state of one unit in one frame;
 //! * [`action`] — the QSRs of a move target point or an attack target unit;
@@ -20,6 +21,7 @@
 pub mod action;
 pub mod cardir;
 pub mod config;
+pub mod frame;
 pub mod health;
 pub mod health_cmp;
 pub mod landmark;
@@ -36,6 +38,7 @@ pub mod star;
 pub mod timing;
 
 pub use config::{Calculi, Config, ConfigError, QtcConfig};
+pub use frame::{Axis, Frame, FrameRefs};
 pub use health::HealthBins;
 pub use health_cmp::HealthCmpConfig;
 pub use landmark::LandmarkConfig;

@@ -22,6 +22,11 @@
 //! frame to this one, so the previous position is (x − vx, y − vy) and a single frame
 //! suffices. y is negated before QTC so left/right are as seen on screen.
 //!
+//! Reference frame ([`Config::frame`], [`super::frame`]): every star relation — of the
+//! slot units, the landmarks and the own motion — is taken in it: the map's (sector 0 =
+//! east, the default), the nearest enemy's (sector 0 towards `enemy0`) or the unit's own
+//! heading's. The metric features stay in the map's frame.
+//!
 //! Metric features, per slot: `present` (0/1), `dx`, `dy` (px, other − self, y down),
 //! `dist` (BW box distance, px), `health` (fraction 0..1), `dvx`, `dvy` (other's velocity
 //! − own, px/frame); own: `health`, `cooldown` (frames), `vx`, `vy`; per region: `dx`,
@@ -29,6 +34,7 @@
 //! (visible enemies; only with the `count` calculus).
 
 use super::config::{Config, ConfigError};
+use super::frame::{Axis, Frame, FrameRefs};
 use super::health_cmp::{self, HealthCmpConfig};
 use super::neighbourhood::{Neighbourhood, TupleMetric};
 use super::qtc::{self, QtcVariant};
@@ -338,14 +344,27 @@ impl Perspective {
         buf.metric.clear();
         let my_box = me.bbox();
 
+        // The enemy frame needs the nearest enemy even without enemy slots.
+        let need = (cfg.k_enemies as usize).max((cfg.frame == Frame::Enemy) as usize);
         nearest(
             &mut buf.near,
             &my_box,
             enemies,
             |e| e.visible && e.hp > 0,
-            cfg.k_enemies as usize,
+            need,
         );
-        slots(cfg, me, &my_box, enemies, buf, cfg.k_enemies as usize, true);
+        // The frame of this unit in this frame, from the first enemy slot's unit (the
+        // same nearest enemy as `FrameRefs::of`).
+        let axis = FrameRefs {
+            enemy: buf.near.first().map(|&(_, _, i)| {
+                let e = &enemies[i as usize];
+                (e.x - me.x, e.y - me.y)
+            }),
+            facing: me.angle,
+        }
+        .axis(cfg.frame);
+        let k = cfg.k_enemies as usize;
+        slots(cfg, &axis, me, &my_box, enemies, buf, k, true);
         nearest(
             &mut buf.near,
             &my_box,
@@ -353,7 +372,8 @@ impl Perspective {
             |a| a.id != me.id && a.hp > 0,
             cfg.k_allies as usize,
         );
-        slots(cfg, me, &my_box, allies, buf, cfg.k_allies as usize, false);
+        let k = cfg.k_allies as usize;
+        slots(cfg, &axis, me, &my_box, allies, buf, k, false);
 
         let c = &cfg.calculi;
         let max = me.unit_type.data().max_health();
@@ -385,7 +405,7 @@ impl Perspective {
                 }
                 if c.landmarks {
                     let (px, py) = r.rect.centre();
-                    let (s, g) = cfg.landmark.of(&cfg.star, me.x, me.y, px, py);
+                    let (s, g) = cfg.landmark.of(&cfg.star, &axis, me.x, me.y, px, py);
                     buf.qsr.push(s);
                     buf.qsr.push(g);
                 }
@@ -397,7 +417,7 @@ impl Perspective {
         if c.motion {
             let moving = me.vx.hypot(me.vy) > cfg.qtc.threshold.max(1e-9);
             buf.qsr.push(if moving {
-                cfg.star.relation_f64(me.vx, me.vy)
+                axis.star_f64(&cfg.star, me.vx, me.vy)
             } else {
                 cfg.star.same()
             });
@@ -464,8 +484,10 @@ fn nearest(
 }
 
 /// Pushes the k slots' features for the units listed in `buf.near`, then empty slots.
+#[allow(clippy::too_many_arguments)]
 fn slots(
     cfg: &Config,
+    axis: &Axis,
     me: &UnitState,
     my_box: &Rect,
     pool: &[UnitState],
@@ -477,6 +499,7 @@ fn slots(
         match buf.near.get(s) {
             Some(&(_, _, i)) => pair_features(
                 cfg,
+                axis,
                 me,
                 my_box,
                 &pool[i as usize],
@@ -498,9 +521,11 @@ pub fn weapon_range(attacker: UnitType, target: UnitType) -> Option<(i32, i32)> 
     Some((w.min_range, w.max_range))
 }
 
-/// The relations of `o` from `me`'s point of view.
+/// The relations of `o` from `me`'s point of view (directions in the frame `axis`).
+#[allow(clippy::too_many_arguments)]
 fn pair_features(
     cfg: &Config,
+    axis: &Axis,
     me: &UnitState,
     my_box: &Rect,
     o: &UnitState,
@@ -513,7 +538,7 @@ fn pair_features(
     let o_box = o.bbox();
     let dist = box_distance(my_box, &o_box);
     if c.star {
-        qsr.push(cfg.star.relation(dx, dy));
+        qsr.push(axis.star(&cfg.star, dx, dy));
     }
     if c.ring {
         qsr.push(cfg.ring.of_distance(dist));

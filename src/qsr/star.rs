@@ -95,10 +95,17 @@ impl StarConfig {
 
     /// The relation of target offset (dx, dy) = target − reference, pixels, y down.
     pub fn relation(&self, dx: i32, dy: i32) -> u8 {
+        self.relation_i64(dx as i64, dy as i64)
+    }
+
+    /// [`relation`](Self::relation) of a wider integer offset (a rotated one,
+    /// [`super::frame`]); exact on the axes and diagonals, and off them for the same
+    /// reason (a rational tangent). Offsets up to 2⁵³ convert to `f64` exactly.
+    pub fn relation_i64(&self, dx: i64, dy: i64) -> u8 {
         if dx == 0 && dy == 0 {
             return self.same();
         }
-        match exact_octant(dx as i64, dy as i64) {
+        match exact_octant(dx, dy) {
             Some(deg) => self.sector_of_exact(deg),
             None => self.sector_of_angle(angle_deg(dx as f64, dy as f64)),
         }

@@ -45,6 +45,8 @@ pub struct Body {
     /// Velocity, pixels per frame.
     pub vx: f64,
     pub vy: f64,
+    /// Facing, radians (the facing frame's axis).
+    pub angle: f64,
     pub hp: i32,
     pub shields: i32,
     /// Frames until the ground weapon is ready (0 = ready).
@@ -76,6 +78,7 @@ impl Body {
             y: u.y,
             vx: u.vx,
             vy: u.vy,
+            angle: u.angle,
             hp: u.hp,
             shields: u.shields,
             cooldown: u.cooldown,
@@ -87,6 +90,7 @@ impl Body {
         let mut u = UnitState::new(self.id, self.unit_type, self.player, self.x, self.y);
         u.vx = self.vx;
         u.vy = self.vy;
+        u.angle = self.angle;
         u.hp = self.hp;
         u.shields = self.shields;
         u.cooldown = self.cooldown;

@@ -15,11 +15,17 @@
 //! the RCC5 relation of the unit's box placed at that point with the walkable area;
 //! `Attack` → star sector and ring (box distance) of the target unit and its qualitative
 //! health; `Idle` → nothing.
+//!
+//! The star sector is taken in the action spec's reference frame ([`ActionSpec::frame`],
+//! `qsr::frame`), from the references of frame t (the unit's nearest visible enemy, its
+//! heading) kept in the raw action — the same references the realisation computes from
+//! the observation it acts on, and the state's perspective from the same frame.
 
-use super::features::{health_bin, ring_of, ring_to_point, star_sector};
+use super::features::{health_bin, ring_of, ring_to_point};
 use crate::game::{
     Command, MapInfo, Observation, Order, Position, Rect, UnitId, UnitState, WALK_TILE,
 };
+use crate::qsr::{Frame, FrameRefs, StarConfig};
 use serde::{Deserialize, Serialize};
 
 /// The kind of an action.
@@ -81,6 +87,10 @@ pub struct ActionSpec {
     pub health_bins: u8,
     /// Whether the RCC5 region of move targets is part of the label.
     pub region: bool,
+    /// The reference frame of the target's star sector (`qsr::frame`); the map's in model
+    /// files written before frames existed (and not written when it is the map's).
+    #[serde(default, skip_serializing_if = "Frame::is_map")]
+    pub frame: Frame,
 }
 
 impl Default for ActionSpec {
@@ -93,6 +103,7 @@ impl Default for ActionSpec {
             attack_rings: 2,
             health_bins: 0,
             region: false,
+            frame: Frame::Map,
         }
     }
 }
@@ -123,19 +134,24 @@ impl ActionSpec {
         Ok(())
     }
 
-    /// The QSRs of a raw action.
+    /// The QSRs of a raw action (its sector in this spec's frame, from `a.refs`).
     pub fn qsr(&self, a: &RawAction) -> ActionQsr {
+        let sector = |dx, dy| {
+            a.refs
+                .axis(self.frame)
+                .star(&StarConfig::Sectors(self.sectors), dx, dy)
+        };
         match a.kind {
             ActionKind::Idle => ActionQsr::IDLE,
             ActionKind::Move | ActionKind::AttackMove => ActionQsr {
                 kind: a.kind,
-                sector: star_sector(self.sectors, a.dx, a.dy),
+                sector: sector(a.dx, a.dy),
                 ring: ring_to_point(self.move_ring_width, self.move_rings, a.dx, a.dy),
                 detail: if self.region { a.region } else { 0 },
             },
             ActionKind::Attack => ActionQsr {
                 kind: a.kind,
-                sector: star_sector(self.sectors, a.dx, a.dy),
+                sector: sector(a.dx, a.dy),
                 ring: ring_of(self.attack_ring_width, self.attack_rings, a.dist),
                 detail: if self.health_bins > 0 {
                     health_bin(self.health_bins, a.health)
@@ -146,28 +162,20 @@ impl ActionSpec {
         }
     }
 
-    /// The label of moving unit `me` to point (x, y) — what the deployment compares its
-    /// sampled candidate points with.
-    pub fn point_label(&self, map: &MapInfo, me: &UnitState, x: i32, y: i32) -> ActionQsr {
-        self.qsr(&RawAction {
-            kind: ActionKind::Move,
-            dx: x - me.x,
-            dy: y - me.y,
-            dist: 0,
-            health: 0.0,
-            region: region_of(map, &Rect::unit_box(me.unit_type, x, y)),
-        })
+    /// The label of moving own unit `me` of observation `obs` to point (x, y) — what the
+    /// deployment compares its sampled candidate points with.
+    pub fn point_label(&self, obs: &Observation, me: &UnitState, x: i32, y: i32) -> ActionQsr {
+        let refs = FrameRefs::of(me, &obs.enemies);
+        let a = move_action(&obs.map, me, ActionKind::Move, Position::new(x, y));
+        self.qsr(&RawAction { refs, ..a })
     }
 
-    /// The label of unit `me` attacking `target`.
-    pub fn target_label(&self, me: &UnitState, target: &UnitState) -> ActionQsr {
+    /// The label of own unit `me` of observation `obs` attacking `target`.
+    pub fn target_label(&self, obs: &Observation, me: &UnitState, target: &UnitState) -> ActionQsr {
+        let refs = FrameRefs::of(me, &obs.enemies);
         self.qsr(&RawAction {
-            kind: ActionKind::Attack,
-            dx: target.x - me.x,
-            dy: target.y - me.y,
-            dist: crate::game::box_distance(&me.bbox(), &target.bbox()),
-            health: target.health_fraction() as f32,
-            region: 0,
+            refs,
+            ..attack_action(me, target)
         })
     }
 
@@ -199,8 +207,10 @@ impl ActionSpec {
         let sector = |s: u8| {
             if s == self.sectors {
                 "on the spot".to_string()
-            } else {
+            } else if self.frame.is_map() {
                 format!("in sector {s}")
+            } else {
+                format!("in sector {s} ({} frame)", self.frame.name())
             }
         };
         match a.kind {
@@ -279,6 +289,9 @@ pub struct RawAction {
     pub health: f32,
     /// RCC5 of the unit box at a target point with the walkable area.
     pub region: u8,
+    /// The unit's frame references in the labelled frame (its nearest visible enemy, its
+    /// heading), from which the spec's frame rotates the offset.
+    pub refs: FrameRefs,
 }
 
 /// RCC5 of box `r` with the walkable area of `map`: [`REGION_PP`] when every walk tile it
@@ -303,8 +316,19 @@ pub fn region_of(map: &MapInfo, r: &Rect) -> u8 {
 /// The raw action of own unit `me` (as seen in `obs`, frame t), read from its order in the
 /// next frame's observation `next`; `map` is the map the player knows (traces keep it in
 /// their header, not in each observation). `None` when the unit is gone in `next`, or
-/// attacks a unit seen in neither frame.
+/// attacks a unit seen in neither frame. Its frame references are frame t's.
 pub fn raw_action(
+    map: &MapInfo,
+    obs: &Observation,
+    me: &UnitState,
+    next: &Observation,
+) -> Option<RawAction> {
+    let refs = FrameRefs::of(me, &obs.enemies);
+    order_action(map, obs, me, next).map(|a| RawAction { refs, ..a })
+}
+
+/// [`raw_action`] without the frame references.
+fn order_action(
     map: &MapInfo,
     obs: &Observation,
     me: &UnitState,
@@ -326,6 +350,7 @@ pub fn raw_action(
                 dist: crate::game::box_distance(&me.bbox(), &target.bbox()),
                 health: target.health_fraction() as f32,
                 region: 0,
+                refs: FrameRefs::default(),
             })
         }
     }
@@ -339,7 +364,7 @@ pub const LABELS_COMMANDS: &str = "commands";
 /// (the expert re-issues a move it still wants only every few frames; 8 > its 6).
 pub const LABEL_MOVE_MEMORY: u32 = 8;
 
-/// The raw move of unit `me` (frame t) to point `p`.
+/// The raw move of unit `me` (frame t) to point `p` (no frame references).
 fn move_action(map: &MapInfo, me: &UnitState, kind: ActionKind, p: Position) -> RawAction {
     RawAction {
         kind,
@@ -348,10 +373,11 @@ fn move_action(map: &MapInfo, me: &UnitState, kind: ActionKind, p: Position) -> 
         dist: 0,
         health: 0.0,
         region: region_of(map, &Rect::unit_box(me.unit_type, p.x, p.y)),
+        refs: FrameRefs::default(),
     }
 }
 
-/// The raw attack of unit `me` on `target`.
+/// The raw attack of unit `me` on `target` (no frame references).
 fn attack_action(me: &UnitState, target: &UnitState) -> RawAction {
     RawAction {
         kind: ActionKind::Attack,
@@ -360,6 +386,7 @@ fn attack_action(me: &UnitState, target: &UnitState) -> RawAction {
         dist: crate::game::box_distance(&me.bbox(), &target.bbox()),
         health: target.health_fraction() as f32,
         region: 0,
+        refs: FrameRefs::default(),
     }
 }
 
@@ -387,8 +414,21 @@ impl CommandLabeller {
 
     /// The raw action of own unit `me` in frame `obs` given the labeller's commands of
     /// that frame, and notes the labeller's moves. `None`: an attack on a unit not in
-    /// sight. Call once per unit per frame.
+    /// sight. Call once per unit per frame. Its frame references are `obs`'s.
     pub fn label(
+        &mut self,
+        map: &MapInfo,
+        obs: &Observation,
+        me: &UnitState,
+        commands: &[Command],
+    ) -> Option<RawAction> {
+        let refs = FrameRefs::of(me, &obs.enemies);
+        self.command_action(map, obs, me, commands)
+            .map(|a| RawAction { refs, ..a })
+    }
+
+    /// [`label`](Self::label) without the frame references.
+    fn command_action(
         &mut self,
         map: &MapInfo,
         obs: &Observation,
@@ -551,7 +591,7 @@ mod tests {
 
         // The deployment's helpers label candidate points and targets the same way.
         assert_eq!(
-            spec.point_label(&map, &me, 50, 200),
+            spec.point_label(&now, &me, 50, 200),
             ActionQsr {
                 kind: ActionKind::Move,
                 sector: 4,
@@ -559,7 +599,7 @@ mod tests {
                 detail: REGION_PP
             }
         );
-        assert_eq!(spec.target_label(&me, &z).sector, 2);
+        assert_eq!(spec.target_label(&now, &me, &z).sector, 2);
         let l = |sector, ring| ActionQsr {
             kind: ActionKind::Move,
             sector,

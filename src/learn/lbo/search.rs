@@ -249,6 +249,18 @@ fn seeded_variants(default: &StateSpec) -> Vec<StateSpec> {
         }),
         with(&|c| c.landmarks = true),
         with(&|c| c.shields = true),
+        // The other frame of the state: the nearest enemy's (or the map's when the labels
+        // are in the enemy frame already; `train --frame enemy` starts every candidate of
+        // the first batch there).
+        {
+            let mut s = default.clone();
+            s.qsr.frame = if default.qsr.frame == crate::qsr::Frame::Map {
+                crate::qsr::Frame::Enemy
+            } else {
+                crate::qsr::Frame::Map
+            };
+            s
+        },
     ]
 }
 
@@ -307,11 +319,13 @@ pub fn search(
     );
     bar.set_prefix(format!("search {} {}", cfg.learner, cfg.kind));
     let mut tabu: HashSet<String> = HashSet::new();
-    let default_state = StateSpec {
+    let mut default_state = StateSpec {
         kind: cfg.kind,
         regions: data.regions().to_vec(),
         ..StateSpec::default()
     };
+    // The state starts in the labels' frame, so that state and action agree.
+    default_state.qsr.frame = vocab.spec.frame;
     let default_learner = LearnerParams::default_for(&cfg.learner).expect("checked above");
     while res.iterations_done < cfg.iterations {
         // Outer step: perturb the best representation so far (the default at first).

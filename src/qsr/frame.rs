@@ -1,0 +1,237 @@
+//! Reference frames: which way sector 0 of a star relation points.
+//!
+//! * [`Frame::Map`] — allocentric (the map's fixed frame, sector 0 = east): what every
+//!   relation was before frames existed, and the default.
+//! * [`Frame::Enemy`] — relative to the threat: sector 0 points from the acting unit's
+//!   centre to the centre of its **nearest visible living enemy** (BW box distance, ties
+//!   by id — the same order as the enemy slots, so that enemy is always `enemy0`). With no
+//!   enemy in sight the map frame is used instead (there is nothing to point at).
+//! * [`Frame::Facing`] — intrinsic, like OPRA's: sector 0 points along the unit's own
+//!   heading (`UnitState::angle`).
+//!
+//! Why the nearest enemy and not the centroid of the k nearest: it is an integer offset,
+//! so its rotation is exact (the nearest enemy itself is exactly sector 0, and the
+//! star's exactness argument on axes and diagonals still holds for the rotated integer
+//! offsets); it is defined from the first enemy slot alone, so every view and every
+//! observation agree on it; and it is the unit a kiting unit turns its back on. The price
+//! is a frame that jumps when two enemies swap as nearest (the labels jump with it, as
+//! both are computed from the same observation).
+//!
+//! A frame is applied by rotating an offset (dx, dy) before its star relation: to the
+//! perspective's slots, landmarks and own motion (`qsr::Config::frame`), and to the action
+//! QSRs, in labels and in the realisation (`ActionSpec::frame`), from the same
+//! [`FrameRefs`] computed once per unit and frame. Distances, QTC (relative motion),
+//! RCC5 and health do not depend on a frame. No allocation anywhere here.
+
+use super::star::StarConfig;
+use crate::game::{UnitState, box_distance};
+use serde::{Deserialize, Serialize};
+
+/// Which way sector 0 of the star relations points.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Frame {
+    /// The map's frame: sector 0 = east (allocentric).
+    #[default]
+    Map,
+    /// Towards the nearest visible living enemy; the map's frame when none is visible.
+    Enemy,
+    /// Along the unit's own heading (intrinsic).
+    Facing,
+}
+
+impl Frame {
+    pub const ALL: [Frame; 3] = [Frame::Map, Frame::Enemy, Frame::Facing];
+
+    /// Whether this is the map frame (for `skip_serializing_if`: files written with the
+    /// default frame stay byte-identical to those written before frames existed).
+    pub fn is_map(&self) -> bool {
+        *self == Frame::Map
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Frame::Map => "map",
+            Frame::Enemy => "enemy",
+            Frame::Facing => "facing",
+        }
+    }
+}
+
+impl std::str::FromStr for Frame {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Frame::ALL
+            .into_iter()
+            .find(|f| f.name() == s)
+            .ok_or_else(|| format!("unknown frame `{s}` (known: map, enemy, facing)"))
+    }
+}
+
+/// What any frame of one unit in one frame (of the game) is computed from.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FrameRefs {
+    /// Offset (pixels, y down) from the unit's centre to its nearest visible living
+    /// enemy's centre (box distance, ties by id); `None` when no enemy is visible.
+    pub enemy: Option<(i32, i32)>,
+    /// The unit's facing, radians, 0 = east, clockwise on screen.
+    pub facing: f64,
+}
+
+impl FrameRefs {
+    /// The references of `me` among `enemies` (those visible and alive count).
+    pub fn of(me: &UnitState, enemies: &[UnitState]) -> FrameRefs {
+        FrameRefs {
+            enemy: nearest_enemy(me, enemies).map(|e| (e.x - me.x, e.y - me.y)),
+            facing: me.angle,
+        }
+    }
+
+    /// The axis of frame `f`.
+    pub fn axis(&self, f: Frame) -> Axis {
+        match f {
+            Frame::Map => Axis::Map,
+            Frame::Enemy => match self.enemy {
+                Some((x, y)) if (x, y) != (0, 0) => Axis::Toward(x, y),
+                _ => Axis::Map,
+            },
+            Frame::Facing => Axis::angle(self.facing),
+        }
+    }
+}
+
+/// The nearest visible living unit of `enemies` to `me` by (BW box distance, id): the
+/// enemy slots' order.
+pub fn nearest_enemy<'a>(me: &UnitState, enemies: &'a [UnitState]) -> Option<&'a UnitState> {
+    let my_box = me.bbox();
+    enemies
+        .iter()
+        .filter(|e| e.visible && e.hp > 0)
+        .min_by_key(|e| (box_distance(&my_box, &e.bbox()), e.id))
+}
+
+/// A frame's 0 direction for one unit: offsets are rotated so that it becomes east.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Axis {
+    /// No rotation.
+    Map,
+    /// Towards an integer offset (pixels): rotations in exact integer arithmetic.
+    Toward(i32, i32),
+    /// Along a direction given by its cosine and sine (clockwise on screen).
+    Angle { cos: f64, sin: f64 },
+}
+
+impl Axis {
+    /// The axis at `radians` from east, clockwise on screen.
+    pub fn angle(radians: f64) -> Axis {
+        if radians == 0.0 || !radians.is_finite() {
+            // Exactly east (or no heading known): no rotation, exactly.
+            return Axis::Map;
+        }
+        Axis::Angle {
+            cos: radians.cos(),
+            sin: radians.sin(),
+        }
+    }
+
+    /// Offset (dx, dy) in this frame, as an integer offset when the rotation is exact:
+    /// `Toward(rx, ry)` maps (dx, dy) to (dx·rx + dy·ry, dy·rx − dx·ry) — the rotation
+    /// scaled by |r|, which changes no direction.
+    #[inline]
+    fn exact(&self, dx: i32, dy: i32) -> Option<(i64, i64)> {
+        match *self {
+            Axis::Map => Some((dx as i64, dy as i64)),
+            Axis::Toward(rx, ry) => {
+                let (dx, dy, rx, ry) = (dx as i64, dy as i64, rx as i64, ry as i64);
+                Some((dx * rx + dy * ry, dy * rx - dx * ry))
+            }
+            Axis::Angle { .. } => None,
+        }
+    }
+
+    /// Offset (dx, dy) in this frame (real-valued; the direction is what matters).
+    #[inline]
+    pub fn rotate_f64(&self, dx: f64, dy: f64) -> (f64, f64) {
+        match *self {
+            Axis::Map => (dx, dy),
+            Axis::Toward(rx, ry) => {
+                let (rx, ry) = (rx as f64, ry as f64);
+                (dx * rx + dy * ry, dy * rx - dx * ry)
+            }
+            Axis::Angle { cos, sin } => (dx * cos + dy * sin, dy * cos - dx * sin),
+        }
+    }
+
+    /// The star relation of integer offset (dx, dy) in this frame; `Map` is exactly
+    /// `star.relation(dx, dy)`.
+    #[inline]
+    pub fn star(&self, star: &StarConfig, dx: i32, dy: i32) -> u8 {
+        match (self, self.exact(dx, dy)) {
+            (Axis::Map, _) => star.relation(dx, dy),
+            (_, Some((x, y))) => star.relation_i64(x, y),
+            (_, None) => {
+                if dx == 0 && dy == 0 {
+                    return star.same();
+                }
+                let (x, y) = self.rotate_f64(dx as f64, dy as f64);
+                star.relation_f64(x, y)
+            }
+        }
+    }
+
+    /// The star relation of a real-valued offset (a velocity) in this frame; `Map` is
+    /// exactly `star.relation_f64(dx, dy)`.
+    #[inline]
+    pub fn star_f64(&self, star: &StarConfig, dx: f64, dy: f64) -> u8 {
+        if dx == 0.0 && dy == 0.0 {
+            return star.same();
+        }
+        let (x, y) = self.rotate_f64(dx, dy);
+        star.relation_f64(x, y)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::game::UnitType;
+
+    #[test]
+    fn the_enemy_frame_points_at_the_nearest_enemy() {
+        let s = StarConfig::Sectors(8);
+        let me = UnitState::new(1, UnitType::ProtossDragoon, 0, 500, 500);
+        let mut far = UnitState::new(9, UnitType::ZergHydralisk, 1, 500, 100);
+        let near = UnitState::new(8, UnitType::ZergHydralisk, 1, 500, 700); // south
+        let mut hidden = UnitState::new(7, UnitType::ZergHydralisk, 1, 520, 500);
+        hidden.visible = false;
+        let refs = FrameRefs::of(&me, &[far.clone(), near.clone(), hidden.clone()]);
+        assert_eq!(refs.enemy, Some((0, 200)));
+        let a = refs.axis(Frame::Enemy);
+        // The nearest enemy is sector 0; what is south of it in the map frame (behind
+        // the unit, seen from the enemy) is sector 4; east of the unit is "to its left
+        // facing the enemy": 270° clockwise from the enemy's direction.
+        assert_eq!(a.star(&s, 0, 200), 0);
+        assert_eq!(a.star(&s, 0, -50), 4);
+        assert_eq!(a.star(&s, 30, 0), 6);
+        assert_eq!(a.star(&s, 0, 0), 8);
+        assert_eq!(a.star_f64(&s, 0.0, 3.0), 0);
+        assert_eq!(Axis::Map.star(&s, 30, 0), s.relation(30, 0));
+        // No enemy in sight (or only a dead one): the map frame.
+        far.hp = 0;
+        assert_eq!(
+            FrameRefs::of(&me, &[far, hidden]).axis(Frame::Enemy),
+            Axis::Map
+        );
+        // Facing south: the same as the enemy frame towards the south here.
+        let f = FrameRefs {
+            enemy: None,
+            facing: std::f64::consts::FRAC_PI_2,
+        }
+        .axis(Frame::Facing);
+        for (dx, dy) in [(0, 200), (0, -50), (30, 0), (17, -90)] {
+            assert_eq!(f.star(&s, dx, dy), a.star(&s, dx, dy), "({dx}, {dy})");
+        }
+        assert_eq!("enemy".parse::<Frame>().unwrap(), Frame::Enemy);
+        assert!("ego".parse::<Frame>().unwrap_err().contains("facing"));
+    }
+}

@@ -1,0 +1,389 @@
+//! Reference frames (`qsr::frame`): the enemy frame makes the state and the action QSRs
+//! rotation-invariant, labels and realisation agree in it, and the map frame (the
+//! default) leaves shipped models and their play exactly as before.
+
+use qsrmicro::act::{MoveSampler, Realiser, TargetMatcher};
+use qsrmicro::game::{
+    Command, MapInfo, Observation, Order, Position, Rect, Region, UnitState, UnitType,
+};
+use qsrmicro::learn::lbo::labels::{CommandLabeller, raw_action};
+use qsrmicro::learn::lbo::{ActionKind, ActionSpec};
+use qsrmicro::qsr::{Calculi, Config, Frame, FrameRefs, Perspective, StarConfig};
+use rand::SeedableRng;
+use rand_pcg::Pcg64Mcg;
+use std::path::Path;
+use std::sync::Arc;
+
+const W: i32 = 1024;
+const H: i32 = 768;
+
+/// A point rotated 90° clockwise on screen about the map: (x, y) → (H − 1 − y, x) on the
+/// H × W map (east becomes south).
+fn rot(x: i32, y: i32) -> (i32, i32) {
+    (H - 1 - y, x)
+}
+
+fn rotate_unit(u: &UnitState) -> UnitState {
+    let mut r = u.clone();
+    (r.x, r.y) = rot(u.x, u.y);
+    (r.vx, r.vy) = (-u.vy, u.vx);
+    r.angle = u.angle + std::f64::consts::FRAC_PI_2;
+    r.order_position = u.order_position.map(|p| {
+        let (x, y) = rot(p.x, p.y);
+        Position::new(x, y)
+    });
+    r
+}
+
+fn rotate_map(m: &MapInfo) -> MapInfo {
+    let mut r = MapInfo::open(&m.name, m.height, m.width);
+    let (tw, th) = (m.walk.width as i32, m.walk.height as i32);
+    for ty in 0..th {
+        for tx in 0..tw {
+            r.walk.set(th - 1 - ty, tx, m.walk.walkable(tx, ty));
+        }
+    }
+    r.regions = m
+        .regions
+        .iter()
+        .map(|g| {
+            let (l, t) = rot(g.rect.left, g.rect.bottom);
+            let (rr, b) = rot(g.rect.right, g.rect.top);
+            Region {
+                name: g.name.clone(),
+                rect: Rect::new(l, t, rr, b),
+            }
+        })
+        .collect();
+    r
+}
+
+fn rotate_obs(o: &Observation) -> Observation {
+    Observation {
+        frame: o.frame,
+        player: o.player,
+        map: Arc::new(rotate_map(&o.map)),
+        own: o.own.iter().map(rotate_unit).collect(),
+        enemies: o.enemies.iter().map(rotate_unit).collect(),
+        score: o.score,
+    }
+}
+
+fn unit(id: u32, t: UnitType, player: u8, x: i32, y: i32, v: (f64, f64)) -> UnitState {
+    let mut u = UnitState::new(id, t, player, x, y);
+    (u.vx, u.vy) = v;
+    u.angle = 0.3 * id as f64;
+    u
+}
+
+/// Two Dragoons, three Hydralisks, a wall along the west edge and two named regions with
+/// exact centres, away from every ring and sector boundary.
+fn arena() -> Observation {
+    let mut map = MapInfo::open("arena", W as u32, H as u32);
+    for ty in 0..(H / 8) {
+        for tx in 0..4 {
+            map.walk.set(tx, ty, false);
+        }
+    }
+    map.regions = vec![
+        Region {
+            name: "west".into(),
+            rect: Rect::new(40, 100, 300, 600),
+        },
+        Region {
+            name: "east".into(),
+            rect: Rect::new(700, 60, 1000, 400),
+        },
+    ];
+    let mut hurt = unit(12, UnitType::ZergHydralisk, 1, 430, 620, (-1.3, 0.7));
+    hurt.hp = 30;
+    Observation {
+        frame: 40,
+        player: 0,
+        map: Arc::new(map),
+        own: vec![
+            unit(1, UnitType::ProtossDragoon, 0, 500, 380, (1.7, -0.6)),
+            unit(2, UnitType::ProtossDragoon, 0, 380, 430, (0.0, 0.0)),
+        ],
+        enemies: vec![
+            unit(10, UnitType::ZergHydralisk, 1, 650, 470, (-2.1, -0.4)),
+            unit(11, UnitType::ZergHydralisk, 1, 760, 290, (-1.0, 0.2)),
+            hurt,
+        ],
+        score: Default::default(),
+    }
+}
+
+fn config(frame: Frame) -> Config {
+    Config {
+        star: StarConfig::Sectors(8),
+        // Above QTC's floating-point noise for a unit standing still (QSRlib's
+        // construction at threshold 0 gives it a sign that a rotation can flip).
+        qtc: qsrmicro::qsr::QtcConfig {
+            threshold: 0.1,
+            ..Default::default()
+        },
+        k_enemies: 3,
+        k_allies: 1,
+        calculi: Calculi {
+            motion: true,
+            landmarks: true,
+            reach: true,
+            ..Calculi::default()
+        },
+        frame,
+        ..Config::default()
+    }
+}
+
+#[test]
+fn a_rotated_arena_has_the_same_enemy_frame_perspective_and_another_map_frame_one() {
+    let obs = arena();
+    let turned = rotate_obs(&obs);
+    let layout = config(Frame::Map).layout(&obs.map.regions);
+    let star_of = |name: &str| layout.names.iter().position(|n| n == name).unwrap();
+    for me in [1, 2] {
+        let enemy = Perspective::compute(&config(Frame::Enemy), &obs, me).unwrap();
+        let enemy_turned = Perspective::compute(&config(Frame::Enemy), &turned, me).unwrap();
+        assert_eq!(
+            enemy.qsr,
+            enemy_turned.qsr,
+            "unit {me}:\n{}\n{}",
+            layout.describe(&enemy.qsr),
+            layout.describe(&enemy_turned.qsr)
+        );
+        // The nearest enemy is the frame's sector 0.
+        assert_eq!(enemy.qsr[star_of("enemy0.star")], 0);
+
+        let map = Perspective::compute(&config(Frame::Map), &obs, me).unwrap();
+        let map_turned = Perspective::compute(&config(Frame::Map), &turned, me).unwrap();
+        assert_ne!(map.qsr, map_turned.qsr, "unit {me}");
+        // In the map frame every direction turns by 90°: two of eight sectors.
+        for f in [
+            "enemy0.star",
+            "enemy1.star",
+            "enemy2.star",
+            "ally0.star",
+            "region.east.star",
+            "own.motion",
+        ] {
+            let (a, b) = (map.qsr[star_of(f)], map_turned.qsr[star_of(f)]);
+            if a < 8 {
+                assert_eq!(b, (a + 2) % 8, "unit {me} {f}");
+            }
+        }
+        // What no frame changes stays: the rings, QTC, health, reach.
+        for (i, name) in layout.names.iter().enumerate() {
+            if !name.ends_with(".star") && name != "own.motion" {
+                assert_eq!(map.qsr[i], enemy.qsr[i], "unit {me} {name}");
+            }
+        }
+    }
+    // The facing frame turns with the units too (their headings are rotated).
+    let facing = Perspective::compute(&config(Frame::Facing), &obs, 1).unwrap();
+    let facing_turned = Perspective::compute(&config(Frame::Facing), &turned, 1).unwrap();
+    assert_eq!(facing.qsr, facing_turned.qsr);
+    // With no enemy in sight the enemy frame is the map frame.
+    let mut alone = obs.clone();
+    alone.enemies.iter_mut().for_each(|e| e.visible = false);
+    assert_eq!(
+        Perspective::compute(&config(Frame::Enemy), &alone, 1)
+            .unwrap()
+            .qsr,
+        Perspective::compute(&config(Frame::Map), &alone, 1)
+            .unwrap()
+            .qsr
+    );
+}
+
+/// The observation of the next frame with own unit `id` carrying out `order`.
+fn next_with(
+    obs: &Observation,
+    id: u32,
+    order: Order,
+    target: Option<u32>,
+    p: Option<Position>,
+) -> Observation {
+    let mut next = obs.clone();
+    next.frame += 1;
+    let u = next.own.iter_mut().find(|u| u.id == id).unwrap();
+    u.order = order;
+    u.order_target = target;
+    u.order_position = p;
+    next
+}
+
+#[test]
+fn enemy_frame_labels_are_realised_where_they_were_seen() {
+    let spec = ActionSpec {
+        health_bins: 3,
+        frame: Frame::Enemy,
+        ..ActionSpec::default()
+    };
+    let map_spec = ActionSpec {
+        frame: Frame::Map,
+        ..spec.clone()
+    };
+    let obs = arena();
+    let turned = rotate_obs(&obs);
+    let me = obs.own_unit(1).unwrap().clone();
+    // Retreating west, 150 px, from the nearest Hydralisk (south-east of the Dragoon).
+    let retreat = Position::new(350, 380);
+    let next = next_with(&obs, 1, Order::Move, None, Some(retreat));
+    let raw = raw_action(&obs.map, &obs, &me, &next).unwrap();
+    let want = spec.qsr(&raw);
+    assert_eq!(want.kind, ActionKind::Move);
+    assert_ne!(want.sector, map_spec.qsr(&raw).sector, "the frame matters");
+    // The labeller of commands (DAgger, the oracle) says the same.
+    let cmd = [Command::Move {
+        unit: 1,
+        x: retreat.x,
+        y: retreat.y,
+    }];
+    let by_command = CommandLabeller::new()
+        .label(&obs.map, &obs, &me, &cmd)
+        .unwrap();
+    assert_eq!(spec.qsr(&by_command), want);
+    assert_eq!(spec.point_label(&obs, &me, retreat.x, retreat.y), want);
+
+    // The sampler realises it in the same frame, on the arena and on its rotation: the
+    // point's own description is the label, and it lies west (north once rotated).
+    let mut sampler = MoveSampler::new(&spec);
+    for (o, west) in [(&obs, (-1, 0)), (&turned, (0, -1))] {
+        let me = o.own_unit(1).unwrap();
+        let refs = FrameRefs::of(me, &o.enemies);
+        let mut rng = Pcg64Mcg::seed_from_u64(3);
+        let p = sampler
+            .pick(&mut rng, &o.map, me, &refs, &want)
+            .expect("open ground");
+        assert_eq!(p.distance, 0);
+        assert_eq!(spec.point_label(o, me, p.point.x, p.point.y), want);
+        let (dx, dy) = (p.point.x - me.x, p.point.y - me.y);
+        assert!(dx * west.0 + dy * west.1 > 0, "{p:?} from {me:?}");
+        // And the whole realisation step gives a command with those QSRs.
+        let mut r = Realiser::new(&spec);
+        r.start_episode(5);
+        let mut out = Vec::new();
+        assert_eq!(r.realise(o, me, &want, &mut out), Some(0));
+        match out[..] {
+            [Command::Move { x, y, .. }] => assert_eq!(spec.point_label(o, me, x, y), want),
+            ref c => panic!("{c:?}"),
+        }
+    }
+
+    // Attacking the wounded Hydralisk: the target matcher finds it from its enemy-frame
+    // description on both arenas.
+    let next = next_with(&obs, 1, Order::AttackUnit, Some(12), None);
+    let want = spec.qsr(&raw_action(&obs.map, &obs, &me, &next).unwrap());
+    assert_eq!(want.kind, ActionKind::Attack);
+    let matcher = TargetMatcher::new(&spec);
+    for o in [&obs, &turned] {
+        let me = o.own_unit(1).unwrap();
+        let t = o.enemy(12).unwrap();
+        assert_eq!(spec.target_label(o, me, t), want);
+        let refs = FrameRefs::of(me, &o.enemies);
+        let pick = matcher.pick(me, &o.enemies, &refs, &want).unwrap();
+        assert_eq!((pick.target, pick.distance), (12, 0));
+    }
+}
+
+/// FNV-1a, 64 bits.
+fn fnv(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
+/// The shipped models (map frame, written before frames existed) load, say "map frame"
+/// everywhere, write their action and state specs back exactly as read, and play exactly as the
+/// code before frames did: the hash of every command of a few recorded episodes is the
+/// one of traces recorded with commit 5eaeead (`qsrmicro record --map M --agent
+/// learned:MODEL --episodes E --seed 7`; FNV-1a of the frames' `commands` JSON joined by
+/// newlines).
+#[test]
+fn shipped_models_load_in_the_map_frame_and_play_as_before() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let models = root.join("models");
+    let mut seen = 0;
+    for entry in std::fs::read_dir(&models).unwrap() {
+        let path = entry.unwrap().path();
+        if !path.to_string_lossy().ends_with(".json.gz") {
+            continue;
+        }
+        seen += 1;
+        let m = qsrmicro::agents::learned::load_model(&path).unwrap();
+        assert_eq!(m.actions.spec.frame, Frame::Map, "{}", path.display());
+        for c in &m.components {
+            assert_eq!(c.state.qsr.frame, Frame::Map, "{}", path.display());
+        }
+        let mut text = String::new();
+        std::io::Read::read_to_string(
+            &mut flate2::read::GzDecoder::new(std::fs::File::open(&path).unwrap()),
+            &mut text,
+        )
+        .unwrap();
+        let file: serde_json::Value = serde_json::from_str(&text).unwrap();
+        let back = serde_json::to_value(&*m).unwrap();
+        // What frames touch: the action spec and each component's state spec.
+        assert_eq!(
+            back["actions"]["spec"],
+            file["actions"]["spec"],
+            "{}",
+            path.display()
+        );
+        let states = |v: &serde_json::Value| -> Vec<serde_json::Value> {
+            v["components"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|c| c["state"].clone())
+                .collect()
+        };
+        assert_eq!(states(&back), states(&file), "{}", path.display());
+    }
+    assert!(seen >= 4, "only {seen} models in {}", models.display());
+
+    for (map, model, episodes, want) in [
+        (
+            "dragoons_vs_hydralisks",
+            "dragoons_vs_hydralisks",
+            3,
+            0xa00a_957a_66ed_146b_u64,
+        ),
+        ("kiting", "kiting-dagger", 2, 0x37f2_f560_7491_1b5a),
+    ] {
+        let dir = std::env::temp_dir().join(format!("qsr_frame_{}_{map}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let out = dir.join("t.jsonl");
+        let _ = std::fs::remove_file(&out);
+        let opts = qsrmicro::trace::record::RecordOptions {
+            map: root.join(format!("maps/{map}.json")),
+            agent: format!(
+                "learned:{}",
+                models.join(format!("{model}.json.gz")).display()
+            ),
+            episodes,
+            seed: 7,
+            out: out.clone(),
+            progress: false,
+        };
+        qsrmicro::trace::record::record(&opts, &std::sync::atomic::AtomicBool::new(false)).unwrap();
+        let mut r = qsrmicro::trace::TraceReader::open(&out).unwrap();
+        let mut parts = Vec::new();
+        while let Some(ep) = r.next_episode().unwrap() {
+            for f in &ep.frames {
+                parts.push(serde_json::to_string(&f.commands).unwrap());
+            }
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+        assert_eq!(
+            fnv(parts.join("\n").as_bytes()),
+            want,
+            "{model} on {map}: {} frames",
+            parts.len()
+        );
+    }
+}
