@@ -129,6 +129,7 @@ fn config(frame: Frame) -> Config {
             motion: true,
             landmarks: true,
             reach: true,
+            clearance: true,
             ..Calculi::default()
         },
         frame,
@@ -172,9 +173,17 @@ fn a_rotated_arena_has_the_same_enemy_frame_perspective_and_another_map_frame_on
                 assert_eq!(b, (a + 2) % 8, "unit {me} {f}");
             }
         }
+        // Where the walls are turns with the map: what lay in sector k lies in k + 2.
+        for k in 0..8 {
+            let (a, b) = (
+                star_of(&format!("clear.s{k}")),
+                star_of(&format!("clear.s{}", (k + 2) % 8)),
+            );
+            assert_eq!(map.qsr[a], map_turned.qsr[b], "unit {me} clear.s{k}");
+        }
         // What no frame changes stays: the rings, QTC, health, reach.
         for (i, name) in layout.names.iter().enumerate() {
-            if !name.ends_with(".star") && name != "own.motion" {
+            if !name.ends_with(".star") && name != "own.motion" && !name.starts_with("clear.") {
                 assert_eq!(map.qsr[i], enemy.qsr[i], "unit {me} {name}");
             }
         }

@@ -3,6 +3,7 @@
 //! rings, how many enemy and ally slots, which calculi are on). It goes into model files (serde) and describes its own search domain
 //! so the learner can sample and perturb it.
 
+use super::clearance::ClearanceConfig;
 use super::frame::Frame;
 use super::health::HealthBins;
 use super::health_cmp::HealthCmpConfig;
@@ -88,6 +89,10 @@ pub struct Calculi {
     /// ([`super::health_cmp`]).
     #[serde(default)]
     pub health_cmp: bool,
+    /// Open ground along each star sector, near / mid / far ([`super::clearance`]);
+    /// not written when off.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub clearance: bool,
 }
 
 impl Default for Calculi {
@@ -107,6 +112,7 @@ impl Default for Calculi {
             landmarks: false,
             shields: false,
             health_cmp: false,
+            clearance: false,
         }
     }
 }
@@ -138,6 +144,9 @@ pub struct Config {
     /// model files written before frames existed (and not written when it is the map's).
     #[serde(default, skip_serializing_if = "Frame::is_map")]
     pub frame: Frame,
+    /// The thresholds of the clearance calculus (not written when the default).
+    #[serde(default, skip_serializing_if = "ClearanceConfig::is_default")]
+    pub clearance: ClearanceConfig,
 }
 
 impl Default for Config {
@@ -156,6 +165,7 @@ impl Default for Config {
             k_allies: 1,
             calculi: Calculi::default(),
             frame: Frame::Map,
+            clearance: ClearanceConfig::default(),
         }
     }
 }
@@ -191,6 +201,11 @@ pub mod domain {
     pub const HEALTH_CMP_TOLERANCE: (u8, u8) = (0, 50);
     /// Landmark ring count range.
     pub const LANDMARK_COUNT: (u8, u8) = (2, 8);
+    /// Clearance `near` and `far` thresholds, pixels, in steps of [`CLEARANCE_STEP`]
+    /// (disjoint ranges, so near < far always).
+    pub const CLEARANCE_NEAR: (u32, u32) = (16, 96);
+    pub const CLEARANCE_FAR: (u32, u32) = (112, 256);
+    pub const CLEARANCE_STEP: u32 = 16;
 }
 
 impl Config {
@@ -204,6 +219,7 @@ impl Config {
         self.landmark.validate().map_err(ConfigError)?;
         self.shields.validate().map_err(ConfigError)?;
         self.health_cmp.validate().map_err(ConfigError)?;
+        self.clearance.validate().map_err(ConfigError)?;
         if !self.qtc.threshold.is_finite() || self.qtc.threshold < 0.0 {
             return Err(ConfigError(format!(
                 "qtc threshold = {}: must be a finite number ≥ 0 px/frame",
@@ -294,6 +310,7 @@ impl Config {
             landmarks: rng.random_bool(0.5),
             shields: rng.random_bool(0.5),
             health_cmp: rng.random_bool(0.5),
+            clearance: false, // drawn last, below
         };
         let health_cmp = HealthCmpConfig {
             tolerance: 5 * rng.random_range(0..=HEALTH_CMP_TOLERANCE.1 / 5),
@@ -342,7 +359,9 @@ impl Config {
             calculi,
             // Drawn last, so the other fields are drawn as before frames existed.
             frame: Frame::ALL[rng.random_range(0..Frame::ALL.len())],
+            clearance: ClearanceConfig::default(),
         }
+        .with_sampled_clearance(rng)
     }
 
     /// A neighbour of this configuration in the search domain: every numeric parameter
@@ -428,11 +447,29 @@ impl Config {
         if !cal.star && !cal.ring {
             cal.star = true;
         }
-        // The frame last, so the other steps are drawn as before frames existed.
+        // The frame and clearance last, so the other steps are drawn as before.
         if rng.random_bool(p) {
             c.frame = Frame::ALL[rng.random_range(0..Frame::ALL.len())];
         }
+        if rng.random_bool(p) {
+            c.calculi.clearance = !c.calculi.clearance;
+        }
+        let (near, far) = (c.clearance.near, c.clearance.far);
+        c.clearance.near = jitter(rng, near, sigma, CLEARANCE_NEAR, CLEARANCE_STEP);
+        c.clearance.far = jitter(rng, far, sigma, CLEARANCE_FAR, CLEARANCE_STEP);
         c
+    }
+
+    /// The clearance switch and thresholds drawn from the domain.
+    fn with_sampled_clearance<R: Rng + ?Sized>(mut self, rng: &mut R) -> Config {
+        use domain::*;
+        self.calculi.clearance = rng.random_bool(0.5);
+        let steps = |(lo, hi): (u32, u32)| (hi - lo) / CLEARANCE_STEP;
+        self.clearance.near =
+            CLEARANCE_NEAR.0 + CLEARANCE_STEP * rng.random_range(0..=steps(CLEARANCE_NEAR));
+        self.clearance.far =
+            CLEARANCE_FAR.0 + CLEARANCE_STEP * rng.random_range(0..=steps(CLEARANCE_FAR));
+        self
     }
 }
 

@@ -134,6 +134,15 @@ impl Axis {
         }
     }
 
+    /// The axis's direction, degrees clockwise from east (0 for the map frame).
+    pub fn degrees(&self) -> f64 {
+        match *self {
+            Axis::Map => 0.0,
+            Axis::Toward(rx, ry) => (ry as f64).atan2(rx as f64).to_degrees(),
+            Axis::Angle { cos, sin } => sin.atan2(cos).to_degrees(),
+        }
+    }
+
     /// Offset (dx, dy) in this frame, as an integer offset when the rotation is exact:
     /// `Toward(rx, ry)` maps (dx, dy) to (dx·rx + dy·ry, dy·rx − dx·ry) — the rotation
     /// scaled by |r|, which changes no direction.

@@ -9,6 +9,7 @@
 //! * [`health`] — qualitative health; [`health_cmp`] — an ally weaker / similar / healthier; [`reach`] — inside / near / out of a weapon's range;
 //! * [`timing`] — weapon cooldown as ready / soon / cooling; [`landmark`] — direction and
 //!   distance of fixed map points (the region centres); [`shields`] — own and team shields;
+//! * [`clearance`] — near / mid / far open ground along each sector (where the walls are);
 //! * [`cardir`], [`mos`] — QSRlib's cardinal directions
 //!   and moving-or-stationary;
 //! * [`neighbourhood`] — neighbourhood graphs, shortest-path tables, tuple distance;
@@ -20,6 +21,7 @@
 
 pub mod action;
 pub mod cardir;
+pub mod clearance;
 pub mod config;
 pub mod frame;
 pub mod health;
@@ -37,6 +39,7 @@ pub mod shields;
 pub mod star;
 pub mod timing;
 
+pub use clearance::ClearanceConfig;
 pub use config::{Calculi, Config, ConfigError, QtcConfig};
 pub use frame::{Axis, Frame, FrameRefs};
 pub use health::HealthBins;

@@ -16,7 +16,8 @@
 //! `region.<name>.rcc5` and, with `landmarks`, `region.<name>.star` / `region.<name>.ring`
 //! (direction and distance of its centre), `own.enemies` (visible enemies 0, 1, 2, 3, 4+;
 //! only with the `count` calculus), `own.motion` (star sector of the unit's velocity, "same"
-//! when not faster than the QTC threshold; only with `motion`).
+//! when not faster than the QTC threshold; only with `motion`), `clear.s<k>` for each star
+//! sector k (open ground near / mid / far along it, [`super::clearance`]; with `clearance`).
 //!
 //! QTC velocities: `UnitState.vx/vy` (px/frame) are taken as the step from the previous
 //! frame to this one, so the previous position is (x − vx, y − vy) and a single frame
@@ -33,6 +34,7 @@
 //! `dy` (px to the region's centre), `inside` (0/1, centre in the region); `own.enemies`
 //! (visible enemies; only with the `count` calculus).
 
+use super::clearance::{self, ClearanceConfig, Profile};
 use super::config::{Config, ConfigError};
 use super::frame::{Axis, Frame, FrameRefs};
 use super::health_cmp::{self, HealthCmpConfig};
@@ -212,6 +214,12 @@ impl Layout {
                 star_names.clone(),
             );
         }
+        if c.clearance {
+            for s in 0..cfg.star.sectors() {
+                let n = ClearanceConfig::neighbourhood();
+                l.push("clear", &format!("s{s}"), n, ClearanceConfig::names());
+            }
+        }
         for m in ["health", "cooldown", "vx", "vy"] {
             l.metric_names.push(format!("own.{m}"));
         }
@@ -312,6 +320,10 @@ impl Perspective {
             .own_unit(unit)
             .ok_or(PerspectiveError::UnknownUnit(unit))?;
         let enemies = obs.enemies.iter().filter(|e| e.visible && e.hp > 0).count();
+        let open = cfg
+            .calculi
+            .clearance
+            .then(|| clearance::profile(&obs.map.walk, me.x, me.y));
         Self::compute_parts(
             cfg,
             me,
@@ -319,16 +331,20 @@ impl Perspective {
             &obs.own,
             enemies,
             &obs.map.regions,
+            open.as_ref(),
             buf,
         )
     }
 
     /// The perspective of `me` from its candidate slot units: `enemies` (those visible and
     /// alive count), `allies` (those alive other than `me` count; `me` may be among them),
-    /// `enemy_count` visible enemies in all (for the `count` calculus) and the map's named
-    /// `regions`. What [`compute_into`](Self::compute_into) computes from a whole
-    /// observation; a learner that kept only the nearest units of each frame gets the same
-    /// result as long as it kept at least `k` of each.
+    /// `enemy_count` visible enemies in all (for the `count` calculus), the map's named
+    /// `regions` and the unit's clearance profile `open` (for the `clearance` calculus,
+    /// [`clearance::profile`] on the map's walk grid; without one every sector is `far`).
+    /// What [`compute_into`](Self::compute_into) computes from a whole observation; a
+    /// learner that kept only the nearest units of each frame gets the same result as
+    /// long as it kept at least `k` of each.
+    #[allow(clippy::too_many_arguments)]
     pub fn compute_parts(
         cfg: &Config,
         me: &UnitState,
@@ -336,6 +352,7 @@ impl Perspective {
         allies: &[UnitState],
         enemy_count: usize,
         regions: &[Region],
+        open: Option<&Profile>,
         buf: &mut PerspectiveBuf,
     ) -> Result<(), PerspectiveError> {
         cfg.validate()?;
@@ -421,6 +438,14 @@ impl Perspective {
             } else {
                 cfg.star.same()
             });
+        }
+        if c.clearance {
+            for s in 0..cfg.star.sectors() {
+                buf.qsr.push(match open {
+                    Some(p) => cfg.clearance.of(p, &cfg.star, &axis, s),
+                    None => (clearance::VALUES - 1) as u8,
+                });
+            }
         }
         buf.metric.extend_from_slice(&[
             me.health_fraction() as f32,

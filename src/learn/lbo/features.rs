@@ -11,8 +11,9 @@
 //! previous frames.
 
 use crate::game::{
-    Observation, Region, UnitId, UnitState, UnitType, approx_distance, box_distance,
+    MapInfo, Observation, Region, UnitId, UnitState, UnitType, approx_distance, box_distance,
 };
+use crate::qsr::clearance::{self, Profile};
 use crate::qsr::config::domain;
 use crate::qsr::{Config, Layout, Perspective, PerspectiveBuf, RingConfig, StarConfig};
 use serde::{Deserialize, Serialize};
@@ -124,6 +125,8 @@ pub struct UnitView {
     pub n_allies: u8,
     /// Visible living enemies in all.
     pub enemy_count: u16,
+    /// The unit's clearance profile on the map's walk grid (`qsr::clearance`).
+    pub clearance: Profile,
 }
 
 /// Keeps the `N` units of `units` passing `keep` nearest to `me` by (box distance, id).
@@ -161,6 +164,12 @@ fn nearest<const N: usize>(
 impl UnitView {
     /// The view of own unit `me` in observation `obs` (no allocation).
     pub fn from_obs(obs: &Observation, me: &UnitState) -> Self {
+        Self::from_obs_on(&obs.map, obs, me)
+    }
+
+    /// The view of own unit `me` in observation `obs` on `map` (a trace's observations
+    /// carry no map: its header does).
+    pub fn from_obs_on(map: &MapInfo, obs: &Observation, me: &UnitState) -> Self {
         let (enemies, n_enemies) =
             nearest::<MAX_ENEMIES>(me, &obs.enemies, |e| e.visible && e.hp > 0);
         let (allies, n_allies) = nearest::<MAX_ALLIES>(me, &obs.own, |a| a.id != me.id && a.hp > 0);
@@ -178,6 +187,7 @@ impl UnitView {
                 .filter(|u| u.visible && u.hp > 0)
                 .count()
                 .min(u16::MAX as usize) as u16,
+            clearance: clearance::profile(&map.walk, me.x, me.y),
         }
     }
 
@@ -194,6 +204,7 @@ impl UnitView {
             &allies[..self.n_allies as usize],
             self.enemy_count as usize,
             regions,
+            Some(&self.clearance),
             buf,
         )
         .is_err()

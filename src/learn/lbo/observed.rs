@@ -122,7 +122,7 @@ fn episode_samples(
                 frame: f.obs.frame,
                 unit: me.id,
                 prev: last.get(&me.id).copied().unwrap_or(NONE),
-                view: UnitView::from_obs(&f.obs, me),
+                view: UnitView::from_obs_on(map, &f.obs, me),
                 action: if by_commands {
                     labeller.label(map, &f.obs, me, &f.commands)
                 } else {
