@@ -528,6 +528,18 @@ mod tests {
             p.validate().unwrap();
             assert_eq!(c.perturb(&mut rng, 0.0), c);
         }
+        // The search can reach every frame and the clearance switch.
+        let mut frames = std::collections::HashSet::new();
+        let mut clear = false;
+        let mut c = Config::default();
+        for _ in 0..400 {
+            c = c.perturb(&mut rng, 0.5);
+            c.validate().unwrap();
+            frames.insert(c.frame);
+            clear |= c.calculi.clearance;
+        }
+        assert_eq!(frames.len(), 3);
+        assert!(clear);
         let a = Config::sample(&mut Pcg64Mcg::seed_from_u64(3));
         let b = Config::sample(&mut Pcg64Mcg::seed_from_u64(3));
         assert_eq!(a, b);
@@ -541,6 +553,14 @@ mod tests {
         let partial: Config = serde_json::from_str(r#"{"star": {"sectors": 16}}"#).unwrap();
         assert_eq!(partial.star, StarConfig::Sectors(16));
         assert_eq!(partial.ring, RingConfig::default());
+        // The map frame and clearance off are not written, and files without them load so.
+        let d = serde_json::to_string(&Config::default()).unwrap();
+        assert!(!d.contains("frame") && !d.contains("clearance"), "{d}");
+        assert_eq!(partial.frame, Frame::Map);
+        assert!(!partial.calculi.clearance);
+        let e: Config = serde_json::from_str(r#"{"frame": "enemy"}"#).unwrap();
+        assert_eq!(e.frame, Frame::Enemy);
+        assert!(serde_json::from_str::<Config>(r#"{"frame": "ego"}"#).is_err());
         let bad: Config = serde_json::from_str(r#"{"ring": {"width": 0, "count": 3}}"#).unwrap();
         let e = bad.validate().unwrap_err().to_string();
         assert!(e.contains("ring width"), "{e}");

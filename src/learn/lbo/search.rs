@@ -236,32 +236,45 @@ fn seeded_variants(default: &StateSpec) -> Vec<StateSpec> {
         f(&mut s.qsr.calculi);
         s
     };
-    vec![
-        with(&|c| c.reach = true),
-        with(&|c| {
+    // In a frame that turns with the unit the map's walls are known only by clearance:
+    // try it first there (a map-frame search is seeded as before).
+    let turning: Vec<StateSpec> = if default.qsr.frame == crate::qsr::Frame::Map {
+        Vec::new()
+    } else {
+        vec![with(&|c| {
             c.reach = true;
-            c.landmarks = true;
-        }),
-        with(&|c| {
-            c.reach = true;
-            c.timing = true;
-            c.landmarks = true;
-        }),
-        with(&|c| c.landmarks = true),
-        with(&|c| c.shields = true),
-        // The other frame of the state: the nearest enemy's (or the map's when the labels
-        // are in the enemy frame already; `train --frame enemy` starts every candidate of
-        // the first batch there).
-        {
-            let mut s = default.clone();
-            s.qsr.frame = if default.qsr.frame == crate::qsr::Frame::Map {
-                crate::qsr::Frame::Enemy
-            } else {
-                crate::qsr::Frame::Map
-            };
-            s
-        },
-    ]
+            c.clearance = true;
+        })]
+    };
+    turning
+        .into_iter()
+        .chain([
+            with(&|c| c.reach = true),
+            with(&|c| {
+                c.reach = true;
+                c.landmarks = true;
+            }),
+            with(&|c| {
+                c.reach = true;
+                c.timing = true;
+                c.landmarks = true;
+            }),
+            with(&|c| c.landmarks = true),
+            with(&|c| c.shields = true),
+            // The other frame of the state: the nearest enemy's (or the map's when the labels
+            // are in the enemy frame already; `train --frame enemy` starts every candidate of
+            // the first batch there).
+            {
+                let mut s = default.clone();
+                s.qsr.frame = if default.qsr.frame == crate::qsr::Frame::Map {
+                    crate::qsr::Frame::Enemy
+                } else {
+                    crate::qsr::Frame::Map
+                };
+                s
+            },
+        ])
+        .collect()
 }
 
 /// Runs the search on `data` with the fixed labels `vocab`.
@@ -451,5 +464,14 @@ mod tests {
             ..StateSpec::default()
         };
         assert!(seeded_variants(&metric).is_empty());
+        // The map frame is seeded last; a search in the enemy frame tries clearance first
+        // and the map frame last.
+        assert_eq!(v.last().unwrap().qsr.frame, crate::qsr::Frame::Enemy);
+        let mut enemy = StateSpec::default();
+        enemy.qsr.frame = crate::qsr::Frame::Enemy;
+        let e = seeded_variants(&enemy);
+        assert!(e[0].qsr.calculi.clearance && e[0].qsr.calculi.reach);
+        assert_eq!(e[0].qsr.frame, crate::qsr::Frame::Enemy);
+        assert_eq!(e.last().unwrap().qsr.frame, crate::qsr::Frame::Map);
     }
 }
