@@ -13,7 +13,7 @@
 
 use super::{Agent, EpisodeInfo};
 use crate::act::{RealiseOptions, RealiseStats, Realiser, Selection};
-use crate::game::{Command, Observation, UnitId};
+use crate::game::{Command, MapInfo, Observation, UnitId};
 use crate::learn::lbo::{ActionQsr, ActionSpec, BehaviourModel, Scratch, UnitHistory, UnitView};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -24,6 +24,8 @@ use std::sync::{Arc, Mutex, OnceLock};
 pub trait Policy: Send {
     fn actions(&self) -> &ActionSpec;
     fn predict(&mut self, history: &UnitHistory) -> (ActionQsr, f32);
+    /// Called when an episode starts on `map`: a model binds its named regions to it.
+    fn start_episode(&mut self, _map: &MapInfo) {}
 }
 
 /// A [`BehaviourModel`] as a policy (with its own prediction scratch space).
@@ -45,6 +47,9 @@ impl Policy for ModelPolicy {
     }
     fn predict(&mut self, history: &UnitHistory) -> (ActionQsr, f32) {
         self.model.predict(history, &mut self.scratch)
+    }
+    fn start_episode(&mut self, map: &MapInfo) {
+        self.model.bind_map(&map.regions, &mut self.scratch);
     }
 }
 
@@ -106,6 +111,7 @@ impl<P: Policy> Agent for Learned<P> {
 
     fn start_episode(&mut self, info: &EpisodeInfo<'_>) {
         self.realiser.start_episode(info.seed);
+        self.policy.start_episode(info.map);
         self.units.clear();
     }
 

@@ -400,10 +400,24 @@ impl StateSpec {
     /// missing earlier frame repeats the earliest one known. No allocation once `buf` has
     /// grown (see [`buffer`](Self::buffer)).
     pub fn encode_with(&self, history: &[&UnitView], buf: &mut PerspectiveBuf, out: &mut [f32]) {
+        self.encode_on(history, &self.regions, buf, out);
+    }
+
+    /// [`encode_with`](Self::encode_with) against `regions` instead of the spec's own: the
+    /// learned agent on another map passes that map's regions bound by name
+    /// ([`bind_regions`](Self::bind_regions)). `regions` must be as many as the spec's.
+    pub fn encode_on(
+        &self,
+        history: &[&UnitView],
+        regions: &[Region],
+        buf: &mut PerspectiveBuf,
+        out: &mut [f32],
+    ) {
+        debug_assert_eq!(regions.len(), self.regions.len());
         let fw = out.len() / (self.window as usize + 1);
         for w in 0..=self.window as usize {
             let v = history[w.min(history.len() - 1)];
-            v.perspective(&self.qsr, &self.regions, buf);
+            v.perspective(&self.qsr, regions, buf);
             let dst = &mut out[w * fw..(w + 1) * fw];
             match self.kind {
                 ReprKind::Qsr => {
@@ -414,6 +428,19 @@ impl StateSpec {
                 ReprKind::Metric => dst.copy_from_slice(&buf.metric[..fw]),
             }
         }
+    }
+
+    /// The spec's regions as found on map `live` by name, in the spec's order: a model's
+    /// RCC5 and landmark features name map annotations ("in `p0_start`", "toward
+    /// `corridor_2`"), so on a variant of its training map (rotated, mirrored, resized) they
+    /// mean that map's rectangles of the same name. A region the live map lacks keeps the
+    /// training map's rectangle (what the model saw). On the training map itself the result
+    /// equals [`regions`](Self::regions).
+    pub fn bind_regions(&self, live: &[Region]) -> Vec<Region> {
+        self.regions
+            .iter()
+            .map(|r| live.iter().find(|l| l.name == r.name).unwrap_or(r).clone())
+            .collect()
     }
 
     /// [`encode_with`](Self::encode_with) through a fresh buffer.
@@ -440,6 +467,70 @@ mod tests {
         assert_eq!(ring_of(64, 3, 63), 0);
         assert_eq!(ring_of(64, 3, 10_000), 2);
         assert_eq!(health_bin(3, 1.0), 2);
+    }
+
+    /// On a variant map a spec's regions are that map's rectangles of the same name: the
+    /// encoding equals the perspective computed on the variant; a name the variant lacks
+    /// keeps the training rectangle.
+    #[test]
+    fn regions_bind_to_the_live_map_by_name() {
+        let region = |name: &str, left, top, right, bottom| Region {
+            name: name.into(),
+            rect: Rect {
+                left,
+                top,
+                right,
+                bottom,
+            },
+        };
+        let trained = vec![
+            region("safe", 0, 0, 511, 511),
+            region("goal", 900, 900, 1000, 1000),
+        ];
+        let live = vec![
+            region("other", 0, 0, 10, 10),
+            region("safe", 600, 600, 1000, 1000),
+        ];
+        let mut cfg = Config::default();
+        cfg.calculi.regions = true;
+        cfg.calculi.landmarks = true;
+        let spec = StateSpec {
+            kind: ReprKind::Qsr,
+            qsr: cfg.clone(),
+            window: 0,
+            regions: trained.clone(),
+        };
+        let bound = spec.bind_regions(&live);
+        assert_eq!(bound, vec![live[1].clone(), trained[1].clone()]);
+        assert_eq!(
+            spec.bind_regions(&trained),
+            trained,
+            "the training map: unchanged"
+        );
+
+        let me = unit(1, UnitType::ProtossDragoon, 0, 300, 300);
+        let mut map = MapInfo::open("variant", 1024, 1024);
+        map.regions = bound.clone();
+        let obs = Observation {
+            frame: 0,
+            player: 0,
+            map: Arc::new(map),
+            own: vec![me.clone()],
+            enemies: vec![unit(9, UnitType::ZergHydralisk, 1, 700, 300)],
+            score: Default::default(),
+        };
+        let v = UnitView::from_obs(&obs, &me);
+        let want: Vec<f32> = Perspective::compute(&cfg, &obs, me.id)
+            .unwrap()
+            .qsr
+            .iter()
+            .map(|&q| q as f32)
+            .collect();
+        let (mut on, mut own) = (vec![0.0; spec.width()], vec![0.0; spec.width()]);
+        spec.encode_on(&[&v], &bound, &mut spec.buffer(), &mut on);
+        spec.encode(&[&v], &mut own);
+        assert_eq!(on, want);
+        assert_ne!(own, want, "the training rectangles describe another place");
     }
 
     /// A view keeps enough of its frame that every representation of the search domain

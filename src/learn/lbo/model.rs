@@ -18,6 +18,7 @@ use super::features::{MAX_WINDOW, ReprKind, StateSpec, UnitView};
 use super::labels::ActionQsr;
 use super::observed::{Observed, TraceProvenance, Vocab};
 use super::search::SearchResult;
+use crate::game::Region;
 use crate::learn::metrics::Confusion;
 use crate::qsr::PerspectiveBuf;
 use serde::{Deserialize, Serialize};
@@ -181,6 +182,9 @@ pub struct Scratch {
     widths: Vec<usize>,
     bufs: Vec<PerspectiveBuf>,
     dists: Vec<Vec<f64>>,
+    /// Per component, the regions its state is computed against: the spec's own until
+    /// [`BehaviourModel::bind_map`] binds the live map's.
+    regions: Vec<Vec<Region>>,
 }
 
 impl BehaviourModel {
@@ -196,6 +200,20 @@ impl BehaviourModel {
                 .iter()
                 .map(|c| vec![0.0; c.classifier.classes()])
                 .collect(),
+            regions: self
+                .components
+                .iter()
+                .map(|c| c.state.regions.clone())
+                .collect(),
+        }
+    }
+
+    /// Binds `s` to the named regions of the map about to be played
+    /// ([`StateSpec::bind_regions`]): once per episode, before the first prediction. On the
+    /// training map nothing changes.
+    pub fn bind_map(&self, live: &[Region], s: &mut Scratch) {
+        for (r, c) in s.regions.iter_mut().zip(&self.components) {
+            *r = c.state.bind_regions(live);
         }
     }
 
@@ -210,10 +228,15 @@ impl BehaviourModel {
 
     /// The predicted action of a unit and its confidence (0..=1). No allocation.
     pub fn predict(&self, history: &UnitHistory, s: &mut Scratch) -> (ActionQsr, f32) {
+        let views: [&UnitView; MAX_WINDOW + 1] = std::array::from_fn(|i| history.get(i));
+        let regions = std::mem::take(&mut s.regions);
         let c = self.predict_class(
-            |_, state, buf, out| encode_history(state, history, buf, out),
+            |i, state, buf, out| {
+                state.encode_on(&views[..=state.window as usize], &regions[i], buf, out)
+            },
             s,
         );
+        s.regions = regions;
         (self.actions.labels[c.0 as usize], c.1)
     }
 
@@ -352,18 +375,6 @@ impl BehaviourModel {
         }
         Ok(())
     }
-}
-
-/// Encodes a unit's history with a representation through `buf` (no allocation once `buf`
-/// has grown; [`StateSpec::buffer`] makes one that has).
-pub fn encode_history(
-    state: &StateSpec,
-    h: &UnitHistory,
-    buf: &mut PerspectiveBuf,
-    out: &mut [f32],
-) {
-    let views: [&UnitView; MAX_WINDOW + 1] = std::array::from_fn(|i| h.get(i));
-    state.encode_with(&views[..=state.window as usize], buf, out);
 }
 
 /// Builds the combined model from a search: one component per distinct representation
