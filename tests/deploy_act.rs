@@ -10,6 +10,7 @@ use qsrmicro::qsr::FrameRefs;
 const MAP: FrameRefs = FrameRefs {
     enemy: None,
     facing: 0.0,
+    goal: None,
 };
 use rand::SeedableRng;
 use rand_pcg::Pcg64Mcg;

@@ -192,7 +192,7 @@ fn a_rotated_arena_has_the_same_enemy_frame_perspective_and_another_map_frame_on
     let facing = Perspective::compute(&config(Frame::Facing), &obs, 1).unwrap();
     let facing_turned = Perspective::compute(&config(Frame::Facing), &turned, 1).unwrap();
     assert_eq!(facing.qsr, facing_turned.qsr);
-    // With no enemy in sight the enemy frame is the map frame.
+    // With no enemy in sight the enemy frame is the map frame (the arena names no goal).
     let mut alone = obs.clone();
     alone.enemies.iter_mut().for_each(|e| e.visible = false);
     assert_eq!(
@@ -203,6 +203,30 @@ fn a_rotated_arena_has_the_same_enemy_frame_perspective_and_another_map_frame_on
             .unwrap()
             .qsr
     );
+    // ... and towards `p0_goal` on a map that names it: before contact the enemy frame
+    // still turns with the map.
+    let mut map = (*alone.map).clone();
+    map.regions.push(Region {
+        name: "p0_goal".into(),
+        rect: Rect::new(880, 300, 960, 380),
+    });
+    alone.map = Arc::new(map);
+    let turned = rotate_obs(&alone);
+    let cfg = config(Frame::Enemy);
+    let layout = cfg.layout(&alone.map.regions);
+    let goal_star = layout
+        .names
+        .iter()
+        .position(|n| n == "region.p0_goal.star")
+        .unwrap();
+    for me in [1, 2] {
+        let a = Perspective::compute(&cfg, &alone, me).unwrap();
+        let b = Perspective::compute(&cfg, &turned, me).unwrap();
+        assert_eq!(a.qsr, b.qsr, "unit {me}");
+        assert_eq!(a.qsr[goal_star], 0, "unit {me}: the goal is sector 0");
+        let m = Perspective::compute(&config(Frame::Map), &alone, me).unwrap();
+        assert_ne!(a.qsr, m.qsr, "unit {me}");
+    }
 }
 
 /// The observation of the next frame with own unit `id` carrying out `order`.
@@ -260,7 +284,7 @@ fn enemy_frame_labels_are_realised_where_they_were_seen() {
     let mut sampler = MoveSampler::new(&spec);
     for (o, west) in [(&obs, (-1, 0)), (&turned, (0, -1))] {
         let me = o.own_unit(1).unwrap();
-        let refs = FrameRefs::of(me, &o.enemies);
+        let refs = FrameRefs::of(me, &o.enemies, &o.map.regions);
         let mut rng = Pcg64Mcg::seed_from_u64(3);
         let p = sampler
             .pick(&mut rng, &o.map, me, &refs, &want)
@@ -290,7 +314,7 @@ fn enemy_frame_labels_are_realised_where_they_were_seen() {
         let me = o.own_unit(1).unwrap();
         let t = o.enemy(12).unwrap();
         assert_eq!(spec.target_label(o, me, t), want);
-        let refs = FrameRefs::of(me, &o.enemies);
+        let refs = FrameRefs::of(me, &o.enemies, &o.map.regions);
         let pick = matcher.pick(me, &o.enemies, &refs, &want).unwrap();
         assert_eq!((pick.target, pick.distance), (12, 0));
     }

@@ -5,7 +5,10 @@
 //! * [`Frame::Enemy`] — relative to the threat: sector 0 points from the acting unit's
 //!   centre to the centre of its **nearest visible living enemy** (BW box distance, ties
 //!   by id — the same order as the enemy slots, so that enemy is always `enemy0`). With no
-//!   enemy in sight the map frame is used instead (there is nothing to point at).
+//!   enemy in sight it points towards the centre of the map's region `p<player>_goal` (the
+//!   map's annotation of where the player's fight is, which the `builtin` agent attack-moves
+//!   to, and which turns with a rotated or mirrored map); on a map without one, the map
+//!   frame.
 //! * [`Frame::Facing`] — intrinsic, like OPRA's: sector 0 points along the unit's own
 //!   heading (`UnitState::angle`).
 //!
@@ -24,7 +27,7 @@
 //! RCC5 and health do not depend on a frame. No allocation anywhere here.
 
 use super::star::StarConfig;
-use crate::game::{UnitState, box_distance};
+use crate::game::{Region, UnitState, box_distance};
 use serde::{Deserialize, Serialize};
 
 /// Which way sector 0 of the star relations points.
@@ -34,7 +37,8 @@ pub enum Frame {
     /// The map's frame: sector 0 = east (allocentric).
     #[default]
     Map,
-    /// Towards the nearest visible living enemy; the map's frame when none is visible.
+    /// Towards the nearest visible living enemy; when none is visible, towards the
+    /// player's goal region; else the map's frame.
     Enemy,
     /// Along the unit's own heading (intrinsic).
     Facing,
@@ -76,14 +80,20 @@ pub struct FrameRefs {
     pub enemy: Option<(i32, i32)>,
     /// The unit's facing, radians, 0 = east, clockwise on screen.
     pub facing: f64,
+    /// Offset (pixels) from the unit's centre to the centre of its player's goal region
+    /// (`p0_goal` for player 0), `None` when the map names none: the enemy frame's
+    /// direction while no enemy is in sight.
+    pub goal: Option<(i32, i32)>,
 }
 
 impl FrameRefs {
-    /// The references of `me` among `enemies` (those visible and alive count).
-    pub fn of(me: &UnitState, enemies: &[UnitState]) -> FrameRefs {
+    /// The references of `me` among `enemies` (those visible and alive count) on a map
+    /// with named `regions`.
+    pub fn of(me: &UnitState, enemies: &[UnitState], regions: &[Region]) -> FrameRefs {
         FrameRefs {
             enemy: nearest_enemy(me, enemies).map(|e| (e.x - me.x, e.y - me.y)),
             facing: me.angle,
+            goal: goal_offset(me, regions),
         }
     }
 
@@ -91,13 +101,29 @@ impl FrameRefs {
     pub fn axis(&self, f: Frame) -> Axis {
         match f {
             Frame::Map => Axis::Map,
-            Frame::Enemy => match self.enemy {
-                Some((x, y)) if (x, y) != (0, 0) => Axis::Toward(x, y),
+            Frame::Enemy => match (self.enemy, self.goal) {
+                (Some((x, y)), _) if (x, y) != (0, 0) => Axis::Toward(x, y),
+                (None, Some((x, y))) if (x, y) != (0, 0) => Axis::Toward(x, y),
                 _ => Axis::Map,
             },
             Frame::Facing => Axis::angle(self.facing),
         }
     }
+}
+
+/// Offset from `me`'s centre to the centre of region `p<player>_goal` of `regions`, if the
+/// map names one (compared without building the name: no allocation).
+pub fn goal_offset(me: &UnitState, regions: &[Region]) -> Option<(i32, i32)> {
+    let is_goal = |n: &str| {
+        n.strip_prefix('p')
+            .and_then(|n| n.strip_suffix("_goal"))
+            .and_then(|p| p.parse::<u8>().ok())
+            == Some(me.player)
+    };
+    regions.iter().find(|r| is_goal(&r.name)).map(|r| {
+        let (x, y) = r.rect.centre();
+        (x - me.x, y - me.y)
+    })
 }
 
 /// The nearest visible living unit of `enemies` to `me` by (BW box distance, id): the
@@ -213,7 +239,7 @@ mod tests {
         let near = UnitState::new(8, UnitType::ZergHydralisk, 1, 500, 700); // south
         let mut hidden = UnitState::new(7, UnitType::ZergHydralisk, 1, 520, 500);
         hidden.visible = false;
-        let refs = FrameRefs::of(&me, &[far.clone(), near.clone(), hidden.clone()]);
+        let refs = FrameRefs::of(&me, &[far.clone(), near.clone(), hidden.clone()], &[]);
         assert_eq!(refs.enemy, Some((0, 200)));
         let a = refs.axis(Frame::Enemy);
         // The nearest enemy is sector 0; what is south of it in the map frame (behind
@@ -228,13 +254,27 @@ mod tests {
         // No enemy in sight (or only a dead one): the map frame.
         far.hp = 0;
         assert_eq!(
-            FrameRefs::of(&me, &[far, hidden]).axis(Frame::Enemy),
+            FrameRefs::of(&me, &[far.clone(), hidden.clone()], &[]).axis(Frame::Enemy),
             Axis::Map
         );
+        // ... unless the map names the player's goal: then towards it (only player 0's).
+        let region = |name: &str, x: i32| Region {
+            name: name.into(),
+            rect: crate::game::Rect::new(x - 10, 490, x + 10, 510),
+        };
+        let regions = [region("p1_goal", 100), region("p0_goal", 900)];
+        let r = FrameRefs::of(&me, &[far, hidden], &regions);
+        assert_eq!(r.goal, Some((400, 0)));
+        assert_eq!(r.axis(Frame::Enemy), Axis::Toward(400, 0));
+        assert_eq!(r.axis(Frame::Map), Axis::Map);
+        // A visible enemy still decides.
+        let with_enemy = FrameRefs::of(&me, &[near.clone()], &regions);
+        assert_eq!(with_enemy.axis(Frame::Enemy), Axis::Toward(0, 200));
         // Facing south: the same as the enemy frame towards the south here.
         let f = FrameRefs {
             enemy: None,
             facing: std::f64::consts::FRAC_PI_2,
+            goal: None,
         }
         .axis(Frame::Facing);
         for (dx, dy) in [(0, 200), (0, -50), (30, 0), (17, -90)] {

@@ -36,7 +36,7 @@
 
 use super::clearance::{self, ClearanceConfig, Profile};
 use super::config::{Config, ConfigError};
-use super::frame::{Axis, Frame, FrameRefs};
+use super::frame::{Axis, Frame, FrameRefs, goal_offset};
 use super::health_cmp::{self, HealthCmpConfig};
 use super::neighbourhood::{Neighbourhood, TupleMetric};
 use super::qtc::{self, QtcVariant};
@@ -371,13 +371,18 @@ impl Perspective {
             need,
         );
         // The frame of this unit in this frame, from the first enemy slot's unit (the
-        // same nearest enemy as `FrameRefs::of`).
+        // same nearest enemy and goal as `FrameRefs::of`).
         let axis = FrameRefs {
             enemy: buf.near.first().map(|&(_, _, i)| {
                 let e = &enemies[i as usize];
                 (e.x - me.x, e.y - me.y)
             }),
             facing: me.angle,
+            goal: if cfg.frame == Frame::Enemy {
+                goal_offset(me, regions)
+            } else {
+                None
+            },
         }
         .axis(cfg.frame);
         let k = cfg.k_enemies as usize;
