@@ -355,6 +355,12 @@ struct TrainArgs {
     /// Build the model from a saved search checkpoint instead of searching.
     #[arg(long)]
     from_search: Option<std::path::PathBuf>,
+    /// Start the search with the shields calculus: auto (when the units have shields), on, off.
+    #[arg(long)]
+    shields: Option<String>,
+    /// Also keep every frame where a unit starts or stops acting (to or from idle).
+    #[arg(long)]
+    decision_rows: Option<bool>,
 }
 
 /// Options of `qsrmicro c45` (J48's names in brackets).
@@ -495,6 +501,16 @@ fn main() -> anyhow::Result<()> {
                     region: a.action_region,
                 },
                 progress: std::io::stderr().is_terminal(),
+                shields: match a.shields.as_deref() {
+                    None => TrainOptions::default().shields,
+                    Some("auto") => None,
+                    Some("on") => Some(true),
+                    Some("off") => Some(false),
+                    Some(o) => anyhow::bail!("--shields {o}: expected auto, on or off"),
+                },
+                decision_rows: a
+                    .decision_rows
+                    .unwrap_or(TrainOptions::default().decision_rows),
                 from_search: a.from_search,
             };
             print!("{}", cli::train_cmd(&opts)?);

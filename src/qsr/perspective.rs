@@ -273,6 +273,11 @@ pub struct PerspectiveBuf {
     pub metric: Vec<f32>,
     /// Scratch: (box distance, id, index) of candidate slot units.
     near: Vec<(i32, UnitId, u32)>,
+    /// The whole team's shields and their maximum (shield points, every living own unit,
+    /// this one included) for the `shields` calculus, when the allies given to
+    /// [`Perspective::compute_parts`] are only the nearest few (a learner's view); `None`:
+    /// the team is this unit and the allies given.
+    pub team_shields: Option<(i64, i64)>,
 }
 
 impl PerspectiveBuf {
@@ -284,6 +289,7 @@ impl PerspectiveBuf {
             qsr: Vec::with_capacity(qsr),
             metric: Vec::with_capacity(metric),
             near: Vec::with_capacity(units),
+            team_shields: None,
         }
     }
 }
@@ -369,13 +375,17 @@ impl Perspective {
         if c.shields {
             let max = me.unit_type.data().shields as i64;
             buf.qsr.push(cfg.shields.of(me.shields as i64, max));
-            // The team: this unit and the other living allies given (all of them from an
-            // observation; the nearest few from a learner's view).
-            let (mut now, mut max) = (me.shields.max(0) as i64, max);
-            for a in allies.iter().filter(|a| a.id != me.id && a.hp > 0) {
-                now += a.shields.max(0) as i64;
-                max += a.unit_type.data().shields as i64;
-            }
+            // The team: the whole team when the caller knows it (a learner's view keeps
+            // only the nearest allies), else this unit and the other living allies given
+            // (all of them from an observation).
+            let (now, max) = buf.team_shields.unwrap_or_else(|| {
+                let (mut now, mut max) = (me.shields.max(0) as i64, max);
+                for a in allies.iter().filter(|a| a.id != me.id && a.hp > 0) {
+                    now += a.shields.max(0) as i64;
+                    max += a.unit_type.data().shields as i64;
+                }
+                (now, max)
+            });
             buf.qsr.push(cfg.shields.of(now, max));
         }
         if c.regions || c.landmarks {

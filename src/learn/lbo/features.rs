@@ -120,6 +120,11 @@ pub struct UnitView {
     pub n_allies: u8,
     /// Visible living enemies in all.
     pub enemy_count: u16,
+    /// Shields of the whole team (every living own unit, this one included) and their
+    /// maximum, shield points: the `shields` calculus's team, which the nearest allies
+    /// alone miss once a team has more units than a view keeps.
+    pub team_shields: i32,
+    pub team_shields_max: i32,
 }
 
 /// Keeps the `N` units of `units` passing `keep` nearest to `me` by (box distance, id).
@@ -160,6 +165,13 @@ impl UnitView {
         let (enemies, n_enemies) =
             nearest::<MAX_ENEMIES>(me, &obs.enemies, |e| e.visible && e.hp > 0);
         let (allies, n_allies) = nearest::<MAX_ALLIES>(me, &obs.own, |a| a.id != me.id && a.hp > 0);
+        let team = obs
+            .own
+            .iter()
+            .filter(|a| a.hp > 0 || a.id == me.id)
+            .fold((0, 0), |(now, max), a| {
+                (now + a.shields.max(0), max + a.unit_type.data().shields)
+            });
         UnitView {
             me: Body::seen_from(me, me),
             health: me.health_fraction() as f32,
@@ -174,6 +186,8 @@ impl UnitView {
                 .filter(|u| u.visible && u.hp > 0)
                 .count()
                 .min(u16::MAX as usize) as u16,
+            team_shields: team.0,
+            team_shields_max: team.1,
         }
     }
 
@@ -182,6 +196,7 @@ impl UnitView {
         let me = self.me.state();
         let enemies: [UnitState; MAX_ENEMIES] = std::array::from_fn(|i| self.enemies[i].state());
         let allies: [UnitState; MAX_ALLIES] = std::array::from_fn(|i| self.allies[i].state());
+        buf.team_shields = Some((self.team_shields as i64, self.team_shields_max as i64));
         // The config is validated with the model or the candidate; a bad one gives no features.
         if Perspective::compute_parts(
             cfg,

@@ -281,6 +281,15 @@ pub struct RawAction {
     pub region: u8,
 }
 
+/// Whether a unit's action from one frame (`prev`) to the next (`next`) starts or stops:
+/// it turns to or from idle. These are the decisions to wait (a Dragoon stopped between
+/// fights until the team's shields are back) and to walk on, a few frames per pause
+/// against thousands of frames of waiting and walking, so a regular stride over the
+/// frames keeps almost none of them; [`super::train::training_rows`] keeps them all.
+pub fn starts_or_stops(prev: &RawAction, next: &RawAction) -> bool {
+    (prev.kind == ActionKind::Idle) != (next.kind == ActionKind::Idle)
+}
+
 /// RCC5 of box `r` with the walkable area of `map`: [`REGION_PP`] when every walk tile it
 /// touches is walkable, [`REGION_DR`] when none is, [`REGION_PO`] otherwise.
 pub fn region_of(map: &MapInfo, r: &Rect) -> u8 {
@@ -476,6 +485,30 @@ mod tests {
             enemies,
             score: Default::default(),
         }
+    }
+
+    #[test]
+    fn a_unit_starts_or_stops_when_its_label_turns_to_or_from_idle() {
+        let idle = RawAction::default();
+        let walk = RawAction {
+            kind: ActionKind::Move,
+            dx: 90,
+            ..RawAction::default()
+        };
+        let other_walk = RawAction { dx: -90, ..walk };
+        let fire = RawAction {
+            kind: ActionKind::Attack,
+            ..RawAction::default()
+        };
+        assert!(starts_or_stops(&idle, &walk), "walks on after waiting");
+        assert!(starts_or_stops(&walk, &idle), "stops to wait");
+        assert!(starts_or_stops(&idle, &fire));
+        assert!(
+            !starts_or_stops(&walk, &other_walk),
+            "a new move point is no start"
+        );
+        assert!(!starts_or_stops(&walk, &fire));
+        assert!(!starts_or_stops(&idle, &idle));
     }
 
     #[test]

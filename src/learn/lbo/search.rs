@@ -51,6 +51,15 @@ pub struct SearchConfig {
     pub checkpoint: Option<PathBuf>,
     /// Whether to draw a progress bar on stderr.
     pub progress: bool,
+    /// Whether the search starts from the default representation with the `shields`
+    /// calculus on (own and team shields): `None` = when the observed units have shields
+    /// (Protoss), so that "the team's shields are back" — what the expert waits for
+    /// between the fights of a scripted map — is part of every state the search starts
+    /// from; `Some(b)`: always / never.
+    pub shields: Option<bool>,
+    /// Whether the rows also hold every frame where a unit starts or stops acting
+    /// ([`super::train::training_rows`]).
+    pub decision_rows: bool,
 }
 
 impl Default for SearchConfig {
@@ -66,6 +75,8 @@ impl Default for SearchConfig {
             inner: 8,
             checkpoint: None,
             progress: false,
+            shields: Some(false),
+            decision_rows: false,
         }
     }
 }
@@ -252,6 +263,13 @@ fn seeded_variants(default: &StateSpec) -> Vec<StateSpec> {
     ]
 }
 
+/// Whether any observed own unit has shields (a Protoss unit: its shields regenerate).
+pub fn has_shields(data: &Observed) -> bool {
+    data.samples
+        .iter()
+        .any(|s| s.view.me.unit_type.data().shields > 0)
+}
+
 /// Runs the search on `data` with the fixed labels `vocab`.
 pub fn search(
     data: &Observed,
@@ -261,7 +279,7 @@ pub fn search(
     if LearnerParams::default_for(&cfg.learner).is_none() {
         return Err(SearchError::UnknownLearner(cfg.learner.clone()));
     }
-    let rows = data.rows(cfg.max_rows);
+    let rows = super::train::training_rows(data, cfg.max_rows, cfg.decision_rows);
     if rows.is_empty() || vocab.is_empty() {
         return Err(SearchError::NoData);
     }
@@ -307,11 +325,12 @@ pub fn search(
     );
     bar.set_prefix(format!("search {} {}", cfg.learner, cfg.kind));
     let mut tabu: HashSet<String> = HashSet::new();
-    let default_state = StateSpec {
+    let mut default_state = StateSpec {
         kind: cfg.kind,
         regions: data.regions().to_vec(),
         ..StateSpec::default()
     };
+    default_state.qsr.calculi.shields = cfg.shields.unwrap_or_else(|| has_shields(data));
     let default_learner = LearnerParams::default_for(&cfg.learner).expect("checked above");
     while res.iterations_done < cfg.iterations {
         // Outer step: perturb the best representation so far (the default at first).

@@ -3,7 +3,7 @@
 //! model), build the per-class combined model and save it.
 
 use super::features::ReprKind;
-use super::labels::ActionSpec;
+use super::labels::{ActionSpec, starts_or_stops};
 use super::model::{BehaviourModel, build_model};
 use super::observed::Observed;
 use super::search::{SearchConfig, SearchResult, search};
@@ -27,6 +27,11 @@ pub struct TrainOptions {
     pub penalty: f64,
     pub actions: ActionSpec,
     pub progress: bool,
+    /// The search's start representation has the `shields` calculus on: `None` = when the
+    /// observed units have shields ([`SearchConfig::shields`]).
+    pub shields: Option<bool>,
+    /// Also fit on every frame where a unit starts or stops acting ([`training_rows`]).
+    pub decision_rows: bool,
     /// Build the model from a saved search (an interrupted run's checkpoint) instead of
     /// searching.
     pub from_search: Option<PathBuf>,
@@ -47,9 +52,40 @@ impl Default for TrainOptions {
             penalty: 0.02,
             actions: ActionSpec::default(),
             progress: false,
+            shields: SearchConfig::default().shields,
+            decision_rows: SearchConfig::default().decision_rows,
             from_search: None,
         }
     }
+}
+
+/// The rows a search scores on or a model is fitted on: a regular stride of at most
+/// `max_rows` labelled samples ([`Observed::rows`]) and, with `decisions`, every labelled
+/// sample where the unit starts or stops acting ([`starts_or_stops`]: the decision frames
+/// the stride thins away), in sample order.
+pub fn training_rows(data: &Observed, max_rows: usize, decisions: bool) -> Vec<u32> {
+    let mut rows = data.rows(max_rows);
+    if decisions {
+        let n = rows.len();
+        for (i, s) in data.samples.iter().enumerate() {
+            let (Some(a), Some(p)) = (
+                s.action.as_ref(),
+                data.samples
+                    .get(s.prev as usize)
+                    .and_then(|p| p.action.as_ref()),
+            ) else {
+                continue;
+            };
+            if starts_or_stops(p, a) {
+                rows.push(i as u32);
+            }
+        }
+        if rows.len() > n {
+            rows.sort_unstable();
+            rows.dedup();
+        }
+    }
+    rows
 }
 
 /// Where the search checkpoint of a model goes: `NAME.search.json` next to `NAME.json`.
@@ -91,14 +127,57 @@ pub fn train(opts: &TrainOptions) -> anyhow::Result<(BehaviourModel, SearchResul
                 penalty: opts.penalty,
                 checkpoint: Some(checkpoint_path(&opts.out)),
                 progress: opts.progress,
+                shields: opts.shields,
+                decision_rows: opts.decision_rows,
                 ..SearchConfig::default()
             };
             search(&data, &vocab, &cfg)?
         }
     };
-    let rows = data.rows(opts.final_rows);
+    let rows = training_rows(&data, opts.final_rows, opts.decision_rows);
     let iterations = res.iterations_done;
     let model = build_model(&data, &res, &rows, iterations).map_err(anyhow::Error::msg)?;
     model.save(&opts.out)?;
     Ok((model, res))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn training_rows_keep_the_stride_and_every_start_and_stop() {
+        let dir = std::env::temp_dir().join(format!("qsrmicro-train-rows-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("toy.jsonl.gz");
+        super::super::synthetic::write_trace(&p, 4, 100, 300).unwrap();
+        let data = Observed::from_traces(&[&p]).unwrap();
+        let stride = data.rows(60);
+        assert_eq!(training_rows(&data, 60, false), stride);
+        let rows = training_rows(&data, 60, true);
+        assert!(
+            rows.windows(2).all(|w| w[0] < w[1]),
+            "sorted, no duplicates"
+        );
+        assert!(stride.iter().all(|r| rows.binary_search(r).is_ok()));
+        let mut decisions = 0;
+        for (i, s) in data.samples.iter().enumerate() {
+            let prev = data
+                .samples
+                .get(s.prev as usize)
+                .and_then(|p| p.action.as_ref());
+            if let (Some(a), Some(p)) = (s.action.as_ref(), prev)
+                && starts_or_stops(p, a)
+            {
+                decisions += 1;
+                assert!(
+                    rows.binary_search(&(i as u32)).is_ok(),
+                    "sample {i} starts or stops"
+                );
+            }
+        }
+        assert!(decisions > 0, "the toy expert stands and runs");
+        assert!(rows.len() > stride.len());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }
