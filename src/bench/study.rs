@@ -104,10 +104,12 @@ pub fn train_observed(data: &Observed, opts: &TrainOptions) -> anyhow::Result<Be
         penalty: opts.penalty,
         checkpoint: None,
         progress: opts.progress,
+        shields: opts.shields,
+        decision_rows: opts.decision_rows,
         ..SearchConfig::default()
     };
     let res = search(data, &vocab, &cfg)?;
-    let rows = data.rows(opts.final_rows);
+    let rows = crate::learn::lbo::train::training_rows(data, opts.final_rows, opts.decision_rows);
     let model = build_model(data, &res, &rows, res.iterations_done).map_err(anyhow::Error::msg)?;
     model.save(&opts.out)?;
     Ok(model)

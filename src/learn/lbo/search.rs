@@ -55,10 +55,12 @@ pub struct SearchConfig {
     /// calculus on (own and team shields): `None` = when the observed units have shields
     /// (Protoss), so that "the team's shields are back" — what the expert waits for
     /// between the fights of a scripted map — is part of every state the search starts
-    /// from; `Some(b)`: always / never.
+    /// from; `Some(b)`: always / never. Default `None` (docs/fote.md: on Fall of the
+    /// Empire it and `decision_rows` together end the stall; kiting has no shields, 2
+    /// Dragoons vs 3 Hydralisks measured no worse).
     pub shields: Option<bool>,
     /// Whether the rows also hold every frame where a unit starts or stops acting
-    /// ([`super::train::training_rows`]).
+    /// ([`super::train::training_rows`]). Default on (docs/fote.md).
     pub decision_rows: bool,
 }
 
@@ -75,8 +77,8 @@ impl Default for SearchConfig {
             inner: 8,
             checkpoint: None,
             progress: false,
-            shields: Some(false),
-            decision_rows: false,
+            shields: None,
+            decision_rows: true,
         }
     }
 }
