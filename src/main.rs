@@ -361,6 +361,9 @@ struct TrainArgs {
     /// Also keep every frame where a unit starts or stops acting (to or from idle).
     #[arg(long)]
     decision_rows: Option<bool>,
+    /// Calculi switched on in the search's start representation (e.g. health_cmp,reach).
+    #[arg(long, value_delimiter = ',')]
+    start_calculi: Vec<String>,
 }
 
 /// Options of `qsrmicro c45` (J48's names in brackets).
@@ -511,6 +514,7 @@ fn main() -> anyhow::Result<()> {
                 decision_rows: a
                     .decision_rows
                     .unwrap_or(TrainOptions::default().decision_rows),
+                start_calculi: a.start_calculi,
                 from_search: a.from_search,
             };
             print!("{}", cli::train_cmd(&opts)?);

@@ -106,6 +106,7 @@ pub fn train_observed(data: &Observed, opts: &TrainOptions) -> anyhow::Result<Be
         progress: opts.progress,
         shields: opts.shields,
         decision_rows: opts.decision_rows,
+        start_calculi: opts.start_calculi.clone(),
         ..SearchConfig::default()
     };
     let res = search(data, &vocab, &cfg)?;

@@ -87,6 +87,11 @@ pub struct Calculi {
     /// ([`super::health_cmp`]).
     #[serde(default)]
     pub health_cmp: bool,
+    /// Each enemy slot unit's threat class: outranged by us or not, as fast as us or not
+    /// ([`super::threat_class`]). Never switched by `sample` / `perturb` (their random
+    /// streams stay as they were); on through a search's start calculi.
+    #[serde(default)]
+    pub threat: bool,
 }
 
 impl Default for Calculi {
@@ -106,6 +111,7 @@ impl Default for Calculi {
             landmarks: false,
             shields: false,
             health_cmp: false,
+            threat: false,
         }
     }
 }
@@ -288,6 +294,7 @@ impl Config {
             landmarks: rng.random_bool(0.5),
             shields: rng.random_bool(0.5),
             health_cmp: rng.random_bool(0.5),
+            threat: false,
         };
         let health_cmp = HealthCmpConfig {
             tolerance: 5 * rng.random_range(0..=HEALTH_CMP_TOLERANCE.1 / 5),

@@ -33,6 +33,7 @@ pub mod reach;
 pub mod ring;
 pub mod shields;
 pub mod star;
+pub mod threat_class;
 pub mod timing;
 
 pub use config::{Calculi, Config, ConfigError, QtcConfig};

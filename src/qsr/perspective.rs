@@ -144,6 +144,10 @@ impl Layout {
                 let n = HealthCmpConfig::neighbourhood().with_empty();
                 l.push(&slot, "health_cmp", n, empty(HealthCmpConfig::names()));
             }
+            if c.threat && is_enemy {
+                let n = super::threat_class::neighbourhood().with_empty();
+                l.push(&slot, "threat", n, empty(super::threat_class::names()));
+            }
             for m in SLOT_METRIC {
                 l.metric_names.push(format!("{slot}.{m}"));
             }
@@ -583,6 +587,9 @@ fn pair_features(
             o.unit_type.data().max_health(),
         ));
     }
+    if c.threat && is_enemy {
+        qsr.push(super::threat_class::of(me.unit_type, o.unit_type));
+    }
     metric.extend_from_slice(&[
         1.0,
         dx as f32,
@@ -630,6 +637,9 @@ fn empty_slot(cfg: &Config, is_enemy: bool, qsr: &mut Vec<u8>, metric: &mut Vec<
     }
     if c.health_cmp && !is_enemy {
         qsr.push(health_cmp::VALUES as u8);
+    }
+    if c.threat && is_enemy {
+        qsr.push(super::threat_class::VALUES as u8);
     }
     metric.extend_from_slice(&[0.0; SLOT_METRIC.len()]);
 }

@@ -62,6 +62,9 @@ pub struct SearchConfig {
     /// Whether the rows also hold every frame where a unit starts or stops acting
     /// ([`super::train::training_rows`]). Default on (docs/fote.md).
     pub decision_rows: bool,
+    /// Calculi switched on in the representation the search starts from, by their
+    /// `qsr::Calculi` field names (e.g. `health_cmp`, `reach`); empty by default.
+    pub start_calculi: Vec<String>,
 }
 
 impl Default for SearchConfig {
@@ -79,6 +82,7 @@ impl Default for SearchConfig {
             progress: false,
             shields: None,
             decision_rows: true,
+            start_calculi: Vec::new(),
         }
     }
 }
@@ -228,6 +232,8 @@ pub enum SearchError {
     NoData,
     #[error("unknown learner `{0}` (expected c45, nb or knn)")]
     UnknownLearner(String),
+    #[error("start calculi: {0}")]
+    Calculus(String),
     #[error(transparent)]
     Learn(#[from] LearnError),
     #[error("cannot write the checkpoint {}: {source}", path.display())]
@@ -263,6 +269,30 @@ fn seeded_variants(default: &StateSpec) -> Vec<StateSpec> {
         with(&|c| c.landmarks = true),
         with(&|c| c.shields = true),
     ]
+}
+
+/// `calculi` with the named ones switched on; an unknown name is an error listing the known.
+pub fn with_calculi(
+    calculi: &crate::qsr::Calculi,
+    names: &[String],
+) -> Result<crate::qsr::Calculi, SearchError> {
+    let mut v = serde_json::to_value(calculi).map_err(|e| SearchError::Calculus(e.to_string()))?;
+    let map = v
+        .as_object_mut()
+        .ok_or_else(|| SearchError::Calculus("calculi are not a JSON object".into()))?;
+    for n in names {
+        match map.get_mut(n.as_str()) {
+            Some(b @ serde_json::Value::Bool(_)) => *b = serde_json::Value::Bool(true),
+            _ => {
+                let known: Vec<&str> = map.keys().map(String::as_str).collect();
+                return Err(SearchError::Calculus(format!(
+                    "unknown calculus `{n}` (known: {})",
+                    known.join(", ")
+                )));
+            }
+        }
+    }
+    serde_json::from_value(v).map_err(|e| SearchError::Calculus(e.to_string()))
 }
 
 /// Whether any observed own unit has shields (a Protoss unit: its shields regenerate).
@@ -333,6 +363,7 @@ pub fn search(
         ..StateSpec::default()
     };
     default_state.qsr.calculi.shields = cfg.shields.unwrap_or_else(|| has_shields(data));
+    default_state.qsr.calculi = with_calculi(&default_state.qsr.calculi, &cfg.start_calculi)?;
     let default_learner = LearnerParams::default_for(&cfg.learner).expect("checked above");
     while res.iterations_done < cfg.iterations {
         // Outer step: perturb the best representation so far (the default at first).
@@ -458,5 +489,19 @@ mod tests {
             ..StateSpec::default()
         };
         assert!(seeded_variants(&metric).is_empty());
+    }
+
+    #[test]
+    fn start_calculi_are_switched_on_by_name() {
+        let d = crate::qsr::Calculi::default();
+        assert!(!d.health_cmp && !d.reach);
+        let c = with_calculi(&d, &["health_cmp".into(), "reach".into()]).unwrap();
+        assert!(c.health_cmp && c.reach);
+        assert_eq!(c.star, d.star);
+        let e = with_calculi(&d, &["nope".into()]).unwrap_err().to_string();
+        assert!(
+            e.contains("unknown calculus `nope`") && e.contains("health_cmp"),
+            "{e}"
+        );
     }
 }

@@ -32,6 +32,8 @@ pub struct TrainOptions {
     pub shields: Option<bool>,
     /// Also fit on every frame where a unit starts or stops acting ([`training_rows`]).
     pub decision_rows: bool,
+    /// Calculi on in the search's start representation ([`SearchConfig::start_calculi`]).
+    pub start_calculi: Vec<String>,
     /// Build the model from a saved search (an interrupted run's checkpoint) instead of
     /// searching.
     pub from_search: Option<PathBuf>,
@@ -54,6 +56,7 @@ impl Default for TrainOptions {
             progress: false,
             shields: SearchConfig::default().shields,
             decision_rows: SearchConfig::default().decision_rows,
+            start_calculi: Vec::new(),
             from_search: None,
         }
     }
@@ -129,6 +132,7 @@ pub fn train(opts: &TrainOptions) -> anyhow::Result<(BehaviourModel, SearchResul
                 progress: opts.progress,
                 shields: opts.shields,
                 decision_rows: opts.decision_rows,
+                start_calculi: opts.start_calculi.clone(),
                 ..SearchConfig::default()
             };
             search(&data, &vocab, &cfg)?
