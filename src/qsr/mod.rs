@@ -9,6 +9,7 @@
 //! * [`health`] — qualitative health; [`health_cmp`] — an ally weaker / similar / healthier; [`reach`] — inside / near / out of a weapon's range;
 //! * [`timing`] — weapon cooldown as ready / soon / cooling; [`landmark`] — direction and
 //!   distance of fixed map points (the region centres); [`shields`] — own and team shields;
+//! * [`threat_class`] — an enemy outranged by us or not, as fast as us or not;
 //! * [`cardir`], [`mos`] — QSRlib's cardinal directions
 //!   and moving-or-stationary;
 //! * [`neighbourhood`] — neighbourhood graphs, shortest-path tables, tuple distance;

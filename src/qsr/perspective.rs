@@ -8,11 +8,13 @@
 //! value, "empty"):
 //! `star`, `ring`, `qtc_q1`, `qtc_q2`, [`qtc_q3` faster/slower], [`qtc_q4`, `qtc_q5`],
 //! `health`, and for enemy slots only `my_reach` (my weapon against it) and `its_reach`
-//! (its weapon against me; in / near / out, [`super::reach`], with `reach`), for ally
+//! (its weapon against me; in / near / out, [`super::reach`], with `reach`) and `threat`
+//! (chaser / kiteable / fast_gunner / gunner / harmless, [`super::threat_class`], with
+//! `threat`), for ally
 //! slots only `health_cmp` (weaker / similar / healthier than me; with `health_cmp`) — each only
 //! when its calculus is on; then `own.health`, `own.weapon` (0 ready, 1 cooling),
 //! `own.timing` (ready / soon / cooling; with `timing`), `own.shields` and `team.shields`
-//! (own and own-team shields, [`super::shields`]; with `shields`), per named region
+//! (own and whole-team shields, [`super::shields`]; with `shields`), per named region
 //! `region.<name>.rcc5` and, with `landmarks`, `region.<name>.star` / `region.<name>.ring`
 //! (direction and distance of its centre), `own.enemies` (visible enemies 0, 1, 2, 3, 4+;
 //! only with the `count` calculus), `own.motion` (star sector of the unit's velocity, "same"
