@@ -3,6 +3,8 @@
 //! rings, how many enemy and ally slots, which calculi are on). It goes into model files (serde) and describes its own search domain
 //! so the learner can sample and perturb it.
 
+use super::clearance::ClearanceConfig;
+use super::frame::Frame;
 use super::health::HealthBins;
 use super::health_cmp::HealthCmpConfig;
 use super::landmark::LandmarkConfig;
@@ -89,9 +91,14 @@ pub struct Calculi {
     pub health_cmp: bool,
     /// Each enemy slot unit's threat class: outranged by us or not, as fast as us or not
     /// ([`super::threat_class`]). Never switched by `sample` / `perturb` (their random
-    /// streams stay as they were); on through a search's start calculi.
-    #[serde(default)]
+    /// streams stay as they were); on through a search's start calculi. Not written when
+    /// off (model files without it stay as they were).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub threat: bool,
+    /// Open ground along each star sector, near / mid / far ([`super::clearance`]);
+    /// not written when off.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub clearance: bool,
 }
 
 impl Default for Calculi {
@@ -112,6 +119,7 @@ impl Default for Calculi {
             shields: false,
             health_cmp: false,
             threat: false,
+            clearance: false,
         }
     }
 }
@@ -139,6 +147,13 @@ pub struct Config {
     /// Number of ally slots (nearest own units other than the unit itself), 0..=16.
     pub k_allies: u8,
     pub calculi: Calculi,
+    /// The reference frame of the star relations ([`super::frame`]); the map's frame in
+    /// model files written before frames existed (and not written when it is the map's).
+    #[serde(default, skip_serializing_if = "Frame::is_map")]
+    pub frame: Frame,
+    /// The thresholds of the clearance calculus (not written when the default).
+    #[serde(default, skip_serializing_if = "ClearanceConfig::is_default")]
+    pub clearance: ClearanceConfig,
 }
 
 impl Default for Config {
@@ -156,6 +171,8 @@ impl Default for Config {
             k_enemies: 2,
             k_allies: 1,
             calculi: Calculi::default(),
+            frame: Frame::Map,
+            clearance: ClearanceConfig::default(),
         }
     }
 }
@@ -191,6 +208,11 @@ pub mod domain {
     pub const HEALTH_CMP_TOLERANCE: (u8, u8) = (0, 50);
     /// Landmark ring count range.
     pub const LANDMARK_COUNT: (u8, u8) = (2, 8);
+    /// Clearance `near` and `far` thresholds, pixels, in steps of [`CLEARANCE_STEP`]
+    /// (disjoint ranges, so near < far always).
+    pub const CLEARANCE_NEAR: (u32, u32) = (16, 96);
+    pub const CLEARANCE_FAR: (u32, u32) = (112, 256);
+    pub const CLEARANCE_STEP: u32 = 16;
 }
 
 impl Config {
@@ -204,6 +226,7 @@ impl Config {
         self.landmark.validate().map_err(ConfigError)?;
         self.shields.validate().map_err(ConfigError)?;
         self.health_cmp.validate().map_err(ConfigError)?;
+        self.clearance.validate().map_err(ConfigError)?;
         if !self.qtc.threshold.is_finite() || self.qtc.threshold < 0.0 {
             return Err(ConfigError(format!(
                 "qtc threshold = {}: must be a finite number ≥ 0 px/frame",
@@ -295,6 +318,7 @@ impl Config {
             shields: rng.random_bool(0.5),
             health_cmp: rng.random_bool(0.5),
             threat: false,
+            clearance: false, // drawn last, below
         };
         let health_cmp = HealthCmpConfig {
             tolerance: 5 * rng.random_range(0..=HEALTH_CMP_TOLERANCE.1 / 5),
@@ -341,12 +365,16 @@ impl Config {
             k_enemies: rng.random_range(K_ENEMIES.0..=K_ENEMIES.1),
             k_allies: rng.random_range(K_ALLIES.0..=K_ALLIES.1),
             calculi,
+            // Drawn last, so the other fields are drawn as before frames existed.
+            frame: Frame::ALL[rng.random_range(0..Frame::ALL.len())],
+            clearance: ClearanceConfig::default(),
         }
+        .with_sampled_clearance(rng)
     }
 
     /// A neighbour of this configuration in the search domain: every numeric parameter
     /// moves by a normal step of `sigma` × its range (rounded, clamped), each switch flips
-    /// with probability sigma / 4. sigma = 0 returns a copy; explicit star angles are
+    /// with probability sigma / 4 (and the frame is redrawn with that probability). sigma = 0 returns a copy; explicit star angles are
     /// kept as they are.
     pub fn perturb<R: Rng + ?Sized>(&self, rng: &mut R, sigma: f64) -> Config {
         use domain::*;
@@ -427,7 +455,29 @@ impl Config {
         if !cal.star && !cal.ring {
             cal.star = true;
         }
+        // The frame and clearance last, so the other steps are drawn as before.
+        if rng.random_bool(p) {
+            c.frame = Frame::ALL[rng.random_range(0..Frame::ALL.len())];
+        }
+        if rng.random_bool(p) {
+            c.calculi.clearance = !c.calculi.clearance;
+        }
+        let (near, far) = (c.clearance.near, c.clearance.far);
+        c.clearance.near = jitter(rng, near, sigma, CLEARANCE_NEAR, CLEARANCE_STEP);
+        c.clearance.far = jitter(rng, far, sigma, CLEARANCE_FAR, CLEARANCE_STEP);
         c
+    }
+
+    /// The clearance switch and thresholds drawn from the domain.
+    fn with_sampled_clearance<R: Rng + ?Sized>(mut self, rng: &mut R) -> Config {
+        use domain::*;
+        self.calculi.clearance = rng.random_bool(0.5);
+        let steps = |(lo, hi): (u32, u32)| (hi - lo) / CLEARANCE_STEP;
+        self.clearance.near =
+            CLEARANCE_NEAR.0 + CLEARANCE_STEP * rng.random_range(0..=steps(CLEARANCE_NEAR));
+        self.clearance.far =
+            CLEARANCE_FAR.0 + CLEARANCE_STEP * rng.random_range(0..=steps(CLEARANCE_FAR));
+        self
     }
 }
 
@@ -486,6 +536,18 @@ mod tests {
             p.validate().unwrap();
             assert_eq!(c.perturb(&mut rng, 0.0), c);
         }
+        // The search can reach every frame and the clearance switch.
+        let mut frames = std::collections::HashSet::new();
+        let mut clear = false;
+        let mut c = Config::default();
+        for _ in 0..400 {
+            c = c.perturb(&mut rng, 0.5);
+            c.validate().unwrap();
+            frames.insert(c.frame);
+            clear |= c.calculi.clearance;
+        }
+        assert_eq!(frames.len(), 3);
+        assert!(clear);
         let a = Config::sample(&mut Pcg64Mcg::seed_from_u64(3));
         let b = Config::sample(&mut Pcg64Mcg::seed_from_u64(3));
         assert_eq!(a, b);
@@ -499,6 +561,14 @@ mod tests {
         let partial: Config = serde_json::from_str(r#"{"star": {"sectors": 16}}"#).unwrap();
         assert_eq!(partial.star, StarConfig::Sectors(16));
         assert_eq!(partial.ring, RingConfig::default());
+        // The map frame and clearance off are not written, and files without them load so.
+        let d = serde_json::to_string(&Config::default()).unwrap();
+        assert!(!d.contains("frame") && !d.contains("clearance"), "{d}");
+        assert_eq!(partial.frame, Frame::Map);
+        assert!(!partial.calculi.clearance);
+        let e: Config = serde_json::from_str(r#"{"frame": "enemy"}"#).unwrap();
+        assert_eq!(e.frame, Frame::Enemy);
+        assert!(serde_json::from_str::<Config>(r#"{"frame": "ego"}"#).is_err());
         let bad: Config = serde_json::from_str(r#"{"ring": {"width": 0, "count": 3}}"#).unwrap();
         let e = bad.validate().unwrap_err().to_string();
         assert!(e.contains("ring width"), "{e}");

@@ -10,9 +10,11 @@
 //! * [`timing`] — weapon cooldown as ready / soon / cooling; [`landmark`] — direction and
 //!   distance of fixed map points (the region centres); [`shields`] — own and team shields;
 //! * [`threat_class`] — an enemy outranged by us or not, as fast as us or not;
+//! * [`clearance`] — near / mid / far open ground along each sector (where the walls are);
 //! * [`cardir`], [`mos`] — QSRlib's cardinal directions
 //!   and moving-or-stationary;
 //! * [`neighbourhood`] — neighbourhood graphs, shortest-path tables, tuple distance;
+//! * [`frame`] — reference frames (map, nearest enemy, own heading) of the star relations;
 //! * [`config`] — the granularity of a representation and its search domain;
 //! * [`perspective`] — the QSR (and metric) state of one unit in one frame;
 //! * [`action`] — the QSRs of a move target point or an attack target unit;
@@ -20,7 +22,9 @@
 
 pub mod action;
 pub mod cardir;
+pub mod clearance;
 pub mod config;
+pub mod frame;
 pub mod health;
 pub mod health_cmp;
 pub mod landmark;
@@ -37,7 +41,9 @@ pub mod star;
 pub mod threat_class;
 pub mod timing;
 
+pub use clearance::ClearanceConfig;
 pub use config::{Calculi, Config, ConfigError, QtcConfig};
+pub use frame::{Axis, Frame, FrameRefs};
 pub use health::HealthBins;
 pub use health_cmp::HealthCmpConfig;
 pub use landmark::LandmarkConfig;

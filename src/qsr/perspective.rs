@@ -18,11 +18,17 @@
 //! `region.<name>.rcc5` and, with `landmarks`, `region.<name>.star` / `region.<name>.ring`
 //! (direction and distance of its centre), `own.enemies` (visible enemies 0, 1, 2, 3, 4+;
 //! only with the `count` calculus), `own.motion` (star sector of the unit's velocity, "same"
-//! when not faster than the QTC threshold; only with `motion`).
+//! when not faster than the QTC threshold; only with `motion`), `clear.s<k>` for each star
+//! sector k (open ground near / mid / far along it, [`super::clearance`]; with `clearance`).
 //!
 //! QTC velocities: `UnitState.vx/vy` (px/frame) are taken as the step from the previous
 //! frame to this one, so the previous position is (x − vx, y − vy) and a single frame
 //! suffices. y is negated before QTC so left/right are as seen on screen.
+//!
+//! Reference frame ([`Config::frame`], [`super::frame`]): every star relation — of the
+//! slot units, the landmarks and the own motion — is taken in it: the map's (sector 0 =
+//! east, the default), the nearest enemy's (sector 0 towards `enemy0`) or the unit's own
+//! heading's. The metric features stay in the map's frame.
 //!
 //! Metric features, per slot: `present` (0/1), `dx`, `dy` (px, other − self, y down),
 //! `dist` (BW box distance, px), `health` (fraction 0..1), `dvx`, `dvy` (other's velocity
@@ -30,7 +36,9 @@
 //! `dy` (px to the region's centre), `inside` (0/1, centre in the region); `own.enemies`
 //! (visible enemies; only with the `count` calculus).
 
+use super::clearance::{self, ClearanceConfig, Profile};
 use super::config::{Config, ConfigError};
+use super::frame::{Axis, Frame, FrameRefs};
 use super::health_cmp::{self, HealthCmpConfig};
 use super::neighbourhood::{Neighbourhood, TupleMetric};
 use super::qtc::{self, QtcVariant};
@@ -212,6 +220,12 @@ impl Layout {
                 star_names.clone(),
             );
         }
+        if c.clearance {
+            for s in 0..cfg.star.sectors() {
+                let n = ClearanceConfig::neighbourhood();
+                l.push("clear", &format!("s{s}"), n, ClearanceConfig::names());
+            }
+        }
         for m in ["health", "cooldown", "vx", "vy"] {
             l.metric_names.push(format!("own.{m}"));
         }
@@ -318,6 +332,10 @@ impl Perspective {
             .own_unit(unit)
             .ok_or(PerspectiveError::UnknownUnit(unit))?;
         let enemies = obs.enemies.iter().filter(|e| e.visible && e.hp > 0).count();
+        let open = cfg
+            .calculi
+            .clearance
+            .then(|| clearance::profile(&obs.map.walk, me.x, me.y));
         Self::compute_parts(
             cfg,
             me,
@@ -325,16 +343,20 @@ impl Perspective {
             &obs.own,
             enemies,
             &obs.map.regions,
+            open.as_ref(),
             buf,
         )
     }
 
     /// The perspective of `me` from its candidate slot units: `enemies` (those visible and
     /// alive count), `allies` (those alive other than `me` count; `me` may be among them),
-    /// `enemy_count` visible enemies in all (for the `count` calculus) and the map's named
-    /// `regions`. What [`compute_into`](Self::compute_into) computes from a whole
-    /// observation; a learner that kept only the nearest units of each frame gets the same
-    /// result as long as it kept at least `k` of each.
+    /// `enemy_count` visible enemies in all (for the `count` calculus), the map's named
+    /// `regions` and the unit's clearance profile `open` (for the `clearance` calculus,
+    /// [`clearance::profile`] on the map's walk grid; without one every sector is `far`).
+    /// What [`compute_into`](Self::compute_into) computes from a whole observation; a
+    /// learner that kept only the nearest units of each frame gets the same result as
+    /// long as it kept at least `k` of each.
+    #[allow(clippy::too_many_arguments)]
     pub fn compute_parts(
         cfg: &Config,
         me: &UnitState,
@@ -342,6 +364,7 @@ impl Perspective {
         allies: &[UnitState],
         enemy_count: usize,
         regions: &[Region],
+        open: Option<&Profile>,
         buf: &mut PerspectiveBuf,
     ) -> Result<(), PerspectiveError> {
         cfg.validate()?;
@@ -350,14 +373,27 @@ impl Perspective {
         buf.metric.clear();
         let my_box = me.bbox();
 
+        // The enemy frame needs the nearest enemy even without enemy slots.
+        let need = (cfg.k_enemies as usize).max((cfg.frame == Frame::Enemy) as usize);
         nearest(
             &mut buf.near,
             &my_box,
             enemies,
             |e| e.visible && e.hp > 0,
-            cfg.k_enemies as usize,
+            need,
         );
-        slots(cfg, me, &my_box, enemies, buf, cfg.k_enemies as usize, true);
+        // The frame of this unit in this frame, from the first enemy slot's unit (the
+        // same nearest enemy as `FrameRefs::of`).
+        let axis = FrameRefs {
+            enemy: buf.near.first().map(|&(_, _, i)| {
+                let e = &enemies[i as usize];
+                (e.x - me.x, e.y - me.y)
+            }),
+            facing: me.angle,
+        }
+        .axis(cfg.frame);
+        let k = cfg.k_enemies as usize;
+        slots(cfg, &axis, me, &my_box, enemies, buf, k, true);
         nearest(
             &mut buf.near,
             &my_box,
@@ -365,7 +401,8 @@ impl Perspective {
             |a| a.id != me.id && a.hp > 0,
             cfg.k_allies as usize,
         );
-        slots(cfg, me, &my_box, allies, buf, cfg.k_allies as usize, false);
+        let k = cfg.k_allies as usize;
+        slots(cfg, &axis, me, &my_box, allies, buf, k, false);
 
         let c = &cfg.calculi;
         let max = me.unit_type.data().max_health();
@@ -401,7 +438,7 @@ impl Perspective {
                 }
                 if c.landmarks {
                     let (px, py) = r.rect.centre();
-                    let (s, g) = cfg.landmark.of(&cfg.star, me.x, me.y, px, py);
+                    let (s, g) = cfg.landmark.of(&cfg.star, &axis, me.x, me.y, px, py);
                     buf.qsr.push(s);
                     buf.qsr.push(g);
                 }
@@ -413,10 +450,18 @@ impl Perspective {
         if c.motion {
             let moving = me.vx.hypot(me.vy) > cfg.qtc.threshold.max(1e-9);
             buf.qsr.push(if moving {
-                cfg.star.relation_f64(me.vx, me.vy)
+                axis.star_f64(&cfg.star, me.vx, me.vy)
             } else {
                 cfg.star.same()
             });
+        }
+        if c.clearance {
+            for s in 0..cfg.star.sectors() {
+                buf.qsr.push(match open {
+                    Some(p) => cfg.clearance.of(p, &cfg.star, &axis, s),
+                    None => (clearance::VALUES - 1) as u8,
+                });
+            }
         }
         buf.metric.extend_from_slice(&[
             me.health_fraction() as f32,
@@ -480,8 +525,10 @@ fn nearest(
 }
 
 /// Pushes the k slots' features for the units listed in `buf.near`, then empty slots.
+#[allow(clippy::too_many_arguments)]
 fn slots(
     cfg: &Config,
+    axis: &Axis,
     me: &UnitState,
     my_box: &Rect,
     pool: &[UnitState],
@@ -493,6 +540,7 @@ fn slots(
         match buf.near.get(s) {
             Some(&(_, _, i)) => pair_features(
                 cfg,
+                axis,
                 me,
                 my_box,
                 &pool[i as usize],
@@ -514,9 +562,11 @@ pub fn weapon_range(attacker: UnitType, target: UnitType) -> Option<(i32, i32)> 
     Some((w.min_range, w.max_range))
 }
 
-/// The relations of `o` from `me`'s point of view.
+/// The relations of `o` from `me`'s point of view (directions in the frame `axis`).
+#[allow(clippy::too_many_arguments)]
 fn pair_features(
     cfg: &Config,
+    axis: &Axis,
     me: &UnitState,
     my_box: &Rect,
     o: &UnitState,
@@ -529,7 +579,7 @@ fn pair_features(
     let o_box = o.bbox();
     let dist = box_distance(my_box, &o_box);
     if c.star {
-        qsr.push(cfg.star.relation(dx, dy));
+        qsr.push(axis.star(&cfg.star, dx, dy));
     }
     if c.ring {
         qsr.push(cfg.ring.of_distance(dist));
