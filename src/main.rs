@@ -359,6 +359,15 @@ struct TrainArgs {
     /// Build the model from a saved search checkpoint instead of searching.
     #[arg(long)]
     from_search: Option<std::path::PathBuf>,
+    /// Start the search with the shields calculus: auto (when the units have shields), on, off.
+    #[arg(long)]
+    shields: Option<String>,
+    /// Also keep every frame where a unit starts or stops acting (to or from idle).
+    #[arg(long)]
+    decision_rows: Option<bool>,
+    /// Calculi switched on in the search's start representation (e.g. health_cmp,reach).
+    #[arg(long, value_delimiter = ',')]
+    start_calculi: Vec<String>,
 }
 
 /// Options of `qsrmicro c45` (J48's names in brackets).
@@ -500,6 +509,17 @@ fn main() -> anyhow::Result<()> {
                     frame: a.frame.parse().map_err(anyhow::Error::msg)?,
                 },
                 progress: std::io::stderr().is_terminal(),
+                shields: match a.shields.as_deref() {
+                    None => TrainOptions::default().shields,
+                    Some("auto") => None,
+                    Some("on") => Some(true),
+                    Some("off") => Some(false),
+                    Some(o) => anyhow::bail!("--shields {o}: expected auto, on or off"),
+                },
+                decision_rows: a
+                    .decision_rows
+                    .unwrap_or(TrainOptions::default().decision_rows),
+                start_calculi: a.start_calculi,
                 from_search: a.from_search,
             };
             print!("{}", cli::train_cmd(&opts)?);

@@ -89,6 +89,12 @@ pub struct Calculi {
     /// ([`super::health_cmp`]).
     #[serde(default)]
     pub health_cmp: bool,
+    /// Each enemy slot unit's threat class: outranged by us or not, as fast as us or not
+    /// ([`super::threat_class`]). Never switched by `sample` / `perturb` (their random
+    /// streams stay as they were); on through a search's start calculi. Not written when
+    /// off (model files without it stay as they were).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub threat: bool,
     /// Open ground along each star sector, near / mid / far ([`super::clearance`]);
     /// not written when off.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
@@ -112,6 +118,7 @@ impl Default for Calculi {
             landmarks: false,
             shields: false,
             health_cmp: false,
+            threat: false,
             clearance: false,
         }
     }
@@ -310,6 +317,7 @@ impl Config {
             landmarks: rng.random_bool(0.5),
             shields: rng.random_bool(0.5),
             health_cmp: rng.random_bool(0.5),
+            threat: false,
             clearance: false, // drawn last, below
         };
         let health_cmp = HealthCmpConfig {

@@ -9,6 +9,7 @@
 //! * [`health`] — qualitative health; [`health_cmp`] — an ally weaker / similar / healthier; [`reach`] — inside / near / out of a weapon's range;
 //! * [`timing`] — weapon cooldown as ready / soon / cooling; [`landmark`] — direction and
 //!   distance of fixed map points (the region centres); [`shields`] — own and team shields;
+//! * [`threat_class`] — an enemy outranged by us or not, as fast as us or not;
 //! * [`clearance`] — near / mid / far open ground along each sector (where the walls are);
 //! * [`cardir`], [`mos`] — QSRlib's cardinal directions
 //!   and moving-or-stationary;
@@ -37,6 +38,7 @@ pub mod reach;
 pub mod ring;
 pub mod shields;
 pub mod star;
+pub mod threat_class;
 pub mod timing;
 
 pub use clearance::ClearanceConfig;

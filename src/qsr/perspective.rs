@@ -8,11 +8,13 @@
 //! value, "empty"):
 //! `star`, `ring`, `qtc_q1`, `qtc_q2`, [`qtc_q3` faster/slower], [`qtc_q4`, `qtc_q5`],
 //! `health`, and for enemy slots only `my_reach` (my weapon against it) and `its_reach`
-//! (its weapon against me; in / near / out, [`super::reach`], with `reach`), for ally
+//! (its weapon against me; in / near / out, [`super::reach`], with `reach`) and `threat`
+//! (chaser / kiteable / fast_gunner / gunner / harmless, [`super::threat_class`], with
+//! `threat`), for ally
 //! slots only `health_cmp` (weaker / similar / healthier than me; with `health_cmp`) — each only
 //! when its calculus is on; then `own.health`, `own.weapon` (0 ready, 1 cooling),
 //! `own.timing` (ready / soon / cooling; with `timing`), `own.shields` and `team.shields`
-//! (own and own-team shields, [`super::shields`]; with `shields`), per named region
+//! (own and whole-team shields, [`super::shields`]; with `shields`), per named region
 //! `region.<name>.rcc5` and, with `landmarks`, `region.<name>.star` / `region.<name>.ring`
 //! (direction and distance of its centre), `own.enemies` (visible enemies 0, 1, 2, 3, 4+;
 //! only with the `count` calculus), `own.motion` (star sector of the unit's velocity, "same"
@@ -152,6 +154,10 @@ impl Layout {
                 let n = HealthCmpConfig::neighbourhood().with_empty();
                 l.push(&slot, "health_cmp", n, empty(HealthCmpConfig::names()));
             }
+            if c.threat && is_enemy {
+                let n = super::threat_class::neighbourhood().with_empty();
+                l.push(&slot, "threat", n, empty(super::threat_class::names()));
+            }
             for m in SLOT_METRIC {
                 l.metric_names.push(format!("{slot}.{m}"));
             }
@@ -287,6 +293,11 @@ pub struct PerspectiveBuf {
     pub metric: Vec<f32>,
     /// Scratch: (box distance, id, index) of candidate slot units.
     near: Vec<(i32, UnitId, u32)>,
+    /// The whole team's shields and their maximum (shield points, every living own unit,
+    /// this one included) for the `shields` calculus, when the allies given to
+    /// [`Perspective::compute_parts`] are only the nearest few (a learner's view); `None`:
+    /// the team is this unit and the allies given.
+    pub team_shields: Option<(i64, i64)>,
 }
 
 impl PerspectiveBuf {
@@ -298,6 +309,7 @@ impl PerspectiveBuf {
             qsr: Vec::with_capacity(qsr),
             metric: Vec::with_capacity(metric),
             near: Vec::with_capacity(units),
+            team_shields: None,
         }
     }
 }
@@ -411,13 +423,17 @@ impl Perspective {
         if c.shields {
             let max = me.unit_type.data().shields as i64;
             buf.qsr.push(cfg.shields.of(me.shields as i64, max));
-            // The team: this unit and the other living allies given (all of them from an
-            // observation; the nearest few from a learner's view).
-            let (mut now, mut max) = (me.shields.max(0) as i64, max);
-            for a in allies.iter().filter(|a| a.id != me.id && a.hp > 0) {
-                now += a.shields.max(0) as i64;
-                max += a.unit_type.data().shields as i64;
-            }
+            // The team: the whole team when the caller knows it (a learner's view keeps
+            // only the nearest allies), else this unit and the other living allies given
+            // (all of them from an observation).
+            let (now, max) = buf.team_shields.unwrap_or_else(|| {
+                let (mut now, mut max) = (me.shields.max(0) as i64, max);
+                for a in allies.iter().filter(|a| a.id != me.id && a.hp > 0) {
+                    now += a.shields.max(0) as i64;
+                    max += a.unit_type.data().shields as i64;
+                }
+                (now, max)
+            });
             buf.qsr.push(cfg.shields.of(now, max));
         }
         if c.regions || c.landmarks {
@@ -628,6 +644,9 @@ fn pair_features(
             o.unit_type.data().max_health(),
         ));
     }
+    if c.threat && is_enemy {
+        qsr.push(super::threat_class::of(me.unit_type, o.unit_type));
+    }
     metric.extend_from_slice(&[
         1.0,
         dx as f32,
@@ -675,6 +694,9 @@ fn empty_slot(cfg: &Config, is_enemy: bool, qsr: &mut Vec<u8>, metric: &mut Vec<
     }
     if c.health_cmp && !is_enemy {
         qsr.push(health_cmp::VALUES as u8);
+    }
+    if c.threat && is_enemy {
+        qsr.push(super::threat_class::VALUES as u8);
     }
     metric.extend_from_slice(&[0.0; SLOT_METRIC.len()]);
 }

@@ -51,6 +51,20 @@ pub struct SearchConfig {
     pub checkpoint: Option<PathBuf>,
     /// Whether to draw a progress bar on stderr.
     pub progress: bool,
+    /// Whether the search starts from the default representation with the `shields`
+    /// calculus on (own and team shields): `None` = when the observed units have shields
+    /// (Protoss), so that "the team's shields are back" — what the expert waits for
+    /// between the fights of a scripted map — is part of every state the search starts
+    /// from; `Some(b)`: always / never. Default `None` (docs/fote.md: on Fall of the
+    /// Empire it and `decision_rows` together end the stall; kiting has no shields, 2
+    /// Dragoons vs 3 Hydralisks measured no worse).
+    pub shields: Option<bool>,
+    /// Whether the rows also hold every frame where a unit starts or stops acting
+    /// ([`super::train::training_rows`]). Default on (docs/fote.md).
+    pub decision_rows: bool,
+    /// Calculi switched on in the representation the search starts from, by their
+    /// `qsr::Calculi` field names (e.g. `health_cmp`, `reach`); empty by default.
+    pub start_calculi: Vec<String>,
 }
 
 impl Default for SearchConfig {
@@ -66,6 +80,9 @@ impl Default for SearchConfig {
             inner: 8,
             checkpoint: None,
             progress: false,
+            shields: None,
+            decision_rows: true,
+            start_calculi: Vec::new(),
         }
     }
 }
@@ -215,6 +232,8 @@ pub enum SearchError {
     NoData,
     #[error("unknown learner `{0}` (expected c45, nb or knn)")]
     UnknownLearner(String),
+    #[error("start calculi: {0}")]
+    Calculus(String),
     #[error(transparent)]
     Learn(#[from] LearnError),
     #[error("cannot write the checkpoint {}: {source}", path.display())]
@@ -277,6 +296,37 @@ fn seeded_variants(default: &StateSpec) -> Vec<StateSpec> {
         .collect()
 }
 
+/// `calculi` with the named ones switched on; an unknown name is an error listing the known.
+pub fn with_calculi(
+    calculi: &crate::qsr::Calculi,
+    names: &[String],
+) -> Result<crate::qsr::Calculi, SearchError> {
+    let mut v = serde_json::to_value(calculi).map_err(|e| SearchError::Calculus(e.to_string()))?;
+    let map = v
+        .as_object_mut()
+        .ok_or_else(|| SearchError::Calculus("calculi are not a JSON object".into()))?;
+    for n in names {
+        match map.get_mut(n.as_str()) {
+            Some(b @ serde_json::Value::Bool(_)) => *b = serde_json::Value::Bool(true),
+            _ => {
+                let known: Vec<&str> = map.keys().map(String::as_str).collect();
+                return Err(SearchError::Calculus(format!(
+                    "unknown calculus `{n}` (known: {})",
+                    known.join(", ")
+                )));
+            }
+        }
+    }
+    serde_json::from_value(v).map_err(|e| SearchError::Calculus(e.to_string()))
+}
+
+/// Whether any observed own unit has shields (a Protoss unit: its shields regenerate).
+pub fn has_shields(data: &Observed) -> bool {
+    data.samples
+        .iter()
+        .any(|s| s.view.me.unit_type.data().shields > 0)
+}
+
 /// Runs the search on `data` with the fixed labels `vocab`.
 pub fn search(
     data: &Observed,
@@ -286,7 +336,7 @@ pub fn search(
     if LearnerParams::default_for(&cfg.learner).is_none() {
         return Err(SearchError::UnknownLearner(cfg.learner.clone()));
     }
-    let rows = data.rows(cfg.max_rows);
+    let rows = super::train::training_rows(data, cfg.max_rows, cfg.decision_rows);
     if rows.is_empty() || vocab.is_empty() {
         return Err(SearchError::NoData);
     }
@@ -337,6 +387,8 @@ pub fn search(
         regions: data.regions().to_vec(),
         ..StateSpec::default()
     };
+    default_state.qsr.calculi.shields = cfg.shields.unwrap_or_else(|| has_shields(data));
+    default_state.qsr.calculi = with_calculi(&default_state.qsr.calculi, &cfg.start_calculi)?;
     // The state starts in the labels' frame, so that state and action agree.
     default_state.qsr.frame = vocab.spec.frame;
     let default_learner = LearnerParams::default_for(&cfg.learner).expect("checked above");
@@ -473,5 +525,19 @@ mod tests {
         assert!(e[0].qsr.calculi.clearance && e[0].qsr.calculi.reach);
         assert_eq!(e[0].qsr.frame, crate::qsr::Frame::Enemy);
         assert_eq!(e.last().unwrap().qsr.frame, crate::qsr::Frame::Map);
+    }
+
+    #[test]
+    fn start_calculi_are_switched_on_by_name() {
+        let d = crate::qsr::Calculi::default();
+        assert!(!d.health_cmp && !d.reach);
+        let c = with_calculi(&d, &["health_cmp".into(), "reach".into()]).unwrap();
+        assert!(c.health_cmp && c.reach);
+        assert_eq!(c.star, d.star);
+        let e = with_calculi(&d, &["nope".into()]).unwrap_err().to_string();
+        assert!(
+            e.contains("unknown calculus `nope`") && e.contains("health_cmp"),
+            "{e}"
+        );
     }
 }
