@@ -280,20 +280,27 @@ fn seeded_variants(default: &StateSpec) -> Vec<StateSpec> {
             }),
             with(&|c| c.landmarks = true),
             with(&|c| c.shields = true),
-            // The other frame of the state: the nearest enemy's (or the map's when the labels
-            // are in the enemy frame already; `train --frame enemy` starts every candidate of
-            // the first batch there).
-            {
-                let mut s = default.clone();
-                s.qsr.frame = if default.qsr.frame == crate::qsr::Frame::Map {
-                    crate::qsr::Frame::Enemy
-                } else {
-                    crate::qsr::Frame::Map
-                };
-                s
-            },
         ])
+        // The nearest enemy's frame for a map-frame search. A search whose labels turn
+        // (`train --frame enemy`) keeps every state in the labels' frame (see `pin_frame`).
+        .chain((default.qsr.frame == crate::qsr::Frame::Map).then(|| {
+            let mut s = default.clone();
+            s.qsr.frame = crate::qsr::Frame::Enemy;
+            s
+        }))
         .collect()
+}
+
+/// Keeps a candidate state in the labels' frame when that frame turns with the unit: a
+/// model whose actions say "away from the nearest enemy" but whose states say "east"
+/// cannot carry over to a rotated map, and cross-validation on one orientation cannot see
+/// the difference (on the rotated 2v3 arena, 3 of 9 components drifted to the map frame).
+/// Map-frame labels leave the state's frame free.
+fn pin_frame(mut s: StateSpec, labels: crate::qsr::Frame) -> StateSpec {
+    if labels != crate::qsr::Frame::Map {
+        s.qsr.frame = labels;
+    }
+    s
 }
 
 /// `calculi` with the named ones switched on; an unknown name is an error listing the known.
@@ -440,7 +447,7 @@ pub fn search(
             s.kind = cfg.kind;
             s.window = rng.random_range(0..=super::features::MAX_WINDOW as u8);
             let c = Candidate {
-                state: canonical(s),
+                state: canonical(pin_frame(s, vocab.spec.frame)),
                 learner: sample_learner(&cfg.learner, &mut rng),
             };
             if tabu.insert(serde_json::to_string(&c).unwrap_or_default()) {
@@ -516,15 +523,27 @@ mod tests {
             ..StateSpec::default()
         };
         assert!(seeded_variants(&metric).is_empty());
-        // The map frame is seeded last; a search in the enemy frame tries clearance first
-        // and the map frame last.
+        // The enemy frame is seeded last; a search in the enemy frame tries clearance first
+        // and stays in it.
         assert_eq!(v.last().unwrap().qsr.frame, crate::qsr::Frame::Enemy);
         let mut enemy = StateSpec::default();
         enemy.qsr.frame = crate::qsr::Frame::Enemy;
         let e = seeded_variants(&enemy);
         assert!(e[0].qsr.calculi.clearance && e[0].qsr.calculi.reach);
-        assert_eq!(e[0].qsr.frame, crate::qsr::Frame::Enemy);
-        assert_eq!(e.last().unwrap().qsr.frame, crate::qsr::Frame::Map);
+        assert!(e.iter().all(|s| s.qsr.frame == crate::qsr::Frame::Enemy));
+        // A perturbed state that drifted to the map frame is put back in the labels'.
+        let mut drifted = enemy.clone();
+        drifted.qsr.frame = crate::qsr::Frame::Map;
+        assert_eq!(
+            pin_frame(drifted.clone(), crate::qsr::Frame::Enemy)
+                .qsr
+                .frame,
+            crate::qsr::Frame::Enemy
+        );
+        assert_eq!(
+            pin_frame(drifted, crate::qsr::Frame::Map).qsr.frame,
+            crate::qsr::Frame::Map
+        );
     }
 
     #[test]
