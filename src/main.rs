@@ -229,6 +229,17 @@ struct DaggerArgs {
     /// Output the last iterate instead of the best-scoring one.
     #[arg(long)]
     last: bool,
+    /// Labelled samples kept per learner iteration (a seeded uniform draw; the expert
+    /// traces are kept whole; 0: all).
+    #[arg(long, default_value_t = qsrmicro::bench::dagger::DEFAULT_MAX_ITERATION_SAMPLES)]
+    max_iteration_samples: usize,
+    /// β-mixing: iteration i plays the expert's command with probability BETA^i (0: the
+    /// learner alone).
+    #[arg(long, default_value_t = 0.0)]
+    beta: f64,
+    /// Where the β-mixture draws: `decision` (per unit and frame) or `episode`.
+    #[arg(long, default_value = "decision")]
+    beta_per: String,
 }
 
 /// Options of `qsrmicro bot`.
@@ -672,6 +683,9 @@ fn main() -> anyhow::Result<()> {
                 research_iterations: a.research_iterations,
                 select_best: !a.last,
                 progress: std::io::stderr().is_terminal(),
+                max_iteration_samples: a.max_iteration_samples,
+                beta: a.beta,
+                beta_per: a.beta_per.parse().map_err(anyhow::Error::msg)?,
                 ..Default::default()
             };
             let its = qsrmicro::bench::dagger::dagger(&opts, &qsrmicro::bench::cli::STOP)?;

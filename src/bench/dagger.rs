@@ -19,15 +19,38 @@
 //! 2011, Theorem 3.2), else the last. Every iteration's trace (`STEM.dagger-I.trace.gz`) and
 //! model (`STEM.dagger-I.json`) are kept next to `--model-out`; a rerun skips iterations
 //! whose model exists, so an interruption loses nothing finished.
+//!
+//! Memory: a learner that stalls plays to the 40,000-frame guard, and one such iteration of
+//! The Fall of the Empire holds millions of labelled states (13.7 M after 5 iterations,
+//! 14.5 GB). Each learner iteration therefore keeps at most `max_iteration_samples`
+//! labelled samples ([`aggregate_trace`]), drawn uniformly with a seeded stream, the expert
+//! traces whole. A uniform draw rather than cutting stalled episodes short: the learner's
+//! play, its measured score and the trace stay what they were (a cut would change the
+//! score an iterate is chosen by), and no rule about what "nothing happens" means is needed;
+//! the refit reads at most `final_rows` rows anyway (50,000 by default), so 200,000 per
+//! iteration lose nothing it would have seen in proportion, while the stalled corridor no
+//! longer outweighs the expert's own states 4 : 1.
+//!
+//! β-mixing (`beta`, Ross et al.'s π_i = β_i π* + (1 − β_i) π̂_i): iteration i plays the
+//! expert's command with probability β_i = β^i (iteration 0, plain LbO on the expert's
+//! episodes, is Ross et al.'s β_1 = 1), per unit and frame or per episode
+//! ([`MixUnit`]). β = 0 (the default) is the learner alone, as before, bit for bit. A
+//! mixed iteration's score is the mixture's, not the previous iterate's, so such an iterate
+//! is not measured and not chosen (the last iterate always is measured, unmixed).
 
-use crate::learn::lbo::observed::Observed;
+use crate::learn::lbo::observed::{NONE, Observed, Sample, TraceProvenance};
 use crate::learn::lbo::train::TrainOptions;
 use crate::learn::lbo::{BehaviourModel, ReprKind};
 use crate::learn::lbo::{LearnerParams, build_model};
-use crate::trace::dagger::{DaggerRecordOptions, record_dagger};
+use crate::trace::dagger::{DaggerRecordOptions, DaggerRecorded, MixUnit, Mixing, record_dagger};
 use anyhow::Context;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
+
+/// Default labelled samples kept per learner iteration: above what 30 episodes of kiting
+/// (≈ 100,000) or 2 Dragoons vs 3 Hydralisks (≈ 30,000) produce, so those runs are
+/// unchanged, 4× the rows a refit reads.
+pub const DEFAULT_MAX_ITERATION_SAMPLES: usize = 200_000;
 
 /// What to run.
 #[derive(Clone, Debug)]
@@ -60,6 +83,13 @@ pub struct DaggerOptions {
     /// the last.
     pub select_best: bool,
     pub progress: bool,
+    /// Labelled samples kept per learner iteration's trace (a seeded uniform draw; the
+    /// expert traces are kept whole); 0 = all.
+    pub max_iteration_samples: usize,
+    /// β of the mixture: iteration i plays the expert with probability `beta`^i (0: never).
+    pub beta: f64,
+    /// Where the mixture draws: per unit and frame, or per episode.
+    pub beta_per: MixUnit,
 }
 
 impl Default for DaggerOptions {
@@ -84,6 +114,20 @@ impl Default for DaggerOptions {
             research_iterations: 0,
             select_best: true,
             progress: false,
+            max_iteration_samples: DEFAULT_MAX_ITERATION_SAMPLES,
+            beta: 0.0,
+            beta_per: MixUnit::Decision,
+        }
+    }
+}
+
+impl DaggerOptions {
+    /// β_i of iteration `i` (≥ 1): `beta`^i; exactly 0 when `beta` is 0.
+    pub fn beta_of(&self, i: u32) -> f64 {
+        if self.beta == 0.0 {
+            0.0
+        } else {
+            self.beta.powi(i as i32)
         }
     }
 }
@@ -96,11 +140,18 @@ pub struct DaggerIteration {
     pub trace: PathBuf,
     pub model: PathBuf,
     pub episodes: u32,
-    /// Mean score of the previous model while it played this iteration's episodes.
+    /// Mean score of the previous model while it played this iteration's episodes (of the
+    /// β-mixture when `beta` > 0).
     pub learner_score: f64,
-    /// Labelled samples the refit used (all traces so far).
+    /// Labelled samples the refit used (all traces so far, after the per-iteration cap).
     pub samples: usize,
+    /// Labelled samples all traces so far hold (before the cap).
+    pub samples_seen: usize,
     pub seconds: f64,
+    /// β of this iteration's mixture (0: the learner alone).
+    pub beta: f64,
+    /// Share of unit-decisions the expert's commands were played in (NaN: earlier run).
+    pub expert_share: f64,
 }
 
 /// What a DAgger run did and which iterate it output.
@@ -236,7 +287,8 @@ pub fn dagger(opts: &DaggerOptions, stop: &AtomicBool) -> anyhow::Result<DaggerR
         base.save(&m0)?;
     }
     // The learner `model` plays iteration `i`'s episodes, the expert labelling them.
-    let play = |model: &Path, i: u32, out: PathBuf| {
+    // (the evaluation: β = 0).
+    let play = |model: &Path, i: u32, out: PathBuf, beta: f64| -> anyhow::Result<DaggerRecorded> {
         record_dagger(
             &DaggerRecordOptions {
                 map: opts.map.clone(),
@@ -246,12 +298,35 @@ pub fn dagger(opts: &DaggerOptions, stop: &AtomicBool) -> anyhow::Result<DaggerR
                 seed: iteration_seed(opts.seed, i),
                 out,
                 progress: opts.progress,
+                mixing: Mixing {
+                    beta,
+                    per: opts.beta_per,
+                },
             },
             stop,
         )
     };
+    Mixing {
+        beta: opts.beta,
+        per: opts.beta_per,
+    }
+    .check()
+    .map_err(anyhow::Error::msg)?;
+    // Temporal context kept around each drawn sample: what the refit's components read
+    // (a representation search may pick any window).
+    let window = if opts.research_iterations > 0 {
+        crate::learn::lbo::features::MAX_WINDOW as u8
+    } else {
+        base.components
+            .iter()
+            .map(|c| c.state.window)
+            .max()
+            .unwrap_or(0)
+    };
     let mut done = Vec::new();
-    let mut traces = opts.traces.clone();
+    // The aggregated data: the expert traces, then each iteration's (capped) samples.
+    let mut data: Option<Observed> = None;
+    let mut seen = 0usize;
     let mut previous = m0.clone();
     for i in 1..=opts.iterations {
         if stop.load(Ordering::Relaxed) {
@@ -260,40 +335,65 @@ pub fn dagger(opts: &DaggerOptions, stop: &AtomicBool) -> anyhow::Result<DaggerR
         let t0 = std::time::Instant::now();
         let (model_i, trace_i) = iteration_paths(&opts.model_out, i);
         let mut score = f64::NAN;
+        let mut expert_share = f64::NAN;
         let mut episodes = opts.episodes;
+        let beta = opts.beta_of(i);
         if !model_i.exists() {
             // A torn or partial trace of an interrupted run is started again.
             if trace_i.exists() {
                 std::fs::remove_file(&trace_i).with_context(|| trace_i.display().to_string())?;
             }
-            let (written, s) = play(&previous, i, trace_i.clone())?;
-            if written < opts.episodes {
+            let r = play(&previous, i, trace_i.clone(), beta)?;
+            if r.written < opts.episodes {
                 // Interrupted: the partial trace is not trained on.
                 break;
             }
-            episodes = written;
-            score = s;
+            episodes = r.written;
+            score = r.score;
+            expert_share = r.expert_share;
         }
-        traces.push(trace_i.clone());
-        let data = Observed::from_traces(&traces)?;
-        let samples = data.samples.iter().filter(|s| s.action.is_some()).count();
+        let data = match &mut data {
+            Some(d) => d,
+            None => {
+                let d = Observed::from_traces(&opts.traces)?;
+                seen += labelled(&d);
+                data.insert(d)
+            }
+        };
+        let (part, part_seen) = aggregate_trace(
+            &trace_i,
+            opts.max_iteration_samples,
+            window,
+            selection_seed(opts.seed, i),
+        )?;
+        append(data, part);
+        seen += part_seen;
+        let samples = labelled(data);
         if !model_i.exists() {
             let m = if opts.research_iterations > 0 {
                 research(
                     &base,
-                    &data,
+                    data,
                     opts.research_iterations,
                     opts.seed.wrapping_add(i as u64),
                     opts.final_rows,
                 )?
             } else {
-                refit(&base, &data, opts.final_rows)?
+                refit(&base, data, opts.final_rows)?
             };
             m.save(&model_i)?;
         }
         // Always on stderr: an iteration takes minutes, and this is what it found.
+        let mixed = if beta > 0.0 {
+            format!(
+                " (β = {beta:.3}: the expert played {:.1} % of the decisions)",
+                100.0 * expert_share
+            )
+        } else {
+            String::new()
+        };
         eprintln!(
-            "dagger iteration {i}/{}: learner scored {score:.2} on {episodes} episodes; refit on {samples} labelled samples -> {}",
+            "dagger iteration {i}/{}: learner scored {score:.2} on {episodes} episodes{mixed}; refit on {samples} labelled samples (of {seen}) -> {}",
             opts.iterations,
             model_i.display()
         );
@@ -304,7 +404,10 @@ pub fn dagger(opts: &DaggerOptions, stop: &AtomicBool) -> anyhow::Result<DaggerR
             episodes,
             learner_score: score,
             samples,
+            samples_seen: seen,
             seconds: t0.elapsed().as_secs_f64(),
+            beta,
+            expert_share,
         });
         previous = model_i;
     }
@@ -317,20 +420,16 @@ pub fn dagger(opts: &DaggerOptions, stop: &AtomicBool) -> anyhow::Result<DaggerR
         if eval_trace.exists() {
             std::fs::remove_file(&eval_trace).with_context(|| eval_trace.display().to_string())?;
         }
-        let (written, s) = play(&previous, n + 1, eval_trace)?;
-        if written == opts.episodes {
-            final_score = s;
+        let r = play(&previous, n + 1, eval_trace, 0.0)?;
+        if r.written == opts.episodes {
+            final_score = r.score;
         }
         eprintln!(
-            "dagger: the last iterate ({n}) scored {final_score:.2} on {written} evaluation episodes"
+            "dagger: the last iterate ({n}) scored {final_score:.2} on {} evaluation episodes",
+            r.written
         );
     }
-    // Model i's score: measured while it played iteration i + 1 (the last: its evaluation).
-    let scores: Vec<f64> = done
-        .iter()
-        .map(|d| d.learner_score)
-        .chain(std::iter::once(final_score))
-        .collect();
+    let scores = iterate_scores(&done, final_score);
     let chosen = if opts.select_best {
         best_iterate(&scores)
     } else {
@@ -351,6 +450,193 @@ pub fn dagger(opts: &DaggerOptions, stop: &AtomicBool) -> anyhow::Result<DaggerR
     })
 }
 
+/// Iterate i's measured score: the learner's while it played iteration i + 1, the last
+/// iterate's on its evaluation episodes; NaN where iteration i + 1 was a β-mixture (its
+/// score is the mixture's, not iterate i's).
+pub fn iterate_scores(done: &[DaggerIteration], final_score: f64) -> Vec<f64> {
+    done.iter()
+        .map(|d| {
+            if d.beta > 0.0 {
+                f64::NAN
+            } else {
+                d.learner_score
+            }
+        })
+        .chain(std::iter::once(final_score))
+        .collect()
+}
+
+/// Labelled samples of `data`.
+fn labelled(data: &Observed) -> usize {
+    data.samples.iter().filter(|s| s.action.is_some()).count()
+}
+
+/// Seed of the draw of iteration `i`'s kept samples.
+pub fn selection_seed(seed: u64, i: u32) -> u64 {
+    crate::sim::splitmix64(seed ^ 0x5eed_da66_0000_0000 ^ i as u64)
+}
+
+/// Appends `part` (samples of later episodes, `prev` and `group` numbered from 0) to
+/// `data` as [`Observed::from_traces`] merges its files: episodes renumbered after
+/// `data`'s, `prev` shifted.
+pub fn append(data: &mut Observed, mut part: Observed) {
+    let base = data.samples.len() as u32;
+    for s in &mut part.samples {
+        s.group += data.episodes;
+        if s.prev != NONE {
+            s.prev += base;
+        }
+    }
+    data.samples.append(&mut part.samples);
+    data.episodes += part.episodes;
+    data.sources.append(&mut part.sources);
+}
+
+/// FNV-1a 64 of a file's bytes, streamed (equals [`crate::learn::lbo::observed::fnv1a64`]
+/// of its contents; a learner trace can be hundreds of MB).
+fn file_fnv1a64(p: &Path) -> anyhow::Result<u64> {
+    use std::io::Read;
+    let mut f = std::fs::File::open(p).with_context(|| p.display().to_string())?;
+    let mut buf = vec![0u8; 1 << 20];
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    loop {
+        let n = f.read(&mut buf).with_context(|| p.display().to_string())?;
+        if n == 0 {
+            return Ok(h);
+        }
+        for &b in &buf[..n] {
+            h ^= b as u64;
+            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+}
+
+/// Streams the episodes of trace `p` through `f` (each one's samples, built as
+/// [`Observed::from_traces`] builds them, `prev` numbered within the episode); returns the
+/// provenance.
+fn for_each_episode(p: &Path, mut f: impl FnMut(Vec<Sample>)) -> anyhow::Result<TraceProvenance> {
+    use crate::trace::{Trace, TraceReader};
+    let hash = file_fnv1a64(p)?;
+    let mut r = TraceReader::open(p)?;
+    let header = r.header().clone();
+    let mut episodes = 0u32;
+    while let Some(ep) = r.next_episode()? {
+        let one = Trace {
+            header: header.clone(),
+            episodes: vec![ep],
+            dropped: None,
+        };
+        f(Observed::from_loaded(std::slice::from_ref(&one)).samples);
+        episodes += 1;
+    }
+    if let Some(d) = r.dropped() {
+        tracing::warn!("{}: {d}", p.display());
+    }
+    Ok(TraceProvenance {
+        path: p.display().to_string(),
+        fnv1a64: format!("{hash:016x}"),
+        map: header.map.clone(),
+        agent: header.agent.clone(),
+        episodes,
+        regions: header.map_info.regions.clone(),
+    })
+}
+
+/// The samples of one learner trace with at most `cap` labelled ones (0: all), and the
+/// number of labelled samples it holds. Under the cap it is [`Observed::from_traces`] of
+/// the file, sample for sample. Over it, a second pass keeps exactly `cap` labelled
+/// samples drawn uniformly (selection sampling, Knuth's Algorithm S, on a stream seeded
+/// with `seed`: same seed, same samples) and, as unlabelled context, the `window`
+/// predecessors of each, so that their temporal windows encode as before; everything else
+/// is dropped as it is read, so memory holds one episode plus what is kept.
+pub fn aggregate_trace(
+    p: &Path,
+    cap: usize,
+    window: u8,
+    seed: u64,
+) -> anyhow::Result<(Observed, usize)> {
+    use rand::{RngExt, SeedableRng};
+    let mut kept: Vec<Vec<Sample>> = Vec::new();
+    let mut total = 0usize;
+    let prov = for_each_episode(p, |s| {
+        total += s.iter().filter(|x| x.action.is_some()).count();
+        if cap == 0 || total <= cap {
+            kept.push(s);
+        } else if !kept.is_empty() {
+            kept = Vec::new();
+        }
+    })?;
+    if cap > 0 && total > cap {
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(seed);
+        let (mut left, mut need) = (total as u64, cap as u64);
+        let again = for_each_episode(p, |s| {
+            let mut pick = vec![false; s.len()];
+            for (j, x) in s.iter().enumerate() {
+                if x.action.is_some() {
+                    pick[j] = rng.random_range(0..left) < need;
+                    need -= pick[j] as u64;
+                    left -= 1;
+                }
+            }
+            kept.push(with_context(s, &pick, window));
+        })?;
+        if again.fnv1a64 != prov.fnv1a64 {
+            anyhow::bail!("{}: the trace changed while it was read", p.display());
+        }
+    }
+    let mut o = Observed {
+        samples: Vec::new(),
+        episodes: 0,
+        sources: vec![prov],
+    };
+    for ep in kept {
+        append(
+            &mut o,
+            Observed {
+                samples: ep,
+                episodes: 1,
+                sources: Vec::new(),
+            },
+        );
+    }
+    Ok((o, total))
+}
+
+/// The samples of one episode that are `pick`ed, each with its `window` predecessors
+/// (unlabelled unless picked themselves), in order, `prev` renumbered (cut where a
+/// predecessor was not kept).
+fn with_context(s: Vec<Sample>, pick: &[bool], window: u8) -> Vec<Sample> {
+    let mut keep = pick.to_vec();
+    for (j, _) in pick.iter().enumerate().filter(|(_, p)| **p) {
+        let mut k = j;
+        for _ in 0..window {
+            let prev = s[k].prev;
+            if prev == NONE {
+                break;
+            }
+            k = prev as usize;
+            keep[k] = true;
+        }
+    }
+    let mut index = vec![NONE; s.len()];
+    let mut out = Vec::with_capacity(keep.iter().filter(|k| **k).count());
+    for (j, mut x) in s.into_iter().enumerate() {
+        if !keep[j] {
+            continue;
+        }
+        index[j] = out.len() as u32;
+        if x.prev != NONE {
+            // Predecessors come first, so their new index is known (NONE: dropped).
+            x.prev = index[x.prev as usize];
+        }
+        if !pick[j] {
+            x.action = None;
+        }
+        out.push(x);
+    }
+    out
+}
+
 /// The iterate with the highest measured score (`scores[i]`: iterate i's); NaN (an
 /// earlier run's iteration, or unmeasured) never wins, ties go to the later iterate (it
 /// has seen more data); all NaN: the last.
@@ -369,11 +655,12 @@ pub fn best_iterate(scores: &[f64]) -> u32 {
 /// The iterations as a text table (for `qsrmicro dagger`).
 pub fn format_iterations(run: &DaggerRun, out: &Path) -> String {
     let its = &run.iterations;
-    let mut s =
-        String::from("iteration  episodes  learner score  labelled samples  seconds  model\n");
+    let mut s = String::from(
+        "iteration  episodes  learner score      β  expert share  labelled samples (kept / seen)  seconds  model\n",
+    );
     for d in its {
         s.push_str(&format!(
-            "{:>9}  {:>8}  {:>13}  {:>16}  {:>7.1}  {}\n",
+            "{:>9}  {:>8}  {:>13}  {:>5.3}  {:>12}  {:>30}  {:>7.1}  {}\n",
             d.iteration,
             d.episodes,
             if d.learner_score.is_nan() {
@@ -381,7 +668,13 @@ pub fn format_iterations(run: &DaggerRun, out: &Path) -> String {
             } else {
                 format!("{:.2}", d.learner_score)
             },
-            d.samples,
+            d.beta,
+            if d.expert_share.is_nan() {
+                "-".to_string()
+            } else {
+                format!("{:.1} %", 100.0 * d.expert_share)
+            },
+            format!("{} / {}", d.samples, d.samples_seen),
             d.seconds,
             d.model.display()
         ));
@@ -399,6 +692,134 @@ pub fn format_iterations(run: &DaggerRun, out: &Path) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::learn::lbo::UnitView;
+
+    /// A small DAgger trace of 2 Dragoons vs 3 Hydralisks: `actor` played, the expert
+    /// labelled.
+    fn small_trace(name: &str, actor: &str, episodes: u32, seed: u64) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("qsrmicro-dagger-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let out = dir.join(format!("{name}.trace.gz"));
+        let _ = std::fs::remove_file(&out);
+        let r = record_dagger(
+            &DaggerRecordOptions {
+                map: Path::new(env!("CARGO_MANIFEST_DIR")).join("maps/dragoons_vs_hydralisks.json"),
+                actor: actor.into(),
+                labeller: "expert".into(),
+                episodes,
+                seed,
+                out: out.clone(),
+                progress: false,
+                mixing: Mixing::default(),
+            },
+            &AtomicBool::new(false),
+        )
+        .unwrap();
+        assert_eq!(r.written, episodes);
+        out
+    }
+
+    /// (episode, frame, unit) → sample index, for comparing a thinned set with the whole.
+    fn index(o: &Observed) -> std::collections::HashMap<(u32, u32, u32), usize> {
+        o.samples
+            .iter()
+            .enumerate()
+            .map(|(i, s)| ((s.group, s.frame, s.unit), i))
+            .collect()
+    }
+
+    #[test]
+    fn under_the_cap_a_trace_loads_as_before_and_appends_like_from_traces() {
+        let a = small_trace("under-a", "builtin", 3, 7);
+        let b = small_trace("under-b", "random", 2, 8);
+        let whole = Observed::from_traces(&[&a, &b]).unwrap();
+        let mut data = Observed::from_traces(&[&a]).unwrap();
+        let (part, seen) = aggregate_trace(&b, 0, 5, 1).unwrap();
+        let (capped, seen_capped) = aggregate_trace(&b, 1_000_000, 5, 1).unwrap();
+        assert_eq!(seen, seen_capped);
+        assert_eq!(part.samples, capped.samples);
+        assert_eq!(seen, labelled(&Observed::from_traces(&[&b]).unwrap()));
+        append(&mut data, part);
+        assert_eq!(data.samples, whole.samples);
+        assert_eq!(data.episodes, whole.episodes);
+        assert_eq!(data.sources, whole.sources);
+    }
+
+    #[test]
+    fn over_the_cap_exactly_cap_samples_are_kept_seeded_with_their_windows() {
+        let p = small_trace("over", "builtin", 4, 9);
+        let whole = Observed::from_traces(&[&p]).unwrap();
+        let n = labelled(&whole);
+        let cap = n / 5;
+        let window = 2;
+        let (o, seen) = aggregate_trace(&p, cap, window, 11).unwrap();
+        assert_eq!(seen, n);
+        assert_eq!(labelled(&o), cap);
+        assert_eq!(o.episodes, whole.episodes);
+        assert_eq!(o.sources, whole.sources);
+        assert!(o.samples.len() <= cap * (window as usize + 1));
+        // Same seed, same samples; another seed, others.
+        assert_eq!(
+            aggregate_trace(&p, cap, window, 11).unwrap().0.samples,
+            o.samples
+        );
+        assert_ne!(
+            aggregate_trace(&p, cap, window, 12).unwrap().0.samples,
+            o.samples
+        );
+        // Every kept labelled sample is the whole set's, with the same window behind it.
+        let at = index(&whole);
+        let (mut h, mut hw) = (Vec::new(), Vec::new());
+        for (i, s) in o.samples.iter().enumerate() {
+            let j = at[&(s.group, s.frame, s.unit)];
+            assert_eq!(s.view, whole.samples[j].view);
+            if s.action.is_none() {
+                continue;
+            }
+            assert_eq!(s.action, whole.samples[j].action);
+            o.history(i as u32, window, &mut h);
+            whole.history(j as u32, window, &mut hw);
+            let views = |d: &Observed, v: &[u32]| -> Vec<UnitView> {
+                v.iter().map(|&k| d.samples[k as usize].view).collect()
+            };
+            assert_eq!(views(&o, &h), views(&whole, &hw));
+        }
+        // The draw spreads over the trace, not its first episodes.
+        let groups: std::collections::BTreeSet<u32> = o
+            .samples
+            .iter()
+            .filter(|s| s.action.is_some())
+            .map(|s| s.group)
+            .collect();
+        assert_eq!(groups.len(), 4);
+    }
+
+    #[test]
+    fn a_mixed_iteration_does_not_measure_the_iterate_before_it() {
+        let it = |beta: f64, score: f64| DaggerIteration {
+            iteration: 1,
+            trace: PathBuf::new(),
+            model: PathBuf::new(),
+            episodes: 1,
+            learner_score: score,
+            samples: 0,
+            samples_seen: 0,
+            seconds: 0.0,
+            beta,
+            expert_share: 0.0,
+        };
+        let s = iterate_scores(&[it(0.0, 3.0), it(0.5, 9.0), it(0.0, 4.0)], 5.0);
+        assert_eq!(s[0], 3.0);
+        assert!(s[1].is_nan());
+        assert_eq!(&s[2..], &[4.0, 5.0]);
+        assert_eq!(best_iterate(&s), 3);
+        let o = DaggerOptions {
+            beta: 0.5,
+            ..Default::default()
+        };
+        assert_eq!((o.beta_of(1), o.beta_of(3)), (0.5, 0.125));
+        assert_eq!(DaggerOptions::default().beta_of(1), 0.0);
+    }
 
     #[test]
     fn iteration_seeds_are_distinct_and_never_the_benchmark_seed() {
