@@ -24,12 +24,15 @@
 //! The Fall of the Empire holds millions of labelled states (13.7 M after 5 iterations,
 //! 14.5 GB). Each learner iteration therefore keeps at most `max_iteration_samples`
 //! labelled samples ([`aggregate_trace`]), drawn uniformly with a seeded stream, the expert
-//! traces whole. A uniform draw rather than cutting stalled episodes short: the learner's
-//! play, its measured score and the trace stay what they were (a cut would change the
-//! score an iterate is chosen by), and no rule about what "nothing happens" means is needed;
-//! the refit reads at most `final_rows` rows anyway (50,000 by default), so 200,000 per
-//! iteration lose nothing it would have seen in proportion, while the stalled corridor no
-//! longer outweighs the expert's own states 4 : 1.
+//! traces whole, and the refit weights each kept sample by seen / kept ([`weighted_rows`]).
+//! A uniform draw rather than cutting stalled episodes short: the learner's play, its
+//! measured score and the trace stay what they were (a cut would change the score an
+//! iterate is chosen by), and no rule about what "nothing happens" means is needed. The
+//! refit reads at most `final_rows` rows anyway (50,000 by default, a stride of 1 in 230
+//! over the 11.5 M), so with the weights it draws from the same distribution as without
+//! the cap. Unweighted, a capped stalled corridor counted 15 % of the rows instead of 70 %,
+//! and FotE's iterates scored lower (docs/dagger.md). A research run
+//! (`research_iterations`) searches the capped samples unweighted.
 //!
 //! β-mixing (`beta`, Ross et al.'s π_i = β_i π* + (1 − β_i) π̂_i): iteration i plays the
 //! expert's command with probability β_i = β^i (iteration 0, plain LbO on the expert's
@@ -51,6 +54,11 @@ use std::sync::atomic::{AtomicBool, Ordering};
 /// (≈ 100,000) or 2 Dragoons vs 3 Hydralisks (≈ 30,000) produce, so those runs are
 /// unchanged, 4× the rows a refit reads.
 pub const DEFAULT_MAX_ITERATION_SAMPLES: usize = 200_000;
+
+/// β of `qsrmicro reproduce`'s DAgger step (0: the learner alone; docs/dagger.md).
+pub const REPRODUCE_BETA: f64 = 0.0;
+/// Where `qsrmicro reproduce`'s β-mixture draws.
+pub const REPRODUCE_BETA_PER: MixUnit = MixUnit::Decision;
 
 /// What to run.
 #[derive(Clone, Debug)]
@@ -206,15 +214,56 @@ fn beside(out: &Path, tag: &str, ext: &str) -> PathBuf {
 }
 
 /// Refits every component of `base` (same representation, learner and hyper-parameters)
-/// on the labelled samples of `data` (at most `final_rows`, a regular stride); labels
-/// outside `base`'s vocabulary are skipped.
+/// on the labelled samples of `data` (at most `final_rows`, a regular stride, weighted by
+/// `weights` — see [`weighted_rows`]); labels outside `base`'s vocabulary are skipped.
 pub fn refit(
     base: &BehaviourModel,
     data: &Observed,
+    weights: &[(usize, f64)],
     final_rows: usize,
 ) -> anyhow::Result<BehaviourModel> {
-    base.refit_on(data, &data.rows(final_rows))
+    base.refit_on(data, &weighted_rows(data, weights, final_rows))
         .map_err(anyhow::Error::msg)
+}
+
+/// The refit's rows: at most `final_rows` labelled samples of `data` by systematic
+/// sampling proportional to their weight, so a capped iteration counts as much as all the
+/// states it played (as before the cap) and not only as much as the samples it kept.
+/// `weights[k] = (first sample, weight)` holds from that sample to the next entry's (a
+/// capped iteration's weight: labelled samples seen / kept). All weights 1 (nothing was
+/// capped): [`Observed::rows`], the regular stride, exactly; `final_rows = 0`: all.
+pub fn weighted_rows(data: &Observed, weights: &[(usize, f64)], final_rows: usize) -> Vec<u32> {
+    if final_rows == 0 || weights.iter().all(|w| w.1 == 1.0) {
+        return data.rows(final_rows);
+    }
+    let weight_of = |i: usize| {
+        let k = weights.partition_point(|w| w.0 <= i);
+        if k == 0 { 1.0 } else { weights[k - 1].1 }
+    };
+    let labelled: Vec<(u32, f64)> = (0..data.samples.len())
+        .filter(|&i| data.samples[i].action.is_some())
+        .map(|i| (i as u32, weight_of(i)))
+        .collect();
+    let total: f64 = labelled.iter().map(|l| l.1).sum();
+    if labelled.len() <= final_rows {
+        return labelled.into_iter().map(|l| l.0).collect();
+    }
+    // Sample i covers [acc, acc + w) of the total; it is taken when a point k · step lies
+    // in it (once, even if several do).
+    let step = total / final_rows as f64;
+    let (mut acc, mut next) = (0.0f64, 0.0f64);
+    let mut rows = Vec::with_capacity(final_rows);
+    for (i, w) in labelled {
+        let end = acc + w;
+        if next < end {
+            rows.push(i);
+            while next < end {
+                next += step;
+            }
+        }
+        acc = end;
+    }
+    rows
 }
 
 /// A short representation search on the aggregated `data` with `base`'s learner, kind and
@@ -326,6 +375,8 @@ pub fn dagger(opts: &DaggerOptions, stop: &AtomicBool) -> anyhow::Result<DaggerR
     let mut done = Vec::new();
     // The aggregated data: the expert traces, then each iteration's (capped) samples.
     let mut data: Option<Observed> = None;
+    // (first sample, weight) of each appended part (the expert's: 1).
+    let mut weights: Vec<(usize, f64)> = vec![(0, 1.0)];
     let mut seen = 0usize;
     let mut previous = m0.clone();
     for i in 1..=opts.iterations {
@@ -366,6 +417,15 @@ pub fn dagger(opts: &DaggerOptions, stop: &AtomicBool) -> anyhow::Result<DaggerR
             window,
             selection_seed(opts.seed, i),
         )?;
+        let part_kept = labelled(&part);
+        weights.push((
+            data.samples.len(),
+            if part_kept > 0 {
+                part_seen as f64 / part_kept as f64
+            } else {
+                1.0
+            },
+        ));
         append(data, part);
         seen += part_seen;
         let samples = labelled(data);
@@ -379,7 +439,7 @@ pub fn dagger(opts: &DaggerOptions, stop: &AtomicBool) -> anyhow::Result<DaggerR
                     opts.final_rows,
                 )?
             } else {
-                refit(&base, data, opts.final_rows)?
+                refit(&base, data, &weights, opts.final_rows)?
             };
             m.save(&model_i)?;
         }
@@ -792,6 +852,30 @@ mod tests {
             .map(|s| s.group)
             .collect();
         assert_eq!(groups.len(), 4);
+    }
+
+    #[test]
+    fn the_refit_draws_a_capped_iteration_by_what_it_played() {
+        let a = small_trace("weights-a", "builtin", 2, 13);
+        let mut data = Observed::from_traces(&[&a]).unwrap();
+        let (part, _) = aggregate_trace(&a, 0, 0, 1).unwrap();
+        let split = data.samples.len();
+        append(&mut data, part);
+        let n = labelled(&data);
+        let rows = n / 10;
+        // Weights all 1: the regular stride, exactly.
+        assert_eq!(
+            weighted_rows(&data, &[(0, 1.0), (split, 1.0)], rows),
+            data.rows(rows)
+        );
+        // The second half weighs 3: it gets about 3/4 of the rows.
+        let r = weighted_rows(&data, &[(0, 1.0), (split, 3.0)], rows);
+        let second = r.iter().filter(|&&i| i as usize >= split).count() as f64;
+        let share = second / r.len() as f64;
+        assert!((0.72..0.78).contains(&share), "share {share}");
+        assert!(r.len() <= rows && r.len() + 2 >= rows, "{} rows", r.len());
+        assert!(r.windows(2).all(|w| w[0] < w[1]));
+        assert!(r.iter().all(|&i| data.samples[i as usize].action.is_some()));
     }
 
     #[test]

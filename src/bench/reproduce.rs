@@ -270,6 +270,12 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
                         episodes: dagger_episodes,
                         seed: opts.seed,
                         progress: opts.progress,
+                        // At most 200,000 labelled learner samples per iteration (the
+                        // expert's kept whole): the corridors' stalled episodes held
+                        // 11.5 M (8.4 GB for one run; 14.5 GB for the study). docs/dagger.md.
+                        max_iteration_samples: super::dagger::DEFAULT_MAX_ITERATION_SAMPLES,
+                        beta: super::dagger::REPRODUCE_BETA,
+                        beta_per: super::dagger::REPRODUCE_BETA_PER,
                         ..Default::default()
                     },
                     stop,
@@ -286,11 +292,7 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
                         path: out,
                         seconds: t0.elapsed().as_secs_f64(),
                         dagger: dagger_iterations,
-                        dagger_scores: its
-                            .iter()
-                            .map(|d| d.learner_score)
-                            .chain(std::iter::once(run.final_score))
-                            .collect(),
+                        dagger_scores: super::dagger::iterate_scores(its, run.final_score),
                         dagger_chosen: run.chosen,
                     });
                 }
@@ -642,7 +644,18 @@ fn write_page(
         }
         writeln!(p)?;
         for t in m.models.iter().filter(|t| t.dagger > 0) {
-            let scores: Vec<String> = t.dagger_scores.iter().map(|s| format!("{s:.2}")).collect();
+            // NaN: the iteration after it was a β-mixture (its score is the mixture's).
+            let scores: Vec<String> = t
+                .dagger_scores
+                .iter()
+                .map(|s| {
+                    if s.is_nan() {
+                        "–".to_string()
+                    } else {
+                        format!("{s:.2}")
+                    }
+                })
+                .collect();
             writeln!(
                 p,
                 "DAgger ({}): mean score of iterates 0..{} (each while it played the next iteration's episodes, the last on its own evaluation episodes): {}; iterate {} shipped.\n",
