@@ -30,7 +30,7 @@
 //! iterate is chosen by), and no rule about what "nothing happens" means is needed. The
 //! refit reads at most `final_rows` rows anyway (50,000 by default, a stride of 1 in 230
 //! over the 11.5 M), so with the weights it draws from the same distribution as without
-//! the cap. Unweighted, a capped stalled corridor counted 15 % of the rows instead of 70 %,
+//! the cap. Unweighted, the capped stalled corridor was 22 % of the rows instead of 69 %,
 //! and FotE's iterates scored lower (docs/dagger.md). A research run
 //! (`research_iterations`) searches the capped samples unweighted.
 //!
