@@ -582,8 +582,19 @@ fn write_page(
          \"+ DAgger\" models are the plain models after {dagger_iterations} DAgger \
          iterations (Ross, Gordon & Bagnell 2011) of {dagger_episodes} learner episodes each: \
          the learner plays, the expert labels every state it visits, the classifiers are refit \
-         on all data so far (same representations). The learned and oracle agents use the \
-         default realisation (no command inside an attack animation, a pending shot kept).\n"
+         on all data so far (same representations; at most {cap} labelled learner samples \
+         kept per iteration, a seeded draw weighted back to all it played, docs/dagger.md{mix}). \
+         The learned and oracle agents use the \
+         default realisation (no command inside an attack animation, a pending shot kept).\n",
+        cap = super::dagger::DEFAULT_MAX_ITERATION_SAMPLES,
+        mix = if super::dagger::REPRODUCE_BETA > 0.0 {
+            format!(
+                "; iteration i plays the expert's command with probability {}^i",
+                super::dagger::REPRODUCE_BETA
+            )
+        } else {
+            String::new()
+        },
     )?;
     write_summary(&mut p, maps)?;
     let mut checks = Vec::new();
