@@ -268,7 +268,7 @@ mod tests {
         assert_eq!(r.axis(Frame::Enemy), Axis::Toward(400, 0));
         assert_eq!(r.axis(Frame::Map), Axis::Map);
         // A visible enemy still decides.
-        let with_enemy = FrameRefs::of(&me, &[near.clone()], &regions);
+        let with_enemy = FrameRefs::of(&me, std::slice::from_ref(&near), &regions);
         assert_eq!(with_enemy.axis(Frame::Enemy), Axis::Toward(0, 200));
         // Facing south: the same as the enemy frame towards the south here.
         let f = FrameRefs {
