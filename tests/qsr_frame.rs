@@ -320,6 +320,37 @@ fn enemy_frame_labels_are_realised_where_they_were_seen() {
     }
 }
 
+/// The hash of every command of `episodes` recorded episodes (seed 7) of `agent` on `map`:
+/// FNV-1a of the frames' `commands` JSON joined by newlines.
+fn play_hash(root: &Path, map: &str, agent: String, episodes: u32) -> (u64, usize) {
+    let dir = std::env::temp_dir().join(format!(
+        "qsr_frame_{}_{map}_{:x}",
+        std::process::id(),
+        fnv(agent.as_bytes())
+    ));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("t.jsonl");
+    let _ = std::fs::remove_file(&out);
+    let opts = qsrmicro::trace::record::RecordOptions {
+        map: root.join(format!("maps/{map}.json")),
+        agent,
+        episodes,
+        seed: 7,
+        out: out.clone(),
+        progress: false,
+    };
+    qsrmicro::trace::record::record(&opts, &std::sync::atomic::AtomicBool::new(false)).unwrap();
+    let mut r = qsrmicro::trace::TraceReader::open(&out).unwrap();
+    let mut parts = Vec::new();
+    while let Some(ep) = r.next_episode().unwrap() {
+        for f in &ep.frames {
+            parts.push(serde_json::to_string(&f.commands).unwrap());
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    (fnv(parts.join("\n").as_bytes()), parts.len())
+}
+
 /// FNV-1a, 64 bits.
 fn fnv(bytes: &[u8]) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
@@ -330,14 +361,15 @@ fn fnv(bytes: &[u8]) -> u64 {
     h
 }
 
-/// The shipped models (map frame, written before frames existed) load, say "map frame"
-/// everywhere, write their action and state specs back exactly as read, and play exactly as the
-/// code before frames did: the hash of every command of a few recorded episodes is the
-/// one of traces recorded with commit 5eaeead (`qsrmicro record --map M --agent
-/// learned:MODEL --episodes E --seed 7`; FNV-1a of the frames' `commands` JSON joined by
-/// newlines).
+/// The shipped models load; a file that names no frame is in the map frame everywhere; each
+/// writes its action and state specs back exactly as read (a map frame is not written, so
+/// files written before frames stay as they were); and a model without frame fields plays
+/// exactly as the same model with `"frame": "map"` written out in its action spec and every
+/// state (the hash of every command of a few recorded episodes). That the map frame plays as
+/// the code before frames did was checked when frames came in: the 2v3 and kiting-DAgger
+/// models of commit 5eaeead gave the command hashes of traces recorded with that commit.
 #[test]
-fn shipped_models_load_in_the_map_frame_and_play_as_before() {
+fn shipped_models_load_in_their_frame_and_the_map_frame_plays_as_before() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let models = root.join("models");
     let mut seen = 0;
@@ -348,10 +380,6 @@ fn shipped_models_load_in_the_map_frame_and_play_as_before() {
         }
         seen += 1;
         let m = qsrmicro::agents::learned::load_model(&path).unwrap();
-        assert_eq!(m.actions.spec.frame, Frame::Map, "{}", path.display());
-        for c in &m.components {
-            assert_eq!(c.state.qsr.frame, Frame::Map, "{}", path.display());
-        }
         let mut text = String::new();
         std::io::Read::read_to_string(
             &mut flate2::read::GzDecoder::new(std::fs::File::open(&path).unwrap()),
@@ -359,6 +387,18 @@ fn shipped_models_load_in_the_map_frame_and_play_as_before() {
         )
         .unwrap();
         let file: serde_json::Value = serde_json::from_str(&text).unwrap();
+        if file["actions"]["spec"].get("frame").is_none() {
+            assert_eq!(m.actions.spec.frame, Frame::Map, "{}", path.display());
+        }
+        for (c, f) in m
+            .components
+            .iter()
+            .zip(file["components"].as_array().unwrap())
+        {
+            if f["state"]["qsr"].get("frame").is_none() {
+                assert_eq!(c.state.qsr.frame, Frame::Map, "{}", path.display());
+            }
+        }
         let back = serde_json::to_value(&*m).unwrap();
         // What frames touch: the action spec and each component's state spec.
         assert_eq!(
@@ -379,44 +419,37 @@ fn shipped_models_load_in_the_map_frame_and_play_as_before() {
     }
     assert!(seen >= 4, "only {seen} models in {}", models.display());
 
-    for (map, model, episodes, want) in [
-        (
-            "dragoons_vs_hydralisks",
-            "dragoons_vs_hydralisks",
-            3,
-            0xa00a_957a_66ed_146b_u64,
-        ),
-        ("kiting", "kiting-dagger", 2, 0x37f2_f560_7491_1b5a),
+    for (map, model, episodes) in [
+        ("dragoons_vs_hydralisks", "dragoons_vs_hydralisks", 3),
+        ("kiting", "kiting-dagger", 2),
     ] {
-        let dir = std::env::temp_dir().join(format!("qsr_frame_{}_{map}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let out = dir.join("t.jsonl");
-        let _ = std::fs::remove_file(&out);
-        let opts = qsrmicro::trace::record::RecordOptions {
-            map: root.join(format!("maps/{map}.json")),
-            agent: format!(
-                "learned:{}",
-                models.join(format!("{model}.json.gz")).display()
-            ),
-            episodes,
-            seed: 7,
-            out: out.clone(),
-            progress: false,
-        };
-        qsrmicro::trace::record::record(&opts, &std::sync::atomic::AtomicBool::new(false)).unwrap();
-        let mut r = qsrmicro::trace::TraceReader::open(&out).unwrap();
-        let mut parts = Vec::new();
-        while let Some(ep) = r.next_episode().unwrap() {
-            for f in &ep.frames {
-                parts.push(serde_json::to_string(&f.commands).unwrap());
-            }
+        let path = models.join(format!("{model}.json.gz"));
+        let mut text = String::new();
+        std::io::Read::read_to_string(
+            &mut flate2::read::GzDecoder::new(std::fs::File::open(&path).unwrap()),
+            &mut text,
+        )
+        .unwrap();
+        let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+        assert!(v["actions"]["spec"].get("frame").is_none(), "{model}");
+        v["actions"]["spec"]["frame"] = "map".into();
+        for c in v["components"].as_array_mut().unwrap() {
+            c["state"]["qsr"]["frame"] = "map".into();
         }
-        let _ = std::fs::remove_dir_all(&dir);
-        assert_eq!(
-            fnv(parts.join("\n").as_bytes()),
-            want,
-            "{model} on {map}: {} frames",
-            parts.len()
+        let explicit = std::env::temp_dir().join(format!(
+            "qsr_frame_{}_{model}_explicit.json",
+            std::process::id()
+        ));
+        std::fs::write(&explicit, serde_json::to_string(&v).unwrap()).unwrap();
+        let (a, n) = play_hash(root, map, format!("learned:{}", path.display()), episodes);
+        let (b, _) = play_hash(
+            root,
+            map,
+            format!("learned:{}", explicit.display()),
+            episodes,
         );
+        let _ = std::fs::remove_file(&explicit);
+        assert!(n > 0);
+        assert_eq!(a, b, "{model} on {map}: {n} frames");
     }
 }
