@@ -192,6 +192,17 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
                 format!("{}-metric", plan.name),
             ),
         ];
+        // The same QSR model with state and actions in the nearest enemy's frame
+        // (`train --frame enemy`): what carries over to a rotated or mirrored map.
+        variants.push((
+            "qsr, enemy frame",
+            ReprKind::Qsr,
+            ActionSpec {
+                frame: crate::qsr::Frame::Enemy,
+                ..with_health()
+            },
+            format!("{}-enemy", plan.name),
+        ));
         if plan.no_health_variant {
             variants.push((
                 "qsr, no health",
@@ -242,7 +253,7 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
         if dagger_iterations > 0 {
             let plain: Vec<(String, PathBuf)> = models
                 .iter()
-                .filter(|m| m.label == "qsr" || m.label == "metric")
+                .filter(|m| ["qsr", "metric", "qsr, enemy frame"].contains(&m.label.as_str()))
                 .map(|m| (m.label.clone(), m.path.clone()))
                 .collect();
             for (label, base) in plain {
@@ -492,6 +503,8 @@ fn write_summary(p: &mut String, maps: &[MapResult]) -> anyhow::Result<()> {
         "qsr, no health",
         "qsr + DAgger",
         "metric + DAgger",
+        "qsr, enemy frame",
+        "qsr, enemy frame + DAgger",
     ];
     write!(p, "| map |")?;
     for r in rows {
@@ -569,7 +582,10 @@ fn write_page(
         p,
         "\"learned (qsr)\" models use QSR states and attack labels with the target's \
          qualitative health (3 bins); \"qsr, no health\" drops the health from the attack \
-         labels; \"metric\" is the same learner on metric features. Decision time is one \
+         labels; \"qsr, enemy frame\" has its star sectors (state and actions) relative to the \
+         nearest visible enemy, or to the map's goal region before contact \
+         (`train --frame enemy`, docs/qsr_calculi.md), where the others are in the map's \
+         frame (sector 0 = east); \"metric\" is the same learner on metric features. Decision time is one \
          `act` call for the whole team per frame, measured while episodes run in parallel on \
          a shared 2-core machine.\n"
     )?;
