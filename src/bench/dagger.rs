@@ -41,7 +41,7 @@
 //! mixed iteration's score is the mixture's, not the previous iterate's, so such an iterate
 //! is not measured and not chosen (the last iterate always is measured, unmixed).
 
-use crate::learn::lbo::observed::{NONE, Observed, Sample, TraceProvenance};
+use crate::learn::lbo::observed::{NONE, Observed, Sample};
 use crate::learn::lbo::train::TrainOptions;
 use crate::learn::lbo::{BehaviourModel, ReprKind};
 use crate::learn::lbo::{LearnerParams, build_model};
@@ -426,7 +426,7 @@ pub fn dagger(opts: &DaggerOptions, stop: &AtomicBool) -> anyhow::Result<DaggerR
                 1.0
             },
         ));
-        append(data, part);
+        data.append(part);
         seen += part_seen;
         let samples = labelled(data);
         if !model_i.exists() {
@@ -536,72 +536,6 @@ pub fn selection_seed(seed: u64, i: u32) -> u64 {
     crate::sim::splitmix64(seed ^ 0x5eed_da66_0000_0000 ^ i as u64)
 }
 
-/// Appends `part` (samples of later episodes, `prev` and `group` numbered from 0) to
-/// `data` as [`Observed::from_traces`] merges its files: episodes renumbered after
-/// `data`'s, `prev` shifted.
-pub fn append(data: &mut Observed, mut part: Observed) {
-    let base = data.samples.len() as u32;
-    for s in &mut part.samples {
-        s.group += data.episodes;
-        if s.prev != NONE {
-            s.prev += base;
-        }
-    }
-    data.samples.append(&mut part.samples);
-    data.episodes += part.episodes;
-    data.sources.append(&mut part.sources);
-}
-
-/// FNV-1a 64 of a file's bytes, streamed (equals [`crate::learn::lbo::observed::fnv1a64`]
-/// of its contents; a learner trace can be hundreds of MB).
-fn file_fnv1a64(p: &Path) -> anyhow::Result<u64> {
-    use std::io::Read;
-    let mut f = std::fs::File::open(p).with_context(|| p.display().to_string())?;
-    let mut buf = vec![0u8; 1 << 20];
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    loop {
-        let n = f.read(&mut buf).with_context(|| p.display().to_string())?;
-        if n == 0 {
-            return Ok(h);
-        }
-        for &b in &buf[..n] {
-            h ^= b as u64;
-            h = h.wrapping_mul(0x0000_0100_0000_01b3);
-        }
-    }
-}
-
-/// Streams the episodes of trace `p` through `f` (each one's samples, built as
-/// [`Observed::from_traces`] builds them, `prev` numbered within the episode); returns the
-/// provenance.
-fn for_each_episode(p: &Path, mut f: impl FnMut(Vec<Sample>)) -> anyhow::Result<TraceProvenance> {
-    use crate::trace::{Trace, TraceReader};
-    let hash = file_fnv1a64(p)?;
-    let mut r = TraceReader::open(p)?;
-    let header = r.header().clone();
-    let mut episodes = 0u32;
-    while let Some(ep) = r.next_episode()? {
-        let one = Trace {
-            header: header.clone(),
-            episodes: vec![ep],
-            dropped: None,
-        };
-        f(Observed::from_loaded(std::slice::from_ref(&one)).samples);
-        episodes += 1;
-    }
-    if let Some(d) = r.dropped() {
-        tracing::warn!("{}: {d}", p.display());
-    }
-    Ok(TraceProvenance {
-        path: p.display().to_string(),
-        fnv1a64: format!("{hash:016x}"),
-        map: header.map.clone(),
-        agent: header.agent.clone(),
-        episodes,
-        regions: header.map_info.regions.clone(),
-    })
-}
-
 /// The samples of one learner trace with at most `cap` labelled ones (0: all), and the
 /// number of labelled samples it holds. Under the cap it is [`Observed::from_traces`] of
 /// the file, sample for sample. Over it, a second pass keeps exactly `cap` labelled
@@ -618,7 +552,7 @@ pub fn aggregate_trace(
     use rand::{RngExt, SeedableRng};
     let mut kept: Vec<Vec<Sample>> = Vec::new();
     let mut total = 0usize;
-    let prov = for_each_episode(p, |s| {
+    let prov = Observed::for_each_episode(p, |s| {
         total += s.iter().filter(|x| x.action.is_some()).count();
         if cap == 0 || total <= cap {
             kept.push(s);
@@ -629,7 +563,7 @@ pub fn aggregate_trace(
     if cap > 0 && total > cap {
         let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(seed);
         let (mut left, mut need) = (total as u64, cap as u64);
-        let again = for_each_episode(p, |s| {
+        let again = Observed::for_each_episode(p, |s| {
             let mut pick = vec![false; s.len()];
             for (j, x) in s.iter().enumerate() {
                 if x.action.is_some() {
@@ -650,14 +584,11 @@ pub fn aggregate_trace(
         sources: vec![prov],
     };
     for ep in kept {
-        append(
-            &mut o,
-            Observed {
-                samples: ep,
-                episodes: 1,
-                sources: Vec::new(),
-            },
-        );
+        o.append(Observed {
+            samples: ep,
+            episodes: 1,
+            sources: Vec::new(),
+        });
     }
     Ok((o, total))
 }
@@ -799,7 +730,7 @@ mod tests {
         assert_eq!(seen, seen_capped);
         assert_eq!(part.samples, capped.samples);
         assert_eq!(seen, labelled(&Observed::from_traces(&[&b]).unwrap()));
-        append(&mut data, part);
+        data.append(part);
         assert_eq!(data.samples, whole.samples);
         assert_eq!(data.episodes, whole.episodes);
         assert_eq!(data.sources, whole.sources);
@@ -860,7 +791,7 @@ mod tests {
         let mut data = Observed::from_traces(&[&a]).unwrap();
         let (part, _) = aggregate_trace(&a, 0, 0, 1).unwrap();
         let split = data.samples.len();
-        append(&mut data, part);
+        data.append(part);
         let n = labelled(&data);
         let rows = n / 10;
         // Weights all 1: the regular stride, exactly.

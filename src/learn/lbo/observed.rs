@@ -188,45 +188,69 @@ impl Observed {
         let per_file: Vec<(Vec<Vec<Sample>>, TraceProvenance)> = paths
             .par_iter()
             .map(|p| {
-                let p = p.as_ref();
-                let hash = hash_file(p)?;
-                let mut r = TraceReader::open(p)?;
-                let map = r.header().map_info.clone();
-                let by_commands = labels_from_commands(r.header());
                 let mut eps = Vec::new();
-                while let Some(ep) = r.next_episode()? {
-                    eps.push(episode_samples(&map, &ep, 0, by_commands));
-                }
-                if let Some(d) = r.dropped() {
-                    tracing::warn!("{}: {d}", p.display());
-                }
-                let prov = TraceProvenance {
-                    path: p.display().to_string(),
-                    fnv1a64: format!("{hash:016x}"),
-                    map: r.header().map.clone(),
-                    agent: r.header().agent.clone(),
-                    episodes: eps.len() as u32,
-                    regions: map.regions.clone(),
-                };
+                let prov = Self::for_each_episode(p.as_ref(), |ep| eps.push(ep))?;
                 Ok((eps, prov))
             })
             .collect::<Result<_, TraceError>>()?;
         let mut o = Observed::default();
         for (eps, prov) in per_file {
-            for mut ep in eps {
-                let base = o.samples.len() as u32;
-                for s in &mut ep {
-                    s.group = o.episodes;
-                    if s.prev != NONE {
-                        s.prev += base;
-                    }
-                }
-                o.samples.append(&mut ep);
-                o.episodes += 1;
+            for samples in eps {
+                o.append(Observed {
+                    samples,
+                    episodes: 1,
+                    sources: Vec::new(),
+                });
             }
             o.sources.push(prov);
         }
         Ok(o)
+    }
+
+    /// Streams the episodes of trace file `p` through `f`, each one's samples as
+    /// [`from_traces`](Self::from_traces) builds them (`group` 0, `prev` numbered within the
+    /// episode; each whole episode of a torn file, what was dropped logged), and returns the
+    /// file's provenance. Only one episode's observations are in memory at a time.
+    pub fn for_each_episode(
+        p: &Path,
+        mut f: impl FnMut(Vec<Sample>),
+    ) -> Result<TraceProvenance, TraceError> {
+        let hash = hash_file(p)?;
+        let mut r = TraceReader::open(p)?;
+        let map = r.header().map_info.clone();
+        let by_commands = labels_from_commands(r.header());
+        let mut episodes = 0u32;
+        while let Some(ep) = r.next_episode()? {
+            f(episode_samples(&map, &ep, 0, by_commands));
+            episodes += 1;
+        }
+        if let Some(d) = r.dropped() {
+            tracing::warn!("{}: {d}", p.display());
+        }
+        Ok(TraceProvenance {
+            path: p.display().to_string(),
+            fnv1a64: format!("{hash:016x}"),
+            map: r.header().map.clone(),
+            agent: r.header().agent.clone(),
+            episodes,
+            regions: map.regions.clone(),
+        })
+    }
+
+    /// Appends `part` (samples of later episodes, `group` and `prev` numbered from 0) as
+    /// [`from_traces`](Self::from_traces) merges its files: episodes renumbered after this
+    /// data's, `prev` shifted, sources appended.
+    pub fn append(&mut self, mut part: Observed) {
+        let base = self.samples.len() as u32;
+        for s in &mut part.samples {
+            s.group += self.episodes;
+            if s.prev != NONE {
+                s.prev += base;
+            }
+        }
+        self.samples.append(&mut part.samples);
+        self.episodes += part.episodes;
+        self.sources.append(&mut part.sources);
     }
 
     /// The named regions of the (first) trace's map: what a representation's RCC5 and region
