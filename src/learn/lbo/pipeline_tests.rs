@@ -4,7 +4,14 @@ use super::*;
 use crate::trace::read_trace;
 
 fn toy(episodes: u32) -> Observed {
-    let dir = std::env::temp_dir().join(format!("qsrmicro-lbo-{}-{episodes}", std::process::id()));
+    // One file per call: tests asking for the same number of episodes run in parallel, and
+    // one writing the file while another reads it tore it (a dropped episode).
+    static CALLS: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);
+    let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let dir = std::env::temp_dir().join(format!(
+        "qsrmicro-lbo-{}-{episodes}-{call}",
+        std::process::id()
+    ));
     std::fs::create_dir_all(&dir).unwrap();
     let p = dir.join("toy.jsonl.gz");
     synthetic::write_trace(&p, episodes, 100, 300).unwrap();
