@@ -97,6 +97,13 @@ fn labels_from_commands(h: &crate::trace::TraceHeader) -> bool {
     h.labels.as_deref() == Some(LABELS_COMMANDS)
 }
 
+/// One episode's samples. A unit inside its attack animation gets no label: it cannot take
+/// a decision then (a new order cancels the shot, so the expert gives none and the learned
+/// agent's realiser issues none), and its order is still the attack it is carrying out.
+/// Labelled, those frames made "weapon cooling, standing" mean "attack" — the animation
+/// outnumbers the frames where a Dragoon that has fired stands for one frame before it
+/// walks away — and the learned Dragoons stood through their cooldown in attack orders
+/// (docs/fote.md). The samples stay, unlabelled, as the next frames' history.
 fn episode_samples(
     map: &crate::game::MapInfo,
     ep: &EpisodeTrace,
@@ -124,7 +131,12 @@ fn episode_samples(
                 prev: last.get(&me.id).copied().unwrap_or(NONE),
                 view: UnitView::from_obs_on(map, &f.obs, me),
                 action: if by_commands {
-                    labeller.label(map, &f.obs, me, &f.commands)
+                    // Called for every frame: the labeller remembers its moves.
+                    labeller
+                        .label(map, &f.obs, me, &f.commands)
+                        .filter(|_| !me.attacking)
+                } else if me.attacking {
+                    None
                 } else {
                     next.and_then(|n| raw_action(map, &f.obs, me, &n.obs))
                 },

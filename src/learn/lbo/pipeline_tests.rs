@@ -259,3 +259,41 @@ fn model_files_without_the_combination_fields_load_as_per_class() {
     assert!(back.provenance.combinations.is_empty());
     assert_eq!(back.components, m.components);
 }
+
+#[test]
+fn frames_inside_an_attack_animation_have_no_label_but_stay_as_history() {
+    let dir = std::env::temp_dir().join(format!("qsrmicro-lbo-anim-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join("toy.jsonl.gz");
+    synthetic::write_trace(&p, 2, 100, 300).unwrap();
+    let plain = read_trace(&p).unwrap();
+    let mut firing = plain.clone();
+    let mut marked = std::collections::HashSet::new();
+    for f in &mut firing.episodes[0].frames[10..16] {
+        for u in &mut f.obs.own {
+            u.attacking = true;
+            marked.insert((f.obs.frame, u.id));
+        }
+    }
+    assert!(!marked.is_empty());
+    let a = Observed::from_loaded(std::slice::from_ref(&plain));
+    let b = Observed::from_loaded(std::slice::from_ref(&firing));
+    assert_eq!(a.samples.len(), b.samples.len());
+    let mut dropped = 0;
+    for (x, y) in a.samples.iter().zip(&b.samples) {
+        // The history links are unchanged: the next frames' windows still see these frames.
+        assert_eq!(x.prev, y.prev);
+        if y.group == 0 && marked.contains(&(y.frame, y.unit)) {
+            assert!(
+                y.action.is_none(),
+                "frame {}: labelled while firing",
+                y.frame
+            );
+            dropped += x.action.is_some() as usize;
+        } else {
+            assert_eq!(x.action, y.action, "frame {}", y.frame);
+        }
+    }
+    assert_eq!(dropped, marked.len());
+    assert_eq!(a.rows(0).len() - b.rows(0).len(), marked.len());
+}
