@@ -312,11 +312,19 @@ pub fn with_calculi(
     let map = v
         .as_object_mut()
         .ok_or_else(|| SearchError::Calculus("calculi are not a JSON object".into()))?;
+    // Calculi not written while off (model files without them stay as they were).
+    const UNWRITTEN_WHEN_OFF: [&str; 2] = ["threat", "clearance"];
     for n in names {
+        if UNWRITTEN_WHEN_OFF.contains(&n.as_str()) {
+            map.insert(n.clone(), serde_json::Value::Bool(true));
+            continue;
+        }
         match map.get_mut(n.as_str()) {
             Some(b @ serde_json::Value::Bool(_)) => *b = serde_json::Value::Bool(true),
             _ => {
-                let known: Vec<&str> = map.keys().map(String::as_str).collect();
+                let mut known: Vec<&str> = map.keys().map(String::as_str).collect();
+                known.extend(UNWRITTEN_WHEN_OFF.iter().filter(|k| !map.contains_key(**k)));
+                known.sort_unstable();
                 return Err(SearchError::Calculus(format!(
                     "unknown calculus `{n}` (known: {})",
                     known.join(", ")
@@ -553,9 +561,14 @@ mod tests {
         let c = with_calculi(&d, &["health_cmp".into(), "reach".into()]).unwrap();
         assert!(c.health_cmp && c.reach);
         assert_eq!(c.star, d.star);
+        // Calculi a file does not mention while they are off are switched on too.
+        let t = with_calculi(&d, &["threat".into(), "clearance".into()]).unwrap();
+        assert!(t.threat && t.clearance && !t.reach);
         let e = with_calculi(&d, &["nope".into()]).unwrap_err().to_string();
         assert!(
-            e.contains("unknown calculus `nope`") && e.contains("health_cmp"),
+            e.contains("unknown calculus `nope`")
+                && e.contains("health_cmp")
+                && e.contains("threat"),
             "{e}"
         );
     }
