@@ -164,3 +164,22 @@ fn record_train_explain_export() {
     ]);
     assert!(!ok && err.contains("/nonexistent.jsonl"), "{err}");
 }
+
+#[test]
+fn explain_reads_the_shipped_gzip_models_and_names_a_bad_one() {
+    let (ok, out, err) = qsrmicro(&["explain", "models/kiting.json.gz", "--max-rules", "3"]);
+    assert!(ok, "{err}");
+    assert!(
+        out.contains("component 0: qsr representation (map frame,") && out.contains(" when "),
+        "{out}"
+    );
+    // Not gzip, though named so: the error names the file and says what is wrong.
+    let bad = tmp("bad.json.gz");
+    std::fs::write(&bad, b"{\"format\": \"qsrmicro-model\"}").unwrap();
+    let (ok, _, err) = qsrmicro(&["explain", s(&bad)]);
+    assert!(!ok);
+    assert!(
+        err.contains(s(&bad)) && err.contains("not a gzip file"),
+        "{err}"
+    );
+}

@@ -155,52 +155,10 @@ pub fn load_model(path: &Path) -> Result<Arc<BehaviourModel>, String> {
     if let Some(m) = cache().lock().ok().and_then(|c| c.get(&key).cloned()) {
         return Ok(m);
     }
-    let m = Arc::new(if path.extension().is_some_and(|e| e == "gz") {
-        load_gz(path)?
-    } else {
-        BehaviourModel::load(path).map_err(|e| e.to_string())?
-    });
+    let m = Arc::new(BehaviourModel::load(path).map_err(|e| e.to_string())?);
     if let Ok(mut c) = cache().lock() {
         c.insert(key, m.clone());
     }
-    Ok(m)
-}
-
-/// Reads a gzip-compressed model (`NAME.json.gz`: the shipped models, as the JSON of a
-/// large per-class model compresses about tenfold), with the same format, version and
-/// consistency checks as [`BehaviourModel::load`].
-fn load_gz(path: &Path) -> Result<BehaviourModel, String> {
-    use crate::learn::lbo::model::{MODEL_FORMAT, MODEL_VERSION};
-    use std::io::Read;
-    let file = std::fs::File::open(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let mut bytes = Vec::new();
-    flate2::read::GzDecoder::new(file)
-        .read_to_end(&mut bytes)
-        .map_err(|e| format!("{}: not a gzip file ({e})", path.display()))?;
-    let corrupt = |m: String| {
-        format!(
-            "{}: not a qsrmicro model (corrupt or wrong file): {m}",
-            path.display()
-        )
-    };
-    let v: serde_json::Value =
-        serde_json::from_slice(&bytes).map_err(|e| corrupt(e.to_string()))?;
-    if v.get("format").and_then(|f| f.as_str()) != Some(MODEL_FORMAT) {
-        return Err(corrupt(format!("no \"format\": \"{MODEL_FORMAT}\" field")));
-    }
-    match v.get("version").and_then(|x| x.as_u64()) {
-        Some(n) if n == MODEL_VERSION as u64 => {}
-        Some(n) => {
-            return Err(format!(
-                "{}: model format version {n}, this qsrmicro reads version {MODEL_VERSION}",
-                path.display()
-            ));
-        }
-        None => return Err(corrupt("no \"version\" field".into())),
-    }
-    let m: BehaviourModel = serde_json::from_value(v).map_err(|e| corrupt(e.to_string()))?;
-    m.check()
-        .map_err(|e| format!("{}: inconsistent model: {e}", path.display()))?;
     Ok(m)
 }
 

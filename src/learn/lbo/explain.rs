@@ -70,16 +70,28 @@ pub fn explain(m: &BehaviourModel, max_rules: usize) -> String {
         let _ = write!(out, "component {i}: {} representation", s.kind);
         if s.kind == ReprKind::Qsr {
             let q = &s.qsr;
+            // The calculi that are on, by their file names (`star`, `reach`, …).
+            let on: Vec<String> = serde_json::to_value(q.calculi)
+                .ok()
+                .and_then(|v| v.as_object().cloned())
+                .map(|o| {
+                    o.into_iter()
+                        .filter(|(_, v)| v.as_bool() == Some(true))
+                        .map(|(k, _)| k)
+                        .collect()
+                })
+                .unwrap_or_default();
             let _ = write!(
                 out,
-                " (star {:?}, {} rings of {} px, QTC {:?} threshold {:.2} px/frame, health thresholds {:?} %, calculi {:?})",
+                " ({} frame, star {:?}, {} rings of {} px, QTC {:?} threshold {:.2} px/frame, health thresholds {:?} %, calculi {})",
+                q.frame.name(),
                 q.star,
                 q.ring.count,
                 q.ring.width,
                 q.qtc.variant,
                 q.qtc.threshold,
                 q.health.thresholds,
-                q.calculi
+                on.join(", ")
             );
         }
         let _ = writeln!(

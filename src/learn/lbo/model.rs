@@ -308,9 +308,10 @@ impl BehaviourModel {
         std::fs::write(path, bytes).map_err(io)
     }
 
-    /// Reads a model, checking its format, version and consistency.
+    /// Reads a model (`.json`, or gzip-compressed `.json.gz`), checking its format, version
+    /// and consistency.
     pub fn load(path: &Path) -> Result<Self, ModelError> {
-        let bytes = std::fs::read(path).map_err(|e| ModelError::Io {
+        let mut bytes = std::fs::read(path).map_err(|e| ModelError::Io {
             path: path.to_path_buf(),
             source: e,
         })?;
@@ -318,6 +319,16 @@ impl BehaviourModel {
             path: path.to_path_buf(),
             message: m,
         };
+        // `NAME.json.gz`: the shipped models (the JSON of a large per-class model
+        // compresses about tenfold).
+        if path.extension().is_some_and(|e| e == "gz") {
+            use std::io::Read;
+            let mut plain = Vec::new();
+            flate2::read::GzDecoder::new(&bytes[..])
+                .read_to_end(&mut plain)
+                .map_err(|e| corrupt(format!("not a gzip file ({e})")))?;
+            bytes = plain;
+        }
         let v: serde_json::Value =
             serde_json::from_slice(&bytes).map_err(|e| corrupt(e.to_string()))?;
         if v.get("format").and_then(|f| f.as_str()) != Some(MODEL_FORMAT) {
