@@ -759,7 +759,11 @@ fn write_page(
             "dragoons_vs_hydralisks" => 0.90,
             _ => 0.85,
         };
-        for (q, mt) in [("qsr + DAgger", "metric + DAgger")] {
+        for (q, mt) in [
+            ("qsr + DAgger", Some("metric + DAgger")),
+            ("qsr, enemy frame", None),
+            ("qsr, enemy frame + DAgger", None),
+        ] {
             if let Some(a) = get(&find(q)) {
                 if let Some(f) = a.fraction_of_expert {
                     checks.push((
@@ -768,7 +772,7 @@ fn write_page(
                         f >= target,
                     ));
                 }
-                if let Some(b) = get(&find(mt)) {
+                if let Some(b) = mt.and_then(|mt| get(&find(mt))) {
                     let (x, y) = (headline(m.scoring, a), headline(m.scoring, b));
                     checks.push((
                         format!("{}: QSR beats metric with DAgger", m.name),
@@ -885,7 +889,12 @@ fn write_page(
                     a.fraction_of_expert.map_or(String::new(), pct),
                     keep.map_or(String::new(), pct)
                 )?;
-                for label in ["qsr", "qsr + DAgger"] {
+                for label in [
+                    "qsr",
+                    "qsr + DAgger",
+                    "qsr, enemy frame",
+                    "qsr, enemy frame + DAgger",
+                ] {
                     if Some(a.agent.clone()) == find(label)
                         && let Some(k) = keep
                     {
