@@ -240,6 +240,10 @@ struct DaggerArgs {
     /// Where the β-mixture draws: `decision` (per unit and frame) or `episode`.
     #[arg(long, default_value = "decision")]
     beta_per: String,
+    /// Rows each refit is fitted on (a stride over the aggregated labelled samples, weighted
+    /// back; 0: all).
+    #[arg(long, default_value_t = 50_000)]
+    final_rows: usize,
 }
 
 /// Options of `qsrmicro bot`.
@@ -711,6 +715,7 @@ fn main() -> anyhow::Result<()> {
                 max_iteration_samples: a.max_iteration_samples,
                 beta: a.beta,
                 beta_per: a.beta_per.parse().map_err(anyhow::Error::msg)?,
+                final_rows: a.final_rows,
                 ..Default::default()
             };
             let its = qsrmicro::bench::dagger::dagger(&opts, &qsrmicro::bench::cli::STOP)?;
