@@ -376,6 +376,10 @@ struct TrainArgs {
     /// Also keep every frame where a unit starts or stops acting (to or from idle).
     #[arg(long)]
     decision_rows: Option<bool>,
+    /// With the decision rows, also every frame where a unit turns from moving to firing or
+    /// back (default true).
+    #[arg(long)]
+    attack_decisions: Option<bool>,
     /// Calculi switched on in the search's start representation (e.g. health_cmp,reach).
     #[arg(long, value_delimiter = ',')]
     start_calculi: Vec<String>,
@@ -530,6 +534,9 @@ fn main() -> anyhow::Result<()> {
                 decision_rows: a
                     .decision_rows
                     .unwrap_or(TrainOptions::default().decision_rows),
+                attack_decisions: a
+                    .attack_decisions
+                    .unwrap_or(TrainOptions::default().attack_decisions),
                 start_calculi: a.start_calculi,
                 from_search: a.from_search,
             };

@@ -106,11 +106,17 @@ pub fn train_observed(data: &Observed, opts: &TrainOptions) -> anyhow::Result<Be
         progress: opts.progress,
         shields: opts.shields,
         decision_rows: opts.decision_rows,
+        attack_decisions: opts.attack_decisions,
         start_calculi: opts.start_calculi.clone(),
         ..SearchConfig::default()
     };
     let res = search(data, &vocab, &cfg)?;
-    let rows = crate::learn::lbo::train::training_rows(data, opts.final_rows, opts.decision_rows);
+    let rows = crate::learn::lbo::train::training_rows_with(
+        data,
+        opts.final_rows,
+        opts.decision_rows,
+        opts.attack_decisions,
+    );
     let model = build_model(data, &res, &rows, res.iterations_done).map_err(anyhow::Error::msg)?;
     model.save(&opts.out)?;
     Ok(model)

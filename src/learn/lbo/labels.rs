@@ -303,6 +303,15 @@ pub fn starts_or_stops(prev: &RawAction, next: &RawAction) -> bool {
     (prev.kind == ActionKind::Idle) != (next.kind == ActionKind::Idle)
 }
 
+/// Whether a unit's action changes kind from one labelled frame (`prev`) to the next
+/// (`next`): [`starts_or_stops`], and also the fight's decisions between walking and
+/// firing (move → attack: it turns to shoot; attack → move: it walks away after the
+/// shot). The expert's attack starts are as rare in a regular stride as its starts after
+/// a wait: one frame per shot against the frames it walks or stands in its animation.
+pub fn changes_kind(prev: &RawAction, next: &RawAction) -> bool {
+    prev.kind != next.kind
+}
+
 /// RCC5 of box `r` with the walkable area of `map`: [`REGION_PP`] when every walk tile it
 /// touches is walkable, [`REGION_DR`] when none is, [`REGION_PO`] otherwise.
 pub fn region_of(map: &MapInfo, r: &Rect) -> u8 {
@@ -549,6 +558,26 @@ mod tests {
         );
         assert!(!starts_or_stops(&walk, &fire));
         assert!(!starts_or_stops(&idle, &idle));
+    }
+
+    #[test]
+    fn a_unit_changes_kind_when_it_turns_to_fire_or_walks_away() {
+        let idle = RawAction::default();
+        let walk = RawAction {
+            kind: ActionKind::Move,
+            dx: 90,
+            ..RawAction::default()
+        };
+        let fire = RawAction {
+            kind: ActionKind::Attack,
+            dx: 100,
+            ..RawAction::default()
+        };
+        assert!(changes_kind(&walk, &fire), "turns to fire");
+        assert!(changes_kind(&fire, &walk), "walks away after the shot");
+        assert!(changes_kind(&idle, &walk));
+        assert!(!changes_kind(&walk, &RawAction { dx: -90, ..walk }));
+        assert!(!changes_kind(&fire, &RawAction { dx: 40, ..fire }));
     }
 
     #[test]

@@ -62,6 +62,11 @@ pub struct SearchConfig {
     /// Whether the rows also hold every frame where a unit starts or stops acting
     /// ([`super::train::training_rows`]). Default on (docs/fote.md).
     pub decision_rows: bool,
+    /// With `decision_rows`, the rows also hold every frame where a unit turns from moving
+    /// to firing or back ([`super::train::training_rows_with`]). Default on (docs/fote.md,
+    /// session 5: Fall of the Empire 7.77 → 14.13 kills, kiting 12.93 → 13.59 kills,
+    /// 2 Dragoons vs 3 Hydralisks 89 % → 95 % wins).
+    pub attack_decisions: bool,
     /// Calculi switched on in the representation the search starts from, by their
     /// `qsr::Calculi` field names (e.g. `health_cmp`, `reach`); empty by default.
     pub start_calculi: Vec<String>,
@@ -82,6 +87,7 @@ impl Default for SearchConfig {
             progress: false,
             shields: None,
             decision_rows: true,
+            attack_decisions: true,
             start_calculi: Vec::new(),
         }
     }
@@ -351,7 +357,13 @@ pub fn search(
     if LearnerParams::default_for(&cfg.learner).is_none() {
         return Err(SearchError::UnknownLearner(cfg.learner.clone()));
     }
-    let rows = super::train::training_rows(data, cfg.max_rows, cfg.decision_rows);
+    let rows = super::train::training_rows_with(
+        data,
+        cfg.max_rows,
+        cfg.decision_rows,
+        cfg.attack_decisions,
+    );
+    tracing::info!("{} rows for the search", rows.len());
     if rows.is_empty() || vocab.is_empty() {
         return Err(SearchError::NoData);
     }

@@ -3,7 +3,7 @@
 //! model), build the per-class combined model and save it.
 
 use super::features::ReprKind;
-use super::labels::{ActionSpec, starts_or_stops};
+use super::labels::{ActionSpec, RawAction, changes_kind, starts_or_stops};
 use super::model::{BehaviourModel, build_model};
 use super::observed::Observed;
 use super::search::{SearchConfig, SearchResult, search};
@@ -32,6 +32,9 @@ pub struct TrainOptions {
     pub shields: Option<bool>,
     /// Also fit on every frame where a unit starts or stops acting ([`training_rows`]).
     pub decision_rows: bool,
+    /// With `decision_rows`, also every frame where a unit's action changes kind between
+    /// moving and firing ([`training_rows_with`]).
+    pub attack_decisions: bool,
     /// Calculi on in the search's start representation ([`SearchConfig::start_calculi`]).
     pub start_calculi: Vec<String>,
     /// Build the model from a saved search (an interrupted run's checkpoint) instead of
@@ -56,6 +59,7 @@ impl Default for TrainOptions {
             progress: false,
             shields: SearchConfig::default().shields,
             decision_rows: SearchConfig::default().decision_rows,
+            attack_decisions: SearchConfig::default().attack_decisions,
             start_calculi: Vec::new(),
             from_search: None,
         }
@@ -67,19 +71,49 @@ impl Default for TrainOptions {
 /// sample where the unit starts or stops acting ([`starts_or_stops`]: the decision frames
 /// the stride thins away), in sample order.
 pub fn training_rows(data: &Observed, max_rows: usize, decisions: bool) -> Vec<u32> {
+    training_rows_with(data, max_rows, decisions, false)
+}
+
+/// How far back, in frames, [`training_rows_with`] looks through a unit's unlabelled
+/// frames (its attack animation, about 7 frames for a Dragoon) for its last labelled
+/// action.
+pub const LOOKBACK_FRAMES: usize = 32;
+
+/// [`training_rows`], and with `decisions && kinds` also every labelled sample whose
+/// action changes kind ([`changes_kind`]: it turns to fire, or walks away after the shot)
+/// from the unit's last labelled action. The frames of an attack animation have no label
+/// (`observed`), so "walks away after the shot" is compared with the attack before the
+/// animation, up to [`LOOKBACK_FRAMES`] back.
+pub fn training_rows_with(
+    data: &Observed,
+    max_rows: usize,
+    decisions: bool,
+    kinds: bool,
+) -> Vec<u32> {
     let mut rows = data.rows(max_rows);
     if decisions {
         let n = rows.len();
+        let last_labelled = |mut j: u32| -> Option<&RawAction> {
+            for _ in 0..LOOKBACK_FRAMES {
+                let p = data.samples.get(j as usize)?;
+                match &p.action {
+                    Some(a) => return Some(a),
+                    None => j = p.prev,
+                }
+            }
+            None
+        };
         for (i, s) in data.samples.iter().enumerate() {
-            let (Some(a), Some(p)) = (
-                s.action.as_ref(),
-                data.samples
-                    .get(s.prev as usize)
-                    .and_then(|p| p.action.as_ref()),
-            ) else {
+            let Some(a) = s.action.as_ref() else {
                 continue;
             };
-            if starts_or_stops(p, a) {
+            let prev = data
+                .samples
+                .get(s.prev as usize)
+                .and_then(|p| p.action.as_ref());
+            let keep = prev.is_some_and(|p| starts_or_stops(p, a))
+                || (kinds && last_labelled(s.prev).is_some_and(|p| changes_kind(p, a)));
+            if keep {
                 rows.push(i as u32);
             }
         }
@@ -132,13 +166,20 @@ pub fn train(opts: &TrainOptions) -> anyhow::Result<(BehaviourModel, SearchResul
                 progress: opts.progress,
                 shields: opts.shields,
                 decision_rows: opts.decision_rows,
+                attack_decisions: opts.attack_decisions,
                 start_calculi: opts.start_calculi.clone(),
                 ..SearchConfig::default()
             };
             search(&data, &vocab, &cfg)?
         }
     };
-    let rows = training_rows(&data, opts.final_rows, opts.decision_rows);
+    let rows = training_rows_with(
+        &data,
+        opts.final_rows,
+        opts.decision_rows,
+        opts.attack_decisions,
+    );
+    tracing::info!("{} rows for the final model", rows.len());
     let iterations = res.iterations_done;
     let model = build_model(&data, &res, &rows, iterations).map_err(anyhow::Error::msg)?;
     model.save(&opts.out)?;
@@ -182,6 +223,45 @@ mod tests {
         }
         assert!(decisions > 0, "the toy expert stands and runs");
         assert!(rows.len() > stride.len());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn attack_decision_rows_keep_every_turn_to_fire_and_away() {
+        let dir = std::env::temp_dir().join(format!("qsrmicro-train-kinds-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("toy.jsonl.gz");
+        super::super::synthetic::write_trace(&p, 4, 100, 300).unwrap();
+        let data = Observed::from_traces(&[&p]).unwrap();
+        let idle_only = training_rows(&data, 60, true);
+        assert_eq!(training_rows_with(&data, 60, true, false), idle_only);
+        assert_eq!(
+            training_rows_with(&data, 60, false, true),
+            data.rows(60),
+            "no decision rows at all without `decisions`"
+        );
+        let rows = training_rows_with(&data, 60, true, true);
+        assert!(rows.windows(2).all(|w| w[0] < w[1]));
+        assert!(idle_only.iter().all(|r| rows.binary_search(r).is_ok()));
+        let (mut to_fire, mut away) = (0, 0);
+        for (i, s) in data.samples.iter().enumerate() {
+            let prev = data
+                .samples
+                .get(s.prev as usize)
+                .and_then(|p| p.action.as_ref());
+            let (Some(a), Some(p)) = (s.action.as_ref(), prev) else {
+                continue;
+            };
+            use super::super::labels::ActionKind::{Attack, Move};
+            match (p.kind, a.kind) {
+                (Move, Attack) => to_fire += 1,
+                (Attack, Move) => away += 1,
+                _ => continue,
+            }
+            assert!(rows.binary_search(&(i as u32)).is_ok(), "sample {i}");
+        }
+        assert!(to_fire > 0 && away > 0, "the toy expert fires and runs");
+        assert!(rows.len() > idle_only.len());
         let _ = std::fs::remove_dir_all(&dir);
     }
 }
