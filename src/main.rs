@@ -240,6 +240,10 @@ struct DaggerArgs {
     /// Where the β-mixture draws: `decision` (per unit and frame) or `episode`.
     #[arg(long, default_value = "decision")]
     beta_per: String,
+    /// The refit also fits on every frame where the expert's label turns to or from idle
+    /// (as `train --decision-rows`).
+    #[arg(long, default_value_t = true, action = clap::ArgAction::Set)]
+    decision_rows: bool,
 }
 
 /// Options of `qsrmicro bot`.
@@ -711,6 +715,7 @@ fn main() -> anyhow::Result<()> {
                 max_iteration_samples: a.max_iteration_samples,
                 beta: a.beta,
                 beta_per: a.beta_per.parse().map_err(anyhow::Error::msg)?,
+                decision_rows: a.decision_rows,
                 ..Default::default()
             };
             let its = qsrmicro::bench::dagger::dagger(&opts, &qsrmicro::bench::cli::STOP)?;

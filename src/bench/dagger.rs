@@ -11,6 +11,10 @@
 //! skipped). With `research_iterations > 0` each iteration instead runs a short
 //! representation search on the aggregated data (the representation that predicts the
 //! expert best on the *learner's* states may differ from the one on the expert's).
+//! Like plain training (`train --decision-rows`, docs/fote.md), the refit fits on the
+//! stride plus every sample where the expert's label of the learner's state turns to or
+//! from idle ([`refit_rows`]; `decision_rows`, default on): the few frames where the
+//! expert would stop to wait or walk on, which a stride thins away.
 //!
 //! Every iterate is measured: model i by the learner's mean score while it played
 //! iteration i + 1's episodes, the last one by `episodes` more evaluation episodes
@@ -98,6 +102,10 @@ pub struct DaggerOptions {
     pub beta: f64,
     /// Where the mixture draws: per unit and frame, or per episode.
     pub beta_per: MixUnit,
+    /// The refit also fits on every labelled sample where the expert's label of the
+    /// learner's state turns to or from idle, as plain training does
+    /// ([`crate::learn::lbo::train::training_rows`]); false: the (weighted) stride alone.
+    pub decision_rows: bool,
 }
 
 impl Default for DaggerOptions {
@@ -125,6 +133,7 @@ impl Default for DaggerOptions {
             max_iteration_samples: DEFAULT_MAX_ITERATION_SAMPLES,
             beta: 0.0,
             beta_per: MixUnit::Decision,
+            decision_rows: true,
         }
     }
 }
@@ -214,16 +223,37 @@ fn beside(out: &Path, tag: &str, ext: &str) -> PathBuf {
 }
 
 /// Refits every component of `base` (same representation, learner and hyper-parameters)
-/// on the labelled samples of `data` (at most `final_rows`, a regular stride, weighted by
-/// `weights` — see [`weighted_rows`]); labels outside `base`'s vocabulary are skipped.
+/// on the labelled samples of `data` ([`refit_rows`]); labels outside `base`'s
+/// vocabulary are skipped.
 pub fn refit(
     base: &BehaviourModel,
     data: &Observed,
     weights: &[(usize, f64)],
     final_rows: usize,
+    decisions: bool,
 ) -> anyhow::Result<BehaviourModel> {
-    base.refit_on(data, &weighted_rows(data, weights, final_rows))
+    base.refit_on(data, &refit_rows(data, weights, final_rows, decisions))
         .map_err(anyhow::Error::msg)
+}
+
+/// The rows a refit fits on: at most `final_rows` labelled samples drawn by their weight
+/// ([`weighted_rows`]) and, with `decisions`, every labelled sample where the (expert's)
+/// label turns to or from idle against the unit's previous frame — plain training's rule
+/// ([`crate::learn::lbo::train::training_rows`]), so the few frames where the expert
+/// would stop to wait or walk on, which a stride thins away, are not lost in the refit.
+/// The decision rows are not weighted: a capped iteration adds those among its kept
+/// samples whose predecessor was kept labelled too.
+pub fn refit_rows(
+    data: &Observed,
+    weights: &[(usize, f64)],
+    final_rows: usize,
+    decisions: bool,
+) -> Vec<u32> {
+    let mut rows = weighted_rows(data, weights, final_rows);
+    if decisions {
+        crate::learn::lbo::train::add_decision_rows(data, &mut rows);
+    }
+    rows
 }
 
 /// The refit's rows: at most `final_rows` labelled samples of `data` by systematic
@@ -274,6 +304,7 @@ pub fn research(
     iterations: usize,
     seed: u64,
     final_rows: usize,
+    decisions: bool,
 ) -> anyhow::Result<BehaviourModel> {
     use crate::learn::lbo::search::{SearchConfig, search};
     let learner = LearnerParams::default_for(&base.provenance.learner)
@@ -290,10 +321,12 @@ pub fn research(
         penalty: base.provenance.penalty,
         checkpoint: None,
         progress: false,
+        decision_rows: decisions,
         ..SearchConfig::default()
     };
     let res = search(data, &vocab, &cfg)?;
-    build_model(data, &res, &data.rows(final_rows), res.iterations_done).map_err(anyhow::Error::msg)
+    let rows = crate::learn::lbo::train::training_rows(data, final_rows, decisions);
+    build_model(data, &res, &rows, res.iterations_done).map_err(anyhow::Error::msg)
 }
 
 /// Runs DAgger; returns one entry per iteration done (those done by an earlier run too)
@@ -437,9 +470,17 @@ pub fn dagger(opts: &DaggerOptions, stop: &AtomicBool) -> anyhow::Result<DaggerR
                     opts.research_iterations,
                     opts.seed.wrapping_add(i as u64),
                     opts.final_rows,
+                    opts.decision_rows,
                 )?
             } else {
-                refit(&base, data, &weights, opts.final_rows)?
+                let stride = weighted_rows(data, &weights, opts.final_rows).len();
+                let rows = refit_rows(data, &weights, opts.final_rows, opts.decision_rows);
+                eprintln!(
+                    "dagger iteration {i}: the refit fits on {} rows ({} of them starts or stops off the stride)",
+                    rows.len(),
+                    rows.len() - stride
+                );
+                base.refit_on(data, &rows).map_err(anyhow::Error::msg)?
             };
             m.save(&model_i)?;
         }
@@ -807,6 +848,75 @@ mod tests {
         assert!(r.len() <= rows && r.len() + 2 >= rows, "{} rows", r.len());
         assert!(r.windows(2).all(|w| w[0] < w[1]));
         assert!(r.iter().all(|&i| data.samples[i as usize].action.is_some()));
+    }
+
+    #[test]
+    fn the_refit_keeps_every_frame_where_the_label_turns_to_or_from_idle() {
+        use crate::learn::lbo::labels::starts_or_stops;
+        use crate::learn::lbo::search::{SearchConfig, search};
+        use crate::learn::lbo::synthetic;
+        use crate::learn::lbo::train::training_rows;
+        let dir = std::env::temp_dir().join(format!("qsrmicro-dagger-rows-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("toy.jsonl.gz");
+        synthetic::write_trace(&p, 6, 100, 300).unwrap();
+        let mut data = Observed::from_traces(&[&p]).unwrap();
+        // Aggregated as DAgger does: the "expert" part, then a "learner" part weighing 3.
+        let split = data.samples.len();
+        data.append(aggregate_trace(&p, 0, 0, 1).unwrap().0);
+        let final_rows = 200;
+        let decisions: Vec<u32> = (0..data.samples.len() as u32)
+            .filter(|&i| {
+                let s = &data.samples[i as usize];
+                let prev = data.samples.get(s.prev as usize);
+                matches!((prev.and_then(|p| p.action.as_ref()), s.action.as_ref()),
+                    (Some(p), Some(a)) if starts_or_stops(p, a))
+            })
+            .collect();
+        assert!(
+            decisions.iter().any(|&i| (i as usize) < split)
+                && decisions.iter().any(|&i| i as usize >= split),
+            "the toy expert stands and runs in both parts"
+        );
+        for weights in [vec![(0, 1.0), (split, 1.0)], vec![(0, 1.0), (split, 3.0)]] {
+            let stride = weighted_rows(&data, &weights, final_rows);
+            assert_eq!(refit_rows(&data, &weights, final_rows, false), stride);
+            let rows = refit_rows(&data, &weights, final_rows, true);
+            assert!(
+                rows.windows(2).all(|w| w[0] < w[1]),
+                "sorted, no duplicates"
+            );
+            assert!(stride.iter().all(|r| rows.binary_search(r).is_ok()));
+            assert!(
+                decisions.iter().all(|d| rows.binary_search(d).is_ok()),
+                "every start and stop is fitted on"
+            );
+            assert!(
+                decisions.iter().any(|d| stride.binary_search(d).is_err()),
+                "the stride alone misses some"
+            );
+        }
+        // Unweighted, the refit fits on plain training's rows, and those change the model.
+        let vocab = data.vocab(&crate::learn::lbo::ActionSpec::default());
+        let cfg = SearchConfig {
+            iterations: 2,
+            folds: 3,
+            max_rows: 1000,
+            inner: 3,
+            ..SearchConfig::default()
+        };
+        let res = search(&data, &vocab, &cfg).unwrap();
+        let base = build_model(&data, &res, &data.rows(final_rows), res.iterations_done).unwrap();
+        let weights = [(0, 1.0), (split, 1.0)];
+        let with = refit(&base, &data, &weights, final_rows, true).unwrap();
+        let plain_rows = training_rows(&data, final_rows, true);
+        assert_eq!(
+            with.components,
+            base.refit_on(&data, &plain_rows).unwrap().components
+        );
+        let without = refit(&base, &data, &weights, final_rows, false).unwrap();
+        assert_ne!(with.components, without.components);
+        let _ = std::fs::remove_dir_all(&dir);
     }
 
     #[test]

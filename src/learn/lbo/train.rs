@@ -69,26 +69,34 @@ impl Default for TrainOptions {
 pub fn training_rows(data: &Observed, max_rows: usize, decisions: bool) -> Vec<u32> {
     let mut rows = data.rows(max_rows);
     if decisions {
-        let n = rows.len();
-        for (i, s) in data.samples.iter().enumerate() {
-            let (Some(a), Some(p)) = (
-                s.action.as_ref(),
-                data.samples
-                    .get(s.prev as usize)
-                    .and_then(|p| p.action.as_ref()),
-            ) else {
-                continue;
-            };
-            if starts_or_stops(p, a) {
-                rows.push(i as u32);
-            }
-        }
-        if rows.len() > n {
-            rows.sort_unstable();
-            rows.dedup();
-        }
+        add_decision_rows(data, &mut rows);
     }
     rows
+}
+
+/// Adds to `rows` (sorted) every labelled sample of `data` whose unit starts or stops
+/// acting against its labelled predecessor ([`starts_or_stops`]); `rows` stays sorted
+/// without duplicates. The decision-row rule of [`training_rows`], for row sets drawn
+/// some other way (DAgger's weighted refit rows).
+pub fn add_decision_rows(data: &Observed, rows: &mut Vec<u32>) {
+    let n = rows.len();
+    for (i, s) in data.samples.iter().enumerate() {
+        let (Some(a), Some(p)) = (
+            s.action.as_ref(),
+            data.samples
+                .get(s.prev as usize)
+                .and_then(|p| p.action.as_ref()),
+        ) else {
+            continue;
+        };
+        if starts_or_stops(p, a) {
+            rows.push(i as u32);
+        }
+    }
+    if rows.len() > n {
+        rows.sort_unstable();
+        rows.dedup();
+    }
 }
 
 /// Where the search checkpoint of a model goes: `NAME.search.json` next to `NAME.json`.
