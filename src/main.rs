@@ -244,6 +244,10 @@ struct DaggerArgs {
     /// (as `train --decision-rows`).
     #[arg(long, default_value_t = true, action = clap::ArgAction::Set)]
     decision_rows: bool,
+    /// Choose the output iterate by every iterate's score on the same N extra episodes
+    /// (0: by the learner's score while it played the next iteration).
+    #[arg(long, default_value_t = 0)]
+    select_episodes: u32,
 }
 
 /// Options of `qsrmicro bot`.
@@ -716,6 +720,7 @@ fn main() -> anyhow::Result<()> {
                 beta: a.beta,
                 beta_per: a.beta_per.parse().map_err(anyhow::Error::msg)?,
                 decision_rows: a.decision_rows,
+                select_episodes: a.select_episodes,
                 ..Default::default()
             };
             let its = qsrmicro::bench::dagger::dagger(&opts, &qsrmicro::bench::cli::STOP)?;

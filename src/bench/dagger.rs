@@ -20,7 +20,10 @@
 //! iteration i + 1's episodes, the last one by `episodes` more evaluation episodes
 //! (`STEM.dagger-eval.trace.gz`). With `select_best` the output is the best-scoring iterate
 //! (DAgger's guarantee is for the best policy of the sequence, not the last; Ross et al.
-//! 2011, Theorem 3.2), else the last. Every iteration's trace (`STEM.dagger-I.trace.gz`) and
+//! 2011, Theorem 3.2), else the last. With `select_episodes` > 0 the iterates are instead
+//! compared on the same `select_episodes` extra episodes each ([`measure_iterates`]): the
+//! in-play scores are means over different episodes per iterate, and the maximum of
+//! several such noisy means is biased up. Every iteration's trace (`STEM.dagger-I.trace.gz`) and
 //! model (`STEM.dagger-I.json`) are kept next to `--model-out`; a rerun skips iterations
 //! whose model exists, so an interruption loses nothing finished.
 //!
@@ -106,6 +109,11 @@ pub struct DaggerOptions {
     /// learner's state turns to or from idle, as plain training does
     /// ([`crate::learn::lbo::train::training_rows`]); false: the (weighted) stride alone.
     pub decision_rows: bool,
+    /// With `select_best`: every iterate (0..=n) plays the same this many evaluation
+    /// episodes ([`selection_seed_base`]) and the best there is output; 0: each iterate is
+    /// judged by the learner's score while it played the next iteration (different
+    /// episodes per iterate, `episodes` of them).
+    pub select_episodes: u32,
 }
 
 impl Default for DaggerOptions {
@@ -134,6 +142,7 @@ impl Default for DaggerOptions {
             beta: 0.0,
             beta_per: MixUnit::Decision,
             decision_rows: true,
+            select_episodes: 0,
         }
     }
 }
@@ -182,6 +191,9 @@ pub struct DaggerRun {
     pub chosen: u32,
     /// Its measured mean score.
     pub chosen_score: f64,
+    /// Every iterate's mean score on the common selection episodes (empty: not measured,
+    /// `select_episodes` = 0).
+    pub selection_scores: Vec<f64>,
 }
 
 /// Episode seed base of DAgger iteration `i` (the evaluation of the last iterate is
@@ -530,7 +542,14 @@ pub fn dagger(opts: &DaggerOptions, stop: &AtomicBool) -> anyhow::Result<DaggerR
             r.written
         );
     }
-    let scores = iterate_scores(&done, final_score);
+    let mut scores = iterate_scores(&done, final_score);
+    let mut selection_scores = Vec::new();
+    if opts.select_best && opts.select_episodes > 0 && !stop.load(Ordering::Relaxed) {
+        selection_scores = measure_iterates(opts, n, stop)?;
+        if selection_scores.len() == n as usize + 1 {
+            scores = selection_scores.clone();
+        }
+    }
     let chosen = if opts.select_best {
         best_iterate(&scores)
     } else {
@@ -548,7 +567,43 @@ pub fn dagger(opts: &DaggerOptions, stop: &AtomicBool) -> anyhow::Result<DaggerR
         final_score,
         chosen,
         chosen_score: scores.get(chosen as usize).copied().unwrap_or(f64::NAN),
+        selection_scores,
     })
+}
+
+/// Episode seed base of the common selection episodes of a run of `n` iterations: off
+/// every iteration's and the last iterate's evaluation (iteration n + 1) seeds, and off
+/// the benchmark's (S + 1000).
+pub fn selection_seed_base(seed: u64, n: u32) -> u64 {
+    iteration_seed(seed, n + 2)
+}
+
+/// Each iterate 0..=`n` plays the same `opts.select_episodes` episodes (the learner alone,
+/// no labels recorded); their mean scores, in iterate order (shorter when interrupted).
+/// Paired on the same episodes, the iterates' differences are not those of the episodes
+/// they happened to play.
+fn measure_iterates(opts: &DaggerOptions, n: u32, stop: &AtomicBool) -> anyhow::Result<Vec<f64>> {
+    let s = crate::sim::Scenario::load(&opts.map)?;
+    let bench = super::BenchOptions {
+        episodes: opts.select_episodes,
+        seed: selection_seed_base(opts.seed, n),
+        progress: false,
+        parallel: true,
+    };
+    let mut out = Vec::new();
+    for i in 0..=n {
+        let model = iteration_paths(&opts.model_out, i).0;
+        let (r, _) = super::run_agent(&s, &learned_spec(&model, &opts.realise), &bench, stop)?;
+        if r.episodes < opts.select_episodes {
+            break;
+        }
+        eprintln!(
+            "dagger: iterate {i} scored {:.3} on the {} selection episodes",
+            r.score_mean, r.episodes
+        );
+        out.push(r.score_mean);
+    }
+    Ok(out)
 }
 
 /// Iterate i's measured score: the learner's while it played iteration i + 1, the last
@@ -709,6 +764,18 @@ pub fn format_iterations(run: &DaggerRun, out: &Path) -> String {
             format!("{} / {}", d.samples, d.samples_seen),
             d.seconds,
             d.model.display()
+        ));
+    }
+    if !run.selection_scores.is_empty() {
+        let v: Vec<String> = run
+            .selection_scores
+            .iter()
+            .map(|x| format!("{x:.3}"))
+            .collect();
+        s.push_str(&format!(
+            "iterates 0..{} on the common selection episodes: {}\n",
+            v.len() - 1,
+            v.join(", ")
         ));
     }
     s.push_str(&format!(
@@ -916,6 +983,50 @@ mod tests {
         );
         let without = refit(&base, &data, &weights, final_rows, false).unwrap();
         assert_ne!(with.components, without.components);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn with_selection_episodes_every_iterate_plays_the_same_episodes_and_the_best_ships() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+        let expert = small_trace("select-expert", "expert", 2, 21);
+        let dir = std::env::temp_dir().join(format!("qsrmicro-dagger-sel-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let opts = DaggerOptions {
+            map: root.join("maps/dragoons_vs_hydralisks.json"),
+            traces: vec![expert],
+            model_out: dir.join("d.json"),
+            base_model: Some(root.join("models/dragoons_vs_hydralisks-enemy.json.gz")),
+            iterations: 2,
+            episodes: 3,
+            select_episodes: 6,
+            ..Default::default()
+        };
+        let run = dagger(&opts, &AtomicBool::new(false)).unwrap();
+        assert_eq!(run.selection_scores.len(), 3);
+        assert_eq!(run.chosen, best_iterate(&run.selection_scores));
+        assert_eq!(run.chosen_score, run.selection_scores[run.chosen as usize]);
+        // Each score is that iterate's benchmark on the common episodes.
+        let s = crate::sim::Scenario::load(&opts.map).unwrap();
+        let bench = crate::bench::BenchOptions {
+            episodes: 6,
+            seed: selection_seed_base(1, 2),
+            progress: false,
+            parallel: false,
+        };
+        for (i, &score) in run.selection_scores.iter().enumerate() {
+            let m = iteration_paths(&opts.model_out, i as u32).0;
+            let (r, _) =
+                crate::bench::run_agent(&s, &learned_spec(&m, ""), &bench, &AtomicBool::new(false))
+                    .unwrap();
+            assert_eq!(r.score_mean, score, "iterate {i}");
+        }
+        let chosen = iteration_paths(&opts.model_out, run.chosen).0;
+        assert_eq!(
+            std::fs::read(&chosen).unwrap(),
+            std::fs::read(&opts.model_out).unwrap()
+        );
+        assert!(format_iterations(&run, &opts.model_out).contains("selection episodes"));
         let _ = std::fs::remove_dir_all(&dir);
     }
 
