@@ -248,6 +248,10 @@ struct DaggerArgs {
     /// (0: by the learner's score while it played the next iteration).
     #[arg(long, default_value_t = 0)]
     select_episodes: u32,
+    /// Rows each refit fits on (a stride over the aggregated labelled samples, plus the
+    /// decision rows; 0: all).
+    #[arg(long, default_value_t = qsrmicro::bench::dagger::DaggerOptions::default().final_rows)]
+    final_rows: usize,
 }
 
 /// Options of `qsrmicro bot`.
@@ -721,6 +725,7 @@ fn main() -> anyhow::Result<()> {
                 beta_per: a.beta_per.parse().map_err(anyhow::Error::msg)?,
                 decision_rows: a.decision_rows,
                 select_episodes: a.select_episodes,
+                final_rows: a.final_rows,
                 ..Default::default()
             };
             let its = qsrmicro::bench::dagger::dagger(&opts, &qsrmicro::bench::cli::STOP)?;
