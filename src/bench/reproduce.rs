@@ -45,7 +45,8 @@ pub struct ReproduceOptions {
     pub metric_iterations: Option<usize>,
     /// DAgger iterations after each plain-LbO model (default 5, 1 with `quick`; 0: none).
     pub dagger_iterations: Option<u32>,
-    /// Learner episodes per DAgger iteration (default 30, 10 with `quick`).
+    /// Learner episodes per DAgger iteration on every map (default: the map's, 30 — 60 on
+    /// 2 Dragoons vs 3 Hydralisks — and 10 with `quick`).
     pub dagger_episodes: Option<u32>,
     pub progress: bool,
     /// The command line, for the page.
@@ -60,12 +61,20 @@ struct Plan {
     bench: u32,
     /// Also train a QSR model without qualitative health in the attack labels.
     no_health_variant: bool,
+    /// Learner episodes per DAgger iteration (unless `--dagger-episodes` says).
+    dagger_episodes: u32,
 }
 
 fn plans(quick: bool) -> Vec<Plan> {
     // The issue's figures: 150 recorded expert episodes per map, 100 benchmark episodes
     // (30 on the corridors, whose learned episodes run up to the 40 000-frame guard).
     let (rec, bench, corridor) = if quick { (20, 20, 10) } else { (150, 100, 30) };
+    // Learner episodes per DAgger iteration. 2 Dragoons vs 3 Hydralisks: 60, its episodes
+    // are short (≈ 450 frames against kiting's ≈ 3 200), and with 60 the enemy-frame model
+    // benchmarked 90 % on average (6 DAgger seeds: 84–96 %) against 82 % (74–90 %) with 30,
+    // better in 5 of the 6 runs, on the rotated map too (88 % against 80 %), for ≈ 10 s
+    // more per model (docs/dagger.md, section 3).
+    let (dagger, dagger_2v3) = if quick { (10, 10) } else { (30, 60) };
     vec![
         Plan {
             name: "kiting",
@@ -73,6 +82,7 @@ fn plans(quick: bool) -> Vec<Plan> {
             record: rec,
             bench,
             no_health_variant: false,
+            dagger_episodes: dagger,
         },
         Plan {
             name: "dragoons_vs_hydralisks",
@@ -80,6 +90,7 @@ fn plans(quick: bool) -> Vec<Plan> {
             record: rec,
             bench,
             no_health_variant: false,
+            dagger_episodes: dagger_2v3,
         },
         Plan {
             name: "fall_of_the_empire",
@@ -87,8 +98,26 @@ fn plans(quick: bool) -> Vec<Plan> {
             record: rec,
             bench: corridor,
             no_health_variant: true,
+            dagger_episodes: dagger,
         },
     ]
+}
+
+/// The learner episodes per DAgger iteration, for the page: "30", or "30 (60 on
+/// dragoons_vs_hydralisks)" where a map plays its own number; `given` (the command line's
+/// `--dagger-episodes`) holds on every map.
+fn dagger_episodes_text(plans: &[Plan], given: Option<u32>) -> String {
+    let common = given.unwrap_or(plans.first().map_or(0, |p| p.dagger_episodes));
+    let other: Vec<String> = plans
+        .iter()
+        .filter(|p| given.is_none() && p.dagger_episodes != common)
+        .map(|p| format!("{} on {}", p.dagger_episodes, p.name))
+        .collect();
+    if other.is_empty() {
+        common.to_string()
+    } else {
+        format!("{common} ({})", other.join(", "))
+    }
 }
 
 /// Attack labels with qualitative health of the target (3 bins), the thesis's
@@ -151,9 +180,7 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
     let dagger_iterations = opts
         .dagger_iterations
         .unwrap_or(if opts.quick { 1 } else { 5 });
-    let dagger_episodes = opts
-        .dagger_episodes
-        .unwrap_or(if opts.quick { 10 } else { 30 });
+    let dagger_episodes = dagger_episodes_text(&plans(opts.quick), opts.dagger_episodes);
     std::fs::create_dir_all(&opts.work).with_context(|| opts.work.display().to_string())?;
     let mut maps = Vec::new();
     let mut study = Vec::new();
@@ -278,7 +305,7 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
                         model_out: out.clone(),
                         base_model: Some(base.clone()),
                         iterations: dagger_iterations,
-                        episodes: dagger_episodes,
+                        episodes: opts.dagger_episodes.unwrap_or(plan.dagger_episodes),
                         seed: opts.seed,
                         progress: opts.progress,
                         // At most 200,000 labelled learner samples per iteration (the
@@ -546,7 +573,12 @@ fn write_summary(p: &mut String, maps: &[MapResult]) -> anyhow::Result<()> {
 
 fn write_page(
     opts: &ReproduceOptions,
-    (iterations, metric_iterations, dagger_iterations, dagger_episodes): (usize, usize, u32, u32),
+    (iterations, metric_iterations, dagger_iterations, dagger_episodes): (
+        usize,
+        usize,
+        u32,
+        String,
+    ),
     maps: &[MapResult],
     study_map: Option<&str>,
     study: &[StudyPoint],
@@ -994,4 +1026,28 @@ fn ship(path: &Path, dir: &Path, name: &str) -> anyhow::Result<()> {
     std::io::Write::write_all(&mut gz, &bytes)?;
     gz.finish().with_context(|| to.display().to_string())?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_page_names_the_dagger_episodes_each_map_played() {
+        let full = plans(false);
+        let on = |name: &str| {
+            full.iter()
+                .find(|p| p.name == name)
+                .unwrap()
+                .dagger_episodes
+        };
+        assert_eq!(on("dragoons_vs_hydralisks"), 60);
+        assert_eq!((on("kiting"), on("fall_of_the_empire")), (30, 30));
+        assert_eq!(
+            dagger_episodes_text(&full, None),
+            "30 (60 on dragoons_vs_hydralisks)"
+        );
+        assert_eq!(dagger_episodes_text(&full, Some(45)), "45");
+        assert_eq!(dagger_episodes_text(&plans(true), None), "10");
+    }
 }
