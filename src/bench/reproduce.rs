@@ -45,8 +45,8 @@ pub struct ReproduceOptions {
     pub metric_iterations: Option<usize>,
     /// DAgger iterations after each plain-LbO model (default 5, 1 with `quick`; 0: none).
     pub dagger_iterations: Option<u32>,
-    /// Learner episodes per DAgger iteration on every map (default: the map's, 30 — 60 on
-    /// 2 Dragoons vs 3 Hydralisks — and 10 with `quick`).
+    /// Learner episodes per DAgger iteration for every model (default: 30, 60 for the
+    /// enemy-frame model on 2 Dragoons vs 3 Hydralisks; 10 with `quick`).
     pub dagger_episodes: Option<u32>,
     pub progress: bool,
     /// The command line, for the page.
@@ -63,17 +63,20 @@ struct Plan {
     no_health_variant: bool,
     /// Learner episodes per DAgger iteration (unless `--dagger-episodes` says).
     dagger_episodes: u32,
+    /// The same for the enemy-frame QSR model.
+    enemy_dagger_episodes: u32,
 }
 
 fn plans(quick: bool) -> Vec<Plan> {
     // The issue's figures: 150 recorded expert episodes per map, 100 benchmark episodes
     // (30 on the corridors, whose learned episodes run up to the 40 000-frame guard).
     let (rec, bench, corridor) = if quick { (20, 20, 10) } else { (150, 100, 30) };
-    // Learner episodes per DAgger iteration. 2 Dragoons vs 3 Hydralisks: 60, its episodes
-    // are short (≈ 450 frames against kiting's ≈ 3 200), and with 60 the enemy-frame model
+    // Learner episodes per DAgger iteration. The enemy-frame model on 2 Dragoons vs 3
+    // Hydralisks: 60 (its episodes are short, ≈ 450 frames against kiting's ≈ 3 200): it
     // benchmarked 90 % on average (6 DAgger seeds: 84–96 %) against 82 % (74–90 %) with 30,
-    // better in 5 of the 6 runs, on the rotated map too (88 % against 80 %), for ≈ 10 s
-    // more per model (docs/dagger.md, section 3).
+    // better in 5 of the 6 runs, on the rotated map too (88 % against 80 %), for ≈ 6 s more
+    // CPU. Not the map-frame model: 77 % with 60 against 83 % with 30 (3 seeds each).
+    // docs/dagger.md, section 3.
     let (dagger, dagger_2v3) = if quick { (10, 10) } else { (30, 60) };
     vec![
         Plan {
@@ -83,6 +86,7 @@ fn plans(quick: bool) -> Vec<Plan> {
             bench,
             no_health_variant: false,
             dagger_episodes: dagger,
+            enemy_dagger_episodes: dagger,
         },
         Plan {
             name: "dragoons_vs_hydralisks",
@@ -90,7 +94,8 @@ fn plans(quick: bool) -> Vec<Plan> {
             record: rec,
             bench,
             no_health_variant: false,
-            dagger_episodes: dagger_2v3,
+            dagger_episodes: dagger,
+            enemy_dagger_episodes: dagger_2v3,
         },
         Plan {
             name: "fall_of_the_empire",
@@ -99,20 +104,41 @@ fn plans(quick: bool) -> Vec<Plan> {
             bench: corridor,
             no_health_variant: true,
             dagger_episodes: dagger,
+            enemy_dagger_episodes: dagger,
         },
     ]
 }
 
-/// The learner episodes per DAgger iteration, for the page: "30", or "30 (60 on
-/// dragoons_vs_hydralisks)" where a map plays its own number; `given` (the command line's
-/// `--dagger-episodes`) holds on every map.
+/// Learner episodes per DAgger iteration of the model `label` on `plan`'s map (`given`:
+/// the command line's `--dagger-episodes`, for every model).
+fn dagger_episodes_of(plan: &Plan, label: &str, given: Option<u32>) -> u32 {
+    given.unwrap_or(if label == ENEMY_FRAME {
+        plan.enemy_dagger_episodes
+    } else {
+        plan.dagger_episodes
+    })
+}
+
+/// The label of the enemy-frame QSR model.
+const ENEMY_FRAME: &str = "qsr, enemy frame";
+
+/// The learner episodes per DAgger iteration, for the page: "30", or "30 (60 for the
+/// enemy-frame model on dragoons_vs_hydralisks)" where a map's model plays its own number;
+/// `given` (the command line's `--dagger-episodes`) holds for every model.
 fn dagger_episodes_text(plans: &[Plan], given: Option<u32>) -> String {
     let common = given.unwrap_or(plans.first().map_or(0, |p| p.dagger_episodes));
-    let other: Vec<String> = plans
-        .iter()
-        .filter(|p| given.is_none() && p.dagger_episodes != common)
-        .map(|p| format!("{} on {}", p.dagger_episodes, p.name))
-        .collect();
+    let mut other = Vec::new();
+    for p in plans.iter().filter(|_| given.is_none()) {
+        if p.dagger_episodes != common {
+            other.push(format!("{} on {}", p.dagger_episodes, p.name));
+        }
+        if p.enemy_dagger_episodes != common {
+            other.push(format!(
+                "{} for the enemy-frame model on {}",
+                p.enemy_dagger_episodes, p.name
+            ));
+        }
+    }
     if other.is_empty() {
         common.to_string()
     } else {
@@ -222,7 +248,7 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
         // The same QSR model with state and actions in the nearest enemy's frame
         // (`train --frame enemy`): what carries over to a rotated or mirrored map.
         variants.push((
-            "qsr, enemy frame",
+            ENEMY_FRAME,
             ReprKind::Qsr,
             ActionSpec {
                 frame: crate::qsr::Frame::Enemy,
@@ -305,7 +331,7 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
                         model_out: out.clone(),
                         base_model: Some(base.clone()),
                         iterations: dagger_iterations,
-                        episodes: opts.dagger_episodes.unwrap_or(plan.dagger_episodes),
+                        episodes: dagger_episodes_of(&plan, &label, opts.dagger_episodes),
                         seed: opts.seed,
                         progress: opts.progress,
                         // At most 200,000 labelled learner samples per iteration (the
@@ -1035,17 +1061,18 @@ mod tests {
     #[test]
     fn the_page_names_the_dagger_episodes_each_map_played() {
         let full = plans(false);
-        let on = |name: &str| {
-            full.iter()
-                .find(|p| p.name == name)
-                .unwrap()
-                .dagger_episodes
+        let on = |name: &str, label: &str, given: Option<u32>| {
+            dagger_episodes_of(full.iter().find(|p| p.name == name).unwrap(), label, given)
         };
-        assert_eq!(on("dragoons_vs_hydralisks"), 60);
-        assert_eq!((on("kiting"), on("fall_of_the_empire")), (30, 30));
+        assert_eq!(on("dragoons_vs_hydralisks", ENEMY_FRAME, None), 60);
+        assert_eq!(on("dragoons_vs_hydralisks", "qsr", None), 30);
+        assert_eq!(on("dragoons_vs_hydralisks", "metric", None), 30);
+        assert_eq!(on("kiting", ENEMY_FRAME, None), 30);
+        assert_eq!(on("fall_of_the_empire", ENEMY_FRAME, None), 30);
+        assert_eq!(on("dragoons_vs_hydralisks", ENEMY_FRAME, Some(45)), 45);
         assert_eq!(
             dagger_episodes_text(&full, None),
-            "30 (60 on dragoons_vs_hydralisks)"
+            "30 (60 for the enemy-frame model on dragoons_vs_hydralisks)"
         );
         assert_eq!(dagger_episodes_text(&full, Some(45)), "45");
         assert_eq!(dagger_episodes_text(&plans(true), None), "10");
