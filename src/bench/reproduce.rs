@@ -73,8 +73,8 @@ fn plans(quick: bool) -> Vec<Plan> {
     let (rec, bench, corridor) = if quick { (20, 20, 10) } else { (150, 100, 30) };
     // Learner episodes per DAgger iteration. The enemy-frame model on 2 Dragoons vs 3
     // Hydralisks: 60 (its episodes are short, ≈ 450 frames against kiting's ≈ 3 200): it
-    // benchmarked 90 % on average (6 DAgger seeds: 84–96 %) against 82 % (74–90 %) with 30,
-    // better in 5 of the 6 runs, on the rotated map too (88 % against 80 %), for ≈ 6 s more
+    // benchmarked 91 % on average (8 DAgger seeds: 84–96 %) against 82 % (74–90 %) with 30,
+    // better in 7 of the 8 runs, on the rotated map 87 % against 80 %, for ≈ 6 s more
     // CPU. Not the map-frame model: 77 % with 60 against 83 % with 30 (3 seeds each).
     // docs/dagger.md, section 3.
     let (dagger, dagger_2v3) = if quick { (10, 10) } else { (30, 60) };
