@@ -294,7 +294,8 @@ enum MapsCmd {
 struct ReproduceArgs {
     /// A small run (20 recorded episodes, 10 search iterations, 20/10 benchmark episodes,
     /// 1 DAgger iteration of 10 episodes). Default: 150 recorded, 20 iterations (metric 5),
-    /// 100/30 benchmark episodes, 5 DAgger iterations of 30 episodes.
+    /// 100/30 benchmark episodes, 5 DAgger iterations of 30 episodes (60 for the enemy-frame
+    /// model on 2 Dragoons vs 3 Hydralisks).
     #[arg(long)]
     quick: bool,
     #[arg(long, default_value_t = 1)]
@@ -324,7 +325,8 @@ struct ReproduceArgs {
     /// --quick; 0: no DAgger).
     #[arg(long)]
     dagger_iterations: Option<u32>,
-    /// Learner episodes per DAgger iteration (default 30; 10 with --quick).
+    /// Learner episodes per DAgger iteration, for every model (default 30, 60 for the
+    /// enemy-frame model on 2 Dragoons vs 3 Hydralisks; 10 with --quick).
     #[arg(long)]
     dagger_episodes: Option<u32>,
 }
