@@ -240,9 +240,17 @@ struct DaggerArgs {
     /// Where the β-mixture draws: `decision` (per unit and frame) or `episode`.
     #[arg(long, default_value = "decision")]
     beta_per: String,
-    /// Rows each refit is fitted on (a stride over the aggregated labelled samples, weighted
-    /// back; 0: all).
-    #[arg(long, default_value_t = 50_000)]
+    /// The refit also fits on every frame where the expert's label turns to or from idle
+    /// (as `train --decision-rows`).
+    #[arg(long, default_value_t = true, action = clap::ArgAction::Set)]
+    decision_rows: bool,
+    /// Choose the output iterate by every iterate's score on the same N extra episodes
+    /// (0: by the learner's score while it played the next iteration).
+    #[arg(long, default_value_t = 0)]
+    select_episodes: u32,
+    /// Rows each refit fits on (a stride over the aggregated labelled samples, plus the
+    /// decision rows; 0: all).
+    #[arg(long, default_value_t = qsrmicro::bench::dagger::DaggerOptions::default().final_rows)]
     final_rows: usize,
 }
 
@@ -286,7 +294,8 @@ enum MapsCmd {
 struct ReproduceArgs {
     /// A small run (20 recorded episodes, 10 search iterations, 20/10 benchmark episodes,
     /// 1 DAgger iteration of 10 episodes). Default: 150 recorded, 20 iterations (metric 5),
-    /// 100/30 benchmark episodes, 5 DAgger iterations of 30 episodes.
+    /// 100/30 benchmark episodes, 5 DAgger iterations of 30 episodes (60 for the enemy-frame
+    /// model on 2 Dragoons vs 3 Hydralisks).
     #[arg(long)]
     quick: bool,
     #[arg(long, default_value_t = 1)]
@@ -316,7 +325,8 @@ struct ReproduceArgs {
     /// --quick; 0: no DAgger).
     #[arg(long)]
     dagger_iterations: Option<u32>,
-    /// Learner episodes per DAgger iteration (default 30; 10 with --quick).
+    /// Learner episodes per DAgger iteration, for every model (default 30, 60 for the
+    /// enemy-frame model on 2 Dragoons vs 3 Hydralisks; 10 with --quick).
     #[arg(long)]
     dagger_episodes: Option<u32>,
 }
@@ -722,6 +732,8 @@ fn main() -> anyhow::Result<()> {
                 max_iteration_samples: a.max_iteration_samples,
                 beta: a.beta,
                 beta_per: a.beta_per.parse().map_err(anyhow::Error::msg)?,
+                decision_rows: a.decision_rows,
+                select_episodes: a.select_episodes,
                 final_rows: a.final_rows,
                 ..Default::default()
             };

@@ -11,12 +11,19 @@
 //! skipped). With `research_iterations > 0` each iteration instead runs a short
 //! representation search on the aggregated data (the representation that predicts the
 //! expert best on the *learner's* states may differ from the one on the expert's).
+//! Like plain training (`train --decision-rows`, docs/fote.md), the refit fits on the
+//! stride plus every sample where the expert's label of the learner's state turns to or
+//! from idle ([`refit_rows`]; `decision_rows`, default on): the few frames where the
+//! expert would stop to wait or walk on, which a stride thins away.
 //!
 //! Every iterate is measured: model i by the learner's mean score while it played
 //! iteration i + 1's episodes, the last one by `episodes` more evaluation episodes
 //! (`STEM.dagger-eval.trace.gz`). With `select_best` the output is the best-scoring iterate
 //! (DAgger's guarantee is for the best policy of the sequence, not the last; Ross et al.
-//! 2011, Theorem 3.2), else the last. Every iteration's trace (`STEM.dagger-I.trace.gz`) and
+//! 2011, Theorem 3.2), else the last. With `select_episodes` > 0 the iterates are instead
+//! compared on the same `select_episodes` extra episodes each ([`measure_iterates`]): the
+//! in-play scores are means over different episodes per iterate, and the maximum of
+//! several such noisy means is biased up. Every iteration's trace (`STEM.dagger-I.trace.gz`) and
 //! model (`STEM.dagger-I.json`) are kept next to `--model-out`; a rerun skips iterations
 //! whose model exists, so an interruption loses nothing finished.
 //!
@@ -98,6 +105,15 @@ pub struct DaggerOptions {
     pub beta: f64,
     /// Where the mixture draws: per unit and frame, or per episode.
     pub beta_per: MixUnit,
+    /// The refit also fits on every labelled sample where the expert's label of the
+    /// learner's state turns to or from idle, as plain training does
+    /// ([`crate::learn::lbo::train::training_rows`]); false: the (weighted) stride alone.
+    pub decision_rows: bool,
+    /// With `select_best`: every iterate (0..=n) plays the same this many evaluation
+    /// episodes ([`selection_seed_base`]) and the best there is output; 0: each iterate is
+    /// judged by the learner's score while it played the next iteration (different
+    /// episodes per iterate, `episodes` of them).
+    pub select_episodes: u32,
 }
 
 impl Default for DaggerOptions {
@@ -125,6 +141,8 @@ impl Default for DaggerOptions {
             max_iteration_samples: DEFAULT_MAX_ITERATION_SAMPLES,
             beta: 0.0,
             beta_per: MixUnit::Decision,
+            decision_rows: true,
+            select_episodes: 0,
         }
     }
 }
@@ -173,6 +191,9 @@ pub struct DaggerRun {
     pub chosen: u32,
     /// Its measured mean score.
     pub chosen_score: f64,
+    /// Every iterate's mean score on the common selection episodes (empty: not measured,
+    /// `select_episodes` = 0).
+    pub selection_scores: Vec<f64>,
 }
 
 /// Episode seed base of DAgger iteration `i` (the evaluation of the last iterate is
@@ -214,16 +235,39 @@ fn beside(out: &Path, tag: &str, ext: &str) -> PathBuf {
 }
 
 /// Refits every component of `base` (same representation, learner and hyper-parameters)
-/// on the labelled samples of `data` (at most `final_rows`, a regular stride, weighted by
-/// `weights` — see [`weighted_rows`]); labels outside `base`'s vocabulary are skipped.
+/// on the labelled samples of `data` ([`refit_rows`]); labels outside `base`'s
+/// vocabulary are skipped.
 pub fn refit(
     base: &BehaviourModel,
     data: &Observed,
     weights: &[(usize, f64)],
     final_rows: usize,
+    decisions: bool,
 ) -> anyhow::Result<BehaviourModel> {
-    base.refit_on(data, &weighted_rows(data, weights, final_rows))
+    base.refit_on(data, &refit_rows(data, weights, final_rows, decisions))
         .map_err(anyhow::Error::msg)
+}
+
+/// The rows a refit fits on: at most `final_rows` labelled samples drawn by their weight
+/// ([`weighted_rows`]) and, with `decisions`, every labelled sample where the (expert's)
+/// label turns to or from idle against the unit's previous frame — plain training's rule
+/// ([`crate::learn::lbo::train::training_rows`]), so the few frames where the expert
+/// would stop to wait or walk on, which a stride thins away, are not lost in the refit.
+/// The decision rows are not weighted: a capped iteration adds those among its kept
+/// samples whose predecessor was kept labelled too.
+pub fn refit_rows(
+    data: &Observed,
+    weights: &[(usize, f64)],
+    final_rows: usize,
+    decisions: bool,
+) -> Vec<u32> {
+    let mut rows = weighted_rows(data, weights, final_rows);
+    if decisions {
+        // Plain training's default: the move <-> attack changes too.
+        let kinds = crate::learn::lbo::SearchConfig::default().attack_decisions;
+        crate::learn::lbo::train::add_decision_rows(data, &mut rows, kinds);
+    }
+    rows
 }
 
 /// The refit's rows: at most `final_rows` labelled samples of `data` by systematic
@@ -274,6 +318,7 @@ pub fn research(
     iterations: usize,
     seed: u64,
     final_rows: usize,
+    decisions: bool,
 ) -> anyhow::Result<BehaviourModel> {
     use crate::learn::lbo::search::{SearchConfig, search};
     let learner = LearnerParams::default_for(&base.provenance.learner)
@@ -290,10 +335,17 @@ pub fn research(
         penalty: base.provenance.penalty,
         checkpoint: None,
         progress: false,
+        decision_rows: decisions,
         ..SearchConfig::default()
     };
     let res = search(data, &vocab, &cfg)?;
-    build_model(data, &res, &data.rows(final_rows), res.iterations_done).map_err(anyhow::Error::msg)
+    let rows = crate::learn::lbo::train::training_rows_with(
+        data,
+        final_rows,
+        decisions,
+        cfg.attack_decisions,
+    );
+    build_model(data, &res, &rows, res.iterations_done).map_err(anyhow::Error::msg)
 }
 
 /// Runs DAgger; returns one entry per iteration done (those done by an earlier run too)
@@ -437,9 +489,17 @@ pub fn dagger(opts: &DaggerOptions, stop: &AtomicBool) -> anyhow::Result<DaggerR
                     opts.research_iterations,
                     opts.seed.wrapping_add(i as u64),
                     opts.final_rows,
+                    opts.decision_rows,
                 )?
             } else {
-                refit(&base, data, &weights, opts.final_rows)?
+                let stride = weighted_rows(data, &weights, opts.final_rows).len();
+                let rows = refit_rows(data, &weights, opts.final_rows, opts.decision_rows);
+                eprintln!(
+                    "dagger iteration {i}: the refit fits on {} rows ({} of them starts or stops off the stride)",
+                    rows.len(),
+                    rows.len() - stride
+                );
+                base.refit_on(data, &rows).map_err(anyhow::Error::msg)?
             };
             m.save(&model_i)?;
         }
@@ -489,7 +549,14 @@ pub fn dagger(opts: &DaggerOptions, stop: &AtomicBool) -> anyhow::Result<DaggerR
             r.written
         );
     }
-    let scores = iterate_scores(&done, final_score);
+    let mut scores = iterate_scores(&done, final_score);
+    let mut selection_scores = Vec::new();
+    if opts.select_best && opts.select_episodes > 0 && !stop.load(Ordering::Relaxed) {
+        selection_scores = measure_iterates(opts, n, stop)?;
+        if selection_scores.len() == n as usize + 1 {
+            scores = selection_scores.clone();
+        }
+    }
     let chosen = if opts.select_best {
         best_iterate(&scores)
     } else {
@@ -507,7 +574,43 @@ pub fn dagger(opts: &DaggerOptions, stop: &AtomicBool) -> anyhow::Result<DaggerR
         final_score,
         chosen,
         chosen_score: scores.get(chosen as usize).copied().unwrap_or(f64::NAN),
+        selection_scores,
     })
+}
+
+/// Episode seed base of the common selection episodes of a run of `n` iterations: off
+/// every iteration's and the last iterate's evaluation (iteration n + 1) seeds, and off
+/// the benchmark's (S + 1000).
+pub fn selection_seed_base(seed: u64, n: u32) -> u64 {
+    iteration_seed(seed, n + 2)
+}
+
+/// Each iterate 0..=`n` plays the same `opts.select_episodes` episodes (the learner alone,
+/// no labels recorded); their mean scores, in iterate order (shorter when interrupted).
+/// Paired on the same episodes, the iterates' differences are not those of the episodes
+/// they happened to play.
+fn measure_iterates(opts: &DaggerOptions, n: u32, stop: &AtomicBool) -> anyhow::Result<Vec<f64>> {
+    let s = crate::sim::Scenario::load(&opts.map)?;
+    let bench = super::BenchOptions {
+        episodes: opts.select_episodes,
+        seed: selection_seed_base(opts.seed, n),
+        progress: false,
+        parallel: true,
+    };
+    let mut out = Vec::new();
+    for i in 0..=n {
+        let model = iteration_paths(&opts.model_out, i).0;
+        let (r, _) = super::run_agent(&s, &learned_spec(&model, &opts.realise), &bench, stop)?;
+        if r.episodes < opts.select_episodes {
+            break;
+        }
+        eprintln!(
+            "dagger: iterate {i} scored {:.3} on the {} selection episodes",
+            r.score_mean, r.episodes
+        );
+        out.push(r.score_mean);
+    }
+    Ok(out)
 }
 
 /// Iterate i's measured score: the learner's while it played iteration i + 1, the last
@@ -670,6 +773,18 @@ pub fn format_iterations(run: &DaggerRun, out: &Path) -> String {
             d.model.display()
         ));
     }
+    if !run.selection_scores.is_empty() {
+        let v: Vec<String> = run
+            .selection_scores
+            .iter()
+            .map(|x| format!("{x:.3}"))
+            .collect();
+        s.push_str(&format!(
+            "iterates 0..{} on the common selection episodes: {}\n",
+            v.len() - 1,
+            v.join(", ")
+        ));
+    }
     s.push_str(&format!(
         "last iterate scored {:.2} on its evaluation episodes\nfinal model: {} (iterate {}, measured {:.2})\n",
         run.final_score,
@@ -807,6 +922,119 @@ mod tests {
         assert!(r.len() <= rows && r.len() + 2 >= rows, "{} rows", r.len());
         assert!(r.windows(2).all(|w| w[0] < w[1]));
         assert!(r.iter().all(|&i| data.samples[i as usize].action.is_some()));
+    }
+
+    #[test]
+    fn the_refit_keeps_every_frame_where_the_label_turns_to_or_from_idle() {
+        use crate::learn::lbo::labels::starts_or_stops;
+        use crate::learn::lbo::search::{SearchConfig, search};
+        use crate::learn::lbo::synthetic;
+        use crate::learn::lbo::train::training_rows_with;
+        let dir = std::env::temp_dir().join(format!("qsrmicro-dagger-rows-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("toy.jsonl.gz");
+        synthetic::write_trace(&p, 6, 100, 300).unwrap();
+        let mut data = Observed::from_traces(&[&p]).unwrap();
+        // Aggregated as DAgger does: the "expert" part, then a "learner" part weighing 3.
+        let split = data.samples.len();
+        data.append(aggregate_trace(&p, 0, 0, 1).unwrap().0);
+        let final_rows = 200;
+        let decisions: Vec<u32> = (0..data.samples.len() as u32)
+            .filter(|&i| {
+                let s = &data.samples[i as usize];
+                let prev = data.samples.get(s.prev as usize);
+                matches!((prev.and_then(|p| p.action.as_ref()), s.action.as_ref()),
+                    (Some(p), Some(a)) if starts_or_stops(p, a))
+            })
+            .collect();
+        assert!(
+            decisions.iter().any(|&i| (i as usize) < split)
+                && decisions.iter().any(|&i| i as usize >= split),
+            "the toy expert stands and runs in both parts"
+        );
+        for weights in [vec![(0, 1.0), (split, 1.0)], vec![(0, 1.0), (split, 3.0)]] {
+            let stride = weighted_rows(&data, &weights, final_rows);
+            assert_eq!(refit_rows(&data, &weights, final_rows, false), stride);
+            let rows = refit_rows(&data, &weights, final_rows, true);
+            assert!(
+                rows.windows(2).all(|w| w[0] < w[1]),
+                "sorted, no duplicates"
+            );
+            assert!(stride.iter().all(|r| rows.binary_search(r).is_ok()));
+            assert!(
+                decisions.iter().all(|d| rows.binary_search(d).is_ok()),
+                "every start and stop is fitted on"
+            );
+            assert!(
+                decisions.iter().any(|d| stride.binary_search(d).is_err()),
+                "the stride alone misses some"
+            );
+        }
+        // Unweighted, the refit fits on plain training's rows, and those change the model.
+        let vocab = data.vocab(&crate::learn::lbo::ActionSpec::default());
+        let cfg = SearchConfig {
+            iterations: 2,
+            folds: 3,
+            max_rows: 1000,
+            inner: 3,
+            ..SearchConfig::default()
+        };
+        let res = search(&data, &vocab, &cfg).unwrap();
+        let base = build_model(&data, &res, &data.rows(final_rows), res.iterations_done).unwrap();
+        let weights = [(0, 1.0), (split, 1.0)];
+        let with = refit(&base, &data, &weights, final_rows, true).unwrap();
+        let plain_rows = training_rows_with(&data, final_rows, true, true);
+        assert_eq!(
+            with.components,
+            base.refit_on(&data, &plain_rows).unwrap().components
+        );
+        let without = refit(&base, &data, &weights, final_rows, false).unwrap();
+        assert_ne!(with.components, without.components);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn with_selection_episodes_every_iterate_plays_the_same_episodes_and_the_best_ships() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+        let expert = small_trace("select-expert", "expert", 2, 21);
+        let dir = std::env::temp_dir().join(format!("qsrmicro-dagger-sel-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let opts = DaggerOptions {
+            map: root.join("maps/dragoons_vs_hydralisks.json"),
+            traces: vec![expert],
+            model_out: dir.join("d.json"),
+            base_model: Some(root.join("models/dragoons_vs_hydralisks-enemy.json.gz")),
+            iterations: 2,
+            episodes: 3,
+            select_episodes: 6,
+            ..Default::default()
+        };
+        let run = dagger(&opts, &AtomicBool::new(false)).unwrap();
+        assert_eq!(run.selection_scores.len(), 3);
+        assert_eq!(run.chosen, best_iterate(&run.selection_scores));
+        assert_eq!(run.chosen_score, run.selection_scores[run.chosen as usize]);
+        // Each score is that iterate's benchmark on the common episodes.
+        let s = crate::sim::Scenario::load(&opts.map).unwrap();
+        let bench = crate::bench::BenchOptions {
+            episodes: 6,
+            seed: selection_seed_base(1, 2),
+            progress: false,
+            parallel: false,
+        };
+        for (i, &score) in run.selection_scores.iter().enumerate() {
+            let m = iteration_paths(&opts.model_out, i as u32).0;
+            let (r, _) =
+                crate::bench::run_agent(&s, &learned_spec(&m, ""), &bench, &AtomicBool::new(false))
+                    .unwrap();
+            assert_eq!(r.score_mean, score, "iterate {i}");
+        }
+        let chosen = iteration_paths(&opts.model_out, run.chosen).0;
+        assert_eq!(
+            std::fs::read(&chosen).unwrap(),
+            std::fs::read(&opts.model_out).unwrap()
+        );
+        assert!(format_iterations(&run, &opts.model_out).contains("selection episodes"));
+        let _ = std::fs::remove_dir_all(&dir);
     }
 
     #[test]

@@ -92,6 +92,18 @@ pub fn training_rows_with(
 ) -> Vec<u32> {
     let mut rows = data.rows(max_rows);
     if decisions {
+        add_decision_rows(data, &mut rows, kinds);
+    }
+    rows
+}
+
+/// Adds to `rows` (sorted) every labelled sample of `data` whose unit starts or stops
+/// acting against its labelled predecessor ([`starts_or_stops`]) and, with `kinds`, every
+/// one whose action changes kind ([`changes_kind`]) from the unit's last labelled action;
+/// `rows` stays sorted without duplicates. The decision-row rule of
+/// [`training_rows_with`], for row sets drawn some other way (DAgger's weighted refit
+/// rows).
+pub fn add_decision_rows(data: &Observed, rows: &mut Vec<u32>, kinds: bool) {
         let n = rows.len();
         let last_labelled = |mut j: u32| -> Option<&RawAction> {
             for _ in 0..LOOKBACK_FRAMES {
@@ -121,8 +133,6 @@ pub fn training_rows_with(
             rows.sort_unstable();
             rows.dedup();
         }
-    }
-    rows
 }
 
 /// Where the search checkpoint of a model goes: `NAME.search.json` next to `NAME.json`.
