@@ -250,9 +250,11 @@ pub fn refit(
 
 /// The rows a refit fits on: at most `final_rows` labelled samples drawn by their weight
 /// ([`weighted_rows`]) and, with `decisions`, every labelled sample where the (expert's)
-/// label turns to or from idle against the unit's previous frame — plain training's rule
-/// ([`crate::learn::lbo::train::training_rows`]), so the few frames where the expert
-/// would stop to wait or walk on, which a stride thins away, are not lost in the refit.
+/// label turns to or from idle, or between moving and attacking, against the unit's last
+/// labelled frame — plain training's rule ([`crate::learn::lbo::train::training_rows_with`]
+/// with its default attack decisions), so the few frames where the expert would stop to
+/// wait, walk on, turn to fire or walk away after a shot, which a stride thins away, are
+/// not lost in the refit.
 /// The decision rows are not weighted: a capped iteration adds those among its kept
 /// samples whose predecessor was kept labelled too.
 pub fn refit_rows(

@@ -104,35 +104,35 @@ pub fn training_rows_with(
 /// [`training_rows_with`], for row sets drawn some other way (DAgger's weighted refit
 /// rows).
 pub fn add_decision_rows(data: &Observed, rows: &mut Vec<u32>, kinds: bool) {
-        let n = rows.len();
-        let last_labelled = |mut j: u32| -> Option<&RawAction> {
-            for _ in 0..LOOKBACK_FRAMES {
-                let p = data.samples.get(j as usize)?;
-                match &p.action {
-                    Some(a) => return Some(a),
-                    None => j = p.prev,
-                }
+    let n = rows.len();
+    let last_labelled = |mut j: u32| -> Option<&RawAction> {
+        for _ in 0..LOOKBACK_FRAMES {
+            let p = data.samples.get(j as usize)?;
+            match &p.action {
+                Some(a) => return Some(a),
+                None => j = p.prev,
             }
-            None
+        }
+        None
+    };
+    for (i, s) in data.samples.iter().enumerate() {
+        let Some(a) = s.action.as_ref() else {
+            continue;
         };
-        for (i, s) in data.samples.iter().enumerate() {
-            let Some(a) = s.action.as_ref() else {
-                continue;
-            };
-            let prev = data
-                .samples
-                .get(s.prev as usize)
-                .and_then(|p| p.action.as_ref());
-            let keep = prev.is_some_and(|p| starts_or_stops(p, a))
-                || (kinds && last_labelled(s.prev).is_some_and(|p| changes_kind(p, a)));
-            if keep {
-                rows.push(i as u32);
-            }
+        let prev = data
+            .samples
+            .get(s.prev as usize)
+            .and_then(|p| p.action.as_ref());
+        let keep = prev.is_some_and(|p| starts_or_stops(p, a))
+            || (kinds && last_labelled(s.prev).is_some_and(|p| changes_kind(p, a)));
+        if keep {
+            rows.push(i as u32);
         }
-        if rows.len() > n {
-            rows.sort_unstable();
-            rows.dedup();
-        }
+    }
+    if rows.len() > n {
+        rows.sort_unstable();
+        rows.dedup();
+    }
 }
 
 /// Where the search checkpoint of a model goes: `NAME.search.json` next to `NAME.json`.
