@@ -266,7 +266,16 @@ fn frames_inside_an_attack_animation_have_no_label_but_stay_as_history() {
     std::fs::create_dir_all(&dir).unwrap();
     let p = dir.join("toy.jsonl.gz");
     synthetic::write_trace(&p, 2, 100, 300).unwrap();
-    let plain = read_trace(&p).unwrap();
+    let from_orders = read_trace(&p).unwrap();
+    // The same frames labelled from their commands, as a DAgger trace is.
+    let mut from_commands = from_orders.clone();
+    from_commands.header.labels = Some(labels::LABELS_COMMANDS.into());
+    for plain in [from_orders, from_commands] {
+        firing_frames_are_unlabelled(&plain);
+    }
+}
+
+fn firing_frames_are_unlabelled(plain: &crate::trace::Trace) {
     let mut firing = plain.clone();
     let mut marked = std::collections::HashSet::new();
     for f in &mut firing.episodes[0].frames[10..16] {
@@ -276,7 +285,7 @@ fn frames_inside_an_attack_animation_have_no_label_but_stay_as_history() {
         }
     }
     assert!(!marked.is_empty());
-    let a = Observed::from_loaded(std::slice::from_ref(&plain));
+    let a = Observed::from_loaded(std::slice::from_ref(plain));
     let b = Observed::from_loaded(std::slice::from_ref(&firing));
     assert_eq!(a.samples.len(), b.samples.len());
     let mut dropped = 0;
