@@ -4,7 +4,7 @@
 
 use crate::learn::lbo::features::StateSpec;
 use crate::learn::lbo::observed::{NONE, Observed};
-use crate::learn::lbo::search::{SearchConfig, search};
+use crate::learn::lbo::search::search;
 use crate::learn::lbo::train::TrainOptions;
 use crate::learn::lbo::{BehaviourModel, build_model};
 use std::collections::{HashMap, HashSet};
@@ -94,29 +94,8 @@ pub fn rank_by_new_states(o: &Observed, state: &StateSpec) -> Vec<u32> {
 pub fn train_observed(data: &Observed, opts: &TrainOptions) -> anyhow::Result<BehaviourModel> {
     opts.actions.validate().map_err(anyhow::Error::msg)?;
     let vocab = data.vocab(&opts.actions);
-    let cfg = SearchConfig {
-        learner: opts.learner.clone(),
-        kind: opts.representation,
-        iterations: opts.iterations.max(1),
-        folds: opts.folds,
-        seed: opts.seed,
-        max_rows: opts.max_rows,
-        penalty: opts.penalty,
-        checkpoint: None,
-        progress: opts.progress,
-        shields: opts.shields,
-        decision_rows: opts.decision_rows,
-        attack_decisions: opts.attack_decisions,
-        start_calculi: opts.start_calculi.clone(),
-        ..SearchConfig::default()
-    };
-    let res = search(data, &vocab, &cfg)?;
-    let rows = crate::learn::lbo::train::training_rows_with(
-        data,
-        opts.final_rows,
-        opts.decision_rows,
-        opts.attack_decisions,
-    );
+    let res = search(data, &vocab, &opts.search_config(None))?;
+    let rows = opts.final_rows_of(data);
     let model = build_model(data, &res, &rows, res.iterations_done).map_err(anyhow::Error::msg)?;
     model.save(&opts.out)?;
     Ok(model)

@@ -66,6 +66,39 @@ impl Default for TrainOptions {
     }
 }
 
+impl TrainOptions {
+    /// The representation search these options ask for; `checkpoint`: where its
+    /// best-so-far is saved (`None`: nowhere).
+    pub fn search_config(&self, checkpoint: Option<PathBuf>) -> SearchConfig {
+        SearchConfig {
+            learner: self.learner.clone(),
+            kind: self.representation,
+            iterations: self.iterations.max(1),
+            folds: self.folds,
+            seed: self.seed,
+            max_rows: self.max_rows,
+            penalty: self.penalty,
+            checkpoint,
+            progress: self.progress,
+            shields: self.shields,
+            decision_rows: self.decision_rows,
+            attack_decisions: self.attack_decisions,
+            start_calculi: self.start_calculi.clone(),
+            ..SearchConfig::default()
+        }
+    }
+
+    /// The rows of `data` the final model is fitted on ([`training_rows_with`]).
+    pub fn final_rows_of(&self, data: &Observed) -> Vec<u32> {
+        training_rows_with(
+            data,
+            self.final_rows,
+            self.decision_rows,
+            self.attack_decisions,
+        )
+    }
+}
+
 /// The rows a search scores on or a model is fitted on: a regular stride of at most
 /// `max_rows` labelled samples ([`Observed::rows`]) and, with `decisions`, every labelled
 /// sample where the unit starts or stops acting ([`starts_or_stops`]: the decision frames
@@ -164,31 +197,11 @@ pub fn train(opts: &TrainOptions) -> anyhow::Result<(BehaviourModel, SearchResul
             if let Some(dir) = opts.out.parent().filter(|d| !d.as_os_str().is_empty()) {
                 std::fs::create_dir_all(dir).with_context(|| format!("{}", dir.display()))?;
             }
-            let cfg = SearchConfig {
-                learner: opts.learner.clone(),
-                kind: opts.representation,
-                iterations: opts.iterations.max(1),
-                folds: opts.folds,
-                seed: opts.seed,
-                max_rows: opts.max_rows,
-                penalty: opts.penalty,
-                checkpoint: Some(checkpoint_path(&opts.out)),
-                progress: opts.progress,
-                shields: opts.shields,
-                decision_rows: opts.decision_rows,
-                attack_decisions: opts.attack_decisions,
-                start_calculi: opts.start_calculi.clone(),
-                ..SearchConfig::default()
-            };
+            let cfg = opts.search_config(Some(checkpoint_path(&opts.out)));
             search(&data, &vocab, &cfg)?
         }
     };
-    let rows = training_rows_with(
-        &data,
-        opts.final_rows,
-        opts.decision_rows,
-        opts.attack_decisions,
-    );
+    let rows = opts.final_rows_of(&data);
     tracing::info!("{} rows for the final model", rows.len());
     let iterations = res.iterations_done;
     let model = build_model(&data, &res, &rows, iterations).map_err(anyhow::Error::msg)?;
