@@ -132,14 +132,11 @@ fn episode_samples(
                 view: UnitView::from_obs_on(map, &f.obs, me),
                 action: if by_commands {
                     // Called for every frame: the labeller remembers its moves.
-                    labeller
-                        .label(map, &f.obs, me, &f.commands)
-                        .filter(|_| !me.attacking)
-                } else if me.attacking {
-                    None
+                    labeller.label(map, &f.obs, me, &f.commands)
                 } else {
                     next.and_then(|n| raw_action(map, &f.obs, me, &n.obs))
-                },
+                }
+                .filter(|_| !me.attacking),
             });
         }
         std::mem::swap(&mut last, &mut now);

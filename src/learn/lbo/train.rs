@@ -152,12 +152,16 @@ pub fn add_decision_rows(data: &Observed, rows: &mut Vec<u32>, kinds: bool) {
         let Some(a) = s.action.as_ref() else {
             continue;
         };
-        let prev = data
-            .samples
-            .get(s.prev as usize)
-            .and_then(|p| p.action.as_ref());
-        let keep = prev.is_some_and(|p| starts_or_stops(p, a))
-            || (kinds && last_labelled(s.prev).is_some_and(|p| changes_kind(p, a)));
+        // A start or stop is a change of kind, and against a labelled predecessor
+        // `last_labelled` is that predecessor: with `kinds` one test covers both.
+        let keep = if kinds {
+            last_labelled(s.prev).is_some_and(|p| changes_kind(p, a))
+        } else {
+            data.samples
+                .get(s.prev as usize)
+                .and_then(|p| p.action.as_ref())
+                .is_some_and(|p| starts_or_stops(p, a))
+        };
         if keep {
             rows.push(i as u32);
         }
