@@ -241,7 +241,7 @@ struct DaggerArgs {
     #[arg(long, default_value = "decision")]
     beta_per: String,
     /// The refit also fits on every frame where the expert's label turns to or from idle
-    /// (as `train --decision-rows`).
+    /// or between moving and firing (as `train --decision-rows`).
     #[arg(long, default_value_t = true, action = clap::ArgAction::Set)]
     decision_rows: bool,
     /// Choose the output iterate by every iterate's score on the same N extra episodes

@@ -13,8 +13,9 @@
 //! expert best on the *learner's* states may differ from the one on the expert's).
 //! Like plain training (`train --decision-rows`, docs/fote.md), the refit fits on the
 //! stride plus every sample where the expert's label of the learner's state turns to or
-//! from idle ([`refit_rows`]; `decision_rows`, default on): the few frames where the
-//! expert would stop to wait or walk on, which a stride thins away.
+//! from idle, or between moving and attacking ([`refit_rows`]; `decision_rows`, default
+//! on): the few frames where the expert would stop to wait, walk on, turn to fire or walk
+//! away after a shot, which a stride thins away.
 //!
 //! Every iterate is measured: model i by the learner's mean score while it played
 //! iteration i + 1's episodes, the last one by `episodes` more evaluation episodes
@@ -106,8 +107,8 @@ pub struct DaggerOptions {
     /// Where the mixture draws: per unit and frame, or per episode.
     pub beta_per: MixUnit,
     /// The refit also fits on every labelled sample where the expert's label of the
-    /// learner's state turns to or from idle, as plain training does
-    /// ([`crate::learn::lbo::train::training_rows`]); false: the (weighted) stride alone.
+    /// learner's state turns to or from idle or between moving and attacking, as plain
+    /// training does ([`refit_rows`]); false: the (weighted) stride alone.
     pub decision_rows: bool,
     /// With `select_best`: every iterate (0..=n) plays the same this many evaluation
     /// episodes ([`selection_seed_base`]) and the best there is output; 0: each iterate is
@@ -244,7 +245,7 @@ pub fn refit(
     final_rows: usize,
     decisions: bool,
 ) -> anyhow::Result<BehaviourModel> {
-    base.refit_on(data, &refit_rows(data, weights, final_rows, decisions))
+    base.refit_on(data, &refit_rows(data, weights, final_rows, decisions).0)
         .map_err(anyhow::Error::msg)
 }
 
@@ -256,20 +257,22 @@ pub fn refit(
 /// wait, walk on, turn to fire or walk away after a shot, which a stride thins away, are
 /// not lost in the refit.
 /// The decision rows are not weighted: a capped iteration adds those among its kept
-/// samples whose predecessor was kept labelled too.
+/// samples whose predecessor was kept labelled too. Also returns how many of the rows are
+/// the weighted stride's (the rest are decision rows off it).
 pub fn refit_rows(
     data: &Observed,
     weights: &[(usize, f64)],
     final_rows: usize,
     decisions: bool,
-) -> Vec<u32> {
+) -> (Vec<u32>, usize) {
     let mut rows = weighted_rows(data, weights, final_rows);
+    let stride = rows.len();
     if decisions {
         // Plain training's default: the move <-> attack changes too.
         let kinds = crate::learn::lbo::SearchConfig::default().attack_decisions;
         crate::learn::lbo::train::add_decision_rows(data, &mut rows, kinds);
     }
-    rows
+    (rows, stride)
 }
 
 /// The refit's rows: at most `final_rows` labelled samples of `data` by systematic
@@ -494,10 +497,10 @@ pub fn dagger(opts: &DaggerOptions, stop: &AtomicBool) -> anyhow::Result<DaggerR
                     opts.decision_rows,
                 )?
             } else {
-                let stride = weighted_rows(data, &weights, opts.final_rows).len();
-                let rows = refit_rows(data, &weights, opts.final_rows, opts.decision_rows);
+                let (rows, stride) =
+                    refit_rows(data, &weights, opts.final_rows, opts.decision_rows);
                 eprintln!(
-                    "dagger iteration {i}: the refit fits on {} rows ({} of them starts or stops off the stride)",
+                    "dagger iteration {i}: the refit fits on {} rows ({} of them decision frames off the stride)",
                     rows.len(),
                     rows.len() - stride
                 );
@@ -956,8 +959,8 @@ mod tests {
         );
         for weights in [vec![(0, 1.0), (split, 1.0)], vec![(0, 1.0), (split, 3.0)]] {
             let stride = weighted_rows(&data, &weights, final_rows);
-            assert_eq!(refit_rows(&data, &weights, final_rows, false), stride);
-            let rows = refit_rows(&data, &weights, final_rows, true);
+            assert_eq!(refit_rows(&data, &weights, final_rows, false).0, stride);
+            let rows = refit_rows(&data, &weights, final_rows, true).0;
             assert!(
                 rows.windows(2).all(|w| w[0] < w[1]),
                 "sorted, no duplicates"
