@@ -426,14 +426,9 @@ impl Perspective {
             // The team: the whole team when the caller knows it (a learner's view keeps
             // only the nearest allies), else this unit and the other living allies given
             // (all of them from an observation).
-            let (now, max) = buf.team_shields.unwrap_or_else(|| {
-                let (mut now, mut max) = (me.shields.max(0) as i64, max);
-                for a in allies.iter().filter(|a| a.id != me.id && a.hp > 0) {
-                    now += a.shields.max(0) as i64;
-                    max += a.unit_type.data().shields as i64;
-                }
-                (now, max)
-            });
+            let (now, max) = buf
+                .team_shields
+                .unwrap_or_else(|| super::shields::team_shields(me, allies));
             buf.qsr.push(cfg.shields.of(now, max));
         }
         if c.regions || c.landmarks {

@@ -8,7 +8,22 @@
 //! bins; one more value, `none`, for units (or teams) without shields.
 
 use super::neighbourhood::Neighbourhood;
+use crate::game::UnitState;
 use serde::{Deserialize, Serialize};
+
+/// The shields of `me`'s team and their maximum, shield points: `me` and every other
+/// living unit of `team` (which may hold `me` too; it is counted once).
+pub fn team_shields(me: &UnitState, team: &[UnitState]) -> (i64, i64) {
+    team.iter()
+        .filter(|a| a.id != me.id && a.hp > 0)
+        .chain(std::iter::once(me))
+        .fold((0, 0), |(now, max), a| {
+            (
+                now + a.shields.max(0) as i64,
+                max + a.unit_type.data().shields as i64,
+            )
+        })
+}
 
 /// Ascending percentage thresholds t₀ < t₁ < …: bin i holds ⌊100 · shields / max⌋ with
 /// tᵢ₋₁ ≤ p < tᵢ; the value after the last bin is `none` (max shields 0).

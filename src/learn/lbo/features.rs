@@ -178,13 +178,7 @@ impl UnitView {
         let (enemies, n_enemies) =
             nearest::<MAX_ENEMIES>(me, &obs.enemies, |e| e.visible && e.hp > 0);
         let (allies, n_allies) = nearest::<MAX_ALLIES>(me, &obs.own, |a| a.id != me.id && a.hp > 0);
-        let team = obs
-            .own
-            .iter()
-            .filter(|a| a.hp > 0 || a.id == me.id)
-            .fold((0, 0), |(now, max), a| {
-                (now + a.shields.max(0), max + a.unit_type.data().shields)
-            });
+        let team = crate::qsr::shields::team_shields(me, &obs.own);
         UnitView {
             me: Body::seen_from(me, me),
             health: me.health_fraction() as f32,
@@ -199,8 +193,8 @@ impl UnitView {
                 .filter(|u| u.visible && u.hp > 0)
                 .count()
                 .min(u16::MAX as usize) as u16,
-            team_shields: team.0,
-            team_shields_max: team.1,
+            team_shields: team.0 as i32,
+            team_shields_max: team.1 as i32,
             clearance: clearance::profile(&map.walk, me.x, me.y),
         }
     }
