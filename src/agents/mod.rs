@@ -4,6 +4,7 @@
 
 pub mod builtin;
 pub mod expert;
+pub mod handover;
 pub mod learned;
 pub mod oracle;
 pub mod random;
@@ -62,6 +63,7 @@ pub const KNOWN_AGENTS: &[&str] = &[
     "learned:PATH",
     "oracle",
     "oracle:PATH",
+    "handover:PHASE:AGENT",
 ];
 
 /// Makes a fresh agent from its spec (`"builtin"`, `"expert"`, `"random"`, …).
@@ -73,6 +75,11 @@ pub fn by_name(spec: &str) -> Result<Box<dyn Agent>, AgentError> {
         other => match other
             .strip_prefix("learned:")
             .map(|rest| learned::from_spec(other, rest).map(|a| Box::new(a) as Box<dyn Agent>))
+            .or_else(|| {
+                other.strip_prefix("handover:").map(|rest| {
+                    handover::from_spec(other, rest).map(|a| Box::new(a) as Box<dyn Agent>)
+                })
+            })
             .or_else(|| {
                 oracle::spec_rest(other).map(|rest| {
                     oracle::from_spec(other, rest).map(|a| Box::new(a) as Box<dyn Agent>)
