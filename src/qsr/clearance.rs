@@ -145,7 +145,7 @@ impl ClearanceConfig {
 }
 
 /// The centre direction of sector `s`, degrees clockwise from the sector frame's east.
-fn sector_centre(star: &StarConfig, s: usize) -> f64 {
+pub(crate) fn sector_centre(star: &StarConfig, s: usize) -> f64 {
     match star {
         StarConfig::Sectors(m) => (s as f64 + 0.5) * 360.0 / *m as f64,
         StarConfig::Angles(a) if a.is_empty() => 0.0,

@@ -4,6 +4,7 @@
 //! so the learner can sample and perturb it.
 
 use super::clearance::ClearanceConfig;
+use super::danger::DangerConfig;
 use super::frame::Frame;
 use super::health::HealthBins;
 use super::health_cmp::HealthCmpConfig;
@@ -95,10 +96,20 @@ pub struct Calculi {
     /// off (model files without it stay as they were).
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub threat: bool,
+    /// Each enemy slot unit's aim: its order target is me, nobody, or another unit
+    /// ([`super::aim`]). Like `threat`: never switched by `sample` / `perturb`, on through
+    /// a search's start calculi, not written when off.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub aim: bool,
     /// Open ground along each star sector, near / mid / far ([`super::clearance`]);
     /// not written when off.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub clearance: bool,
+    /// For each star sector, whether a step that way comes within an enemy slot unit's
+    /// reach ([`super::danger`]). Like `threat`: never switched by `sample` / `perturb`,
+    /// on through a search's start calculi, not written when off.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub danger: bool,
 }
 
 impl Default for Calculi {
@@ -119,7 +130,9 @@ impl Default for Calculi {
             shields: false,
             health_cmp: false,
             threat: false,
+            aim: false,
             clearance: false,
+            danger: false,
         }
     }
 }
@@ -154,6 +167,9 @@ pub struct Config {
     /// The thresholds of the clearance calculus (not written when the default).
     #[serde(default, skip_serializing_if = "ClearanceConfig::is_default")]
     pub clearance: ClearanceConfig,
+    /// The step and horizon of the danger calculus (not written when the default).
+    #[serde(default, skip_serializing_if = "DangerConfig::is_default")]
+    pub danger: DangerConfig,
 }
 
 impl Default for Config {
@@ -173,6 +189,7 @@ impl Default for Config {
             calculi: Calculi::default(),
             frame: Frame::Map,
             clearance: ClearanceConfig::default(),
+            danger: DangerConfig::default(),
         }
     }
 }
@@ -227,6 +244,7 @@ impl Config {
         self.shields.validate().map_err(ConfigError)?;
         self.health_cmp.validate().map_err(ConfigError)?;
         self.clearance.validate().map_err(ConfigError)?;
+        self.danger.validate().map_err(ConfigError)?;
         if !self.qtc.threshold.is_finite() || self.qtc.threshold < 0.0 {
             return Err(ConfigError(format!(
                 "qtc threshold = {}: must be a finite number ≥ 0 px/frame",
@@ -318,7 +336,9 @@ impl Config {
             shields: rng.random_bool(0.5),
             health_cmp: rng.random_bool(0.5),
             threat: false,
+            aim: false,
             clearance: false, // drawn last, below
+            danger: false,
         };
         let health_cmp = HealthCmpConfig {
             tolerance: 5 * rng.random_range(0..=HEALTH_CMP_TOLERANCE.1 / 5),
@@ -368,6 +388,7 @@ impl Config {
             // Drawn last, so the other fields are drawn as before frames existed.
             frame: Frame::ALL[rng.random_range(0..Frame::ALL.len())],
             clearance: ClearanceConfig::default(),
+            danger: DangerConfig::default(),
         }
         .with_sampled_clearance(rng)
     }

@@ -10,7 +10,9 @@
 //! * [`timing`] — weapon cooldown as ready / soon / cooling; [`landmark`] — direction and
 //!   distance of fixed map points (the region centres); [`shields`] — own and team shields;
 //! * [`threat_class`] — an enemy outranged by us or not, as fast as us or not;
+//! * [`aim`] — whom an enemy is after: me, nobody yet, another of my units;
 //! * [`clearance`] — near / mid / far open ground along each sector (where the walls are);
+//! * [`danger`] — whether a step along each sector comes within an enemy's reach;
 //! * [`cardir`], [`mos`] — QSRlib's cardinal directions
 //!   and moving-or-stationary;
 //! * [`neighbourhood`] — neighbourhood graphs, shortest-path tables, tuple distance;
@@ -21,9 +23,11 @@
 //! * [`qsrlib`] — the QSRlib-compatible mode (CSV traces in, JSON lines out).
 
 pub mod action;
+pub mod aim;
 pub mod cardir;
 pub mod clearance;
 pub mod config;
+pub mod danger;
 pub mod frame;
 pub mod health;
 pub mod health_cmp;

@@ -10,7 +10,8 @@
 //! `health`, and for enemy slots only `my_reach` (my weapon against it) and `its_reach`
 //! (its weapon against me; in / near / out, [`super::reach`], with `reach`) and `threat`
 //! (chaser / kiteable / fast_gunner / gunner / harmless, [`super::threat_class`], with
-//! `threat`), for ally
+//! `threat`) and `aim` (its order target is me / nobody / another unit, [`super::aim`],
+//! with `aim`), for ally
 //! slots only `health_cmp` (weaker / similar / healthier than me; with `health_cmp`) — each only
 //! when its calculus is on; then `own.health`, `own.weapon` (0 ready, 1 cooling),
 //! `own.timing` (ready / soon / cooling; with `timing`), `own.shields` and `team.shields`
@@ -19,7 +20,9 @@
 //! (direction and distance of its centre), `own.enemies` (visible enemies 0, 1, 2, 3, 4+;
 //! only with the `count` calculus), `own.motion` (star sector of the unit's velocity, "same"
 //! when not faster than the QTC threshold; only with `motion`), `clear.s<k>` for each star
-//! sector k (open ground near / mid / far along it, [`super::clearance`]; with `clearance`).
+//! sector k (open ground near / mid / far along it, [`super::clearance`]; with `clearance`),
+//! `danger.s<k>` for each star sector k (a step along it clear of or within reach of an
+//! enemy slot unit, [`super::danger`]; with `danger`).
 //!
 //! QTC velocities: `UnitState.vx/vy` (px/frame) are taken as the step from the previous
 //! frame to this one, so the previous position is (x − vx, y − vy) and a single frame
@@ -38,6 +41,7 @@
 
 use super::clearance::{self, ClearanceConfig, Profile};
 use super::config::{Config, ConfigError};
+use super::danger::DangerConfig;
 use super::frame::{Axis, Frame, FrameRefs, goal_offset};
 use super::health_cmp::{self, HealthCmpConfig};
 use super::neighbourhood::{Neighbourhood, TupleMetric};
@@ -158,6 +162,10 @@ impl Layout {
                 let n = super::threat_class::neighbourhood().with_empty();
                 l.push(&slot, "threat", n, empty(super::threat_class::names()));
             }
+            if c.aim && is_enemy {
+                let n = super::aim::neighbourhood().with_empty();
+                l.push(&slot, "aim", n, empty(super::aim::names()));
+            }
             for m in SLOT_METRIC {
                 l.metric_names.push(format!("{slot}.{m}"));
             }
@@ -224,6 +232,12 @@ impl Layout {
             for s in 0..cfg.star.sectors() {
                 let n = ClearanceConfig::neighbourhood();
                 l.push("clear", &format!("s{s}"), n, ClearanceConfig::names());
+            }
+        }
+        if c.danger {
+            for s in 0..cfg.star.sectors().min(super::danger::MAX_SECTORS) {
+                let n = DangerConfig::neighbourhood();
+                l.push("danger", &format!("s{s}"), n, DangerConfig::names());
             }
         }
         for m in ["health", "cooldown", "vx", "vy"] {
@@ -399,6 +413,20 @@ impl Perspective {
         .axis(cfg.frame);
         let k = cfg.k_enemies as usize;
         slots(cfg, &axis, me, &my_box, enemies, buf, k, true);
+        // Danger per sector from the enemy slot units (pushed after the clearance).
+        let mut danger = [0u8; super::danger::MAX_SECTORS];
+        let sectors = cfg.star.sectors().min(danger.len());
+        if cfg.calculi.danger {
+            let threats = || {
+                buf.near
+                    .iter()
+                    .take(k)
+                    .map(|&(_, _, i)| &enemies[i as usize])
+            };
+            for (s, d) in danger.iter_mut().enumerate().take(sectors) {
+                *d = cfg.danger.of(me, threats(), &cfg.star, &axis, s);
+            }
+        }
         nearest(
             &mut buf.near,
             &my_box,
@@ -462,6 +490,9 @@ impl Perspective {
                     None => (clearance::VALUES - 1) as u8,
                 });
             }
+        }
+        if c.danger {
+            buf.qsr.extend_from_slice(&danger[..sectors]);
         }
         buf.metric.extend_from_slice(&[
             me.health_fraction() as f32,
@@ -642,6 +673,9 @@ fn pair_features(
     if c.threat && is_enemy {
         qsr.push(super::threat_class::of(me.unit_type, o.unit_type));
     }
+    if c.aim && is_enemy {
+        qsr.push(super::aim::of(me.id, o));
+    }
     metric.extend_from_slice(&[
         1.0,
         dx as f32,
@@ -692,6 +726,9 @@ fn empty_slot(cfg: &Config, is_enemy: bool, qsr: &mut Vec<u8>, metric: &mut Vec<
     }
     if c.threat && is_enemy {
         qsr.push(super::threat_class::VALUES as u8);
+    }
+    if c.aim && is_enemy {
+        qsr.push(super::aim::VALUES as u8);
     }
     metric.extend_from_slice(&[0.0; SLOT_METRIC.len()]);
 }

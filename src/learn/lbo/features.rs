@@ -52,6 +52,8 @@ pub struct Body {
     pub shields: i32,
     /// Frames until the ground weapon is ready (0 = ready).
     pub cooldown: i32,
+    /// The unit its order is aimed at, if any (the `aim` calculus).
+    pub order_target: Option<UnitId>,
 }
 
 impl Default for Body {
@@ -83,10 +85,12 @@ impl Body {
             hp: u.hp,
             shields: u.shields,
             cooldown: u.cooldown,
+            order_target: u.order_target,
         }
     }
 
-    /// The unit state again (visible, idle; what a perspective does not read is default).
+    /// The unit state again (visible, idle with its order target; what a perspective does
+    /// not read is default).
     pub fn state(&self) -> UnitState {
         let mut u = UnitState::new(self.id, self.unit_type, self.player, self.x, self.y);
         u.vx = self.vx;
@@ -95,6 +99,7 @@ impl Body {
         u.hp = self.hp;
         u.shields = self.shields;
         u.cooldown = self.cooldown;
+        u.order_target = self.order_target;
         u
     }
 
@@ -568,6 +573,8 @@ mod tests {
             e.vx = -3.0 + i as f64 * 0.5;
             e.hp = 10 + 3 * i as i32;
             e.visible = i != 4;
+            // After me, after a friend, or after nobody (the `aim` calculus).
+            e.order_target = [Some(1), Some(3), None][i as usize % 3];
             enemies.push(e);
         }
         let mut own = vec![me.clone()];
@@ -601,8 +608,12 @@ mod tests {
         let v = UnitView::from_obs(&obs, &me);
         assert_eq!(v.enemy_count, 8);
         let mut rng = <rand_pcg::Pcg64Mcg as rand::SeedableRng>::seed_from_u64(5);
-        for _ in 0..200 {
+        for k in 0..200 {
             let mut cfg = Config::sample(&mut rng);
+            // The calculi `sample` never switches, on in turn.
+            cfg.calculi.threat = k % 3 == 0;
+            cfg.calculi.aim = k % 2 == 0;
+            cfg.calculi.danger = k % 5 < 2;
             cfg.k_enemies = cfg.k_enemies.min(MAX_ENEMIES as u8);
             cfg.k_allies = cfg.k_allies.min(MAX_ALLIES as u8);
             let whole = Perspective::compute(&cfg, &obs, me.id).unwrap();

@@ -319,7 +319,7 @@ pub fn with_calculi(
         .as_object_mut()
         .ok_or_else(|| SearchError::Calculus("calculi are not a JSON object".into()))?;
     // Calculi not written while off (model files without them stay as they were).
-    const UNWRITTEN_WHEN_OFF: [&str; 2] = ["threat", "clearance"];
+    const UNWRITTEN_WHEN_OFF: [&str; 4] = ["threat", "aim", "clearance", "danger"];
     for n in names {
         if UNWRITTEN_WHEN_OFF.contains(&n.as_str()) {
             map.insert(n.clone(), serde_json::Value::Bool(true));
@@ -574,13 +574,15 @@ mod tests {
         assert!(c.health_cmp && c.reach);
         assert_eq!(c.star, d.star);
         // Calculi a file does not mention while they are off are switched on too.
-        let t = with_calculi(&d, &["threat".into(), "clearance".into()]).unwrap();
-        assert!(t.threat && t.clearance && !t.reach);
+        let names = ["threat", "clearance", "aim", "danger"].map(String::from);
+        let t = with_calculi(&d, &names).unwrap();
+        assert!(t.threat && t.clearance && t.aim && t.danger && !t.reach);
         let e = with_calculi(&d, &["nope".into()]).unwrap_err().to_string();
         assert!(
             e.contains("unknown calculus `nope`")
                 && e.contains("health_cmp")
-                && e.contains("threat"),
+                && e.contains("threat")
+                && e.contains("danger"),
             "{e}"
         );
     }
