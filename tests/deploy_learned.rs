@@ -102,7 +102,7 @@ fn a_bad_model_file_is_a_clear_error() {
 #[test]
 fn bench_json_has_decision_times_and_the_fraction_of_the_expert() {
     let model = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/kiting.json.gz");
-    let mut agents = "expert,random".to_string();
+    let mut agents = "expert,random,handover:cooling:random".to_string();
     if model.exists() {
         agents.push_str(&format!(",learned:{}", model.display()));
     } else {
@@ -146,8 +146,11 @@ fn bench_json_has_decision_times_and_the_fraction_of_the_expert() {
         let p99 = r["decision_us_p99"].as_f64().unwrap();
         assert!(p50 >= 0.0 && p99 >= p50, "{r}");
     }
+    // The random floor has no fraction; the expert-in-a-phase ablation has one.
+    assert!(results[1]["fraction_of_expert"].is_null(), "{v}");
+    assert!(results[2]["fraction_of_expert"].as_f64().is_some(), "{v}");
     if model.exists() {
-        assert!(results[2]["fraction_of_expert"].as_f64().is_some(), "{v}");
+        assert!(results[3]["fraction_of_expert"].as_f64().is_some(), "{v}");
     }
     // --agent still works as an alias.
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_qsrmicro"))

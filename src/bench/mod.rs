@@ -269,7 +269,8 @@ pub fn headline(scoring: Scoring, a: &AgentResult) -> f64 {
     }
 }
 
-/// Sets each `learned:` agent's score as a fraction of the `expert`'s (when both ran).
+/// Sets each `learned:`, `oracle` and `handover:` agent's score as a fraction of the
+/// `expert`'s (when both ran).
 pub fn set_fractions(scoring: Scoring, results: &mut [AgentResult]) {
     let Some(e) = results
         .iter()
@@ -279,7 +280,8 @@ pub fn set_fractions(scoring: Scoring, results: &mut [AgentResult]) {
         return;
     };
     for a in results.iter_mut() {
-        if (a.agent.starts_with("learned:") || a.agent.starts_with("oracle")) && e > 0.0 {
+        let compared = ["learned:", "oracle", "handover:"];
+        if compared.iter().any(|p| a.agent.starts_with(p)) && e > 0.0 {
             a.fraction_of_expert = Some(headline(scoring, a) / e);
         }
     }

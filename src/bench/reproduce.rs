@@ -183,6 +183,9 @@ struct MapResult {
     held_out: Option<(String, BenchReport)>,
     /// The realisation step, one change at a time (plain QSR model and the oracle).
     ablation: Option<BenchReport>,
+    /// The QSR models alone and with the expert in the `ready` and `cooling` phases
+    /// ([`crate::agents::handover`]): (model label, its three results).
+    handover: Vec<(String, [AgentResult; 3])>,
 }
 
 /// One point of the data study.
@@ -396,6 +399,30 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
             }
             _ => None,
         };
+        // 3c. Where the QSR models lose their score: the expert in one phase of play.
+        let mut handover = Vec::new();
+        let labels = ["qsr", "qsr + DAgger"];
+        let chosen: Vec<&Trained> = models
+            .iter()
+            .filter(|m| labels.contains(&m.label.as_str()))
+            .collect();
+        if !chosen.is_empty() && !stopped(stop) {
+            let mut specs = vec!["expert".to_string()];
+            for m in &chosen {
+                let l = format!("learned:{}", m.path.display());
+                specs.push(l.clone());
+                specs.push(format!("handover:ready:{l}"));
+                specs.push(format!("handover:cooling:{l}"));
+            }
+            let r = run_bench_episodes(&scenario, &specs, &bopts, stop)?.0;
+            // Interrupted: the results stop short and the table is left out.
+            if r.results.len() == specs.len() {
+                for (i, m) in chosen.iter().enumerate() {
+                    let at = |k: usize| r.results[1 + 3 * i + k].clone();
+                    handover.push((m.label.clone(), [at(0), at(1), at(2)]));
+                }
+            }
+        }
         // 4. Held-out map variant: expert and the learned models, unchanged.
         let held_file = opts.maps.join(format!("{}.json", plan.held_out));
         let held_out = if held_file.exists() && !stopped(stop) {
@@ -429,6 +456,7 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
             episodes,
             held_out,
             ablation,
+            handover,
         });
     }
     let page = write_page(
@@ -922,6 +950,36 @@ fn write_page(
                     score_cell(m.scoring, a),
                     a.fraction_of_expert.map_or(String::new(), pct),
                 )?;
+            }
+            writeln!(p)?;
+        }
+        if !m.handover.is_empty() {
+            writeln!(p, "### Where the QSR models lose their score\n")?;
+            writeln!(
+                p,
+                "Each model alone, then with the expert commanding the units whose weapon is \
+                 ready (`handover:ready:…`: when and what to fire) or cooling down \
+                 (`handover:cooling:…`: how to move between shots) while an enemy is in \
+                 sight, and the model the rest (`src/agents/handover.rs`). Same episodes as \
+                 above.\n"
+            )?;
+            writeln!(
+                p,
+                "| model | alone | × expert | expert when ready | × expert | expert when cooling | × expert |"
+            )?;
+            writeln!(p, "| --- | ---: | ---: | ---: | ---: | ---: | ---: |")?;
+            for (label, rs) in &m.handover {
+                let cells: Vec<String> = rs
+                    .iter()
+                    .map(|a| {
+                        format!(
+                            "{} | {}",
+                            score_cell(m.scoring, a),
+                            a.fraction_of_expert.map_or(String::new(), pct)
+                        )
+                    })
+                    .collect();
+                writeln!(p, "| {label} | {} |", cells.join(" | "))?;
             }
             writeln!(p)?;
         }
