@@ -400,26 +400,46 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
             _ => None,
         };
         // 3c. Where the QSR models lose their score: the expert in one phase of play.
+        // Each model alone and the expert are step 3's results on the same episodes.
         let mut handover = Vec::new();
         let labels = ["qsr", "qsr + DAgger"];
-        let chosen: Vec<&Trained> = models
+        let chosen: Vec<(&Trained, &AgentResult)> = models
             .iter()
             .filter(|m| labels.contains(&m.label.as_str()))
+            .filter_map(|m| {
+                let spec = format!("learned:{}", m.path.display());
+                report
+                    .results
+                    .iter()
+                    .find(|a| a.agent == spec)
+                    .map(|a| (m, a))
+            })
             .collect();
         if !chosen.is_empty() && !stopped(stop) {
-            let mut specs = vec!["expert".to_string()];
-            for m in &chosen {
-                let l = format!("learned:{}", m.path.display());
-                specs.push(l.clone());
-                specs.push(format!("handover:ready:{l}"));
-                specs.push(format!("handover:cooling:{l}"));
-            }
-            let r = run_bench_episodes(&scenario, &specs, &bopts, stop)?.0;
-            // Interrupted: the results stop short and the table is left out.
-            if r.results.len() == specs.len() {
-                for (i, m) in chosen.iter().enumerate() {
-                    let at = |k: usize| r.results[1 + 3 * i + k].clone();
-                    handover.push((m.label.clone(), [at(0), at(1), at(2)]));
+            let specs: Vec<String> = chosen
+                .iter()
+                .flat_map(|(m, _)| {
+                    let l = format!("learned:{}", m.path.display());
+                    [
+                        format!("handover:ready:{l}"),
+                        format!("handover:cooling:{l}"),
+                    ]
+                })
+                .collect();
+            let mut r = run_bench_episodes(&scenario, &specs, &bopts, stop)?.0;
+            // Interrupted: the results are partial and the table is left out.
+            if !r.interrupted {
+                // Their fraction of step 3's expert.
+                if let Some(e) = report.results.iter().find(|a| a.agent == "expert") {
+                    r.results.push(e.clone());
+                    super::set_fractions(r.scoring, &mut r.results);
+                }
+                for (i, (m, alone)) in chosen.iter().enumerate() {
+                    let (ready, cooling) = (&r.results[2 * i], &r.results[2 * i + 1]);
+                    handover.push((
+                        m.label.clone(),
+                        [(*alone).clone(), ready.clone(), cooling.clone()],
+                    ));
                 }
             }
         }
