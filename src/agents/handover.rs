@@ -194,19 +194,24 @@ mod tests {
         (stops, others)
     }
 
-    #[test]
-    fn the_expert_commands_only_the_units_in_its_phase() {
-        let o = obs(true);
-        let info = EpisodeInfo {
+    /// One frame of a fresh handover in `phase` with the stopper as the other agent.
+    fn first_frame(phase: Phase, o: &Observation) -> (Handover, Vec<Command>) {
+        let mut h = Handover::new("h", phase, Box::new(Stopper));
+        h.start_episode(&EpisodeInfo {
             map: &o.map,
             player: 0,
             seed: 1,
-        };
-        // Unit 1 is ready, unit 2 cooling, a Zergling 60 px from unit 1.
-        let mut h = Handover::new("h", Phase::Cooling, Box::new(Stopper));
-        h.start_episode(&info);
+        });
         let mut out = Vec::new();
-        h.act(&o, &mut out);
+        h.act(o, &mut out);
+        (h, out)
+    }
+
+    #[test]
+    fn the_expert_commands_only_the_units_in_its_phase() {
+        let o = obs(true);
+        // Unit 1 is ready, unit 2 cooling, a Zergling 60 px from unit 1.
+        let (h, out) = first_frame(Phase::Cooling, &o);
         let (stops, _) = split(&out);
         assert_eq!(stops, vec![1], "{out:?}");
         assert_eq!(
@@ -214,20 +219,14 @@ mod tests {
             [("handover_expert_decisions", 1), ("handover_decisions", 2)]
         );
 
-        let mut h = Handover::new("h", Phase::Ready, Box::new(Stopper));
-        h.start_episode(&info);
-        let mut out = Vec::new();
-        h.act(&o, &mut out);
+        let (_, out) = first_frame(Phase::Ready, &o);
         let (stops, others) = split(&out);
         assert_eq!(stops, vec![2], "{out:?}");
         assert!(others.iter().all(|&u| u == 1), "{out:?}");
 
         // No enemy in sight: `calm` is the expert's, `fight` the stopper's.
         let calm = obs(false);
-        let mut h = Handover::new("h", Phase::Fight, Box::new(Stopper));
-        h.start_episode(&info);
-        let mut out = Vec::new();
-        h.act(&calm, &mut out);
+        let (_, out) = first_frame(Phase::Fight, &calm);
         assert_eq!(split(&out).0, vec![1, 2]);
         assert!(Phase::Calm.holds(&calm.own[0], &calm));
         assert!(!Phase::Calm.holds(&o.own[0], &o));

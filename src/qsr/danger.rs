@@ -93,18 +93,18 @@ impl DangerConfig {
         let x = me.x + (step * rad.cos()).round() as i32;
         let y = me.y + (step * rad.sin()).round() as i32;
         let at = Rect::unit_box(me.unit_type, x, y);
-        let mine = me.unit_type.data();
         for e in threats {
-            let d = e.unit_type.data();
-            let Some(w) = d.weapon_against(mine) else {
+            let Some((_, range)) = super::perspective::weapon_range(e.unit_type, me.unit_type)
+            else {
                 continue;
             };
+            let d = e.unit_type.data();
             let closes = if d.building {
                 0.0
             } else {
                 d.top_speed() * self.horizon as f64
             };
-            if box_distance(&at, &e.bbox()) as f64 <= w.max_range as f64 + closes {
+            if box_distance(&at, &e.bbox()) as f64 <= range as f64 + closes {
                 return DANGER;
             }
         }
