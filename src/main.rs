@@ -295,7 +295,8 @@ struct ReproduceArgs {
     /// A small run (20 recorded episodes, 10 search iterations, 20/10 benchmark episodes,
     /// 1 DAgger iteration of 10 episodes). Default: 150 recorded, 20 iterations (metric 5),
     /// 100/30 benchmark episodes, 5 DAgger iterations of 30 episodes (60 for the enemy-frame
-    /// model on 2 Dragoons vs 3 Hydralisks).
+    /// model on 2 Dragoons vs 3 Hydralisks; 15 iterations for the enemy-frame model on Fall
+    /// of the Empire, its iterate chosen on 30 common selection episodes).
     #[arg(long)]
     quick: bool,
     #[arg(long, default_value_t = 1)]
@@ -321,8 +322,9 @@ struct ReproduceArgs {
     /// Iterations per metric model (default 5; 3 with --quick).
     #[arg(long)]
     metric_iterations: Option<usize>,
-    /// DAgger iterations on top of each plain QSR and metric model (default 5; 1 with
-    /// --quick; 0: no DAgger).
+    /// DAgger iterations on top of each plain QSR and metric model, for every model
+    /// (default 5, 15 for the enemy-frame model on Fall of the Empire; 1 with --quick; 0: no
+    /// DAgger).
     #[arg(long)]
     dagger_iterations: Option<u32>,
     /// Learner episodes per DAgger iteration, for every model (default 30, 60 for the

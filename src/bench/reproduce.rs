@@ -43,7 +43,8 @@ pub struct ReproduceOptions {
     /// Iterations per metric model (default 5, 3 with `quick`): numeric C4.5 splits make
     /// a metric candidate about 25× slower to score than a QSR one.
     pub metric_iterations: Option<usize>,
-    /// DAgger iterations after each plain-LbO model (default 5, 1 with `quick`; 0: none).
+    /// DAgger iterations after each plain-LbO model, for every model (default 5, 15 for
+    /// the enemy-frame model on the corridors; 1 with `quick`; 0: none).
     pub dagger_iterations: Option<u32>,
     /// Learner episodes per DAgger iteration for every model (default: 30, 60 for the
     /// enemy-frame model on 2 Dragoons vs 3 Hydralisks; 10 with `quick`).
@@ -65,6 +66,10 @@ struct Plan {
     dagger_episodes: u32,
     /// The same for the enemy-frame QSR model.
     enemy_dagger_episodes: u32,
+    /// DAgger iterations of the enemy-frame QSR model, where it differs from the other
+    /// models' (unless `--dagger-iterations` says); its iterates are then compared on
+    /// `bench` common selection episodes, not by their scores in play.
+    enemy_dagger_iterations: Option<u32>,
 }
 
 fn plans(quick: bool) -> Vec<Plan> {
@@ -78,6 +83,11 @@ fn plans(quick: bool) -> Vec<Plan> {
     // CPU. Not the map-frame model: 77 % with 60 against 83 % with 30 (3 seeds each).
     // docs/dagger.md, section 3.
     let (dagger, dagger_2v3) = if quick { (10, 10) } else { (30, 60) };
+    // The enemy-frame model on the corridors: 15 iterations, the iterate chosen on 30
+    // common selection episodes. Its iterates still improve after 5 (on those episodes
+    // 16.67 for iterate 4, 18.43 for 10, 18.60 for 15); the map-frame model's do not
+    // (15.20 kills after 12 iterations, 16.77 after 5). docs/fote.md, session 7.
+    let fote_enemy_iterations = (!quick).then_some(15);
     vec![
         Plan {
             name: "kiting",
@@ -87,6 +97,7 @@ fn plans(quick: bool) -> Vec<Plan> {
             no_health_variant: false,
             dagger_episodes: dagger,
             enemy_dagger_episodes: dagger,
+            enemy_dagger_iterations: None,
         },
         Plan {
             name: "dragoons_vs_hydralisks",
@@ -96,6 +107,7 @@ fn plans(quick: bool) -> Vec<Plan> {
             no_health_variant: false,
             dagger_episodes: dagger,
             enemy_dagger_episodes: dagger_2v3,
+            enemy_dagger_iterations: None,
         },
         Plan {
             name: "fall_of_the_empire",
@@ -105,6 +117,7 @@ fn plans(quick: bool) -> Vec<Plan> {
             no_health_variant: true,
             dagger_episodes: dagger,
             enemy_dagger_episodes: dagger,
+            enemy_dagger_iterations: fote_enemy_iterations,
         },
     ]
 }
@@ -117,6 +130,36 @@ fn dagger_episodes_of(plan: &Plan, label: &str, given: Option<u32>) -> u32 {
     } else {
         plan.dagger_episodes
     })
+}
+
+/// DAgger iterations of the model `label` on `plan`'s map: `given` (the command line's
+/// `--dagger-iterations`) for every model, else the plan's own for the enemy-frame model,
+/// else `common`.
+fn dagger_iterations_of(plan: &Plan, label: &str, common: u32, given: Option<u32>) -> u32 {
+    given.unwrap_or(match plan.enemy_dagger_iterations {
+        Some(n) if label == ENEMY_FRAME => n,
+        _ => common,
+    })
+}
+
+/// The DAgger iterations, for the page: "5", or "5 (15 for the enemy-frame model on
+/// fall_of_the_empire)".
+fn dagger_iterations_text(plans: &[Plan], common: u32, given: Option<u32>) -> String {
+    let other: Vec<String> = plans
+        .iter()
+        .filter(|_| given.is_none())
+        .filter_map(|p| {
+            p.enemy_dagger_iterations
+                .filter(|&n| n != common)
+                .map(|n| format!("{n} for the enemy-frame model on {}", p.name))
+        })
+        .collect();
+    let common = given.unwrap_or(common);
+    if other.is_empty() {
+        common.to_string()
+    } else {
+        format!("{common} ({})", other.join(", "))
+    }
 }
 
 /// The label of the enemy-frame QSR model.
@@ -169,6 +212,9 @@ struct Trained {
     dagger_scores: Vec<f64>,
     /// The iterate shipped (the best-scoring).
     dagger_chosen: u32,
+    /// Every iterate's mean score on the common selection episodes, when the iterate was
+    /// chosen on them (empty: chosen by its score in play).
+    dagger_selection: Vec<f64>,
 }
 
 /// Everything measured on one map.
@@ -210,6 +256,11 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
         .dagger_iterations
         .unwrap_or(if opts.quick { 1 } else { 5 });
     let dagger_episodes = dagger_episodes_text(&plans(opts.quick), opts.dagger_episodes);
+    let dagger_iterations_page = dagger_iterations_text(
+        &plans(opts.quick),
+        dagger_iterations,
+        opts.dagger_iterations,
+    );
     std::fs::create_dir_all(&opts.work).with_context(|| opts.work.display().to_string())?;
     let mut maps = Vec::new();
     let mut study = Vec::new();
@@ -303,6 +354,7 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
                 dagger: 0,
                 dagger_scores: Vec::new(),
                 dagger_chosen: 0,
+                dagger_selection: Vec::new(),
             });
         }
         // 2b. DAgger on top of the plain QSR and metric models.
@@ -317,12 +369,14 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
                     break;
                 }
                 let t0 = std::time::Instant::now();
+                let n =
+                    dagger_iterations_of(&plan, &label, dagger_iterations, opts.dagger_iterations);
                 let stem = base.file_stem().map(|s| s.to_string_lossy().to_string());
                 let out = opts
                     .work
                     .join(format!("{}-dagger.json", stem.unwrap_or_default()));
                 // Fresh iterations: this run's base model is new.
-                for i in 0..=dagger_iterations {
+                for i in 0..=n {
                     let (m, t) = super::dagger::iteration_paths(&out, i);
                     let _ = std::fs::remove_file(m);
                     let _ = std::fs::remove_file(t);
@@ -333,7 +387,7 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
                         traces: vec![trace.clone()],
                         model_out: out.clone(),
                         base_model: Some(base.clone()),
-                        iterations: dagger_iterations,
+                        iterations: n,
                         episodes: dagger_episodes_of(&plan, &label, opts.dagger_episodes),
                         seed: opts.seed,
                         progress: opts.progress,
@@ -343,12 +397,17 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
                         max_iteration_samples: super::dagger::DEFAULT_MAX_ITERATION_SAMPLES,
                         beta: super::dagger::REPRODUCE_BETA,
                         beta_per: super::dagger::REPRODUCE_BETA_PER,
+                        select_episodes: if n != dagger_iterations {
+                            plan.bench
+                        } else {
+                            0
+                        },
                         ..Default::default()
                     },
                     stop,
                 )?;
                 let its = &run.iterations;
-                if its.len() as u32 == dagger_iterations {
+                if its.len() as u32 == n {
                     // Shipped as e.g. `kiting-dagger.json.gz`, `kiting-metric-dagger.json.gz`.
                     if let (Some(dir), Some(name)) = (&opts.models, out.file_stem()) {
                         ship(&out, dir, &name.to_string_lossy())?;
@@ -358,9 +417,10 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
                         model: BehaviourModel::load(&out)?,
                         path: out,
                         seconds: t0.elapsed().as_secs_f64(),
-                        dagger: dagger_iterations,
+                        dagger: n,
                         dagger_scores: super::dagger::iterate_scores(its, run.final_score),
                         dagger_chosen: run.chosen,
+                        dagger_selection: run.selection_scores.clone(),
                     });
                 }
             }
@@ -484,7 +544,7 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
         (
             iterations,
             metric_iterations,
-            dagger_iterations,
+            dagger_iterations_page,
             dagger_episodes,
         ),
         &maps,
@@ -650,7 +710,7 @@ fn write_page(
     (iterations, metric_iterations, dagger_iterations, dagger_episodes): (
         usize,
         usize,
-        u32,
+        String,
         String,
     ),
     maps: &[MapResult],
@@ -789,9 +849,23 @@ fn write_page(
                     }
                 })
                 .collect();
+            let chosen_on = if t.dagger_selection.is_empty() {
+                String::new()
+            } else {
+                let sel: Vec<String> = t
+                    .dagger_selection
+                    .iter()
+                    .map(|s| format!("{s:.2}"))
+                    .collect();
+                format!(
+                    "; on {} common selection episodes (not the benchmark's): {}",
+                    m.report.episodes,
+                    sel.join(", ")
+                )
+            };
             writeln!(
                 p,
-                "DAgger ({}): mean score of iterates 0..{} (each while it played the next iteration's episodes, the last on its own evaluation episodes): {}; iterate {} shipped.\n",
+                "DAgger ({}): mean score of iterates 0..{} (each while it played the next iteration's episodes, the last on its own evaluation episodes): {}{chosen_on}; iterate {} shipped.\n",
                 t.label,
                 t.dagger,
                 scores.join(", "),
@@ -1163,5 +1237,26 @@ mod tests {
         );
         assert_eq!(dagger_episodes_text(&full, Some(45)), "45");
         assert_eq!(dagger_episodes_text(&plans(true), None), "10");
+    }
+
+    #[test]
+    fn the_enemy_frame_model_on_the_corridors_gets_its_own_dagger_iterations() {
+        let full = plans(false);
+        let on = |name: &str, label: &str, given: Option<u32>| {
+            let p = full.iter().find(|p| p.name == name).unwrap();
+            dagger_iterations_of(p, label, 5, given)
+        };
+        assert_eq!(on("fall_of_the_empire", ENEMY_FRAME, None), 15);
+        assert_eq!(on("fall_of_the_empire", "qsr", None), 5);
+        assert_eq!(on("kiting", ENEMY_FRAME, None), 5);
+        assert_eq!(on("fall_of_the_empire", ENEMY_FRAME, Some(3)), 3);
+        assert_eq!(on("fall_of_the_empire", ENEMY_FRAME, Some(0)), 0);
+        assert_eq!(
+            dagger_iterations_text(&full, 5, None),
+            "5 (15 for the enemy-frame model on fall_of_the_empire)"
+        );
+        assert_eq!(dagger_iterations_text(&full, 3, Some(3)), "3");
+        // --quick: one iteration for every model.
+        assert_eq!(dagger_iterations_text(&plans(true), 1, None), "1");
     }
 }
