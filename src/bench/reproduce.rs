@@ -132,14 +132,13 @@ fn dagger_episodes_of(plan: &Plan, label: &str, given: Option<u32>) -> u32 {
     })
 }
 
-/// DAgger iterations of the model `label` on `plan`'s map: `given` (the command line's
-/// `--dagger-iterations`) for every model, else the plan's own for the enemy-frame model,
-/// else `common`.
-fn dagger_iterations_of(plan: &Plan, label: &str, common: u32, given: Option<u32>) -> u32 {
-    given.unwrap_or(match plan.enemy_dagger_iterations {
-        Some(n) if label == ENEMY_FRAME => n,
-        _ => common,
-    })
+/// The plan's own DAgger iterations for the model `label`, when they apply: the
+/// enemy-frame model of a plan that sets them, unless `given` (the command line's
+/// `--dagger-iterations`) sets every model's. Such a run's iterates are compared on
+/// common selection episodes.
+fn own_dagger_iterations(plan: &Plan, label: &str, given: Option<u32>) -> Option<u32> {
+    plan.enemy_dagger_iterations
+        .filter(|_| given.is_none() && label == ENEMY_FRAME)
 }
 
 /// The DAgger iterations, for the page: "5", or "5 (15 for the enemy-frame model on
@@ -147,9 +146,8 @@ fn dagger_iterations_of(plan: &Plan, label: &str, common: u32, given: Option<u32
 fn dagger_iterations_text(plans: &[Plan], common: u32, given: Option<u32>) -> String {
     let other: Vec<String> = plans
         .iter()
-        .filter(|_| given.is_none())
         .filter_map(|p| {
-            p.enemy_dagger_iterations
+            own_dagger_iterations(p, ENEMY_FRAME, given)
                 .filter(|&n| n != common)
                 .map(|n| format!("{n} for the enemy-frame model on {}", p.name))
         })
@@ -212,9 +210,9 @@ struct Trained {
     dagger_scores: Vec<f64>,
     /// The iterate shipped (the best-scoring).
     dagger_chosen: u32,
-    /// Every iterate's mean score on the common selection episodes, when the iterate was
-    /// chosen on them (empty: chosen by its score in play).
-    dagger_selection: Vec<f64>,
+    /// Common selection episodes the iterate was chosen on (0: chosen by its score in
+    /// play), and every iterate's mean score on them (empty when not measured).
+    dagger_selection: (u32, Vec<f64>),
 }
 
 /// Everything measured on one map.
@@ -354,7 +352,7 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
                 dagger: 0,
                 dagger_scores: Vec::new(),
                 dagger_chosen: 0,
-                dagger_selection: Vec::new(),
+                dagger_selection: (0, Vec::new()),
             });
         }
         // 2b. DAgger on top of the plain QSR and metric models.
@@ -369,8 +367,9 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
                     break;
                 }
                 let t0 = std::time::Instant::now();
-                let n =
-                    dagger_iterations_of(&plan, &label, dagger_iterations, opts.dagger_iterations);
+                let own = own_dagger_iterations(&plan, &label, opts.dagger_iterations);
+                let n = own.unwrap_or(dagger_iterations);
+                let select_episodes = if own.is_some() { plan.bench } else { 0 };
                 let stem = base.file_stem().map(|s| s.to_string_lossy().to_string());
                 let out = opts
                     .work
@@ -397,11 +396,7 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
                         max_iteration_samples: super::dagger::DEFAULT_MAX_ITERATION_SAMPLES,
                         beta: super::dagger::REPRODUCE_BETA,
                         beta_per: super::dagger::REPRODUCE_BETA_PER,
-                        select_episodes: if n != dagger_iterations {
-                            plan.bench
-                        } else {
-                            0
-                        },
+                        select_episodes,
                         ..Default::default()
                     },
                     stop,
@@ -420,7 +415,7 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
                         dagger: n,
                         dagger_scores: super::dagger::iterate_scores(its, run.final_score),
                         dagger_chosen: run.chosen,
-                        dagger_selection: run.selection_scores.clone(),
+                        dagger_selection: (select_episodes, run.selection_scores.clone()),
                     });
                 }
             }
@@ -849,17 +844,13 @@ fn write_page(
                     }
                 })
                 .collect();
-            let chosen_on = if t.dagger_selection.is_empty() {
+            let (select_episodes, selection) = &t.dagger_selection;
+            let chosen_on = if selection.is_empty() {
                 String::new()
             } else {
-                let sel: Vec<String> = t
-                    .dagger_selection
-                    .iter()
-                    .map(|s| format!("{s:.2}"))
-                    .collect();
+                let sel: Vec<String> = selection.iter().map(|s| format!("{s:.2}")).collect();
                 format!(
-                    "; on {} common selection episodes (not the benchmark's): {}",
-                    m.report.episodes,
+                    "; on {select_episodes} common selection episodes (not the benchmark's): {}",
                     sel.join(", ")
                 )
             };
@@ -1244,13 +1235,22 @@ mod tests {
         let full = plans(false);
         let on = |name: &str, label: &str, given: Option<u32>| {
             let p = full.iter().find(|p| p.name == name).unwrap();
-            dagger_iterations_of(p, label, 5, given)
+            // As `reproduce` counts: the plan's own, else every model's (5 unless given).
+            own_dagger_iterations(p, label, given).unwrap_or(given.unwrap_or(5))
         };
         assert_eq!(on("fall_of_the_empire", ENEMY_FRAME, None), 15);
         assert_eq!(on("fall_of_the_empire", "qsr", None), 5);
         assert_eq!(on("kiting", ENEMY_FRAME, None), 5);
         assert_eq!(on("fall_of_the_empire", ENEMY_FRAME, Some(3)), 3);
         assert_eq!(on("fall_of_the_empire", ENEMY_FRAME, Some(0)), 0);
+        // Only the plan's own count chooses on common selection episodes.
+        let fote = full
+            .iter()
+            .find(|p| p.name == "fall_of_the_empire")
+            .unwrap();
+        assert_eq!(own_dagger_iterations(fote, ENEMY_FRAME, None), Some(15));
+        assert_eq!(own_dagger_iterations(fote, ENEMY_FRAME, Some(15)), None);
+        assert_eq!(own_dagger_iterations(fote, "qsr", None), None);
         assert_eq!(
             dagger_iterations_text(&full, 5, None),
             "5 (15 for the enemy-frame model on fall_of_the_empire)"
