@@ -1,8 +1,9 @@
-//! Speed of the QSR stage: the perspective of one unit among 50 others (target < 20 µs)
-//! and the CN distance between two QSR tuples (target < 100 ns).
+//! Speed of the QSR stage: the perspective of one unit among 50 others (target < 20 µs),
+//! the CN distance between two QSR tuples (target < 100 ns), and the goal routes of a map
+//! of corridors (the enemy frame's axis between fights; once per map, target < 100 ms).
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use qsrmicro::game::{MapInfo, Observation, Rect, Region, UnitState, UnitType};
+use qsrmicro::game::{GoalRoutes, MapInfo, Observation, Rect, Region, UnitState, UnitType};
 use qsrmicro::qsr::{Calculi, Config, Perspective, PerspectiveBuf, QtcConfig, QtcVariant};
 use qsrmicro::qsr::{RingConfig, StarConfig, action};
 use std::hint::black_box;
@@ -118,6 +119,13 @@ fn bench(c: &mut Criterion) {
     let (p, q) = ([3u8, 2, 0], [9u8, 6, 2]);
     c.bench_function("cn_distance_point_action_3_features", |b| {
         b.iter(|| black_box(pm.distance(black_box(&p), black_box(&q))))
+    });
+
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("maps/fall_of_the_empire.json");
+    let fote = qsrmicro::sim::Scenario::load(&path).unwrap();
+    c.bench_function("goal_routes_fall_of_the_empire_dragoon", |b| {
+        b.iter(|| black_box(GoalRoutes::of(black_box(fote.map()), 3)))
     });
 }
 

@@ -229,6 +229,75 @@ fn a_rotated_arena_has_the_same_enemy_frame_perspective_and_another_map_frame_on
     }
 }
 
+/// Between fights on The Fall of the Empire the enemy frame points along the corridor
+/// (where the walk on goes), not at the goal region behind the wall below the start, and
+/// on the mirrored map it points the mirrored way: "move forward" walks on in both.
+#[test]
+fn between_fights_the_enemy_frame_follows_the_corridor_on_the_map_and_its_mirror_image() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let load = |name: &str| {
+        qsrmicro::sim::Scenario::load(&root.join(format!("maps/{name}.json")))
+            .unwrap()
+            .map()
+            .clone()
+    };
+    let (map, mirror) = (
+        load("fall_of_the_empire"),
+        load("fall_of_the_empire_mirrored"),
+    );
+    let star = StarConfig::Sectors(8);
+    // The start region's centre, and the same place on the mirrored map (x -> 1279 - x).
+    let (sx, sy) = map.region("start").unwrap().rect.centre();
+    let me = unit(1, UnitType::ProtossDragoon, 0, sx, sy, (0.0, 0.0));
+    let me_m = unit(1, UnitType::ProtossDragoon, 0, 1279 - sx, sy, (0.0, 0.0));
+    let (dx, dy) = FrameRefs::of(&me, &[], &map).goal.unwrap();
+    let (mx, my) = FrameRefs::of(&me_m, &[], &mirror).goal.unwrap();
+    // Along corridor 1 (east on the map, west on its mirror image), not south to the goal.
+    assert!(dx > 2 * dy.abs(), "heading ({dx}, {dy}) on the map");
+    assert!(
+        (mx + dx).abs() <= 16 && (my - dy).abs() <= 16,
+        "({mx}, {my}) mirrored"
+    );
+    let (gx, gy) = map.region("p0_goal").unwrap().rect.centre();
+    assert!(gy - sy > 4 * (gx - sx).abs(), "the goal is below the start");
+    // Sector 0 of the enemy frame starts at that heading; the goal's centre, which it
+    // started at before, is two sectors round (clockwise: south of east).
+    let axis = FrameRefs::of(&me, &[], &map).axis(Frame::Enemy);
+    assert_eq!(axis.star(&star, dx, dy), 0);
+    assert_eq!(axis.star(&star, gx - sx, gy - sy), 1);
+    let axis_m = FrameRefs::of(&me_m, &[], &mirror).axis(Frame::Enemy);
+    assert_eq!(axis_m.star(&star, mx, my), 0);
+    // Across the map the mirror image of every heading is the mirrored map's heading, up
+    // to a tile or two of the path's tie-breaks, wherever a unit can stand in a corridor.
+    let mut checked = 0;
+    for y in (24..768).step_by(40) {
+        for x in (24..1256).step_by(40) {
+            if !map.walk.walkable_px(x, y) || !mirror.walk.walkable_px(1279 - x, y) {
+                continue;
+            }
+            let a = FrameRefs::of(
+                &unit(1, UnitType::ProtossDragoon, 0, x, y, (0.0, 0.0)),
+                &[],
+                &map,
+            );
+            let b = FrameRefs::of(
+                &unit(1, UnitType::ProtossDragoon, 0, 1279 - x, y, (0.0, 0.0)),
+                &[],
+                &mirror,
+            );
+            let ((ax, ay), (bx, by)) = (a.goal.unwrap(), b.goal.unwrap());
+            let angle = |x: i32, y: i32| (y as f64).atan2(x as f64).to_degrees();
+            let diff = (angle(ax, ay) - angle(-bx, by) + 540.0) % 360.0 - 180.0;
+            assert!(
+                diff.abs() < 20.0,
+                "at ({x}, {y}): ({ax}, {ay}) against ({bx}, {by})"
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked > 300, "{checked} points checked");
+}
+
 /// The observation of the next frame with own unit `id` carrying out `order`.
 fn next_with(
     obs: &Observation,
@@ -284,7 +353,7 @@ fn enemy_frame_labels_are_realised_where_they_were_seen() {
     let mut sampler = MoveSampler::new(&spec);
     for (o, west) in [(&obs, (-1, 0)), (&turned, (0, -1))] {
         let me = o.own_unit(1).unwrap();
-        let refs = FrameRefs::of(me, &o.enemies, &o.map.regions);
+        let refs = FrameRefs::of(me, &o.enemies, &o.map);
         let mut rng = Pcg64Mcg::seed_from_u64(3);
         let p = sampler
             .pick(&mut rng, &o.map, me, &refs, &want)
@@ -314,7 +383,7 @@ fn enemy_frame_labels_are_realised_where_they_were_seen() {
         let me = o.own_unit(1).unwrap();
         let t = o.enemy(12).unwrap();
         assert_eq!(spec.target_label(o, me, t), want);
-        let refs = FrameRefs::of(me, &o.enemies, &o.map.regions);
+        let refs = FrameRefs::of(me, &o.enemies, &o.map);
         let pick = matcher.pick(me, &o.enemies, &refs, &want).unwrap();
         assert_eq!((pick.target, pick.distance), (12, 0));
     }

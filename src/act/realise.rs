@@ -225,7 +225,7 @@ impl Realiser {
         let map = &*obs.map;
         // The unit's frame in this observation, once for the decision: the labels took
         // theirs from the observation of the labelled frame in the same way.
-        let refs = FrameRefs::of(me, &obs.enemies, &obs.map.regions);
+        let refs = FrameRefs::of(me, &obs.enemies, &obs.map);
         let i = self.memo(me.id, obs.frame);
         self.stats.decisions += 1;
         let is_attack = |k: ActionKind| k == ActionKind::Attack;

@@ -1,5 +1,6 @@
 //! The static map a player knows: size, walkability at 8 px, named regions.
 
+use super::route::{GoalRoutes, MAX_ROUTE_CLEARANCE, needed_clearance};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 /// Pixels per walk tile (BW's walkability resolution).
@@ -114,6 +115,14 @@ impl WalkGrid {
         if tx >= 0 && ty >= 0 && tx < self.width as i32 && ty < self.height as i32 {
             self.cells[ty as usize * self.width as usize + tx as usize] = walkable;
         }
+    }
+
+    /// Whether a straight line from pixel `a` to pixel `b` crosses only walkable tiles
+    /// (checked every half walk tile, both ends included).
+    pub fn segment_walkable(&self, a: (i32, i32), b: (i32, i32)) -> bool {
+        let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+        let steps = (dx.abs().max(dy.abs()) / (WALK_TILE / 2)).max(1);
+        (0..=steps).all(|s| self.walkable_px(a.0 + dx * s / steps, a.1 + dy * s / steps))
     }
 
     /// Whether every walk tile under the pixel rectangle is walkable.
@@ -254,7 +263,32 @@ pub struct MapInfo {
     /// Named regions.
     #[serde(default)]
     pub regions: Vec<Region>,
+    /// Where units head for on their way to their goal regions: derived from the walk
+    /// grid and the regions on first use, never serialised.
+    #[serde(skip)]
+    routes: RouteCache,
 }
+
+/// A map's [`GoalRoutes`] for each clearance 1..=`MAX_ROUTE_CLEARANCE`, each computed on
+/// first use. Derived data, a function of the map's other fields: it compares equal
+/// whatever it holds, and a clone starts empty (a clone is usually made to be changed;
+/// share an `Arc<MapInfo>` to share the routes). Boxed: a map is in messages and trace
+/// headers, which should not grow by the cache's size.
+#[derive(Debug, Default)]
+struct RouteCache(Box<[std::sync::OnceLock<GoalRoutes>; MAX_ROUTE_CLEARANCE as usize]>);
+
+impl Clone for RouteCache {
+    fn clone(&self) -> Self {
+        RouteCache::default()
+    }
+}
+
+impl PartialEq for RouteCache {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+impl Eq for RouteCache {}
 
 impl MapInfo {
     /// An open map of `width × height` pixels (rounded up to whole walk tiles).
@@ -266,7 +300,33 @@ impl MapInfo {
             height,
             walk: WalkGrid::open(width.div_ceil(t), height.div_ceil(t)),
             regions: Vec::new(),
+            routes: RouteCache::default(),
         }
+    }
+
+    /// A map of `width × height` pixels with walk grid `walk` and named `regions`.
+    pub fn new(name: &str, width: u32, height: u32, walk: WalkGrid, regions: Vec<Region>) -> Self {
+        MapInfo {
+            name: name.to_string(),
+            width,
+            height,
+            walk,
+            regions,
+            routes: RouteCache::default(),
+        }
+    }
+
+    /// Offset (pixels) from `me`'s centre to where it heads for on its way to its
+    /// player's goal region `p<k>_goal` ([`GoalRoutes::heading`]: along the walking route
+    /// of a unit of its size, the goal's centre where it is in a straight walkable line);
+    /// `None` when the map names no goal for its player. The routes are computed on the
+    /// first call per clearance (see `RouteCache`): change `walk` or `regions` before it,
+    /// or on a clone.
+    pub fn goal_heading(&self, me: &super::UnitState) -> Option<(i32, i32)> {
+        let need = needed_clearance(me.unit_type).clamp(1, MAX_ROUTE_CLEARANCE);
+        self.routes.0[need as usize - 1]
+            .get_or_init(|| GoalRoutes::of(self, need))
+            .heading(me)
     }
 
     /// A region by name.

@@ -8,6 +8,7 @@ mod command;
 mod distance;
 mod map;
 mod observation;
+mod route;
 mod state;
 mod unit_type;
 
@@ -15,6 +16,10 @@ pub use command::Command;
 pub use distance::{approx_distance, box_distance, box_gaps};
 pub use map::{BUILD_TILE, MapInfo, Rect, Region, WALK_TILE, WalkGrid};
 pub use observation::{FRAMES_PER_SECOND, Observation, Score};
+pub use route::{
+    FlowField, GoalRoutes, HEADING_LOOKAHEAD, MAX_ROUTE_CLEARANCE, clearance_for_extent,
+    goal_player, needed_clearance,
+};
 pub use state::{Order, PlayerId, Position, UnitId, UnitState};
 pub use unit_type::{
     DamageType, Race, Splash, UnitSize, UnitType, UnitTypeData, UnknownUnitType, WeaponType,

@@ -5,10 +5,13 @@
 //! * [`Frame::Enemy`] — relative to the threat: sector 0 points from the acting unit's
 //!   centre to the centre of its **nearest visible living enemy** (BW box distance, ties
 //!   by id — the same order as the enemy slots, so that enemy is always `enemy0`). With no
-//!   enemy in sight it points towards the centre of the map's region `p<player>_goal` (the
-//!   map's annotation of where the player's fight is, which the `builtin` agent attack-moves
-//!   to, and which turns with a rotated or mirrored map); on a map without one, the map
-//!   frame.
+//!   enemy in sight it points to where the unit heads for on its way to the map's region
+//!   `p<player>_goal` (the map's annotation of where the player's fight is, which the
+//!   `builtin` agent attack-moves to): the goal's centre when it can be walked to in a
+//!   straight line, else along the walking route (`MapInfo::goal_heading`), so that on a
+//!   map of corridors "forward" is along the corridor, the same on a mirrored map, and not
+//!   at a goal behind a wall (where "forward" would be the wall and walking on a turn to
+//!   the left or right that a mirror swaps); on a map without a goal, the map frame.
 //! * [`Frame::Facing`] — intrinsic, like OPRA's: sector 0 points along the unit's own
 //!   heading (`UnitState::angle`).
 //!
@@ -27,7 +30,7 @@
 //! RCC5 and health do not depend on a frame. No allocation anywhere here.
 
 use super::star::StarConfig;
-use crate::game::{Region, UnitState, box_distance};
+use crate::game::{MapInfo, UnitState, box_distance};
 use serde::{Deserialize, Serialize};
 
 /// Which way sector 0 of the star relations points.
@@ -80,20 +83,19 @@ pub struct FrameRefs {
     pub enemy: Option<(i32, i32)>,
     /// The unit's facing, radians, 0 = east, clockwise on screen.
     pub facing: f64,
-    /// Offset (pixels) from the unit's centre to the centre of its player's goal region
-    /// (`p0_goal` for player 0), `None` when the map names none: the enemy frame's
-    /// direction while no enemy is in sight.
+    /// Offset (pixels) from the unit's centre to where it heads for on its way to its
+    /// player's goal region (`p0_goal` for player 0; `MapInfo::goal_heading`), `None`
+    /// when the map names none: the enemy frame's direction while no enemy is in sight.
     pub goal: Option<(i32, i32)>,
 }
 
 impl FrameRefs {
-    /// The references of `me` among `enemies` (those visible and alive count) on a map
-    /// with named `regions`.
-    pub fn of(me: &UnitState, enemies: &[UnitState], regions: &[Region]) -> FrameRefs {
+    /// The references of `me` among `enemies` (those visible and alive count) on `map`.
+    pub fn of(me: &UnitState, enemies: &[UnitState], map: &MapInfo) -> FrameRefs {
         FrameRefs {
             enemy: nearest_enemy(me, enemies).map(|e| (e.x - me.x, e.y - me.y)),
             facing: me.angle,
-            goal: goal_offset(me, regions),
+            goal: map.goal_heading(me),
         }
     }
 
@@ -109,21 +111,6 @@ impl FrameRefs {
             Frame::Facing => Axis::angle(self.facing),
         }
     }
-}
-
-/// Offset from `me`'s centre to the centre of region `p<player>_goal` of `regions`, if the
-/// map names one (compared without building the name: no allocation).
-pub fn goal_offset(me: &UnitState, regions: &[Region]) -> Option<(i32, i32)> {
-    let is_goal = |n: &str| {
-        n.strip_prefix('p')
-            .and_then(|n| n.strip_suffix("_goal"))
-            .and_then(|p| p.parse::<u8>().ok())
-            == Some(me.player)
-    };
-    regions.iter().find(|r| is_goal(&r.name)).map(|r| {
-        let (x, y) = r.rect.centre();
-        (x - me.x, y - me.y)
-    })
 }
 
 /// The nearest visible living unit of `enemies` to `me` by (BW box distance, id): the
@@ -239,7 +226,8 @@ mod tests {
         let near = UnitState::new(8, UnitType::ZergHydralisk, 1, 500, 700); // south
         let mut hidden = UnitState::new(7, UnitType::ZergHydralisk, 1, 520, 500);
         hidden.visible = false;
-        let refs = FrameRefs::of(&me, &[far.clone(), near.clone(), hidden.clone()], &[]);
+        let open = MapInfo::open("open", 1000, 1000);
+        let refs = FrameRefs::of(&me, &[far.clone(), near.clone(), hidden.clone()], &open);
         assert_eq!(refs.enemy, Some((0, 200)));
         let a = refs.axis(Frame::Enemy);
         // The nearest enemy is sector 0; what is south of it in the map frame (behind
@@ -254,22 +242,39 @@ mod tests {
         // No enemy in sight (or only a dead one): the map frame.
         far.hp = 0;
         assert_eq!(
-            FrameRefs::of(&me, &[far.clone(), hidden.clone()], &[]).axis(Frame::Enemy),
+            FrameRefs::of(&me, &[far.clone(), hidden.clone()], &open).axis(Frame::Enemy),
             Axis::Map
         );
         // ... unless the map names the player's goal: then towards it (only player 0's).
-        let region = |name: &str, x: i32| Region {
+        let region = |name: &str, x: i32| crate::game::Region {
             name: name.into(),
             rect: crate::game::Rect::new(x - 10, 490, x + 10, 510),
         };
-        let regions = [region("p1_goal", 100), region("p0_goal", 900)];
-        let r = FrameRefs::of(&me, &[far, hidden], &regions);
+        let mut goals = open.clone();
+        goals.regions = vec![region("p1_goal", 100), region("p0_goal", 900)];
+        let r = FrameRefs::of(&me, &[far.clone(), hidden.clone()], &goals);
         assert_eq!(r.goal, Some((400, 0)));
         assert_eq!(r.axis(Frame::Enemy), Axis::Toward(400, 0));
         assert_eq!(r.axis(Frame::Map), Axis::Map);
         // A visible enemy still decides.
-        let with_enemy = FrameRefs::of(&me, std::slice::from_ref(&near), &regions);
+        let with_enemy = FrameRefs::of(&me, std::slice::from_ref(&near), &goals);
         assert_eq!(with_enemy.axis(Frame::Enemy), Axis::Toward(0, 200));
+        // A wall between the unit and its goal (a corridor's end): towards the gap in it
+        // that the walking route takes, not at the goal behind the wall.
+        let mut walled = MapInfo::open("walled", 1000, 1000);
+        for ty in 0..125 {
+            if !(10..20).contains(&ty) {
+                walled.walk.set(87, ty, false);
+            }
+        }
+        walled.regions = goals.regions.clone();
+        let w = FrameRefs::of(&me, &[far, hidden], &walled);
+        let (gx, gy) = w.goal.unwrap();
+        assert!(
+            gy < -200 && gx > 0,
+            "heads for ({gx}, {gy}): up to the gap at y 80..160"
+        );
+        assert_eq!(w.axis(Frame::Enemy), Axis::Toward(gx, gy));
         // Facing south: the same as the enemy frame towards the south here.
         let f = FrameRefs {
             enemy: None,

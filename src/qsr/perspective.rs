@@ -42,7 +42,7 @@
 use super::clearance::{self, ClearanceConfig, Profile};
 use super::config::{Config, ConfigError};
 use super::danger::DangerConfig;
-use super::frame::{Axis, Frame, FrameRefs, goal_offset};
+use super::frame::{Axis, Frame, FrameRefs};
 use super::health_cmp::{self, HealthCmpConfig};
 use super::neighbourhood::{Neighbourhood, TupleMetric};
 use super::qtc::{self, QtcVariant};
@@ -357,6 +357,7 @@ impl Perspective {
             &obs.own,
             enemies,
             &obs.map.regions,
+            obs.map.goal_heading(me),
             open.as_ref(),
             buf,
         )
@@ -365,7 +366,9 @@ impl Perspective {
     /// The perspective of `me` from its candidate slot units: `enemies` (those visible and
     /// alive count), `allies` (those alive other than `me` count; `me` may be among them),
     /// `enemy_count` visible enemies in all (for the `count` calculus), the map's named
-    /// `regions` and the unit's clearance profile `open` (for the `clearance` calculus,
+    /// `regions`, the offset `goal` (pixels) to where the unit heads for on its way to its
+    /// goal (`MapInfo::goal_heading`: the enemy frame's axis with no enemy in sight) and
+    /// the unit's clearance profile `open` (for the `clearance` calculus,
     /// [`clearance::profile`] on the map's walk grid; without one every sector is `far`).
     /// What [`compute_into`](Self::compute_into) computes from a whole observation; a
     /// learner that kept only the nearest units of each frame gets the same result as
@@ -378,6 +381,7 @@ impl Perspective {
         allies: &[UnitState],
         enemy_count: usize,
         regions: &[Region],
+        goal: Option<(i32, i32)>,
         open: Option<&Profile>,
         buf: &mut PerspectiveBuf,
     ) -> Result<(), PerspectiveError> {
@@ -405,7 +409,7 @@ impl Perspective {
             }),
             facing: me.angle,
             goal: if cfg.frame == Frame::Enemy {
-                goal_offset(me, regions)
+                goal
             } else {
                 None
             },

@@ -458,13 +458,13 @@ impl Scenario {
         if file.end.frame_limit == 0 {
             return Err(err("end.frame_limit", "must be at least 1 frame".into()));
         }
-        let map = MapInfo {
-            name: file.name.clone(),
-            width: file.width,
-            height: file.height,
+        let map = MapInfo::new(
+            &file.name,
+            file.width,
+            file.height,
             walk,
-            regions: file.regions.clone(),
-        };
+            file.regions.clone(),
+        );
         let terrain = Arc::new(Terrain::new(&map));
         Ok(Scenario {
             file: Arc::new(file),

@@ -344,7 +344,7 @@ impl Expert {
             }
             return;
         }
-        let need = Terrain::needed_clearance(extent(u.unit_type));
+        let need = crate::game::needed_clearance(u.unit_type);
         let point = if self.goal.is_some() {
             self.ensure_flow(need);
             self.terrain.flow_step(u.x, u.y, 96)
@@ -400,7 +400,7 @@ impl Expert {
         let t = u.unit_type;
         let our_speed = t.data().top_speed();
         let our_range = t.data().weapon.map_or(0, |w| w.max_range);
-        let need = Terrain::needed_clearance(extent(t));
+        let need = crate::game::needed_clearance(t);
         let flow_here = if self.goal.is_some() && self.walled {
             self.ensure_flow(need);
             self.terrain.flow_px(u.x, u.y)
@@ -585,12 +585,6 @@ fn shields_down(obs: &Observation) -> bool {
         max += u.unit_type.data().shields as i64;
     }
     max > 0 && (now as f64) < REGEN_TO * max as f64
-}
-
-/// The largest extent of a unit's box from its centre, pixels.
-fn extent(t: UnitType) -> i32 {
-    let d = t.data();
-    d.dim_left.max(d.dim_right).max(d.dim_up).max(d.dim_down)
 }
 
 /// The goal region of player `p` on a map: `p{p}_goal`, or one named `goal`.

@@ -137,6 +137,10 @@ pub struct UnitView {
     pub team_shields_max: i32,
     /// The unit's clearance profile on the map's walk grid (`qsr::clearance`).
     pub clearance: Profile,
+    /// Offset (pixels) to where the unit heads for on its way to its goal region
+    /// (`MapInfo::goal_heading`), `None` on a map without one: the enemy frame's axis
+    /// while no enemy is in sight.
+    pub goal: Option<(i32, i32)>,
 }
 
 /// Keeps the `N` units of `units` passing `keep` nearest to `me` by (box distance, id).
@@ -201,6 +205,7 @@ impl UnitView {
             team_shields: team.0 as i32,
             team_shields_max: team.1 as i32,
             clearance: clearance::profile(&map.walk, me.x, me.y),
+            goal: map.goal_heading(me),
         }
     }
 
@@ -218,6 +223,7 @@ impl UnitView {
             &allies[..self.n_allies as usize],
             self.enemy_count as usize,
             regions,
+            self.goal,
             Some(&self.clearance),
             buf,
         )

@@ -165,14 +165,14 @@ impl ActionSpec {
     /// The label of moving own unit `me` of observation `obs` to point (x, y) — what the
     /// deployment compares its sampled candidate points with.
     pub fn point_label(&self, obs: &Observation, me: &UnitState, x: i32, y: i32) -> ActionQsr {
-        let refs = FrameRefs::of(me, &obs.enemies, &obs.map.regions);
+        let refs = FrameRefs::of(me, &obs.enemies, &obs.map);
         let a = move_action(&obs.map, me, ActionKind::Move, Position::new(x, y));
         self.qsr(&RawAction { refs, ..a })
     }
 
     /// The label of own unit `me` of observation `obs` attacking `target`.
     pub fn target_label(&self, obs: &Observation, me: &UnitState, target: &UnitState) -> ActionQsr {
-        let refs = FrameRefs::of(me, &obs.enemies, &obs.map.regions);
+        let refs = FrameRefs::of(me, &obs.enemies, &obs.map);
         self.qsr(&RawAction {
             refs,
             ..attack_action(me, target)
@@ -341,7 +341,7 @@ pub fn raw_action(
     me: &UnitState,
     next: &Observation,
 ) -> Option<RawAction> {
-    let refs = FrameRefs::of(me, &obs.enemies, &map.regions);
+    let refs = FrameRefs::of(me, &obs.enemies, map);
     order_action(map, obs, me, next).map(|a| RawAction { refs, ..a })
 }
 
@@ -440,7 +440,7 @@ impl CommandLabeller {
         me: &UnitState,
         commands: &[Command],
     ) -> Option<RawAction> {
-        let refs = FrameRefs::of(me, &obs.enemies, &map.regions);
+        let refs = FrameRefs::of(me, &obs.enemies, map);
         self.command_action(map, obs, me, commands)
             .map(|a| RawAction { refs, ..a })
     }
