@@ -8,7 +8,7 @@ mod command;
 mod distance;
 mod map;
 mod observation;
-mod route;
+pub(crate) mod route;
 mod state;
 mod unit_type;
 

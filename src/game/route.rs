@@ -77,30 +77,7 @@ impl FlowField {
             }
         }
         let open = |i: usize| clearance[i] as i32 >= need;
-        while let Some(std::cmp::Reverse((d, tx, ty))) = heap.pop() {
-            if d > f.dist[(ty * w + tx) as usize] {
-                continue;
-            }
-            for (dx, dy) in WalkGrid::NEIGHBOURS {
-                let (nx, ny) = (tx + dx, ty + dy);
-                if nx < 0 || ny < 0 || nx >= w || ny >= h {
-                    continue;
-                }
-                let j = (ny * w + nx) as usize;
-                if !open(j) {
-                    continue;
-                }
-                let diagonal = dx != 0 && dy != 0;
-                if diagonal && (!open((ty * w + nx) as usize) || !open((ny * w + tx) as usize)) {
-                    continue;
-                }
-                let nd = d + if diagonal { DIAGONAL } else { STRAIGHT };
-                if nd < f.dist[j] {
-                    f.dist[j] = nd;
-                    heap.push(std::cmp::Reverse((nd, nx, ny)));
-                }
-            }
-        }
+        f.spread(heap, open, |_| true);
         f
     }
 
@@ -110,7 +87,7 @@ impl FlowField {
     /// tiles, that never changes a tile that had a flow. Following the steepest descent
     /// from such a tile leads into the field.
     pub fn extend_to_walkable(&mut self, clearance: &[u16]) {
-        let (w, h) = (self.w, self.h);
+        let w = self.w;
         let mut heap = BinaryHeap::new();
         let mut fixed = vec![false; self.dist.len()];
         for (i, &d) in self.dist.iter().enumerate() {
@@ -119,7 +96,18 @@ impl FlowField {
                 heap.push(std::cmp::Reverse((d, i as i32 % w, i as i32 / w)));
             }
         }
-        let open = |i: usize| clearance[i] > 0;
+        self.spread(heap, |i| clearance[i] > 0, |j| !fixed[j]);
+    }
+
+    /// Dijkstra from the tiles in `heap` (distance, tx, ty) with octile steps onto tiles
+    /// that are `open` and `may_change`, no corner cutting past a tile that is not open.
+    fn spread(
+        &mut self,
+        mut heap: BinaryHeap<std::cmp::Reverse<(u32, i32, i32)>>,
+        open: impl Fn(usize) -> bool,
+        may_change: impl Fn(usize) -> bool,
+    ) {
+        let (w, h) = (self.w, self.h);
         while let Some(std::cmp::Reverse((d, tx, ty))) = heap.pop() {
             if d > self.dist[(ty * w + tx) as usize] {
                 continue;
@@ -130,7 +118,7 @@ impl FlowField {
                     continue;
                 }
                 let j = (ny * w + nx) as usize;
-                if fixed[j] || !open(j) {
+                if !may_change(j) || !open(j) {
                     continue;
                 }
                 let diagonal = dx != 0 && dy != 0;
@@ -309,27 +297,28 @@ pub fn goal_player(name: &str) -> Option<u8> {
     name.strip_prefix('p')?.strip_suffix("_goal")?.parse().ok()
 }
 
+/// 40 × 40 walk tiles (320 px) with a wall across rows 20–21 except a gap at tiles 30..35,
+/// and a goal region for player 0 in the bottom-left corner (for tests).
+#[cfg(test)]
+pub(crate) fn wall_with_gap() -> MapInfo {
+    let mut m = MapInfo::open("gap", 320, 320);
+    for tx in 0..40 {
+        if !(30..35).contains(&tx) {
+            m.walk.set(tx, 20, false);
+            m.walk.set(tx, 21, false);
+        }
+    }
+    m.regions.push(super::Region {
+        name: "p0_goal".into(),
+        rect: Rect::new(16, 260, 60, 300),
+    });
+    m
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::game::{Region, UnitType};
-
-    /// 40 × 40 walk tiles (320 px) with a wall across rows 20–21 except a gap at tiles
-    /// 30..35, and a goal region for player 0 in the bottom-left corner.
-    fn wall_with_gap() -> MapInfo {
-        let mut m = MapInfo::open("gap", 320, 320);
-        for tx in 0..40 {
-            if !(30..35).contains(&tx) {
-                m.walk.set(tx, 20, false);
-                m.walk.set(tx, 21, false);
-            }
-        }
-        m.regions.push(Region {
-            name: "p0_goal".into(),
-            rect: Rect::new(16, 260, 60, 300),
-        });
-        m
-    }
 
     fn flow(m: &MapInfo, need: i32) -> FlowField {
         let (w, h) = (m.walk.width as i32, m.walk.height as i32);

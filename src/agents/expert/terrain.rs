@@ -99,17 +99,7 @@ impl Terrain {
 mod tests {
     use super::*;
 
-    /// 40 × 40 walk tiles (320 px) with a wall across row 20 except a gap at tiles 30..35.
-    fn wall_with_gap() -> MapInfo {
-        let mut m = MapInfo::open("gap", 320, 320);
-        for tx in 0..40 {
-            if !(30..35).contains(&tx) {
-                m.walk.set(tx, 20, false);
-                m.walk.set(tx, 21, false);
-            }
-        }
-        m
-    }
+    use crate::game::route::wall_with_gap;
 
     #[test]
     fn clearance_counts_tiles_to_the_nearest_wall() {
