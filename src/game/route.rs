@@ -228,6 +228,14 @@ impl GoalRoutes {
     /// needing `need` walk tiles of clearance ([`needed_clearance`]).
     pub fn of(map: &MapInfo, need: i32) -> GoalRoutes {
         let (w, h) = (map.walk.width as i32, map.walk.height as i32);
+        if !map.regions.iter().any(|r| goal_player(&r.name).is_some()) {
+            // No goal (a real StarCraft map through the bridge): nothing to compute.
+            return GoalRoutes {
+                w,
+                h,
+                players: Vec::new(),
+            };
+        }
         let clearance = map.walk.clearance();
         let players = map
             .regions

@@ -357,7 +357,10 @@ impl Perspective {
             &obs.own,
             enemies,
             &obs.map.regions,
-            obs.map.goal_heading(me),
+            // Only the enemy frame reads it (and the first call computes the map's routes).
+            (cfg.frame == Frame::Enemy)
+                .then(|| obs.map.goal_heading(me))
+                .flatten(),
             open.as_ref(),
             buf,
         )
