@@ -161,3 +161,47 @@ fn bench_json_has_decision_times_and_the_fraction_of_the_expert() {
         .unwrap();
     assert!(out.status.success());
 }
+
+/// A model file is read once while agents hold it (benchmarks make a fresh agent per
+/// episode) and freed when none does (a study plays dozens of DAgger iterates in turn;
+/// each Fall of the Empire model takes a few hundred MB).
+#[test]
+fn a_model_stays_loaded_while_an_agent_holds_it_and_is_freed_after() {
+    use qsrmicro::agents::learned::load_model;
+    use std::sync::Arc;
+    let shipped = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/kiting.json.gz");
+    if !shipped.exists() {
+        eprintln!("note: models/kiting.json.gz not found; skipping the model cache test");
+        return;
+    }
+    // A private copy: no other test holds this file's model.
+    let dir = std::env::temp_dir().join(format!("qsrmicro-cache-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("kiting.json.gz");
+    std::fs::copy(&shipped, &path).unwrap();
+
+    let a = load_model(&path).unwrap();
+    let b = load_model(&path).unwrap();
+    assert!(Arc::ptr_eq(&a, &b), "read once while held");
+    let freed = Arc::downgrade(&a);
+    drop((a, b));
+    assert!(freed.upgrade().is_none(), "held by nobody: freed");
+
+    // Agents hold their model: the learned agent, the oracle with that model's actions,
+    // and a handover agent around a learned one.
+    for spec in [
+        format!("learned:{}", path.display()),
+        format!("oracle:{}", path.display()),
+        format!("handover:cooling:learned:{}", path.display()),
+    ] {
+        let agent = by_name(&spec).unwrap();
+        let held = Arc::downgrade(&load_model(&path).unwrap());
+        assert!(
+            held.upgrade().is_some(),
+            "{spec}: the agent holds its model"
+        );
+        drop(agent);
+        assert!(held.upgrade().is_none(), "{spec}: freed with the agent");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -17,7 +17,7 @@ use crate::game::{Command, MapInfo, Observation, UnitId};
 use crate::learn::lbo::{ActionQsr, ActionSpec, BehaviourModel, Scratch, UnitHistory, UnitView};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
-use std::sync::{Arc, Mutex, OnceLock};
+use std::sync::{Arc, Mutex, OnceLock, Weak};
 
 /// What the learned agent needs from a model: the action granularity and, for one unit's
 /// recent views, a predicted action QSR with a confidence in 0..=1.
@@ -140,24 +140,32 @@ impl<P: Policy> Agent for Learned<P> {
     }
 }
 
-/// Loaded models by (path, length, modification time): benchmarks make a fresh agent per
-/// episode, and a model file is read once.
+/// Loaded models by (path, length, modification time), held weakly. Benchmarks make a
+/// fresh agent per episode: while any agent holds a model, the file is not read again.
+/// A model no agent holds any more is freed, so a study that plays dozens of models in
+/// turn (every DAgger iterate) holds only those in play (a Fall of the Empire model takes
+/// about 0.3-0.5 GB in memory).
 type ModelKey = (PathBuf, u64, Option<std::time::SystemTime>);
-fn cache() -> &'static Mutex<HashMap<ModelKey, Arc<BehaviourModel>>> {
-    static CACHE: OnceLock<Mutex<HashMap<ModelKey, Arc<BehaviourModel>>>> = OnceLock::new();
+fn cache() -> &'static Mutex<HashMap<ModelKey, Weak<BehaviourModel>>> {
+    static CACHE: OnceLock<Mutex<HashMap<ModelKey, Weak<BehaviourModel>>>> = OnceLock::new();
     CACHE.get_or_init(|| Mutex::new(HashMap::new()))
 }
 
-/// Loads a model (once per file version).
+/// Loads a model, or shares the one an agent already holds (same file version).
 pub fn load_model(path: &Path) -> Result<Arc<BehaviourModel>, String> {
     let meta = std::fs::metadata(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let key = (path.to_path_buf(), meta.len(), meta.modified().ok());
-    if let Some(m) = cache().lock().ok().and_then(|c| c.get(&key).cloned()) {
+    if let Some(m) = cache()
+        .lock()
+        .ok()
+        .and_then(|c| c.get(&key).and_then(Weak::upgrade))
+    {
         return Ok(m);
     }
     let m = Arc::new(BehaviourModel::load(path).map_err(|e| e.to_string())?);
     if let Ok(mut c) = cache().lock() {
-        c.insert(key, m.clone());
+        c.retain(|_, w| w.strong_count() > 0);
+        c.insert(key, Arc::downgrade(&m));
     }
     Ok(m)
 }

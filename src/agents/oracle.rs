@@ -13,9 +13,10 @@ use super::expert::Expert;
 use super::{Agent, EpisodeInfo};
 use crate::act::{RealiseStats, Realiser};
 use crate::game::{Command, Observation};
-use crate::learn::lbo::ActionSpec;
 use crate::learn::lbo::labels::CommandLabeller;
+use crate::learn::lbo::{ActionSpec, BehaviourModel};
 use std::path::Path;
+use std::sync::Arc;
 
 /// One realised decision, kept when logging is on (tests check the round trip).
 #[derive(Clone, Debug, PartialEq)]
@@ -36,6 +37,9 @@ pub struct Oracle {
     realiser: Realiser,
     expert_commands: Vec<Command>,
     log: Option<Vec<OracleDecision>>,
+    /// The model whose action spec it uses (`oracle:MODEL`), held so that it stays loaded
+    /// while the agent lives (`learned::load_model` keeps only models some agent holds).
+    _model: Option<Arc<BehaviourModel>>,
 }
 
 /// The action spec of `oracle` without a model: the shipped models' labels.
@@ -56,6 +60,7 @@ impl Oracle {
             labeller: CommandLabeller::new(),
             expert_commands: Vec::with_capacity(16),
             log: None,
+            _model: None,
         }
     }
 
@@ -132,18 +137,20 @@ pub fn spec_rest(spec: &str) -> Option<&str> {
 /// Makes the agent of spec `oracle[:MODEL][?OPTIONS]` (`rest` from [`spec_rest`]).
 pub fn from_spec(spec: &str, rest: &str) -> Result<Oracle, String> {
     let (path, query) = rest.split_once('?').unwrap_or((rest, ""));
-    let actions = if path.is_empty() {
+    let model = if path.is_empty() {
         if spec.starts_with("oracle:") {
             return Err("expected oracle:PATH to a model file (or plain `oracle`)".into());
         }
-        default_spec()
+        None
     } else {
-        super::learned::load_model(Path::new(path))?
-            .actions
-            .spec
-            .clone()
+        Some(super::learned::load_model(Path::new(path))?)
+    };
+    let actions = match &model {
+        Some(m) => m.actions.spec.clone(),
+        None => default_spec(),
     };
     let mut o = Oracle::new(spec, actions);
+    o._model = model;
     super::learned::set_options(o.realiser_mut(), query)?;
     Ok(o)
 }

@@ -109,8 +109,10 @@ pub fn run_agent(
     opts: &BenchOptions,
     stop: &AtomicBool,
 ) -> Result<(AgentResult, Vec<EpisodeResult>), AgentError> {
-    // Fail early on bad specs, not inside the worker threads.
-    let name = by_name(spec)?.name();
+    // Fail early on bad specs, not inside the worker threads. The agent is kept until
+    // the end: it holds its model loaded for the fresh agent of every episode.
+    let keep = by_name(spec)?;
+    let name = keep.name();
     by_name(s.opponent())?;
     let bar = if opts.progress {
         let b = indicatif::ProgressBar::with_draw_target(
@@ -158,6 +160,7 @@ pub fn run_agent(
             .collect()
     };
     let secs = start.elapsed().as_secs_f64();
+    drop(keep);
     bar.finish_and_clear();
     let mut times: Vec<u32> = played.iter().flat_map(|p| p.1.iter().copied()).collect();
     let dt = DecisionTimes::from_ns(&mut times);

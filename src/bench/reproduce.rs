@@ -355,6 +355,10 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
                 dagger_selection: (0, Vec::new()),
             });
         }
+        // The expert's samples are read again only by the training-data study (kiting);
+        // on the other maps they are freed before DAgger, which loads the trace itself
+        // (on the corridors they take about 3 GB).
+        let study_data = (opts.data_study && plan.name == "kiting").then_some(data);
         // 2b. DAgger on top of the plain QSR and metric models.
         if dagger_iterations > 0 {
             let plain: Vec<(String, PathBuf)> = models
@@ -514,11 +518,13 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
             None
         };
         // 5. Training-data study on the kiting map.
-        if opts.data_study && plan.name == "kiting" && !stopped(stop) {
+        if let Some(data) = &study_data
+            && !stopped(stop)
+        {
             // At most 10 search iterations per study model: eight models, and the study
             // compares data sizes, not representations (keeps the run near 15 minutes).
             let it = iterations.min(10);
-            study = data_study(&data, &scenario, &trace, &opts.work, it, opts, stop)?;
+            study = data_study(data, &scenario, &trace, &opts.work, it, opts, stop)?;
             study_map = Some(plan.name);
         }
         maps.push(MapResult {

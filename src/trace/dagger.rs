@@ -249,9 +249,9 @@ pub fn record_dagger(
     use std::sync::atomic::Ordering;
     opts.mixing.check().map_err(anyhow::Error::msg)?;
     let s = Scenario::load(&opts.map)?;
-    // Fail early on bad specs.
-    by_name(&opts.actor)?;
-    by_name(&opts.labeller)?;
+    // Fail early on bad specs. The two agents are kept until the end: they hold their
+    // models loaded for the fresh agents of every episode.
+    let keep = (by_name(&opts.actor)?, by_name(&opts.labeller)?);
     by_name(s.opponent())?;
     let mut header = TraceHeader::new(
         (**s.map()).clone(),
@@ -317,6 +317,7 @@ pub fn record_dagger(
             decisions += d;
         }
     }
+    drop(keep);
     bar.finish_and_clear();
     let ratio = |a: f64, b: f64| if b > 0.0 { a / b } else { 0.0 };
     Ok(DaggerRecorded {
