@@ -7,7 +7,7 @@ pub mod study;
 pub mod svg;
 
 use crate::agents::timed::{DecisionTimes, Timed};
-use crate::agents::{AgentError, by_name};
+use crate::agents::{Agent, AgentError, by_name};
 use crate::sim::{EpisodeResult, Scenario, Scoring, episode_seed, run_episode};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -109,9 +109,21 @@ pub fn run_agent(
     opts: &BenchOptions,
     stop: &AtomicBool,
 ) -> Result<(AgentResult, Vec<EpisodeResult>), AgentError> {
-    // Fail early on bad specs, not inside the worker threads. The agent is kept until
-    // the end: it holds its model loaded for the fresh agent of every episode.
+    // Fail early on bad specs, not inside the worker threads.
     let keep = by_name(spec)?;
+    run_made_agent(s, spec, keep, opts, stop)
+}
+
+/// [`run_agent`] with the agent of `spec` already made (`keep`). It is kept until the
+/// end: it holds its model loaded for the fresh agent of every episode, so the model
+/// file is read once (`learned::load_model` keeps only models some agent holds).
+fn run_made_agent(
+    s: &Scenario,
+    spec: &str,
+    keep: Box<dyn Agent>,
+    opts: &BenchOptions,
+    stop: &AtomicBool,
+) -> Result<(AgentResult, Vec<EpisodeResult>), AgentError> {
     let name = keep.name();
     by_name(s.opponent())?;
     let bar = if opts.progress {
@@ -229,18 +241,20 @@ pub fn run_bench_episodes(
     opts: &BenchOptions,
     stop: &AtomicBool,
 ) -> Result<(BenchReport, Vec<Vec<EpisodeResult>>), AgentError> {
-    // Fail early on any bad spec, before hours of benchmarking.
-    for spec in specs {
-        by_name(spec)?;
-    }
+    // Fail early on any bad spec, before hours of benchmarking. Each agent made here
+    // plays its own run (its model is read once) and is dropped after it.
+    let made = specs
+        .iter()
+        .map(|spec| by_name(spec))
+        .collect::<Result<Vec<_>, _>>()?;
     let mut results = Vec::new();
     let mut episodes = Vec::new();
     let (mut frames, mut secs) = (0.0, 0.0);
-    for spec in specs {
+    for (spec, keep) in specs.iter().zip(made) {
         if stop.load(Ordering::Relaxed) {
             break;
         }
-        let (r, eps) = run_agent(s, spec, opts, stop)?;
+        let (r, eps) = run_made_agent(s, spec, keep, opts, stop)?;
         frames += r.frames_mean * r.episodes as f64;
         if r.sim_frames_per_second > 0.0 {
             secs += r.frames_mean * r.episodes as f64 / r.sim_frames_per_second;
