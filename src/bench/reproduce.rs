@@ -196,11 +196,32 @@ fn with_health() -> ActionSpec {
     }
 }
 
+/// What the results page prints about a model: its vocabulary's size, its components and
+/// its cross-validated scores. Kept instead of the model itself, which on the corridors
+/// takes 0.2–0.5 GB once loaded; the bench loads its own copy.
+struct ModelFigures {
+    classes: usize,
+    components: usize,
+    cv_accuracy: f64,
+    cv_r_k: f64,
+}
+
+impl ModelFigures {
+    fn of(m: &BehaviourModel) -> Self {
+        ModelFigures {
+            classes: m.actions.labels.len(),
+            components: m.components.len(),
+            cv_accuracy: m.provenance.cv_accuracy,
+            cv_r_k: m.provenance.cv_r_k,
+        }
+    }
+}
+
 /// A trained model and its summary line.
 struct Trained {
     label: String,
     path: PathBuf,
-    model: BehaviourModel,
+    figures: ModelFigures,
     seconds: f64,
     /// DAgger iterations on top of plain LbO (0: plain; its CV scores are then the base
     /// model's, not recomputed).
@@ -347,7 +368,7 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
             models.push(Trained {
                 label: label.to_string(),
                 path,
-                model,
+                figures: ModelFigures::of(&model),
                 seconds: t0.elapsed().as_secs_f64(),
                 dagger: 0,
                 dagger_scores: Vec::new(),
@@ -413,7 +434,7 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
                     }
                     models.push(Trained {
                         label: format!("{label} + DAgger"),
-                        model: BehaviourModel::load(&out)?,
+                        figures: ModelFigures::of(&BehaviourModel::load(&out)?),
                         path: out,
                         seconds: t0.elapsed().as_secs_f64(),
                         dagger: n,
@@ -818,22 +839,16 @@ fn write_page(
         )?;
         writeln!(p, "| --- | ---: | ---: | ---: | ---: | ---: |")?;
         for t in &m.models {
-            let pr = &t.model.provenance;
+            let f = &t.figures;
             let (acc, rk) = if t.dagger > 0 {
                 ("(refit)".to_string(), "(refit)".to_string())
             } else {
-                (
-                    format!("{:.3}", pr.cv_accuracy),
-                    format!("{:.3}", pr.cv_r_k),
-                )
+                (format!("{:.3}", f.cv_accuracy), format!("{:.3}", f.cv_r_k))
             };
             writeln!(
                 p,
                 "| {} | {} | {} | {acc} | {rk} | {:.1} |",
-                t.label,
-                t.model.actions.labels.len(),
-                t.model.components.len(),
-                t.seconds
+                t.label, f.classes, f.components, t.seconds
             )?;
         }
         writeln!(p)?;
