@@ -316,7 +316,8 @@ struct ReproduceArgs {
     /// Skip the training-data study.
     #[arg(long)]
     no_data_study: bool,
-    /// Representation-search iterations per model (default 20; 10 with --quick).
+    /// Representation-search iterations per QSR model, for every model (default 20, 60 for
+    /// the enemy-frame model on the corridors; 10 with --quick).
     #[arg(long)]
     iterations: Option<usize>,
     /// Iterations per metric model (default 5; 3 with --quick).

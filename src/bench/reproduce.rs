@@ -38,7 +38,8 @@ pub struct ReproduceOptions {
     pub models: Option<PathBuf>,
     /// Run the training-data study.
     pub data_study: bool,
-    /// Representation-search iterations per QSR model (default 20, 10 with `quick`).
+    /// Representation-search iterations per QSR model, for every model (default 20, 60
+    /// for the enemy-frame model on the corridors; 10 with `quick`).
     pub iterations: Option<usize>,
     /// Iterations per metric model (default 5, 3 with `quick`): numeric C4.5 splits make
     /// a metric candidate about 25× slower to score than a QSR one.
@@ -70,6 +71,9 @@ struct Plan {
     /// models' (unless `--dagger-iterations` says); its iterates are then compared on
     /// `bench` common selection episodes, not by their scores in play.
     enemy_dagger_iterations: Option<u32>,
+    /// Representation-search iterations of the enemy-frame QSR model, where they differ
+    /// from the other QSR models' (unless `--iterations` says).
+    enemy_search_iterations: Option<usize>,
 }
 
 fn plans(quick: bool) -> Vec<Plan> {
@@ -88,6 +92,12 @@ fn plans(quick: bool) -> Vec<Plan> {
     // 16.67 for iterate 4, 18.43 for 10, 18.60 for 15); the map-frame model's do not
     // (15.20 kills after 12 iterations, 16.77 after 5). docs/fote.md, session 7.
     let fote_enemy_iterations = (!quick).then_some(15);
+    // Its representation search: 60 iterations. With 20 the search's draw decides (15
+    // DAgger iterations on bases of search seeds 1 and 2: 17.53 and 17.77 kills); 60
+    // found a better base (CV R_K 0.724 against 0.709, 12 components against 8), and
+    // DAgger on it scored 18.37, keeping 90 % on the mirrored map against 79 %.
+    // docs/fote.md, session 10.
+    let fote_enemy_search = (!quick).then_some(60);
     vec![
         Plan {
             name: "kiting",
@@ -98,6 +108,7 @@ fn plans(quick: bool) -> Vec<Plan> {
             dagger_episodes: dagger,
             enemy_dagger_episodes: dagger,
             enemy_dagger_iterations: None,
+            enemy_search_iterations: None,
         },
         Plan {
             name: "dragoons_vs_hydralisks",
@@ -108,6 +119,7 @@ fn plans(quick: bool) -> Vec<Plan> {
             dagger_episodes: dagger,
             enemy_dagger_episodes: dagger_2v3,
             enemy_dagger_iterations: None,
+            enemy_search_iterations: None,
         },
         Plan {
             name: "fall_of_the_empire",
@@ -118,6 +130,7 @@ fn plans(quick: bool) -> Vec<Plan> {
             dagger_episodes: dagger,
             enemy_dagger_episodes: dagger,
             enemy_dagger_iterations: fote_enemy_iterations,
+            enemy_search_iterations: fote_enemy_search,
         },
     ]
 }
@@ -141,6 +154,39 @@ fn own_dagger_iterations(plan: &Plan, label: &str, given: Option<u32>) -> Option
         .filter(|_| given.is_none() && label == ENEMY_FRAME)
 }
 
+/// A count for the page with the models that differ from it: "20", or "20 (60 for …)".
+fn with_exceptions(common: impl std::fmt::Display, other: &[String]) -> String {
+    if other.is_empty() {
+        common.to_string()
+    } else {
+        format!("{common} ({})", other.join(", "))
+    }
+}
+
+/// Representation-search iterations of the QSR model `label` on `plan`'s map: the plan's
+/// own for its enemy-frame model, unless `given` (the command line's `--iterations`) sets
+/// every model's, else `common`.
+fn search_iterations_of(plan: &Plan, label: &str, given: Option<usize>, common: usize) -> usize {
+    given.unwrap_or(if label == ENEMY_FRAME {
+        plan.enemy_search_iterations.unwrap_or(common)
+    } else {
+        common
+    })
+}
+
+/// The representation-search iterations per QSR model, for the page: "20", or "20 (60
+/// for the enemy-frame model on fall_of_the_empire)".
+fn search_iterations_text(plans: &[Plan], common: usize, given: Option<usize>) -> String {
+    let other: Vec<String> = plans
+        .iter()
+        .map(|p| (p, search_iterations_of(p, ENEMY_FRAME, given, common)))
+        .filter(|&(_, n)| n != given.unwrap_or(common))
+        .map(|(p, n)| format!("{n} for the enemy-frame model on {}", p.name))
+        .collect();
+    let common = given.unwrap_or(common);
+    with_exceptions(common, &other)
+}
+
 /// The DAgger iterations, for the page: "5", or "5 (15 for the enemy-frame model on
 /// fall_of_the_empire)".
 fn dagger_iterations_text(plans: &[Plan], common: u32, given: Option<u32>) -> String {
@@ -153,11 +199,7 @@ fn dagger_iterations_text(plans: &[Plan], common: u32, given: Option<u32>) -> St
         })
         .collect();
     let common = given.unwrap_or(common);
-    if other.is_empty() {
-        common.to_string()
-    } else {
-        format!("{common} ({})", other.join(", "))
-    }
+    with_exceptions(common, &other)
 }
 
 /// The label of the enemy-frame QSR model.
@@ -180,11 +222,7 @@ fn dagger_episodes_text(plans: &[Plan], given: Option<u32>) -> String {
             ));
         }
     }
-    if other.is_empty() {
-        common.to_string()
-    } else {
-        format!("{common} ({})", other.join(", "))
-    }
+    with_exceptions(common, &other)
 }
 
 /// Attack labels with qualitative health of the target (3 bins), the thesis's
@@ -267,7 +305,10 @@ fn stopped(stop: &AtomicBool) -> bool {
 
 /// Runs the study and writes the page; returns a short summary for the terminal.
 pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<String> {
-    let iterations = opts.iterations.unwrap_or(if opts.quick { 10 } else { 20 });
+    let search_common = if opts.quick { 10 } else { 20 };
+    let iterations = opts.iterations.unwrap_or(search_common);
+    let search_iterations_page =
+        search_iterations_text(&plans(opts.quick), search_common, opts.iterations);
     let metric_iterations = opts
         .metric_iterations
         .unwrap_or(if opts.quick { 3 } else { 5 });
@@ -353,7 +394,7 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
                     iterations: if kind == ReprKind::Metric {
                         metric_iterations
                     } else {
-                        iterations
+                        search_iterations_of(&plan, label, opts.iterations, iterations)
                     },
                     folds: 5,
                     seed: opts.seed,
@@ -564,7 +605,7 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
     let page = write_page(
         opts,
         (
-            iterations,
+            search_iterations_page,
             metric_iterations,
             dagger_iterations_page,
             dagger_episodes,
@@ -730,7 +771,7 @@ fn write_summary(p: &mut String, maps: &[MapResult]) -> anyhow::Result<()> {
 fn write_page(
     opts: &ReproduceOptions,
     (iterations, metric_iterations, dagger_iterations, dagger_episodes): (
-        usize,
+        String,
         usize,
         String,
         String,
@@ -1249,6 +1290,28 @@ mod tests {
         );
         assert_eq!(dagger_episodes_text(&full, Some(45)), "45");
         assert_eq!(dagger_episodes_text(&plans(true), None), "10");
+    }
+
+    #[test]
+    fn the_enemy_frame_model_on_the_corridors_gets_a_longer_search() {
+        let full = plans(false);
+        let on = |name: &str, label: &str, given: Option<usize>| {
+            let p = full.iter().find(|p| p.name == name).unwrap();
+            search_iterations_of(p, label, given, 20)
+        };
+        assert_eq!(on("fall_of_the_empire", ENEMY_FRAME, None), 60);
+        assert_eq!(on("fall_of_the_empire", "qsr", None), 20);
+        assert_eq!(on("fall_of_the_empire", "qsr, no health", None), 20);
+        assert_eq!(on("kiting", ENEMY_FRAME, None), 20);
+        assert_eq!(on("dragoons_vs_hydralisks", ENEMY_FRAME, None), 20);
+        // `--iterations` sets every model's.
+        assert_eq!(on("fall_of_the_empire", ENEMY_FRAME, Some(7)), 7);
+        assert_eq!(
+            search_iterations_text(&full, 20, None),
+            "20 (60 for the enemy-frame model on fall_of_the_empire)"
+        );
+        assert_eq!(search_iterations_text(&full, 20, Some(7)), "7");
+        assert_eq!(search_iterations_text(&plans(true), 10, None), "10");
     }
 
     #[test]
