@@ -177,14 +177,14 @@ fn search_iterations_of(plan: &Plan, label: &str, given: Option<usize>, common: 
 /// The representation-search iterations per QSR model, for the page: "20", or "20 (60
 /// for the enemy-frame model on fall_of_the_empire)".
 fn search_iterations_text(plans: &[Plan], common: usize, given: Option<usize>) -> String {
+    let every = given.unwrap_or(common);
     let other: Vec<String> = plans
         .iter()
         .map(|p| (p, search_iterations_of(p, ENEMY_FRAME, given, common)))
-        .filter(|&(_, n)| n != given.unwrap_or(common))
+        .filter(|&(_, n)| n != every)
         .map(|(p, n)| format!("{n} for the enemy-frame model on {}", p.name))
         .collect();
-    let common = given.unwrap_or(common);
-    with_exceptions(common, &other)
+    with_exceptions(every, &other)
 }
 
 /// The DAgger iterations, for the page: "5", or "5 (15 for the enemy-frame model on
@@ -394,7 +394,7 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
                     iterations: if kind == ReprKind::Metric {
                         metric_iterations
                     } else {
-                        search_iterations_of(&plan, label, opts.iterations, iterations)
+                        search_iterations_of(&plan, label, opts.iterations, search_common)
                     },
                     folds: 5,
                     seed: opts.seed,
