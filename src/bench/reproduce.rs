@@ -1272,11 +1272,19 @@ fn ship(path: &Path, dir: &Path, name: &str) -> anyhow::Result<()> {
 mod tests {
     use super::*;
 
+    /// The full run's plan for the map `name`.
+    fn full_plan(name: &str) -> Plan {
+        plans(false)
+            .into_iter()
+            .find(|p| p.name == name)
+            .unwrap_or_else(|| panic!("no plan for {name}"))
+    }
+
     #[test]
     fn the_page_names_the_dagger_episodes_each_map_played() {
         let full = plans(false);
         let on = |name: &str, label: &str, given: Option<u32>| {
-            dagger_episodes_of(full.iter().find(|p| p.name == name).unwrap(), label, given)
+            dagger_episodes_of(&full_plan(name), label, given)
         };
         assert_eq!(on("dragoons_vs_hydralisks", ENEMY_FRAME, None), 60);
         assert_eq!(on("dragoons_vs_hydralisks", "qsr", None), 30);
@@ -1296,8 +1304,7 @@ mod tests {
     fn the_enemy_frame_model_on_the_corridors_gets_a_longer_search() {
         let full = plans(false);
         let on = |name: &str, label: &str, given: Option<usize>| {
-            let p = full.iter().find(|p| p.name == name).unwrap();
-            search_iterations_of(p, label, given, 20)
+            search_iterations_of(&full_plan(name), label, given, 20)
         };
         assert_eq!(on("fall_of_the_empire", ENEMY_FRAME, None), 60);
         assert_eq!(on("fall_of_the_empire", "qsr", None), 20);
@@ -1318,9 +1325,8 @@ mod tests {
     fn the_enemy_frame_model_on_the_corridors_gets_its_own_dagger_iterations() {
         let full = plans(false);
         let on = |name: &str, label: &str, given: Option<u32>| {
-            let p = full.iter().find(|p| p.name == name).unwrap();
             // As `reproduce` counts: the plan's own, else every model's (5 unless given).
-            own_dagger_iterations(p, label, given).unwrap_or(given.unwrap_or(5))
+            own_dagger_iterations(&full_plan(name), label, given).unwrap_or(given.unwrap_or(5))
         };
         assert_eq!(on("fall_of_the_empire", ENEMY_FRAME, None), 15);
         assert_eq!(on("fall_of_the_empire", "qsr", None), 5);
