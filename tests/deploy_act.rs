@@ -138,3 +138,34 @@ fn target_matcher_picks_the_described_enemy() {
     assert_eq!((t.target, t.distance), (12, 1));
     assert!(m.pick(&me, &[], &MAP, &want).is_none());
 }
+
+/// The open-ended last ring holds enemies in and out of weapon range alike: among enemies
+/// as near to the description, one the unit can fire at now wins over a more wounded one
+/// it would have to walk to; the description itself still comes first.
+#[test]
+fn target_matcher_prefers_an_enemy_in_weapon_range_among_ties() {
+    let me = unit(1, UnitType::ProtossDragoon, 500, 500);
+    // Both east of the Dragoon (sector 0) and beyond 64 px (ring 1).
+    let in_range = unit(10, UnitType::ZergHydralisk, 610, 500);
+    let mut far_wounded = unit(11, UnitType::ZergHydralisk, 820, 500);
+    far_wounded.hp = 10;
+    let range = UnitType::ProtossDragoon.data().weapon.unwrap().max_range;
+    let gap = |e: &UnitState| qsrmicro::game::box_distance(&me.bbox(), &e.bbox());
+    assert!(gap(&in_range) > 64 && gap(&in_range) <= range);
+    assert!(gap(&far_wounded) > range);
+    let spec = ActionSpec::default();
+    let m = TargetMatcher::new(&spec);
+    let want = describe_target(&spec, &me, &MAP, &far_wounded);
+    assert_eq!(want, describe_target(&spec, &me, &MAP, &in_range));
+    let enemies = vec![far_wounded.clone(), in_range.clone()];
+    assert_eq!(m.pick(&me, &enemies, &MAP, &want).unwrap().target, 10);
+    // With health in the description, "the wounded one" is only the far one: it wins.
+    let spec = ActionSpec {
+        health_bins: 3,
+        ..ActionSpec::default()
+    };
+    let m = TargetMatcher::new(&spec);
+    let want = describe_target(&spec, &me, &MAP, &far_wounded);
+    let t = m.pick(&me, &enemies, &MAP, &want).unwrap();
+    assert_eq!((t.target, t.distance), (11, 0));
+}

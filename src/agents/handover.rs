@@ -8,14 +8,17 @@
 //! kills. With the expert in `cooling` it scores 24.23, against the expert's own 24.47.
 //! With the expert in `ready` it scores 16.57. So the plain model loses its kills in how it
 //! moves between shots, not in when it fires (docs/fote.md, "Where the kills are lost").
+//! `targets` splits `ready` once more: the enemy-frame DAgger model scored 18.37 alone and
+//! 26.77 with only its targets chosen by the expert, so its loss there was at whom it
+//! fired, not when (docs/fote.md, "Session 12").
 //!
 //! Spec: `handover:PHASE:SPEC`, for example
 //! `handover:cooling:learned:models/fall_of_the_empire.json.gz`. SPEC is any agent spec;
 //! PHASE is one of [`Phase::NAMES`].
 
-use super::expert::Expert;
+use super::expert::{Expert, Priority, preferred_target};
 use super::{Agent, EpisodeInfo};
-use crate::game::{Command, Observation, UnitState};
+use crate::game::{Command, Observation, Order, UnitId, UnitState};
 use std::str::FromStr;
 
 /// When the expert commands a unit; every phase is decided per unit and frame.
@@ -29,11 +32,15 @@ pub enum Phase {
     Ready,
     /// In a fight, with the unit's weapon cooling down: how it moves between shots.
     Cooling,
+    /// In a fight, with the unit's weapon ready, the other agent still decides whether to
+    /// fire or move; only whom it fires at is the expert's ([`preferred_target`]). It
+    /// splits `ready` into when (the other agent's) and what (the expert's).
+    Targets,
 }
 
 impl Phase {
     /// The phases' names in agent specs.
-    pub const NAMES: [&'static str; 4] = ["fight", "calm", "ready", "cooling"];
+    pub const NAMES: [&'static str; 5] = ["fight", "calm", "ready", "cooling", "targets"];
 
     /// Whether unit `u` of observation `obs` is in this phase.
     pub fn holds(self, u: &UnitState, obs: &Observation) -> bool {
@@ -41,7 +48,7 @@ impl Phase {
         match self {
             Phase::Fight => fight,
             Phase::Calm => !fight,
-            Phase::Ready => fight && u.cooldown <= 0,
+            Phase::Ready | Phase::Targets => fight && u.cooldown <= 0,
             Phase::Cooling => fight && u.cooldown > 0,
         }
     }
@@ -56,6 +63,7 @@ impl FromStr for Phase {
             "calm" => Phase::Calm,
             "ready" => Phase::Ready,
             "cooling" => Phase::Cooling,
+            "targets" => Phase::Targets,
             _ => {
                 return Err(format!(
                     "phase `{s}`: expected one of {}",
@@ -74,6 +82,9 @@ pub struct Handover {
     other: Box<dyn Agent>,
     expert_out: Vec<Command>,
     other_out: Vec<Command>,
+    /// Scratch space of the expert's targeting (`targets`).
+    pending: Vec<(UnitId, i32)>,
+    in_range: Vec<(Priority, (UnitId, i32, i32))>,
     /// Unit decisions the expert made, and all unit decisions (living own units × frames).
     expert_decisions: u64,
     decisions: u64,
@@ -88,8 +99,44 @@ impl Handover {
             other,
             expert_out: Vec::with_capacity(16),
             other_out: Vec::with_capacity(16),
+            pending: Vec::new(),
+            in_range: Vec::new(),
             expert_decisions: 0,
             decisions: 0,
+        }
+    }
+}
+
+impl Handover {
+    /// `targets`: the other agent's commands for `u`, with every attack (a new one, or an
+    /// attack order it keeps) turned onto the expert's preferred target. A unit inside its
+    /// attack animation is never retargeted (that would cancel the shot).
+    fn retarget(&mut self, u: &UnitState, obs: &Observation, out: &mut Vec<Command>) {
+        let pick = preferred_target(u, obs, &mut self.pending, &mut self.in_range);
+        let mut commanded = false;
+        for c in self.other_out.iter().filter(|c| c.unit() == u.id) {
+            commanded = true;
+            match (*c, pick) {
+                (Command::Attack { target, .. }, Some(t)) => {
+                    self.expert_decisions += (target != t) as u64;
+                    out.push(Command::Attack {
+                        unit: u.id,
+                        target: t,
+                    });
+                }
+                _ => out.push(*c),
+            }
+        }
+        if !commanded
+            && u.order == Order::AttackUnit
+            && let Some(t) = pick
+            && u.order_target != Some(t)
+        {
+            self.expert_decisions += 1;
+            out.push(Command::Attack {
+                unit: u.id,
+                target: t,
+            });
         }
     }
 }
@@ -112,6 +159,14 @@ impl Agent for Handover {
         for u in obs.own.iter().filter(|u| u.hp > 0) {
             self.decisions += 1;
             let by_expert = self.phase.holds(u, obs);
+            if self.phase == Phase::Targets {
+                if by_expert && !u.attacking {
+                    self.retarget(u, obs, out);
+                } else {
+                    out.extend(self.other_out.iter().filter(|c| c.unit() == u.id));
+                }
+                continue;
+            }
             self.expert_decisions += by_expert as u64;
             let from = if by_expert {
                 &self.expert_out
@@ -122,7 +177,8 @@ impl Agent for Handover {
         }
     }
 
-    /// The other agent's counters, plus how many unit decisions the expert made.
+    /// The other agent's counters, plus how many unit decisions the expert made (for
+    /// `targets`: how many attacks it turned onto another target).
     fn counters(&self) -> Vec<(&'static str, u64)> {
         let mut c = self.other.counters();
         c.push(("handover_expert_decisions", self.expert_decisions));
@@ -244,7 +300,9 @@ mod tests {
         };
         let expert = play("expert");
         assert!(expert.score_value > 0.0);
-        for phase in Phase::NAMES {
+        // (`targets` is left out: the expert's shot memory keeps a target that its
+        // priority may no longer rank first.)
+        for phase in Phase::NAMES.iter().filter(|&&p| p != "targets") {
             let h = play(&format!("handover:{phase}:expert"));
             assert_eq!(
                 (h.frames, h.score_value),
@@ -258,6 +316,85 @@ mod tests {
             (random.frames, random.score_value),
             (expert.frames, expert.score_value)
         );
+    }
+
+    /// Attacks the first enemy with every unit.
+    struct FirstEnemy;
+    impl Agent for FirstEnemy {
+        fn name(&self) -> String {
+            "first".into()
+        }
+        fn act(&mut self, obs: &Observation, out: &mut Vec<Command>) {
+            let t = obs.enemies[0].id;
+            out.extend(obs.own.iter().map(|u| Command::Attack {
+                unit: u.id,
+                target: t,
+            }));
+        }
+    }
+
+    #[test]
+    fn targets_turns_only_ready_attacks_onto_the_experts_target() {
+        let mut o = obs(true);
+        // A wounded Zergling in range of unit 1 as well: the expert's priority.
+        let mut wounded = unit(11, UnitType::ZergZergling, 1, 370, 310);
+        wounded.hp = 5;
+        o.enemies.push(wounded);
+        let mut h = Handover::new("h", Phase::Targets, Box::new(FirstEnemy));
+        h.start_episode(&EpisodeInfo {
+            map: &o.map,
+            player: 0,
+            seed: 1,
+        });
+        let mut out = Vec::new();
+        h.act(&o, &mut out);
+        // Ready unit 1 fires at the wounded one; cooling unit 2 keeps the other agent's.
+        assert!(
+            out.contains(&Command::Attack {
+                unit: 1,
+                target: 11
+            }),
+            "{out:?}"
+        );
+        assert!(
+            out.contains(&Command::Attack {
+                unit: 2,
+                target: 10
+            }),
+            "{out:?}"
+        );
+        assert_eq!(out.len(), 2, "{out:?}");
+        assert_eq!(h.counters()[0], ("handover_expert_decisions", 1));
+
+        // A move of the other agent stands; an attack order it keeps (no command) turns.
+        let mut h = Handover::new("h", Phase::Targets, Box::new(Stopper));
+        let mut out = Vec::new();
+        h.act(&o, &mut out);
+        assert!(out.contains(&Command::Stop { unit: 1 }), "{out:?}");
+        struct Quiet;
+        impl Agent for Quiet {
+            fn name(&self) -> String {
+                "quiet".into()
+            }
+            fn act(&mut self, _: &Observation, _: &mut Vec<Command>) {}
+        }
+        o.own[0].order = Order::AttackUnit;
+        o.own[0].order_target = Some(10);
+        let mut h = Handover::new("h", Phase::Targets, Box::new(Quiet));
+        let mut out = Vec::new();
+        h.act(&o, &mut out);
+        assert_eq!(
+            out,
+            vec![Command::Attack {
+                unit: 1,
+                target: 11
+            }]
+        );
+        // Inside its attack animation it is left alone.
+        o.own[0].attacking = true;
+        let mut out = Vec::new();
+        h.act(&o, &mut out);
+        assert!(out.is_empty(), "{out:?}");
     }
 
     #[test]

@@ -27,6 +27,7 @@ mod threat;
 pub(crate) mod test_util;
 
 pub use profile::Profile;
+pub use targeting::{Priority, preferred_target};
 pub use terrain::Terrain;
 pub use threat::{Aim, Threat};
 

@@ -68,6 +68,24 @@ pub fn in_range_by_priority(
     out.sort_by_key(|&(p, (id, _, _))| (p, id));
 }
 
+/// The enemy the expert would fire at now: the best in range by [`in_range_by_priority`]
+/// (counting the shots already on their way), or the nearest when none is in range.
+/// `pending` and `in_range` are scratch space.
+pub fn preferred_target(
+    u: &UnitState,
+    obs: &Observation,
+    pending: &mut Vec<(UnitId, i32)>,
+    in_range: &mut Vec<(Priority, (UnitId, i32, i32))>,
+) -> Option<UnitId> {
+    pending_damage(obs, pending);
+    in_range.clear();
+    in_range_by_priority(u, &obs.enemies, pending, in_range);
+    in_range
+        .first()
+        .map(|p| p.1.0)
+        .or_else(|| nearest(u, &obs.enemies).map(|e| e.id))
+}
+
 /// The nearest enemy our unit `u` can attack, by box distance.
 pub fn nearest<'a>(u: &UnitState, enemies: &'a [UnitState]) -> Option<&'a UnitState> {
     let ub = u.bbox();
