@@ -105,9 +105,7 @@ impl Handover {
             decisions: 0,
         }
     }
-}
 
-impl Handover {
     /// `targets`: the other agent's commands for `u`, with every attack (a new one, or an
     /// attack order it keeps) turned onto the expert's preferred target. A unit inside its
     /// attack animation is never retargeted (that would cancel the shot).
