@@ -382,7 +382,9 @@ struct TrainArgs {
     #[arg(long)]
     action_region: bool,
     /// Reference frame of the action labels and of the search's default state: map
-    /// (sector 0 = east), enemy (towards the nearest enemy) or facing (own heading).
+    /// (sector 0 = east), enemy (towards the nearest enemy), facing (own heading) or handed
+    /// (the enemy frame, reflected where the route to the goal turns left next: a mirrored
+    /// map looks the same).
     #[arg(long, default_value = "map")]
     frame: String,
     /// Build the model from a saved search checkpoint instead of searching.

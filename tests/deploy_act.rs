@@ -2,7 +2,7 @@
 //! attack target matcher.
 
 use qsrmicro::act::{MoveSampler, Selection, TargetMatcher, describe_target};
-use qsrmicro::game::{MapInfo, UnitState, UnitType};
+use qsrmicro::game::{MapInfo, Turn, UnitState, UnitType};
 use qsrmicro::learn::lbo::{ActionKind, ActionQsr, ActionSpec};
 use qsrmicro::qsr::FrameRefs;
 
@@ -11,6 +11,7 @@ const MAP: FrameRefs = FrameRefs {
     enemy: None,
     facing: 0.0,
     goal: None,
+    turn: Turn::Straight,
 };
 use rand::SeedableRng;
 use rand_pcg::Pcg64Mcg;

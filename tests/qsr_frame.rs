@@ -298,6 +298,154 @@ fn between_fights_the_enemy_frame_follows_the_corridor_on_the_map_and_its_mirror
     assert!(checked > 300, "{checked} points checked");
 }
 
+/// A unit mirrored left-right on a 1280 px wide map (x -> 1279 - x).
+fn mirror_unit(u: &UnitState) -> UnitState {
+    let mut m = u.clone();
+    m.x = 1279 - u.x;
+    m.vx = -u.vx;
+    m.angle = std::f64::consts::PI - u.angle;
+    m
+}
+
+/// On The Fall of the Empire the route turns right, left, right from corridor to corridor
+/// (left, right, left on the mirrored map), and the last corridor keeps the last turn. The
+/// handed frame reflects where it turns left, so a fight and its mirror image have the
+/// same handed perspective, and the same action labels; the enemy frame, which only
+/// rotates, sees a fight beside the wall on its right as one beside a wall on its left.
+#[test]
+fn the_handed_frame_sees_a_fight_on_the_mirrored_fall_of_the_empire_as_on_the_map() {
+    use qsrmicro::game::Turn;
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let load = |name: &str| {
+        qsrmicro::sim::Scenario::load(&root.join(format!("maps/{name}.json")))
+            .unwrap()
+            .map()
+            .clone()
+    };
+    let (map, mirror) = (
+        load("fall_of_the_empire"),
+        load("fall_of_the_empire_mirrored"),
+    );
+    // A point in each corridor (its middle row), away from the pillars and the gaps.
+    let corridors = [(400, 84), (900, 284), (400, 484), (900, 684)];
+    let want = [Turn::Right, Turn::Left, Turn::Right, Turn::Right];
+    let flip = |t: Turn| match t {
+        Turn::Right => Turn::Left,
+        Turn::Left => Turn::Right,
+        Turn::Straight => Turn::Straight,
+    };
+    for (&(x, y), &turn) in corridors.iter().zip(&want) {
+        let me = unit(1, UnitType::ProtossDragoon, 0, x, y, (0.0, 0.0));
+        assert_eq!(map.goal_turn(&me), turn, "at ({x}, {y})");
+        assert_eq!(
+            mirror.goal_turn(&mirror_unit(&me)),
+            flip(turn),
+            "mirrored ({x}, {y})"
+        );
+    }
+    // Two Dragoons near the wall of corridor 2 fighting Hydralisks and a Zealot, off every
+    // sector and ring boundary; on the map the route turns left next there.
+    let (cx, cy) = corridors[1];
+    let own = vec![
+        unit(1, UnitType::ProtossDragoon, 0, cx, cy + 53, (2.3, -0.9)),
+        unit(
+            2,
+            UnitType::ProtossDragoon,
+            0,
+            cx + 37,
+            cy + 11,
+            (-0.4, 1.6),
+        ),
+    ];
+    let mut hurt = unit(
+        11,
+        UnitType::ZergHydralisk,
+        1,
+        cx - 171,
+        cy - 37,
+        (1.1, 0.6),
+    );
+    hurt.hp = 31;
+    let enemies = vec![
+        unit(
+            10,
+            UnitType::ZergHydralisk,
+            1,
+            cx - 143,
+            cy + 29,
+            (1.9, -0.3),
+        ),
+        hurt,
+        unit(12, UnitType::ProtossZealot, 1, cx - 89, cy - 61, (3.1, 1.2)),
+    ];
+    let obs = Observation {
+        frame: 40,
+        player: 0,
+        map: map.clone(),
+        own: own.clone(),
+        enemies: enemies.clone(),
+        score: Default::default(),
+    };
+    let mirrored = Observation {
+        map: mirror.clone(),
+        own: own.iter().map(mirror_unit).collect(),
+        enemies: enemies.iter().map(mirror_unit).collect(),
+        ..obs.clone()
+    };
+    let cfg = |frame| Config {
+        qtc: qsrmicro::qsr::QtcConfig {
+            variant: qsrmicro::qsr::QtcVariant::C,
+            ..config(frame).qtc
+        },
+        ..config(frame)
+    };
+    let layout = cfg(Frame::Handed).layout(&obs.map.regions);
+    for me in [1, 2] {
+        let a = Perspective::compute(&cfg(Frame::Handed), &obs, me).unwrap();
+        let b = Perspective::compute(&cfg(Frame::Handed), &mirrored, me).unwrap();
+        assert_eq!(
+            a.qsr,
+            b.qsr,
+            "unit {me}:\n{}\n{}",
+            layout.describe(&a.qsr),
+            layout.describe(&b.qsr)
+        );
+        let e = Perspective::compute(&cfg(Frame::Enemy), &obs, me).unwrap();
+        let f = Perspective::compute(&cfg(Frame::Enemy), &mirrored, me).unwrap();
+        assert_ne!(e.qsr, f.qsr, "unit {me}: the enemy frame tells them apart");
+        // Where the route turns left, the handed frame counts the enemy frame's sectors
+        // the other way round: sector k (k·45° to (k+1)·45° clockwise) is sector 7 - k.
+        for slot in ["enemy1.star", "enemy2.star", "ally0.star"] {
+            let star = layout.names.iter().position(|n| n == slot).unwrap();
+            assert_eq!(a.qsr[star], 7 - e.qsr[star], "unit {me} {slot}");
+        }
+    }
+    // The actions' labels agree too: a move to a mirrored point, an attack on the
+    // mirrored target.
+    let spec = ActionSpec {
+        health_bins: 3,
+        frame: Frame::Handed,
+        ..ActionSpec::default()
+    };
+    for me in 0..2 {
+        let (u, v) = (&obs.own[me], &mirrored.own[me]);
+        for (px, py) in [(u.x + 70, u.y - 45), (u.x - 130, u.y + 20)] {
+            assert_eq!(
+                spec.point_label(&obs, u, px, py),
+                spec.point_label(&mirrored, v, 1279 - px, py),
+                "unit {me} to ({px}, {py})"
+            );
+        }
+        for t in 0..3 {
+            assert_eq!(
+                spec.target_label(&obs, u, &obs.enemies[t]),
+                spec.target_label(&mirrored, v, &mirrored.enemies[t]),
+                "unit {me} at enemy {t}"
+            );
+        }
+    }
+}
+
 /// The observation of the next frame with own unit `id` carrying out `order`.
 fn next_with(
     obs: &Observation,

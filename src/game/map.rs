@@ -329,6 +329,17 @@ impl MapInfo {
             .heading(me)
     }
 
+    /// The side `me`'s walking route to its player's goal region turns to next, or on the
+    /// last straight the side of its last turn ([`super::Turn`]); `Straight` when
+    /// the map names no goal for its player or the route has no turns. Computed with the
+    /// routes ([`MapInfo::goal_heading`]).
+    pub fn goal_turn(&self, me: &super::UnitState) -> super::Turn {
+        let need = needed_clearance(me.unit_type).clamp(1, MAX_ROUTE_CLEARANCE);
+        self.routes.0[need as usize - 1]
+            .get_or_init(|| GoalRoutes::of(self, need))
+            .turn(me)
+    }
+
     /// A region by name.
     pub fn region(&self, name: &str) -> Option<&Region> {
         self.regions.iter().find(|r| r.name == name)

@@ -17,8 +17,8 @@ pub use distance::{approx_distance, box_distance, box_gaps};
 pub use map::{BUILD_TILE, MapInfo, Rect, Region, WALK_TILE, WalkGrid};
 pub use observation::{FRAMES_PER_SECOND, Observation, Score};
 pub use route::{
-    FlowField, GoalRoutes, HEADING_LOOKAHEAD, MAX_ROUTE_CLEARANCE, clearance_for_extent,
-    goal_player, needed_clearance,
+    FlowField, GoalRoutes, HEADING_LOOKAHEAD, MAX_ROUTE_CLEARANCE, TURN_DEGREES, Turn,
+    clearance_for_extent, goal_player, needed_clearance,
 };
 pub use state::{Order, PlayerId, Position, UnitId, UnitState};
 pub use unit_type::{

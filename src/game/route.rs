@@ -11,6 +11,9 @@
 //!   walls, so that "forward" means the same on a mirrored map. The flow is the one the
 //!   expert follows (the unit's [`needed_clearance`]), so the expert's walk on is sector 0.
 //!   Computed once per map and clearance, on first use (`MapInfo::goal_heading`).
+//! * [`Turn`] — per walk tile, the side the route turns to next (by more than
+//!   [`TURN_DEGREES`] over [`TURN_CHORD`] px), or on the last straight, its last turn: the
+//!   handedness that a mirrored map swaps and the `handed` frame (`qsr::frame`) undoes.
 
 use super::{MapInfo, Rect, UnitState, UnitType, WALK_TILE, WalkGrid};
 use std::collections::BinaryHeap;
@@ -22,6 +25,26 @@ const DIAGONAL: u32 = 14;
 const UNREACHABLE: u32 = u32::MAX;
 /// How far along the flow path (pixels) a goal heading looks for the point to head for.
 pub const HEADING_LOOKAHEAD: i32 = 320;
+
+/// A change of direction along a route of more than this many degrees is a turn.
+pub const TURN_DEGREES: f64 = 50.0;
+/// The chord (pixels along the flow path) over which a route's direction is measured for
+/// its turns: longer than a pillar's detour, shorter than a corridor.
+pub const TURN_CHORD: i32 = 160;
+/// Most chords followed from a tile to find its next turn (6400 px of route).
+const TURN_CHORDS: usize = 40;
+
+/// Which way a walking route turns, as seen on screen (y down).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Turn {
+    /// No turn: no route, or a route without turns (an open map).
+    #[default]
+    Straight,
+    /// Clockwise on screen (east, then south).
+    Right,
+    /// Counter-clockwise on screen (east, then north).
+    Left,
+}
 
 /// Most clearance (walk tiles) a goal route is computed for; bigger units use this one.
 pub const MAX_ROUTE_CLEARANCE: i32 = 6;
@@ -221,6 +244,8 @@ struct PlayerRoute {
     /// Per walk tile (row-major) the point to head for, pixels; `None` where the goal
     /// cannot be walked to.
     heads: Vec<Option<(i32, i32)>>,
+    /// Per walk tile (row-major) the side the route turns to next ([`Turn`]).
+    turns: Vec<Turn>,
 }
 
 impl GoalRoutes {
@@ -245,14 +270,16 @@ impl GoalRoutes {
                 let mut flow = FlowField::toward(&clearance, w, h, &r.rect, need);
                 flow.extend_to_walkable(&clearance);
                 let centre = r.rect.centre();
-                let heads = (0..h)
+                let heads: Vec<_> = (0..h)
                     .flat_map(|ty| (0..w).map(move |tx| (tx, ty)))
                     .map(|(tx, ty)| heading_from(&map.walk, &flow, centre, tx, ty))
                     .collect();
+                let turns = turns_along(&heads, &flow, w, h);
                 PlayerRoute {
                     player: p,
                     goal: centre,
                     heads,
+                    turns,
                 }
             })
             .collect();
@@ -273,6 +300,83 @@ impl GoalRoutes {
             .unwrap_or(route.goal);
         Some((point.0 - me.x, point.1 - me.y))
     }
+}
+
+impl GoalRoutes {
+    /// The side `me`'s route to its player's goal turns to next (on its last straight,
+    /// the side of its last turn); `Straight` without a goal, off the map, where the goal
+    /// cannot be walked to, or on a route without turns.
+    pub fn turn(&self, me: &UnitState) -> Turn {
+        let Some(route) = self.players.iter().find(|r| r.player == me.player) else {
+            return Turn::Straight;
+        };
+        let (tx, ty) = (me.x.div_euclid(WALK_TILE), me.y.div_euclid(WALK_TILE));
+        if tx < 0 || ty < 0 || tx >= self.w || ty >= self.h {
+            return Turn::Straight;
+        }
+        route.turns[(ty * self.w + tx) as usize]
+    }
+}
+
+/// Per walk tile the side the route turns to next: follow the flow path from the tile in
+/// chords of [`TURN_CHORD`] px until a chord leaves the first chord's direction by more
+/// than [`TURN_DEGREES`]; its side is the turn. Chords that long pass a pillar's detour
+/// (a few tiles off the line) without a turn. A tile with no turn ahead (near the goal,
+/// on the last straight) gets the turn nearest the goal by walking distance: the route's
+/// last turn, so that on a snake of corridors the last corridor is as handed as the
+/// others.
+fn turns_along(heads: &[Option<(i32, i32)>], flow: &FlowField, w: i32, h: i32) -> Vec<Turn> {
+    let cos_turn = TURN_DEGREES.to_radians().cos();
+    let next_turn = |tx: i32, ty: i32| -> Turn {
+        let p0 = tile_centre(tx, ty);
+        let Some(p1) = flow.step(p0.0, p0.1, TURN_CHORD) else {
+            return Turn::Straight;
+        };
+        let d0 = ((p1.0 - p0.0) as f64, (p1.1 - p0.1) as f64);
+        let n0 = d0.0.hypot(d0.1);
+        if n0 < TURN_CHORD as f64 / 2.0 {
+            // The goal is (almost) reached: no turn ahead.
+            return Turn::Straight;
+        }
+        let mut at = p1;
+        for _ in 0..TURN_CHORDS {
+            let Some(next) = flow.step(at.0, at.1, TURN_CHORD) else {
+                break;
+            };
+            let d = ((next.0 - at.0) as f64, (next.1 - at.1) as f64);
+            let n = d.0.hypot(d.1);
+            if n < TURN_CHORD as f64 / 2.0 {
+                break;
+            }
+            if d0.0 * d.0 + d0.1 * d.1 < cos_turn * n0 * n {
+                // y down: a positive cross product turns clockwise on screen.
+                return if d0.0 * d.1 - d0.1 * d.0 > 0.0 {
+                    Turn::Right
+                } else {
+                    Turn::Left
+                };
+            }
+            at = next;
+        }
+        Turn::Straight
+    };
+    let mut turns: Vec<Turn> = (0..h)
+        .flat_map(|ty| (0..w).map(move |tx| (tx, ty)))
+        .map(|(tx, ty)| next_turn(tx, ty))
+        .collect();
+    let last = (0..turns.len())
+        .filter(|&i| turns[i] != Turn::Straight)
+        .filter_map(|i| flow.at(i as i32 % w, i as i32 / w).map(|d| (d, i)))
+        .min()
+        .map(|(_, i)| turns[i]);
+    if let Some(last) = last {
+        for (i, t) in turns.iter_mut().enumerate() {
+            if *t == Turn::Straight && heads[i].is_some() {
+                *t = last;
+            }
+        }
+    }
+    turns
 }
 
 /// The point to head for from walk tile (tx, ty) towards a goal centred at `goal`.
@@ -394,6 +498,17 @@ mod tests {
             (mx + dx).abs() <= 16 && (my - dy).abs() <= 16,
             "mirrored ({mx}, {my}) against ({dx}, {dy})"
         );
+        // The route east to the gap, then down and back west, turns right (clockwise on
+        // screen); on the mirror image it turns left. Below the wall, with the goal in a
+        // straight line, the last turn holds; an open map's route has none.
+        assert_eq!(routes.turn(&me), Turn::Right);
+        assert_eq!(routes.turn(&below), Turn::Right);
+        let mirrored = GoalRoutes::of(&mirror, 3);
+        assert_eq!(mirrored.turn(&me_m), Turn::Left);
+        let below_m = UnitState::new(2, UnitType::ProtossDragoon, 0, 320 - 200, 250);
+        assert_eq!(mirrored.turn(&below_m), Turn::Left);
+        assert_eq!(GoalRoutes::of(&open, 3).turn(&me), Turn::Straight);
+        assert_eq!(routes.turn(&theirs), Turn::Straight, "no goal of its own");
     }
 
     #[test]

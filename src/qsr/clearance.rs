@@ -131,7 +131,7 @@ impl ClearanceConfig {
 
     /// The value of sector `s` of `star` in the frame `axis`, from profile `p`.
     pub fn of(&self, p: &Profile, star: &StarConfig, axis: &Axis, s: usize) -> u8 {
-        let deg = axis.degrees() + sector_centre(star, s);
+        let deg = axis.bearing(sector_centre(star, s));
         let ray = (deg * RAYS as f64 / 360.0).round().rem_euclid(RAYS as f64) as usize % RAYS;
         let d = p[ray] as u32 * STEP as u32;
         if d < self.near {

@@ -386,7 +386,7 @@ impl Config {
             k_allies: rng.random_range(K_ALLIES.0..=K_ALLIES.1),
             calculi,
             // Drawn last, so the other fields are drawn as before frames existed.
-            frame: Frame::ALL[rng.random_range(0..Frame::ALL.len())],
+            frame: Frame::DRAWN[rng.random_range(0..Frame::DRAWN.len())],
             clearance: ClearanceConfig::default(),
             danger: DangerConfig::default(),
         }
@@ -478,7 +478,7 @@ impl Config {
         }
         // The frame and clearance last, so the other steps are drawn as before.
         if rng.random_bool(p) {
-            c.frame = Frame::ALL[rng.random_range(0..Frame::ALL.len())];
+            c.frame = Frame::DRAWN[rng.random_range(0..Frame::DRAWN.len())];
         }
         if rng.random_bool(p) {
             c.calculi.clearance = !c.calculi.clearance;

@@ -88,7 +88,9 @@ impl DangerConfig {
         axis: &Axis,
         s: usize,
     ) -> u8 {
-        let rad = (axis.degrees() + super::clearance::sector_centre(star, s)).to_radians();
+        let rad = axis
+            .bearing(super::clearance::sector_centre(star, s))
+            .to_radians();
         let step = self.step as f64;
         let x = me.x + (step * rad.cos()).round() as i32;
         let y = me.y + (step * rad.sin()).round() as i32;

@@ -12,6 +12,15 @@
 //!   map of corridors "forward" is along the corridor, the same on a mirrored map, and not
 //!   at a goal behind a wall (where "forward" would be the wall and walking on a turn to
 //!   the left or right that a mirror swaps); on a map without a goal, the map frame.
+//! * [`Frame::Handed`] — the enemy frame, reflected (sectors counted the other way round)
+//!   where the walking route to the goal turns left next (on its last straight: turned
+//!   left last; [`crate::game::Turn`]), so that the route always turns right. A mirror
+//!   swaps the route's left and right turns, and the reflection swaps them back: on a
+//!   mirrored map every star relation of this frame is what it was on the map. Rotation
+//!   alone (the enemy frame) cannot undo a mirror — on The Fall of the Empire's snake of
+//!   corridors the route turns right, left, right (left, right, left mirrored), and what
+//!   the expert does beside a wall on its right is learned for a wall on its left. On a
+//!   map whose route has no turns (an open arena) it is the enemy frame.
 //! * [`Frame::Facing`] — intrinsic, like OPRA's: sector 0 points along the unit's own
 //!   heading (`UnitState::angle`).
 //!
@@ -26,11 +35,13 @@
 //! A frame is applied by rotating an offset (dx, dy) before its star relation: to the
 //! perspective's slots, landmarks and own motion (`qsr::Config::frame`), and to the action
 //! QSRs, in labels and in the realisation (`ActionSpec::frame`), from the same
-//! [`FrameRefs`] computed once per unit and frame. Distances, QTC (relative motion),
-//! RCC5 and health do not depend on a frame. No allocation anywhere here.
+//! [`FrameRefs`] computed once per unit and frame. Distances, QTC's towards/away, RCC5
+//! and health do not depend on a frame; QTC's left/right (q4, q5) swap in a reflected
+//! frame; QSRlib's cardinal directions stay in the map's frame. No allocation anywhere
+//! here.
 
 use super::star::StarConfig;
-use crate::game::{MapInfo, UnitState, box_distance};
+use crate::game::{MapInfo, Turn, UnitState, box_distance};
 use serde::{Deserialize, Serialize};
 
 /// Which way sector 0 of the star relations points.
@@ -45,10 +56,17 @@ pub enum Frame {
     Enemy,
     /// Along the unit's own heading (intrinsic).
     Facing,
+    /// The enemy frame, reflected where the route to the goal turns left next, so that a
+    /// mirrored map looks the same.
+    Handed,
 }
 
 impl Frame {
-    pub const ALL: [Frame; 3] = [Frame::Map, Frame::Enemy, Frame::Facing];
+    pub const ALL: [Frame; 4] = [Frame::Map, Frame::Enemy, Frame::Facing, Frame::Handed];
+    /// The frames a representation search draws from: those that existed before the
+    /// handed frame, so that a search draws what it drew before (`handed` is chosen with
+    /// `train --frame handed`).
+    pub const DRAWN: [Frame; 3] = [Frame::Map, Frame::Enemy, Frame::Facing];
 
     /// Whether this is the map frame (for `skip_serializing_if`: files written with the
     /// default frame stay byte-identical to those written before frames existed).
@@ -61,7 +79,14 @@ impl Frame {
             Frame::Map => "map",
             Frame::Enemy => "enemy",
             Frame::Facing => "facing",
+            Frame::Handed => "handed",
         }
+    }
+
+    /// Whether the frame points at the nearest enemy (and, with none in sight, along the
+    /// route to the goal): the enemy and handed frames.
+    pub fn follows_enemy(self) -> bool {
+        matches!(self, Frame::Enemy | Frame::Handed)
     }
 }
 
@@ -71,7 +96,7 @@ impl std::str::FromStr for Frame {
         Frame::ALL
             .into_iter()
             .find(|f| f.name() == s)
-            .ok_or_else(|| format!("unknown frame `{s}` (known: map, enemy, facing)"))
+            .ok_or_else(|| format!("unknown frame `{s}` (known: map, enemy, facing, handed)"))
     }
 }
 
@@ -87,6 +112,9 @@ pub struct FrameRefs {
     /// player's goal region (`p0_goal` for player 0; `MapInfo::goal_heading`), `None`
     /// when the map names none: the enemy frame's direction while no enemy is in sight.
     pub goal: Option<(i32, i32)>,
+    /// The side the unit's route to its goal turns to next (`MapInfo::goal_turn`): the
+    /// handed frame reflects where it is `Left`.
+    pub turn: Turn,
 }
 
 impl FrameRefs {
@@ -96,6 +124,7 @@ impl FrameRefs {
             enemy: nearest_enemy(me, enemies).map(|e| (e.x - me.x, e.y - me.y)),
             facing: me.angle,
             goal: map.goal_heading(me),
+            turn: map.goal_turn(me),
         }
     }
 
@@ -109,6 +138,10 @@ impl FrameRefs {
                 _ => Axis::Map,
             },
             Frame::Facing => Axis::angle(self.facing),
+            Frame::Handed => match self.axis(Frame::Enemy) {
+                Axis::Toward(x, y) if self.turn == Turn::Left => Axis::Reflected(x, y),
+                a => a,
+            },
         }
     }
 }
@@ -132,6 +165,9 @@ pub enum Axis {
     Toward(i32, i32),
     /// Along a direction given by its cosine and sine (clockwise on screen).
     Angle { cos: f64, sin: f64 },
+    /// Towards an integer offset like `Toward`, then reflected across that direction:
+    /// sectors count counter-clockwise on screen (a mirrored map's clockwise).
+    Reflected(i32, i32),
 }
 
 impl Axis {
@@ -151,8 +187,25 @@ impl Axis {
     pub fn degrees(&self) -> f64 {
         match *self {
             Axis::Map => 0.0,
-            Axis::Toward(rx, ry) => (ry as f64).atan2(rx as f64).to_degrees(),
+            Axis::Toward(rx, ry) | Axis::Reflected(rx, ry) => {
+                (ry as f64).atan2(rx as f64).to_degrees()
+            }
             Axis::Angle { cos, sin } => sin.atan2(cos).to_degrees(),
+        }
+    }
+
+    /// Whether directions in this frame are reflected (counted the other way round).
+    pub fn is_reflected(&self) -> bool {
+        matches!(self, Axis::Reflected(..))
+    }
+
+    /// The map's bearing (degrees clockwise from east) of the direction `degrees`
+    /// clockwise from this frame's sector 0 (what the per-sector calculi probe).
+    pub fn bearing(&self, degrees: f64) -> f64 {
+        if self.is_reflected() {
+            self.degrees() - degrees
+        } else {
+            self.degrees() + degrees
         }
     }
 
@@ -167,6 +220,10 @@ impl Axis {
                 let (dx, dy, rx, ry) = (dx as i64, dy as i64, rx as i64, ry as i64);
                 Some((dx * rx + dy * ry, dy * rx - dx * ry))
             }
+            Axis::Reflected(rx, ry) => {
+                let (dx, dy, rx, ry) = (dx as i64, dy as i64, rx as i64, ry as i64);
+                Some((dx * rx + dy * ry, dx * ry - dy * rx))
+            }
             Axis::Angle { .. } => None,
         }
     }
@@ -179,6 +236,10 @@ impl Axis {
             Axis::Toward(rx, ry) => {
                 let (rx, ry) = (rx as f64, ry as f64);
                 (dx * rx + dy * ry, dy * rx - dx * ry)
+            }
+            Axis::Reflected(rx, ry) => {
+                let (rx, ry) = (rx as f64, ry as f64);
+                (dx * rx + dy * ry, dx * ry - dy * rx)
             }
             Axis::Angle { cos, sin } => (dx * cos + dy * sin, dy * cos - dx * sin),
         }
@@ -280,6 +341,7 @@ mod tests {
             enemy: None,
             facing: std::f64::consts::FRAC_PI_2,
             goal: None,
+            turn: Turn::Straight,
         }
         .axis(Frame::Facing);
         for (dx, dy) in [(0, 200), (0, -50), (30, 0), (17, -90)] {

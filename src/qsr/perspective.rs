@@ -49,6 +49,7 @@ use super::qtc::{self, QtcVariant};
 use super::rcc::Rcc5;
 use super::reach::{self, ReachConfig};
 use super::timing::TimingConfig;
+use crate::game::Turn;
 use crate::game::{Observation, Rect, Region, UnitId, UnitState, UnitType, box_distance};
 
 /// Why a perspective cannot be computed.
@@ -357,10 +358,17 @@ impl Perspective {
             &obs.own,
             enemies,
             &obs.map.regions,
-            // Only the enemy frame reads it (and the first call computes the map's routes).
-            (cfg.frame == Frame::Enemy)
+            // Only the enemy and handed frames read them (and the first call computes the
+            // map's routes).
+            cfg.frame
+                .follows_enemy()
                 .then(|| obs.map.goal_heading(me))
                 .flatten(),
+            if cfg.frame == Frame::Handed {
+                obs.map.goal_turn(me)
+            } else {
+                Turn::Straight
+            },
             open.as_ref(),
             buf,
         )
@@ -370,7 +378,8 @@ impl Perspective {
     /// alive count), `allies` (those alive other than `me` count; `me` may be among them),
     /// `enemy_count` visible enemies in all (for the `count` calculus), the map's named
     /// `regions`, the offset `goal` (pixels) to where the unit heads for on its way to its
-    /// goal (`MapInfo::goal_heading`: the enemy frame's axis with no enemy in sight) and
+    /// goal (`MapInfo::goal_heading`: the enemy frame's axis with no enemy in sight), the
+    /// side its route turns to next (`MapInfo::goal_turn`: where the handed frame reflects) and
     /// the unit's clearance profile `open` (for the `clearance` calculus,
     /// [`clearance::profile`] on the map's walk grid; without one every sector is `far`).
     /// What [`compute_into`](Self::compute_into) computes from a whole observation; a
@@ -385,6 +394,7 @@ impl Perspective {
         enemy_count: usize,
         regions: &[Region],
         goal: Option<(i32, i32)>,
+        turn: Turn,
         open: Option<&Profile>,
         buf: &mut PerspectiveBuf,
     ) -> Result<(), PerspectiveError> {
@@ -395,7 +405,7 @@ impl Perspective {
         let my_box = me.bbox();
 
         // The enemy frame needs the nearest enemy even without enemy slots.
-        let need = (cfg.k_enemies as usize).max((cfg.frame == Frame::Enemy) as usize);
+        let need = (cfg.k_enemies as usize).max(cfg.frame.follows_enemy() as usize);
         nearest(
             &mut buf.near,
             &my_box,
@@ -411,11 +421,12 @@ impl Perspective {
                 (e.x - me.x, e.y - me.y)
             }),
             facing: me.angle,
-            goal: if cfg.frame == Frame::Enemy {
+            goal: if cfg.frame.follows_enemy() {
                 goal
             } else {
                 None
             },
+            turn,
         }
         .axis(cfg.frame);
         let k = cfg.k_enemies as usize;
@@ -645,16 +656,18 @@ fn pair_features(
             );
             qsr.push((q3 + 1) as u8);
         }
+        // Left and right swap in a reflected frame, as its sectors do.
+        let side = |q: i8| (if axis.is_reflected() { -q } else { q } + 1) as u8;
         match cfg.qtc.variant {
             QtcVariant::B => {}
             QtcVariant::C => {
-                qsr.push((s[2] + 1) as u8);
-                qsr.push((s[3] + 1) as u8);
+                qsr.push(side(s[2]));
+                qsr.push(side(s[3]));
             }
             QtcVariant::Bc => {
                 if dist as i64 <= cfg.qtc.bc_distance as i64 {
-                    qsr.push((s[2] + 1) as u8);
-                    qsr.push((s[3] + 1) as u8);
+                    qsr.push(side(s[2]));
+                    qsr.push(side(s[3]));
                 } else {
                     qsr.push(3);
                     qsr.push(3);

@@ -11,7 +11,7 @@
 //! previous frames.
 
 use crate::game::{
-    MapInfo, Observation, Region, UnitId, UnitState, UnitType, approx_distance, box_distance,
+    MapInfo, Observation, Region, Turn, UnitId, UnitState, UnitType, approx_distance, box_distance,
 };
 use crate::qsr::clearance::{self, Profile};
 use crate::qsr::config::domain;
@@ -141,6 +141,9 @@ pub struct UnitView {
     /// (`MapInfo::goal_heading`), `None` on a map without one: the enemy frame's axis
     /// while no enemy is in sight.
     pub goal: Option<(i32, i32)>,
+    /// The side the unit's route to its goal turns to next (`MapInfo::goal_turn`): where
+    /// the handed frame reflects.
+    pub turn: Turn,
 }
 
 /// Keeps the `N` units of `units` passing `keep` nearest to `me` by (box distance, id).
@@ -206,6 +209,7 @@ impl UnitView {
             team_shields_max: team.1 as i32,
             clearance: clearance::profile(&map.walk, me.x, me.y),
             goal: map.goal_heading(me),
+            turn: map.goal_turn(me),
         }
     }
 
@@ -224,6 +228,7 @@ impl UnitView {
             self.enemy_count as usize,
             regions,
             self.goal,
+            self.turn,
             Some(&self.clearance),
             buf,
         )
