@@ -74,6 +74,10 @@ struct Plan {
     /// Representation-search iterations of the enemy-frame QSR model, where they differ
     /// from the other QSR models' (unless `--iterations` says).
     enemy_search_iterations: Option<usize>,
+    /// The frame of the "enemy frame" model: `Enemy`, or `Handed` where the route to the
+    /// goal turns (the same frame reflected where it turns left, so that the held-out
+    /// mirror image looks the same).
+    enemy_frame: crate::qsr::Frame,
 }
 
 fn plans(quick: bool) -> Vec<Plan> {
@@ -98,6 +102,11 @@ fn plans(quick: bool) -> Vec<Plan> {
     // DAgger on it scored 18.37, keeping 90 % on the mirrored map against 79 %.
     // docs/fote.md, session 10.
     let fote_enemy_search = (!quick).then_some(60);
+    // Its frame: the handed one. The enemy frame only rotates, so on the mirrored map its
+    // DAgger models kept 76 % and 87 % of their score (two draws; 81 % and 87 % on 100
+    // other episodes); the handed one keeps 97 % (94 % on the 100 others), at 93 % of the
+    // expert on the map against 98 % and 92 %. docs/fote.md, session 13.
+    use crate::qsr::Frame;
     vec![
         Plan {
             name: "kiting",
@@ -109,6 +118,7 @@ fn plans(quick: bool) -> Vec<Plan> {
             enemy_dagger_episodes: dagger,
             enemy_dagger_iterations: None,
             enemy_search_iterations: None,
+            enemy_frame: Frame::Enemy,
         },
         Plan {
             name: "dragoons_vs_hydralisks",
@@ -120,6 +130,7 @@ fn plans(quick: bool) -> Vec<Plan> {
             enemy_dagger_episodes: dagger_2v3,
             enemy_dagger_iterations: None,
             enemy_search_iterations: None,
+            enemy_frame: Frame::Enemy,
         },
         Plan {
             name: "fall_of_the_empire",
@@ -131,6 +142,7 @@ fn plans(quick: bool) -> Vec<Plan> {
             enemy_dagger_episodes: dagger,
             enemy_dagger_iterations: fote_enemy_iterations,
             enemy_search_iterations: fote_enemy_search,
+            enemy_frame: Frame::Handed,
         },
     ]
 }
@@ -360,12 +372,13 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
             ),
         ];
         // The same QSR model with state and actions in the nearest enemy's frame
-        // (`train --frame enemy`): what carries over to a rotated or mirrored map.
+        // (`train --frame enemy`; `--frame handed` on the corridors): what carries over to
+        // a rotated or mirrored map.
         variants.push((
             ENEMY_FRAME,
             ReprKind::Qsr,
             ActionSpec {
-                frame: crate::qsr::Frame::Enemy,
+                frame: plan.enemy_frame,
                 ..with_health()
             },
             format!("{}-enemy", plan.name),
@@ -813,7 +826,9 @@ fn write_page(
          qualitative health (3 bins); \"qsr, no health\" drops the health from the attack \
          labels; \"qsr, enemy frame\" has its star sectors (state and actions) relative to the \
          nearest visible enemy, or to the map's goal region before contact \
-         (`train --frame enemy`, docs/qsr_calculi.md), where the others are in the map's \
+         (`train --frame enemy`, docs/qsr_calculi.md; on the Fall of the Empire the handed \
+         frame, `train --frame handed`: the same, reflected where the route to the goal \
+         turns left, so the mirrored map looks the same), where the others are in the map's \
          frame (sector 0 = east); \"metric\" is the same learner on metric features. Decision time is one \
          `act` call for the whole team per frame, measured while episodes run in parallel on \
          a shared 2-core machine.\n"
