@@ -229,11 +229,9 @@ fn a_rotated_arena_has_the_same_enemy_frame_perspective_and_another_map_frame_on
     }
 }
 
-/// Between fights on The Fall of the Empire the enemy frame points along the corridor
-/// (where the walk on goes), not at the goal region behind the wall below the start, and
-/// on the mirrored map it points the mirrored way: "move forward" walks on in both.
-#[test]
-fn between_fights_the_enemy_frame_follows_the_corridor_on_the_map_and_its_mirror_image() {
+/// The Fall of the Empire's map and its mirror image (x -> 1279 - x), as the scenarios load
+/// them.
+fn fall_of_the_empire_and_its_mirror_image() -> (Arc<MapInfo>, Arc<MapInfo>) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let load = |name: &str| {
         qsrmicro::sim::Scenario::load(&root.join(format!("maps/{name}.json")))
@@ -241,10 +239,18 @@ fn between_fights_the_enemy_frame_follows_the_corridor_on_the_map_and_its_mirror
             .map()
             .clone()
     };
-    let (map, mirror) = (
+    (
         load("fall_of_the_empire"),
         load("fall_of_the_empire_mirrored"),
-    );
+    )
+}
+
+/// Between fights on The Fall of the Empire the enemy frame points along the corridor
+/// (where the walk on goes), not at the goal region behind the wall below the start, and
+/// on the mirrored map it points the mirrored way: "move forward" walks on in both.
+#[test]
+fn between_fights_the_enemy_frame_follows_the_corridor_on_the_map_and_its_mirror_image() {
+    let (map, mirror) = fall_of_the_empire_and_its_mirror_image();
     let star = StarConfig::Sectors(8);
     // The start region's centre, and the same place on the mirrored map (x -> 1279 - x).
     let (sx, sy) = map.region("start").unwrap().rect.centre();
@@ -315,17 +321,7 @@ fn mirror_unit(u: &UnitState) -> UnitState {
 #[test]
 fn the_handed_frame_sees_a_fight_on_the_mirrored_fall_of_the_empire_as_on_the_map() {
     use qsrmicro::game::Turn;
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let load = |name: &str| {
-        qsrmicro::sim::Scenario::load(&root.join(format!("maps/{name}.json")))
-            .unwrap()
-            .map()
-            .clone()
-    };
-    let (map, mirror) = (
-        load("fall_of_the_empire"),
-        load("fall_of_the_empire_mirrored"),
-    );
+    let (map, mirror) = fall_of_the_empire_and_its_mirror_image();
     // A point in each corridor (its middle row), away from the pillars and the gaps.
     let corridors = [(400, 84), (900, 284), (400, 484), (900, 684)];
     let want = [Turn::Right, Turn::Left, Turn::Right, Turn::Right];
