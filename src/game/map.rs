@@ -323,10 +323,13 @@ impl MapInfo {
     /// first call per clearance (see `RouteCache`): change `walk` or `regions` before it,
     /// or on a clone.
     pub fn goal_heading(&self, me: &super::UnitState) -> Option<(i32, i32)> {
+        self.goal_routes(me).heading(me)
+    }
+
+    /// The goal routes for units of `me`'s size, computed on the first call per clearance.
+    fn goal_routes(&self, me: &super::UnitState) -> &GoalRoutes {
         let need = needed_clearance(me.unit_type).clamp(1, MAX_ROUTE_CLEARANCE);
-        self.routes.0[need as usize - 1]
-            .get_or_init(|| GoalRoutes::of(self, need))
-            .heading(me)
+        self.routes.0[need as usize - 1].get_or_init(|| GoalRoutes::of(self, need))
     }
 
     /// The side `me`'s walking route to its player's goal region turns to next, or on the
@@ -334,10 +337,7 @@ impl MapInfo {
     /// the map names no goal for its player or the route has no turns. Computed with the
     /// routes ([`MapInfo::goal_heading`]).
     pub fn goal_turn(&self, me: &super::UnitState) -> super::Turn {
-        let need = needed_clearance(me.unit_type).clamp(1, MAX_ROUTE_CLEARANCE);
-        self.routes.0[need as usize - 1]
-            .get_or_init(|| GoalRoutes::of(self, need))
-            .turn(me)
+        self.goal_routes(me).turn(me)
     }
 
     /// A region by name.

@@ -270,11 +270,11 @@ impl GoalRoutes {
                 let mut flow = FlowField::toward(&clearance, w, h, &r.rect, need);
                 flow.extend_to_walkable(&clearance);
                 let centre = r.rect.centre();
-                let heads: Vec<_> = (0..h)
+                let heads = (0..h)
                     .flat_map(|ty| (0..w).map(move |tx| (tx, ty)))
                     .map(|(tx, ty)| heading_from(&map.walk, &flow, centre, tx, ty))
                     .collect();
-                let turns = turns_along(&heads, &flow, w, h);
+                let turns = turns_along(&flow, w, h);
                 PlayerRoute {
                     player: p,
                     goal: centre,
@@ -286,35 +286,35 @@ impl GoalRoutes {
         GoalRoutes { w, h, players }
     }
 
+    /// `me`'s player's route and the row-major index of `me`'s walk tile (`None` off the
+    /// map); `None` when its player has no goal region.
+    fn route_at(&self, me: &UnitState) -> Option<(&PlayerRoute, Option<usize>)> {
+        let route = self.players.iter().find(|r| r.player == me.player)?;
+        let (tx, ty) = (me.x.div_euclid(WALK_TILE), me.y.div_euclid(WALK_TILE));
+        let inside = tx >= 0 && ty >= 0 && tx < self.w && ty < self.h;
+        Some((route, inside.then(|| (ty * self.w + tx) as usize)))
+    }
+
     /// Offset (pixels) from `me`'s centre to where it heads for on its way to its
     /// player's goal: the route's point for its tile, or the goal's centre where the goal
     /// cannot be walked to (or the point is its own centre); `None` without a goal region.
     pub fn heading(&self, me: &UnitState) -> Option<(i32, i32)> {
-        let route = self.players.iter().find(|r| r.player == me.player)?;
-        let (tx, ty) = (me.x.div_euclid(WALK_TILE), me.y.div_euclid(WALK_TILE));
-        let inside = tx >= 0 && ty >= 0 && tx < self.w && ty < self.h;
-        let point = inside
-            .then(|| route.heads[(ty * self.w + tx) as usize])
-            .flatten()
+        let (route, tile) = self.route_at(me)?;
+        let point = tile
+            .and_then(|i| route.heads[i])
             .filter(|&p| p != (me.x, me.y))
             .unwrap_or(route.goal);
         Some((point.0 - me.x, point.1 - me.y))
     }
-}
 
-impl GoalRoutes {
     /// The side `me`'s route to its player's goal turns to next (on its last straight,
     /// the side of its last turn); `Straight` without a goal, off the map, where the goal
     /// cannot be walked to, or on a route without turns.
     pub fn turn(&self, me: &UnitState) -> Turn {
-        let Some(route) = self.players.iter().find(|r| r.player == me.player) else {
-            return Turn::Straight;
-        };
-        let (tx, ty) = (me.x.div_euclid(WALK_TILE), me.y.div_euclid(WALK_TILE));
-        if tx < 0 || ty < 0 || tx >= self.w || ty >= self.h {
-            return Turn::Straight;
+        match self.route_at(me) {
+            Some((route, Some(i))) => route.turns[i],
+            _ => Turn::Straight,
         }
-        route.turns[(ty * self.w + tx) as usize]
     }
 }
 
@@ -325,7 +325,7 @@ impl GoalRoutes {
 /// on the last straight) gets the turn nearest the goal by walking distance: the route's
 /// last turn, so that on a snake of corridors the last corridor is as handed as the
 /// others.
-fn turns_along(heads: &[Option<(i32, i32)>], flow: &FlowField, w: i32, h: i32) -> Vec<Turn> {
+fn turns_along(flow: &FlowField, w: i32, h: i32) -> Vec<Turn> {
     let cos_turn = TURN_DEGREES.to_radians().cos();
     let next_turn = |tx: i32, ty: i32| -> Turn {
         let p0 = tile_centre(tx, ty);
@@ -364,14 +364,16 @@ fn turns_along(heads: &[Option<(i32, i32)>], flow: &FlowField, w: i32, h: i32) -
         .flat_map(|ty| (0..w).map(move |tx| (tx, ty)))
         .map(|(tx, ty)| next_turn(tx, ty))
         .collect();
+    let flow_at = |i: usize| flow.at(i as i32 % w, i as i32 / w);
     let last = (0..turns.len())
         .filter(|&i| turns[i] != Turn::Straight)
-        .filter_map(|i| flow.at(i as i32 % w, i as i32 / w).map(|d| (d, i)))
+        .filter_map(|i| flow_at(i).map(|d| (d, i)))
         .min()
         .map(|(_, i)| turns[i]);
     if let Some(last) = last {
+        // Where the goal can be walked to (a tile has a heading exactly where it has a flow).
         for (i, t) in turns.iter_mut().enumerate() {
-            if *t == Turn::Straight && heads[i].is_some() {
+            if *t == Turn::Straight && flow_at(i).is_some() {
                 *t = last;
             }
         }
