@@ -5,7 +5,8 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use qsrmicro::agents::builtin::Builtin;
-use qsrmicro::sim::{Scenario, run_episode};
+use qsrmicro::run::run_episode;
+use qsrmicro::sim::Scenario;
 use std::hint::black_box;
 use std::path::Path;
 

@@ -5,7 +5,8 @@
 //! Prints each result, so two builds can be checked for the same outcomes.
 
 use qsrmicro::agents::builtin::Builtin;
-use qsrmicro::sim::{Scenario, run_episode};
+use qsrmicro::run::run_episode;
+use qsrmicro::sim::Scenario;
 use std::path::Path;
 
 fn main() {

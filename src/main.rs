@@ -231,7 +231,7 @@ struct DaggerArgs {
     last: bool,
     /// Labelled samples kept per learner iteration (a seeded uniform draw; the expert
     /// traces are kept whole; 0: all).
-    #[arg(long, default_value_t = qsrmicro::bench::dagger::DEFAULT_MAX_ITERATION_SAMPLES)]
+    #[arg(long, default_value_t = qsrmicro::dagger::DEFAULT_MAX_ITERATION_SAMPLES)]
     max_iteration_samples: usize,
     /// β-mixing: iteration i plays the expert's command with probability BETA^i (0: the
     /// learner alone).
@@ -250,7 +250,7 @@ struct DaggerArgs {
     select_episodes: u32,
     /// Rows each refit fits on (a stride over the aggregated labelled samples, plus the
     /// decision rows; 0: all).
-    #[arg(long, default_value_t = qsrmicro::bench::dagger::DaggerOptions::default().final_rows)]
+    #[arg(long, default_value_t = qsrmicro::dagger::DaggerOptions::default().final_rows)]
     final_rows: usize,
 }
 
@@ -491,7 +491,7 @@ fn main() -> anyhow::Result<()> {
             out,
         } => {
             use std::io::IsTerminal;
-            let opts = qsrmicro::trace::record::RecordOptions {
+            let opts = qsrmicro::run::record::RecordOptions {
                 map,
                 agent,
                 episodes,
@@ -501,7 +501,7 @@ fn main() -> anyhow::Result<()> {
             };
             // Ctrl-C stops after the episode in progress is written, then reports.
             qsrmicro::bench::cli::install_ctrlc();
-            let r = qsrmicro::trace::record::record(&opts, &qsrmicro::bench::cli::STOP)?;
+            let r = qsrmicro::run::record::record(&opts, &qsrmicro::bench::cli::STOP)?;
             println!(
                 "recorded {} episodes ({} frames, mean score {:.2}); {} holds {} episodes",
                 r.written,
@@ -637,7 +637,7 @@ fn main() -> anyhow::Result<()> {
         Cmd::Reproduce(a) => {
             use std::io::IsTerminal;
             qsrmicro::bench::cli::install_ctrlc();
-            let opts = qsrmicro::bench::reproduce::ReproduceOptions {
+            let opts = qsrmicro::study::ReproduceOptions {
                 quick: a.quick,
                 seed: a.seed,
                 maps: a.maps,
@@ -656,7 +656,7 @@ fn main() -> anyhow::Result<()> {
             };
             print!(
                 "{}",
-                qsrmicro::bench::reproduce::reproduce(&opts, &qsrmicro::bench::cli::STOP)?
+                qsrmicro::study::reproduce(&opts, &qsrmicro::bench::cli::STOP)?
             );
         }
         Cmd::Maps {
@@ -721,7 +721,7 @@ fn main() -> anyhow::Result<()> {
         Cmd::Dagger(a) => {
             use std::io::IsTerminal;
             qsrmicro::bench::cli::install_ctrlc();
-            let opts = qsrmicro::bench::dagger::DaggerOptions {
+            let opts = qsrmicro::dagger::DaggerOptions {
                 map: a.map,
                 traces: a.traces,
                 model_out: a.model_out,
@@ -743,10 +743,10 @@ fn main() -> anyhow::Result<()> {
                 final_rows: a.final_rows,
                 ..Default::default()
             };
-            let its = qsrmicro::bench::dagger::dagger(&opts, &qsrmicro::bench::cli::STOP)?;
+            let its = qsrmicro::dagger::dagger(&opts, &qsrmicro::bench::cli::STOP)?;
             print!(
                 "{}",
-                qsrmicro::bench::dagger::format_iterations(&its, &opts.model_out)
+                qsrmicro::dagger::format_iterations(&its, &opts.model_out)
             );
         }
         Cmd::Bot(a) => {

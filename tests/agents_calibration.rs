@@ -6,7 +6,8 @@
 
 use qsrmicro::agents::{Agent, EpisodeInfo, by_name};
 use qsrmicro::game::{Command, Observation};
-use qsrmicro::sim::{Scenario, episode_seed, run_episode};
+use qsrmicro::run::run_episode;
+use qsrmicro::sim::{Scenario, episode_seed};
 use std::path::Path;
 
 fn scenario(name: &str) -> Scenario {

@@ -3,9 +3,11 @@
 
 use qsrmicro::agents::by_name;
 use qsrmicro::agents::learned::{Learned, Policy};
-use qsrmicro::learn::lbo::features::{ring_of, star_sector};
+use qsrmicro::learn::lbo::features::star_sector;
 use qsrmicro::learn::lbo::{ActionKind, ActionQsr, ActionSpec, UnitHistory};
-use qsrmicro::sim::{Scenario, run_episode};
+use qsrmicro::qsr::action_label::ring_of;
+use qsrmicro::run::run_episode;
+use qsrmicro::sim::Scenario;
 use std::path::Path;
 
 /// Kiting by hand, in action QSRs: shoot the nearest enemy when the weapon is ready,

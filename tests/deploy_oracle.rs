@@ -6,8 +6,9 @@ use qsrmicro::agents::by_name;
 use qsrmicro::agents::oracle::{Oracle, default_spec};
 use qsrmicro::game::Command;
 use qsrmicro::learn::lbo::ActionKind;
-use qsrmicro::sim::{Scenario, run_episode};
-use qsrmicro::trace::Recorder;
+use qsrmicro::run::Recorder;
+use qsrmicro::run::run_episode;
+use qsrmicro::sim::Scenario;
 use std::path::Path;
 
 fn map(name: &str) -> std::path::PathBuf {

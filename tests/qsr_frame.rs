@@ -544,7 +544,7 @@ fn play_hash(root: &Path, map: &str, agent: String, episodes: u32) -> (u64, usiz
     std::fs::create_dir_all(&dir).unwrap();
     let out = dir.join("t.jsonl");
     let _ = std::fs::remove_file(&out);
-    let opts = qsrmicro::trace::record::RecordOptions {
+    let opts = qsrmicro::run::record::RecordOptions {
         map: root.join(format!("maps/{map}.json")),
         agent,
         episodes,
@@ -552,7 +552,7 @@ fn play_hash(root: &Path, map: &str, agent: String, episodes: u32) -> (u64, usiz
         out: out.clone(),
         progress: false,
     };
-    qsrmicro::trace::record::record(&opts, &std::sync::atomic::AtomicBool::new(false)).unwrap();
+    qsrmicro::run::record::record(&opts, &std::sync::atomic::AtomicBool::new(false)).unwrap();
     let mut r = qsrmicro::trace::TraceReader::open(&out).unwrap();
     let mut parts = Vec::new();
     while let Some(ep) = r.next_episode().unwrap() {

@@ -247,3 +247,42 @@ fn qtc_bc_gives_left_right_only_near() {
     assert_eq!(get("enemy1.qtc_q5"), 3);
     assert_eq!(get("enemy2.qtc_q4"), 4); // empty slot
 }
+
+/// A learner's view keeps only the nearest allies; the team's shields must still be
+/// the whole team's (the expert waits for all of its units' shields): 6 Dragoons, the
+/// 3 nearest full, the 2 farthest without shields, is not a `full` team.
+#[test]
+fn a_view_sees_the_whole_teams_shields() {
+    use qsrmicro::game::{MapInfo, Observation, UnitState, UnitType};
+    use qsrmicro::learn::lbo::features::UnitView;
+    use qsrmicro::qsr::{Config, Perspective, PerspectiveBuf};
+    let mut own: Vec<UnitState> = (0..6)
+        .map(|i| UnitState::new(i + 1, UnitType::ProtossDragoon, 0, 100 + 40 * i as i32, 100))
+        .collect();
+    own[4].shields = 0;
+    own[5].shields = 0;
+    let obs = Observation {
+        frame: 0,
+        player: 0,
+        map: std::sync::Arc::new(MapInfo::open("t", 640, 640)),
+        own,
+        enemies: vec![],
+        score: Default::default(),
+    };
+    let mut cfg = Config::default();
+    cfg.calculi.shields = true;
+    let names = cfg.feature_names(&[]);
+    let team = names.iter().position(|n| n == "team.shields").unwrap();
+    let mut whole = PerspectiveBuf::default();
+    Perspective::compute_into(&cfg, &obs, 1, &mut whole).unwrap();
+    let view = UnitView::from_obs(&obs, &obs.own[0]);
+    assert!(
+        (view.n_allies as usize) < 5,
+        "the view keeps fewer allies than the team has"
+    );
+    let mut seen = PerspectiveBuf::default();
+    view.perspective(&cfg, &[], &mut seen);
+    // 4 · 80 of 6 · 80 = 66 %: charging, from the observation and from the view alike.
+    assert_eq!(whole.qsr[team], 1);
+    assert_eq!(seen.qsr, whole.qsr);
+}

@@ -10,7 +10,8 @@
 
 use qsrmicro::agents::{EpisodeInfo, by_name};
 use qsrmicro::game::{Command, Observation, UnitState};
-use qsrmicro::sim::{Episode, EpisodeResult, Scenario, run_episode, splitmix64};
+use qsrmicro::run::run_episode;
+use qsrmicro::sim::{Episode, EpisodeResult, Scenario, splitmix64};
 use std::path::Path;
 
 /// Agents of player 0 in every case (player 1 plays the scenario's opponent).

@@ -2,7 +2,8 @@
 //! `maps check` commands.
 
 use qsrmicro::agents::by_name;
-use qsrmicro::sim::{Episode, Scenario, Scoring, run_episode};
+use qsrmicro::run::run_episode;
+use qsrmicro::sim::{Episode, Scenario, Scoring};
 use std::path::{Path, PathBuf};
 use std::process::Command as Process;
 

@@ -3,7 +3,7 @@
 //! rings a path, and the detail is the RCC5 region of a move target (DR – PO – PP, a
 //! path) or the qualitative health bin of an attack target (a path).
 
-use crate::learn::lbo::{ActionQsr, ActionSpec};
+use crate::qsr::{ActionQsr, ActionSpec};
 use crate::qsr::{Neighbourhood, TupleMetric};
 
 /// The action QSR as a CN tuple: `[sector, ring, detail]`.

@@ -13,8 +13,8 @@
 use super::cn::{action_tuple, move_metric};
 use super::{Selection, sample_walkable_points};
 use crate::game::{MapInfo, Position, Rect, UnitState};
-use crate::learn::lbo::labels::region_of;
-use crate::learn::lbo::{ActionKind, ActionQsr, ActionSpec, RawAction};
+use crate::qsr::action_label::region_of;
+use crate::qsr::{ActionKind, ActionQsr, ActionSpec, RawAction};
 use crate::qsr::{FrameRefs, TupleMetric};
 
 /// The point chosen for a predicted move, and how far from the prediction it is.

@@ -20,8 +20,8 @@
 
 use super::{MoveSampler, SamplerStats, Selection, TargetMatcher};
 use crate::game::{Command, Observation, Order, UnitId, UnitState, box_distance};
-use crate::learn::lbo::{ActionKind, ActionQsr, ActionSpec};
 use crate::qsr::FrameRefs;
+use crate::qsr::{ActionKind, ActionQsr, ActionSpec};
 use rand::SeedableRng;
 use rand_pcg::Pcg64Mcg;
 

@@ -13,7 +13,7 @@
 
 use super::cn::{action_tuple, attack_metric};
 use crate::game::{UnitId, UnitState, box_distance};
-use crate::learn::lbo::{ActionKind, ActionQsr, ActionSpec, RawAction};
+use crate::qsr::{ActionKind, ActionQsr, ActionSpec, RawAction};
 use crate::qsr::{FrameRefs, TupleMetric};
 
 /// The attack target QSRs of `target` for unit `me` with frame references `refs` (the

@@ -3,7 +3,8 @@
 
 use super::{BenchOptions, format_csv, format_episode, format_report, run_bench};
 use crate::agents::by_name;
-use crate::sim::{Scenario, run_episode};
+use crate::run::run_episode;
+use crate::sim::Scenario;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;

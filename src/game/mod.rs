@@ -4,6 +4,7 @@
 //! These are plain data types with serde; the emulator, the wire protocol, traces and
 //! agents all speak them, so an agent cannot tell the emulator from StarCraft.
 
+mod agent;
 mod command;
 mod distance;
 mod map;
@@ -12,6 +13,7 @@ pub(crate) mod route;
 mod state;
 mod unit_type;
 
+pub use agent::{Agent, EpisodeInfo};
 pub use command::Command;
 pub use distance::{approx_distance, box_distance, box_gaps};
 pub use map::{BUILD_TILE, MapInfo, Rect, Region, WALK_TILE, WalkGrid};

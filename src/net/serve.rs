@@ -6,13 +6,14 @@
 use super::block_on;
 use super::convert::{frame_of, start_of};
 use super::latency::{Latencies, LatencySummary};
-use crate::agents::{EpisodeInfo, by_name};
-use crate::bench::{BenchReport, summarize};
+use crate::agents::by_name;
 use crate::game::{Command, FRAMES_PER_SECOND, Observation, Score};
 use crate::protocol::{
     AsyncMessageReader, AsyncMessageWriter, Commands, End, GameResult, Message, serve_handshake,
 };
-use crate::sim::{Episode, EpisodeResult, Scenario, Scoring, episode_seed, splitmix64};
+use crate::run::Game;
+use crate::run::report::{BenchReport, summarize};
+use crate::sim::{EpisodeResult, Scenario, Scoring, episode_seed};
 use crate::trace::{EpisodeEnd, FrameRecord, TraceHeader, TraceSource, TraceWriter};
 use anyhow::Context;
 use serde::Serialize;
@@ -101,7 +102,7 @@ pub fn serve_cli(opts: &ServeOptions, json: bool) -> anyhow::Result<String> {
     } else {
         format!(
             "{}served {} frames, {} late, {} disconnected episodes, {} refused connections; round trip {}\n",
-            crate::bench::format_report(&report.bench),
+            crate::run::report::format_report(&report.bench),
             report.frames_served,
             report.late_frames,
             report.disconnected_episodes,
@@ -316,9 +317,9 @@ async fn play(
     stats: &mut Stats,
     mut trace: Option<&mut TraceWriter>,
 ) -> anyhow::Result<Outcome> {
-    // The same agent seeds as `run_episode`.
-    let seeds = [splitmix64(seed ^ 0xA6E7), splitmix64(seed ^ (0xA6E7 + 1))];
-    let line = start_line(start, seeds[0]);
+    // The runner's game: the same agent seeds as `run_episode` gives in-process agents.
+    let mut game = Game::new(s, seed);
+    let line = start_line(start, game.info(0).seed);
     if line.len() - 1 > opts.max_line {
         anyhow::bail!(
             "the `start` message is {} bytes, over the maximum line length of {} bytes (raise --max-line on both sides)",
@@ -339,12 +340,7 @@ async fn play(
         }
     }
     let mut opponent = by_name(s.opponent())?;
-    let mut ep = Episode::new(s, seed);
-    opponent.start_episode(&EpisodeInfo {
-        map: s.map(),
-        player: 1,
-        seed: seeds[1],
-    });
+    opponent.start_episode(&game.info(1));
     let trace_episode = match trace.as_deref_mut() {
         Some(t) => t.start_episode(seed)?,
         None => 0,
@@ -356,7 +352,7 @@ async fn play(
     // The bot's first `error` message, if it sent one (see `Outcome::Refused`).
     let mut refusal: Option<String> = None;
     let outcome = loop {
-        if let Some(r) = ep.result() {
+        if let Some(r) = game.result() {
             let result = match r.winner {
                 Some(0) => GameResult::Win,
                 Some(_) => GameResult::Loss,
@@ -373,9 +369,9 @@ async fn play(
             let _ = conn.writer.get_mut().shutdown().await;
             break Outcome::Finished(r);
         }
-        let f = ep.frame();
-        ep.observe_into(0, &mut obs[0]);
-        ep.observe_into(1, &mut obs[1]);
+        let f = game.episode().frame();
+        game.observe_into(0, &mut obs[0]);
+        game.observe_into(1, &mut obs[1]);
         if let Err(e) = conn.writer.write(&Message::Frame(frame_of(&obs[0]))).await {
             if f == 0 {
                 break Outcome::Refused(refusal_reason(conn, refusal.take(), &e).await);
@@ -428,7 +424,7 @@ async fn play(
                 commands: cmds[0].clone(),
             })?;
         }
-        ep.step([&cmds[0], &cmds[1]]);
+        game.step([&cmds[0], &cmds[1]]);
     };
     if let Outcome::Refused(_) = outcome {
         if let Some(t) = trace {
@@ -442,10 +438,10 @@ async fn play(
             _ => EpisodeEnd {
                 episode: trace_episode,
                 seed,
-                frames: ep.frame(),
-                score: vec![ep.score(0), ep.score(1)],
+                frames: game.episode().frame(),
+                score: vec![game.episode().score(0), game.episode().score(1)],
                 winner: None,
-                score_value: score_value(s, ep.score(0), None),
+                score_value: score_value(s, game.episode().score(0), None),
                 disconnected: true,
             },
         };

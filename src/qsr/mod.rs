@@ -2,7 +2,7 @@
 //! the QSR state of a unit ([`Perspective`]).
 //!
 //! The calculi work on plain positions, boxes and velocities and know nothing of the
-//! emulator; only [`perspective`] and [`action`] read the shared `game::` types.
+//! emulator; only [`perspective`], [`action`] and [`action_label`] read the shared `game::` types.
 //!
 //! * [`star`] — direction sectors; [`ring`] — distance rings and QSRlib's `argd`;
 //! * [`qtc`] — the Qualitative Trajectory Calculus; [`rcc`] — RCC8 / RCC5 on boxes;
@@ -20,9 +20,12 @@
 //! * [`config`] — the granularity of a representation and its search domain;
 //! * [`perspective`] — the QSR (and metric) state of one unit in one frame;
 //! * [`action`] — the QSRs of a move target point or an attack target unit;
+//! * [`action_label`] — the action vocabulary: an own unit's action as QSRs ([`ActionQsr`]
+//!   under an [`ActionSpec`]), what the learner predicts and the deployment realises;
 //! * [`qsrlib`] — the QSRlib-compatible mode (CSV traces in, JSON lines out).
 
 pub mod action;
+pub mod action_label;
 pub mod aim;
 pub mod cardir;
 pub mod clearance;
@@ -45,6 +48,7 @@ pub mod star;
 pub mod threat_class;
 pub mod timing;
 
+pub use action_label::{ActionKind, ActionQsr, ActionSpec, RawAction};
 pub use clearance::ClearanceConfig;
 pub use config::{Calculi, Config, ConfigError, QtcConfig};
 pub use frame::{Axis, Frame, FrameRefs};

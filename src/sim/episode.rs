@@ -1,9 +1,8 @@
 //! One running game of a scenario: the world plus the script (waves, triggers, score,
-//! end conditions), and the loop that lets two agents play it.
+//! end conditions). The loop that lets two agents play it is `run::run_episode`.
 
 use super::scenario::{Condition, MapFile, Placement, Scenario, Scoring, Vision};
 use super::world::{World, WorldStats};
-use crate::agents::{Agent, EpisodeInfo};
 use crate::game::{Command, MapInfo, Observation, PlayerId, Score};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg32;
@@ -269,32 +268,5 @@ impl Episode {
                 score_value,
             });
         }
-    }
-}
-
-/// Plays one episode of `s` with `agents[0]` as player 0 and `agents[1]` as player 1.
-pub fn run_episode(s: &Scenario, agents: [&mut dyn Agent; 2], seed: u64) -> EpisodeResult {
-    let mut ep = Episode::new(s, seed);
-    let [a0, a1] = agents;
-    let mut agents: [&mut dyn Agent; 2] = [a0, a1];
-    for (p, a) in agents.iter_mut().enumerate() {
-        a.start_episode(&EpisodeInfo {
-            map: s.map(),
-            player: p as PlayerId,
-            seed: splitmix64(seed ^ (0xA6E7 + p as u64)),
-        });
-    }
-    let mut obs = [Observation::default(), Observation::default()];
-    let mut cmds: [Vec<Command>; 2] = [Vec::new(), Vec::new()];
-    loop {
-        if let Some(r) = ep.result() {
-            return r;
-        }
-        for p in 0..2 {
-            ep.observe_into(p as PlayerId, &mut obs[p]);
-            cmds[p].clear();
-            agents[p].act(&obs[p], &mut cmds[p]);
-        }
-        ep.step([&cmds[0], &cmds[1]]);
     }
 }

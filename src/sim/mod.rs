@@ -4,7 +4,7 @@
 //! * [`World`] — units in 1/256 px fixed point: orders, movement (top speed,
 //!   acceleration, turning), collisions, pathing on the walk grid, weapons and damage.
 //! * [`Scenario`] — a validated map file; [`Episode`] — one running game of it with its
-//!   script; [`run_episode`] — two agents play one episode.
+//!   script (the runner, `crate::run`, lets agents play it).
 //!
 //! Where the emulator simplifies Brood War it says so next to the code and in
 //! `maps/README.md` (no projectile travel time, simplified splash, no unit pushing, …).
@@ -17,7 +17,7 @@ pub mod pathing;
 mod scenario;
 mod world;
 
-pub use episode::{Episode, EpisodeResult, episode_seed, run_episode, splitmix64};
+pub use episode::{Episode, EpisodeResult, episode_seed, splitmix64};
 pub use scenario::{
     Condition, EndConditions, MapError, MapFile, Placement, PlayerSpec, Reach, Scenario, Scoring,
     Spawn, Trigger, Vision, Wave,

@@ -4,12 +4,12 @@
 //! The thesis's learning trace is LT = (t, state, action); here the state is the raw
 //! [`Observation`](crate::game::Observation) and the action the raw commands, so any
 //! QSR representation can be computed from a trace later, by the learner's search.
+//!
+//! This module is the file format only: playing the episodes that fill a trace is the
+//! runner's (`run::record`, and DAgger's rollouts in `dagger`).
 
-pub mod dagger;
 mod format;
 mod reader;
-pub mod record;
-mod recorder;
 mod writer;
 
 pub use format::{
@@ -17,7 +17,6 @@ pub use format::{
     TraceSource,
 };
 pub use reader::{Dropped, Trace, TraceReader, read_trace};
-pub use recorder::Recorder;
 pub use writer::TraceWriter;
 
 use std::path::{Path, PathBuf};

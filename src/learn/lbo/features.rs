@@ -10,12 +10,10 @@
 //! perspective of its frame). A temporal window concatenates the encodings of the unit's
 //! previous frames.
 
-use crate::game::{
-    MapInfo, Observation, Region, Turn, UnitId, UnitState, UnitType, approx_distance, box_distance,
-};
+use crate::game::{MapInfo, Observation, Region, Turn, UnitId, UnitState, UnitType, box_distance};
 use crate::qsr::clearance::{self, Profile};
 use crate::qsr::config::domain;
-use crate::qsr::{Config, Layout, Perspective, PerspectiveBuf, RingConfig, StarConfig};
+use crate::qsr::{Config, Layout, Perspective, PerspectiveBuf, StarConfig};
 use serde::{Deserialize, Serialize};
 
 /// Most enemies a view keeps (the nearest by box distance): the largest enemy slot count
@@ -245,25 +243,6 @@ impl UnitView {
 #[inline]
 pub fn star_sector(m: u8, dx: i32, dy: i32) -> u8 {
     StarConfig::Sectors(m).relation(dx, dy)
-}
-
-/// Ring of a distance: uniform rings `width` pixels wide, the last (count − 1) open-ended.
-/// (`qsr::RingConfig`'s.)
-#[inline]
-pub fn ring_of(width: u32, count: u8, d: i32) -> u8 {
-    RingConfig { width, count }.of_distance(d)
-}
-
-/// Ring of a point around a unit centre (BW's approximate distance).
-#[inline]
-pub fn ring_to_point(width: u32, count: u8, dx: i32, dy: i32) -> u8 {
-    ring_of(width, count, approx_distance(dx, dy))
-}
-
-/// Qualitative health: `bins` equal bins of the health fraction, 0 = lowest.
-#[inline]
-pub fn health_bin(bins: u8, h: f32) -> u8 {
-    ((h.clamp(0.0, 1.0) * bins as f32) as u8).min(bins.saturating_sub(1))
 }
 
 /// How the state is represented: the parameters the representation search explores.
@@ -500,13 +479,10 @@ mod tests {
     }
 
     #[test]
-    fn star_and_rings_follow_screen_conventions() {
+    fn star_sectors_follow_screen_conventions() {
         assert_eq!(star_sector(8, 10, 0), 0); // east
         assert_eq!(star_sector(8, 0, 10), 2); // south (y down): clockwise
         assert_eq!(star_sector(8, 0, 0), 8);
-        assert_eq!(ring_of(64, 3, 63), 0);
-        assert_eq!(ring_of(64, 3, 10_000), 2);
-        assert_eq!(health_bin(3, 1.0), 2);
     }
 
     /// On a variant map a spec's regions are that map's rectangles of the same name: the

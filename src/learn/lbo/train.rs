@@ -213,6 +213,22 @@ pub fn train(opts: &TrainOptions) -> anyhow::Result<(BehaviourModel, SearchResul
     Ok((model, res))
 }
 
+/// Trains a model from samples already in memory (the library form of `qsrmicro train`,
+/// without re-reading traces) and saves it at `opts.out`.
+pub fn train_observed(
+    data: &Observed,
+    opts: &TrainOptions,
+) -> anyhow::Result<super::model::BehaviourModel> {
+    opts.actions.validate().map_err(anyhow::Error::msg)?;
+    let vocab = data.vocab(&opts.actions);
+    let res = super::search::search(data, &vocab, &opts.search_config(None))?;
+    let rows = opts.final_rows_of(data);
+    let model = super::model::build_model(data, &res, &rows, res.iterations_done)
+        .map_err(anyhow::Error::msg)?;
+    model.save(&opts.out)?;
+    Ok(model)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -8,17 +8,20 @@
 //! Recorded episodes use seed S, benchmarks seed S + 1000, so no benchmark episode was
 //! seen in training.
 
-use super::study::{rank_by_new_states, subset, train_observed};
-use super::svg::{Series, line_plot};
-use super::{AgentResult, BenchOptions, BenchReport, headline, run_bench_episodes};
+pub mod data;
+
+use crate::bench::svg::{Series, line_plot};
+use crate::bench::{AgentResult, BenchOptions, BenchReport, headline, run_bench_episodes};
 use crate::learn::lbo::BehaviourModel;
 use crate::learn::lbo::features::{ReprKind, StateSpec};
 use crate::learn::lbo::labels::ActionSpec;
 use crate::learn::lbo::observed::Observed;
 use crate::learn::lbo::train::TrainOptions;
+use crate::learn::lbo::train::train_observed;
+use crate::run::record::{RecordOptions, record};
 use crate::sim::{EpisodeResult, Scenario, Scoring};
-use crate::trace::record::{RecordOptions, record};
 use anyhow::Context;
+use data::{rank_by_new_states, subset};
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -455,12 +458,12 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
                     .join(format!("{}-dagger.json", stem.unwrap_or_default()));
                 // Fresh iterations: this run's base model is new.
                 for i in 0..=n {
-                    let (m, t) = super::dagger::iteration_paths(&out, i);
+                    let (m, t) = crate::dagger::iteration_paths(&out, i);
                     let _ = std::fs::remove_file(m);
                     let _ = std::fs::remove_file(t);
                 }
-                let run = super::dagger::dagger(
-                    &super::dagger::DaggerOptions {
+                let run = crate::dagger::dagger(
+                    &crate::dagger::DaggerOptions {
                         map: map_file.clone(),
                         traces: vec![trace.clone()],
                         model_out: out.clone(),
@@ -472,9 +475,9 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
                         // At most 200,000 labelled learner samples per iteration (the
                         // expert's kept whole): the corridors' stalled episodes held
                         // 11.5 M (8.4 GB for one run; 14.5 GB for the study). docs/dagger.md.
-                        max_iteration_samples: super::dagger::DEFAULT_MAX_ITERATION_SAMPLES,
-                        beta: super::dagger::REPRODUCE_BETA,
-                        beta_per: super::dagger::REPRODUCE_BETA_PER,
+                        max_iteration_samples: crate::dagger::DEFAULT_MAX_ITERATION_SAMPLES,
+                        beta: crate::dagger::REPRODUCE_BETA,
+                        beta_per: crate::dagger::REPRODUCE_BETA_PER,
                         select_episodes,
                         ..Default::default()
                     },
@@ -492,7 +495,7 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
                         path: out,
                         seconds: t0.elapsed().as_secs_f64(),
                         dagger: n,
-                        dagger_scores: super::dagger::iterate_scores(its, run.final_score),
+                        dagger_scores: crate::dagger::iterate_scores(its, run.final_score),
                         dagger_chosen: run.chosen,
                         dagger_selection: (select_episodes, run.selection_scores.clone()),
                     });
@@ -566,7 +569,7 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
                 // Their fraction of step 3's expert.
                 if let Some(e) = report.results.iter().find(|a| a.agent == "expert") {
                     r.results.push(e.clone());
-                    super::set_fractions(r.scoring, &mut r.results);
+                    crate::bench::set_fractions(r.scoring, &mut r.results);
                 }
                 for (i, (m, alone)) in chosen.iter().enumerate() {
                     let (ready, cooling) = (&r.results[2 * i], &r.results[2 * i + 1]);
@@ -846,11 +849,11 @@ fn write_page(
          kept per iteration, a seeded draw weighted back to all it played, docs/dagger.md{mix}). \
          The learned and oracle agents use the \
          default realisation (no command inside an attack animation, a pending shot kept).\n",
-        cap = super::dagger::DEFAULT_MAX_ITERATION_SAMPLES,
-        mix = if super::dagger::REPRODUCE_BETA > 0.0 {
+        cap = crate::dagger::DEFAULT_MAX_ITERATION_SAMPLES,
+        mix = if crate::dagger::REPRODUCE_BETA > 0.0 {
             format!(
                 "; iteration i plays the expert's command with probability {}^i",
-                super::dagger::REPRODUCE_BETA
+                crate::dagger::REPRODUCE_BETA
             )
         } else {
             String::new()

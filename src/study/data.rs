@@ -4,9 +4,6 @@
 
 use crate::learn::lbo::features::StateSpec;
 use crate::learn::lbo::observed::{NONE, Observed};
-use crate::learn::lbo::search::search;
-use crate::learn::lbo::train::TrainOptions;
-use crate::learn::lbo::{BehaviourModel, build_model};
 use std::collections::{HashMap, HashSet};
 
 /// The samples of the given episodes (their `group` indices), renumbered 0.. in the
@@ -87,16 +84,4 @@ pub fn rank_by_new_states(o: &Observed, state: &StateSpec) -> Vec<u32> {
         order.push(g);
     }
     order
-}
-
-/// Trains a model from samples already in memory (the library form of `qsrmicro train`,
-/// without re-reading traces) and saves it at `opts.out`.
-pub fn train_observed(data: &Observed, opts: &TrainOptions) -> anyhow::Result<BehaviourModel> {
-    opts.actions.validate().map_err(anyhow::Error::msg)?;
-    let vocab = data.vocab(&opts.actions);
-    let res = search(data, &vocab, &opts.search_config(None))?;
-    let rows = opts.final_rows_of(data);
-    let model = build_model(data, &res, &rows, res.iterations_done).map_err(anyhow::Error::msg)?;
-    model.save(&opts.out)?;
-    Ok(model)
 }

@@ -1,8 +1,7 @@
 //! Recording what an agent sees and does, frame by frame, while it plays.
 
-use super::format::FrameRecord;
-use crate::agents::{Agent, EpisodeInfo};
-use crate::game::{Command, Observation};
+use crate::game::{Agent, Command, EpisodeInfo, Observation};
+use crate::trace::FrameRecord;
 
 /// Wraps an agent: it plays unchanged, and every frame's observation and commands are
 /// kept as a [`FrameRecord`] until [`Recorder::take_frames`].

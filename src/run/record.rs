@@ -8,9 +8,10 @@
 //! with the same seed plays. Recording into an existing trace of the same map and agent
 //! appends N more episodes, numbered (and seeded) on from the last whole one.
 
-use super::{EpisodeEnd, Recorder, TraceHeader, TraceSource, TraceWriter};
+use super::{Recorder, run_episode};
 use crate::agents::by_name;
-use crate::sim::{Scenario, episode_seed, run_episode};
+use crate::sim::{Scenario, episode_seed};
+use crate::trace::{EpisodeEnd, TraceHeader, TraceSource, TraceWriter};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};

@@ -1,4 +1,4 @@
-//! Recording for DAgger (Ross, Gordon & Bagnell 2011): the learner plays, and in every
+//! DAgger's rollouts (Ross, Gordon & Bagnell 2011): the learner plays, and in every
 //! frame the expert is also asked what it would do in that very state; the trace keeps the
 //! learner's observations with the **expert's** commands as the frame's `commands`, and its
 //! header says so (`"labels": "commands"`, `"labeller": "expert"`), so training reads the
@@ -13,9 +13,8 @@
 //! reach the later states the expert would reach, and those get labelled too. Both agents
 //! still see every frame either way.
 
-use super::format::FrameRecord;
-use crate::agents::{Agent, EpisodeInfo};
-use crate::game::{Command, Observation};
+use crate::game::{Agent, Command, EpisodeInfo, Observation};
+use crate::trace::FrameRecord;
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 
@@ -242,9 +241,10 @@ pub fn record_dagger(
     opts: &DaggerRecordOptions,
     stop: &std::sync::atomic::AtomicBool,
 ) -> anyhow::Result<DaggerRecorded> {
-    use super::{EpisodeEnd, TraceHeader, TraceSource, TraceWriter};
     use crate::agents::by_name;
-    use crate::sim::{Scenario, episode_seed, run_episode};
+    use crate::run::run_episode;
+    use crate::sim::{Scenario, episode_seed};
+    use crate::trace::{EpisodeEnd, TraceHeader, TraceSource, TraceWriter};
     use rayon::prelude::*;
     use std::sync::atomic::Ordering;
     opts.mixing.check().map_err(anyhow::Error::msg)?;
@@ -331,7 +331,8 @@ pub fn record_dagger(
 mod tests {
     use super::*;
     use crate::agents::by_name;
-    use crate::sim::{EpisodeResult, Scenario, run_episode};
+    use crate::run::run_episode;
+    use crate::sim::{EpisodeResult, Scenario};
 
     fn scenario() -> Scenario {
         let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))

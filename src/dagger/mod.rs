@@ -1,7 +1,7 @@
 //! `qsrmicro dagger`: DAgger (Ross, Gordon & Bagnell 2011) on top of learning by
 //! observation. Plain LbO trains on the states the expert visits; the learner then drifts
 //! into states the expert never showed it. DAgger lets the learner play, asks the expert
-//! in every visited state what it would do ([`crate::trace::dagger`]), aggregates those
+//! in every visited state what it would do ([`record`]), aggregates those
 //! labelled states with all earlier data and refits; a few iterations.
 //!
 //! By default the model's representations (the components the representation search
@@ -53,8 +53,13 @@ use crate::learn::lbo::observed::{NONE, Observed, Sample};
 use crate::learn::lbo::train::TrainOptions;
 use crate::learn::lbo::{BehaviourModel, ReprKind};
 use crate::learn::lbo::{LearnerParams, build_model};
-use crate::trace::dagger::{DaggerRecordOptions, DaggerRecorded, MixUnit, Mixing, record_dagger};
+pub mod record;
+
 use anyhow::Context;
+pub use record::{
+    DaggerRecordOptions, DaggerRecorded, DaggerRecorder, MixUnit, Mixing, mixing_seed,
+    record_dagger,
+};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -373,7 +378,7 @@ pub fn dagger(opts: &DaggerOptions, stop: &AtomicBool) -> anyhow::Result<DaggerR
         None if m0.exists() => BehaviourModel::load(&m0)?,
         None => {
             let data = Observed::from_traces(&opts.traces)?;
-            super::study::train_observed(
+            crate::learn::lbo::train::train_observed(
                 &data,
                 &TrainOptions {
                     traces: opts.traces.clone(),
@@ -596,7 +601,7 @@ pub fn selection_seed_base(seed: u64, n: u32) -> u64 {
 /// they happened to play.
 fn measure_iterates(opts: &DaggerOptions, n: u32, stop: &AtomicBool) -> anyhow::Result<Vec<f64>> {
     let s = crate::sim::Scenario::load(&opts.map)?;
-    let bench = super::BenchOptions {
+    let bench = crate::bench::BenchOptions {
         episodes: opts.select_episodes,
         seed: selection_seed_base(opts.seed, n),
         progress: false,
@@ -605,7 +610,8 @@ fn measure_iterates(opts: &DaggerOptions, n: u32, stop: &AtomicBool) -> anyhow::
     let mut out = Vec::new();
     for i in 0..=n {
         let model = iteration_paths(&opts.model_out, i).0;
-        let (r, _) = super::run_agent(&s, &learned_spec(&model, &opts.realise), &bench, stop)?;
+        let (r, _) =
+            crate::bench::run_agent(&s, &learned_spec(&model, &opts.realise), &bench, stop)?;
         if r.episodes < opts.select_episodes {
             break;
         }

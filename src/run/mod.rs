@@ -1,0 +1,93 @@
+//! The episode runner: the one loop in which agents play a scenario of the emulator.
+//! Benchmarks, recording, DAgger's rollouts and the network server all play through it,
+//! so an episode seeded the same way is the same episode, bit for bit, whoever drives it.
+//!
+//! * [`run_episode`] — two in-process agents play one episode.
+//! * [`Game`] — one episode stepped by a caller that gets the commands elsewhere (the
+//!   server, whose player 0 is a bot across a socket).
+//! * [`record`] — `qsrmicro record`: an agent's episodes into a learning trace.
+//! * [`report`] — what a set of episodes scored: the benchmark table's rows.
+
+pub mod record;
+mod recorder;
+pub mod report;
+
+pub use recorder::Recorder;
+
+use crate::game::{Agent, Command, EpisodeInfo, Observation, PlayerId};
+use crate::sim::{Episode, EpisodeResult, Scenario, splitmix64};
+
+/// The seed agent `player` is given in the episode seeded `episode_seed`: a stream apart
+/// from the emulator's, the same in-process and over the network.
+pub fn agent_seed(episode_seed: u64, player: PlayerId) -> u64 {
+    splitmix64(episode_seed ^ (0xA6E7 + player as u64))
+}
+
+/// One episode being played: the emulator's [`Episode`] plus what the players are told.
+/// The caller observes, decides both players' commands and steps.
+pub struct Game<'s> {
+    scenario: &'s Scenario,
+    episode: Episode,
+}
+
+impl<'s> Game<'s> {
+    /// Starts the episode of `s` seeded `seed`.
+    pub fn new(scenario: &'s Scenario, seed: u64) -> Self {
+        Game {
+            scenario,
+            episode: Episode::new(scenario, seed),
+        }
+    }
+
+    /// What `player`'s agent is told before the first frame.
+    pub fn info(&self, player: PlayerId) -> EpisodeInfo<'s> {
+        EpisodeInfo {
+            map: self.scenario.map(),
+            player,
+            seed: agent_seed(self.episode.seed(), player),
+        }
+    }
+
+    /// The running episode (frame, scores, the world).
+    pub fn episode(&self) -> &Episode {
+        &self.episode
+    }
+
+    /// What `player` sees now, into a reused buffer.
+    pub fn observe_into(&self, player: PlayerId, out: &mut Observation) {
+        self.episode.observe_into(player, out)
+    }
+
+    /// Plays one frame with both players' commands.
+    pub fn step(&mut self, commands: [&[Command]; 2]) {
+        self.episode.step(commands)
+    }
+
+    /// The result, once the episode has ended.
+    pub fn result(&self) -> Option<EpisodeResult> {
+        self.episode.result()
+    }
+}
+
+/// Plays one episode of `s` with `agents[0]` as player 0 and `agents[1]` as player 1.
+pub fn run_episode(s: &Scenario, agents: [&mut dyn Agent; 2], seed: u64) -> EpisodeResult {
+    let mut game = Game::new(s, seed);
+    let [a0, a1] = agents;
+    let mut agents: [&mut dyn Agent; 2] = [a0, a1];
+    for (p, a) in agents.iter_mut().enumerate() {
+        a.start_episode(&game.info(p as PlayerId));
+    }
+    let mut obs = [Observation::default(), Observation::default()];
+    let mut cmds: [Vec<Command>; 2] = [Vec::new(), Vec::new()];
+    loop {
+        if let Some(r) = game.result() {
+            return r;
+        }
+        for p in 0..2 {
+            game.observe_into(p as PlayerId, &mut obs[p]);
+            cmds[p].clear();
+            agents[p].act(&obs[p], &mut cmds[p]);
+        }
+        game.step([&cmds[0], &cmds[1]]);
+    }
+}
