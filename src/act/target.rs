@@ -9,7 +9,7 @@
 //! now (64–128 px) and one 300 px away. The expert fires a ready weapon only at an enemy
 //! in range; with lowest health first the matcher sent Dragoons after a wounded enemy out
 //! of range, and on The Fall of the Empire it cost the enemy-frame DAgger model 5 kills of
-//! 24 (docs/fote.md, "Session 12").
+//! 24 (docs/experiments/target-matcher.md).
 
 use super::cn::{action_tuple, attack_metric};
 use crate::game::{UnitId, UnitState, box_distance};

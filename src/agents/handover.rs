@@ -7,10 +7,11 @@
 //! other agent loses in P. On The Fall of the Empire the plain QSR model scores 14.13
 //! kills. With the expert in `cooling` it scores 24.23, against the expert's own 24.47.
 //! With the expert in `ready` it scores 16.57. So the plain model loses its kills in how it
-//! moves between shots, not in when it fires (docs/fote.md, "Where the kills are lost").
+//! moves between shots, not in when it fires (docs/experiments/the-fall-of-the-empire.md,
+//! "Where the kills are lost").
 //! `targets` splits `ready` once more: the enemy-frame DAgger model scored 18.37 alone and
 //! 26.77 with only its targets chosen by the expert, so its loss there was at whom it
-//! fired, not when (docs/fote.md, "Session 12").
+//! fired, not when (docs/experiments/target-matcher.md).
 //!
 //! Spec: `handover:PHASE:SPEC`, for example
 //! `handover:cooling:learned:models/fall_of_the_empire.json.gz`. SPEC is any agent spec;

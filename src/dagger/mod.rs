@@ -11,7 +11,7 @@
 //! skipped). With `research_iterations > 0` each iteration instead runs a short
 //! representation search on the aggregated data (the representation that predicts the
 //! expert best on the *learner's* states may differ from the one on the expert's).
-//! Like plain training (`train --decision-rows`, docs/fote.md), the refit fits on the
+//! Like plain training (`train --decision-rows`, docs/experiments/label-rules.md), the refit fits on the
 //! stride plus every sample where the expert's label of the learner's state turns to or
 //! from idle, or between moving and attacking ([`refit_rows`]; `decision_rows`, default
 //! on): the few frames where the expert would stop to wait, walk on, turn to fire or walk
@@ -39,7 +39,7 @@
 //! refit reads at most `final_rows` rows anyway (50,000 by default, a stride of 1 in 230
 //! over the 11.5 M), so with the weights it draws from the same distribution as without
 //! the cap. Unweighted, the capped stalled corridor was 22 % of the rows instead of 69 %,
-//! and FotE's iterates scored lower (docs/dagger.md). A research run
+//! and FotE's iterates scored lower (docs/experiments/dagger.md). A research run
 //! (`research_iterations`) searches the capped samples unweighted.
 //!
 //! β-mixing (`beta`, Ross et al.'s π_i = β_i π* + (1 − β_i) π̂_i): iteration i plays the
@@ -68,7 +68,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 /// unchanged, 4× the rows a refit reads.
 pub const DEFAULT_MAX_ITERATION_SAMPLES: usize = 200_000;
 
-/// β of `qsrmicro reproduce`'s DAgger step (0: the learner alone; docs/dagger.md).
+/// β of `qsrmicro reproduce`'s DAgger step (0: the learner alone; docs/experiments/dagger.md).
 pub const REPRODUCE_BETA: f64 = 0.0;
 /// Where `qsrmicro reproduce`'s β-mixture draws.
 pub const REPRODUCE_BETA_PER: MixUnit = MixUnit::Decision;

@@ -5,7 +5,7 @@
 //! between shots to the candidate point with the least danger; a star, a ring and QTC per
 //! enemy say where the enemies are, not where it is safe to step. A learner that has only
 //! those gets the direction of its move wrong in a quarter of the fight frames
-//! (docs/fote.md, "Session 6").
+//! (docs/experiments/the-fall-of-the-empire.md).
 //!
 //! Simplifications: only the enemy slot units count (the k nearest, as for the other
 //! per-enemy relations, so that a learner's view gives the same values as the whole

@@ -92,23 +92,23 @@ fn plans(quick: bool) -> Vec<Plan> {
     // benchmarked 91 % on average (8 DAgger seeds: 84–96 %) against 82 % (74–90 %) with 30,
     // better in 7 of the 8 runs, on the rotated map 87 % against 80 %, for ≈ 6 s more
     // CPU. Not the map-frame model: 77 % with 60 against 83 % with 30 (3 seeds each).
-    // docs/dagger.md, section 3.
+    // docs/experiments/dagger.md.
     let (dagger, dagger_2v3) = if quick { (10, 10) } else { (30, 60) };
     // The enemy-frame model on the corridors: 15 iterations, the iterate chosen on 30
     // common selection episodes. Its iterates still improve after 5 (on those episodes
     // 16.67 for iterate 4, 18.43 for 10, 18.60 for 15); the map-frame model's do not
-    // (15.20 kills after 12 iterations, 16.77 after 5). docs/fote.md, session 7.
+    // (15.20 kills after 12 iterations, 16.77 after 5). docs/experiments/dagger.md.
     let fote_enemy_iterations = (!quick).then_some(15);
     // Its representation search: 60 iterations. With 20 the search's draw decides (15
     // DAgger iterations on bases of search seeds 1 and 2: 17.53 and 17.77 kills); 60
     // found a better base (CV R_K 0.724 against 0.709, 12 components against 8), and
     // DAgger on it scored 18.37, keeping 90 % on the mirrored map against 79 %.
-    // docs/fote.md, session 10.
+    // docs/experiments/search-iterations.md.
     let fote_enemy_search = (!quick).then_some(60);
     // Its frame: the handed one. The enemy frame only rotates, so on the mirrored map its
     // DAgger models kept 76 % and 87 % of their score (two draws; 81 % and 87 % on 100
     // other episodes); the handed one keeps 97 % (94 % on the 100 others), at 93 % of the
-    // expert on the map against 98 % and 92 %. docs/fote.md, session 13.
+    // expert on the map against 98 % and 92 %. docs/experiments/frames.md.
     use crate::qsr::Frame;
     vec![
         Plan {
@@ -366,7 +366,7 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
         // 2. Train QSR and metric models from the same samples.
         let data = Observed::from_traces(&[&trace])?;
         let mut variants: Vec<(&'static str, ReprKind, ActionSpec, String)> = vec![
-            ("qsr", ReprKind::Qsr, with_health(), plan.name.to_string()),
+            ("qsr", ReprKind::Qsr, with_health(), format!("{}-qsr", plan.name)),
             (
                 "metric",
                 ReprKind::Metric,
@@ -384,7 +384,7 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
                 frame: plan.enemy_frame,
                 ..with_health()
             },
-            format!("{}-enemy", plan.name),
+            format!("{}-{}", plan.name, plan.enemy_frame.name()),
         ));
         if plan.no_health_variant {
             variants.push((
@@ -474,7 +474,7 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
                         progress: opts.progress,
                         // At most 200,000 labelled learner samples per iteration (the
                         // expert's kept whole): the corridors' stalled episodes held
-                        // 11.5 M (8.4 GB for one run; 14.5 GB for the study). docs/dagger.md.
+                        // 11.5 M (8.4 GB for one run; 14.5 GB for the study). docs/experiments/dagger.md.
                         max_iteration_samples: crate::dagger::DEFAULT_MAX_ITERATION_SAMPLES,
                         beta: crate::dagger::REPRODUCE_BETA,
                         beta_per: crate::dagger::REPRODUCE_BETA_PER,
@@ -485,9 +485,10 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
                 )?;
                 let its = &run.iterations;
                 if its.len() as u32 == n {
-                    // Shipped as e.g. `kiting-dagger.json.gz`, `kiting-metric-dagger.json.gz`.
+                    // Shipped as e.g. `kiting-qsr-dagger.json.gz`, `kiting-metric-dagger.json.gz`;
+                    // the recommended one as the map's own name.
                     if let (Some(dir), Some(name)) = (&opts.models, out.file_stem()) {
-                        ship(&out, dir, &name.to_string_lossy())?;
+                        ship(&out, dir, &shipped_name(&plan, &label, &name.to_string_lossy()))?;
                     }
                     models.push(Trained {
                         label: format!("{label} + DAgger"),
@@ -829,7 +830,7 @@ fn write_page(
          qualitative health (3 bins); \"qsr, no health\" drops the health from the attack \
          labels; \"qsr, enemy frame\" has its star sectors (state and actions) relative to the \
          nearest visible enemy, or to the map's goal region before contact \
-         (`train --frame enemy`, docs/qsr_calculi.md; on the Fall of the Empire the handed \
+         (`train --frame enemy`, docs/experiments/frames.md; on the Fall of the Empire the handed \
          frame, `train --frame handed`: the same, reflected where the route to the goal \
          turns left, so the mirrored map looks the same), where the others are in the map's \
          frame (sector 0 = east); \"metric\" is the same learner on metric features. Decision time is one \
@@ -846,7 +847,7 @@ fn write_page(
          iterations (Ross, Gordon & Bagnell 2011) of {dagger_episodes} learner episodes each: \
          the learner plays, the expert labels every state it visits, the classifiers are refit \
          on all data so far (same representations; at most {cap} labelled learner samples \
-         kept per iteration, a seeded draw weighted back to all it played, docs/dagger.md{mix}). \
+         kept per iteration, a seeded draw weighted back to all it played, docs/experiments/dagger.md{mix}). \
          The learned and oracle agents use the \
          default realisation (no command inside an attack animation, a pending shot kept).\n",
         cap = crate::dagger::DEFAULT_MAX_ITERATION_SAMPLES,
@@ -1273,6 +1274,17 @@ fn write_page(
     Ok(summary)
 }
 
+/// The name a DAgger model of `plan` is shipped under: the recommended model of the map
+/// (the turning frame's, [`ENEMY_FRAME`], after DAgger) as the map's own name, so that
+/// `models/<map>.json.gz` is the one to use; every other model by what it is (`stem`).
+fn shipped_name(plan: &Plan, label: &str, stem: &str) -> String {
+    if label == ENEMY_FRAME {
+        plan.name.to_string()
+    } else {
+        stem.to_string()
+    }
+}
+
 /// Copies a trained model into `dir` as `NAME.json.gz` (shipped gzip-compressed: the JSON
 /// of a per-class model is large).
 fn ship(path: &Path, dir: &Path, name: &str) -> anyhow::Result<()> {
@@ -1296,6 +1308,19 @@ mod tests {
             .into_iter()
             .find(|p| p.name == name)
             .unwrap_or_else(|| panic!("no plan for {name}"))
+    }
+
+    #[test]
+    fn the_recommended_model_ships_as_the_maps_own_name() {
+        let kiting = full_plan("kiting");
+        assert_eq!(shipped_name(&kiting, ENEMY_FRAME, "kiting-enemy-dagger"), "kiting");
+        assert_eq!(
+            shipped_name(&kiting, "qsr", "kiting-qsr-dagger"),
+            "kiting-qsr-dagger"
+        );
+        // The corridors' turning frame is the handed one, and its files say so.
+        assert_eq!(full_plan("fall_of_the_empire").enemy_frame.name(), "handed");
+        assert_eq!(kiting.enemy_frame.name(), "enemy");
     }
 
     #[test]

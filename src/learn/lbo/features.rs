@@ -288,7 +288,7 @@ pub struct Feature {
 impl Default for StateSpec {
     /// `qsr::Config::default()` (star 8, rings 64 px × 5, QTC_B, five health bins, 2 enemy
     /// and 1 ally slots, every calculus but the enemy count) with the own-motion calculus on
-    /// (it lifts kiting C4.5 R_K from 0.45 to 0.63, docs/lbo.md), no window, no regions.
+    /// (it lifts kiting C4.5 R_K from 0.45 to 0.63, docs/experiments/qsr-vs-metric.md), no window, no regions.
     fn default() -> Self {
         let mut qsr = Config::default();
         qsr.calculi.motion = true;

@@ -10,7 +10,7 @@
 //! Nothing here is a second copy of the library: states are `qsr::Perspective` under a
 //! `qsr::Config` (the search samples and perturbs the config), the learners are `learn::c45`
 //! (J48 parity), `learn::naive_bayes` and `learn::knn`, folds and scores `learn::cv` and
-//! `learn::metrics`. See `docs/lbo.md`.
+//! `learn::metrics`. See `docs/guide/architecture.md` and `docs/experiments/`.
 
 pub mod arff_export;
 pub mod classifiers;

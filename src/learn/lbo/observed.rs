@@ -103,7 +103,7 @@ fn labels_from_commands(h: &crate::trace::TraceHeader) -> bool {
 /// Labelled, those frames made "weapon cooling, standing" mean "attack" — the animation
 /// outnumbers the frames where a Dragoon that has fired stands for one frame before it
 /// walks away — and the learned Dragoons stood through their cooldown in attack orders
-/// (docs/fote.md). The samples stay, unlabelled, as the next frames' history.
+/// (docs/experiments/label-rules.md). The samples stay, unlabelled, as the next frames' history.
 fn episode_samples(
     map: &crate::game::MapInfo,
     ep: &EpisodeTrace,
