@@ -860,6 +860,7 @@ fn write_page(
             String::new()
         },
     )?;
+    writeln!(p, "{SHIPPED_NAMES}\n")?;
     write_summary(&mut p, maps)?;
     let mut checks = Vec::new();
     for m in maps {
@@ -1273,6 +1274,13 @@ fn write_page(
     }
     Ok(summary)
 }
+
+/// How the rows' models are named in `models/` (what `--models` writes).
+const SHIPPED_NAMES: &str = "The models `--models` ships, by row: `MAP.json.gz` is \
+     \"qsr, enemy frame + DAgger\", the recommended model of the map; `MAP-qsr`, \
+     `MAP-qsr-dagger`, `MAP-metric`, `MAP-metric-dagger`, `MAP-enemy` (`MAP-handed` on the \
+     Fall of the Empire, whose turning frame is the handed one) and `MAP-nohealth` are the \
+     rows of those names.";
 
 /// The name a DAgger model of `plan` is shipped under: the recommended model of the map
 /// (the turning frame's, [`ENEMY_FRAME`], after DAgger) as the map's own name, so that
