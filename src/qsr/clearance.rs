@@ -32,7 +32,7 @@ pub const VALUES: usize = 3;
 
 /// Per ray, the distance (in [`STEP`] px) of the first blocked sample; `CAP / STEP + 1`
 /// when the ray is open up to [`CAP`].
-pub type Profile = [u8; RAYS];
+pub type RayClearances = [u8; RAYS];
 
 /// Ray directions ×1024, ray r at r · 11.25° clockwise from east (y down).
 const DIRS: [(i32, i32); RAYS] = [
@@ -71,7 +71,7 @@ const DIRS: [(i32, i32); RAYS] = [
 ];
 
 /// The clearance profile of a unit centred at (x, y) pixels on `walk`. No allocation.
-pub fn profile(walk: &WalkGrid, x: i32, y: i32) -> Profile {
+pub fn profile(walk: &WalkGrid, x: i32, y: i32) -> RayClearances {
     let open = (CAP / STEP + 1) as u8;
     let mut p = [open; RAYS];
     for (out, &(dx, dy)) in p.iter_mut().zip(&DIRS) {
@@ -130,7 +130,7 @@ impl ClearanceConfig {
     }
 
     /// The value of sector `s` of `star` in the frame `axis`, from profile `p`.
-    pub fn of(&self, p: &Profile, star: &StarConfig, axis: &Axis, s: usize) -> u8 {
+    pub fn of(&self, p: &RayClearances, star: &StarConfig, axis: &Axis, s: usize) -> u8 {
         let deg = axis.bearing(sector_centre(star, s));
         let ray = (deg * RAYS as f64 / 360.0).round().rem_euclid(RAYS as f64) as usize % RAYS;
         let d = p[ray] as u32 * STEP as u32;

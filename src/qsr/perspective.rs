@@ -39,7 +39,7 @@
 //! `dy` (px to the region's centre), `inside` (0/1, centre in the region); `own.enemies`
 //! (visible enemies; only with the `count` calculus).
 
-use super::clearance::{self, ClearanceConfig, Profile};
+use super::clearance::{self, ClearanceConfig, RayClearances};
 use super::config::{Config, ConfigError};
 use super::danger::DangerConfig;
 use super::frame::{Axis, Frame, FrameRefs};
@@ -395,7 +395,7 @@ impl Perspective {
         regions: &[Region],
         goal: Option<(i32, i32)>,
         turn: Turn,
-        open: Option<&Profile>,
+        open: Option<&RayClearances>,
         buf: &mut PerspectiveBuf,
     ) -> Result<(), PerspectiveError> {
         cfg.validate()?;

@@ -366,7 +366,12 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
         // 2. Train QSR and metric models from the same samples.
         let data = Observed::from_traces(&[&trace])?;
         let mut variants: Vec<(&'static str, ReprKind, ActionSpec, String)> = vec![
-            ("qsr", ReprKind::Qsr, with_health(), format!("{}-qsr", plan.name)),
+            (
+                "qsr",
+                ReprKind::Qsr,
+                with_health(),
+                format!("{}-qsr", plan.name),
+            ),
             (
                 "metric",
                 ReprKind::Metric,
@@ -488,7 +493,11 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
                     // Shipped as e.g. `kiting-qsr-dagger.json.gz`, `kiting-metric-dagger.json.gz`;
                     // the recommended one as the map's own name.
                     if let (Some(dir), Some(name)) = (&opts.models, out.file_stem()) {
-                        ship(&out, dir, &shipped_name(&plan, &label, &name.to_string_lossy()))?;
+                        ship(
+                            &out,
+                            dir,
+                            &shipped_name(&plan, &label, &name.to_string_lossy()),
+                        )?;
                     }
                     models.push(Trained {
                         label: format!("{label} + DAgger"),
@@ -1321,7 +1330,10 @@ mod tests {
     #[test]
     fn the_recommended_model_ships_as_the_maps_own_name() {
         let kiting = full_plan("kiting");
-        assert_eq!(shipped_name(&kiting, ENEMY_FRAME, "kiting-enemy-dagger"), "kiting");
+        assert_eq!(
+            shipped_name(&kiting, ENEMY_FRAME, "kiting-enemy-dagger"),
+            "kiting"
+        );
         assert_eq!(
             shipped_name(&kiting, "qsr", "kiting-qsr-dagger"),
             "kiting-qsr-dagger"

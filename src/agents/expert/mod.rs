@@ -18,17 +18,17 @@
 //! threatens with its weapon range (it must walk around to close in), and between fights
 //! the group waits for its shields before it walks on to the next scripted group.
 
-mod profile;
+mod hit_and_run;
+mod map_knowledge;
 mod targeting;
-mod terrain;
 mod threat;
 
 #[cfg(test)]
 pub(crate) mod test_util;
 
-pub use profile::Profile;
+pub use hit_and_run::HitAndRun;
+pub use map_knowledge::MapKnowledge;
 pub use targeting::{Priority, preferred_target};
-pub use terrain::Terrain;
 pub use threat::{Aim, Threat};
 
 use super::{Agent, EpisodeInfo};
@@ -87,7 +87,7 @@ struct Pull {
 /// The hit-and-run expert.
 pub struct Expert {
     rng: Pcg32,
-    terrain: Terrain,
+    terrain: MapKnowledge,
     /// The region we route toward, if the map has one.
     goal: Option<Rect>,
     /// Whether the map has inner walls: only then does the goal pull during fights.
@@ -117,7 +117,7 @@ impl Expert {
     pub fn new() -> Self {
         Expert {
             rng: Pcg32::seed_from_u64(0),
-            terrain: Terrain::default(),
+            terrain: MapKnowledge::default(),
             goal: None,
             walled: false,
             flow_need: 0,
@@ -165,7 +165,7 @@ impl Expert {
             self.reposition(u, obs, mi, Pull::default(), out);
             return;
         };
-        let prof = Profile::of(u.unit_type);
+        let prof = HitAndRun::of(u.unit_type);
 
         // A shot was ordered with a ready weapon and has not fired yet: let it play out
         // while its target is still in reach.
@@ -392,7 +392,7 @@ impl Expert {
             engage,
             runner,
         } = pull;
-        let prof = Profile::of(u.unit_type);
+        let prof = HitAndRun::of(u.unit_type);
         let (want_clearance, wall_weight, smooth) = if runner {
             (RUNNER_CLEARANCE, 1.5, prof.smooth.max(0.3))
         } else {
@@ -597,7 +597,7 @@ fn goal_region(map: &crate::game::MapInfo, p: u8) -> Option<Rect> {
 
 /// The kiting circle's radius: the room around the open centre less a margin to the
 /// walls (Vulture halt distance and box), pixels.
-fn orbit_radius(terrain: &Terrain, (cx, cy): (i32, i32)) -> f64 {
+fn orbit_radius(terrain: &MapKnowledge, (cx, cy): (i32, i32)) -> f64 {
     (terrain.wall_distance_px(cx, cy) as f64 - ORBIT_MARGIN).max(0.0)
 }
 
@@ -614,7 +614,7 @@ impl Agent for Expert {
 
     fn start_episode(&mut self, info: &EpisodeInfo<'_>) {
         self.rng = Pcg32::seed_from_u64(info.seed ^ (0x4558_5045 + info.player as u64));
-        self.terrain = Terrain::new(info.map);
+        self.terrain = MapKnowledge::new(info.map);
         self.goal = goal_region(info.map, info.player);
         self.walled = has_walls(info.map);
         self.flow_need = 0;
@@ -628,7 +628,7 @@ impl Agent for Expert {
     fn act(&mut self, obs: &Observation, out: &mut Vec<Command>) {
         if self.terrain.w == 0 {
             // Not started (a caller that skipped start_episode): learn the map now.
-            self.terrain = Terrain::new(&obs.map);
+            self.terrain = MapKnowledge::new(&obs.map);
             self.goal = goal_region(&obs.map, obs.player);
             self.walled = has_walls(&obs.map);
             self.centre = self.terrain.most_open_point();

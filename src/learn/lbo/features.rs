@@ -11,7 +11,7 @@
 //! previous frames.
 
 use crate::game::{MapInfo, Observation, Region, Turn, UnitId, UnitState, UnitType, box_distance};
-use crate::qsr::clearance::{self, Profile};
+use crate::qsr::clearance::{self, RayClearances};
 use crate::qsr::config::domain;
 use crate::qsr::{Config, Layout, Perspective, PerspectiveBuf, StarConfig};
 use serde::{Deserialize, Serialize};
@@ -134,7 +134,7 @@ pub struct UnitView {
     pub team_shields: i32,
     pub team_shields_max: i32,
     /// The unit's clearance profile on the map's walk grid (`qsr::clearance`).
-    pub clearance: Profile,
+    pub clearance: RayClearances,
     /// Offset (pixels) to where the unit heads for on its way to its goal region
     /// (`MapInfo::goal_heading`), `None` on a map without one: the enemy frame's axis
     /// while no enemy is in sight.

@@ -7,7 +7,7 @@ use crate::game::{FlowField, MapInfo, Rect, WALK_TILE};
 
 /// Per-episode terrain knowledge at walk-tile resolution (8 px).
 #[derive(Clone, Debug, Default)]
-pub struct Terrain {
+pub struct MapKnowledge {
     /// Width and height in walk tiles.
     pub w: i32,
     pub h: i32,
@@ -18,12 +18,12 @@ pub struct Terrain {
     flow: FlowField,
 }
 
-impl Terrain {
+impl MapKnowledge {
     /// Clearance of every tile of `map` (`WalkGrid::clearance`).
-    pub fn new(map: &MapInfo) -> Terrain {
+    pub fn new(map: &MapInfo) -> MapKnowledge {
         let (w, h) = (map.walk.width as i32, map.walk.height as i32);
         let clearance = map.walk.clearance();
-        Terrain {
+        MapKnowledge {
             w,
             h,
             clearance,
@@ -103,7 +103,7 @@ mod tests {
 
     #[test]
     fn clearance_counts_tiles_to_the_nearest_wall() {
-        let t = Terrain::new(&wall_with_gap());
+        let t = MapKnowledge::new(&wall_with_gap());
         assert_eq!(t.clearance_px(5 * 8, 20 * 8), 0);
         assert_eq!(t.clearance_px(5 * 8, 19 * 8), 1);
         assert_eq!(t.clearance_px(5 * 8, 17 * 8), 3);
@@ -113,7 +113,7 @@ mod tests {
 
     #[test]
     fn segment_clear_sees_walls() {
-        let t = Terrain::new(&wall_with_gap());
+        let t = MapKnowledge::new(&wall_with_gap());
         assert!(t.segment_clear(40, 40, 200, 120, 2));
         assert!(!t.segment_clear(40, 40, 40, 250, 2));
         assert!(t.segment_clear(260, 100, 260, 250, 2));

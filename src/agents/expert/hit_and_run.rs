@@ -6,7 +6,7 @@ use crate::game::UnitType;
 
 /// Hit-and-run parameters of one of our unit types.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Profile {
+pub struct HitAndRun {
     /// Fires on the move (Vulture: attack animation 1 frame and it keeps its momentum):
     /// it never walks up to attack, it only shoots what is already in range.
     pub fires_on_move: bool,
@@ -34,14 +34,14 @@ pub struct Profile {
     pub pull_back_health: f64,
 }
 
-impl Profile {
+impl HitAndRun {
     /// The profile of unit type `t`.
-    pub fn of(t: UnitType) -> Profile {
+    pub fn of(t: UnitType) -> HitAndRun {
         let d = t.data();
         let speed = d.top_speed().max(1.0);
         let fires_on_move = d.attack_frames_first <= 1 && d.acceleration > 1;
         if fires_on_move {
-            Profile {
+            HitAndRun {
                 fires_on_move,
                 exposure: d.attack_frames_first as f64 + 2.0,
                 horizon: 30.0,
@@ -53,7 +53,7 @@ impl Profile {
                 pull_back_health: 0.0,
             }
         } else {
-            Profile {
+            HitAndRun {
                 fires_on_move,
                 exposure: d.attack_frames_first as f64,
                 horizon: 6.0,
@@ -74,10 +74,10 @@ mod tests {
 
     #[test]
     fn vulture_fires_on_the_move_dragoon_stops() {
-        let v = Profile::of(UnitType::TerranVulture);
+        let v = HitAndRun::of(UnitType::TerranVulture);
         assert!(v.fires_on_move);
         assert!(v.min_move > 100.0, "{}", v.min_move);
-        let d = Profile::of(UnitType::ProtossDragoon);
+        let d = HitAndRun::of(UnitType::ProtossDragoon);
         assert!(!d.fires_on_move);
         // 7 frames of animation (the turn is added per target).
         assert!((d.exposure - 7.0).abs() < 1e-9);
