@@ -1,7 +1,7 @@
 //! C4.5 fit time on the J48 speed-benchmark shape: 80,000 rows × 200 boolean attributes,
 //! 6 classes (labels from a hidden depth-8 tree, 10% label noise), J48 default options.
 //! Weka 3.9.7 J48 takes about 4.5 s on such a set on these machines; the target is ≤ 1.1 s.
-//! `cargo run --release --example c45_bench_data -- FILE.arff` writes the same set for Weka.
+//! `cargo bench --bench c45_weka_data -- FILE.arff` writes the same set for Weka.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use qsrmicro::learn::c45::{C45Options, C45Tree};

@@ -3,7 +3,8 @@
 //! default QSR representation with each of the reach, timing and landmark calculi added,
 //! and of the metric baseline; optionally writes a single-tree model of one of them for
 //! `bench`.
-//! `cargo run --release --example qsr_calculi_probe -- TRACE [VARIANT OUT.json]`
+//! `cargo bench --bench qsr_calculi_probe -- TRACE [VARIANT OUT.json]` (a measurement
+//! program, not a criterion bench).
 
 use qsrmicro::learn::lbo::LearnerParams;
 use qsrmicro::learn::lbo::build_model;
@@ -106,7 +107,8 @@ fn variants(base: &StateSpec) -> Vec<(String, StateSpec)> {
 }
 
 fn main() -> anyhow::Result<()> {
-    let mut args = std::env::args().skip(1);
+    // `cargo bench` passes `--bench`; skip it.
+    let mut args = std::env::args().skip(1).filter(|a| !a.starts_with("--"));
     let path = args
         .next()
         .expect("usage: qsr_calculi_probe TRACE [VARIANT OUT.json]");

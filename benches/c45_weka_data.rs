@@ -1,5 +1,6 @@
 //! Writes the C4.5 speed-benchmark data set (see `benches/c45.rs`) as ARFF, to time Weka's J48
-//! on exactly the same rows: `cargo run --release --example c45_bench_data -- out.arff`.
+//! on exactly the same rows: `cargo bench --bench c45_weka_data -- out.arff` (a
+//! data writer, not a criterion bench).
 
 use std::time::Instant;
 
@@ -22,7 +23,8 @@ fn cpu_seconds() -> f64 {
 
 fn main() -> anyhow::Result<()> {
     let out = std::env::args()
-        .nth(1)
+        .skip(1)
+        .find(|a| !a.starts_with("--"))
         .unwrap_or_else(|| "c45_bench_80000x200.arff".into());
     let data = boolean_tree(80_000, 200, 6, 8, 0.1, 42);
     write_arff(&data, &out)?;

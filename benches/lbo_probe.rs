@@ -1,7 +1,7 @@
 //! Probe of QSR vs metric for C4.5 on a trace: fixed representations, 10-fold CV by episode on
 //! the search's rows; prints accuracy, R_K, and the accuracy of the action kind alone
 //! (attack / move / idle) and of the move direction given a correct move.
-//! `cargo run --release --example lbo_probe -- TRACE`
+//! `cargo bench --bench lbo_probe -- TRACE` (a measurement program, not a criterion bench).
 
 use qsrmicro::learn::lbo::LearnerParams;
 use qsrmicro::learn::lbo::cv::{Folds, cross_validate};
@@ -11,7 +11,11 @@ use qsrmicro::learn::lbo::observed::Observed;
 use qsrmicro::qsr::{Config, RingConfig, StarConfig};
 
 fn main() -> anyhow::Result<()> {
-    let path = std::env::args().nth(1).expect("trace");
+    // `cargo bench` passes `--bench`; the trace is the first other argument.
+    let path = std::env::args()
+        .skip(1)
+        .find(|a| !a.starts_with("--"))
+        .expect("usage: cargo bench --bench lbo_probe -- TRACE");
     let data = Observed::from_traces(&[path])?;
     let vocab = data.vocab(&ActionSpec::default());
     let rows = data.rows(12_000);
