@@ -34,6 +34,15 @@ fn main() -> anyhow::Result<()> {
     };
     let specs: Vec<(&str, StateSpec)> = vec![
         ("qsr default", base.clone()),
+        // `qsr::Config::default()`: the default state without own motion (the rows below
+        // build on it; `StateSpec::default()`, above, has motion on).
+        (
+            "qsr without motion",
+            StateSpec {
+                qsr: q(&|_| {}),
+                ..base.clone()
+            },
+        ),
         (
             "qsr no regions",
             StateSpec {
