@@ -3,12 +3,10 @@
 //! `cargo run --release --example my_agent -- [MAP] [EPISODES]`
 //! (default: maps/dragoons_vs_hydralisks.json, 100 episodes, seed 1001).
 
-use qsrmicro::agents::timed::{DecisionTimes, Timed};
-use qsrmicro::agents::{Agent, by_name};
-use qsrmicro::bench::{BenchOptions, BenchReport, format_report, run_bench, summarize};
-use qsrmicro::game::{Command, Observation, UnitState};
-use qsrmicro::sim::{Scenario, episode_seed, run_episode};
-use std::{path::Path, sync::atomic::AtomicBool, time::Instant};
+use qsrmicro::bench::{BenchOptions, BenchReport, format_report, run_bench, run_with};
+use qsrmicro::game::{Agent, Command, Observation, UnitState};
+use qsrmicro::sim::Scenario;
+use std::{path::Path, sync::atomic::AtomicBool};
 
 /// Hit and run: a unit whose weapon is ready attacks the visible enemy with the fewest hit
 /// points + shields; while its weapon cools down it steps 64 px away from the nearest
@@ -64,21 +62,11 @@ pub fn run(map: &str, episodes: u32) -> anyhow::Result<BenchReport> {
     };
     // The shipped agents go by their specs (as `qsrmicro bench --agents` takes them).
     let specs = ["builtin".to_string(), "expert".to_string()];
-    let mut report = run_bench(&scenario, &specs, &opts, &AtomicBool::new(false))?;
-    // Ours plays the same episodes: episode i is seeded `episode_seed(seed, i)`.
-    let (started, mut results, mut times) = (Instant::now(), Vec::new(), Vec::new());
-    for i in 0..episodes {
-        let mut me = Timed::new(Box::new(HitAndRun)); // Timed: decision time per frame
-        let mut opponent = by_name(scenario.opponent())?;
-        let seed = episode_seed(opts.seed, i as u64);
-        results.push(run_episode(&scenario, [&mut me, opponent.as_mut()], seed));
-        times.extend(me.take_times());
-    }
-    let secs = started.elapsed().as_secs_f64();
-    let dt = DecisionTimes::from_ns(&mut times);
-    report
-        .results
-        .push(summarize(HitAndRun.name(), &results, secs, dt));
+    let stop = AtomicBool::new(false);
+    let mut report = run_bench(&scenario, &specs, &opts, &stop)?;
+    // Ours plays the same seeded episodes: a fresh agent per episode from the closure.
+    let (ours, _episodes) = run_with(&scenario, &|| Some(Box::new(HitAndRun)), &opts, &stop)?;
+    report.results.push(ours);
     Ok(report)
 }
 

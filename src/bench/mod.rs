@@ -51,7 +51,25 @@ fn run_made_agent(
     opts: &BenchOptions,
     stop: &AtomicBool,
 ) -> Result<(AgentResult, Vec<EpisodeResult>), AgentError> {
-    let name = keep.name();
+    let made = run_with(s, &|| by_name(spec).ok(), opts, stop);
+    drop(keep);
+    made
+}
+
+/// Plays `opts.episodes` episodes of `s` with a fresh agent from `make` as player 0 (one
+/// per episode) and the scenario's opponent as player 1: how an agent of your own joins a
+/// benchmark (`examples/my_agent.rs`). `make` returning `None` skips the episode.
+pub fn run_with(
+    s: &Scenario,
+    make: &(dyn Fn() -> Option<Box<dyn Agent>> + Sync),
+    opts: &BenchOptions,
+    stop: &AtomicBool,
+) -> Result<(AgentResult, Vec<EpisodeResult>), AgentError> {
+    let name = make().map(|a| a.name()).ok_or_else(|| AgentError {
+        spec: "(made agent)".into(),
+        known: String::new(),
+        reason: Some("the agent factory made no agent".into()),
+    })?;
     by_name(s.opponent())?;
     let bar = if opts.progress {
         let b = indicatif::ProgressBar::with_draw_target(
@@ -74,7 +92,7 @@ fn run_made_agent(
         if stop.load(Ordering::Relaxed) {
             return None;
         }
-        let mut a = Timed::new(by_name(spec).ok()?);
+        let mut a = Timed::new(make()?);
         let mut b = by_name(s.opponent()).ok()?;
         let r = run_episode(s, [&mut a, b.as_mut()], episode_seed(opts.seed, i as u64));
         bar.inc(1);
@@ -99,7 +117,6 @@ fn run_made_agent(
             .collect()
     };
     let secs = start.elapsed().as_secs_f64();
-    drop(keep);
     bar.finish_and_clear();
     let mut times: Vec<u32> = played.iter().flat_map(|p| p.1.iter().copied()).collect();
     let dt = DecisionTimes::from_ns(&mut times);
