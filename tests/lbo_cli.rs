@@ -170,7 +170,7 @@ fn explain_reads_the_shipped_gzip_models_and_names_a_bad_one() {
     let (ok, out, err) = qsrmicro(&["explain", "models/kiting.json.gz", "--max-rules", "3"]);
     assert!(ok, "{err}");
     assert!(
-        out.contains("component 0: qsr representation (map frame,") && out.contains(" when "),
+        out.contains("component 0: qsr representation (enemy frame,") && out.contains(" when "),
         "{out}"
     );
     // Not gzip, though named so: the error names the file and says what is wrong.

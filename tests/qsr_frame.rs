@@ -633,8 +633,8 @@ fn shipped_models_load_in_their_frame_and_the_map_frame_plays_as_before() {
     assert!(seen >= 4, "only {seen} models in {}", models.display());
 
     for (map, model, episodes) in [
-        ("dragoons_vs_hydralisks", "dragoons_vs_hydralisks", 3),
-        ("kiting", "kiting-dagger", 2),
+        ("dragoons_vs_hydralisks", "dragoons_vs_hydralisks-qsr", 3),
+        ("kiting", "kiting-qsr-dagger", 2),
     ] {
         let path = models.join(format!("{model}.json.gz"));
         let mut text = String::new();
