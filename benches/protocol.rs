@@ -4,7 +4,7 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use qsrmicro::game::{Command, Order, Score, UnitState, UnitType};
 use qsrmicro::protocol::{
-    Commands, Frame, Message, MessageReader, MessageWriter, decode_line, encode_line,
+    Commands, FrameUpdate, Message, MessageReader, MessageWriter, decode_line, encode_line,
 };
 use std::hint::black_box;
 use std::io::BufReader;
@@ -36,7 +36,7 @@ fn frame(n: u32) -> Message {
             visible: true,
         })
         .collect();
-    Message::Frame(Frame {
+    Message::Frame(FrameUpdate {
         frame: n,
         units,
         score: Score::default(),

@@ -5,7 +5,7 @@ use qsrmicro::game::{
     Command, MapInfo, Order, Position, Rect, Region, Score, UnitState, UnitType, WalkGrid,
 };
 use qsrmicro::protocol::{
-    Commands, DecodeError, End, Frame, GameResult, HandshakeError, Hello, Message,
+    Commands, DecodeError, End, FrameUpdate, GameResult, HandshakeError, Hello, Message,
     PROTOCOL_VERSION, PlayerInfo, Start, accept_hello, accept_start, decode_line, encode_line,
 };
 
@@ -75,7 +75,7 @@ fn all_messages() -> Vec<Message> {
     vec![
         Message::Hello(Hello::new("test-bot")),
         Message::Start(start()),
-        Message::Frame(Frame {
+        Message::Frame(FrameUpdate {
             frame: 17,
             units: vec![
                 unit(1, UnitType::ProtossDragoon, 0, 100, 200),

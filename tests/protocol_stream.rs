@@ -4,8 +4,8 @@
 use proptest::prelude::*;
 use qsrmicro::game::{Command, Score};
 use qsrmicro::protocol::{
-    AsyncMessageReader, AsyncMessageWriter, Commands, DecodeError, Frame, Hello, Incoming, Message,
-    MessageReader, MessageWriter, encode_line,
+    AsyncMessageReader, AsyncMessageWriter, Commands, DecodeError, FrameUpdate, Hello, Incoming,
+    Message, MessageReader, MessageWriter, encode_line,
 };
 use rand::{RngExt, SeedableRng};
 use std::io::{BufReader, Cursor};
@@ -67,7 +67,7 @@ fn a_bad_line_is_reported_and_the_next_line_is_read() {
 
 #[test]
 fn a_connection_closed_mid_line_is_a_truncated_error_at_every_cut() {
-    let line = encode_line(&Message::Frame(Frame {
+    let line = encode_line(&Message::Frame(FrameUpdate {
         frame: 9,
         units: vec![],
         score: Score::default(),

@@ -6,7 +6,7 @@ use qsrmicro::game::{
     FRAMES_PER_SECOND, MapInfo, Order, PlayerId, Position, Race, Rect, Region, Score, UnitState,
     UnitType, WalkGrid,
 };
-use qsrmicro::protocol::{Frame, PROTOCOL_VERSION, PlayerInfo, Start};
+use qsrmicro::protocol::{FrameUpdate, PROTOCOL_VERSION, PlayerInfo, Start};
 use std::collections::BTreeMap;
 
 /// BWAPI `Order` ids the relay distinguishes (BWAPI 4.4 `Orders::Enum`).
@@ -219,8 +219,8 @@ pub fn start_message(
 }
 
 /// The `frame` message: the converted units and the running score.
-pub fn frame_message(src: &impl GameSource, units: &ConvertedUnits, score: Score) -> Frame {
-    Frame {
+pub fn frame_message(src: &impl GameSource, units: &ConvertedUnits, score: Score) -> FrameUpdate {
+    FrameUpdate {
         frame: src.frame().max(0) as u32,
         units: units.units.clone(),
         score,

@@ -3,7 +3,7 @@
 
 use qsrmicro::game::{Command, MapInfo, Score, UnitState, UnitType};
 use qsrmicro::protocol::{
-    Commands, DEFAULT_MAX_LINE, Frame, Hello, Message, MessageReader, MessageWriter,
+    Commands, DEFAULT_MAX_LINE, FrameUpdate, Hello, Message, MessageReader, MessageWriter,
     PROTOCOL_VERSION, Start,
 };
 use qsrmicro_bridge::link::{BotLink, LinkError};
@@ -45,7 +45,7 @@ fn frame(n: u32, units: usize) -> Message {
         order_position: None,
         visible: true,
     };
-    Message::Frame(Frame {
+    Message::Frame(FrameUpdate {
         frame: n,
         units: vec![u; units],
         score: Score::default(),

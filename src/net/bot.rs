@@ -337,7 +337,7 @@ async fn play<R: AsyncBufRead + Unpin, W: AsyncWrite + Unpin>(
 mod tests {
     use super::*;
     use crate::game::{MapInfo, Score};
-    use crate::protocol::{Frame, GameResult, PROTOCOL_VERSION, decode_line, encode_line};
+    use crate::protocol::{FrameUpdate, GameResult, PROTOCOL_VERSION, decode_line, encode_line};
 
     fn start(lockstep: bool) -> Start {
         Start {
@@ -357,7 +357,7 @@ mod tests {
     fn answered(lockstep: bool) -> (Vec<u32>, u64) {
         let mut input = Vec::new();
         for f in 0..3 {
-            input.extend(encode_line(&Message::Frame(Frame {
+            input.extend(encode_line(&Message::Frame(FrameUpdate {
                 frame: f,
                 units: vec![],
                 score: Score::default(),

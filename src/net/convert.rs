@@ -2,15 +2,15 @@
 //! `start` message of a scenario.
 
 use crate::game::{MapInfo, Observation, PlayerId, Race, UnitType};
-use crate::protocol::{Frame, PROTOCOL_VERSION, PlayerInfo, Start};
+use crate::protocol::{FrameUpdate, PROTOCOL_VERSION, PlayerInfo, Start};
 use crate::sim::Scenario;
 #[cfg(test)]
 use std::path::Path;
 use std::sync::Arc;
 
 /// The `frame` message of an observation: own units first, then the visible enemies.
-pub fn frame_of(obs: &Observation) -> Frame {
-    Frame {
+pub fn frame_of(obs: &Observation) -> FrameUpdate {
+    FrameUpdate {
         frame: obs.frame,
         units: obs.own.iter().chain(&obs.enemies).cloned().collect(),
         score: obs.score,
@@ -20,7 +20,7 @@ pub fn frame_of(obs: &Observation) -> Frame {
 /// What `player` saw, rebuilt from a `frame`: its units are its own, every other unit an
 /// enemy, in the frame's order. `frame_of` then `observation_of` gives back the same
 /// observation, so a bot decides on exactly what the in-process agent would.
-pub fn observation_of(frame: Frame, player: PlayerId, map: &Arc<MapInfo>) -> Observation {
+pub fn observation_of(frame: FrameUpdate, player: PlayerId, map: &Arc<MapInfo>) -> Observation {
     let (own, enemies) = frame.units.into_iter().partition(|u| u.player == player);
     Observation {
         frame: frame.frame,

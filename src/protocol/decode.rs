@@ -3,7 +3,9 @@
 //! its path such as `units[3].type`).
 
 use super::framer::FramedLine;
-use super::message::{Commands, End, ErrorMessage, Frame, Hello, MESSAGE_TYPES, Message, Start};
+use super::message::{
+    Commands, End, ErrorMessage, FrameUpdate, Hello, MESSAGE_TYPES, Message, Start,
+};
 use serde::de::DeserializeOwned;
 
 /// What was wrong with one line. The session goes on: the reader continues with the next
@@ -157,7 +159,7 @@ fn diagnose(line: u64, bytes: &[u8], first: serde_json::Error) -> DecodeError {
     let located = match kind.as_str() {
         "hello" => locate::<Hello>(value),
         "start" => locate::<Start>(value),
-        "frame" => locate::<Frame>(value),
+        "frame" => locate::<FrameUpdate>(value),
         "commands" => locate::<Commands>(value),
         "end" => locate::<End>(value),
         "error" => locate::<ErrorMessage>(value),

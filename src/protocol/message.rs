@@ -18,7 +18,7 @@ pub enum Message {
     /// server → bot, answer to a valid `hello`: the map and who is who.
     Start(Start),
     /// server → bot, once per game frame.
-    Frame(Frame),
+    Frame(FrameUpdate),
     /// bot → server, the answer to one `frame`.
     Commands(Commands),
     /// server → bot, the episode is over.
@@ -184,7 +184,7 @@ impl Start {
 
 /// server → bot: one frame as the bot's player sees it.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Frame {
+pub struct FrameUpdate {
     /// Frame number from the start of the game.
     pub frame: u32,
     /// Units the bot's player can see: its own and visible enemies (fog of war applied).

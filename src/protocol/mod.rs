@@ -25,7 +25,7 @@ pub use handshake::{
     check_start, serve_handshake,
 };
 pub use message::{
-    Commands, End, ErrorMessage, Frame, GameResult, Hello, MESSAGE_TYPES, Message,
+    Commands, End, ErrorMessage, FrameUpdate, GameResult, Hello, MESSAGE_TYPES, Message,
     PROTOCOL_VERSION, PlayerInfo, Start, UnitTypeInfo, WeaponInfo,
 };
 pub use sync_io::{Incoming, MessageReader, MessageWriter};
