@@ -243,10 +243,48 @@ fn dagger_episodes_text(plans: &[Plan], given: Option<u32>) -> String {
 /// Attack labels with qualitative health of the target (3 bins), the thesis's
 /// "qualitative health" models.
 fn with_health() -> ActionSpec {
-    ActionSpec {
-        health_bins: 3,
-        ..ActionSpec::default()
+    crate::learn::lbo::train::default_actions()
+}
+
+/// Representation-search iterations of the QSR models without an exception of their own.
+fn common_search_iterations(quick: bool) -> usize {
+    if quick {
+        10
+    } else {
+        crate::learn::lbo::train::DEFAULT_SEARCH_ITERATIONS
     }
+}
+
+/// The training options of one model of the study: `iterations` search candidates and
+/// `actions` labels on the trace `trace`, with the study's folds and seed.
+fn train_options(
+    trace: &Path,
+    out: PathBuf,
+    kind: ReprKind,
+    iterations: usize,
+    actions: ActionSpec,
+    opts: &ReproduceOptions,
+) -> TrainOptions {
+    TrainOptions {
+        traces: vec![trace.to_path_buf()],
+        out,
+        representation: kind,
+        iterations,
+        folds: crate::learn::lbo::train::DEFAULT_FOLDS,
+        seed: opts.seed,
+        actions,
+        progress: opts.progress,
+        ..TrainOptions::default()
+    }
+}
+
+/// The training options of the study's plain QSR model of a map (the `qsr` row, shipped
+/// as `models/MAP.json.gz`), trained from `trace` into `out`.
+pub fn plain_qsr_options(opts: &ReproduceOptions, trace: &Path, out: PathBuf) -> TrainOptions {
+    let iterations = opts
+        .iterations
+        .unwrap_or(common_search_iterations(opts.quick));
+    train_options(trace, out, ReprKind::Qsr, iterations, with_health(), opts)
 }
 
 /// What the results page prints about a model: its vocabulary's size, its components and
@@ -320,7 +358,7 @@ fn stopped(stop: &AtomicBool) -> bool {
 
 /// Runs the study and writes the page; returns a short summary for the terminal.
 pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<String> {
-    let search_common = if opts.quick { 10 } else { 20 };
+    let search_common = common_search_iterations(opts.quick);
     let iterations = opts.iterations.unwrap_or(search_common);
     let search_iterations_page =
         search_iterations_text(&plans(opts.quick), search_common, opts.iterations);
@@ -401,23 +439,14 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
             }
             let path = opts.work.join(format!("{file}.json"));
             let t0 = std::time::Instant::now();
+            let iterations = if kind == ReprKind::Metric {
+                metric_iterations
+            } else {
+                search_iterations_of(&plan, label, opts.iterations, search_common)
+            };
             let model = train_observed(
                 &data,
-                &TrainOptions {
-                    traces: vec![trace.clone()],
-                    out: path.clone(),
-                    representation: kind,
-                    iterations: if kind == ReprKind::Metric {
-                        metric_iterations
-                    } else {
-                        search_iterations_of(&plan, label, opts.iterations, search_common)
-                    },
-                    folds: 5,
-                    seed: opts.seed,
-                    actions,
-                    progress: opts.progress,
-                    ..TrainOptions::default()
-                },
+                &train_options(&trace, path.clone(), kind, iterations, actions, opts),
             )?;
             if let Some(dir) = &opts.models {
                 ship(&path, dir, &file)?;
@@ -671,7 +700,7 @@ fn data_study(
                 traces: vec![trace.to_path_buf()],
                 out: path.clone(),
                 iterations,
-                folds: 5,
+                folds: crate::learn::lbo::train::DEFAULT_FOLDS,
                 seed: opts.seed,
                 actions: with_health(),
                 ..TrainOptions::default()

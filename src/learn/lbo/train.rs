@@ -10,7 +10,26 @@ use super::search::{SearchConfig, SearchResult, search};
 use anyhow::{Context, bail};
 use std::path::{Path, PathBuf};
 
-/// Everything `train` needs.
+/// Candidates the representation search evaluates unless told otherwise: what `qsrmicro
+/// reproduce` gives the shipped QSR models.
+pub const DEFAULT_SEARCH_ITERATIONS: usize = 20;
+/// Cross-validation folds (by episode) unless told otherwise: the study's.
+pub const DEFAULT_FOLDS: usize = 5;
+/// The seed unless told otherwise: the shipped models' and the study's.
+pub const DEFAULT_SEED: u64 = 1;
+/// Qualitative health bins of the attack target in the shipped models' action labels.
+pub const DEFAULT_HEALTH_BINS: u8 = 3;
+
+/// The action labels of the shipped models: the default ones with
+/// [`DEFAULT_HEALTH_BINS`] health bins of the attack target.
+pub fn default_actions() -> ActionSpec {
+    ActionSpec {
+        health_bins: DEFAULT_HEALTH_BINS,
+        ..ActionSpec::default()
+    }
+}
+
+/// Everything `train` needs; the defaults make the kind of model the project ships.
 #[derive(Clone, Debug)]
 pub struct TrainOptions {
     pub traces: Vec<PathBuf>,
@@ -49,13 +68,13 @@ impl Default for TrainOptions {
             out: PathBuf::from("models/model.json"),
             learner: "c45".into(),
             representation: ReprKind::Qsr,
-            iterations: 100,
-            folds: 10,
-            seed: 1,
+            iterations: DEFAULT_SEARCH_ITERATIONS,
+            folds: DEFAULT_FOLDS,
+            seed: DEFAULT_SEED,
             max_rows: 12_000,
             final_rows: 50_000,
             penalty: 0.02,
-            actions: ActionSpec::default(),
+            actions: default_actions(),
             progress: false,
             shields: SearchConfig::default().shields,
             decision_rows: SearchConfig::default().decision_rows,
