@@ -23,10 +23,12 @@
 //! * [`dagger`] — DAgger: the learner plays, the expert labels, refit; repeat.
 //! * [`net`] — `qsrmicro serve` and `qsrmicro bot`: the emulator and a bot as two processes.
 //! * [`study`] — `qsrmicro reproduce`: the thesis-style study end to end.
+//! * [`cli`] — the `qsrmicro` command line: arguments into the options of the stages above.
 
 pub mod act;
 pub mod agents;
 pub mod bench;
+pub mod cli;
 pub mod dagger;
 pub mod game;
 pub mod learn;

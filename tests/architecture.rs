@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 /// The top-level modules of `src/`.
 const MODULES: &[&str] = &[
     "game", "sim", "qsr", "protocol", "learn", "act", "agents", "trace", "run", "dagger", "bench",
-    "study", "net",
+    "study", "net", "cli",
 ];
 
 /// For each module, the modules it must not use.
@@ -54,7 +54,7 @@ fn forbidden() -> BTreeMap<&'static str, Vec<&'static str>> {
             ),
         ),
         // The study drives everything below it; it is not a server.
-        ("study", vec!["net"]),
+        ("study", vec!["net", "cli"]),
         (
             "net",
             all_but(
@@ -62,6 +62,8 @@ fn forbidden() -> BTreeMap<&'static str, Vec<&'static str>> {
                 "net",
             ),
         ),
+        // The command line turns arguments into any stage's options.
+        ("cli", vec![]),
     ])
 }
 

@@ -87,7 +87,7 @@ fn record_train_explain_export() {
         s(&trace),
         "--out",
         s(&model),
-        "--iterations",
+        "--search-iterations",
         "4",
         "--folds",
         "2",

@@ -1,6 +1,5 @@
 //! Benchmark runners: every agent on the same seeded episodes of a scenario, one table.
 
-pub mod cli;
 pub mod svg;
 
 pub use crate::run::report::{

@@ -14,7 +14,6 @@
 
 pub mod arff_export;
 pub mod classifiers;
-pub mod cli;
 pub mod cv;
 pub mod explain;
 pub mod features;
