@@ -117,12 +117,14 @@ impl DaggerArgs {
 /// Options of `qsrmicro reproduce`.
 #[derive(clap::Args)]
 pub struct ReproduceArgs {
-    /// A small run (20 recorded episodes, 10 search iterations, 20/10 benchmark episodes,
-    /// 1 DAgger iteration of 10 episodes). Default: 150 recorded, 20 search iterations (60
-    /// for the enemy-frame model on Fall of the Empire; metric 5), 100/30 benchmark
-    /// episodes, 5 DAgger iterations of 30 episodes (60 for the enemy-frame model on 2
-    /// Dragoons vs 3 Hydralisks; 15 iterations for the enemy-frame model on Fall of the
-    /// Empire, its iterate chosen on 30 common selection episodes).
+    /// A small run: 20 recorded episodes, 10 search iterations, 20/10 benchmark episodes,
+    /// 1 DAgger iteration of 10 episodes.
+    ///
+    /// Without it: 150 recorded episodes, 20 search iterations (60 for the enemy-frame
+    /// model on Fall of the Empire; metric 5), 100/30 benchmark episodes, 5 DAgger
+    /// iterations of 30 episodes (60 for the enemy-frame model on 2 Dragoons vs 3
+    /// Hydralisks; 15 iterations for the enemy-frame model on Fall of the Empire, its
+    /// iterate chosen on 30 common selection episodes).
     #[arg(long)]
     pub quick: bool,
     #[command(flatten)]
