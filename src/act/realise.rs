@@ -380,3 +380,257 @@ impl Realiser {
 
 /// The realisation options an agent spec knows (for error messages).
 pub const REALISE_KEYS: &str = "select=…, n=…, guard=0|1, commit=0|1, hold=FRAMES, path=0|1, raw=1";
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::game::{MapInfo, Position, UnitType};
+    use std::sync::Arc;
+
+    /// An open 1024 × 1024 arena: Dragoon 1 at (400, 500) and the given enemies.
+    fn obs(frame: u32, me: &UnitState, enemies: &[UnitState]) -> Observation {
+        Observation {
+            frame,
+            player: 0,
+            map: Arc::new(MapInfo::open("arena", 1024, 1024)),
+            own: vec![me.clone()],
+            enemies: enemies.to_vec(),
+            score: Default::default(),
+        }
+    }
+
+    fn dragoon() -> UnitState {
+        UnitState::new(1, UnitType::ProtossDragoon, 0, 400, 500)
+    }
+
+    /// Hydralisk 10 east of the Dragoon inside its 128 px range, Hydralisk 11 out of it.
+    fn hydralisks() -> [UnitState; 2] {
+        [
+            UnitState::new(10, UnitType::ZergHydralisk, 1, 500, 500),
+            UnitState::new(11, UnitType::ZergHydralisk, 1, 520, 700),
+        ]
+    }
+
+    /// The Dragoon ordered to attack Hydralisk 10, weapon ready, not yet firing: a
+    /// pending shot.
+    fn aiming() -> UnitState {
+        let mut d = dragoon();
+        d.order = Order::AttackUnit;
+        d.order_target = Some(10);
+        d.cooldown = 0;
+        d
+    }
+
+    fn realiser(opts: &[(&str, &str)]) -> Realiser {
+        let mut r = Realiser::new(&ActionSpec::default());
+        for (k, v) in opts {
+            assert_eq!(r.set_option(k, v), Ok(true), "{k}={v}");
+        }
+        r.start_episode(3);
+        r
+    }
+
+    /// One decision of `r` for the Dragoon `me` wanting `want` (built from the frame's
+    /// observation); the commands it gave.
+    fn decide(
+        r: &mut Realiser,
+        frame: u32,
+        me: &UnitState,
+        want: impl Fn(&Observation) -> ActionQsr,
+    ) -> Vec<Command> {
+        let o = obs(frame, me, &hydralisks());
+        let mut out = Vec::new();
+        r.realise(&o, me, &want(&o), &mut out);
+        r.end_frame(frame);
+        out
+    }
+
+    /// A retreat west, 150 px.
+    fn retreat(o: &Observation) -> ActionQsr {
+        let me = &o.own[0];
+        ActionSpec::default().point_label(o, me, me.x - 150, me.y)
+    }
+
+    #[test]
+    fn a_pending_shot_is_kept_for_commit_frames_then_released() {
+        let me = aiming();
+        let o = obs(0, &me, &hydralisks());
+        assert!(shot_pending(&me, &o), "the fixture is a pending shot");
+        let mut r = realiser(&[]);
+        assert!(r.options.commit, "commit is on by default");
+        // Frames 0..=24 (commit_frames = 24): the move is not given, the order is kept.
+        for f in 0..=r.commit_frames {
+            assert_eq!(decide(&mut r, f, &me, retreat), vec![], "frame {f}");
+        }
+        assert_eq!(r.stats().guarded, 25);
+        assert_eq!(r.stats().moves, 0);
+        // Frame 25: the shot has had its time; the move goes through and interrupts it.
+        let out = decide(&mut r, 25, &me, retreat);
+        assert!(
+            matches!(out[..], [Command::Move { unit: 1, .. }]),
+            "{out:?}"
+        );
+        assert_eq!(r.stats().interrupted_shots, 1);
+
+        // Nor is the unit switched to another target while its shot is pending.
+        let other =
+            |o: &Observation| ActionSpec::default().target_label(o, &o.own[0], &o.enemies[1]);
+        let mut r = realiser(&[]);
+        assert_eq!(decide(&mut r, 0, &me, other), vec![]);
+        // commit=0: the same decisions are commands at once.
+        let mut r = realiser(&[("commit", "0")]);
+        let out = decide(&mut r, 0, &me, retreat);
+        assert!(
+            matches!(out[..], [Command::Move { unit: 1, .. }]),
+            "{out:?}"
+        );
+        assert_eq!(
+            decide(&mut r, 1, &me, other),
+            vec![Command::Attack {
+                unit: 1,
+                target: 11
+            }]
+        );
+        assert_eq!(r.stats().interrupted_shots, 2);
+        // No pending shot (weapon cooling down): the move is given at once with commit on.
+        let mut cooling = aiming();
+        cooling.cooldown = 10;
+        let mut r = realiser(&[]);
+        let out = decide(&mut r, 0, &cooling, retreat);
+        assert!(
+            matches!(out[..], [Command::Move { unit: 1, .. }]),
+            "{out:?}"
+        );
+    }
+
+    #[test]
+    fn no_command_is_given_inside_an_attack_animation() {
+        // The Dragoon is firing (its weapon just went on cooldown): any order now cancels
+        // the shot.
+        let mut firing = aiming();
+        firing.attacking = true;
+        firing.cooldown = 20;
+        let mut r = realiser(&[]);
+        assert!(r.options.guard, "guard is on by default");
+        for f in 0..5 {
+            assert_eq!(decide(&mut r, f, &firing, retreat), vec![], "frame {f}");
+            assert_eq!(decide(&mut r, f, &firing, |_| ActionQsr::IDLE), vec![]);
+        }
+        assert_eq!(r.stats().cancelled_shots, 0);
+        assert_eq!(r.stats().guarded, 10);
+        // guard=0: the move is given and counted as a cancelled shot.
+        let mut r = realiser(&[("guard", "0")]);
+        let out = decide(&mut r, 0, &firing, retreat);
+        assert!(
+            matches!(out[..], [Command::Move { unit: 1, .. }]),
+            "{out:?}"
+        );
+        assert_eq!(r.stats().cancelled_shots, 1);
+    }
+
+    #[test]
+    fn hold_keeps_a_move_point_while_the_predicted_qsr_is_unchanged() {
+        let spec = ActionSpec::default();
+        let mut walking = dragoon();
+        let mut r = realiser(&[("hold", "10")]);
+        let first = decide(&mut r, 0, &walking, retreat);
+        let Some(Command::Move { x, y, .. }) = first.first().copied() else {
+            panic!("a fresh move point on frame 0: {first:?}");
+        };
+        let o = obs(0, &walking, &hydralisks());
+        assert_eq!(spec.point_label(&o, &walking, x, y), retreat(&o));
+        // The unit walks to a point that no longer matches the QSR (east of it): within
+        // `hold` frames of the fresh point the order is kept, not re-sampled.
+        walking.order = Order::Move;
+        walking.order_position = Some(Position::new(600, 500));
+        let o = obs(1, &walking, &hydralisks());
+        assert_ne!(spec.point_label(&o, &walking, 600, 500), retreat(&o));
+        for f in 1..10 {
+            assert_eq!(decide(&mut r, f, &walking, retreat), vec![], "frame {f}");
+        }
+        assert_eq!(r.stats().guarded, 9);
+        // Frame 10: the hold has run out; a fresh point.
+        let out = decide(&mut r, 10, &walking, retreat);
+        assert!(
+            matches!(out[..], [Command::Move { unit: 1, .. }]),
+            "{out:?}"
+        );
+        // hold=0 (the default): the mismatching order is re-commanded on frame 1.
+        let mut r = realiser(&[]);
+        let mut fresh = dragoon();
+        assert_eq!(decide(&mut r, 0, &fresh, retreat).len(), 1);
+        fresh.order = Order::Move;
+        fresh.order_position = Some(Position::new(600, 500));
+        assert_eq!(decide(&mut r, 1, &fresh, retreat).len(), 1);
+    }
+
+    #[test]
+    fn matching_orders_are_kept_and_idle_stops_only_a_walk() {
+        // Even with every guard off, an order that already realises the QSR is kept.
+        let me = aiming();
+        let mut r = realiser(&[("raw", "1")]);
+        let same =
+            |o: &Observation| ActionSpec::default().target_label(o, &o.own[0], &o.enemies[0]);
+        assert_eq!(decide(&mut r, 0, &me, same), vec![]);
+        assert_eq!(r.stats().kept, 1);
+        // Idle stops a walking unit, and leaves a standing (or attacking) one alone.
+        let mut walking = dragoon();
+        walking.order = Order::Move;
+        walking.order_position = Some(Position::new(100, 500));
+        assert_eq!(
+            decide(&mut r, 1, &walking, |_| ActionQsr::IDLE),
+            vec![Command::Stop { unit: 1 }]
+        );
+        assert_eq!(decide(&mut r, 2, &dragoon(), |_| ActionQsr::IDLE), vec![]);
+        assert_eq!(decide(&mut r, 3, &me, |_| ActionQsr::IDLE), vec![]);
+        assert_eq!(r.stats().stops, 1);
+    }
+
+    #[test]
+    fn bad_options_are_refused_naming_the_option_and_the_value() {
+        let mut r = Realiser::new(&ActionSpec::default());
+        for (key, value, says) in [
+            ("select", "nearest", "unknown selection `nearest`"),
+            ("raw", "yes", "raw = `yes`: expected 0 or 1"),
+            ("guard", "2", "guard = `2`: expected 0 or 1"),
+            ("commit", "", "commit = ``: expected 0 or 1"),
+            ("path", "maybe", "path = `maybe`: expected 0 or 1"),
+            ("hold", "-1", "hold = `-1`: expected a number of frames"),
+            (
+                "n",
+                "many",
+                "n = `many`: expected a number of candidate points",
+            ),
+        ] {
+            let e = r
+                .set_option(key, value)
+                .expect_err(&format!("{key}={value}"));
+            assert!(e.contains(says), "{key}={value}: {e}");
+        }
+        // Refused values change nothing.
+        assert_eq!(r.options, RealiseOptions::default());
+        assert_eq!(r.sampler.selection, Selection::Centre);
+        // A key that is not a realisation option is not claimed (the agent reports it).
+        assert_eq!(r.set_option("speed", "1"), Ok(false));
+        // Good values are applied: `raw=1` is the first shipped realisation.
+        assert_eq!(r.set_option("n", "0"), Ok(true));
+        assert_eq!(r.sampler.candidates, 1, "at least one candidate");
+        assert_eq!(r.set_option("raw", "1"), Ok(true));
+        assert_eq!(r.options, RealiseOptions::RAW);
+        assert_eq!(r.sampler.selection, Selection::Closest);
+        // Through an agent spec the error names the spec too.
+        let e = crate::agents::by_name("oracle?guard=on&hold=x")
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(
+            e.contains("oracle?guard=on&hold=x") && e.contains("hold = `x`"),
+            "{e}"
+        );
+        let e = crate::agents::by_name("oracle?bogus=1")
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(e.contains("unknown option `bogus=1`"), "{e}");
+    }
+}

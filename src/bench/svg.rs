@@ -165,7 +165,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn plot_has_every_series_and_is_deterministic() {
+    fn plot_has_every_series_at_its_coordinates() {
         let s = [
             Series {
                 name: "expert <a>",
@@ -179,7 +179,24 @@ mod tests {
             },
         ];
         let a = line_plot("t", "episode", "kills", &s);
-        assert_eq!(a, line_plot("t", "episode", "kills", &s));
+        // By hand: x 0..1 spans the plot's 56..624 px; y tops out at 3 (ticks of 1), so
+        // y 0..3 spans 276..32 px (y grows downward) and y = 1 is 276 - 244 / 3.
+        assert!(
+            a.contains(r#"<polyline points="56.0,194.7 624.0,32.0""#),
+            "{a}"
+        );
+        assert!(
+            a.contains(r#"<polyline points="56.0,113.3 624.0,72.7""#),
+            "{a}"
+        );
+        assert!(a.contains(r#"<circle cx="624.0" cy="32.0" r="2.5" fill="black"/>"#));
+        // The y axis is labelled 0, 1, 2, 3.
+        for label in ['0', '1', '2', '3'] {
+            assert!(
+                a.contains(&format!(r#"text-anchor="end">{label}</text>"#)),
+                "{label}"
+            );
+        }
         assert!(a.starts_with("<svg") && a.ends_with("</svg>\n"));
         assert_eq!(a.matches("<polyline").count(), 2);
         assert!(a.contains("expert &lt;a&gt;"));
