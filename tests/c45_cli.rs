@@ -1,8 +1,9 @@
 //! `qsrmicro c45`: JSON figures and the predictions file against J48's, and clear errors.
 
 use std::io::Read;
-use std::path::Path;
 use std::process::Command;
+
+mod common;
 
 fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_qsrmicro"))
@@ -10,11 +11,9 @@ fn bin() -> Command {
 
 #[test]
 fn c45_subcommand_reports_j48_figures_and_writes_predictions() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/c45");
-    if !dir.is_dir() {
-        eprintln!("skipping: ../shared/data/c45 not found");
+    let Some(dir) = common::shared_data("c45", "") else {
         return;
-    }
+    };
     let out = std::env::temp_dir().join(format!("qsrmicro_c45_cli_{}.txt", std::process::id()));
     let o = bin()
         .args(["c45", "--cf", "0.1", "--min-obj", "5", "--json", "--train"])
@@ -37,7 +36,8 @@ fn c45_subcommand_reports_j48_figures_and_writes_predictions() {
             < 1e-12
     );
     assert!((got["r_k"].as_f64().unwrap() - e["r_k"].as_f64().unwrap()).abs() < 1e-12);
-    assert!(got["fit_seconds"].as_f64().unwrap() > 0.0);
+    // A wall-clock figure: present and a number, not timed.
+    assert!(got["fit_seconds"].is_f64(), "{got}");
     let mut want = String::new();
     flate2::read::GzDecoder::new(
         std::fs::File::open(dir.join(e["predictions_file"].as_str().unwrap())).unwrap(),

@@ -9,14 +9,12 @@ use qsrmicro::learn::c45::{C45Options, C45Tree};
 use qsrmicro::learn::dataset::Dataset;
 use qsrmicro::learn::metrics::Confusion;
 
+mod common;
+
+/// `../shared/data/c45`, or `None` (skip) when absent; a failure under
+/// `QSRMICRO_REQUIRE_SHARED=1`.
 fn data_dir() -> Option<PathBuf> {
-    let d = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/c45");
-    if d.is_dir() {
-        Some(d)
-    } else {
-        eprintln!("skipping: ../shared/data/c45 not found");
-        None
-    }
+    common::shared_data("c45", "")
 }
 
 fn read_gz_lines(path: &Path) -> Vec<String> {

@@ -1,7 +1,8 @@
 //! The `qsrmicro qsrlib` subcommand: JSON lines out, clear errors for bad input.
 
-use std::path::Path;
 use std::process::Command;
+
+mod common;
 
 fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_qsrmicro"))
@@ -9,11 +10,9 @@ fn bin() -> Command {
 
 #[test]
 fn cli_prints_one_json_line_per_relation() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/qsrlib");
-    if !dir.join("data1.csv").exists() {
-        eprintln!("skipping: ../shared/data/qsrlib not found");
+    let Some(dir) = common::shared_data("qsrlib", "data1.csv") else {
         return;
-    }
+    };
     let out = bin()
         .args(["qsrlib", "--input"])
         .arg(dir.join("data1.csv"))

@@ -8,14 +8,12 @@ use std::collections::HashMap;
 use std::io::Read;
 use std::path::{Path, PathBuf};
 
+mod common;
+
+/// `../shared/data/qsrlib`, or `None` (skip) when its MANIFEST.json is absent; a failure
+/// under `QSRMICRO_REQUIRE_SHARED=1`.
 fn data_dir() -> Option<PathBuf> {
-    let d = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/qsrlib");
-    if d.join("MANIFEST.json").exists() {
-        Some(d)
-    } else {
-        eprintln!("skipping: ../shared/data/qsrlib not found");
-        None
-    }
+    common::shared_data("qsrlib", "MANIFEST.json")
 }
 
 /// (t as bits, "o1,o2", value), sorted: a multiset.
