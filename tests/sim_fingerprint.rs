@@ -8,7 +8,7 @@
 //! with the ones the failure message prints (`cargo test --test sim_fingerprint`), and
 //! say so in the commit message.
 
-use qsrmicro::agents::{EpisodeInfo, by_name};
+use qsrmicro::agents::{Agent, EpisodeInfo, by_name};
 use qsrmicro::game::{Command, Observation, UnitState};
 use qsrmicro::sim::{Episode, EpisodeResult, Scenario, run_episode, splitmix64};
 use std::path::Path;
@@ -79,13 +79,22 @@ impl Fnv {
     }
 }
 
+/// The agent of `spec`; a `learned:` model path is relative to the checkout.
+fn agent(spec: &str) -> Box<dyn Agent> {
+    let made = match spec.strip_prefix("learned:") {
+        Some(model) => by_name(&format!(
+            "learned:{}",
+            Path::new(env!("CARGO_MANIFEST_DIR")).join(model).display()
+        )),
+        None => by_name(spec),
+    };
+    made.unwrap_or_else(|e| panic!("{spec}: {e}"))
+}
+
 /// Plays one episode as `run_episode` does, hashing world, observations and commands every
 /// frame; the hash and the result.
 fn play_hashed(s: &Scenario, agent: &str, seed: u64) -> (u64, EpisodeResult) {
-    let mut agents = [
-        by_name(agent).expect("known agent"),
-        by_name(s.opponent()).expect("known opponent"),
-    ];
+    let mut agents = [self::agent(agent), self::agent(s.opponent())];
     let mut ep = Episode::new(s, seed);
     for (p, a) in agents.iter_mut().enumerate() {
         a.start_episode(&EpisodeInfo {
@@ -134,7 +143,7 @@ fn check(name: &str, s: &Scenario, agents: &[&str], pinned: &[(&str, u64, u64)])
         for seed in SEEDS {
             let (h, r) = play_hashed(s, a, seed);
             // The hashed loop is the real episode loop: same result as `run_episode`.
-            let mut agents = [by_name(a).unwrap(), by_name(s.opponent()).unwrap()];
+            let mut agents = [agent(a), agent(s.opponent())];
             let [a0, a1] = &mut agents;
             assert_eq!(
                 run_episode(s, [a0.as_mut(), a1.as_mut()], seed),
@@ -281,9 +290,41 @@ fn fifty_v_fifty_dragoons_is_reproducible() {
     );
 }
 
+/// Shipped models playing, (map, agent, hash of each of `SEEDS`): one model in the map's
+/// frame on the kiting arena, one in the nearest enemy's frame on the 2v3 arena. A change
+/// of features, encoding, model loading or realisation that changes how a model plays
+/// changes these (the models' play floors are in tests/model_play_floors.rs). A renamed
+/// model is a one-line edit.
+const LEARNED: [(&str, &str, [u64; 2]); 2] = [
+    (
+        "kiting.json",
+        "learned:models/kiting-dagger.json.gz",
+        [0x88cf44bd9d2e1114, 0xca90f7e92fce9d4a],
+    ),
+    (
+        "dragoons_vs_hydralisks.json",
+        "learned:models/dragoons_vs_hydralisks-enemy-dagger.json.gz",
+        [0x57b62534a803045f, 0xf8c7e7923e866397],
+    ),
+];
+
 #[test]
-fn fingerprint_sees_a_one_subpixel_difference() {
+fn learned_models_are_reproducible() {
+    for (file, spec, hashes) in LEARNED {
+        let pinned: Vec<_> = SEEDS
+            .iter()
+            .zip(hashes)
+            .map(|(&s, h)| (spec, s, h))
+            .collect();
+        check(&format!("learned on {file}"), &map(file), &[spec], &pinned);
+    }
+}
+
+#[test]
+fn fingerprint_sees_a_one_pixel_difference() {
     // Two worlds that differ only in one unit's spawn pixel must not share a fingerprint.
+    // Positions are kept in 1/256 px, but units spawn on whole pixels (256 subpixels
+    // apart) and nothing public places one between them.
     use qsrmicro::game::UnitType;
     use qsrmicro::sim::World;
     let mut a = World::open(640, 480, 1);
