@@ -119,7 +119,7 @@ impl Agent for Tracer {
 }
 
 #[test]
-#[ignore]
+#[ignore = "debug tool: prints one episode chosen by QSR_MAP, QSR_SEED and QSR_AGENT"]
 fn trace_episode() {
     let map = std::env::var("QSR_MAP").unwrap_or_else(|_| "maps/kiting.json".into());
     let seed: u64 = std::env::var("QSR_SEED")

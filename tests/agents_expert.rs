@@ -226,6 +226,7 @@ fn move_points_are_walkable_and_clear_of_walls() {
     }
     let map = Arc::new(m);
     let mut e = expert(&map, 5);
+    let mut moves = 0;
     for f in 0..200u32 {
         let mut v = unit(
             1,
@@ -243,9 +244,13 @@ fn move_points_are_walkable_and_clear_of_walls() {
                     map.walk.rect_walkable(&r),
                     "frame {f}: ({x},{y}) not walkable"
                 );
+                moves += 1;
             }
         }
     }
+    // The Vulture is cooling down with a Zergling near: it keeps running, so the check
+    // above saw real move points.
+    assert!(moves >= 20, "only {moves} moves in 200 frames");
 }
 
 #[test]
@@ -389,7 +394,19 @@ fn same_seed_same_decisions() {
         }
         all
     };
-    assert_eq!(run(9), run(9));
+    let nine = run(9);
+    assert_eq!(nine, run(9));
+    // The comparison sees real decisions: the Vulture both shoots and runs ...
+    assert!(
+        nine.iter().any(|c| matches!(c, Command::Attack { .. }))
+            && nine.iter().any(|c| matches!(c, Command::Move { .. })),
+        "{nine:?}"
+    );
+    // ... and the seed matters (the expert's retreat points are drawn from it).
+    assert!(
+        (0..8).any(|seed| run(seed) != nine),
+        "no other seed changes a decision"
+    );
 }
 
 #[test]

@@ -148,14 +148,56 @@ fn model_files_without_the_new_calculi_load_with_them_off() {
 
 #[test]
 fn ground_weapons_do_not_reach_flyers() {
-    assert_eq!(
-        weapon_range(UnitType::ProtossDragoon, UnitType::ZergHydralisk),
-        Some((0, 128))
-    );
-    assert_eq!(
-        weapon_range(UnitType::ZergZergling, UnitType::ProtossDragoon).map(|r| r.1),
-        Some(UnitType::ZergZergling.data().weapon.unwrap().max_range)
-    );
+    use qsrmicro::game::Command;
+    use qsrmicro::sim::World;
+    let muta = UnitType::ZergMutalisk;
+    assert!(muta.data().flyer && !UnitType::ProtossDragoon.data().flyer);
+    // Ground-only weapons (BW: Zergling claws, Vulture grenades) have no range against a
+    // flyer; air-capable ones (Dragoon, Hydralisk) keep theirs.
+    for ground_only in [UnitType::ZergZergling, UnitType::TerranVulture] {
+        assert!(
+            !ground_only.data().weapon.unwrap().hits_air,
+            "{ground_only:?}"
+        );
+        assert_eq!(weapon_range(ground_only, muta), None, "{ground_only:?}");
+        // ... but against a ground target they do.
+        assert_eq!(
+            weapon_range(ground_only, UnitType::ProtossDragoon).map(|r| r.1),
+            Some(ground_only.data().weapon.unwrap().max_range)
+        );
+    }
+    for air in [UnitType::ProtossDragoon, UnitType::ZergHydralisk] {
+        assert!(air.data().weapon.unwrap().hits_air, "{air:?}");
+        assert_eq!(weapon_range(air, muta), Some((0, 128)), "{air:?}");
+    }
+    // The emulator agrees: a Zergling ordered onto a Mutalisk over it never hurts it, a
+    // Hydralisk does. The Mutalisk is held in place (a Move to where it is, every frame).
+    for (attacker, hurts) in [
+        (UnitType::ZergZergling, false),
+        (UnitType::ZergHydralisk, true),
+    ] {
+        let mut w = World::open(640, 480, 1);
+        let a = w.spawn(0, attacker, 300, 240).unwrap();
+        let m = w.spawn(1, muta, 310, 240).unwrap();
+        w.apply(0, &Command::Attack { unit: a, target: m });
+        let full = w.unit(m).unwrap();
+        for _ in 0..60 {
+            let hold = [Command::Move {
+                unit: m,
+                x: 310,
+                y: 240,
+            }];
+            w.step([&[], &hold]);
+        }
+        let now = w.unit(m).unwrap();
+        assert_eq!(
+            now.hp < full.hp,
+            hurts,
+            "{attacker:?} vs Mutalisk: {} -> {} hp",
+            full.hp,
+            now.hp
+        );
+    }
 }
 
 proptest! {

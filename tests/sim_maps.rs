@@ -86,15 +86,66 @@ fn builtin_loses_dragoons_vs_hydralisks_and_scores_kills_in_kiting() {
 
 #[test]
 fn fall_of_the_empire_releases_groups_and_reinforcements() {
+    use qsrmicro::game::{Command, UnitType};
     let s = Scenario::load(&maps_dir().join("fall_of_the_empire.json")).unwrap();
     let (mut a, mut b) = (by_name("builtin").unwrap(), by_name("builtin").unwrap());
     let r = run_episode(&s, [a.as_mut(), b.as_mut()], 1);
     // The first group (9 units) appears on entering corridor 1; builtin kills some.
     assert!(r.score[0].kills >= 5, "{r:?}");
     assert!(r.frames < 40_000, "ends before the guard: {r:?}");
-    // Losses beyond the 4 starting Dragoons mean reinforcements arrived.
+
+    // The same episode frame by frame: player 0 starts with 4 Dragoons, and clearing a
+    // corridor brings a reinforcement Dragoon, a unit id player 0 did not have before.
+    let (mut a, mut b) = (by_name("builtin").unwrap(), by_name("builtin").unwrap());
+    let mut ep = Episode::new(&s, 1);
+    let start: Vec<_> = ep.observe(0).own.iter().map(|u| u.id).collect();
+    assert_eq!(start.len(), 4);
+    let mut reinforcements = std::collections::BTreeSet::new();
+    let mut enemies_seen = 0;
+    for p in 0..2u8 {
+        let info = qsrmicro::agents::EpisodeInfo {
+            map: s.map(),
+            player: p,
+            seed: qsrmicro::sim::splitmix64(1 ^ (0xA6E7 + p as u64)),
+        };
+        [&mut a, &mut b][p as usize].start_episode(&info);
+    }
+    let (mut c0, mut c1) = (Vec::<Command>::new(), Vec::<Command>::new());
+    while ep.result().is_none() {
+        let (o0, o1) = (ep.observe(0), ep.observe(1));
+        for u in o0.own.iter().filter(|u| !start.contains(&u.id)) {
+            assert_eq!(u.unit_type, UnitType::ProtossDragoon, "{u:?}");
+            if reinforcements.insert(u.id) && reinforcements.len() == 1 {
+                // Only a cleared corridor brings one: the first comes once no enemy is
+                // left in corridor 1.
+                let c = &s.map().region("corridor1").unwrap().rect;
+                assert!(
+                    o1.own.iter().all(|e| !c.contains(e.x, e.y)),
+                    "frame {}: enemies still in corridor 1",
+                    o0.frame
+                );
+            }
+        }
+        enemies_seen = enemies_seen.max(o1.own.len());
+        c0.clear();
+        c1.clear();
+        a.act(&o0, &mut c0);
+        b.act(&o1, &mut c1);
+        ep.step([&c0, &c1]);
+    }
+    assert_eq!(ep.result().unwrap(), r, "the frame loop is run_episode");
+    assert!(enemies_seen > 0, "enemy groups were released");
+    assert!(
+        !reinforcements.is_empty(),
+        "no reinforcement arrived: {r:?}"
+    );
     if r.winner == Some(1) {
-        assert!(r.score[0].losses >= 4, "{r:?}");
+        // Every Dragoon player 0 ever had was lost: the 4 and the reinforcements.
+        assert_eq!(
+            r.score[0].losses as usize,
+            4 + reinforcements.len(),
+            "{r:?}"
+        );
     }
 }
 
@@ -252,7 +303,8 @@ fn play_and_bench_commands() {
     assert_eq!(v["map"], "dragoons_vs_hydralisks");
     assert_eq!(v["episodes"], 6);
     assert_eq!(v["seed"], 5);
-    assert!(v["sim_frames_per_second"].as_f64().unwrap() > 0.0);
+    // A wall-clock figure: present and a number, not timed.
+    assert!(v["sim_frames_per_second"].is_f64(), "{v}");
     let r = v["results"].as_array().unwrap();
     assert_eq!(r.len(), 2);
     for k in ["agent", "score_mean", "score_sd", "win_rate", "frames_mean"] {
