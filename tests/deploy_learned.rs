@@ -5,7 +5,7 @@ use qsrmicro::agents::by_name;
 use qsrmicro::agents::learned::{Learned, Policy};
 use qsrmicro::learn::lbo::features::{ring_of, star_sector};
 use qsrmicro::learn::lbo::{ActionKind, ActionQsr, ActionSpec, UnitHistory};
-use qsrmicro::sim::{Scenario, run_episode};
+use qsrmicro::sim::{Scenario, episode_seed, run_episode};
 use std::path::Path;
 
 /// Kiting by hand, in action QSRs: shoot the nearest enemy when the weapon is ready,
@@ -42,6 +42,13 @@ impl Policy for HandKiter {
         };
         (away, 1.0)
     }
+}
+
+/// A shipped model these tests play; missing, it is a failure, not a skip.
+fn shipped_model() -> std::path::PathBuf {
+    let m = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/kiting.json.gz");
+    assert!(m.is_file(), "shipped model {} is missing", m.display());
+    m
 }
 
 fn map(name: &str) -> std::path::PathBuf {
@@ -101,13 +108,11 @@ fn a_bad_model_file_is_a_clear_error() {
 
 #[test]
 fn bench_json_has_decision_times_and_the_fraction_of_the_expert() {
-    let model = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/kiting.json.gz");
-    let mut agents = "expert,random,handover:cooling:random".to_string();
-    if model.exists() {
-        agents.push_str(&format!(",learned:{}", model.display()));
-    } else {
-        eprintln!("note: models/kiting.json.gz not found; benchmarking without a learned agent");
-    }
+    let model = shipped_model();
+    let agents = format!(
+        "expert,random,handover:cooling:random,learned:{}",
+        model.display()
+    );
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_qsrmicro"))
         .args(["bench", "--map"])
         .arg(map("kiting.json"))
@@ -142,16 +147,43 @@ fn bench_json_has_decision_times_and_the_fraction_of_the_expert() {
         for key in ["agent", "score_mean", "score_sd", "win_rate", "frames_mean"] {
             assert!(r.get(key).is_some(), "missing {key}: {r}");
         }
-        let p50 = r["decision_us_p50"].as_f64().unwrap();
-        let p99 = r["decision_us_p99"].as_f64().unwrap();
-        assert!(p50 >= 0.0 && p99 >= p50, "{r}");
+        // Wall-clock figures: present and numbers, not timed.
+        for key in ["decision_us_p50", "decision_us_p99"] {
+            assert!(r[key].is_f64(), "missing {key}: {r}");
+        }
     }
-    // The random floor has no fraction; the expert-in-a-phase ablation has one.
+    // The expert's row is the expert's play: its mean kills over the same seeded episodes
+    // (bench's episode i plays `episode_seed(5, i)`) played here through the library.
+    let s = Scenario::load(&map("kiting.json")).unwrap();
+    let expert_kills: f64 = (0..2)
+        .map(|i| {
+            let (mut a, mut b) = (by_name("expert").unwrap(), by_name(s.opponent()).unwrap());
+            run_episode(&s, [a.as_mut(), b.as_mut()], episode_seed(5, i)).score_value
+        })
+        .sum::<f64>()
+        / 2.0;
+    assert_eq!(results[0]["agent"], "expert");
+    assert_eq!(results[0]["score_mean"].as_f64(), Some(expert_kills), "{v}");
+    assert!(expert_kills > 0.0);
+    // The random floor has no fraction; the expert-in-a-phase ablation and the learned
+    // agent have theirs: their mean kills over the expert's (kiting scores kills).
     assert!(results[1]["fraction_of_expert"].is_null(), "{v}");
-    assert!(results[2]["fraction_of_expert"].as_f64().is_some(), "{v}");
-    if model.exists() {
-        assert!(results[3]["fraction_of_expert"].as_f64().is_some(), "{v}");
+    for r in &results[2..] {
+        let want = r["score_mean"].as_f64().unwrap() / expert_kills;
+        let got = r["fraction_of_expert"].as_f64().unwrap();
+        assert!(
+            (got - want).abs() < 1e-12,
+            "{}: {got} != {want}",
+            r["agent"]
+        );
     }
+    assert!(
+        results[3]["agent"]
+            .as_str()
+            .unwrap()
+            .starts_with("learned:"),
+        "{v}"
+    );
     // --agent still works as an alias.
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_qsrmicro"))
         .args(["bench", "--map"])
@@ -160,6 +192,11 @@ fn bench_json_has_decision_times_and_the_fraction_of_the_expert() {
         .output()
         .unwrap();
     assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["episodes"], 1, "{v}");
+    let results = v["results"].as_array().unwrap();
+    assert_eq!(results.len(), 1, "{v}");
+    assert_eq!(results[0]["agent"], "builtin", "{v}");
 }
 
 /// A model file is read once while agents hold it (benchmarks make a fresh agent per
@@ -169,11 +206,7 @@ fn bench_json_has_decision_times_and_the_fraction_of_the_expert() {
 fn a_model_stays_loaded_while_an_agent_holds_it_and_is_freed_after() {
     use qsrmicro::agents::learned::load_model;
     use std::sync::Arc;
-    let shipped = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/kiting.json.gz");
-    if !shipped.exists() {
-        eprintln!("note: models/kiting.json.gz not found; skipping the model cache test");
-        return;
-    }
+    let shipped = shipped_model();
     // A private copy: no other test holds this file's model.
     let dir = std::env::temp_dir().join(format!("qsrmicro-cache-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();

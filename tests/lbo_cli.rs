@@ -131,7 +131,7 @@ fn record_train_explain_export() {
     assert!(out.contains("answers:") && out.contains(" when "), "{out}");
 
     let arff = tmp("dvh.arff");
-    let (ok, _, err) = qsrmicro(&[
+    let (ok, out, err) = qsrmicro(&[
         "export",
         "--traces",
         s(&trace),
@@ -144,9 +144,38 @@ fn record_train_explain_export() {
     let text = std::fs::read_to_string(&arff).unwrap();
     assert!(text.contains("@relation dragoons_vs_hydralisks-expert"));
     assert!(text.contains("@attribute action {"));
-    // Weka could read it back: the project's own ARFF reader does.
-    let ds = qsrmicro::learn::arff::read_arff(&arff);
-    assert!(ds.is_ok(), "{:?}", ds.err());
+    // Weka could read it back: the project's own ARFF reader does, and it holds the
+    // trace: one row per labelled own unit per frame (no thinning without --max-rows),
+    // the episode, the default representation's features and the action, every episode.
+    let ds = qsrmicro::learn::arff::read_arff(&arff).unwrap();
+    let data = qsrmicro::learn::lbo::Observed::from_traces(&[&trace]).unwrap();
+    let labelled = data.samples.iter().filter(|x| x.action.is_some()).count();
+    let unit_frames: usize = t
+        .episodes
+        .iter()
+        .flat_map(|e| &e.frames)
+        .map(|f| f.obs.own.len())
+        .sum();
+    assert!(
+        labelled > 100 && labelled <= unit_frames,
+        "{labelled} of {unit_frames}"
+    );
+    assert_eq!(ds.num_rows(), labelled);
+    let width = qsrmicro::learn::lbo::StateSpec::default().width();
+    // The episode and the features; the action is the class.
+    assert_eq!(ds.num_attributes(), width + 1);
+    assert_eq!(ds.attribute(0).name, "episode");
+    assert_eq!(ds.class_name(), "action");
+    let vocab = data.vocab(&qsrmicro::learn::lbo::ActionSpec::default());
+    assert_eq!(ds.num_classes(), vocab.labels.len());
+    let episodes: std::collections::BTreeSet<u64> = (0..ds.num_rows())
+        .map(|r| ds.numeric(0, r).unwrap() as u64)
+        .collect();
+    assert_eq!(episodes.len(), t.episodes.len(), "{episodes:?}");
+    assert!(
+        out.contains(&format!("wrote {labelled} rows × {} attributes", width + 2)),
+        "{out}"
+    );
 
     // A corrupt model is an error naming the file, not a panic.
     std::fs::write(&model, "{\"format\":\"qsrmicro-model\",\"version\":1,").unwrap();
