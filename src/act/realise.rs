@@ -387,7 +387,7 @@ mod tests {
     use crate::game::{MapInfo, Position, UnitType};
     use std::sync::Arc;
 
-    /// An open 1024 × 1024 arena: Dragoon 1 at (400, 500) and the given enemies.
+    /// Frame `frame` of an open 1024 × 1024 arena holding `me` and `enemies`.
     fn obs(frame: u32, me: &UnitState, enemies: &[UnitState]) -> Observation {
         Observation {
             frame,
@@ -399,6 +399,7 @@ mod tests {
         }
     }
 
+    /// Own Dragoon 1 at (400, 500), standing idle.
     fn dragoon() -> UnitState {
         UnitState::new(1, UnitType::ProtossDragoon, 0, 400, 500)
     }
