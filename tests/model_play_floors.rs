@@ -20,7 +20,8 @@ const SEED: u64 = 1001;
 
 /// (model file in `models/`, map file in `maps/`, episodes, floor on the mean kills,
 /// whether the floor is above what an idle team scores). One row per shipped model: a
-/// renamed model is a one-line edit here.
+/// renamed model is a one-line edit here (one row a line: rustfmt leaves the table alone).
+#[rustfmt::skip]
 const FLOORS: &[(&str, &str, u64, f64, bool)] = &[
     ("kiting.json.gz", "kiting.json", 4, 9.0, true),
     ("kiting-metric.json.gz", "kiting.json", 4, 11.0, true),
@@ -28,101 +29,22 @@ const FLOORS: &[(&str, &str, u64, f64, bool)] = &[
     ("kiting-metric-dagger.json.gz", "kiting.json", 4, 22.0, true),
     ("kiting-enemy.json.gz", "kiting.json", 4, 25.0, true),
     ("kiting-enemy-dagger.json.gz", "kiting.json", 4, 34.0, true),
-    (
-        "dragoons_vs_hydralisks.json.gz",
-        "dragoons_vs_hydralisks.json",
-        4,
-        2.5,
-        true,
-    ),
-    (
-        "dragoons_vs_hydralisks-metric.json.gz",
-        "dragoons_vs_hydralisks.json",
-        4,
-        2.0,
-        true,
-    ),
-    (
-        "dragoons_vs_hydralisks-dagger.json.gz",
-        "dragoons_vs_hydralisks.json",
-        4,
-        2.5,
-        true,
-    ),
-    (
-        "dragoons_vs_hydralisks-metric-dagger.json.gz",
-        "dragoons_vs_hydralisks.json",
-        4,
-        2.5,
-        true,
-    ),
+    ("dragoons_vs_hydralisks.json.gz", "dragoons_vs_hydralisks.json", 4, 2.5, true),
+    ("dragoons_vs_hydralisks-metric.json.gz", "dragoons_vs_hydralisks.json", 4, 2.0, true),
+    ("dragoons_vs_hydralisks-dagger.json.gz", "dragoons_vs_hydralisks.json", 4, 2.5, true),
+    ("dragoons_vs_hydralisks-metric-dagger.json.gz", "dragoons_vs_hydralisks.json", 4, 2.5, true),
     // Plays no better than its units do unordered (1.75 kills).
-    (
-        "dragoons_vs_hydralisks-enemy.json.gz",
-        "dragoons_vs_hydralisks.json",
-        4,
-        1.5,
-        false,
-    ),
-    (
-        "dragoons_vs_hydralisks-enemy-dagger.json.gz",
-        "dragoons_vs_hydralisks.json",
-        4,
-        2.5,
-        true,
-    ),
+    ("dragoons_vs_hydralisks-enemy.json.gz", "dragoons_vs_hydralisks.json", 4, 1.5, false),
+    ("dragoons_vs_hydralisks-enemy-dagger.json.gz", "dragoons_vs_hydralisks.json", 4, 2.5, true),
     // One episode each on the corridors: a Fall of the Empire episode is long.
-    (
-        "fall_of_the_empire.json.gz",
-        "fall_of_the_empire.json",
-        1,
-        10.0,
-        true,
-    ),
-    (
-        "fall_of_the_empire-nohealth.json.gz",
-        "fall_of_the_empire.json",
-        1,
-        12.0,
-        true,
-    ),
-    // The metric models stay at the start until the 40,000-frame limit, killing what an
-    // idle team kills (9).
-    (
-        "fall_of_the_empire-metric.json.gz",
-        "fall_of_the_empire.json",
-        1,
-        8.0,
-        false,
-    ),
-    (
-        "fall_of_the_empire-dagger.json.gz",
-        "fall_of_the_empire.json",
-        1,
-        14.0,
-        true,
-    ),
-    (
-        "fall_of_the_empire-metric-dagger.json.gz",
-        "fall_of_the_empire.json",
-        1,
-        8.0,
-        false,
-    ),
-    (
-        "fall_of_the_empire-enemy.json.gz",
-        "fall_of_the_empire.json",
-        1,
-        11.5,
-        true,
-    ),
-    (
-        "fall_of_the_empire-enemy-dagger.json.gz",
-        "fall_of_the_empire.json",
-        1,
-        12.0,
-        true,
-    ),
+    ("fall_of_the_empire.json.gz", "fall_of_the_empire.json", 1, 10.0, true),
+    ("fall_of_the_empire-nohealth.json.gz", "fall_of_the_empire.json", 1, 12.0, true),
+    // The metric models play to the 40,000-frame limit and kill what an idle team kills (9).
+    ("fall_of_the_empire-metric.json.gz", "fall_of_the_empire.json", 1, 8.0, false),
+    ("fall_of_the_empire-dagger.json.gz", "fall_of_the_empire.json", 1, 14.0, true),
+    ("fall_of_the_empire-metric-dagger.json.gz", "fall_of_the_empire.json", 1, 8.0, false),
+    ("fall_of_the_empire-enemy.json.gz", "fall_of_the_empire.json", 1, 11.5, true),
+    ("fall_of_the_empire-enemy-dagger.json.gz", "fall_of_the_empire.json", 1, 12.0, true),
 ];
 
 fn root() -> &'static Path {
