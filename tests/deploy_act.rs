@@ -170,3 +170,22 @@ fn target_matcher_prefers_an_enemy_in_weapon_range_among_ties() {
     let t = m.pick(&me, &enemies, &MAP, &want).unwrap();
     assert_eq!((t.target, t.distance), (11, 0));
 }
+
+/// A bad realisation option in an agent spec is an error naming the spec, the option and
+/// its value; an unknown key is reported as such.
+#[test]
+fn a_bad_realisation_option_names_the_spec_and_the_option() {
+    let e = qsrmicro::agents::by_name("oracle?guard=on&hold=x")
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        e.contains("oracle?guard=on&hold=x") && e.contains("hold = `x`"),
+        "{e}"
+    );
+    let e = qsrmicro::agents::by_name("oracle?bogus=1")
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(e.contains("unknown option `bogus=1`"), "{e}");
+}

@@ -166,7 +166,8 @@ fn record_train_explain_export() {
     assert_eq!(ds.num_attributes(), width + 1);
     assert_eq!(ds.attribute(0).name, "episode");
     assert_eq!(ds.class_name(), "action");
-    let vocab = data.vocab(&qsrmicro::learn::lbo::ActionSpec::default());
+    // `export` labels as `train` does by default (the shipped models' labels).
+    let vocab = data.vocab(&qsrmicro::learn::lbo::train::default_actions());
     assert_eq!(ds.num_classes(), vocab.labels.len());
     let episodes: std::collections::BTreeSet<u64> = (0..ds.num_rows())
         .map(|r| ds.numeric(0, r).unwrap() as u64)

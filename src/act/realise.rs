@@ -619,19 +619,5 @@ mod tests {
         assert_eq!(r.set_option("raw", "1"), Ok(true));
         assert_eq!(r.options, RealiseOptions::RAW);
         assert_eq!(r.sampler.selection, Selection::Closest);
-        // Through an agent spec the error names the spec too.
-        let e = crate::agents::by_name("oracle?guard=on&hold=x")
-            .err()
-            .unwrap()
-            .to_string();
-        assert!(
-            e.contains("oracle?guard=on&hold=x") && e.contains("hold = `x`"),
-            "{e}"
-        );
-        let e = crate::agents::by_name("oracle?bogus=1")
-            .err()
-            .unwrap()
-            .to_string();
-        assert!(e.contains("unknown option `bogus=1`"), "{e}");
     }
 }

@@ -55,17 +55,17 @@ pub struct SearchConfig {
     /// calculus on (own and team shields): `None` = when the observed units have shields
     /// (Protoss), so that "the team's shields are back" — what the expert waits for
     /// between the fights of a scripted map — is part of every state the search starts
-    /// from; `Some(b)`: always / never. Default `None` (docs/fote.md: on Fall of the
+    /// from; `Some(b)`: always / never. Default `None` (docs/experiments/the-fall-of-the-empire.md: on Fall of the
     /// Empire it and `decision_rows` together end the stall; kiting has no shields, 2
     /// Dragoons vs 3 Hydralisks measured no worse).
     pub shields: Option<bool>,
     /// Whether the rows also hold every frame where a unit starts or stops acting
-    /// ([`super::train::training_rows`]). Default on (docs/fote.md).
+    /// ([`super::train::training_rows`]). Default on (docs/experiments/label-rules.md).
     pub decision_rows: bool,
     /// With `decision_rows`, the rows also hold every frame where a unit turns from moving
-    /// to firing or back ([`super::train::training_rows_with`]). Default on (docs/fote.md,
-    /// session 5: Fall of the Empire 7.77 → 14.13 kills, kiting 12.93 → 13.59 kills,
-    /// 2 Dragoons vs 3 Hydralisks 89 % → 95 % wins).
+    /// to firing or back ([`super::train::training_rows_with`]). Default on
+    /// (docs/experiments/label-rules.md: Fall of the Empire 7.77 → 14.13 kills, kiting
+    /// 12.93 → 13.59 kills, 2 Dragoons vs 3 Hydralisks 89 % → 95 % wins).
     pub attack_decisions: bool,
     /// Calculi switched on in the representation the search starts from, by their
     /// `qsr::Calculi` field names (e.g. `health_cmp`, `reach`); empty by default.
