@@ -21,7 +21,7 @@ pub mod labels;
 pub mod model;
 pub mod observed;
 pub mod search;
-pub mod study;
+pub mod compare;
 pub mod train;
 
 pub use classifiers::{Classifier, LearnerParams};
