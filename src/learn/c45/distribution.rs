@@ -36,10 +36,10 @@ pub fn sm_or_eq(a: f64, b: f64) -> bool {
 #[serde(into = "CompactDistribution", try_from = "CompactDistribution")]
 pub struct Distribution {
     k: usize,
-    /// `pcb[bag * k + class]`.
-    pcb: Vec<f64>,
-    per_bag: Vec<f64>,
-    per_class: Vec<f64>,
+    bags: usize,
+    /// One allocation per distribution (a tree has one per node): `bags × k` counts
+    /// (`bag * k + class`), then the `bags` per-bag totals, then the `k` per-class totals.
+    v: Vec<f64>,
     total: f64,
 }
 
@@ -67,9 +67,9 @@ impl From<Distribution> for CompactDistribution {
     fn from(d: Distribution) -> Self {
         CompactDistribution {
             k: d.k,
-            nz: sparse(&d.pcb),
-            per_class: sparse(&d.per_class),
-            per_bag: d.per_bag,
+            nz: sparse(d.pcb()),
+            per_class: sparse(d.per_class_slice()),
+            per_bag: d.per_bag_slice().to_vec(),
             total: d.total,
         }
     }
@@ -83,25 +83,28 @@ impl TryFrom<CompactDistribution> for Distribution {
         if c.k == 0 || c.k > 65_535 || bags > 65_535 {
             return Err(format!("distribution of {bags} bags × {} classes", c.k));
         }
-        let mut pcb = vec![0.0; bags * c.k];
+        let mut d = Distribution::new(bags, c.k);
+        let n = bags * c.k;
         for (i, x) in c.nz {
-            *pcb.get_mut(i as usize)
-                .ok_or_else(|| format!("count index {i} beyond {bags} bags × {} classes", c.k))? =
-                x;
+            if i as usize >= n {
+                return Err(format!(
+                    "count index {i} beyond {bags} bags × {} classes",
+                    c.k
+                ));
+            }
+            d.v[i as usize] = x;
         }
-        let mut per_class = vec![0.0; c.k];
+        let pc = d.pc();
         for (i, x) in c.per_class {
-            *per_class
-                .get_mut(i as usize)
-                .ok_or_else(|| format!("class {i} beyond {} classes", c.k))? = x;
+            if i as usize >= c.k {
+                return Err(format!("class {i} beyond {} classes", c.k));
+            }
+            d.v[pc + i as usize] = x;
         }
-        Ok(Distribution {
-            k: c.k,
-            pcb,
-            per_bag: c.per_bag,
-            per_class,
-            total: c.total,
-        })
+        let pb = d.pb();
+        d.v[pb..pb + bags].copy_from_slice(&c.per_bag);
+        d.total = c.total;
+        Ok(d)
     }
 }
 
@@ -109,11 +112,38 @@ impl Distribution {
     pub fn new(bags: usize, k: usize) -> Self {
         Self {
             k,
-            pcb: vec![0.0; bags * k],
-            per_bag: vec![0.0; bags],
-            per_class: vec![0.0; k],
+            bags,
+            v: vec![0.0; bags * k + bags + k],
             total: 0.0,
         }
+    }
+
+    /// Offset of the per-bag totals in `v`.
+    #[inline]
+    fn pb(&self) -> usize {
+        self.bags * self.k
+    }
+
+    /// Offset of the per-class totals in `v`.
+    #[inline]
+    fn pc(&self) -> usize {
+        self.bags * (self.k + 1)
+    }
+
+    /// The per-bag-per-class counts, `bag * k + class`.
+    #[inline]
+    fn pcb(&self) -> &[f64] {
+        &self.v[..self.pb()]
+    }
+
+    #[inline]
+    fn per_bag_slice(&self) -> &[f64] {
+        &self.v[self.pb()..self.pc()]
+    }
+
+    #[inline]
+    fn per_class_slice(&self) -> &[f64] {
+        &self.v[self.pc()..]
     }
 
     /// One bag holding all of `insts`.
@@ -128,63 +158,69 @@ impl Distribution {
 
     /// Builds a distribution from raw per-bag-per-class counts; totals are summed from them.
     pub fn from_counts(bags: usize, k: usize, pcb: Vec<f64>) -> Self {
-        let mut per_bag = vec![0.0; bags];
-        let mut per_class = vec![0.0; k];
+        let mut v = pcb;
+        debug_assert_eq!(v.len(), bags * k);
+        v.resize(bags * k + bags + k, 0.0);
+        let (counts, totals) = v.split_at_mut(bags * k);
+        let (per_bag, per_class) = totals.split_at_mut(bags);
         for b in 0..bags {
             for c in 0..k {
-                per_bag[b] += pcb[b * k + c];
-                per_class[c] += pcb[b * k + c];
+                per_bag[b] += counts[b * k + c];
+                per_class[c] += counts[b * k + c];
             }
         }
         let total = per_class.iter().sum();
-        Self {
-            k,
-            pcb,
-            per_bag,
-            per_class,
-            total,
-        }
+        Self { k, bags, v, total }
     }
 
     #[inline]
     pub fn add(&mut self, bag: usize, class: usize, w: f64) {
-        self.pcb[bag * self.k + class] += w;
-        self.per_bag[bag] += w;
-        self.per_class[class] += w;
+        let (pb, pc) = (self.pb(), self.pc());
+        self.v[bag * self.k + class] += w;
+        self.v[pb + bag] += w;
+        self.v[pc + class] += w;
         self.total += w;
     }
 
     /// Moves weight `w` of `class` from bag `from` to bag `to`.
     #[inline]
     pub fn shift(&mut self, from: usize, to: usize, class: usize, w: f64) {
-        self.pcb[from * self.k + class] -= w;
-        self.pcb[to * self.k + class] += w;
-        self.per_bag[from] -= w;
-        self.per_bag[to] += w;
+        let pb = self.pb();
+        self.v[from * self.k + class] -= w;
+        self.v[to * self.k + class] += w;
+        self.v[pb + from] -= w;
+        self.v[pb + to] += w;
     }
 
     /// Spreads rows whose split attribute is missing over all bags in proportion to the bags'
     /// known weights (evenly when there are none), so the model keeps the node's full counts.
     pub fn add_missing(&mut self, missing: &[(usize, f64)]) {
-        let nb = self.per_bag.len();
+        if missing.is_empty() {
+            return;
+        }
+        let nb = self.bags;
         let probs: Vec<f64> = if eq(self.total, 0.0) {
             vec![1.0 / nb as f64; nb]
         } else {
-            self.per_bag.iter().map(|&b| b / self.total).collect()
+            self.per_bag_slice()
+                .iter()
+                .map(|&b| b / self.total)
+                .collect()
         };
+        let (pb, pc) = (self.pb(), self.pc());
         for &(class, w) in missing {
-            self.per_class[class] += w;
+            self.v[pc + class] += w;
             self.total += w;
             for (j, p) in probs.iter().enumerate() {
                 let nw = p * w;
-                self.pcb[j * self.k + class] += nw;
-                self.per_bag[j] += nw;
+                self.v[j * self.k + class] += nw;
+                self.v[pb + j] += nw;
             }
         }
     }
 
     pub fn num_bags(&self) -> usize {
-        self.per_bag.len()
+        self.bags
     }
     pub fn num_classes(&self) -> usize {
         self.k
@@ -193,19 +229,19 @@ impl Distribution {
         self.total
     }
     pub fn per_bag(&self, b: usize) -> f64 {
-        self.per_bag[b]
+        self.per_bag_slice()[b]
     }
     pub fn per_class(&self, c: usize) -> f64 {
-        self.per_class[c]
+        self.per_class_slice()[c]
     }
     pub fn per_class_per_bag(&self, b: usize, c: usize) -> f64 {
-        self.pcb[b * self.k + c]
+        self.pcb()[b * self.k + c]
     }
 
     /// Class with the largest weight (first one within tolerance order, as Weka).
     pub fn max_class(&self) -> usize {
         let (mut best, mut max) = (0, 0.0);
-        for (c, &w) in self.per_class.iter().enumerate() {
+        for (c, &w) in self.per_class_slice().iter().enumerate() {
             if gr(w, max) {
                 max = w;
                 best = c;
@@ -216,12 +252,12 @@ impl Distribution {
 
     /// Majority class in bag `b`; the overall one when the bag is empty.
     pub fn max_class_in_bag(&self, b: usize) -> usize {
-        if !gr(self.per_bag[b], 0.0) {
+        if !gr(self.per_bag(b), 0.0) {
             return self.max_class();
         }
         let (mut best, mut max) = (0, 0.0);
         for c in 0..self.k {
-            let w = self.pcb[b * self.k + c];
+            let w = self.v[b * self.k + c];
             if gr(w, max) {
                 max = w;
                 best = c;
@@ -233,7 +269,7 @@ impl Distribution {
     /// Bag with the largest weight (the last one among equals, as Weka's `maxBag`).
     pub fn max_bag(&self) -> usize {
         let (mut best, mut max) = (usize::MAX, 0.0);
-        for (b, &w) in self.per_bag.iter().enumerate() {
+        for (b, &w) in self.per_bag_slice().iter().enumerate() {
             if gr_or_eq(w, max) {
                 max = w;
                 best = b;
@@ -244,23 +280,27 @@ impl Distribution {
 
     /// Weight not of the majority class.
     pub fn num_incorrect(&self) -> f64 {
-        self.total - self.per_class[self.max_class()]
+        self.total - self.per_class(self.max_class())
     }
 
     /// Weight in bag `b` not of that bag's majority class.
     pub fn num_incorrect_in_bag(&self, b: usize) -> f64 {
-        self.per_bag[b] - self.pcb[b * self.k + self.max_class_in_bag(b)]
+        self.per_bag(b) - self.v[b * self.k + self.max_class_in_bag(b)]
     }
 
     /// At least two bags hold `min` weight or more (J48's `-M` rule).
     pub fn check(&self, min: f64) -> bool {
-        self.per_bag.iter().filter(|&&w| gr_or_eq(w, min)).count() > 1
+        self.per_bag_slice()
+            .iter()
+            .filter(|&&w| gr_or_eq(w, min))
+            .count()
+            > 1
     }
 
     /// Probability of `class` over all bags (0 when empty).
     pub fn prob(&self, class: usize) -> f64 {
         if !eq(self.total, 0.0) {
-            self.per_class[class] / self.total
+            self.per_class(class) / self.total
         } else {
             0.0
         }
@@ -268,8 +308,9 @@ impl Distribution {
 
     /// Probability of `class` in bag `b`, falling back to the overall one when the bag is empty.
     pub fn prob_in_bag(&self, class: usize, b: usize) -> f64 {
-        if gr(self.per_bag[b], 0.0) {
-            self.pcb[b * self.k + class] / self.per_bag[b]
+        let pb = self.per_bag(b);
+        if gr(pb, 0.0) {
+            self.v[b * self.k + class] / pb
         } else {
             self.prob(class)
         }
@@ -277,7 +318,10 @@ impl Distribution {
 
     /// Fraction of the weight in each bag: how a row with a missing value is split.
     pub fn bag_weights(&self) -> Vec<f64> {
-        self.per_bag.iter().map(|&b| b / self.total).collect()
+        self.per_bag_slice()
+            .iter()
+            .map(|&b| b / self.total)
+            .collect()
     }
 }
 
@@ -294,8 +338,8 @@ pub fn log_func(x: f64) -> f64 {
 /// Entropy of the class counts before the split, times the known weight.
 pub fn old_ent(d: &Distribution) -> f64 {
     let mut s = 0.0;
-    for c in 0..d.k {
-        s += log_func(d.per_class[c]);
+    for &w in d.per_class_slice() {
+        s += log_func(w);
     }
     log_func(d.total) - s
 }
@@ -303,11 +347,12 @@ pub fn old_ent(d: &Distribution) -> f64 {
 /// Weighted entropy of the class counts after the split, times the known weight.
 pub fn new_ent(d: &Distribution) -> f64 {
     let mut s = 0.0;
-    for b in 0..d.per_bag.len() {
-        for c in 0..d.k {
-            s += log_func(d.pcb[b * d.k + c]);
+    let (pcb, per_bag) = (d.pcb(), d.per_bag_slice());
+    for b in 0..d.bags {
+        for &w in &pcb[b * d.k..(b + 1) * d.k] {
+            s += log_func(w);
         }
-        s -= log_func(d.per_bag[b]);
+        s -= log_func(per_bag[b]);
     }
     -s
 }
@@ -329,7 +374,7 @@ fn split_ent(d: &Distribution, total_weight: f64) -> f64 {
     let mut s = 0.0;
     let unknown = total_weight - d.total;
     if gr(d.total, 0.0) {
-        for &b in &d.per_bag {
+        for &b in d.per_bag_slice() {
             s -= log_func(b);
         }
         s -= log_func(unknown);

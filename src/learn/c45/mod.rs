@@ -22,6 +22,7 @@ use crate::learn::dataset::{Attribute, Dataset, MISSING_CLASS};
 use crate::learn::{Classifier, FeatureRow, LearnError};
 
 use distribution::{Distribution, gr};
+pub use split::Prepared;
 use split::{Selector, Test};
 
 /// A training row at a node with its (possibly fractional) weight.
@@ -228,6 +229,17 @@ pub struct C45Tree {
 impl C45Tree {
     /// Fits a tree on `rows` of `data` (rows with a missing class are left out, as Weka does).
     pub fn fit(options: &C45Options, data: &Dataset, rows: &[u32]) -> Result<Self, LearnError> {
+        Self::fit_prepared(options, data, rows, None)
+    }
+
+    /// [`C45Tree::fit`] with `data`'s [`Prepared`] split-selection data, when several trees
+    /// are fitted on row subsets of one data set (the same tree as `fit`).
+    pub fn fit_prepared(
+        options: &C45Options,
+        data: &Dataset,
+        rows: &[u32],
+        prepared: Option<&Prepared>,
+    ) -> Result<Self, LearnError> {
         options.validate()?;
         let labels = data.labels();
         let rows: Vec<u32> = rows
@@ -246,7 +258,7 @@ impl C45Tree {
                 w: weights[r as usize],
             })
             .collect();
-        let sel = Selector::new(data, &rows, options.min_obj as f64);
+        let sel = Selector::with_prepared(data, &rows, options.min_obj as f64, prepared);
         let raise = options.pruned && options.subtree_raising;
         let mut root = build::grow(&sel, insts, raise);
         if options.collapse {

@@ -69,6 +69,86 @@ fn estimated_errors(node: &Node, cf: f32) -> f64 {
 
 /// Pessimistic errors if the rows `insts` (of an ancestor) were classified by this subtree.
 fn estimated_errors_for_branch(node: &Node, data: &Dataset, insts: &[Inst], cf: f32) -> f64 {
+    if insts.iter().all(|i| i.w == 1.0) {
+        let mut rows: Vec<u32> = insts.iter().map(|i| i.row).collect();
+        let mut scratch = vec![0u32; rows.len()];
+        let mut counts = vec![0u32; data.num_classes()];
+        if let Some(e) =
+            unit_errors_for_branch(node, data, &mut rows, &mut scratch, &mut counts, cf)
+        {
+            return e;
+        }
+    }
+    weighted_errors_for_branch(node, data, insts, cf)
+}
+
+/// [`estimated_errors_for_branch`] for unit-weight rows: the rows are partitioned in place
+/// down the subtree and each leaf's errors come from integer class counts, so the figures
+/// are bit for bit those of the weighted recursion (whole-number sums, the same order of
+/// the per-leaf sums) without a distribution or row vector per node. `None` when a row's
+/// test value is missing (the weighted recursion spreads such rows).
+fn unit_errors_for_branch(
+    node: &Node,
+    data: &Dataset,
+    rows: &mut [u32],
+    scratch: &mut [u32],
+    counts: &mut [u32],
+    cf: f32,
+) -> Option<f64> {
+    let Some(test) = &node.test else {
+        if rows.is_empty() {
+            return Some(0.0);
+        }
+        counts.iter_mut().for_each(|c| *c = 0);
+        let labels = data.labels();
+        for &r in rows.iter() {
+            counts[labels[r as usize] as usize] += 1;
+        }
+        // Distribution::max_class: the first class of the largest count.
+        let (mut max, mut best) = (0u32, 0usize);
+        for (c, &n) in counts.iter().enumerate() {
+            if n > max {
+                max = n;
+                best = c;
+            }
+        }
+        let total = rows.len() as f64;
+        let incorrect = total - counts[best] as f64;
+        return Some(incorrect + add_errs(total, incorrect, cf));
+    };
+    let nb = node.children.len();
+    // Branch sizes, then a stable counting sort of the rows by branch.
+    let mut starts = vec![0usize; nb + 1];
+    for &r in rows.iter() {
+        starts[test.branch(data, r as usize)? + 1] += 1;
+    }
+    for b in 0..nb {
+        starts[b + 1] += starts[b];
+    }
+    let mut next = starts.clone();
+    for &r in rows.iter() {
+        let b = test.branch(data, r as usize)?;
+        scratch[next[b]] = r;
+        next[b] += 1;
+    }
+    rows.copy_from_slice(&scratch[..rows.len()]);
+    let mut sum = 0.0;
+    for (b, child) in node.children.iter().enumerate() {
+        let (lo, hi) = (starts[b], starts[b + 1]);
+        sum += unit_errors_for_branch(
+            child,
+            data,
+            &mut rows[lo..hi],
+            &mut scratch[lo..hi],
+            counts,
+            cf,
+        )?;
+    }
+    Some(sum)
+}
+
+/// [`estimated_errors_for_branch`] for rows of any weight (rows of missing value spread).
+fn weighted_errors_for_branch(node: &Node, data: &Dataset, insts: &[Inst], cf: f32) -> f64 {
     match &node.test {
         None => errors_for_distribution(&Distribution::of_insts(data, insts), cf),
         Some(test) => {
@@ -77,7 +157,7 @@ fn estimated_errors_for_branch(node: &Node, data: &Dataset, insts: &[Inst], cf: 
             node.children
                 .iter()
                 .zip(&parts)
-                .map(|(c, p)| estimated_errors_for_branch(c, data, p, cf))
+                .map(|(c, p)| weighted_errors_for_branch(c, data, p, cf))
                 .sum()
         }
     }

@@ -73,14 +73,30 @@ pub struct Selector<'a> {
     /// Per numeric attribute, its distinct known training values in ascending order (for
     /// moving a threshold onto the largest training value ≤ the midpoint).
     train_values: Vec<Vec<f64>>,
-    /// Row-major copy of the `u8` nominal columns, for counting all of them in one pass.
-    rows: RowMajor,
+    /// Row-major copy of the `u8` nominal columns, for counting all of them in one pass
+    /// (borrowed when the caller fits several trees on one data set).
+    rows: std::borrow::Cow<'a, RowMajor>,
     /// `n·log2(n)` for integer `n` up to the training size (unit-weight entropies).
     nlogn: Vec<f64>,
 }
 
+/// What split selection reads of a data set whatever the training rows: built once, it
+/// serves every tree fitted on that data set (the folds of a cross-validation).
+pub struct Prepared {
+    rows: RowMajor,
+}
+
+impl Prepared {
+    pub fn new(data: &Dataset) -> Self {
+        Prepared {
+            rows: RowMajor::new(data),
+        }
+    }
+}
+
 /// The `u8` nominal attributes of every row side by side, missing stored as the attribute's
 /// cardinality (its "missing" bag), with each attribute's offset into a count table.
+#[derive(Clone)]
 struct RowMajor {
     atts: Vec<usize>,
     codes: Vec<u8>,
@@ -166,6 +182,16 @@ impl RowMajor {
 
 impl<'a> Selector<'a> {
     pub fn new(data: &'a Dataset, rows: &[u32], min_obj: f64) -> Self {
+        Self::with_prepared(data, rows, min_obj, None)
+    }
+
+    /// [`Selector::new`] reading `prepared` (built from `data`) instead of building it.
+    pub fn with_prepared(
+        data: &'a Dataset,
+        rows: &[u32],
+        min_obj: f64,
+        prepared: Option<&'a Prepared>,
+    ) -> Self {
         let n_train = rows.len() as f64;
         let multi_val = data
             .attributes()
@@ -193,7 +219,10 @@ impl<'a> Selector<'a> {
             multi_val,
             n_train,
             train_values,
-            rows: RowMajor::new(data),
+            rows: match prepared {
+                Some(p) => std::borrow::Cow::Borrowed(&p.rows),
+                None => std::borrow::Cow::Owned(RowMajor::new(data)),
+            },
             nlogn,
         }
     }
@@ -219,9 +248,16 @@ impl<'a> Selector<'a> {
         for b in 0..card {
             let row = &t[b * k..(b + 1) * k];
             let bag: u32 = row.iter().sum();
+            if bag == 0 {
+                // Every term of an empty bag is 0·log 0 = +0.0, which changes no sum.
+                continue;
+            }
             for (c, &n) in row.iter().enumerate() {
-                new_s += f(n);
-                per_class[c] += n;
+                // A zero count adds +0.0 (see `score_sorted`): skipped, the sums are the same.
+                if n != 0 {
+                    new_s += f(n);
+                    per_class[c] += n;
+                }
             }
             new_s -= f(bag);
             split_s -= f(bag);
@@ -393,6 +429,7 @@ impl<'a> Selector<'a> {
 
     /// Per `u8` attribute (in `rows.atts` order), the sorted keys `code × k + class` of
     /// `insts`, side by side (`n` keys each).
+    #[cfg(test)]
     fn sorted_keys(&self, insts: &[Inst], labels: &[u16], k: usize) -> Vec<u32> {
         let m = self.rows.atts.len();
         let n = insts.len();
@@ -432,19 +469,28 @@ impl<'a> Selector<'a> {
         table: &mut Option<Vec<u32>>,
     ) -> Option<(Test, Distribution)> {
         let data = self.data;
-        let check = Distribution::of_insts(data, insts);
-        if sm(check.total(), 2.0 * self.min_obj)
-            || eq(check.total(), check.per_class(check.max_class()))
-        {
-            return None;
-        }
-        let total_weight = check.total();
         let labels: Vec<u16> = insts
             .iter()
             .map(|i| data.labels()[i.row as usize])
             .collect();
         let unit = insts.iter().all(|i| i.w == 1.0);
         let k = data.num_classes();
+        let (total_weight, majority) = if unit {
+            // Unit weights: the node's class counts are whole numbers (what
+            // `Distribution::of_insts` sums to, exactly), counted without a distribution.
+            let mut counts = vec![0u32; k];
+            for &l in &labels {
+                counts[l as usize] += 1;
+            }
+            let max = counts.iter().copied().max().unwrap_or(0);
+            (insts.len() as f64, max as f64)
+        } else {
+            let check = Distribution::of_insts(data, insts);
+            (check.total(), check.per_class(check.max_class()))
+        };
+        if sm(total_weight, 2.0 * self.min_obj) || eq(total_weight, majority) {
+            return None;
+        }
         let mut fast = vec![None; data.num_attributes()];
         if unit && k <= 64 && !self.rows.atts.is_empty() {
             if table.is_some() || self.dense(insts.len()) {
@@ -456,13 +502,44 @@ impl<'a> Selector<'a> {
                     fast[a] = Some(self.score_counts(t, card, k, total_weight));
                 }
             } else {
-                // A small node: the same scores from sorted keys, no table.
-                let keys = self.sorted_keys(insts, &labels, k);
+                // A small node: per attribute, a count table over only the classes present
+                // at the node (renumbered in ascending order, so the non-zero counts come in
+                // the same order and every sum is bit for bit the full table's: a zero count
+                // adds +0.0) or, for a few rows, sorted keys (the same figures again).
                 let n = insts.len();
+                let m = self.rows.atts.len();
+                let mut local = [u8::MAX; 64];
+                for &l in &labels {
+                    local[l as usize] = 0;
+                }
+                let mut kl = 0usize;
+                for c in local[..k].iter_mut().filter(|c| **c == 0) {
+                    *c = kl as u8;
+                    kl += 1;
+                }
+                let ll: Vec<u16> = labels.iter().map(|&l| local[l as usize] as u16).collect();
+                let log_n = (usize::BITS - n.leading_zeros()) as usize;
+                let mut keys = vec![0u32; n];
+                let mut t: Vec<u32> = Vec::new();
                 for (j, &a) in self.rows.atts.iter().enumerate() {
                     let card = data.attribute(a).cardinality();
-                    let kj = &keys[j * n..(j + 1) * n];
-                    fast[a] = Some(self.score_sorted(kj, card, k, total_weight));
+                    let len = (card + 1) * kl;
+                    if len <= 2 * n * log_n {
+                        t.clear();
+                        t.resize(len, 0);
+                        for (i, &l) in insts.iter().zip(&ll) {
+                            let c = self.rows.codes[i.row as usize * m + j] as usize;
+                            t[c * kl + l as usize] += 1;
+                        }
+                        fast[a] = Some(self.score_counts(&t, card, kl, total_weight));
+                    } else {
+                        for ((key, i), &l) in keys.iter_mut().zip(insts).zip(&ll) {
+                            let c = self.rows.codes[i.row as usize * m + j] as u32;
+                            *key = c * kl as u32 + l as u32;
+                        }
+                        keys.sort_unstable();
+                        fast[a] = Some(self.score_sorted(&keys, card, kl, total_weight));
+                    }
                 }
             }
         }

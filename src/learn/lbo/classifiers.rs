@@ -4,7 +4,7 @@
 //! it samples ([`LearnerParams`]) and a fitted learner as a model stores it ([`Classifier`]),
 //! predicting from an encoded feature row without allocating.
 
-use crate::learn::c45::{C45Options, C45Tree, argmax_weka};
+use crate::learn::c45::{C45Options, C45Tree, Prepared, argmax_weka};
 use crate::learn::knn::{Knn, KnnOptions};
 use crate::learn::naive_bayes::NaiveBayes;
 use crate::learn::{Classifier as _, Dataset, LearnError};
@@ -62,6 +62,11 @@ impl LearnerParams {
         })
     }
 
+    /// What [`fit_prepared`](Self::fit_prepared) can share between fits on `d` (C4.5 only).
+    pub fn prepare(&self, d: &Dataset) -> Option<Prepared> {
+        matches!(self, LearnerParams::C45 { .. }).then(|| Prepared::new(d))
+    }
+
     /// The J48 options of C4.5 hyper-parameters (subtree raising and collapse on, as J48).
     pub fn c45_options(cf: f32, min_obj: u32) -> C45Options {
         C45Options {
@@ -73,10 +78,24 @@ impl LearnerParams {
 
     /// Fits on rows `rows` of `d` (rows with a missing class are skipped).
     pub fn fit(&self, d: &Dataset, rows: &[u32]) -> Result<Classifier, LearnError> {
+        self.fit_prepared(d, rows, None)
+    }
+
+    /// [`fit`](Self::fit) with C4.5's split-selection data of `d` built once for several
+    /// fits on it (`prepared`, from [`prepare`](Self::prepare); other learners ignore it).
+    pub fn fit_prepared(
+        &self,
+        d: &Dataset,
+        rows: &[u32],
+        prepared: Option<&Prepared>,
+    ) -> Result<Classifier, LearnError> {
         Ok(match *self {
-            LearnerParams::C45 { cf, min_obj } => {
-                Classifier::C45(C45Tree::fit(&Self::c45_options(cf, min_obj), d, rows)?)
-            }
+            LearnerParams::C45 { cf, min_obj } => Classifier::C45(C45Tree::fit_prepared(
+                &Self::c45_options(cf, min_obj),
+                d,
+                rows,
+                prepared,
+            )?),
             LearnerParams::Nb { alpha } => {
                 let mut nb = NaiveBayes::with_alpha(alpha as f64);
                 nb.fit(d, rows)?;

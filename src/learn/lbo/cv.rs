@@ -76,12 +76,13 @@ pub fn cross_validate(
     learner: &LearnerParams,
     folds: &Folds,
 ) -> Result<Confusion, LearnError> {
+    let prepared = learner.prepare(d);
     let per_fold: Vec<Confusion> = folds
         .test
         .par_iter()
         .zip(&folds.train)
         .map(|(test, train)| {
-            let c = learner.fit(d, train)?;
+            let c = learner.fit_prepared(d, train, prepared.as_ref())?;
             let mut conf = Confusion::new(t.classes);
             let mut dist = vec![0.0f64; t.classes];
             for &r in test {
