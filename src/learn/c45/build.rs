@@ -3,7 +3,7 @@
 use rayon::prelude::*;
 
 use super::distribution::{Distribution, eq};
-use super::split::{Selector, split_insts};
+use super::split::{Counts, Selector, split_insts};
 use super::{Inst, Node};
 
 /// Subtrees of at least this many rows are grown in parallel with their siblings.
@@ -15,7 +15,7 @@ pub fn grow(sel: &Selector<'_>, insts: Vec<Inst>, keep: bool) -> Node {
 }
 
 /// [`grow`] with the node's count table when the parent could derive it.
-fn grow_with(sel: &Selector<'_>, insts: Vec<Inst>, keep: bool, table: Option<Vec<u32>>) -> Node {
+fn grow_with(sel: &Selector<'_>, insts: Vec<Inst>, keep: bool, table: Option<Counts>) -> Node {
     let data = sel.data();
     let mut table = table;
     match sel.select_with(&insts, &mut table) {
@@ -32,11 +32,10 @@ fn grow_with(sel: &Selector<'_>, insts: Vec<Inst>, keep: bool, table: Option<Vec
         }
         Some((test, dist)) => {
             let parts = split_insts(&test, &dist, data, &insts);
-            let tables = match &table {
+            let tables = match table {
                 Some(t) if sel.uses_tables() => sel.child_tables(t, &parts, insts.len()),
                 _ => parts.iter().map(|_| None).collect(),
             };
-            drop(table);
             let children: Vec<Node> = if insts.len() >= PARALLEL_ROWS {
                 parts
                     .into_par_iter()

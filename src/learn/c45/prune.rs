@@ -59,6 +59,7 @@ fn errors_for_distribution(d: &Distribution, cf: f32) -> f64 {
 }
 
 /// Pessimistic errors of the subtree as it stands (sum over leaves).
+#[cfg_attr(not(debug_assertions), allow(dead_code))]
 fn estimated_errors(node: &Node, cf: f32) -> f64 {
     if node.is_leaf() {
         errors_for_distribution(&node.dist, cf)
@@ -188,12 +189,22 @@ fn new_distribution(node: &mut Node, data: &Dataset, insts: Vec<Inst>) {
 /// branch (subtree raising, when `raising`), whenever that does not raise the estimated errors
 /// by more than 0.1.
 pub fn prune(node: &mut Node, data: &Dataset, cf: f32, raising: bool) {
+    prune_subtree(node, data, cf, raising);
+}
+
+/// [`prune`], returning the pruned subtree's pessimistic errors: the sum over its leaves in
+/// the order [`estimated_errors`] sums them, so a node reads its subtree's errors from its
+/// children's results instead of walking the subtree again.
+fn prune_subtree(node: &mut Node, data: &Dataset, cf: f32, raising: bool) -> f64 {
     if node.is_leaf() {
-        return;
+        return errors_for_distribution(&node.dist, cf);
     }
-    for c in &mut node.children {
-        prune(c, data, cf, raising);
-    }
+    let errors_tree: f64 = node
+        .children
+        .iter_mut()
+        .map(|c| prune_subtree(c, data, cf, raising))
+        .sum();
+    debug_assert_eq!(errors_tree.to_bits(), estimated_errors(node, cf).to_bits());
     let largest = node.dist.max_bag();
     let errors_largest = if raising {
         estimated_errors_for_branch(&node.children[largest], data, &node.train, cf)
@@ -201,10 +212,9 @@ pub fn prune(node: &mut Node, data: &Dataset, cf: f32, raising: bool) {
         f64::MAX
     };
     let errors_leaf = errors_for_distribution(&node.dist, cf);
-    let errors_tree = estimated_errors(node, cf);
     if sm_or_eq(errors_leaf, errors_tree + 0.1) && sm_or_eq(errors_leaf, errors_largest + 0.1) {
         node.make_leaf();
-        return;
+        return errors_leaf;
     }
     if sm_or_eq(errors_largest, errors_tree + 0.1) {
         let branch = node.children.swap_remove(largest);
@@ -213,6 +223,7 @@ pub fn prune(node: &mut Node, data: &Dataset, cf: f32, raising: bool) {
         node.children = branch.children;
         let insts = std::mem::take(&mut node.train);
         new_distribution(node, data, insts);
-        prune(node, data, cf, raising);
+        return prune_subtree(node, data, cf, raising);
     }
+    errors_tree
 }

@@ -95,26 +95,55 @@ impl Prepared {
 }
 
 /// The `u8` nominal attributes of every row side by side, missing stored as the attribute's
-/// cardinality (its "missing" bag), with each attribute's offset into a count table.
+/// cardinality (its "missing" bag), with each attribute's first value index in a count table.
 #[derive(Clone)]
 struct RowMajor {
     atts: Vec<usize>,
     codes: Vec<u8>,
-    /// Offset of attribute `atts[j]`'s `(card + 1) × k` counts in the table.
-    offsets: Vec<usize>,
-    table_len: usize,
+    /// Index of attribute `atts[j]`'s first of `card + 1` values (missing last) among all
+    /// attributes' values: its counts start at `bases[j] × classes` in a [`Counts`] table.
+    bases: Vec<usize>,
+    /// Values of all attributes (missing included).
+    values: usize,
+}
+
+/// Unit-weight counts of a node's rows per (attribute value, class), over a subset of the
+/// classes that holds every class of the node's rows, renumbered in ascending order: the
+/// non-zero counts come in the same order as over all classes, so every score summed from
+/// them is bit for bit the full table's (a zero count adds +0.0), while a deep node, which
+/// holds few classes, has a table a fraction of the size.
+pub struct Counts {
+    /// Class → its column in the table, `u8::MAX` when not counted.
+    map: [u8; 64],
+    /// Classes counted.
+    kl: usize,
+    /// `t[(bases[j] + value) × kl + map[class]]`.
+    t: Vec<u32>,
+}
+
+/// The classes among `labels` (of `k ≤ 64` classes) numbered in ascending order, and how many.
+fn class_map(labels: &[u16], k: usize) -> ([u8; 64], usize) {
+    let mut map = [u8::MAX; 64];
+    for &l in labels {
+        map[l as usize] = 0;
+    }
+    let mut kl = 0usize;
+    for c in map[..k].iter_mut().filter(|c| **c == 0) {
+        *c = kl as u8;
+        kl += 1;
+    }
+    (map, kl)
 }
 
 impl RowMajor {
     fn new(data: &Dataset) -> Self {
-        let k = data.num_classes();
         let atts: Vec<usize> = (0..data.num_attributes())
             .filter(|&a| matches!(data.column(a), Column::U8(_)))
             .collect();
         let m = atts.len();
         let n = data.num_rows();
         let mut codes = vec![0u8; n * m];
-        let mut offsets = Vec::with_capacity(m);
+        let mut bases = Vec::with_capacity(m);
         let mut off = 0;
         let cols: Vec<(&[u8], u8)> = atts
             .iter()
@@ -126,8 +155,8 @@ impl RowMajor {
             })
             .collect();
         for (_, card) in &cols {
-            offsets.push(off);
-            off += (*card as usize + 1) * k;
+            bases.push(off);
+            off += *card as usize + 1;
         }
         // Transpose in blocks of rows so the writes stay in cache.
         const BLOCK: usize = 256;
@@ -143,21 +172,23 @@ impl RowMajor {
         Self {
             atts,
             codes,
-            offsets,
-            table_len: off,
+            bases,
+            values: off,
         }
     }
 
-    /// Counts per attribute, value (missing last) and class over `insts` (unit weights).
-    fn count(&self, insts: &[Inst], labels: &[u16], k: usize) -> Vec<u32> {
+    /// Counts per attribute, value (missing last) and class over `insts` (unit weights),
+    /// `labels` being the rows' columns among `kl` counted classes.
+    fn count(&self, insts: &[Inst], labels: &[u16], kl: usize) -> Vec<u32> {
         let m = self.atts.len();
+        let len = self.values * kl;
         let count_chunk = |insts: &[Inst], labels: &[u16]| {
-            let mut t = vec![0u32; self.table_len];
+            let mut t = vec![0u32; len];
             for (i, &l) in insts.iter().zip(labels) {
                 let codes = &self.codes[i.row as usize * m..(i.row as usize + 1) * m];
                 let l = l as usize;
-                for ((&c, &off), _) in codes.iter().zip(&self.offsets).zip(0..m) {
-                    t[off + c as usize * k + l] += 1;
+                for (&c, &base) in codes.iter().zip(&self.bases) {
+                    t[(base + c as usize) * kl + l] += 1;
                 }
             }
             t
@@ -176,7 +207,7 @@ impl RowMajor {
                 a.iter_mut().zip(b).for_each(|(x, y)| *x += y);
                 a
             })
-            .unwrap_or_else(|| vec![0; self.table_len])
+            .unwrap_or_else(|| vec![0; len])
     }
 }
 
@@ -362,21 +393,21 @@ impl<'a> Selector<'a> {
     /// `u8` attributes are at least a quarter of the table) or from sorted keys
     /// ([`Selector::score_sorted`]): zeroing and scanning a table of every (value, class)
     /// pair costs more than sorting a few rows.
-    fn dense(&self, n: usize) -> bool {
-        n * self.rows.atts.len() * 4 >= self.rows.table_len
+    fn dense(&self, n: usize, kl: usize) -> bool {
+        n * self.rows.atts.len() * 4 >= self.rows.values * kl
     }
 
     /// Count tables of the children of a node whose table is `parent`, when every child has
     /// unit weights and together they hold exactly the parent's rows: the largest child's
-    /// table is the parent's minus the others' rows (exact: integers); the others are
-    /// counted. A child too small for a table ([`Selector::dense`]) or that will be a leaf
-    /// (fewer than 2·min-obj rows) gets none.
+    /// table is the parent's minus the others' rows (exact: integers), narrowed to its own
+    /// classes; the others are counted over theirs. A child too small for a table
+    /// ([`Selector::dense`]) or that will be a leaf (fewer than 2·min-obj rows) gets none.
     pub fn child_tables(
         &self,
-        parent: &[u32],
+        parent: Counts,
         parts: &[Vec<Inst>],
         n_parent: usize,
-    ) -> Vec<Option<Vec<u32>>> {
+    ) -> Vec<Option<Counts>> {
         let none = || parts.iter().map(|_| None).collect();
         if parts.iter().map(Vec::len).sum::<usize>() != n_parent
             || parts.iter().flatten().any(|i| i.w != 1.0)
@@ -385,42 +416,72 @@ impl<'a> Selector<'a> {
         }
         let labels = self.data.labels();
         let k = self.data.num_classes();
-        let wanted = |p: &[Inst]| self.dense(p.len()) && !sm(p.len() as f64, 2.0 * self.min_obj);
+        let m = self.rows.atts.len();
+        let part_labels: Vec<Vec<u16>> = parts
+            .iter()
+            .map(|p| p.iter().map(|x| labels[x.row as usize]).collect())
+            .collect();
+        let maps: Vec<([u8; 64], usize)> = part_labels.iter().map(|l| class_map(l, k)).collect();
+        let wanted = |i: usize| {
+            self.dense(parts[i].len(), maps[i].1) && !sm(parts[i].len() as f64, 2.0 * self.min_obj)
+        };
         let largest = (0..parts.len())
             .max_by_key(|&i| (parts[i].len(), std::cmp::Reverse(i)))
             .unwrap_or(0);
-        let mut out: Vec<Option<Vec<u32>>> = parts
-            .iter()
-            .enumerate()
-            .map(|(i, p)| {
-                (i != largest && wanted(p)).then(|| {
-                    let l: Vec<u16> = p.iter().map(|x| labels[x.row as usize]).collect();
-                    self.rows.count(p, &l, k)
+        let mut out: Vec<Option<Counts>> = (0..parts.len())
+            .map(|i| {
+                (i != largest && wanted(i)).then(|| {
+                    let (map, kl) = maps[i];
+                    let ll: Vec<u16> = part_labels[i]
+                        .iter()
+                        .map(|&l| map[l as usize] as u16)
+                        .collect();
+                    Counts {
+                        map,
+                        kl,
+                        t: self.rows.count(&parts[i], &ll, kl),
+                    }
                 })
             })
             .collect();
-        if wanted(&parts[largest]) {
-            let mut big = parent.to_vec();
-            let m = self.rows.atts.len();
+        if wanted(largest) {
+            let mut big = parent;
+            let kp = big.kl;
             for (i, p) in parts.iter().enumerate() {
                 if i == largest {
                     continue;
                 }
                 match &out[i] {
-                    Some(t) if p.len() * m >= t.len() => {
-                        big.iter_mut().zip(t).for_each(|(b, x)| *b -= x);
+                    // As many classes as the parent's, of the parent's: the same columns.
+                    Some(c) if c.kl == kp && p.len() * m >= c.t.len() => {
+                        big.t.iter_mut().zip(&c.t).for_each(|(b, x)| *b -= x);
                     }
                     _ => {
                         for x in p {
                             let r = x.row as usize;
-                            let l = labels[r] as usize;
+                            let l = big.map[labels[r] as usize] as usize;
                             let codes = &self.rows.codes[r * m..(r + 1) * m];
-                            for (&c, &off) in codes.iter().zip(&self.rows.offsets) {
-                                big[off + c as usize * k + l] -= 1;
+                            for (&c, &base) in codes.iter().zip(&self.rows.bases) {
+                                big.t[(base + c as usize) * kp + l] -= 1;
                             }
                         }
                     }
                 }
+            }
+            let (map, kl) = maps[largest];
+            if kl < kp {
+                // The parent's columns of the child's classes, ascending.
+                let cols: Vec<usize> = (0..k)
+                    .filter(|&c| map[c] != u8::MAX)
+                    .map(|c| big.map[c] as usize)
+                    .collect();
+                let mut t = vec![0u32; self.rows.values * kl];
+                for (dst, src) in t.chunks_exact_mut(kl).zip(big.t.chunks_exact(kp)) {
+                    for (d, &c) in dst.iter_mut().zip(&cols) {
+                        *d = src[c];
+                    }
+                }
+                big = Counts { map, kl, t };
             }
             out[largest] = Some(big);
         }
@@ -466,7 +527,7 @@ impl<'a> Selector<'a> {
     pub fn select_with(
         &self,
         insts: &[Inst],
-        table: &mut Option<Vec<u32>>,
+        table: &mut Option<Counts>,
     ) -> Option<(Test, Distribution)> {
         let data = self.data;
         let labels: Vec<u16> = insts
@@ -493,31 +554,28 @@ impl<'a> Selector<'a> {
         }
         let mut fast = vec![None; data.num_attributes()];
         if unit && k <= 64 && !self.rows.atts.is_empty() {
-            if table.is_some() || self.dense(insts.len()) {
+            let n = insts.len();
+            let (map, kl) = class_map(&labels, k);
+            let ll: Vec<u16> = labels.iter().map(|&l| map[l as usize] as u16).collect();
+            if table.is_none() && self.dense(n, kl) {
+                *table = Some(Counts {
+                    map,
+                    kl,
+                    t: self.rows.count(insts, &ll, kl),
+                });
+            }
+            if let Some(c) = table.as_ref() {
                 // All u8 nominal attributes in one pass; only the scores are kept per attribute.
-                let table = table.get_or_insert_with(|| self.rows.count(insts, &labels, k));
                 for (j, &a) in self.rows.atts.iter().enumerate() {
                     let card = data.attribute(a).cardinality();
-                    let t = &table[self.rows.offsets[j]..self.rows.offsets[j] + (card + 1) * k];
-                    fast[a] = Some(self.score_counts(t, card, k, total_weight));
+                    let lo = self.rows.bases[j] * c.kl;
+                    let t = &c.t[lo..lo + (card + 1) * c.kl];
+                    fast[a] = Some(self.score_counts(t, card, c.kl, total_weight));
                 }
             } else {
-                // A small node: per attribute, a count table over only the classes present
-                // at the node (renumbered in ascending order, so the non-zero counts come in
-                // the same order and every sum is bit for bit the full table's: a zero count
-                // adds +0.0) or, for a few rows, sorted keys (the same figures again).
-                let n = insts.len();
+                // A small node: per attribute, a count table over the node's classes or, for
+                // a few rows, sorted keys (the same figures: see `score_sorted`).
                 let m = self.rows.atts.len();
-                let mut local = [u8::MAX; 64];
-                for &l in &labels {
-                    local[l as usize] = 0;
-                }
-                let mut kl = 0usize;
-                for c in local[..k].iter_mut().filter(|c| **c == 0) {
-                    *c = kl as u8;
-                    kl += 1;
-                }
-                let ll: Vec<u16> = labels.iter().map(|&l| local[l as usize] as u16).collect();
                 let log_n = (usize::BITS - n.leading_zeros()) as usize;
                 let mut keys = vec![0u32; n];
                 let mut t: Vec<u32> = Vec::new();
@@ -610,9 +668,19 @@ impl<'a> Selector<'a> {
                 .position(|&a| a == att)
                 .expect("fast path is a u8 attribute");
             let counts: Vec<f64> = match table.as_ref() {
-                Some(t) => {
-                    let off = self.rows.offsets[j];
-                    t[off..off + card * k].iter().map(|&c| c as f64).collect()
+                Some(c) => {
+                    // Classes the table does not count have no row at the node.
+                    let lo = self.rows.bases[j] * c.kl;
+                    let mut counts = vec![0.0f64; card * k];
+                    for (b, row) in counts.chunks_exact_mut(k).enumerate() {
+                        let src = &c.t[lo + b * c.kl..lo + (b + 1) * c.kl];
+                        for (x, &col) in row.iter_mut().zip(&c.map[..k]) {
+                            if col != u8::MAX {
+                                *x = src[col as usize] as f64;
+                            }
+                        }
+                    }
+                    counts
                 }
                 None => {
                     // Scored from sorted keys: count this attribute's known values again.
@@ -904,13 +972,25 @@ mod tests {
                     .collect();
                 let table = sel.rows.count(&insts, &l, k);
                 let keys = sel.sorted_keys(&insts, &l, k);
+                // Over the node's classes only.
+                let (map, kl) = class_map(&l, k);
+                let ll: Vec<u16> = l.iter().map(|&c| map[c as usize] as u16).collect();
+                let narrow = sel.rows.count(&insts, &ll, kl);
                 for (j, &card) in cards.iter().enumerate() {
-                    let off = sel.rows.offsets[j];
+                    let off = sel.rows.bases[j] * k;
                     let dense =
                         sel.score_counts(&table[off..off + (card + 1) * k], card, k, size as f64);
                     let sparse =
                         sel.score_sorted(&keys[j * size..(j + 1) * size], card, k, size as f64);
+                    let lo = sel.rows.bases[j] * kl;
+                    let local =
+                        sel.score_counts(&narrow[lo..lo + (card + 1) * kl], card, kl, size as f64);
                     let bits = |s: Option<(f64, f64)>| s.map(|(g, r)| (g.to_bits(), r.to_bits()));
+                    assert_eq!(
+                        bits(dense),
+                        bits(local),
+                        "attribute {j}, {size} rows, {kl} classes"
+                    );
                     assert_eq!(bits(dense), bits(sparse), "attribute {j}, {size} rows");
                 }
             }

@@ -313,6 +313,85 @@ impl Observed {
         }
     }
 
+    /// The one-frame encodings under `state` (its window ignored) of samples `rows` and of
+    /// their predecessors up to `window` frames back: what [`table_from`](Self::table_from)
+    /// assembles the table of any window up to `window` from, so that candidates which
+    /// differ only in window and learner encode each frame once.
+    pub fn frames(&self, state: &StateSpec, rows: &[u32], window: u8) -> Frames {
+        let mut samples = Vec::with_capacity(rows.len() * (window as usize + 1));
+        let mut hist = Vec::with_capacity(window as usize + 1);
+        for &i in rows {
+            self.history(i, window, &mut hist);
+            samples.extend_from_slice(&hist);
+        }
+        samples.sort_unstable();
+        samples.dedup();
+        let frame = StateSpec {
+            window: 0,
+            ..state.clone()
+        };
+        let width = frame.width();
+        let parts: Vec<Vec<f32>> = samples
+            .par_chunks(4096)
+            .map(|chunk| {
+                let mut x = vec![0.0f32; chunk.len() * width];
+                let mut buf = frame.buffer();
+                for (r, &i) in chunk.iter().enumerate() {
+                    let v = [&self.samples[i as usize].view];
+                    frame.encode_with(&v, &mut buf, &mut x[r * width..(r + 1) * width]);
+                }
+                x
+            })
+            .collect();
+        Frames {
+            samples,
+            width,
+            window,
+            x: parts.concat(),
+        }
+    }
+
+    /// [`table`](Self::table) from the frame encodings `frames` of `state` (made by
+    /// [`frames`](Self::frames) with the same representation, a window at least `state`'s,
+    /// and rows including `rows`): the same table, each frame copied instead of encoded.
+    pub fn table_from(
+        &self,
+        frames: &Frames,
+        state: &StateSpec,
+        vocab: &Vocab,
+        rows: &[u32],
+    ) -> Table {
+        assert!(state.window <= frames.window, "frames of a shorter window");
+        let fw = frames.width;
+        let width = fw * (state.window as usize + 1);
+        debug_assert_eq!(width, state.width());
+        let mut t = Table {
+            features: state.features(),
+            x: vec![0.0f32; rows.len() * width],
+            y: Vec::with_capacity(rows.len()),
+            groups: Vec::with_capacity(rows.len()),
+            classes: vocab.labels.len(),
+        };
+        let mut hist = Vec::with_capacity(state.window as usize + 1);
+        for (r, &i) in rows.iter().enumerate() {
+            self.history(i, state.window, &mut hist);
+            let out = &mut t.x[r * width..(r + 1) * width];
+            for (w, dst) in out.chunks_exact_mut(fw).enumerate() {
+                // A missing earlier frame repeats the earliest one known (`encode_on`).
+                let j = hist[w.min(hist.len() - 1)];
+                let at = frames
+                    .samples
+                    .binary_search(&j)
+                    .expect("frames hold the rows' histories");
+                dst.copy_from_slice(&frames.x[at * fw..(at + 1) * fw]);
+            }
+            let s = &self.samples[i as usize];
+            t.y.push(s.action.as_ref().map_or(UNLABELLED, |a| vocab.index(a)));
+            t.groups.push(s.group);
+        }
+        t
+    }
+
     /// Encodes samples `rows` with `state` and labels them with `vocab`.
     pub fn table(&self, state: &StateSpec, vocab: &Vocab, rows: &[u32]) -> Table {
         let width = state.width();
@@ -351,6 +430,19 @@ impl Observed {
         }
         t
     }
+}
+
+/// One-frame encodings of samples under one representation ([`Observed::frames`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Frames {
+    /// The samples encoded, ascending.
+    samples: Vec<u32>,
+    /// Features of one frame.
+    width: usize,
+    /// The longest window whose histories are held.
+    window: u8,
+    /// Row-major encodings, one row per sample.
+    x: Vec<f32>,
 }
 
 /// The label vocabulary: every action QSR seen, under one fixed [`ActionSpec`].

@@ -72,6 +72,27 @@ fn data_sets_have_one_row_per_unit_and_labelled_frame_grouped_by_episode() {
 }
 
 #[test]
+fn tables_from_shared_frame_encodings_equal_the_encoded_tables() {
+    let o = toy(3);
+    let vocab = o.vocab(&ActionSpec::default());
+    let rows: Vec<u32> = o.rows(0).into_iter().step_by(3).collect();
+    let mut state = StateSpec::default();
+    state.qsr.calculi.reach = true;
+    let frames = o.frames(&state, &rows, 5);
+    for window in 0..=5 {
+        let s = StateSpec {
+            window,
+            ..state.clone()
+        };
+        assert_eq!(
+            o.table_from(&frames, &s, &vocab, &rows),
+            o.table(&s, &vocab, &rows),
+            "window {window}"
+        );
+    }
+}
+
+#[test]
 fn search_improves_on_its_first_sample_and_repeats_for_a_seed() {
     let o = toy(12);
     let vocab = o.vocab(&ActionSpec::default());

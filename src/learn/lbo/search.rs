@@ -18,7 +18,7 @@
 use super::classifiers::LearnerParams;
 use super::cv::{Folds, cross_validate};
 use super::features::{ReprKind, StateSpec};
-use super::observed::{Observed, Vocab};
+use super::observed::{Frames, Observed, Vocab};
 use crate::learn::LearnError;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rand::{Rng, RngExt, SeedableRng};
@@ -215,7 +215,27 @@ pub fn evaluate(
     lambda: f64,
     iteration: usize,
 ) -> Result<Evaluated, SearchError> {
-    let t = data.table(&c.state, vocab, rows);
+    evaluate_with(data, vocab, names, rows, c, folds, lambda, iteration, None)
+}
+
+/// [`evaluate`] with the candidate's table assembled from `frames` when given (frame
+/// encodings of its representation over `rows`, [`Observed::frames`]): the same table.
+#[allow(clippy::too_many_arguments)]
+pub fn evaluate_with(
+    data: &Observed,
+    vocab: &Vocab,
+    names: &[String],
+    rows: &[u32],
+    c: &Candidate,
+    folds: &Folds,
+    lambda: f64,
+    iteration: usize,
+    frames: Option<&Frames>,
+) -> Result<Evaluated, SearchError> {
+    let t = match frames {
+        Some(f) => data.table_from(f, &c.state, vocab, rows),
+        None => data.table(&c.state, vocab, rows),
+    };
     let d = t.to_dataset(names.to_vec()).map_err(LearnError::from)?;
     let cv = cross_validate(&t, &d, &c.learner, folds)?;
     let bits = c.state.complexity_bits();
@@ -229,6 +249,39 @@ pub fn evaluate(
         complexity_bits: bits,
         score: penalised(r_k, bits, lambda),
     })
+}
+
+/// A candidate state's representation apart from its window: candidates with the same
+/// key encode every frame the same.
+fn frame_key(s: &StateSpec) -> String {
+    serde_json::to_string(&StateSpec {
+        window: 0,
+        ..s.clone()
+    })
+    .unwrap_or_default()
+}
+
+/// The frame encodings of every representation that two or more candidates of `batch`
+/// share (over `rows`, for the longest of their windows), by [`frame_key`]: a search step
+/// samples windows and learners for one representation, so its candidates encode each
+/// frame once instead of once per candidate and window position.
+fn shared_frames(data: &Observed, batch: &[Candidate], rows: &[u32]) -> Vec<(String, Frames)> {
+    let mut groups: Vec<(String, &StateSpec, u8, usize)> = Vec::new();
+    for c in batch {
+        let k = frame_key(&c.state);
+        match groups.iter_mut().find(|g| g.0 == k) {
+            Some(g) => {
+                g.2 = g.2.max(c.state.window);
+                g.3 += 1;
+            }
+            None => groups.push((k, &c.state, c.state.window, 1)),
+        }
+    }
+    groups
+        .into_iter()
+        .filter(|g| g.3 >= 2)
+        .map(|(k, s, w, _)| (k, data.frames(s, rows, w)))
+        .collect()
 }
 
 /// Errors of a search.
@@ -478,11 +531,26 @@ pub fn search(
             break; // the whole neighbourhood is tabu
         }
         let base = res.iterations_done;
+        let frames = shared_frames(data, &batch, &rows);
         let done: Vec<Evaluated> = batch
             .par_iter()
             .enumerate()
             .map(|(i, c)| {
-                let e = evaluate(data, vocab, &names, &rows, c, &folds, cfg.penalty, base + i);
+                let f = frames
+                    .iter()
+                    .find(|(k, _)| *k == frame_key(&c.state))
+                    .map(|(_, f)| f);
+                let e = evaluate_with(
+                    data,
+                    vocab,
+                    &names,
+                    &rows,
+                    c,
+                    &folds,
+                    cfg.penalty,
+                    base + i,
+                    f,
+                );
                 bar.inc(1);
                 e
             })
