@@ -59,6 +59,7 @@ fn errors_for_distribution(d: &Distribution, cf: f32) -> f64 {
 }
 
 /// Pessimistic errors of the subtree as it stands (sum over leaves).
+#[cfg_attr(not(debug_assertions), allow(dead_code))]
 fn estimated_errors(node: &Node, cf: f32) -> f64 {
     if node.is_leaf() {
         errors_for_distribution(&node.dist, cf)
@@ -69,6 +70,86 @@ fn estimated_errors(node: &Node, cf: f32) -> f64 {
 
 /// Pessimistic errors if the rows `insts` (of an ancestor) were classified by this subtree.
 fn estimated_errors_for_branch(node: &Node, data: &Dataset, insts: &[Inst], cf: f32) -> f64 {
+    if insts.iter().all(|i| i.w == 1.0) {
+        let mut rows: Vec<u32> = insts.iter().map(|i| i.row).collect();
+        let mut scratch = vec![0u32; rows.len()];
+        let mut counts = vec![0u32; data.num_classes()];
+        if let Some(e) =
+            unit_errors_for_branch(node, data, &mut rows, &mut scratch, &mut counts, cf)
+        {
+            return e;
+        }
+    }
+    weighted_errors_for_branch(node, data, insts, cf)
+}
+
+/// [`estimated_errors_for_branch`] for unit-weight rows: the rows are partitioned in place
+/// down the subtree and each leaf's errors come from integer class counts, so the figures
+/// are bit for bit those of the weighted recursion (whole-number sums, the same order of
+/// the per-leaf sums) without a distribution or row vector per node. `None` when a row's
+/// test value is missing (the weighted recursion spreads such rows).
+fn unit_errors_for_branch(
+    node: &Node,
+    data: &Dataset,
+    rows: &mut [u32],
+    scratch: &mut [u32],
+    counts: &mut [u32],
+    cf: f32,
+) -> Option<f64> {
+    let Some(test) = &node.test else {
+        if rows.is_empty() {
+            return Some(0.0);
+        }
+        counts.iter_mut().for_each(|c| *c = 0);
+        let labels = data.labels();
+        for &r in rows.iter() {
+            counts[labels[r as usize] as usize] += 1;
+        }
+        // Distribution::max_class: the first class of the largest count.
+        let (mut max, mut best) = (0u32, 0usize);
+        for (c, &n) in counts.iter().enumerate() {
+            if n > max {
+                max = n;
+                best = c;
+            }
+        }
+        let total = rows.len() as f64;
+        let incorrect = total - counts[best] as f64;
+        return Some(incorrect + add_errs(total, incorrect, cf));
+    };
+    let nb = node.children.len();
+    // Branch sizes, then a stable counting sort of the rows by branch.
+    let mut starts = vec![0usize; nb + 1];
+    for &r in rows.iter() {
+        starts[test.branch(data, r as usize)? + 1] += 1;
+    }
+    for b in 0..nb {
+        starts[b + 1] += starts[b];
+    }
+    let mut next = starts.clone();
+    for &r in rows.iter() {
+        let b = test.branch(data, r as usize)?;
+        scratch[next[b]] = r;
+        next[b] += 1;
+    }
+    rows.copy_from_slice(&scratch[..rows.len()]);
+    let mut sum = 0.0;
+    for (b, child) in node.children.iter().enumerate() {
+        let (lo, hi) = (starts[b], starts[b + 1]);
+        sum += unit_errors_for_branch(
+            child,
+            data,
+            &mut rows[lo..hi],
+            &mut scratch[lo..hi],
+            counts,
+            cf,
+        )?;
+    }
+    Some(sum)
+}
+
+/// [`estimated_errors_for_branch`] for rows of any weight (rows of missing value spread).
+fn weighted_errors_for_branch(node: &Node, data: &Dataset, insts: &[Inst], cf: f32) -> f64 {
     match &node.test {
         None => errors_for_distribution(&Distribution::of_insts(data, insts), cf),
         Some(test) => {
@@ -77,7 +158,7 @@ fn estimated_errors_for_branch(node: &Node, data: &Dataset, insts: &[Inst], cf: 
             node.children
                 .iter()
                 .zip(&parts)
-                .map(|(c, p)| estimated_errors_for_branch(c, data, p, cf))
+                .map(|(c, p)| weighted_errors_for_branch(c, data, p, cf))
                 .sum()
         }
     }
@@ -108,12 +189,22 @@ fn new_distribution(node: &mut Node, data: &Dataset, insts: Vec<Inst>) {
 /// branch (subtree raising, when `raising`), whenever that does not raise the estimated errors
 /// by more than 0.1.
 pub fn prune(node: &mut Node, data: &Dataset, cf: f32, raising: bool) {
+    prune_subtree(node, data, cf, raising);
+}
+
+/// [`prune`], returning the pruned subtree's pessimistic errors: the sum over its leaves in
+/// the order [`estimated_errors`] sums them, so a node reads its subtree's errors from its
+/// children's results instead of walking the subtree again.
+fn prune_subtree(node: &mut Node, data: &Dataset, cf: f32, raising: bool) -> f64 {
     if node.is_leaf() {
-        return;
+        return errors_for_distribution(&node.dist, cf);
     }
-    for c in &mut node.children {
-        prune(c, data, cf, raising);
-    }
+    let errors_tree: f64 = node
+        .children
+        .iter_mut()
+        .map(|c| prune_subtree(c, data, cf, raising))
+        .sum();
+    debug_assert_eq!(errors_tree.to_bits(), estimated_errors(node, cf).to_bits());
     let largest = node.dist.max_bag();
     let errors_largest = if raising {
         estimated_errors_for_branch(&node.children[largest], data, &node.train, cf)
@@ -121,10 +212,9 @@ pub fn prune(node: &mut Node, data: &Dataset, cf: f32, raising: bool) {
         f64::MAX
     };
     let errors_leaf = errors_for_distribution(&node.dist, cf);
-    let errors_tree = estimated_errors(node, cf);
     if sm_or_eq(errors_leaf, errors_tree + 0.1) && sm_or_eq(errors_leaf, errors_largest + 0.1) {
         node.make_leaf();
-        return;
+        return errors_leaf;
     }
     if sm_or_eq(errors_largest, errors_tree + 0.1) {
         let branch = node.children.swap_remove(largest);
@@ -133,6 +223,7 @@ pub fn prune(node: &mut Node, data: &Dataset, cf: f32, raising: bool) {
         node.children = branch.children;
         let insts = std::mem::take(&mut node.train);
         new_distribution(node, data, insts);
-        prune(node, data, cf, raising);
+        return prune_subtree(node, data, cf, raising);
     }
+    errors_tree
 }
