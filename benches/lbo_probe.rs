@@ -4,10 +4,10 @@
 //! `cargo bench --bench lbo_probe -- TRACE` (a measurement program, not a criterion bench).
 
 use qsrmicro::learn::lbo::LearnerParams;
-use qsrmicro::learn::lbo::cv::{Folds, cross_validate};
 use qsrmicro::learn::lbo::features::{ReprKind, StateSpec};
 use qsrmicro::learn::lbo::labels::{ActionKind, ActionSpec};
 use qsrmicro::learn::lbo::observed::Observed;
+use qsrmicro::learn::lbo::search_cv::{Folds, cross_validate};
 use qsrmicro::qsr::{Config, RingConfig, StarConfig};
 
 fn main() -> anyhow::Result<()> {

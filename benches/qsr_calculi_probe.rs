@@ -8,11 +8,11 @@
 
 use qsrmicro::learn::lbo::LearnerParams;
 use qsrmicro::learn::lbo::build_model;
-use qsrmicro::learn::lbo::cv::Folds;
 use qsrmicro::learn::lbo::features::{ReprKind, StateSpec};
 use qsrmicro::learn::lbo::labels::ActionSpec;
 use qsrmicro::learn::lbo::observed::Observed;
 use qsrmicro::learn::lbo::search::{Candidate, SearchResult, evaluate};
+use qsrmicro::learn::lbo::search_cv::Folds;
 
 /// The variants: a name and what it switches on over the default representation.
 fn variants(base: &StateSpec) -> Vec<(String, StateSpec)> {

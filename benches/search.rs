@@ -30,7 +30,7 @@ fn main() {
         None => {
             std::fs::create_dir_all(&dir).expect("temp dir");
             let p = dir.join("toy.jsonl.gz");
-            qsrmicro::learn::lbo::synthetic::write_trace(&p, 20, 7, 400).expect("toy trace");
+            qsrmicro::learn::lbo::toy_world::write_trace(&p, 20, 7, 400).expect("toy trace");
             vec![p]
         }
     };

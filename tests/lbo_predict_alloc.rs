@@ -2,7 +2,7 @@
 //! frame. Counted with a global allocator wrapper (its own test binary, one test).
 
 use qsrmicro::learn::lbo::{
-    LearnerParams, Observed, SearchConfig, UnitHistory, build_model, search, synthetic,
+    LearnerParams, Observed, SearchConfig, UnitHistory, build_model, search, toy_world,
 };
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -28,7 +28,7 @@ fn predict_does_not_allocate() {
     let dir = std::env::temp_dir().join(format!("qsrmicro-alloc-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let p = dir.join("toy.jsonl");
-    synthetic::write_trace(&p, 6, 3, 250).unwrap();
+    toy_world::write_trace(&p, 6, 3, 250).unwrap();
     let o = Observed::from_traces(&[&p]).unwrap();
     let vocab = o.vocab(&Default::default());
     for learner in ["c45", "nb", "knn"] {

@@ -3,10 +3,10 @@
 
 use super::args::{ActionArgs, Repr, SearchArgs, SearchStartArgs, SeedArg, progress};
 use crate::learn::lbo::arff_export::write_arff;
+use crate::learn::lbo::compare::{CompareOptions, compare, format_report};
 use crate::learn::lbo::explain::explain;
 use crate::learn::lbo::model::{BehaviourModel, Combination};
 use crate::learn::lbo::observed::Observed;
-use crate::learn::lbo::compare::{CompareOptions, compare, format_report};
 use crate::learn::lbo::train::{TrainOptions, checkpoint_path, train};
 use crate::learn::lbo::{ReprKind, StateSpec};
 use crate::run::record::{RecordOptions, record};

@@ -936,12 +936,12 @@ mod tests {
     fn the_refit_keeps_every_frame_where_the_label_turns_to_or_from_idle() {
         use crate::learn::lbo::labels::starts_or_stops;
         use crate::learn::lbo::search::{SearchConfig, search};
-        use crate::learn::lbo::synthetic;
+        use crate::learn::lbo::toy_world;
         use crate::learn::lbo::train::training_rows_with;
         let dir = std::env::temp_dir().join(format!("qsrmicro-dagger-rows-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let p = dir.join("toy.jsonl.gz");
-        synthetic::write_trace(&p, 6, 100, 300).unwrap();
+        toy_world::write_trace(&p, 6, 100, 300).unwrap();
         let mut data = Observed::from_traces(&[&p]).unwrap();
         // Aggregated as DAgger does: the "expert" part, then a "learner" part weighing 3.
         let split = data.samples.len();

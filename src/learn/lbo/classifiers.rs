@@ -1,7 +1,7 @@
 //! The learners of the representation search and of behaviour models are the project's
 //! own: `learn::c45` (Weka J48: gain ratio, subtree raising, CF, min-obj), `learn::naive_bayes`
 //! and `learn::knn`. This file holds only the search's view of them: the hyper-parameters
-//! it samples ([`LearnerParams`]) and a fitted learner as a model stores it ([`Classifier`]),
+//! it samples ([`LearnerParams`]) and a fitted learner as a model stores it ([`FittedLearner`]),
 //! predicting from an encoded feature row without allocating.
 
 use crate::learn::c45::{C45Options, C45Tree, Prepared, argmax_weka};
@@ -77,7 +77,7 @@ impl LearnerParams {
     }
 
     /// Fits on rows `rows` of `d` (rows with a missing class are skipped).
-    pub fn fit(&self, d: &Dataset, rows: &[u32]) -> Result<Classifier, LearnError> {
+    pub fn fit(&self, d: &Dataset, rows: &[u32]) -> Result<FittedLearner, LearnError> {
         self.fit_prepared(d, rows, None)
     }
 
@@ -88,9 +88,9 @@ impl LearnerParams {
         d: &Dataset,
         rows: &[u32],
         prepared: Option<&Prepared>,
-    ) -> Result<Classifier, LearnError> {
+    ) -> Result<FittedLearner, LearnError> {
         Ok(match *self {
-            LearnerParams::C45 { cf, min_obj } => Classifier::C45(C45Tree::fit_prepared(
+            LearnerParams::C45 { cf, min_obj } => FittedLearner::C45(C45Tree::fit_prepared(
                 &Self::c45_options(cf, min_obj),
                 d,
                 rows,
@@ -99,7 +99,7 @@ impl LearnerParams {
             LearnerParams::Nb { alpha } => {
                 let mut nb = NaiveBayes::with_alpha(alpha as f64);
                 nb.fit(d, rows)?;
-                Classifier::Nb(nb)
+                FittedLearner::Nb(nb)
             }
             LearnerParams::Knn { k, weighted } => {
                 let mut knn = Knn::new(KnnOptions {
@@ -109,7 +109,7 @@ impl LearnerParams {
                     ..KnnOptions::default()
                 });
                 knn.fit(d, rows)?;
-                Classifier::Knn(knn)
+                FittedLearner::Knn(knn)
             }
         })
     }
@@ -118,19 +118,19 @@ impl LearnerParams {
 /// A fitted learner.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "type", rename_all = "snake_case")]
-pub enum Classifier {
+pub enum FittedLearner {
     C45(C45Tree),
     Nb(NaiveBayes),
     Knn(Knn),
 }
 
-impl Classifier {
+impl FittedLearner {
     /// Number of classes.
     pub fn classes(&self) -> usize {
         match self {
-            Classifier::C45(t) => t.num_classes(),
-            Classifier::Nb(b) => b.num_classes(),
-            Classifier::Knn(k) => k.num_classes(),
+            FittedLearner::C45(t) => t.num_classes(),
+            FittedLearner::Nb(b) => b.num_classes(),
+            FittedLearner::Knn(k) => k.num_classes(),
         }
     }
 
@@ -138,9 +138,9 @@ impl Classifier {
     /// [`classes`](Self::classes)); no allocation.
     pub fn distribution(&self, x: &[f32], dist: &mut [f64]) {
         match self {
-            Classifier::C45(t) => t.distribution_row(x, dist),
-            Classifier::Nb(b) => b.distribution_row(x, dist),
-            Classifier::Knn(k) => k.distribution_row(x, dist),
+            FittedLearner::C45(t) => t.distribution_row(x, dist),
+            FittedLearner::Nb(b) => b.distribution_row(x, dist),
+            FittedLearner::Knn(k) => k.distribution_row(x, dist),
         }
     }
 
@@ -157,7 +157,7 @@ impl Classifier {
     /// cardinalities (0 = numeric), so that prediction cannot index out of bounds.
     pub fn check(&self, k: usize, cards: &[usize]) -> Result<(), String> {
         match self {
-            Classifier::C45(t) => {
+            FittedLearner::C45(t) => {
                 if t.num_classes() != k || t.attributes().len() != cards.len() {
                     return Err(format!(
                         "tree of {} classes over {} features, the model has {k} and {}",
@@ -175,8 +175,8 @@ impl Classifier {
                 }
                 t.check()
             }
-            Classifier::Nb(b) => b.check(k, cards),
-            Classifier::Knn(n) => n.check(k, cards.len()),
+            FittedLearner::Nb(b) => b.check(k, cards),
+            FittedLearner::Knn(n) => n.check(k, cards.len()),
         }
     }
 }
@@ -229,9 +229,9 @@ mod tests {
             for r in 0..t.len() {
                 c.distribution(t.row(r), &mut dist);
                 let lib = match &c {
-                    Classifier::C45(tr) => tr.distribution(&d, r),
-                    Classifier::Nb(b) => crate::learn::Classifier::distribution(b, &d, r),
-                    Classifier::Knn(k) => crate::learn::Classifier::distribution(k, &d, r),
+                    FittedLearner::C45(tr) => tr.distribution(&d, r),
+                    FittedLearner::Nb(b) => crate::learn::Classifier::distribution(b, &d, r),
+                    FittedLearner::Knn(k) => crate::learn::Classifier::distribution(k, &d, r),
                 };
                 for (a, b) in dist.iter().zip(&lib) {
                     assert!((a - b).abs() < 1e-12, "{name} row {r}: {dist:?} vs {lib:?}");
@@ -243,7 +243,7 @@ mod tests {
             let cards = [2, 2, 3, 0];
             c.check(2, &cards).unwrap();
             assert!(c.check(3, &cards).is_err(), "{name}");
-            let back: Classifier =
+            let back: FittedLearner =
                 serde_json::from_str(&serde_json::to_string(&c).unwrap()).unwrap();
             assert_eq!(back, c, "{name}");
         }

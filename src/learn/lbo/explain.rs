@@ -2,7 +2,7 @@
 //! enemy in sector 3, ring 0 when enemy 1 is in ring 1 and my weapon is ready"), and
 //! short summaries of naive Bayes and kNN components.
 
-use super::classifiers::Classifier;
+use super::classifiers::FittedLearner;
 use super::features::{ReprKind, StateSpec};
 use super::model::BehaviourModel;
 use crate::learn::c45::{Node, split::Test};
@@ -106,7 +106,7 @@ pub fn explain(m: &BehaviourModel, max_rules: usize) -> String {
             .collect();
         let _ = writeln!(out, "  answers: {}", answers.join("; "));
         match &c.classifier {
-            Classifier::C45(t) => {
+            FittedLearner::C45(t) => {
                 let mut rules = Vec::new();
                 let mut path = Vec::new();
                 tree_rules(m, c, t.root(), &mut path, &mut rules);
@@ -119,7 +119,7 @@ pub fn explain(m: &BehaviourModel, max_rules: usize) -> String {
                     let _ = writeln!(out, "  … and {} more rules", n - max_rules);
                 }
             }
-            Classifier::Nb(b) => {
+            FittedLearner::Nb(b) => {
                 let _ = writeln!(out, "  naive Bayes: the most telling conditions per action");
                 let k = b.num_classes();
                 let prior = b.log_prior();
@@ -151,7 +151,7 @@ pub fn explain(m: &BehaviourModel, max_rules: usize) -> String {
                     );
                 }
             }
-            Classifier::Knn(n) => {
+            FittedLearner::Knn(n) => {
                 let _ = writeln!(
                     out,
                     "  k-nearest-neighbour (k = {}) over {} cases",

@@ -14,23 +14,23 @@
 
 pub mod arff_export;
 pub mod classifiers;
-pub mod cv;
+pub mod compare;
 pub mod explain;
 pub mod features;
 pub mod labels;
 pub mod model;
 pub mod observed;
 pub mod search;
-pub mod compare;
+pub mod search_cv;
+pub mod toy_world;
 pub mod train;
 
-pub use classifiers::{Classifier, LearnerParams};
+pub use classifiers::{FittedLearner, LearnerParams};
 pub use features::{ReprKind, StateSpec, UnitView};
 pub use labels::{ActionKind, ActionQsr, ActionSpec, RawAction};
 pub use model::{BehaviourModel, ModelError, Scratch, UnitHistory, build_model};
 pub use observed::{Observed, Table, Vocab};
 pub use search::{SearchConfig, SearchResult, search};
-pub mod synthetic;
 
 #[cfg(test)]
 mod pipeline_tests;

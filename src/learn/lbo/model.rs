@@ -12,12 +12,12 @@
 //! ([`Combination::Mean`]), and keeps whichever has the highest R_K (recorded in the
 //! provenance): the per-action search stays, the combination is decided by measurement.
 
-use super::classifiers::{Classifier, LearnerParams};
-use super::cv::Folds;
+use super::classifiers::{FittedLearner, LearnerParams};
 use super::features::{MAX_WINDOW, ReprKind, StateSpec, UnitView};
 use super::labels::ActionQsr;
 use super::observed::{Observed, TraceProvenance, Vocab};
 use super::search::SearchResult;
+use super::search_cv::Folds;
 use crate::game::Region;
 use crate::learn::metrics::Confusion;
 use crate::qsr::PerspectiveBuf;
@@ -36,7 +36,7 @@ pub const MODEL_VERSION: u32 = 2;
 pub struct Component {
     pub state: StateSpec,
     pub learner: LearnerParams,
-    pub classifier: Classifier,
+    pub classifier: FittedLearner,
     /// The action classes this component answers.
     pub classes: Vec<u16>,
 }

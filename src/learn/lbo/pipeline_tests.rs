@@ -14,7 +14,7 @@ fn toy(episodes: u32) -> Observed {
     ));
     std::fs::create_dir_all(&dir).unwrap();
     let p = dir.join("toy.jsonl.gz");
-    synthetic::write_trace(&p, episodes, 100, 300).unwrap();
+    toy_world::write_trace(&p, episodes, 100, 300).unwrap();
     let o = Observed::from_traces(&[&p]).unwrap();
     assert_eq!(o.sources.len(), 1);
     assert_eq!(o.sources[0].episodes, episodes);
@@ -286,7 +286,7 @@ fn frames_inside_an_attack_animation_have_no_label_but_stay_as_history() {
     let dir = std::env::temp_dir().join(format!("qsrmicro-lbo-anim-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let p = dir.join("toy.jsonl.gz");
-    synthetic::write_trace(&p, 2, 100, 300).unwrap();
+    toy_world::write_trace(&p, 2, 100, 300).unwrap();
     let from_orders = read_trace(&p).unwrap();
     // The same frames labelled from their commands, as a DAgger trace is.
     let mut from_commands = from_orders.clone();

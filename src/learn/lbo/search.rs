@@ -16,9 +16,9 @@
 //! the best-so-far is written to a checkpoint file, so an interrupted search keeps it.
 
 use super::classifiers::LearnerParams;
-use super::cv::{Folds, cross_validate};
 use super::features::{ReprKind, StateSpec};
 use super::observed::{Frames, Observed, Vocab};
+use super::search_cv::{Folds, cross_validate};
 use crate::learn::LearnError;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rand::{Rng, RngExt, SeedableRng};

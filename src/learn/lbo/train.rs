@@ -257,7 +257,7 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("qsrmicro-train-rows-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let p = dir.join("toy.jsonl.gz");
-        super::super::synthetic::write_trace(&p, 4, 100, 300).unwrap();
+        super::super::toy_world::write_trace(&p, 4, 100, 300).unwrap();
         let data = Observed::from_traces(&[&p]).unwrap();
         let stride = data.rows(60);
         assert_eq!(training_rows(&data, 60, false), stride);
@@ -293,7 +293,7 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("qsrmicro-train-kinds-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let p = dir.join("toy.jsonl.gz");
-        super::super::synthetic::write_trace(&p, 4, 100, 300).unwrap();
+        super::super::toy_world::write_trace(&p, 4, 100, 300).unwrap();
         let data = Observed::from_traces(&[&p]).unwrap();
         let idle_only = training_rows(&data, 60, true);
         assert_eq!(training_rows_with(&data, 60, true, false), idle_only);
