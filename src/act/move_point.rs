@@ -12,8 +12,8 @@
 
 use super::cn::{action_tuple, move_metric};
 use super::{Selection, sample_walkable_points};
-use crate::game::{MapInfo, Position, Rect, UnitState};
-use crate::qsr::action_label::region_of;
+use crate::game::{MapInfo, Position, UnitState};
+use crate::qsr::action_label::move_action;
 use crate::qsr::{ActionKind, ActionQsr, ActionSpec, RawAction};
 use crate::qsr::{FrameRefs, TupleMetric};
 
@@ -83,13 +83,8 @@ impl MoveSampler {
         p: Position,
     ) -> ActionQsr {
         self.spec.qsr(&RawAction {
-            kind,
-            dx: p.x - me.x,
-            dy: p.y - me.y,
-            dist: 0,
-            health: 0.0,
-            region: region_of(map, &Rect::unit_box(me.unit_type, p.x, p.y)),
             refs: *refs,
+            ..move_action(map, me, kind, p)
         })
     }
 

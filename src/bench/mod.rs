@@ -4,7 +4,7 @@ pub mod svg;
 
 pub use crate::run::report::{
     AgentResult, BenchReport, format_csv, format_episode, format_realisation, format_report,
-    headline, mean_sd, set_fractions, summarize, wilson95,
+    headline, mean_sd, score_cell, set_fractions, summarize, wilson95,
 };
 
 use crate::agents::timed::{DecisionTimes, Timed};

@@ -169,15 +169,7 @@ pub fn format_report(r: &BenchReport) -> String {
         "agent", "eps", head, "frames", "× expert", "decide p50 µs", "decide p99 µs"
     ));
     for a in &r.results {
-        let score = match r.scoring {
-            Scoring::Kills => format!("{:.2} ± {:.2}", a.score_mean, a.score_sd),
-            Scoring::WinLoss => format!(
-                "{:.1} % [{:.1}, {:.1}]",
-                100.0 * a.win_rate,
-                100.0 * a.win_rate_ci95[0],
-                100.0 * a.win_rate_ci95[1]
-            ),
-        };
+        let score = score_cell(r.scoring, a);
         let frac = a
             .fraction_of_expert
             .map_or("".to_string(), |f| format!("{:.1} %", 100.0 * f));
@@ -264,6 +256,20 @@ pub fn format_episode(map: &str, agent: &str, r: &EpisodeResult) -> String {
             None => "none".to_string(),
         }
     )
+}
+
+/// An agent's score as a table cell: mean ± sd of the kills, or the win rate with its
+/// Wilson 95 % interval, in per cent.
+pub fn score_cell(scoring: Scoring, a: &AgentResult) -> String {
+    match scoring {
+        Scoring::Kills => format!("{:.2} ± {:.2}", a.score_mean, a.score_sd),
+        Scoring::WinLoss => format!(
+            "{:.1} % [{:.1}, {:.1}]",
+            100.0 * a.win_rate,
+            100.0 * a.win_rate_ci95[0],
+            100.0 * a.win_rate_ci95[1]
+        ),
+    }
 }
 
 #[cfg(test)]

@@ -19,6 +19,7 @@ use crate::learn::lbo::observed::Observed;
 use crate::learn::lbo::train::TrainOptions;
 use crate::learn::lbo::train::train_observed;
 use crate::run::record::{RecordOptions, record};
+use crate::run::report::score_cell;
 use crate::sim::{EpisodeResult, Scenario, Scoring};
 use anyhow::Context;
 use data::{rank_by_new_states, subset};
@@ -734,18 +735,6 @@ fn data_study(
         }
     }
     Ok(out)
-}
-
-fn score_cell(scoring: Scoring, a: &AgentResult) -> String {
-    match scoring {
-        Scoring::Kills => format!("{:.2} ± {:.2}", a.score_mean, a.score_sd),
-        Scoring::WinLoss => format!(
-            "{:.1} % [{:.1}, {:.1}]",
-            100.0 * a.win_rate,
-            100.0 * a.win_rate_ci95[0],
-            100.0 * a.win_rate_ci95[1]
-        ),
-    }
 }
 
 /// The display name of an agent spec: `learned:…/kiting-metric.json` → `learned (metric)`.

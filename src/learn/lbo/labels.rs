@@ -59,15 +59,7 @@ fn order_action(
         Order::AttackUnit => {
             let id = later.order_target?;
             let target = obs.enemy(id).or_else(|| next.enemy(id))?;
-            Some(RawAction {
-                kind: ActionKind::Attack,
-                dx: target.x - me.x,
-                dy: target.y - me.y,
-                dist: crate::game::box_distance(&me.bbox(), &target.bbox()),
-                health: target.health_fraction() as f32,
-                region: 0,
-                refs: FrameRefs::default(),
-            })
+            Some(attack_action(me, target))
         }
     }
 }
