@@ -3,11 +3,12 @@
 //! against `qsrmicro serve` over loopback).
 
 use serde_json::Value;
-use std::io::{BufRead, BufReader, Read};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
-use std::sync::mpsc;
-use std::time::Duration;
+use std::process::Command;
+
+#[path = "common/server.rs"]
+mod server;
+use server::Server;
 
 #[path = "../examples/my_agent.rs"]
 #[allow(dead_code)]
@@ -41,50 +42,22 @@ fn the_python_example_bot_plays_its_episodes_against_serve() {
         eprintln!("skipped: no python3 on this machine");
         return;
     }
-    let mut server = Command::new(env!("CARGO_BIN_EXE_qsrmicro"))
-        .args([
-            "serve",
-            "--port",
-            "0",
-            "--episodes",
-            "3",
-            "--seed",
-            "1",
-            "--json",
-        ])
-        .arg("--map")
-        .arg(root("maps/kiting.json"))
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("spawn qsrmicro serve");
-    // `--port 0` picks a free port and prints it on stderr.
-    let (tx, rx) = mpsc::channel();
-    let stderr = server.stderr.take().unwrap();
-    std::thread::spawn(move || {
-        for line in BufReader::new(stderr).lines().map_while(Result::ok) {
-            if let Some(addr) = line.split("listening on ").nth(1) {
-                let _ = tx.send(addr.trim().to_string());
-            }
-        }
-    });
-    let Ok(addr) = rx.recv_timeout(Duration::from_secs(60)) else {
-        let _ = server.kill();
-        panic!("serve printed no address");
-    };
+    let map = root("maps/kiting.json");
+    let server = Server::start(&[
+        "--episodes",
+        "3",
+        "--seed",
+        "1",
+        "--json",
+        "--map",
+        map.to_str().unwrap(),
+    ]);
     let bot = Command::new("python3")
         .arg(root("examples/python_bot/bot.py"))
-        .args([addr.as_str(), "3"])
+        .args([server.addr.as_str(), "3"])
         .output()
         .expect("run the python bot");
-    let mut out = String::new();
-    server
-        .stdout
-        .take()
-        .unwrap()
-        .read_to_string(&mut out)
-        .unwrap();
-    assert!(server.wait().unwrap().success());
+    let served = server.finish();
     assert!(
         bot.status.success(),
         "{}",
@@ -103,7 +76,6 @@ fn the_python_example_bot_plays_its_episodes_against_serve() {
         assert_eq!(l["losses"], 1, "{l}"); // kiting ends when the Vulture dies
     }
     // The server's report: the same three episodes, no protocol trouble, some kills.
-    let served: Value = serde_json::from_str(&out).unwrap();
     let r = &served["results"][0];
     assert_eq!(r["agent"], "python-nearest");
     assert_eq!(r["episodes"], 3);

@@ -50,7 +50,7 @@ fn run_made_agent(
     opts: &BenchOptions,
     stop: &AtomicBool,
 ) -> Result<(AgentResult, Vec<EpisodeResult>), AgentError> {
-    let made = run_with(s, &|| by_name(spec).ok(), opts, stop);
+    let made = run_named(s, keep.name(), &|| by_name(spec).ok(), opts, stop);
     drop(keep);
     made
 }
@@ -69,6 +69,17 @@ pub fn run_with(
         known: String::new(),
         reason: Some("the agent factory made no agent".into()),
     })?;
+    run_named(s, name, make, opts, stop)
+}
+
+/// [`run_with`] for an agent whose table name is `name`.
+fn run_named(
+    s: &Scenario,
+    name: String,
+    make: &(dyn Fn() -> Option<Box<dyn Agent>> + Sync),
+    opts: &BenchOptions,
+    stop: &AtomicBool,
+) -> Result<(AgentResult, Vec<EpisodeResult>), AgentError> {
     by_name(s.opponent())?;
     let bar = if opts.progress {
         let b = indicatif::ProgressBar::with_draw_target(

@@ -55,9 +55,10 @@ pub struct SearchConfig {
     /// calculus on (own and team shields): `None` = when the observed units have shields
     /// (Protoss), so that "the team's shields are back" — what the expert waits for
     /// between the fights of a scripted map — is part of every state the search starts
-    /// from; `Some(b)`: always / never. Default `None` (docs/experiments/the-fall-of-the-empire.md: on Fall of the
-    /// Empire it and `decision_rows` together end the stall; kiting has no shields, 2
-    /// Dragoons vs 3 Hydralisks measured no worse).
+    /// from; `Some(b)`: always / never. Default `None`
+    /// (docs/experiments/the-fall-of-the-empire.md: on Fall of the Empire it and
+    /// `decision_rows` together end the stall; kiting has no shields, 2 Dragoons vs 3
+    /// Hydralisks measured no worse).
     pub shields: Option<bool>,
     /// Whether the rows also hold every frame where a unit starts or stops acting
     /// ([`super::train::training_rows`]). Default on (docs/experiments/label-rules.md).
@@ -264,17 +265,22 @@ fn frame_key(s: &StateSpec) -> String {
 /// The frame encodings of every representation that two or more candidates of `batch`
 /// share (over `rows`, for the longest of their windows), by [`frame_key`]: a search step
 /// samples windows and learners for one representation, so its candidates encode each
-/// frame once instead of once per candidate and window position.
-fn shared_frames(data: &Observed, batch: &[Candidate], rows: &[u32]) -> Vec<(String, Frames)> {
+/// frame once instead of once per candidate and window position. `keys` are the batch's
+/// [`frame_key`]s, in order.
+fn shared_frames(
+    data: &Observed,
+    batch: &[Candidate],
+    keys: &[String],
+    rows: &[u32],
+) -> Vec<(String, Frames)> {
     let mut groups: Vec<(String, &StateSpec, u8, usize)> = Vec::new();
-    for c in batch {
-        let k = frame_key(&c.state);
-        match groups.iter_mut().find(|g| g.0 == k) {
+    for (c, k) in batch.iter().zip(keys) {
+        match groups.iter_mut().find(|g| g.0 == *k) {
             Some(g) => {
                 g.2 = g.2.max(c.state.window);
                 g.3 += 1;
             }
-            None => groups.push((k, &c.state, c.state.window, 1)),
+            None => groups.push((k.clone(), &c.state, c.state.window, 1)),
         }
     }
     groups
@@ -531,15 +537,13 @@ pub fn search(
             break; // the whole neighbourhood is tabu
         }
         let base = res.iterations_done;
-        let frames = shared_frames(data, &batch, &rows);
+        let keys: Vec<String> = batch.iter().map(|c| frame_key(&c.state)).collect();
+        let frames = shared_frames(data, &batch, &keys, &rows);
         let done: Vec<Evaluated> = batch
             .par_iter()
             .enumerate()
             .map(|(i, c)| {
-                let f = frames
-                    .iter()
-                    .find(|(k, _)| *k == frame_key(&c.state))
-                    .map(|(_, f)| f);
+                let f = frames.iter().find(|(k, _)| *k == keys[i]).map(|(_, f)| f);
                 let e = evaluate_with(
                     data,
                     vocab,
