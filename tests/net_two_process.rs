@@ -405,7 +405,7 @@ fn another_protocol_version_is_refused_clearly_on_both_sides() {
         trace.to_str().unwrap(),
     ]);
     let mut c = Raw::connect(&server.addr);
-    c.send(r#"{"type":"hello","protocol":2,"name":"future"}"#);
+    c.send(r#"{"type":"hello","protocol":1,"name":"future"}"#);
     let e = c.recv_error();
     assert!(
         e.contains("the bot speaks version 2, this side speaks version 1"),
@@ -640,4 +640,118 @@ fn the_bot_answers_garbage_with_errors_and_survives_a_cut_connection() {
     let report: Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(report["dropped_episodes"], 1);
     assert_eq!(report["frames"], 1);
+}
+
+/// A bot's-eye view of one frame: our Vulture and the enemies, from the `frame` JSON.
+fn vulture_and_zerglings(f: &Value) -> (Value, Vec<Value>) {
+    let units = f["units"].as_array().unwrap();
+    let v = units
+        .iter()
+        .find(|u| u["player"] == 0)
+        .expect("our Vulture")
+        .clone();
+    let z = units.iter().filter(|u| u["player"] == 1).cloned().collect();
+    (v, z)
+}
+
+fn xy(u: &Value) -> (f64, f64) {
+    (u["x"].as_f64().unwrap(), u["y"].as_f64().unwrap())
+}
+
+#[test]
+fn a_running_vulture_told_to_attack_its_chaser_slides_to_a_halt_and_turns_before_it_fires() {
+    // As a bot in any language sees it over the wire (bridge/PROTOCOL.md): on the kiting
+    // map, the Vulture runs straight away from the first Zergling until it is at top speed
+    // (6.4 px/frame) with the Zergling in range behind it, then is ordered to attack it.
+    // BW (OpenBW `stop_flingy`, `update_unit_heading`, `unit_can_fire_weapon`): it slides
+    // one halt distance (57 px) facing forward, comes to rest, turns 112/256 at 40/256 per
+    // frame and only then fires. The cooldown it reports goes above 0 in the frame it
+    // fires.
+    let server = Server::start(&[
+        "--map",
+        map("kiting").to_str().unwrap(),
+        "--seed",
+        "1",
+        "--json",
+        "--deadline-ms",
+        "30000",
+    ]);
+    let mut c = Raw::connect(&server.addr);
+    c.hello("wire-vulture");
+    let mut ordered: Option<(u64, (f64, f64))> = None;
+    let mut rest: Option<(u64, f64)> = None;
+    let mut fired = None;
+    let mut running = false;
+    for _ in 0..2000 {
+        let f = c.recv().expect("a frame");
+        assert_eq!(f["type"], "frame", "{f}");
+        let frame = f["frame"].as_u64().unwrap();
+        let (v, zs) = vulture_and_zerglings(&f);
+        let (vx, vy) = (v["vx"].as_f64().unwrap(), v["vy"].as_f64().unwrap());
+        let speed = (vx * vx + vy * vy).sqrt();
+        let (px, py) = xy(&v);
+        let nearest = zs.iter().min_by(|a, b| {
+            let d = |u: &Value| {
+                let (x, y) = xy(u);
+                (x - px).hypot(y - py)
+            };
+            d(a).total_cmp(&d(b))
+        });
+        let mut cmds = String::new();
+        match (ordered, nearest) {
+            (None, Some(z)) => {
+                let (zx, zy) = xy(z);
+                let d = (zx - px).hypot(zy - py);
+                if !running && d <= 180.0 {
+                    // Run straight away from it, far enough to keep top speed.
+                    let (gx, gy) = (px + (px - zx) / d * 450.0, py + (py - zy) / d * 450.0);
+                    let (gx, gy) = (gx.clamp(20.0, 1000.0), gy.clamp(20.0, 1000.0));
+                    cmds = format!(
+                        r#"{{"type":"move","unit":{},"x":{},"y":{}}}"#,
+                        v["id"], gx as i32, gy as i32
+                    );
+                    running = true;
+                } else if running && speed >= 6.39 {
+                    // Centres 150 px apart: the boxes are within the grenade's 160 px.
+                    assert!(d <= 150.0, "the chaser fell out of range: {d} px");
+                    cmds = format!(
+                        r#"{{"type":"attack","unit":{},"target":{}}}"#,
+                        v["id"], z["id"]
+                    );
+                    ordered = Some((frame, (px, py)));
+                }
+            }
+            (Some((f0, p0)), _) => {
+                if rest.is_none() && speed == 0.0 {
+                    rest = Some((frame - f0, (px - p0.0).hypot(py - p0.1)));
+                }
+                if fired.is_none() && v["cooldown"].as_i64().unwrap() > 0 {
+                    fired = Some(frame - f0);
+                }
+            }
+            _ => {}
+        }
+        c.send(&format!(
+            r#"{{"type":"commands","frame":{frame},"commands":[{cmds}]}}"#
+        ));
+        if fired.is_some() {
+            break;
+        }
+    }
+    let (rest_after, slid) = rest.expect("the Vulture comes to rest");
+    let fired = fired.expect("the Vulture fires");
+    eprintln!("slid {slid:.1} px, at rest after {rest_after} frames, fired after {fired}");
+    // 57 px of slide from 6.4 px/frame take about 13 frames.
+    assert!(slid >= 52.0, "slid only {slid:.1} px before it stood");
+    assert!(
+        rest_after >= 11,
+        "at rest {rest_after} frames after the order"
+    );
+    // Then 112/256 of a turn at 40/256 per frame: 3 frames.
+    assert!(
+        fired >= rest_after + 3,
+        "fired {fired} frames after the order, at rest after {rest_after}"
+    );
+    drop(c);
+    server.finish();
 }

@@ -98,8 +98,9 @@ fn vulture_accelerates_and_slides_to_a_halt() {
     let s = w.unit(v).unwrap();
     assert_eq!(s.vx, 0.0, "halted");
     let slide = s.x - x0;
-    // Halt distance 14569/256 ≈ 57 px (v²/2a = 52 px with the table's acceleration).
-    assert!((45..=65).contains(&slide), "slid {slide} px");
+    // OpenBW `stop_flingy`: the move target goes one halt distance (14569/256 ≈ 57 px)
+    // ahead and the Vulture slides there (`update_current_speed_towards_waypoint`).
+    assert!((55..=58).contains(&slide), "slid {slide} px");
     // A Dragoon (acceleration 1) stops at once.
     let d = w.spawn(0, UnitType::ProtossDragoon, 100, 400).unwrap();
     w.apply(
@@ -517,11 +518,14 @@ fn archon_splash_hits_neighbours_by_radius() {
 }
 
 #[test]
-fn vulture_turns_to_fire_behind_it_while_it_slides_on() {
-    // BW (OpenBW `update_unit_heading` / `unit_turn_rate`): the facing turns at the full
-    // turn rate (40/256 per frame) while a flingy unit's direction of travel keeps its
-    // momentum, so a Vulture running east can fire at a Zergling behind it within a few
-    // frames without sliding back toward it: the "moving shot".
+fn vulture_slides_to_its_halt_point_facing_forward_then_turns_and_fires_behind_it() {
+    // BW (OpenBW `attack_unit_move_in_range` → `stop_unit` → `stop_flingy`): an Attack on
+    // a target in range stops a running Vulture, which slides to a point one halt distance
+    // (14569/256 ≈ 57 px) ahead. While it moves, `update_unit_heading` turns its facing
+    // only toward that point, straight ahead; only at rest does it turn to the target
+    // (40/256 per frame), and `unit_can_fire_weapon` refuses to fire until the target is
+    // within the weapon's attack angle. So a Vulture running east fires at a Zergling
+    // behind it only after the slide and a turn of 128 − 16 = 112/256 (3 frames).
     let mut w = World::open(4096, 512, 1);
     let v = w.spawn(0, UnitType::TerranVulture, 300, 256).unwrap();
     w.apply(
@@ -538,20 +542,70 @@ fn vulture_turns_to_fire_behind_it_while_it_slides_on() {
     let z = w.spawn(1, UnitType::ZergZergling, s.x - 120, 256).unwrap();
     let x0 = s.x;
     w.apply(0, &Command::Attack { unit: v, target: z });
+    let mut came_to_rest = None;
     let mut fired_at = None;
-    for f in 1..=10 {
+    for f in 1..=40 {
         step(&mut w, 1);
         let s = w.unit(v).unwrap();
-        assert!(s.x >= x0, "never slides back toward the target: {s:?}");
+        if came_to_rest.is_none() {
+            if s.vx == 0.0 {
+                came_to_rest = Some((f, s.x - x0));
+            } else {
+                // Sliding: still facing east (the way it travels), not the Zergling.
+                assert!(s.angle.abs() < 0.01, "faces forward while sliding: {s:?}");
+            }
+        }
         if fired_at.is_none() && w.unit(z).unwrap().hp < 35 {
             fired_at = Some(f);
         }
     }
-    // 128/256 to turn, within 16 of it suffices: 3 frames at 40, then the 1-frame shot.
+    let (rest, slid) = came_to_rest.expect("comes to rest");
+    assert!(
+        (55..=58).contains(&slid),
+        "slid {slid} px, BW's halt distance is 57"
+    );
+    assert!((12..=16).contains(&rest), "at rest after {rest} frames");
     let f = fired_at.expect("the grenade lands");
-    assert!((3..=5).contains(&f), "fired after {f} frames");
+    assert!(
+        f >= rest + 3 && f <= rest + 4,
+        "fired {f} frames after the order, at rest after {rest}: a 3-frame turn first"
+    );
+}
+
+#[test]
+fn a_vulture_at_rest_sets_off_along_its_old_direction_of_travel() {
+    // OpenBW `set_desired_velocity_direction`: the velocity direction keeps its value at
+    // rest and turns at half the turn rate (20/256 per frame) from there when the unit
+    // sets off; it does not snap to the facing.
+    let mut w = World::open(4096, 1024, 1);
+    let v = w.spawn(0, UnitType::TerranVulture, 2000, 512).unwrap();
+    // A Zergling behind it (west): the Vulture at rest turns its facing west to fire,
+    // its direction of travel turns only half as fast.
+    let z = w.spawn(1, UnitType::ZergZergling, 1880, 512).unwrap();
+    w.apply(0, &Command::Attack { unit: v, target: z });
+    step(&mut w, 3);
     let s = w.unit(v).unwrap();
-    assert!(s.x - x0 > 30, "slid on east meanwhile: {} px", s.x - x0);
+    assert!(
+        s.angle.abs() > 2.0,
+        "faces west after 3 frames at 40/256: {s:?}"
+    );
+    // Meanwhile its facing turned 3 × 40 = 120/256 through north (to 136/256, 0 = east,
+    // clockwise) and its direction of travel only 3 × 20 = 60/256 (to 196/256, just
+    // past north). Now it runs north (192/256): its first step heads along the old
+    // direction of travel turned by 4/256, straight north, and not from the facing,
+    // which would give 156/256 (west-north-west).
+    w.apply(
+        0,
+        &Command::Move {
+            unit: v,
+            x: 2000,
+            y: 0,
+        },
+    );
+    w.apply(1, &Command::Stop { unit: z });
+    step(&mut w, 1);
+    let s = w.unit(v).unwrap();
+    assert!(s.vy < 0.0 && s.vx.abs() < 0.01, "sets off north: {s:?}");
 }
 
 #[test]

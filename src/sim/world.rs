@@ -76,6 +76,10 @@ pub(crate) struct Unit {
     pub travel: i32,
     /// Current speed along the direction of travel, 1/256 px per frame.
     pub speed: i32,
+    /// What is left of a stop slide, 1/256 px: a unit with acceleration that stops while
+    /// moving slides one halt distance ahead along its direction of travel (OpenBW
+    /// `stop_flingy` puts its move target there); 0 when not sliding.
+    pub slide: i32,
     /// Displacement of the last frame, 1/256 px.
     pub vx: i32,
     pub vy: i32,
@@ -439,6 +443,7 @@ impl World {
             heading: if p == 0 { 0 } else { 128 },
             travel: if p == 0 { 0 } else { 128 },
             speed: 0,
+            slide: 0,
             vx: 0,
             vy: 0,
             hp: d.hp * 256,
@@ -800,18 +805,30 @@ impl World {
     }
 
     /// Attacks target slot `t`: fire when in range, facing it and the weapon is ready;
-    /// otherwise chase it (when `chase`) or let it go.
+    /// otherwise chase it (when `chase`) or let it go. As in OpenBW's
+    /// `attack_unit_move_in_range`, a moving unit with acceleration counts as in range up
+    /// to its halt distance further (`unit_target_movement_range`: unless the target moves
+    /// within 45° of its own direction) and stops there, sliding; `unit_can_fire_weapon`
+    /// then fires only within the weapon's range and attack angle.
     fn engage(&mut self, i: usize, t: usize, chase: bool) -> Legs {
         let (tx, ty) = self.units[t].px();
         let tb = self.units[t].bbox();
         let tid = self.units[t].id;
+        let (t_moving, t_travel) = (self.units[t].speed > 0, self.units[t].travel);
         let u = &mut self.units[i];
         let w = u.d.weapon.expect("engage needs a weapon");
         let d = box_distance(&u.bbox(), &tb);
-        if d <= w.max_range && d >= w.min_range {
+        let movement_range = if u.speed == 0
+            || (t_moving && direction_delta(t_travel, u.travel).abs() <= WALK_ANGLE)
+        {
+            0
+        } else {
+            halt_distance(u) >> 8
+        };
+        if d <= w.max_range + movement_range && d >= w.min_range {
             let (ux, uy) = u.px();
             let dir = direction_of((tx - ux) as i64, (ty - uy) as i64);
-            if u.cooldown == 0 && in_attack_angle(u.heading, dir) {
+            if u.cooldown == 0 && d <= w.max_range && in_attack_angle(u.heading, dir) {
                 u.anim = if u.streak {
                     u.d.attack_frames_repeat
                 } else {
@@ -953,7 +970,7 @@ impl World {
         if u.d.building || u.d.top_speed_256 == 0 {
             if let Legs::Face(dir) = legs {
                 let u = &mut self.units[i];
-                turn_legs(u, dir, true);
+                turn_legs(u, dir);
             }
             return;
         }
@@ -994,11 +1011,13 @@ impl World {
             u.order_pos = None;
         }
         match (legs, target_dir) {
-            (Legs::Face(dir), _) => {
-                turn_legs(u, dir, true);
-                u.speed = if flingy { (u.speed - accel).max(0) } else { 0 };
+            (Legs::Face(dir), _) if !flingy => {
+                turn_legs(u, dir);
+                u.speed = 0;
             }
+            (Legs::Face(dir), _) => step_limit = stand_flingy(u, Some(dir)),
             (_, Some((dir, dist, braking))) => {
+                u.slide = 0;
                 // A detour around a unit veers off the direction of travel for a while.
                 let dir = if u.detour.1 > 0 {
                     u.detour.1 -= 1;
@@ -1006,13 +1025,12 @@ impl World {
                 } else {
                     dir
                 };
-                turn_legs(u, dir, false);
+                turn_legs(u, dir);
                 if flingy {
-                    // Accelerate to top speed; brake when the goal is within the distance
-                    // needed to stop (v² / 2a, 1/256 px), keeping at least one step of
-                    // acceleration so the unit creeps in.
-                    let brake = (u.speed as i64 * u.speed as i64) / (2 * accel as i64);
-                    if braking && dist as i64 <= brake {
+                    // Accelerate to top speed; brake when the goal is within the halt
+                    // distance (OpenBW `update_current_speed_towards_waypoint`), keeping at
+                    // least one step of acceleration so the unit creeps in.
+                    if braking && dist <= halt_distance(u) {
                         u.speed = (u.speed - accel).max(accel);
                     } else {
                         u.speed = (u.speed + accel).min(top);
@@ -1025,14 +1043,15 @@ impl World {
                     };
                 }
             }
-            _ => {
-                u.speed = if flingy { (u.speed - accel).max(0) } else { 0 };
-            }
+            _ if flingy => step_limit = stand_flingy(u, None),
+            _ => u.speed = 0,
         }
         let step = u.speed.min(step_limit);
         if step == 0 {
             u.vx = 0;
             u.vy = 0;
+            u.speed = if u.slide > 0 { 0 } else { u.speed };
+            u.slide = 0;
             return;
         }
         let dx = (step as i64 * cos65536(u.travel) as i64 / 65536) as i32;
@@ -1042,12 +1061,22 @@ impl World {
         if !moved {
             u.vx = 0;
             u.vy = 0;
-            if u.d.acceleration > 1 {
+            if u.slide > 0 {
+                // A slide that runs into something ends there.
+                u.slide = 0;
+                u.speed = 0;
+            } else if u.d.acceleration > 1 {
                 u.speed /= 2; // bumping into something costs momentum
             }
             u.stuck = u.stuck.saturating_add(1);
         } else {
             u.stuck = 0;
+            if u.slide > 0 {
+                u.slide -= step;
+                if u.slide == 0 {
+                    u.speed = 0; // at the halt point: at rest
+                }
+            }
         }
     }
 
@@ -1307,7 +1336,7 @@ impl World {
             h.u64(u.player as u64);
             h.u64(u.alive as u64);
             for v in [
-                u.x, u.y, u.heading, u.travel, u.speed, u.vx, u.vy, u.hp, u.shields,
+                u.x, u.y, u.heading, u.travel, u.speed, u.slide, u.vx, u.vy, u.hp, u.shields,
             ] {
                 h.i32(v);
             }
@@ -1366,18 +1395,59 @@ fn fires_regardless(u: &Unit) -> bool {
 /// Turns unit `u` one frame toward direction `dir` (1/256 circle), as OpenBW does: the
 /// facing turns at the full flingy.dat turn rate (`update_unit_heading`); the direction
 /// of travel turns at half of it for units with acceleration and at the full rate for
-/// units that walk by animation (`unit_turn_rate`). `face_only` (standing to fire, or
-/// sliding to a halt): units with acceleration keep sliding along their old direction of
-/// travel while they face the target (the Vulture's shot on the move).
-fn turn_legs(u: &mut Unit, dir: i32, face_only: bool) {
+/// units that walk by animation (`unit_turn_rate`). A unit with acceleration keeps its
+/// direction of travel at rest and turns it from there when it sets off
+/// (`set_desired_velocity_direction` turns `next_velocity_direction` from its old value).
+fn turn_legs(u: &mut Unit, dir: i32) {
     u.heading = turn_towards(u.heading, dir, u.d.facing_turn_rate());
     if u.d.iscript_movement() {
         u.travel = u.heading;
-    } else if !face_only {
-        // At rest, a unit sets off the way it faces.
-        let from = if u.speed == 0 { u.heading } else { u.travel };
-        u.travel = turn_towards(from, dir, u.d.travel_turn_rate());
+    } else {
+        u.travel = turn_towards(u.travel, dir, u.d.travel_turn_rate());
     }
+}
+
+/// How far unit `u` slides when it stops now, 1/256 px (OpenBW `unit_halt_distance`):
+/// flingy.dat's halt distance at top speed, v² / 2a below it, and 0 for units that walk
+/// by animation (they stop at once).
+fn halt_distance(u: &Unit) -> i32 {
+    if u.speed == 0 || u.d.iscript_movement() {
+        0
+    } else if u.speed == u.d.top_speed_256 {
+        u.d.halt_distance
+    } else {
+        (u.speed as i64 * u.speed as i64 / (2 * u.d.acceleration.max(1) as i64)) as i32
+    }
+}
+
+/// One frame of standing for unit `u` with acceleration, facing direction `face` if
+/// given; returns how far it may move this frame, 1/256 px. A moving unit slides on to
+/// its halt point, one halt distance ahead (OpenBW `stop_flingy`), slowing when the
+/// point is within its halt distance and speeding up otherwise
+/// (`update_current_speed_towards_waypoint`). While it moves, its facing turns only
+/// toward that point, straight ahead (`update_unit_heading` turns the heading toward
+/// the movement waypoint, `update_current_velocity_direction_towards_waypoint`); only
+/// at rest does it turn to face `face`. So a Vulture running from a Zergling that is
+/// told to attack it slides about 57 px facing away, then turns, then fires.
+fn stand_flingy(u: &mut Unit, face: Option<i32>) -> i32 {
+    if u.speed == 0 {
+        u.slide = 0;
+        if let Some(dir) = face {
+            turn_legs(u, dir);
+        }
+        return 0;
+    }
+    if u.slide == 0 {
+        u.slide = halt_distance(u).max(1);
+    }
+    u.heading = turn_towards(u.heading, u.travel, u.d.facing_turn_rate());
+    let accel = u.d.acceleration.max(1);
+    u.speed = if halt_distance(u) >= u.slide {
+        (u.speed - accel).max(0)
+    } else {
+        (u.speed + accel).min(u.d.top_speed_256)
+    };
+    u.slide
 }
 
 /// The next waypoint of unit `u` toward pixel goal `g` (planning or replanning its path
