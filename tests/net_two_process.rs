@@ -148,7 +148,7 @@ impl Raw {
 
     fn hello(&mut self, name: &str) -> Value {
         self.send(&format!(
-            r#"{{"type":"hello","protocol":1,"name":"{name}"}}"#
+            r#"{{"type":"hello","protocol":2,"name":"{name}"}}"#
         ));
         let start = self.recv().unwrap();
         assert_eq!(start["type"], "start", "{start}");
@@ -263,7 +263,7 @@ fn garbage_and_truncated_lines_mid_session_get_errors_and_the_session_goes_on() 
         e.contains("line 6: `commands` message, field `commands"),
         "{e}"
     );
-    c.send(r#"{"type":"hello","protocol":1,"name":"again"}"#);
+    c.send(r#"{"type":"hello","protocol":2,"name":"again"}"#);
     let e = c.recv_error();
     assert!(e.contains("line 7: unexpected `hello`"), "{e}");
     c.send(r#"{"type":"commands","frame":9,"commands":[]}"#);
@@ -393,7 +393,7 @@ fn a_disconnect_mid_episode_keeps_its_trace_and_the_next_episode_is_played() {
 
 #[test]
 fn another_protocol_version_is_refused_clearly_on_both_sides() {
-    // A bot of version 2 against the server.
+    // A bot of version 3 against the server.
     let dir = std::env::temp_dir().join(format!("qsrmicro-refused-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let trace = dir.join("served.jsonl");
@@ -405,10 +405,10 @@ fn another_protocol_version_is_refused_clearly_on_both_sides() {
         trace.to_str().unwrap(),
     ]);
     let mut c = Raw::connect(&server.addr);
-    c.send(r#"{"type":"hello","protocol":1,"name":"future"}"#);
+    c.send(r#"{"type":"hello","protocol":3,"name":"future"}"#);
     let e = c.recv_error();
     assert!(
-        e.contains("the bot speaks version 2, this side speaks version 1"),
+        e.contains("the bot speaks version 3, this side speaks version 2"),
         "{e}"
     );
     assert!(c.recv().is_none(), "closed after the refusal");
@@ -416,7 +416,7 @@ fn another_protocol_version_is_refused_clearly_on_both_sides() {
     // version) and leaves: no episode used either.
     let mut c = Raw::connect(&server.addr);
     c.hello("picky");
-    c.send(r#"{"type":"error","message":"protocol version mismatch: the server speaks version 1, this side speaks version 2"}"#);
+    c.send(r#"{"type":"error","message":"protocol version mismatch: the server speaks version 2, this side speaks version 3"}"#);
     drop(c);
     let b = bot(&server.addr, &["--agent", "builtin", "--episodes", "1"]);
     assert!(
@@ -437,7 +437,7 @@ fn another_protocol_version_is_refused_clearly_on_both_sides() {
     assert_eq!(t.episodes.len(), 1);
     let _ = std::fs::remove_dir_all(&dir);
     assert!(
-        log.contains("protocol version mismatch: the bot speaks version 2"),
+        log.contains("protocol version mismatch: the bot speaks version 3"),
         "{log}"
     );
     // Its `error` line is read when it arrives before the close; a close with frame 0
@@ -448,27 +448,27 @@ fn another_protocol_version_is_refused_clearly_on_both_sides() {
         "{log}"
     );
 
-    // A server of version 2 against the bot.
+    // A server of version 3 against the bot.
     let (child, mut c) = Raw::accept_bot(&[]);
     let hello = c.recv().unwrap();
     assert_eq!(
         (hello["type"].as_str(), hello["protocol"].as_u64()),
-        (Some("hello"), Some(1))
+        (Some("hello"), Some(2))
     );
     let scenario = qsrmicro::sim::Scenario::load(&map("kiting")).unwrap();
     let mut start = qsrmicro::net::convert::start_of(&scenario, 0, "builtin", None);
-    start.protocol = 2;
+    start.protocol = 3;
     c.send_message(qsrmicro::protocol::Message::Start(start));
     let e = c.recv_error();
     assert!(
-        e.contains("the server speaks version 2, this side speaks version 1"),
+        e.contains("the server speaks version 3, this side speaks version 2"),
         "{e}"
     );
     let out = child.wait_with_output().unwrap();
     assert!(!out.status.success(), "the bot must fail");
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
-        err.contains("protocol version mismatch: the server speaks version 2"),
+        err.contains("protocol version mismatch: the server speaks version 3"),
         "{err}"
     );
 }

@@ -101,6 +101,12 @@ fn all_messages() -> Vec<Message> {
                     x: -4,
                     y: 0,
                 },
+                Command::Hold { unit: 2 },
+                Command::Patrol {
+                    unit: 3,
+                    x: 120,
+                    y: 40,
+                },
             ],
         }),
         Message::End(End {
@@ -157,8 +163,8 @@ fn wrong_protocol_versions_are_refused_both_ways_with_both_numbers() {
     let e = accept_hello(Some(Ok(hello))).unwrap_err();
     assert!(matches!(e, HandshakeError::Version(_)));
     let text = e.to_string();
-    assert!(text.contains("bot speaks version 2"), "{text}");
-    assert!(text.contains("this side speaks version 1"), "{text}");
+    assert!(text.contains("bot speaks version 3"), "{text}");
+    assert!(text.contains("this side speaks version 2"), "{text}");
     // What goes back to the peer is an `error` message with the same text.
     assert_eq!(e.to_message(), Message::error(text));
 
@@ -282,8 +288,29 @@ fn missing_and_mistyped_fields_are_named_with_their_path() {
 fn extra_fields_are_ignored_for_forward_compatibility() {
     let m = decode_line(
         1,
-        br#"{"type":"hello","protocol":1,"name":"x","colour":"red"}"#,
+        br#"{"type":"hello","protocol":2,"name":"x","colour":"red"}"#,
     )
     .unwrap();
     assert_eq!(m, Message::Hello(Hello::new("x")));
+}
+
+#[test]
+fn hold_and_patrol_are_commands_by_their_bridge_protocol_names() {
+    // bridge/PROTOCOL.md, version 2: `hold {unit}` and `patrol {unit, x, y}`.
+    let line = br#"{"type":"commands","frame":3,"commands":[{"type":"hold","unit":2},{"type":"patrol","unit":3,"x":120,"y":40}]}"#;
+    let m = decode_line(1, line).unwrap();
+    let Message::Commands(c) = m else {
+        panic!("{m:?}")
+    };
+    assert_eq!(
+        c.commands,
+        vec![
+            Command::Hold { unit: 2 },
+            Command::Patrol {
+                unit: 3,
+                x: 120,
+                y: 40
+            }
+        ]
+    );
 }

@@ -671,3 +671,78 @@ fn a_boxed_in_unit_walks_on_once_the_unit_blocking_it_leaves() {
         s.x
     );
 }
+
+#[test]
+fn a_unit_on_hold_position_fires_at_what_comes_in_range_and_never_chases() {
+    // OpenBW `order_HoldPosition`: stop, then `try_attack_something` within weapon range;
+    // a held unit never walks after a target, not even one that shoots it from out of
+    // its own range.
+    let mut w = World::open(2048, 512, 1);
+    let z = w.spawn(0, UnitType::ProtossZealot, 1000, 256).unwrap();
+    w.apply(0, &Command::Hold { unit: z });
+    assert_eq!(w.unit(z).unwrap().order, Order::Hold);
+    let h = w.spawn(1, UnitType::ZergHydralisk, 1140, 256).unwrap();
+    w.apply(1, &Command::Attack { unit: h, target: z });
+    step(&mut w, 60);
+    let s = w.unit(z).unwrap();
+    assert!(s.shields < 60, "the Hydralisk hits it from 128 px: {s:?}");
+    assert_eq!((s.x, s.y), (1000, 256), "held in place");
+    assert_eq!(s.order, Order::Hold);
+    // A Zergling that walks up into the Zealot's 15 px range is cut down.
+    let mut w = World::open(2048, 512, 1);
+    let z = w.spawn(0, UnitType::ProtossZealot, 1000, 256).unwrap();
+    w.apply(0, &Command::Hold { unit: z });
+    let l = w.spawn(1, UnitType::ZergZergling, 1200, 256).unwrap();
+    w.apply(1, &Command::Attack { unit: l, target: z });
+    step(&mut w, 120);
+    assert!(w.unit(l).is_some_and(|l| l.hp < 35), "hit the Zergling");
+    assert_eq!(w.unit(z).unwrap().x, 1000, "without a step");
+}
+
+#[test]
+fn a_patrolling_unit_walks_to_its_point_and_back_and_engages_what_it_meets() {
+    // OpenBW `order_Patrol`: attack-move to the point (`attack_move_movement`), and at
+    // the point patrol back to where the order was given.
+    let mut w = World::open(2048, 512, 1);
+    let d = w.spawn(0, UnitType::ProtossDragoon, 200, 256).unwrap();
+    w.apply(
+        0,
+        &Command::Patrol {
+            unit: d,
+            x: 500,
+            y: 256,
+        },
+    );
+    step(&mut w, 70);
+    let s = w.unit(d).unwrap();
+    assert_eq!(s.order, Order::Patrol);
+    assert_eq!(
+        s.order_position.map(|p| (p.x, p.y)),
+        Some((200, 256)),
+        "at the patrol point it heads back: {s:?}"
+    );
+    // Back at the start (300 px at 5 px/frame and a half-turn) it turns round again.
+    let mut min_x = i32::MAX;
+    for _ in 0..70 {
+        step(&mut w, 1);
+        min_x = min_x.min(w.unit(d).unwrap().x);
+    }
+    let s = w.unit(d).unwrap();
+    assert_eq!(s.order_position.map(|p| (p.x, p.y)), Some((500, 256)));
+    assert!(min_x <= 201, "came back to the start: {min_x}");
+    // An enemy on the way is engaged, then the patrol goes on.
+    let z = w.spawn(1, UnitType::ZergZergling, 420, 256).unwrap();
+    w.apply(1, &Command::Hold { unit: z });
+    step(&mut w, 200);
+    assert!(
+        w.unit(z)
+            .is_some_and(|z| !z.visible || z.hp == 0 || z.hp < 35)
+            || w.unit(z).is_none()
+    );
+    assert_eq!(w.score(0).kills, 1, "the Zergling on the way is killed");
+    assert_eq!(
+        w.unit(d).unwrap().order,
+        Order::Patrol,
+        "and the patrol goes on"
+    );
+}

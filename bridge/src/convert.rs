@@ -20,12 +20,15 @@ pub mod orders {
     pub const ATTACK_UNIT: i32 = 10;
     pub const ATTACK_FIXED_RANGE: i32 = 11;
     pub const ATTACK_MOVE: i32 = 14;
+    pub const HOLD_POSITION: i32 = 107;
+    pub const PATROL: i32 = 152;
 }
 
 /// qsrmicro's order for a BWAPI order id.
 ///
-/// Simplification: BW has ~190 orders; everything but moving, attacking a unit and
-/// attack-moving (gathering, building, casting, guarding …) is `Idle` here.
+/// Simplification: BW has ~190 orders; everything but moving, attacking a unit,
+/// attack-moving, holding position and patrolling (gathering, building, casting,
+/// guarding …) is `Idle` here.
 pub fn order_of(bwapi_order: i32) -> Order {
     match bwapi_order {
         orders::MOVE => Order::Move,
@@ -33,6 +36,8 @@ pub fn order_of(bwapi_order: i32) -> Order {
             Order::AttackUnit
         }
         orders::ATTACK_MOVE => Order::AttackMove,
+        orders::HOLD_POSITION => Order::Hold,
+        orders::PATROL => Order::Patrol,
         _ => Order::Idle,
     }
 }
@@ -151,7 +156,7 @@ pub fn unit_state(u: &RawUnit) -> Result<UnitState, String> {
             None
         },
         order_position: match order {
-            Order::Move | Order::AttackMove => u
+            Order::Move | Order::AttackMove | Order::Patrol => u
                 .order_target_position
                 .or(u.target_position)
                 .map(|(x, y)| Position::new(x, y)),

@@ -136,6 +136,8 @@ impl CommandSink for LiveSink<'_> {
             Command::Move { x, y, .. } => u.move_(Position { x, y }),
             Command::AttackMove { x, y, .. } => u.attack(Position { x, y }),
             Command::Stop { .. } => u.stop(),
+            Command::Hold { .. } => u.hold_position(),
+            Command::Patrol { x, y, .. } => u.patrol(Position { x, y }),
             Command::Attack { target, .. } => {
                 let t = self
                     .0

@@ -36,7 +36,8 @@ struct Intent {
 ///
 /// An action is recorded when a unit's (order, order target, target position) differs
 /// from the previous frame: `Move` → `move` to the order's position, an attack order →
-/// `attack` its target, `AttackMove` → `attack_move`, BWAPI's `Stop` → `stop`.
+/// `attack` its target, `AttackMove` → `attack_move`, `HoldPosition` → `hold`, `Patrol` →
+/// `patrol` to the order's position, BWAPI's `Stop` → `stop`.
 /// Simplifications: a repeated identical click is invisible in orders; an attack a unit
 /// acquires by itself (from guard) looks the same as an ordered one; other orders
 /// (gather, build, cast …) are not actions here.
@@ -81,6 +82,8 @@ fn command_of(unit: u32, i: &Intent) -> Option<Command> {
         Order::Move => i.position.map(|(x, y)| Command::Move { unit, x, y }),
         Order::AttackUnit => i.target.map(|target| Command::Attack { unit, target }),
         Order::AttackMove => i.position.map(|(x, y)| Command::AttackMove { unit, x, y }),
+        Order::Hold => Some(Command::Hold { unit }),
+        Order::Patrol => i.position.map(|(x, y)| Command::Patrol { unit, x, y }),
         Order::Idle => None,
     }
 }

@@ -138,7 +138,7 @@ fn a_bot_of_another_protocol_version_is_refused_with_an_error_message() {
     let Some(Ok(Message::Error(m))) = from_relay.read().unwrap() else {
         panic!("expected an error message")
     };
-    assert!(m.message.contains("bot speaks version 2"), "{}", m.message);
+    assert!(m.message.contains("bot speaks version 3"), "{}", m.message);
     assert_eq!(from_relay.read().unwrap(), None, "then the relay closes");
 }
 

@@ -80,6 +80,24 @@ fn order_changes_become_actions_once() {
         "each player's own"
     );
 
+    let hold = unit(1, 0, orders::HOLD_POSITION);
+    assert_eq!(
+        t.actions(&[hold, enemy_am.clone()])[&0],
+        vec![Command::Hold { unit: 1 }],
+        "BWAPI HoldPosition is a hold"
+    );
+    let mut patrol = unit(1, 0, orders::PATROL);
+    patrol.order_target_position = Some((40, 50));
+    assert_eq!(
+        t.actions(&[patrol, enemy_am.clone()])[&0],
+        vec![Command::Patrol {
+            unit: 1,
+            x: 40,
+            y: 50
+        }],
+        "BWAPI Patrol is a patrol to its point"
+    );
+
     let stop = unit(1, 0, orders::STOP);
     assert_eq!(
         t.actions(&[stop, enemy_am])[&0],

@@ -56,7 +56,7 @@ def play_episode(host, port):
             stream.write(json.dumps(msg) + "\n")
             stream.flush()
 
-        send({"type": "hello", "protocol": 1, "name": "python-nearest"})
+        send({"type": "hello", "protocol": 2, "name": "python-nearest"})
         start, goal = None, None
         for line in stream:
             if not line.strip():
@@ -64,8 +64,8 @@ def play_episode(host, port):
             msg = json.loads(line)
             kind = msg["type"]
             if kind == "start":
-                if msg["protocol"] != 1:
-                    send({"type": "error", "message": "this bot speaks protocol 1"})
+                if msg["protocol"] != 2:
+                    send({"type": "error", "message": "this bot speaks protocol 2"})
                     raise SystemExit(f"server speaks protocol {msg['protocol']}")
                 start, goal = msg, goal_of(msg)
             elif kind == "frame":

@@ -15,6 +15,12 @@ pub enum Command {
     Stop { unit: UnitId },
     /// Attack-move to a point (pixels): walk and engage enemies met on the way.
     AttackMove { unit: UnitId, x: i32, y: i32 },
+    /// Hold position (BWAPI `holdPosition`): stop and fire at enemies within weapon range,
+    /// never walking after them.
+    Hold { unit: UnitId },
+    /// Patrol (BWAPI `patrol`): attack-move to a point (pixels), then back to where the
+    /// order was given, and so on, engaging enemies met on the way.
+    Patrol { unit: UnitId, x: i32, y: i32 },
 }
 
 impl Command {
@@ -24,16 +30,18 @@ impl Command {
             Command::Move { unit, .. }
             | Command::Attack { unit, .. }
             | Command::Stop { unit }
-            | Command::AttackMove { unit, .. } => unit,
+            | Command::AttackMove { unit, .. }
+            | Command::Hold { unit }
+            | Command::Patrol { unit, .. } => unit,
         }
     }
 
-    /// The target point of a move or attack-move.
+    /// The target point of a move, attack-move or patrol.
     pub fn point(&self) -> Option<Position> {
         match *self {
-            Command::Move { x, y, .. } | Command::AttackMove { x, y, .. } => {
-                Some(Position::new(x, y))
-            }
+            Command::Move { x, y, .. }
+            | Command::AttackMove { x, y, .. }
+            | Command::Patrol { x, y, .. } => Some(Position::new(x, y)),
             _ => None,
         }
     }

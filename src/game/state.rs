@@ -36,6 +36,10 @@ pub enum Order {
     AttackUnit,
     /// Walking to `order_position` and engaging enemies met on the way.
     AttackMove,
+    /// Holding position: standing, firing at enemies within weapon range, never chasing.
+    Hold,
+    /// Patrolling: attack-moving to `order_position`, then back, and so on.
+    Patrol,
 }
 
 /// The state of one unit in one frame.

@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 
 /// The protocol version this build speaks; sent in `hello` and `start`. Peers with a
 /// different version are rejected with an `error` message (see [`super::handshake`]).
-pub const PROTOCOL_VERSION: u32 = 1;
+pub const PROTOCOL_VERSION: u32 = 2;
 
 /// Every message of the protocol, tagged by `"type"` (`hello`, `start`, …).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -52,7 +52,7 @@ impl Message {
 /// The `"type"` tags the protocol knows, in the order of [`Message`].
 pub const MESSAGE_TYPES: &[&str] = &["hello", "start", "frame", "commands", "end", "error"];
 
-/// bot → server: `{"type":"hello","protocol":1,"name":"learned:models/kiting.json"}`.
+/// bot → server: `{"type":"hello","protocol":2,"name":"learned:models/kiting.json"}`.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Hello {
     /// Protocol version the bot speaks.

@@ -96,8 +96,10 @@ pub(crate) struct Unit {
     pub order: Order,
     /// Target of an `Attack` order.
     pub order_target: Option<UnitId>,
-    /// Goal of a `Move` / `AttackMove` order, pixels.
+    /// Goal of a `Move` / `AttackMove` / `Patrol` order, pixels.
     pub order_pos: Option<(i32, i32)>,
+    /// Where a `Patrol` order turns back to, pixels (the unit's position when given).
+    pub patrol_from: Option<(i32, i32)>,
     /// Target the unit acquired by itself (idle or attack-moving).
     pub auto_target: Option<UnitId>,
     /// Last unit that damaged this one, and when.
@@ -455,6 +457,7 @@ impl World {
             order: Order::Idle,
             order_target: None,
             order_pos: None,
+            patrol_from: None,
             auto_target: None,
             attacked_by: None,
             path: Vec::new(),
@@ -530,7 +533,12 @@ impl World {
         }
         let (w, h) = (self.map.width as i32 - 1, self.map.height as i32 - 1);
         let u = &mut self.units[i];
-        if u.d.building && !matches!(c, Command::Attack { .. } | Command::Stop { .. }) {
+        if u.d.building
+            && !matches!(
+                c,
+                Command::Attack { .. } | Command::Stop { .. } | Command::Hold { .. }
+            )
+        {
             self.ignored_commands += 1;
             return;
         }
@@ -541,6 +549,7 @@ impl World {
         u.auto_target = None;
         u.order_target = None;
         u.order_pos = None;
+        u.patrol_from = None;
         u.path_goal = None;
         match *c {
             Command::Move { x, y, .. } => {
@@ -556,6 +565,12 @@ impl World {
                 u.order_target = Some(target);
             }
             Command::Stop { .. } => u.order = Order::Idle,
+            Command::Hold { .. } => u.order = Order::Hold,
+            Command::Patrol { x, y, .. } => {
+                u.order = Order::Patrol;
+                u.order_pos = Some((x.clamp(0, w), y.clamp(0, h)));
+                u.patrol_from = Some(u.px());
+            }
         }
     }
 
@@ -773,7 +788,19 @@ impl World {
                 Some((x, y)) => Legs::Goto { x, y, arrive: true },
                 None => Legs::Stay,
             },
-            Order::AttackMove => {
+            Order::Hold => {
+                // OpenBW `order_HoldPosition`: stop, then fire at what comes within
+                // weapon range (`try_attack_something`), never chasing.
+                if u.d.weapon.is_none() {
+                    return Legs::Stay;
+                }
+                let range = u.range();
+                match self.keep_or_acquire(i, range, range) {
+                    Some(t) => self.engage(i, t, false),
+                    None => Legs::Stay,
+                }
+            }
+            Order::AttackMove | Order::Patrol => {
                 if u.d.weapon.is_some() {
                     let reach = (u.range() + ACQUISITION_MARGIN).min(u.d.sight.max(u.range()));
                     if let Some(t) = self.keep_or_acquire(i, reach, reach + CHASE_LEASH) {
@@ -1006,9 +1033,15 @@ impl World {
         };
         let u = &mut self.units[i];
         if arrived {
-            // Arrival: the order is done (units with acceleration slide to a halt).
-            u.order = Order::Idle;
-            u.order_pos = None;
+            if u.order == Order::Patrol {
+                // OpenBW `order_Patrol`: at the patrol point, patrol back to the start.
+                std::mem::swap(&mut u.order_pos, &mut u.patrol_from);
+                u.path_goal = None;
+            } else {
+                // Arrival: the order is done (units with acceleration slide to a halt).
+                u.order = Order::Idle;
+                u.order_pos = None;
+            }
         }
         match (legs, target_dir) {
             (Legs::Face(dir), _) if !flingy => {
@@ -1347,6 +1380,7 @@ impl World {
             h.u64(u.order as u64);
             opt(&mut h, u.order_target);
             opt_pos(&mut h, u.order_pos);
+            opt_pos(&mut h, u.patrol_from);
             opt(&mut h, u.auto_target);
             match u.attacked_by {
                 Some((a, f)) => {

@@ -53,9 +53,13 @@ fn order_action(
     let later = next.own_unit(me.id)?;
     let point = |kind| Some(move_action(map, me, kind, later.order_position?));
     match later.order {
-        Order::Idle => Some(RawAction::default()),
+        // The action vocabulary has no hold or patrol: they label as standing and
+        // attack-moving.
+        Order::Idle | Order::Hold => Some(RawAction::default()),
         Order::Move => point(ActionKind::Move).or(Some(RawAction::default())),
-        Order::AttackMove => point(ActionKind::AttackMove).or(Some(RawAction::default())),
+        Order::AttackMove | Order::Patrol => {
+            point(ActionKind::AttackMove).or(Some(RawAction::default()))
+        }
         Order::AttackUnit => {
             let id = later.order_target?;
             let target = obs.enemy(id).or_else(|| next.enemy(id))?;
@@ -132,12 +136,9 @@ impl CommandLabeller {
                     self.moves.swap_remove(i);
                 }
                 match *c {
-                    Command::AttackMove { x, y, .. } => Some(move_action(
-                        map,
-                        me,
-                        ActionKind::AttackMove,
-                        Position::new(x, y),
-                    )),
+                    Command::AttackMove { x, y, .. } | Command::Patrol { x, y, .. } => Some(
+                        move_action(map, me, ActionKind::AttackMove, Position::new(x, y)),
+                    ),
                     Command::Attack { target, .. } => {
                         obs.enemy(target).map(|t| attack_action(me, t))
                     }
@@ -152,8 +153,8 @@ impl CommandLabeller {
                     (Order::Move, Some((_, p, _))) => {
                         Some(move_action(map, me, ActionKind::Move, p))
                     }
-                    (Order::Idle, _) => Some(RawAction::default()),
-                    (Order::Move | Order::AttackMove, _) => {
+                    (Order::Idle | Order::Hold, _) => Some(RawAction::default()),
+                    (Order::Move | Order::AttackMove | Order::Patrol, _) => {
                         let kind = if me.order == Order::Move {
                             ActionKind::Move
                         } else {
