@@ -386,6 +386,8 @@ fn same_seed_same_decisions() {
         for f in 0..50u32 {
             let mut v = unit(1, UnitType::TerranVulture, 0, 500 + f as i32, 500);
             v.cooldown = (30 - f as i32 % 31).max(0);
+            // It faces Zergling 10 (a Vulture fires only at what it faces).
+            v.angle = ((60 - f as i32) as f64).atan2((100 - f as i32) as f64);
             let zs = [
                 unit(10, UnitType::ZergZergling, 1, 600, 560 - f as i32),
                 unit(11, UnitType::ZergZergling, 1, 380, 420 + f as i32),
@@ -481,4 +483,33 @@ fn kiting_vulture_circles_the_open_centre_instead_of_running_into_a_wall() {
     for &(x, y) in &moves {
         assert!(x > v.x && y > v.y + 20, "should bend south-east: {moves:?}");
     }
+}
+
+#[test]
+fn a_running_vulture_turns_toward_its_target_before_it_orders_the_shot() {
+    // BW: a moving Vulture's facing turns only toward where it moves
+    // (`update_unit_heading`), and an attack order on a target it does not face stops it
+    // to slide 57 px and turn at rest. So with its weapon ready and a Zergling in range
+    // behind it, the expert moves toward the Zergling (its facing turns at 40/256 per
+    // frame) and orders the attack only once it faces it.
+    let map = arena();
+    let mut e = expert(&map, 1);
+    let mut v = unit(1, UnitType::TerranVulture, 0, 500, 500);
+    v.vx = 6.4;
+    let z = unit(10, UnitType::ZergZergling, 1, 400, 500);
+    let cmds = act(&mut e, &map, 0, &[v.clone()], &[z.clone()]);
+    assert!(
+        matches!(command_for(&cmds, 1), Some(Command::Move { x, .. }) if x < 400),
+        "turns toward it by moving past it: {cmds:?}"
+    );
+    v.angle = std::f64::consts::PI;
+    let cmds = act(&mut e, &map, 1, &[v], &[z]);
+    assert_eq!(
+        command_for(&cmds, 1),
+        Some(Command::Attack {
+            unit: 1,
+            target: 10
+        }),
+        "facing it, fires"
+    );
 }

@@ -7,12 +7,13 @@ use crate::game::UnitType;
 /// Hit-and-run parameters of one of our unit types.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct HitAndRun {
-    /// Fires on the move (Vulture: attack animation 1 frame and it keeps its momentum):
-    /// it never walks up to attack, it only shoots what is already in range.
+    /// Fires on the move (Vulture: attack animation 1 frame, and it keeps its momentum
+    /// when it fires at what it already faces): it never walks up to attack, it turns
+    /// toward what is in range while it runs and shoots once it faces it.
     pub fires_on_move: bool,
     /// Frames the unit is exposed while it fires, before the turn toward its target:
-    /// the attack animation (a Vulture, which slides on while it turns, also a frame
-    /// either side); a unit that stops to fire adds its turn toward the actual target.
+    /// the attack animation (a Vulture, which turns while it runs, also a frame either
+    /// side); a unit that stops to fire adds its turn toward the actual target.
     pub exposure: f64,
     /// Frames of enemy approach counted when scoring a point to move to.
     pub horizon: f64,

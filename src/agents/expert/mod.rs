@@ -10,8 +10,11 @@
 //! enemy it outruns could hit it while it stands to fire, it attacks (in range: lowest
 //! health after the shots already on their way, then nearest); otherwise it moves to
 //! the best point, drawn back toward firing distance as its cooldown runs out.
-//! Per type: the Vulture fires on the move, runs a circle around the open centre of an
-//! arena and keeps a smooth path (it slides: halt distance 57 px); the Dragoon must stop
+//! Per type: the Vulture fires on the move, but only at what it faces, and its facing
+//! turns only toward where it moves (BW), so it steers toward its target in the last
+//! frames of its cooldown and orders the shot once it faces it; it runs a circle around
+//! the open centre of an arena and keeps a smooth path (it slides: halt distance 57 px);
+//! the Dragoon must stop
 //! to fire, so a shot once ordered is never cancelled, a hurt Dragoon is pulled back
 //! while a healthier friend takes the fire, and melee enemies faster than it (Zerglings)
 //! are fought standing rather than run from. On walled maps an enemy behind a wall only
@@ -40,6 +43,13 @@ use rand_pcg::Pcg32;
 const RING_POINTS: usize = 16;
 /// Extra random candidate points per unit and frame.
 const CLOUD_POINTS: usize = 8;
+/// Frames before its weapon is ready that a unit firing on the move starts turning to
+/// its target (a half-turn takes a Vulture 3 frames at 40/256 per frame).
+const TURN_LEAD: i32 = 3;
+/// Facing error within which an attack order fires at once, radians: BW's attack angle
+/// 16/256 circle (22.5°), less a margin for the rounding of the reported angle and of
+/// the centres.
+const FACING_TOLERANCE: f64 = 0.3;
 /// Frames to wait for a started attack to fire before deciding again.
 const SHOT_TIMEOUT: u32 = 24;
 /// A move order is not re-issued unless its point moves by more than this, pixels, or
@@ -174,7 +184,10 @@ impl Expert {
             let fired = u.cooldown > 0;
             let in_reach =
                 target.is_some_and(|e| box_distance(&u.bbox(), &e.bbox()) <= weapon.max_range + 8);
-            if fired || !in_reach || obs.frame.saturating_sub(f) > SHOT_TIMEOUT {
+            // A unit that fires on the move orders its shot facing the target: one not
+            // off within 2 frames missed its angle, and waiting would slide it to a halt.
+            let timeout = if prof.fires_on_move { 2 } else { SHOT_TIMEOUT };
+            if fired || !in_reach || obs.frame.saturating_sub(f) > timeout {
                 self.memory[mi].shot = None;
             } else if u.order == Order::AttackUnit && u.order_target == Some(t) {
                 return;
@@ -202,6 +215,54 @@ impl Expert {
         let hurt = u.health_fraction() < prof.pull_back_health && self.healthier_friend(u, obs);
         let runner = hurt;
 
+        // A unit that fires on the move (the Vulture) must face its target to fire, and
+        // its facing turns only toward where it moves (BW `update_unit_heading`): an
+        // attack order from a run would stop it, slide it 57 px and turn it at rest. So
+        // it steers its move toward the target while its cooldown runs out (its facing
+        // turns at the full rate, its path at half), and orders the attack only once it
+        // faces the target, when the shot goes off at once and it runs on.
+        if prof.fires_on_move && !runner && u.cooldown <= TURN_LEAD {
+            targeting::pending_damage(obs, &mut self.pending);
+            self.in_range.clear();
+            targeting::in_range_by_priority(u, &obs.enemies, &self.pending, &mut self.in_range);
+            let (ux, uy, ua) = (u.x, u.y, u.angle);
+            self.in_range.sort_by_key(|&(key, e)| {
+                let turn = turn_frames(u.unit_type, ux, uy, ua, e.1, e.2);
+                (key.0, key.1 / 20, turn.ceil() as i32, key.2)
+            });
+            let pick = self
+                .in_range
+                .first()
+                .copied()
+                .filter(|_| self.safe_to_fire(u, weapon.max_range, prof.exposure));
+            if let Some((_, (t, tx, ty))) = pick {
+                if u.cooldown == 0 && facing_error(u, tx, ty) <= FACING_TOLERANCE {
+                    self.memory[mi].shot = Some((obs.frame, t));
+                    out.push(Command::Attack {
+                        unit: u.id,
+                        target: t,
+                    });
+                } else {
+                    // A point beyond the target in its direction: the facing turns to it.
+                    let (dx, dy) = ((tx - ux) as f64, (ty - uy) as f64);
+                    let len = (dx * dx + dy * dy).sqrt().max(1.0);
+                    let reach = prof.min_move.max(len + 32.0);
+                    let (w, h) = (obs.map.width as f64 - 1.0, obs.map.height as f64 - 1.0);
+                    let point = (
+                        (ux as f64 + dx / len * reach).clamp(0.0, w) as i32,
+                        (uy as f64 + dy / len * reach).clamp(0.0, h) as i32,
+                    );
+                    self.memory[mi].last_move = Some((point.0, point.1, obs.frame));
+                    out.push(Command::Move {
+                        unit: u.id,
+                        x: point.0,
+                        y: point.1,
+                    });
+                }
+                return;
+            }
+        }
+
         if ready && !runner {
             targeting::pending_damage(obs, &mut self.pending);
             self.in_range.clear();
@@ -217,11 +278,9 @@ impl Expert {
             }
             let pick = self.in_range.iter().find(|&&(_, (_, tx, ty))| {
                 let turn = turn_frames(u.unit_type, u.x, u.y, u.angle, tx, ty);
-                // A unit that fires on the move keeps sliding while it turns, so only
-                // its short stop (animation and a frame either side) must be safe; one
-                // that stops to fire stands through the turn and the animation.
-                // (Measured on kiting.json: counting the Vulture's turns too makes it
-                // wait for gaps that never open, 0.2-2 kills instead of 9.)
+                // A unit that fires on the move has turned while running (above), so
+                // only its short stop (animation and a frame either side) must be safe;
+                // one that stops to fire stands through the turn and the animation.
                 let exposure = if prof.fires_on_move {
                     prof.exposure
                 } else {
@@ -559,6 +618,13 @@ impl Expert {
             y: point.1,
         });
     }
+}
+
+/// How far unit `u`'s facing is from the direction to (tx, ty), radians (0..π).
+fn facing_error(u: &UnitState, tx: i32, ty: i32) -> f64 {
+    let want = ((ty - u.y) as f64).atan2((tx - u.x) as f64);
+    let delta = (want - u.angle).rem_euclid(std::f64::consts::TAU);
+    delta.min(std::f64::consts::TAU - delta)
 }
 
 /// Frames a unit of type `t` at (x, y) facing `angle` (radians) needs to turn until its
