@@ -74,6 +74,8 @@ impl Fnv {
             Command::AttackMove { unit, x, y } => [1, unit as i64, x as i64, y as i64],
             Command::Attack { unit, target } => [2, unit as i64, target as i64, 0],
             Command::Stop { unit } => [3, unit as i64, 0, 0],
+            Command::Hold { unit } => [4, unit as i64, 0, 0],
+            Command::Patrol { unit, x, y } => [5, unit as i64, x as i64, y as i64],
         }
         .into_iter()
         .for_each(|v| self.i64(v));
@@ -183,12 +185,12 @@ fn dragoons_vs_hydralisks_is_reproducible() {
         &map("dragoons_vs_hydralisks.json"),
         &AGENTS,
         &[
-            ("builtin", 0x1, 0xa45e731026b4af10),
-            ("builtin", 0x5eed0f2026, 0x603252ce91b10ef5),
-            ("expert", 0x1, 0x7dba309fc3a41a93),
-            ("expert", 0x5eed0f2026, 0x6cc70766ce32c417),
-            ("random", 0x1, 0x66fc8ad709d95748),
-            ("random", 0x5eed0f2026, 0x9a42fac6346a8d3a),
+            ("builtin", 0x1, 0xf4b3499c3546f540),
+            ("builtin", 0x5eed0f2026, 0x1da05694cc7d0048),
+            ("expert", 0x1, 0xc77b1c8a5c6c8eec),
+            ("expert", 0x5eed0f2026, 0xd2a4b42b4dfe677d),
+            ("random", 0x1, 0x6c273db66697195f),
+            ("random", 0x5eed0f2026, 0x4414449f50be77f7),
         ],
     );
 }
@@ -200,12 +202,12 @@ fn dragoons_vs_hydralisks_rotated_is_reproducible() {
         &map("dragoons_vs_hydralisks_rotated.json"),
         &AGENTS,
         &[
-            ("builtin", 0x1, 0x76380f2123677328),
-            ("builtin", 0x5eed0f2026, 0x9493e0cea4733ed8),
-            ("expert", 0x1, 0x39bad55fb0920ce6),
-            ("expert", 0x5eed0f2026, 0xeeafddcd37ba34bd),
-            ("random", 0x1, 0xab4356ee0648615b),
-            ("random", 0x5eed0f2026, 0x81e3b3bafff97e17),
+            ("builtin", 0x1, 0x4b27e208ba163de1),
+            ("builtin", 0x5eed0f2026, 0x0244d1f6198269d8),
+            ("expert", 0x1, 0xf9163523a977d675),
+            ("expert", 0x5eed0f2026, 0x770fc3a7e1ebb19d),
+            ("random", 0x1, 0xda8e74c5c93c789d),
+            ("random", 0x5eed0f2026, 0xe7b7519c7fbc1ce6),
         ],
     );
 }
@@ -217,12 +219,12 @@ fn kiting_is_reproducible() {
         &map("kiting.json"),
         &AGENTS,
         &[
-            ("builtin", 0x1, 0x27ea3c320962cd4b),
-            ("builtin", 0x5eed0f2026, 0xe31901ff1a2ccf2e),
-            ("expert", 0x1, 0xcf9d0f393a94af00),
-            ("expert", 0x5eed0f2026, 0x317f20e0c11c8839),
-            ("random", 0x1, 0x75022af8326c3521),
-            ("random", 0x5eed0f2026, 0x31e2d65a2c3f79e7),
+            ("builtin", 0x1, 0x49073faafec4faf5),
+            ("builtin", 0x5eed0f2026, 0xebe9e2cedcb1405d),
+            ("expert", 0x1, 0xfef2db0af5749ac9),
+            ("expert", 0x5eed0f2026, 0x0781f36fce94cc1a),
+            ("random", 0x1, 0x66b7ec6624b05824),
+            ("random", 0x5eed0f2026, 0xdfc09204dc8f8fe3),
         ],
     );
 }
@@ -234,12 +236,12 @@ fn kiting_resized_is_reproducible() {
         &map("kiting_resized.json"),
         &AGENTS,
         &[
-            ("builtin", 0x1, 0x70e549b209676cb8),
-            ("builtin", 0x5eed0f2026, 0xf2088334cd6f4125),
-            ("expert", 0x1, 0xc3e73b7521eccf28),
-            ("expert", 0x5eed0f2026, 0xe75fdfa17eb176c1),
-            ("random", 0x1, 0x3dd49845cba4b71f),
-            ("random", 0x5eed0f2026, 0x52fbd70b92768c08),
+            ("builtin", 0x1, 0x967a3bb346d44a21),
+            ("builtin", 0x5eed0f2026, 0x096a5585ecf4c17f),
+            ("expert", 0x1, 0x683da5fc4e858fe5),
+            ("expert", 0x5eed0f2026, 0x2d1f03527dd87a83),
+            ("random", 0x1, 0x760447c5b6460bc8),
+            ("random", 0x5eed0f2026, 0x402c16e9640dde7b),
         ],
     );
 }
@@ -251,12 +253,12 @@ fn fall_of_the_empire_is_reproducible() {
         &map("fall_of_the_empire.json"),
         &AGENTS,
         &[
-            ("builtin", 0x1, 0xeb6e27f18ccdea39),
-            ("builtin", 0x5eed0f2026, 0xb81c0fbbe642e1a5),
-            ("expert", 0x1, 0x7e00cf9438e657fd),
-            ("expert", 0x5eed0f2026, 0xae19e5472b16d281),
-            ("random", 0x1, 0x688924c69a22ca17),
-            ("random", 0x5eed0f2026, 0xb05b550abd02ffb6),
+            ("builtin", 0x1, 0x09bf3c6b8151c8c0),
+            ("builtin", 0x5eed0f2026, 0xcf0977b2ba7cf0e3),
+            ("expert", 0x1, 0x0cc89ac8f001096d),
+            ("expert", 0x5eed0f2026, 0xd5373beae8f0147f),
+            ("random", 0x1, 0x63cfdd40f5f664f9),
+            ("random", 0x5eed0f2026, 0x0beac4c3f02323aa),
         ],
     );
 }
@@ -268,12 +270,12 @@ fn fall_of_the_empire_mirrored_is_reproducible() {
         &map("fall_of_the_empire_mirrored.json"),
         &AGENTS,
         &[
-            ("builtin", 0x1, 0x3b71eacdc49f1154),
-            ("builtin", 0x5eed0f2026, 0x3f7b708dbcf57f99),
-            ("expert", 0x1, 0xb810c96666b7b7e5),
-            ("expert", 0x5eed0f2026, 0x6d2c6492c832c7b8),
-            ("random", 0x1, 0x0c6a48d132822d72),
-            ("random", 0x5eed0f2026, 0xca818882aa93ec5a),
+            ("builtin", 0x1, 0x1e7519ca56ad407e),
+            ("builtin", 0x5eed0f2026, 0x7ac4657034078a01),
+            ("expert", 0x1, 0xae6eca243501cd44),
+            ("expert", 0x5eed0f2026, 0xe8f51a8034867ef1),
+            ("random", 0x1, 0x4b557c509cbd14f3),
+            ("random", 0x5eed0f2026, 0x2f0d6acc1958f846),
         ],
     );
 }
@@ -285,8 +287,8 @@ fn fifty_v_fifty_dragoons_is_reproducible() {
         &fifty_v_fifty(),
         &["builtin"],
         &[
-            ("builtin", 0x1, 0x06fc5cc1be5c5ffa),
-            ("builtin", 0x5eed0f2026, 0xb85d456119829a11),
+            ("builtin", 0x1, 0x3a98b2252822bd5b),
+            ("builtin", 0x5eed0f2026, 0xb85d655c84fb52c6),
         ],
     );
 }
@@ -300,12 +302,12 @@ const LEARNED: [(&str, &str, [u64; 2]); 2] = [
     (
         "kiting.json",
         "learned:models/kiting-qsr-dagger.json.gz",
-        [0x88cf44bd9d2e1114, 0xca90f7e92fce9d4a],
+        [0xf0867f2ff9fd0541, 0xc6a1db3e9100867a],
     ),
     (
         "dragoons_vs_hydralisks.json",
         "learned:models/dragoons_vs_hydralisks.json.gz",
-        [0x57b62534a803045f, 0xf8c7e7923e866397],
+        [0x4f60d1a297b8e2dd, 0xa62273b3ee462208],
     ),
 ];
 
