@@ -746,3 +746,57 @@ fn a_patrolling_unit_walks_to_its_point_and_back_and_engages_what_it_meets() {
         "and the patrol goes on"
     );
 }
+
+#[test]
+fn ground_weapons_never_hit_flyers() {
+    // BW (OpenBW `unit_target_weapon`: a flying target needs an air weapon): a Zealot's
+    // Psi Blades cannot hit a Mutalisk, so its attack order is dropped and the Mutalisk
+    // takes no damage; a Hydralisk's Needle Spines hit air and ground.
+    let mut w = World::open(1024, 512, 1);
+    let z = w.spawn(0, UnitType::ProtossZealot, 500, 256).unwrap();
+    let m = w.spawn(1, UnitType::ZergMutalisk, 520, 256).unwrap();
+    w.apply(1, &Command::Hold { unit: m });
+    w.apply(0, &Command::Attack { unit: z, target: m });
+    step(&mut w, 60);
+    assert_eq!(w.unit(m).unwrap().hp, 120, "untouched by the Zealot");
+    assert_ne!(
+        w.unit(z).unwrap().order,
+        Order::AttackUnit,
+        "the order is dropped"
+    );
+    let h = w.spawn(0, UnitType::ZergHydralisk, 500, 330).unwrap();
+    w.apply(0, &Command::Attack { unit: h, target: m });
+    step(&mut w, 60);
+    assert!(w.unit(m).unwrap().hp < 120, "the Hydralisk hits it");
+}
+
+#[test]
+fn the_firebats_splash_hurts_enemies_near_its_target_and_spares_friends() {
+    // Flame Thrower: explosion type Enemy_Splash (BWAPI WeaponType; OpenBW
+    // `bullet_deal_splash_damage` skips the attacker's own units for it), radii 15/20/25.
+    let mut w = World::open(1024, 512, 1);
+    let f = w.spawn(0, UnitType::TerranFirebat, 500, 256).unwrap();
+    let target = w.spawn(1, UnitType::ZergZergling, 530, 256).unwrap();
+    let enemy = w.spawn(1, UnitType::ZergZergling, 540, 268).unwrap();
+    let friend = w.spawn(0, UnitType::TerranMarine, 532, 240).unwrap();
+    for u in [target, enemy] {
+        w.apply(1, &Command::Hold { unit: u });
+    }
+    w.apply(0, &Command::Hold { unit: friend });
+    w.apply(0, &Command::Attack { unit: f, target });
+    let mut hurt_enemy = false;
+    for _ in 0..30 {
+        step(&mut w, 1);
+        if w.unit(target).unwrap().hp < 35 {
+            hurt_enemy = w.unit(enemy).unwrap().hp < 35;
+            break;
+        }
+    }
+    assert!(w.unit(target).unwrap().hp < 35, "the target is hit");
+    assert!(hurt_enemy, "the Zergling beside it takes splash");
+    assert_eq!(
+        w.unit(friend).unwrap().hp,
+        40,
+        "the Marine beside it is spared"
+    );
+}

@@ -21,14 +21,14 @@ use rand::SeedableRng;
 use rand_pcg::Pcg32;
 use std::sync::Arc;
 
-/// Extra reach of attack-move target acquisition beyond weapon range, pixels (our choice:
-/// BW's per-type "target acquisition range" is not in bw_units.md; 2 build tiles).
+/// Extra reach of attack-move target acquisition beyond weapon range, pixels (our choice,
+/// 2 build tiles; BW uses units.dat's per-type acquisition range, BWAPI `seekRange`).
 pub const ACQUISITION_MARGIN: i32 = 64;
 /// How far beyond its acquisition range an attack-moving unit chases a target before it
 /// gives up and resumes its walk, pixels.
 pub const CHASE_LEASH: i32 = 96;
-/// Facing tolerance before a weapon fires, 1/256 circle (BWAPI's weapon attack angle 16,
-/// about 22.5°).
+/// Facing tolerance before a weapon fires, 1/256 circle (about 22.5°): weapons.dat's
+/// attack angle, which neither OpenBW's source nor BWAPI gives; 16 is an estimate.
 pub const ATTACK_ANGLE: i32 = 16;
 /// Units with acceleration 1 turn in place while they face this far or more (1/256
 /// circle, 45°) from their direction of travel, and walk at top speed otherwise (OpenBW
@@ -1159,8 +1159,8 @@ impl World {
     }
 
     /// Moves slot `i` by (dx, dy) (1/256 px) if free, else slides along an axis or turns
-    /// 45° either way around the obstacle (90° once blocked for a while). Simplification:
-    /// BW also pushes idle units out of the way; here units only step around each other.
+    /// 45° either way around the obstacle (90° once blocked for a while). As in BW
+    /// (OpenBW's collision states move only the blocked unit), nothing is pushed aside.
     /// Returns whether it moved.
     ///
     /// A ground unit that tries the same step as last time, when it was blocked, while
