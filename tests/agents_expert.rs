@@ -497,7 +497,13 @@ fn a_running_vulture_turns_toward_its_target_before_it_orders_the_shot() {
     let mut v = unit(1, UnitType::TerranVulture, 0, 500, 500);
     v.vx = 6.4;
     let z = unit(10, UnitType::ZergZergling, 1, 400, 500);
-    let cmds = act(&mut e, &map, 0, &[v.clone()], &[z.clone()]);
+    let cmds = act(
+        &mut e,
+        &map,
+        0,
+        std::slice::from_ref(&v),
+        std::slice::from_ref(&z),
+    );
     assert!(
         matches!(command_for(&cmds, 1), Some(Command::Move { x, .. }) if x < 400),
         "turns toward it by moving past it: {cmds:?}"

@@ -58,6 +58,9 @@ fn round_trip(map_name: &str, seed: u64) {
                 continue;
             }
             Command::AttackMove { .. } => panic!("the expert never attack-moves"),
+            Command::Hold { .. } | Command::Patrol { .. } => {
+                panic!("the oracle realises no hold or patrol")
+            }
         };
         let dist = metric.distance(&action_tuple(&d.want), &action_tuple(&got));
         assert_eq!(
