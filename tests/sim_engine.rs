@@ -800,3 +800,85 @@ fn the_firebats_splash_hurts_enemies_near_its_target_and_spares_friends() {
         "the Marine beside it is spared"
     );
 }
+
+#[test]
+fn a_units_order_runs_every_ninth_frame_so_a_chaser_stops_up_to_eight_frames_late() {
+    // OpenBW `execute_main_order`: the main order runs when `order_process_timer` is 0,
+    // which then restarts at 8. A Hydralisk walking up to a held Zealot notices it is in
+    // range only when its order runs, so it stops anywhere up to 8 frames (8 × 3.66 px)
+    // inside its 128 px range, not within one frame's walk of it.
+    let mut overshoots = Vec::new();
+    for start in (0..9).map(|k| 700 + 4 * k) {
+        let mut w = World::open(2048, 512, 1);
+        let z = w.spawn(0, UnitType::ProtossZealot, 300, 256).unwrap();
+        w.apply(0, &Command::Hold { unit: z });
+        let h = w.spawn(1, UnitType::ZergHydralisk, start, 256).unwrap();
+        w.apply(1, &Command::Attack { unit: h, target: z });
+        let mut stopped = None;
+        for _ in 0..200 {
+            w.step([&[], &[]]);
+            let s = w.unit(h).unwrap();
+            if s.vx == 0.0 && s.vy == 0.0 && s.x < start {
+                stopped = Some(s);
+                break;
+            }
+        }
+        let s = stopped.expect("the Hydralisk stops to fire");
+        let gap = box_distance(&w.unit(z).unwrap().bbox(), &s.bbox());
+        assert!(gap <= 128, "stops in range: {gap}");
+        overshoots.push(128 - gap);
+    }
+    let (lo, hi) = (
+        *overshoots.iter().min().unwrap(),
+        *overshoots.iter().max().unwrap(),
+    );
+    assert!(hi <= 9 * 4, "at most 8 frames late: {overshoots:?}");
+    assert!(
+        hi > 12,
+        "a stop can come several frames late: {overshoots:?}"
+    );
+    assert!(lo < hi, "how late depends on the phase: {overshoots:?}");
+}
+
+#[test]
+fn a_chasing_unit_re_aims_at_its_target_at_most_every_fifteen_frames() {
+    // OpenBW `try_follow_unit` / `set_unit_move_target`: a chase's move target follows the
+    // target only when `move_target_timer` (15) has run out, so a Zergling runs toward
+    // where a Vulture crossing in front of it was, changing course in steps.
+    let mut w = World::open(2048, 2048, 1);
+    let v = w.spawn(0, UnitType::TerranVulture, 1000, 200).unwrap();
+    w.apply(
+        0,
+        &Command::Move {
+            unit: v,
+            x: 1000,
+            y: 1900,
+        },
+    );
+    let l = w.spawn(1, UnitType::ZergZergling, 1500, 1000).unwrap();
+    w.apply(1, &Command::Attack { unit: l, target: v });
+    step(&mut w, 10);
+    let mut angle = w.unit(l).unwrap().angle;
+    let mut changes = Vec::new();
+    for f in 10..130 {
+        w.step([&[], &[]]);
+        let a = w.unit(l).unwrap().angle;
+        if a != angle {
+            changes.push(f);
+        }
+        angle = a;
+    }
+    // Course changes come in bursts (a re-aim, then a turn of a frame or two) at least
+    // 15 frames apart.
+    let starts: Vec<u32> = changes
+        .iter()
+        .enumerate()
+        .filter(|&(k, &f)| k == 0 || f > changes[k - 1] + 3)
+        .map(|(_, &f)| f)
+        .collect();
+    assert!(starts.len() >= 3, "it follows the Vulture: {changes:?}");
+    assert!(
+        starts.windows(2).all(|p| p[1] - p[0] >= 15),
+        "re-aims at least 15 frames apart: {changes:?}"
+    );
+}

@@ -45,8 +45,16 @@ const REPLAN_DISTANCE: i32 = 32;
 const STUCK_FRAMES: u16 = 12;
 /// Least frames between two path searches of one unit.
 const REPLAN_PERIOD: u32 = 8;
-/// Frames between target scans of a unit without a target.
-pub const ACQUIRE_PERIOD: u32 = 4;
+/// Frames between target scans of a unit without a target (OpenBW `main_order_timer` 15
+/// in `order_PlayerGuard`, `order_AttackMove`, `order_HoldPosition`, `order_Patrol`;
+/// with the order cadence a scan comes every 18 frames in effect).
+pub const ACQUIRE_PERIOD: u32 = 15;
+/// A unit's main order runs when its order timer is 0, which then restarts at this value:
+/// every 9th frame (OpenBW `execute_main_order`, `order_process_timer = 8`).
+pub const ORDER_PERIOD: u8 = 8;
+/// Least frames between two re-aims of a chasing unit's move target at its target
+/// (OpenBW `move_target_timer` 15, `set_unit_move_target` / `try_follow_unit`).
+pub const REAIM_PERIOD: u32 = 15;
 /// Frames blocked on the last leg of a move after which the unit stops there.
 const GIVE_UP_FRAMES: u16 = 24;
 /// Frames a unit that sidestepped a blocking unit keeps veering to that side.
@@ -118,6 +126,15 @@ pub(crate) struct Unit {
     /// The last step this unit found blocked, to skip the same search while nothing
     /// around it has changed (see `World::try_move`).
     pub(crate) blocked: Option<BlockedStep>,
+    /// Frames until the main order runs again (see `ORDER_PERIOD`).
+    pub order_timer: u8,
+    /// What the last run of the main order asked of the legs, kept until the next run.
+    legs: Legs,
+    /// First frame of the next target scan (see `ACQUIRE_PERIOD`).
+    pub next_scan: u32,
+    /// A chase's move target: the target, the point aimed at (pixels) and the frame of
+    /// the aim (see `REAIM_PERIOD`).
+    pub aim: Option<(UnitId, (i32, i32), u32)>,
 }
 
 /// A step a ground unit found blocked on every side: the inputs of the collision search
@@ -468,6 +485,11 @@ impl World {
             detour: (0, 0),
             need: clearance_needed(d),
             blocked: None,
+            // Phases from the unit id, so that units do not all decide on one frame.
+            order_timer: (id % (ORDER_PERIOD as u32 + 1)) as u8,
+            legs: Legs::Stay,
+            next_scan: id % ACQUIRE_PERIOD,
+            aim: None,
         });
         self.alive[p as usize] += 1;
         self.sight_fresh = false;
@@ -551,6 +573,9 @@ impl World {
         u.order_pos = None;
         u.patrol_from = None;
         u.path_goal = None;
+        u.aim = None;
+        // A new order runs at once (OpenBW `set_unit_order` … `order_process_timer = 0`).
+        u.order_timer = 0;
         match *c {
             Command::Move { x, y, .. } => {
                 u.order = Order::Move;
@@ -682,6 +707,7 @@ impl World {
         if u.d.race == Race::Zerg {
             u.hp = (u.hp + ZERG_REGEN_256).min(u.d.hp * 256);
         }
+        let weapon_ready_now = u.cooldown == 1;
         if u.cooldown > 0 {
             u.cooldown -= 1;
         }
@@ -694,8 +720,43 @@ impl World {
             self.move_unit(i, Legs::Stay);
             return;
         }
-        let legs = self.decide(i);
+        let legs = if self.order_due(i, weapon_ready_now) {
+            let legs = self.decide(i);
+            self.units[i].legs = legs;
+            legs
+        } else {
+            self.units[i].legs
+        };
         self.move_unit(i, legs);
+    }
+
+    /// Whether the main order of slot `i` runs this frame (OpenBW `execute_main_order`):
+    /// on every 9th frame of its order timer, and at once when the weapon's cooldown has
+    /// just ended (`attack_unit_fire_weapon` … `order_process_timer = 0`), every frame
+    /// while it turns to fire or faces a target with a ready weapon
+    /// (`attack_unit_move_in_range`), and for Zerglings every
+    /// frame while the weapon is ready (`update_unit_values`). Between runs the legs keep
+    /// doing what the last run asked.
+    fn order_due(&mut self, i: usize, weapon_ready_now: bool) -> bool {
+        // A target that died ends the order's wait too (BW clears orders on a dead target).
+        let u = &self.units[i];
+        let lost = [u.auto_target, u.order_target]
+            .into_iter()
+            .flatten()
+            .any(|t| self.alive_slot(t).is_none());
+        let u = &mut self.units[i];
+        let timer_due = if u.order_timer == 0 {
+            u.order_timer = ORDER_PERIOD;
+            true
+        } else {
+            u.order_timer -= 1;
+            false
+        };
+        timer_due
+            || lost
+            || weapon_ready_now
+            || (u.ty == UnitType::ZergZergling && u.cooldown == 0)
+            || matches!(u.legs, Legs::Face(dir) if u.cooldown == 0 || !in_attack_angle(u.heading, dir))
     }
 
     /// The target a unit keeps or acquires: its current one while alive and within
@@ -710,12 +771,13 @@ impl World {
                 return Some(t);
             }
         }
-        // Units without a target scan for one every ACQUIRE_PERIOD frames, staggered by
-        // slot (BW's target acquisition is periodic too); one that just lost its target
-        // scans at once.
-        if me.auto_target.is_none() && (self.frame + i as u32) % ACQUIRE_PERIOD != 0 {
+        // Units without a target scan for one every ACQUIRE_PERIOD frames, phased by unit
+        // id (OpenBW's `main_order_timer`); one that just lost its target scans at once.
+        if me.auto_target.is_none() && self.frame < me.next_scan {
             return None;
         }
+        self.units[i].next_scan = self.frame + ACQUIRE_PERIOD;
+        let me = &self.units[i];
         let margin = reach + 32;
         let mut best: Option<(bool, i32, UnitId, usize)> = None;
         self.grid.for_each_in(
@@ -871,9 +933,18 @@ impl World {
             Legs::Face(dir)
         } else if chase && !u.d.building {
             u.streak = false;
+            // The move target follows the target at most every REAIM_PERIOD frames.
+            let frame = self.frame;
+            let (x, y) = match u.aim {
+                Some((a, p, at)) if a == tid && frame < at + REAIM_PERIOD => p,
+                _ => {
+                    u.aim = Some((tid, (tx, ty), frame));
+                    (tx, ty)
+                }
+            };
             Legs::Goto {
-                x: tx,
-                y: ty,
+                x,
+                y,
                 arrive: false,
             }
         } else {
@@ -1033,6 +1104,7 @@ impl World {
         };
         let u = &mut self.units[i];
         if arrived {
+            u.order_timer = 0; // the order changes: it runs again next frame
             if u.order == Order::Patrol {
                 // OpenBW `order_Patrol`: at the patrol point, patrol back to the start.
                 std::mem::swap(&mut u.order_pos, &mut u.patrol_from);

@@ -190,6 +190,19 @@ impl Expert {
             if fired || !in_reach || obs.frame.saturating_sub(f) > timeout {
                 self.memory[mi].shot = None;
             } else if u.order == Order::AttackUnit && u.order_target == Some(t) {
+                // BW runs a unit's order every 9th frame but at once on a new one: a unit
+                // with a ready weapon still walking although within range is told again,
+                // so that it stops and fires now rather than at its next order frame.
+                if u.cooldown == 0
+                    && (u.vx != 0.0 || u.vy != 0.0)
+                    && target
+                        .is_some_and(|e| box_distance(&u.bbox(), &e.bbox()) <= weapon.max_range)
+                {
+                    out.push(Command::Attack {
+                        unit: u.id,
+                        target: t,
+                    });
+                }
                 return;
             }
         }
