@@ -185,12 +185,12 @@ fn dragoons_vs_hydralisks_is_reproducible() {
         &map("dragoons_vs_hydralisks.json"),
         &AGENTS,
         &[
-            ("builtin", 0x1, 0xf4b3499c3546f540),
-            ("builtin", 0x5eed0f2026, 0x1da05694cc7d0048),
-            ("expert", 0x1, 0xc77b1c8a5c6c8eec),
-            ("expert", 0x5eed0f2026, 0xd2a4b42b4dfe677d),
-            ("random", 0x1, 0x6c273db66697195f),
-            ("random", 0x5eed0f2026, 0x4414449f50be77f7),
+            ("builtin", 0x1, 0xa207393675750566),
+            ("builtin", 0x5eed0f2026, 0xc0b6c79e0d872ab5),
+            ("expert", 0x1, 0xa7867f901a328a4f),
+            ("expert", 0x5eed0f2026, 0xa8e659dd70ff00c0),
+            ("random", 0x1, 0xc4a389ed3056f9cc),
+            ("random", 0x5eed0f2026, 0x7e9f86cf9bb6dfe9),
         ],
     );
 }
@@ -202,12 +202,12 @@ fn dragoons_vs_hydralisks_rotated_is_reproducible() {
         &map("dragoons_vs_hydralisks_rotated.json"),
         &AGENTS,
         &[
-            ("builtin", 0x1, 0x4b27e208ba163de1),
-            ("builtin", 0x5eed0f2026, 0x0244d1f6198269d8),
-            ("expert", 0x1, 0xf9163523a977d675),
-            ("expert", 0x5eed0f2026, 0x770fc3a7e1ebb19d),
-            ("random", 0x1, 0xda8e74c5c93c789d),
-            ("random", 0x5eed0f2026, 0xe7b7519c7fbc1ce6),
+            ("builtin", 0x1, 0x0aee89c4e2ba0a4b),
+            ("builtin", 0x5eed0f2026, 0xc5029d3e44ea1bce),
+            ("expert", 0x1, 0x6578160f872d974c),
+            ("expert", 0x5eed0f2026, 0x5a2cb63bed7b59bf),
+            ("random", 0x1, 0x13f03a63eed59da4),
+            ("random", 0x5eed0f2026, 0xa362ee576caad30e),
         ],
     );
 }
@@ -219,12 +219,12 @@ fn kiting_is_reproducible() {
         &map("kiting.json"),
         &AGENTS,
         &[
-            ("builtin", 0x1, 0x49073faafec4faf5),
-            ("builtin", 0x5eed0f2026, 0xebe9e2cedcb1405d),
-            ("expert", 0x1, 0xfef2db0af5749ac9),
-            ("expert", 0x5eed0f2026, 0x0781f36fce94cc1a),
-            ("random", 0x1, 0x66b7ec6624b05824),
-            ("random", 0x5eed0f2026, 0xdfc09204dc8f8fe3),
+            ("builtin", 0x1, 0x97c0c7d5ae97ab44),
+            ("builtin", 0x5eed0f2026, 0x0b052b9b33947f24),
+            ("expert", 0x1, 0xabdba3661e415dca),
+            ("expert", 0x5eed0f2026, 0x83e2be5e09cf1aee),
+            ("random", 0x1, 0x015f6a4003f8e7fa),
+            ("random", 0x5eed0f2026, 0xf23fb171c481148b),
         ],
     );
 }
@@ -236,12 +236,12 @@ fn kiting_resized_is_reproducible() {
         &map("kiting_resized.json"),
         &AGENTS,
         &[
-            ("builtin", 0x1, 0x967a3bb346d44a21),
-            ("builtin", 0x5eed0f2026, 0x096a5585ecf4c17f),
-            ("expert", 0x1, 0x683da5fc4e858fe5),
-            ("expert", 0x5eed0f2026, 0x2d1f03527dd87a83),
-            ("random", 0x1, 0x760447c5b6460bc8),
-            ("random", 0x5eed0f2026, 0x402c16e9640dde7b),
+            ("builtin", 0x1, 0x47bfb4da254f3bba),
+            ("builtin", 0x5eed0f2026, 0xd1b4f7f3c7cd6358),
+            ("expert", 0x1, 0xdc29114f28c5c2c8),
+            ("expert", 0x5eed0f2026, 0xad0c3f9e85370fb2),
+            ("random", 0x1, 0x6406a0257a3bfd0f),
+            ("random", 0x5eed0f2026, 0xa334db8e0b125045),
         ],
     );
 }
@@ -253,12 +253,12 @@ fn fall_of_the_empire_is_reproducible() {
         &map("fall_of_the_empire.json"),
         &AGENTS,
         &[
-            ("builtin", 0x1, 0x09bf3c6b8151c8c0),
-            ("builtin", 0x5eed0f2026, 0xcf0977b2ba7cf0e3),
-            ("expert", 0x1, 0x0cc89ac8f001096d),
-            ("expert", 0x5eed0f2026, 0xd5373beae8f0147f),
-            ("random", 0x1, 0x63cfdd40f5f664f9),
-            ("random", 0x5eed0f2026, 0x0beac4c3f02323aa),
+            ("builtin", 0x1, 0x27fcd885797f0d54),
+            ("builtin", 0x5eed0f2026, 0xf833afee6f4c1d44),
+            ("expert", 0x1, 0x5da15b22f41b37cf),
+            ("expert", 0x5eed0f2026, 0xb55260f043d995ac),
+            ("random", 0x1, 0x6c142fdc67b7797b),
+            ("random", 0x5eed0f2026, 0xf5d3477cc3e0a51d),
         ],
     );
 }
@@ -270,12 +270,12 @@ fn fall_of_the_empire_mirrored_is_reproducible() {
         &map("fall_of_the_empire_mirrored.json"),
         &AGENTS,
         &[
-            ("builtin", 0x1, 0x1e7519ca56ad407e),
-            ("builtin", 0x5eed0f2026, 0x7ac4657034078a01),
-            ("expert", 0x1, 0xae6eca243501cd44),
-            ("expert", 0x5eed0f2026, 0xe8f51a8034867ef1),
-            ("random", 0x1, 0x4b557c509cbd14f3),
-            ("random", 0x5eed0f2026, 0x2f0d6acc1958f846),
+            ("builtin", 0x1, 0x852d4e2c4e495e2b),
+            ("builtin", 0x5eed0f2026, 0x91e345671cb930e0),
+            ("expert", 0x1, 0xd14730fd3a88657f),
+            ("expert", 0x5eed0f2026, 0x9fbd59b737becb99),
+            ("random", 0x1, 0x062820edc7b839ae),
+            ("random", 0x5eed0f2026, 0x436ac7bb905581ed),
         ],
     );
 }
@@ -287,8 +287,8 @@ fn fifty_v_fifty_dragoons_is_reproducible() {
         &fifty_v_fifty(),
         &["builtin"],
         &[
-            ("builtin", 0x1, 0x3a98b2252822bd5b),
-            ("builtin", 0x5eed0f2026, 0xb85d655c84fb52c6),
+            ("builtin", 0x1, 0x105931b37c8d2793),
+            ("builtin", 0x5eed0f2026, 0xb71af624df74d6a4),
         ],
     );
 }
@@ -302,12 +302,12 @@ const LEARNED: [(&str, &str, [u64; 2]); 2] = [
     (
         "kiting.json",
         "learned:models/kiting-qsr-dagger.json.gz",
-        [0xf0867f2ff9fd0541, 0xc6a1db3e9100867a],
+        [0x720b215c31113943, 0xa54255c23e62ec70],
     ),
     (
         "dragoons_vs_hydralisks.json",
         "learned:models/dragoons_vs_hydralisks.json.gz",
-        [0x4f60d1a297b8e2dd, 0xa62273b3ee462208],
+        [0xba9b062dfe611914, 0x79ca00f82cf2d93a],
     ),
 ];
 
