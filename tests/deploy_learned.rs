@@ -240,3 +240,26 @@ fn a_model_stays_loaded_while_an_agent_holds_it_and_is_freed_after() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A bot is ready before frame 0: the walking routes its views read (the goal heading and
+/// turn, ~0.1 s to compute per unit size on a corridor map) are computed when the episode
+/// starts, not by the first decision.
+#[test]
+fn the_goal_routes_are_ready_before_the_first_frame() {
+    for name in ["kiting.json", "fall_of_the_empire.json"] {
+        let s = Scenario::load(&map(name)).unwrap();
+        let types = s.unit_types();
+        assert!(!types.is_empty(), "{name}: no unit types");
+        assert!(
+            types.iter().all(|&t| !s.map().goal_routes_ready(t)),
+            "{name}: routes computed at load"
+        );
+        let _game = qsrmicro::run::Game::new(&s, 1);
+        for t in types {
+            assert!(
+                s.map().goal_routes_ready(t),
+                "{name}: no routes for {t:?} at frame 0"
+            );
+        }
+    }
+}

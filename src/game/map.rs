@@ -328,8 +328,28 @@ impl MapInfo {
 
     /// The goal routes for units of `me`'s size, computed on the first call per clearance.
     fn goal_routes(&self, me: &super::UnitState) -> &GoalRoutes {
-        let need = needed_clearance(me.unit_type).clamp(1, MAX_ROUTE_CLEARANCE);
+        self.goal_routes_for(me.unit_type)
+    }
+
+    fn goal_routes_for(&self, t: super::UnitType) -> &GoalRoutes {
+        let need = needed_clearance(t).clamp(1, MAX_ROUTE_CLEARANCE);
         self.routes.0[need as usize - 1].get_or_init(|| GoalRoutes::of(self, need))
+    }
+
+    /// Computes now the goal routes units of `types` will ask for, so that no decision
+    /// pays for them: on a corridor map one clearance takes ~0.1 s, far over a frame
+    /// (42 ms at Fastest). Runners call it before frame 0; later calls cost nothing.
+    pub fn prepare_goal_routes(&self, types: impl IntoIterator<Item = super::UnitType>) {
+        for t in types {
+            self.goal_routes_for(t);
+        }
+    }
+
+    /// Whether the goal routes of units of type `t` are computed (by
+    /// [`MapInfo::prepare_goal_routes`] or a first use).
+    pub fn goal_routes_ready(&self, t: super::UnitType) -> bool {
+        let need = needed_clearance(t).clamp(1, MAX_ROUTE_CLEARANCE);
+        self.routes.0[need as usize - 1].get().is_some()
     }
 
     /// The side `me`'s walking route to its player's goal region turns to next, or on the

@@ -252,12 +252,16 @@ async fn play<R: AsyncBufRead + Unpin, W: AsyncWrite + Unpin>(
     seed: Option<u64>,
     timing: &mut Timing,
 ) -> Result<End, String> {
+    // The agent is told the map its observations will carry (one Arc, so what the agent
+    // or the map computes on first use is shared), with the goal routes of the game's unit
+    // types computed before the first frame.
+    let map = Arc::new(start.map.clone());
+    map.prepare_goal_routes(start.unit_types.iter().map(|t| t.unit_type));
     agent.start_episode(&EpisodeInfo {
-        map: &start.map,
+        map: &map,
         player: start.self_player,
         seed: seed.unwrap_or(0),
     });
-    let map = Arc::new(start.map.clone());
     let mut cmds: Vec<Command> = Vec::new();
     let mut last_sent: Option<Instant> = None;
     // A line read ahead while looking for a newer frame (real time), handled next.

@@ -31,8 +31,10 @@ pub struct Game<'s> {
 }
 
 impl<'s> Game<'s> {
-    /// Starts the episode of `s` seeded `seed`.
+    /// Starts the episode of `s` seeded `seed`, with the map's goal routes ready for its
+    /// unit types (so no agent's decision pays for them).
     pub fn new(scenario: &'s Scenario, seed: u64) -> Self {
+        scenario.map().prepare_goal_routes(scenario.unit_types());
         Game {
             scenario,
             episode: Episode::new(scenario, seed),

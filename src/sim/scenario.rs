@@ -484,6 +484,27 @@ impl Scenario {
     pub fn map(&self) -> &Arc<MapInfo> {
         &self.map
     }
+    /// Every unit type the scenario puts on the map, at frame 0, in waves or by triggers
+    /// (each once, in order of first mention).
+    pub fn unit_types(&self) -> Vec<UnitType> {
+        let f = &self.file;
+        let all = f
+            .players
+            .iter()
+            .flat_map(|p| p.units.iter().map(|u| u.unit_type));
+        let waves = f.waves.iter().map(|w| w.unit_type);
+        let spawns = f
+            .triggers
+            .iter()
+            .flat_map(|t| t.spawn.iter().map(|s| s.unit_type));
+        let mut out: Vec<UnitType> = Vec::new();
+        for t in all.chain(waves).chain(spawns) {
+            if !out.contains(&t) {
+                out.push(t);
+            }
+        }
+        out
+    }
     /// Agent spec of player 1.
     pub fn opponent(&self) -> &str {
         &self.file.opponent
