@@ -27,6 +27,7 @@ fn mid_fight(map: &str, frames: u32) -> (Expert, Observation) {
             map: s.map(),
             player: p as u8,
             seed: 7 + p as u64,
+            index: 0,
         });
     }
     let (mut c0, mut c1) = (Vec::<Command>::new(), Vec::<Command>::new());

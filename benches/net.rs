@@ -53,6 +53,7 @@ fn round_trip(c: &mut Criterion) {
                 map: &map,
                 player: 0,
                 seed: 1,
+                index: 0,
             });
             let mut cmds = Vec::new();
             while let Ok(Some(Ok(Message::Frame(f)))) = reader.read().await {

@@ -23,6 +23,7 @@ fn expert(map: &MapInfo, seed: u64) -> Expert {
         map,
         player: 0,
         seed,
+        index: 0,
     });
     e
 }

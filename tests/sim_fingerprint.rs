@@ -102,6 +102,7 @@ fn play_hashed(s: &Scenario, agent: &str, seed: u64) -> (u64, EpisodeResult) {
             map: s.map(),
             player: p as u8,
             seed: splitmix64(seed ^ (0xA6E7 + p as u64)),
+            index: 0,
         });
     }
     let mut h = Fnv::new();

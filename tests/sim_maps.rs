@@ -108,6 +108,7 @@ fn fall_of_the_empire_releases_groups_and_reinforcements() {
             map: s.map(),
             player: p,
             seed: qsrmicro::sim::splitmix64(1 ^ (0xA6E7 + p as u64)),
+            index: 0,
         };
         [&mut a, &mut b][p as usize].start_episode(&info);
     }

@@ -256,6 +256,7 @@ mod tests {
             map: &o.map,
             player: 0,
             seed: 1,
+            index: 0,
         });
         let mut out = Vec::new();
         h.act(o, &mut out);
@@ -314,6 +315,7 @@ mod tests {
             map: &o.map,
             player: 0,
             seed: 1,
+            index: 0,
         });
         let mut out = Vec::new();
         h.act(&o, &mut out);

@@ -5,6 +5,7 @@
 pub mod builtin;
 pub mod expert;
 pub mod handover;
+pub mod human;
 pub mod learned;
 pub mod oracle;
 pub mod random;
@@ -34,6 +35,7 @@ pub const KNOWN_AGENTS: &[&str] = &[
     "oracle",
     "oracle:PATH",
     "handover:PHASE:AGENT",
+    "human:PROFILE",
 ];
 
 /// Makes a fresh agent from its spec (`"builtin"`, `"expert"`, `"random"`, …).
@@ -45,6 +47,11 @@ pub fn by_name(spec: &str) -> Result<Box<dyn Agent>, AgentError> {
         other => match other
             .strip_prefix("learned:")
             .map(|rest| learned::from_spec(other, rest).map(|a| Box::new(a) as Box<dyn Agent>))
+            .or_else(|| {
+                other
+                    .strip_prefix("human:")
+                    .map(|rest| human::from_spec(rest).map(|a| Box::new(a) as Box<dyn Agent>))
+            })
             .or_else(|| {
                 other.strip_prefix("handover:").map(|rest| {
                     handover::from_spec(other, rest).map(|a| Box::new(a) as Box<dyn Agent>)

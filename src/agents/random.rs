@@ -109,6 +109,7 @@ mod tests {
             map: &map,
             player: 0,
             seed,
+            index: 0,
         });
         let mut all = Vec::new();
         for frame in 0..frames {

@@ -9,8 +9,8 @@ pub use crate::run::report::{
 
 use crate::agents::timed::{DecisionTimes, Timed};
 use crate::agents::{Agent, AgentError, by_name};
-use crate::run::run_episode;
-use crate::sim::{EpisodeResult, Scenario, episode_seed};
+use crate::run::run_nth_episode;
+use crate::sim::{EpisodeResult, Scenario};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
@@ -104,7 +104,7 @@ fn run_named(
         }
         let mut a = Timed::new(make()?);
         let mut b = by_name(s.opponent()).ok()?;
-        let r = run_episode(s, [&mut a, b.as_mut()], episode_seed(opts.seed, i as u64));
+        let r = run_nth_episode(s, [&mut a, b.as_mut()], opts.seed, i);
         bar.inc(1);
         let counters = crate::agents::Agent::counters(&a);
         Some((r, a.take_times(), counters))

@@ -242,7 +242,7 @@ pub fn record_dagger(
     stop: &std::sync::atomic::AtomicBool,
 ) -> anyhow::Result<DaggerRecorded> {
     use crate::agents::by_name;
-    use crate::run::run_episode;
+    use crate::run::run_nth_episode;
     use crate::sim::{Scenario, episode_seed};
     use crate::trace::{EpisodeEnd, TraceHeader, TraceSource, TraceWriter};
     use rayon::prelude::*;
@@ -301,7 +301,7 @@ pub fn record_dagger(
                 let mut rec = DaggerRecorder::new(actor.as_mut(), labeller.as_mut());
                 rec.set_episode(index);
                 rec.set_mixing(opts.mixing, mixing_seed(seed));
-                let r = run_episode(&s, [&mut rec, opponent.as_mut()], seed);
+                let r = run_nth_episode(&s, [&mut rec, opponent.as_mut()], opts.seed, index);
                 let frames = rec.take_frames();
                 let share = rec.expert_share();
                 bar.inc(1);

@@ -13,6 +13,10 @@ pub struct EpisodeInfo<'a> {
     /// Seed of the episode; agents that use chance seed their streams from it so the
     /// same episode seed gives the same play, bit for bit.
     pub seed: u64,
+    /// The episode's index in its run (0-based; episode `i` of a run seeded `s` is seeded
+    /// `episode_seed(s, i)`): how many episodes the player has played before, which a
+    /// demonstrator that learns as people do ([`human`](../agents/human)) improves over.
+    pub index: u32,
 }
 
 /// A player of the game.

@@ -169,6 +169,7 @@ async fn bot(opts: &BotOptions, mut agent: Box<dyn Agent>) -> anyhow::Result<Bot
             agent.as_mut(),
             &start,
             seed,
+            ends.len() as u32 + dropped,
             &mut timing,
         )
         .await
@@ -250,6 +251,7 @@ async fn play<R: AsyncBufRead + Unpin, W: AsyncWrite + Unpin>(
     agent: &mut dyn Agent,
     start: &Start,
     seed: Option<u64>,
+    index: u32,
     timing: &mut Timing,
 ) -> Result<End, String> {
     // The agent is told the map its observations will carry (one Arc, so what the agent
@@ -261,6 +263,7 @@ async fn play<R: AsyncBufRead + Unpin, W: AsyncWrite + Unpin>(
         map: &map,
         player: start.self_player,
         seed: seed.unwrap_or(0),
+        index,
     });
     let mut cmds: Vec<Command> = Vec::new();
     let mut last_sent: Option<Instant> = None;
@@ -384,6 +387,7 @@ mod tests {
                 agent.as_mut(),
                 &start(lockstep),
                 None,
+                0,
                 &mut timing,
             )
             .await

@@ -230,7 +230,16 @@ async fn serve(opts: &ServeOptions, s: &Scenario) -> anyhow::Result<ServeReport>
         }
         let seed = episode_seed(opts.seed, played as u64);
         let began = Instant::now();
-        let outcome = play(&mut conn, s, &start, seed, opts, &mut stats, trace.as_mut()).await?;
+        let outcome = play(
+            &mut conn,
+            s,
+            &start,
+            (seed, played),
+            opts,
+            &mut stats,
+            trace.as_mut(),
+        )
+        .await?;
         play_secs += began.elapsed().as_secs_f64();
         played += 1;
         match outcome {
@@ -312,13 +321,14 @@ async fn play(
     conn: &mut Conn,
     s: &Scenario,
     start: &crate::protocol::Start,
-    seed: u64,
+    (seed, index): (u64, u32),
     opts: &ServeOptions,
     stats: &mut Stats,
     mut trace: Option<&mut TraceWriter>,
 ) -> anyhow::Result<Outcome> {
     // The runner's game: the same agent seeds as `run_episode` gives in-process agents.
-    let mut game = Game::new(s, seed);
+    let mut game = Game::nth(s, opts.seed, index);
+    debug_assert_eq!(game.episode().seed(), seed);
     let line = start_line(start, game.info(0).seed);
     if line.len() - 1 > opts.max_line {
         anyhow::bail!(

@@ -15,7 +15,7 @@ pub mod report;
 pub use recorder::Recorder;
 
 use crate::game::{Agent, Command, EpisodeInfo, Observation, PlayerId};
-use crate::sim::{Episode, EpisodeResult, Scenario, splitmix64};
+use crate::sim::{Episode, EpisodeResult, Scenario, episode_seed, splitmix64};
 
 /// The seed agent `player` is given in the episode seeded `episode_seed`: a stream apart
 /// from the emulator's, the same in-process and over the network.
@@ -28,6 +28,8 @@ pub fn agent_seed(episode_seed: u64, player: PlayerId) -> u64 {
 pub struct Game<'s> {
     scenario: &'s Scenario,
     episode: Episode,
+    /// The episode's index in its run ([`EpisodeInfo::index`]).
+    index: u32,
 }
 
 impl<'s> Game<'s> {
@@ -38,6 +40,16 @@ impl<'s> Game<'s> {
         Game {
             scenario,
             episode: Episode::new(scenario, seed),
+            index: 0,
+        }
+    }
+
+    /// Episode `index` of a run seeded `run_seed`: seeded `episode_seed(run_seed, index)`,
+    /// and its agents told the index.
+    pub fn nth(scenario: &'s Scenario, run_seed: u64, index: u32) -> Self {
+        Game {
+            index,
+            ..Game::new(scenario, episode_seed(run_seed, index as u64))
         }
     }
 
@@ -47,6 +59,7 @@ impl<'s> Game<'s> {
             map: self.scenario.map(),
             player,
             seed: agent_seed(self.episode.seed(), player),
+            index: self.index,
         }
     }
 
@@ -71,9 +84,24 @@ impl<'s> Game<'s> {
     }
 }
 
-/// Plays one episode of `s` with `agents[0]` as player 0 and `agents[1]` as player 1.
+/// Plays one episode of `s` seeded `seed` with `agents[0]` as player 0 and `agents[1]` as
+/// player 1 (the agents are told it is the first of its run; see [`run_nth_episode`]).
 pub fn run_episode(s: &Scenario, agents: [&mut dyn Agent; 2], seed: u64) -> EpisodeResult {
-    let mut game = Game::new(s, seed);
+    play(Game::new(s, seed), agents)
+}
+
+/// Plays episode `index` of a run of `s` seeded `run_seed` ([`Game::nth`]): what
+/// benchmarks and recording play, so agents know how many episodes came before.
+pub fn run_nth_episode(
+    s: &Scenario,
+    agents: [&mut dyn Agent; 2],
+    run_seed: u64,
+    index: u32,
+) -> EpisodeResult {
+    play(Game::nth(s, run_seed, index), agents)
+}
+
+fn play(mut game: Game<'_>, agents: [&mut dyn Agent; 2]) -> EpisodeResult {
     let [a0, a1] = agents;
     let mut agents: [&mut dyn Agent; 2] = [a0, a1];
     for (p, a) in agents.iter_mut().enumerate() {

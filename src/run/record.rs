@@ -8,7 +8,7 @@
 //! with the same seed plays. Recording into an existing trace of the same map and agent
 //! appends N more episodes, numbered (and seeded) on from the last whole one.
 
-use super::{Recorder, run_episode};
+use super::{Recorder, run_nth_episode};
 use crate::agents::by_name;
 use crate::sim::{Scenario, episode_seed};
 use crate::trace::{EpisodeEnd, TraceHeader, TraceSource, TraceWriter};
@@ -89,7 +89,7 @@ pub fn record(opts: &RecordOptions, stop: &AtomicBool) -> anyhow::Result<RecordS
         let seed = episode_seed(opts.seed, index as u64);
         let mut rec = Recorder::new(agent.as_mut());
         rec.set_episode(index);
-        let r = run_episode(&s, [&mut rec, opponent.as_mut()], seed);
+        let r = run_nth_episode(&s, [&mut rec, opponent.as_mut()], opts.seed, index);
         let frames = rec.take_frames();
         let end = EpisodeEnd::finished(index, &r);
         w.write_episode(seed, &frames, &end)?;

@@ -179,11 +179,19 @@ pub fn format_report(r: &BenchReport) -> String {
         ));
     }
     for a in r.results.iter().filter(|a| !a.counters.is_empty()) {
-        out.push_str(&format!(
-            "  {}: {}\n",
-            a.agent,
+        let words = if a.counters.contains_key("decisions") {
             format_realisation(&a.counters)
-        ));
+        } else {
+            // Other agents' counts (a human-like agent's actions, say), per episode.
+            let per = a.episodes.max(1) as f64;
+            a.counters
+                .iter()
+                .map(|(k, v)| format!("{k} {:.1}", *v as f64 / per))
+                .collect::<Vec<_>>()
+                .join(", ")
+                + " per episode"
+        };
+        out.push_str(&format!("  {}: {}\n", a.agent, words));
     }
     out
 }
