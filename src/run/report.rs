@@ -165,8 +165,15 @@ pub fn format_report(r: &BenchReport) -> String {
         Scoring::WinLoss => "win rate [95 % interval]",
     };
     out.push_str(&format!(
-        "{:<40} {:>5} {:>26} {:>9} {:>10} {:>13} {:>13}\n",
-        "agent", "eps", head, "frames", "× expert", "decide p50 µs", "decide p99 µs"
+        "{:<40} {:>5} {:>26} {:>9} {:>10} {:>13} {:>13} {:>13}\n",
+        "agent",
+        "eps",
+        head,
+        "frames",
+        "× expert",
+        "decide p50 µs",
+        "decide p99 µs",
+        "decide max µs"
     ));
     for a in &r.results {
         let score = score_cell(r.scoring, a);
@@ -174,8 +181,15 @@ pub fn format_report(r: &BenchReport) -> String {
             .fraction_of_expert
             .map_or("".to_string(), |f| format!("{:.1} %", 100.0 * f));
         out.push_str(&format!(
-            "{:<40} {:>5} {:>26} {:>9.1} {:>10} {:>13.1} {:>13.1}\n",
-            a.agent, a.episodes, score, a.frames_mean, frac, a.decision_us_p50, a.decision_us_p99
+            "{:<40} {:>5} {:>26} {:>9.1} {:>10} {:>13.1} {:>13.1} {:>13.1}\n",
+            a.agent,
+            a.episodes,
+            score,
+            a.frames_mean,
+            frac,
+            a.decision_us_p50,
+            a.decision_us_p99,
+            a.decision_us_max
         ));
     }
     for a in r.results.iter().filter(|a| !a.counters.is_empty()) {
