@@ -92,7 +92,7 @@ fn main() -> anyhow::Result<()> {
             "qsr +count k_enemies 4",
             StateSpec {
                 qsr: q(&|c| {
-                    c.calculi.count = true;
+                    c.calculi.set("count", true);
                     c.k_enemies = 4;
                 }),
                 ..base.clone()
@@ -101,7 +101,7 @@ fn main() -> anyhow::Result<()> {
         (
             "qsr +motion",
             StateSpec {
-                qsr: q(&|c| c.calculi.motion = true),
+                qsr: q(&|c| c.calculi.set("motion", true)),
                 ..base.clone()
             },
         ),
@@ -109,7 +109,7 @@ fn main() -> anyhow::Result<()> {
             "qsr +motion star 16 rings 32x8",
             StateSpec {
                 qsr: q(&|c| {
-                    c.calculi.motion = true;
+                    c.calculi.set("motion", true);
                     c.ring = RingConfig {
                         width: 32,
                         count: 8,

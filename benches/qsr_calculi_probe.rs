@@ -24,52 +24,58 @@ fn variants(base: &StateSpec) -> Vec<(String, StateSpec)> {
     vec![
         ("default".into(), base.clone()),
         ("metric".into(), with(&|s| s.kind = ReprKind::Metric)),
-        ("reach".into(), with(&|s| s.qsr.calculi.reach = true)),
-        ("timing".into(), with(&|s| s.qsr.calculi.timing = true)),
+        ("reach".into(), with(&|s| s.qsr.calculi.set("reach", true))),
+        (
+            "timing".into(),
+            with(&|s| s.qsr.calculi.set("timing", true)),
+        ),
         (
             "landmarks".into(),
-            with(&|s| s.qsr.calculi.landmarks = true),
+            with(&|s| s.qsr.calculi.set("landmarks", true)),
         ),
-        ("shields".into(), with(&|s| s.qsr.calculi.shields = true)),
+        (
+            "shields".into(),
+            with(&|s| s.qsr.calculi.set("shields", true)),
+        ),
         (
             "health_cmp".into(),
-            with(&|s| s.qsr.calculi.health_cmp = true),
+            with(&|s| s.qsr.calculi.set("health_cmp", true)),
         ),
         (
             "health_cmp+landmarks".into(),
             with(&|s| {
-                s.qsr.calculi.health_cmp = true;
-                s.qsr.calculi.landmarks = true;
+                s.qsr.calculi.set("health_cmp", true);
+                s.qsr.calculi.set("landmarks", true);
             }),
         ),
         (
             "reach+landmarks".into(),
             with(&|s| {
-                s.qsr.calculi.reach = true;
-                s.qsr.calculi.landmarks = true;
+                s.qsr.calculi.set("reach", true);
+                s.qsr.calculi.set("landmarks", true);
             }),
         ),
         (
             "landmarks+shields".into(),
             with(&|s| {
-                s.qsr.calculi.landmarks = true;
-                s.qsr.calculi.shields = true;
+                s.qsr.calculi.set("landmarks", true);
+                s.qsr.calculi.set("shields", true);
             }),
         ),
         (
             "all+shields".into(),
             with(&|s| {
-                s.qsr.calculi.reach = true;
-                s.qsr.calculi.timing = true;
-                s.qsr.calculi.landmarks = true;
-                s.qsr.calculi.shields = true;
+                s.qsr.calculi.set("reach", true);
+                s.qsr.calculi.set("timing", true);
+                s.qsr.calculi.set("landmarks", true);
+                s.qsr.calculi.set("shields", true);
             }),
         ),
         (
             "reach+timing".into(),
             with(&|s| {
-                s.qsr.calculi.reach = true;
-                s.qsr.calculi.timing = true;
+                s.qsr.calculi.set("reach", true);
+                s.qsr.calculi.set("timing", true);
             }),
         ),
         (
@@ -90,17 +96,17 @@ fn variants(base: &StateSpec) -> Vec<(String, StateSpec)> {
                     width: 32,
                     count: 8,
                 };
-                s.qsr.calculi.reach = true;
-                s.qsr.calculi.timing = true;
-                s.qsr.calculi.landmarks = true;
+                s.qsr.calculi.set("reach", true);
+                s.qsr.calculi.set("timing", true);
+                s.qsr.calculi.set("landmarks", true);
             }),
         ),
         (
             "all".into(),
             with(&|s| {
-                s.qsr.calculi.reach = true;
-                s.qsr.calculi.timing = true;
-                s.qsr.calculi.landmarks = true;
+                s.qsr.calculi.set("reach", true);
+                s.qsr.calculi.set("timing", true);
+                s.qsr.calculi.set("landmarks", true);
             }),
         ),
     ]

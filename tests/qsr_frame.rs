@@ -125,13 +125,8 @@ fn config(frame: Frame) -> Config {
         },
         k_enemies: 3,
         k_allies: 1,
-        calculi: Calculi {
-            motion: true,
-            landmarks: true,
-            reach: true,
-            clearance: true,
-            ..Calculi::default()
-        },
+        // Every calculus, so that each is walked through the frames' turns and reflections.
+        calculi: Calculi::only(&Calculi::names().collect::<Vec<_>>()),
         frame,
         ..Config::default()
     }
@@ -139,6 +134,14 @@ fn config(frame: Frame) -> Config {
 
 #[test]
 fn a_rotated_arena_has_the_same_enemy_frame_perspective_and_another_map_frame_one() {
+    // Every calculus but danger: its step's box and the enemies' boxes stay axis-aligned
+    // (and are not square) while the map turns, and here that moves a step across a
+    // weapon's range.
+    let config = |frame| {
+        let mut c = config(frame);
+        c.calculi.set("danger", false);
+        c
+    };
     let obs = arena();
     let turned = rotate_obs(&obs);
     let layout = config(Frame::Map).layout(&obs.map.regions);
@@ -183,7 +186,8 @@ fn a_rotated_arena_has_the_same_enemy_frame_perspective_and_another_map_frame_on
         }
         // What no frame changes stays: the rings, QTC, health, reach.
         for (i, name) in layout.names.iter().enumerate() {
-            if !name.ends_with(".star") && name != "own.motion" && !name.starts_with("clear.") {
+            let turns = name.ends_with(".star") || name == "own.motion";
+            if !turns && !name.starts_with("clear.") {
                 assert_eq!(map.qsr[i], enemy.qsr[i], "unit {me} {name}");
             }
         }

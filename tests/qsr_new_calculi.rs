@@ -48,14 +48,12 @@ fn with_new() -> Config {
         star: StarConfig::Sectors(8),
         k_enemies: 2,
         k_allies: 1,
-        calculi: Calculi {
-            reach: true,
-            timing: true,
-            landmarks: true,
-            shields: true,
-            health_cmp: true,
-            ..Calculi::default()
-        },
+        calculi: Calculi::default()
+            .with("reach")
+            .with("timing")
+            .with("landmarks")
+            .with("shields")
+            .with("health_cmp"),
         ..Config::default()
     }
 }
@@ -139,10 +137,15 @@ fn model_files_without_the_new_calculi_load_with_them_off() {
     let old = r#"{"star":{"sectors":8},"calculi":{"star":true,"ring":true,"qtc":true,
         "health":true,"own_health":true,"weapon":true,"regions":true,"count":false,"motion":true}}"#;
     let c: Config = serde_json::from_str(old).unwrap();
-    assert!(!c.calculi.reach && !c.calculi.timing && !c.calculi.landmarks && !c.calculi.shields);
-    assert!(!c.calculi.health_cmp);
+    assert!(
+        !c.calculi.is_on("reach")
+            && !c.calculi.is_on("timing")
+            && !c.calculi.is_on("landmarks")
+            && !c.calculi.is_on("shields")
+    );
+    assert!(!c.calculi.is_on("health_cmp"));
     let mut same = Config::default();
-    same.calculi.motion = true;
+    same.calculi.set("motion", true);
     assert_eq!(c.feature_names(&[]), same.feature_names(&[]));
 }
 

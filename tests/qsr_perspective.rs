@@ -270,7 +270,7 @@ fn a_view_sees_the_whole_teams_shields() {
         score: Default::default(),
     };
     let mut cfg = Config::default();
-    cfg.calculi.shields = true;
+    cfg.calculi.set("shields", true);
     let names = cfg.feature_names(&[]);
     let team = names.iter().position(|n| n == "team.shields").unwrap();
     let mut whole = PerspectiveBuf::default();

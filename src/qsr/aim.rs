@@ -5,6 +5,8 @@
 //! BWAPI shows the same thing as `Unit::getOrderTarget` (or `getTarget`) of a visible
 //! enemy.
 
+use super::calculi::{Calculus, Features, Pair, Scope, Sides};
+use super::config::Config;
 use super::neighbourhood::Neighbourhood;
 use crate::game::{UnitId, UnitState};
 
@@ -37,6 +39,25 @@ pub fn neighbourhood() -> Neighbourhood {
 /// The value names.
 pub fn names() -> Vec<String> {
     NAMES.iter().map(|s| s.to_string()).collect()
+}
+
+/// Aim in the perspective: of each enemy slot unit.
+pub struct Aim;
+
+impl Calculus for Aim {
+    fn name(&self) -> &'static str {
+        "aim"
+    }
+    fn scope(&self) -> Scope {
+        Scope::Slot(Sides::Enemies)
+    }
+    fn features(&self, _cfg: &Config, out: &mut dyn Features) {
+        out.feature(format_args!("aim"), VALUES, &|| (neighbourhood(), names()));
+    }
+    #[inline]
+    fn pair(&self, _cfg: &Config, p: &Pair, qsr: &mut Vec<u8>) {
+        qsr.push(of(p.me.id, p.other));
+    }
 }
 
 #[cfg(test)]
@@ -81,10 +102,10 @@ mod tests {
             k_enemies: 4,
             ..Config::default()
         };
-        assert!(!cfg.calculi.aim, "off by default");
+        assert!(!cfg.calculi.is_on("aim"), "off by default");
         let off = cfg.feature_names(&[]);
         assert!(!off.iter().any(|n| n.ends_with(".aim")));
-        cfg.calculi.aim = true;
+        cfg.calculi.set("aim", true);
         let names = cfg.feature_names(&[]);
         assert_eq!(
             names.len(),

@@ -15,10 +15,14 @@
 //! sampled every 8 px (one walk tile), so a blocked tile the ray only grazes between two
 //! samples is missed.
 
+use super::calculi::{Calculus, Features, Own, Scope, Search};
+use super::config::domain::{CLEARANCE_FAR, CLEARANCE_NEAR, CLEARANCE_STEP};
+use super::config::{Config, jitter};
 use super::frame::Axis;
 use super::neighbourhood::Neighbourhood;
 use super::star::StarConfig;
 use crate::game::WalkGrid;
+use rand::{Rng, RngExt};
 use serde::{Deserialize, Serialize};
 
 /// Fixed rays of a profile.
@@ -158,6 +162,49 @@ pub(crate) fn sector_centre(star: &StarConfig, s: usize) -> f64 {
             };
             (start + end) / 2.0
         }
+    }
+}
+
+/// Clearance in the perspective: open ground along each star sector (`clear.s<k>`; every
+/// sector `far` without a profile).
+pub struct Clearance;
+
+impl Calculus for Clearance {
+    fn name(&self) -> &'static str {
+        "clearance"
+    }
+    fn scope(&self) -> Scope {
+        Scope::Around
+    }
+    fn search(&self) -> Search {
+        Search::Last
+    }
+    fn features(&self, cfg: &Config, out: &mut dyn Features) {
+        for s in 0..cfg.star.sectors() {
+            out.feature(format_args!("clear.s{s}"), VALUES, &|| {
+                (ClearanceConfig::neighbourhood(), ClearanceConfig::names())
+            });
+        }
+    }
+    fn own(&self, cfg: &Config, u: &Own, qsr: &mut Vec<u8>) {
+        for s in 0..cfg.star.sectors() {
+            qsr.push(match u.open {
+                Some(p) => cfg.clearance.of(p, &cfg.star, u.axis, s),
+                None => (VALUES - 1) as u8,
+            });
+        }
+    }
+    fn sample_params(&self, cfg: &mut Config, rng: &mut dyn Rng) {
+        let steps = |(lo, hi): (u32, u32)| (hi - lo) / CLEARANCE_STEP;
+        cfg.clearance.near =
+            CLEARANCE_NEAR.0 + CLEARANCE_STEP * rng.random_range(0..=steps(CLEARANCE_NEAR));
+        cfg.clearance.far =
+            CLEARANCE_FAR.0 + CLEARANCE_STEP * rng.random_range(0..=steps(CLEARANCE_FAR));
+    }
+    fn perturb_params(&self, cfg: &mut Config, rng: &mut dyn Rng, sigma: f64) {
+        let (near, far) = (cfg.clearance.near, cfg.clearance.far);
+        cfg.clearance.near = jitter(rng, near, sigma, CLEARANCE_NEAR, CLEARANCE_STEP);
+        cfg.clearance.far = jitter(rng, far, sigma, CLEARANCE_FAR, CLEARANCE_STEP);
     }
 }
 

@@ -3,6 +3,7 @@
 //! rings, how many enemy and ally slots, which calculi are on). It goes into model files (serde) and describes its own search domain
 //! so the learner can sample and perturb it.
 
+use super::calculi::{self, Calculi, Search};
 use super::clearance::ClearanceConfig;
 use super::danger::DangerConfig;
 use super::frame::Frame;
@@ -45,94 +46,6 @@ impl Default for QtcConfig {
             threshold: 0.0,
             speed: false,
             bc_distance: 128,
-        }
-    }
-}
-
-/// Which calculi the perspective includes.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(default)]
-pub struct Calculi {
-    /// Star direction to each slot unit.
-    pub star: bool,
-    /// Ring distance to each slot unit.
-    pub ring: bool,
-    /// QTC with each slot unit.
-    pub qtc: bool,
-    /// Qualitative health of each slot unit.
-    pub health: bool,
-    /// The unit's own qualitative health.
-    pub own_health: bool,
-    /// The unit's weapon readiness (ready / cooling).
-    pub weapon: bool,
-    /// RCC5 of the unit's box with each named map region.
-    pub regions: bool,
-    /// The number of visible enemies (0, 1, 2, 3, 4 or more): how crowded the fight is.
-    pub count: bool,
-    /// The star sector of the unit's own motion (its velocity; "same" when it moves no
-    /// faster than the QTC threshold): where it is heading, absolute, not relative to a unit.
-    pub motion: bool,
-    /// Weapon reach with each enemy slot unit: whether my weapon reaches it and whether
-    /// its weapon reaches me (in / near / out, [`super::reach`]). Off in model files
-    /// written before it existed.
-    #[serde(default)]
-    pub reach: bool,
-    /// The own weapon cooldown as ready / soon / cooling ([`super::timing`]).
-    #[serde(default)]
-    pub timing: bool,
-    /// Star sector and ring of each named region's centre ([`super::landmark`]).
-    #[serde(default)]
-    pub landmarks: bool,
-    /// The unit's own and its team's qualitative shields ([`super::shields`]).
-    #[serde(default)]
-    pub shields: bool,
-    /// Each ally slot unit weaker / similar / healthier than the unit
-    /// ([`super::health_cmp`]).
-    #[serde(default)]
-    pub health_cmp: bool,
-    /// Each enemy slot unit's threat class: outranged by us or not, as fast as us or not
-    /// ([`super::threat_class`]). Never switched by `sample` / `perturb` (their random
-    /// streams stay as they were); on through a search's start calculi. Not written when
-    /// off (model files without it stay as they were).
-    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
-    pub threat: bool,
-    /// Each enemy slot unit's aim: its order target is me, nobody, or another unit
-    /// ([`super::aim`]). Like `threat`: never switched by `sample` / `perturb`, on through
-    /// a search's start calculi, not written when off.
-    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
-    pub aim: bool,
-    /// Open ground along each star sector, near / mid / far ([`super::clearance`]);
-    /// not written when off.
-    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
-    pub clearance: bool,
-    /// For each star sector, whether a step that way comes within an enemy slot unit's
-    /// reach ([`super::danger`]). Like `threat`: never switched by `sample` / `perturb`,
-    /// on through a search's start calculi, not written when off.
-    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
-    pub danger: bool,
-}
-
-impl Default for Calculi {
-    fn default() -> Self {
-        Calculi {
-            star: true,
-            ring: true,
-            qtc: true,
-            health: true,
-            own_health: true,
-            weapon: true,
-            regions: true,
-            count: false,
-            motion: false,
-            reach: false,
-            timing: false,
-            landmarks: false,
-            shields: false,
-            health_cmp: false,
-            threat: false,
-            aim: false,
-            clearance: false,
-            danger: false,
         }
     }
 }
@@ -320,26 +233,13 @@ impl Config {
             thresholds.push(pool.swap_remove(i));
         }
         thresholds.sort_unstable();
-        let mut calculi = Calculi {
-            star: rng.random_bool(0.75),
-            ring: rng.random_bool(0.75),
-            qtc: rng.random_bool(0.5),
-            health: rng.random_bool(0.5),
-            own_health: rng.random_bool(0.5),
-            weapon: rng.random_bool(0.5),
-            regions: rng.random_bool(0.5),
-            count: rng.random_bool(0.5),
-            motion: rng.random_bool(0.5),
-            reach: rng.random_bool(0.5),
-            timing: rng.random_bool(0.5),
-            landmarks: rng.random_bool(0.5),
-            shields: rng.random_bool(0.5),
-            health_cmp: rng.random_bool(0.5),
-            threat: false,
-            aim: false,
-            clearance: false, // drawn last, below
-            danger: false,
-        };
+        // The switches of the calculi drawn with the others, in list order.
+        let mut calculi = Calculi::none();
+        for (i, c) in calculi::ALL.iter().enumerate() {
+            if let Search::Drawn(p) = c.search() {
+                calculi.set_at(i, rng.random_bool(p));
+            }
+        }
         let health_cmp = HealthCmpConfig {
             tolerance: 5 * rng.random_range(0..=HEALTH_CMP_TOLERANCE.1 / 5),
         };
@@ -366,9 +266,9 @@ impl Config {
                 count: rng.random_range(LANDMARK_COUNT.0..=LANDMARK_COUNT.1),
             },
         };
-        if !calculi.star && !calculi.ring {
+        if !calculi.is_on("star") && !calculi.is_on("ring") {
             // A representation must locate the enemies somehow.
-            calculi.star = true;
+            calculi.set("star", true);
         }
         Config {
             star,
@@ -390,7 +290,7 @@ impl Config {
             clearance: ClearanceConfig::default(),
             danger: DangerConfig::default(),
         }
-        .with_sampled_clearance(rng)
+        .with_sampled_last(rng)
     }
 
     /// A neighbour of this configuration in the search domain: every numeric parameter
@@ -452,61 +352,49 @@ impl Config {
         c.health_cmp.tolerance =
             jitter(rng, c.health_cmp.tolerance, sigma, HEALTH_CMP_TOLERANCE, 5);
         let p = sigma / 4.0;
-        let cal = &mut c.calculi;
-        for flag in [
-            &mut cal.star,
-            &mut cal.ring,
-            &mut cal.qtc,
-            &mut cal.health,
-            &mut cal.own_health,
-            &mut cal.weapon,
-            &mut cal.regions,
-            &mut cal.count,
-            &mut cal.motion,
-            &mut cal.reach,
-            &mut cal.timing,
-            &mut cal.landmarks,
-            &mut cal.shields,
-            &mut cal.health_cmp,
-        ] {
-            if rng.random_bool(p) {
-                *flag = !*flag;
+        for (i, k) in calculi::ALL.iter().enumerate() {
+            if matches!(k.search(), Search::Drawn(_)) && rng.random_bool(p) {
+                c.calculi.set_at(i, !c.calculi.on_at(i));
             }
         }
-        if !cal.star && !cal.ring {
-            cal.star = true;
+        if !c.calculi.is_on("star") && !c.calculi.is_on("ring") {
+            c.calculi.set("star", true);
         }
-        // The frame and clearance last, so the other steps are drawn as before.
+        // The frame and the calculi drawn last after them, so the other steps are drawn
+        // as before.
         if rng.random_bool(p) {
             c.frame = Frame::DRAWN[rng.random_range(0..Frame::DRAWN.len())];
         }
-        if rng.random_bool(p) {
-            c.calculi.clearance = !c.calculi.clearance;
+        let mut r = &mut *rng;
+        for (i, k) in calculi::ALL.iter().enumerate() {
+            if k.search() == Search::Last {
+                if r.random_bool(p) {
+                    c.calculi.set_at(i, !c.calculi.on_at(i));
+                }
+                k.perturb_params(&mut c, &mut r, sigma);
+            }
         }
-        let (near, far) = (c.clearance.near, c.clearance.far);
-        c.clearance.near = jitter(rng, near, sigma, CLEARANCE_NEAR, CLEARANCE_STEP);
-        c.clearance.far = jitter(rng, far, sigma, CLEARANCE_FAR, CLEARANCE_STEP);
         c
     }
 
-    /// The clearance switch and thresholds drawn from the domain.
-    fn with_sampled_clearance<R: Rng + ?Sized>(mut self, rng: &mut R) -> Config {
-        use domain::*;
-        self.calculi.clearance = rng.random_bool(0.5);
-        let steps = |(lo, hi): (u32, u32)| (hi - lo) / CLEARANCE_STEP;
-        self.clearance.near =
-            CLEARANCE_NEAR.0 + CLEARANCE_STEP * rng.random_range(0..=steps(CLEARANCE_NEAR));
-        self.clearance.far =
-            CLEARANCE_FAR.0 + CLEARANCE_STEP * rng.random_range(0..=steps(CLEARANCE_FAR));
+    /// The switches and parameters of the calculi drawn last ([`Search::Last`]), in list
+    /// order.
+    fn with_sampled_last<R: Rng + ?Sized>(mut self, rng: &mut R) -> Config {
+        let mut r = &mut *rng;
+        for (i, k) in calculi::ALL.iter().enumerate() {
+            if k.search() == Search::Last {
+                self.calculi.set_at(i, r.random_bool(0.5));
+                k.sample_params(&mut self, &mut r);
+            }
+        }
         self
     }
 }
 
-/// x rounded to the nearest multiple of `step`.
 /// An integer parameter `v` moved by a normal draw of standard deviation `sigma` × the
 /// width of its `range`, rounded to a multiple of `step` and kept in `range` (one step
 /// of [`Config::perturb`]).
-fn jitter<T, R>(rng: &mut R, v: T, sigma: f64, range: (T, T), step: u32) -> T
+pub(super) fn jitter<T, R>(rng: &mut R, v: T, sigma: f64, range: (T, T), step: u32) -> T
 where
     T: Copy + Into<i64> + TryFrom<i64>,
     R: Rng + ?Sized,
@@ -529,6 +417,7 @@ fn jitter_percents<R: Rng + ?Sized>(rng: &mut R, thresholds: &[u8], sigma: f64) 
         .collect()
 }
 
+/// x rounded to the nearest multiple of `step`.
 fn round_to(x: f64, step: f64) -> f64 {
     (x / step).round() * step
 }
@@ -552,7 +441,7 @@ mod tests {
         for _ in 0..500 {
             let c = Config::sample(&mut rng);
             c.validate().unwrap();
-            assert!(c.calculi.star || c.calculi.ring);
+            assert!(c.calculi.is_on("star") || c.calculi.is_on("ring"));
             let p = c.perturb(&mut rng, 0.3);
             p.validate().unwrap();
             assert_eq!(c.perturb(&mut rng, 0.0), c);
@@ -565,7 +454,7 @@ mod tests {
             c = c.perturb(&mut rng, 0.5);
             c.validate().unwrap();
             frames.insert(c.frame);
-            clear |= c.calculi.clearance;
+            clear |= c.calculi.is_on("clearance");
         }
         assert_eq!(frames.len(), 3);
         assert!(clear);
@@ -586,7 +475,7 @@ mod tests {
         let d = serde_json::to_string(&Config::default()).unwrap();
         assert!(!d.contains("frame") && !d.contains("clearance"), "{d}");
         assert_eq!(partial.frame, Frame::Map);
-        assert!(!partial.calculi.clearance);
+        assert!(!partial.calculi.is_on("clearance"));
         let e: Config = serde_json::from_str(r#"{"frame": "enemy"}"#).unwrap();
         assert_eq!(e.frame, Frame::Enemy);
         assert!(serde_json::from_str::<Config>(r#"{"frame": "ego"}"#).is_err());
@@ -605,18 +494,13 @@ mod tests {
             },
             k_enemies: 1,
             k_allies: 0,
-            calculi: Calculi {
-                star: true,
-                ring: true,
-                qtc: false,
-                health: false,
-                own_health: true,
-                weapon: true,
-                regions: false,
-                count: false,
-                motion: false,
-                ..Calculi::default()
-            },
+            calculi: ["star", "ring", "own_health", "weapon"].iter().fold(
+                Calculi::none(),
+                |mut c, n| {
+                    c.set(n, true);
+                    c
+                },
+            ),
             ..Config::default()
         };
         // enemy0: star 4 + same + empty = 6, ring 3 + empty = 4; own health 5; weapon 2.

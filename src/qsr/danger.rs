@@ -12,6 +12,8 @@
 //! observation), the step is straight from the unit's centre along the sector's centre
 //! direction, and walls are ignored (the `clearance` calculus says where they are).
 
+use super::calculi::{Calculus, Features, Own, Scope};
+use super::config::Config;
 use super::frame::Axis;
 use super::neighbourhood::Neighbourhood;
 use super::star::StarConfig;
@@ -111,6 +113,31 @@ impl DangerConfig {
             }
         }
         CLEAR
+    }
+}
+
+/// Danger in the perspective: for each star sector (up to [`MAX_SECTORS`]), whether a step
+/// along it comes within an enemy slot unit's reach (`danger.s<k>`).
+pub struct Danger;
+
+impl Calculus for Danger {
+    fn name(&self) -> &'static str {
+        "danger"
+    }
+    fn scope(&self) -> Scope {
+        Scope::Around
+    }
+    fn features(&self, cfg: &Config, out: &mut dyn Features) {
+        for s in 0..cfg.star.sectors().min(MAX_SECTORS) {
+            out.feature(format_args!("danger.s{s}"), VALUES, &|| {
+                (DangerConfig::neighbourhood(), DangerConfig::names())
+            });
+        }
+    }
+    fn own(&self, cfg: &Config, u: &Own, qsr: &mut Vec<u8>) {
+        for s in 0..cfg.star.sectors().min(MAX_SECTORS) {
+            qsr.push(cfg.danger.of(u.me, u.slot_enemies(), &cfg.star, u.axis, s));
+        }
     }
 }
 

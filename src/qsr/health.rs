@@ -2,6 +2,8 @@
 //! By default 0–19 % Low, 20–39 % Medium-Low, 40–59 % Medium, 60–79 % Medium-High,
 //! ≥ 80 % High; the thresholds are configurable so the learner can search them.
 
+use super::calculi::{Calculus, Features, Own, Pair, Scope, Search, Sides};
+use super::config::Config;
 use super::neighbourhood::Neighbourhood;
 use serde::{Deserialize, Serialize};
 
@@ -76,6 +78,13 @@ impl HealthBins {
     pub fn neighbourhood(&self) -> Neighbourhood {
         Neighbourhood::path(self.cardinality())
     }
+
+    /// Every bin's name ([`HealthBins::name`]), lowest first.
+    pub fn names(&self) -> Vec<String> {
+        (0..self.cardinality() as u8)
+            .map(|h| self.name(h))
+            .collect()
+    }
 }
 
 /// ⌊100 · health / max⌋ clamped to 0..=100 (0 when max ≤ 0).
@@ -84,6 +93,63 @@ pub fn percent(health: i32, max: i32) -> i32 {
         return 0;
     }
     ((health.max(0) as i64 * 100) / max as i64).min(100) as i32
+}
+
+/// Qualitative health in the perspective: of each slot unit.
+pub struct Health;
+
+impl Calculus for Health {
+    fn name(&self) -> &'static str {
+        "health"
+    }
+    fn scope(&self) -> Scope {
+        Scope::Slot(Sides::Both)
+    }
+    fn on_by_default(&self) -> bool {
+        true
+    }
+    fn search(&self) -> Search {
+        Search::Drawn(0.5)
+    }
+    fn features(&self, cfg: &Config, out: &mut dyn Features) {
+        let h = &cfg.health;
+        out.feature(format_args!("health"), h.cardinality(), &|| {
+            (h.neighbourhood(), h.names())
+        });
+    }
+    #[inline]
+    fn pair(&self, cfg: &Config, p: &Pair, qsr: &mut Vec<u8>) {
+        let o = p.other;
+        qsr.push(cfg.health.of(o.health(), o.unit_type.data().max_health()));
+    }
+}
+
+/// Qualitative health in the perspective: the unit's own.
+pub struct OwnHealth;
+
+impl Calculus for OwnHealth {
+    fn name(&self) -> &'static str {
+        "own_health"
+    }
+    fn scope(&self) -> Scope {
+        Scope::Unit
+    }
+    fn on_by_default(&self) -> bool {
+        true
+    }
+    fn search(&self) -> Search {
+        Search::Drawn(0.5)
+    }
+    fn features(&self, cfg: &Config, out: &mut dyn Features) {
+        let h = &cfg.health;
+        out.feature(format_args!("own.health"), h.cardinality(), &|| {
+            (h.neighbourhood(), h.names())
+        });
+    }
+    fn own(&self, cfg: &Config, u: &Own, qsr: &mut Vec<u8>) {
+        let max = u.me.unit_type.data().max_health();
+        qsr.push(cfg.health.of(u.me.health(), max));
+    }
 }
 
 #[cfg(test)]

@@ -3,6 +3,8 @@
 //! within a tolerance. The expert pulls a hurt Dragoon back while a healthier friend takes
 //! the fire; two separate health bins say that only through a combination of features.
 
+use super::calculi::{Calculus, Features, Pair, Scope, Search, Sides};
+use super::config::Config;
 use super::neighbourhood::Neighbourhood;
 use serde::{Deserialize, Serialize};
 
@@ -73,6 +75,37 @@ impl HealthCmpConfig {
     /// The value names.
     pub fn names() -> Vec<String> {
         NAMES.iter().map(|s| s.to_string()).collect()
+    }
+}
+
+/// The health comparison in the perspective: each ally slot unit weaker / similar /
+/// healthier than the unit.
+pub struct HealthCmp;
+
+impl Calculus for HealthCmp {
+    fn name(&self) -> &'static str {
+        "health_cmp"
+    }
+    fn scope(&self) -> Scope {
+        Scope::Slot(Sides::Allies)
+    }
+    fn search(&self) -> Search {
+        Search::Drawn(0.5)
+    }
+    fn features(&self, _cfg: &Config, out: &mut dyn Features) {
+        out.feature(format_args!("health_cmp"), VALUES, &|| {
+            (HealthCmpConfig::neighbourhood(), HealthCmpConfig::names())
+        });
+    }
+    #[inline]
+    fn pair(&self, cfg: &Config, p: &Pair, qsr: &mut Vec<u8>) {
+        let (me, o) = (p.me, p.other);
+        qsr.push(cfg.health_cmp.of(
+            me.health(),
+            me.unit_type.data().max_health(),
+            o.health(),
+            o.unit_type.data().max_health(),
+        ));
     }
 }
 

@@ -7,9 +7,12 @@
 //! for move targets ([`RingConfig::to_point`]); direction: the star sector of the offset
 //! (the perspective's star configuration).
 
+use super::calculi::{Calculus, Features, Own, Scope, Search};
+use super::config::Config;
 use super::frame::Axis;
 use super::ring::RingConfig;
 use super::star::StarConfig;
+use crate::game::Region;
 use serde::{Deserialize, Serialize};
 
 /// The landmark calculus's parameters (the direction uses the perspective's star).
@@ -55,6 +58,37 @@ impl LandmarkConfig {
             axis.star(star, px - cx, py - cy),
             self.ring.to_point(cx, cy, px, py),
         )
+    }
+}
+
+/// Landmarks in the perspective: the star sector (in the frame) and ring of each named
+/// region's centre.
+pub struct Landmarks;
+
+impl Calculus for Landmarks {
+    fn name(&self) -> &'static str {
+        "landmarks"
+    }
+    fn scope(&self) -> Scope {
+        Scope::Region
+    }
+    fn search(&self) -> Search {
+        Search::Drawn(0.5)
+    }
+    fn features(&self, cfg: &Config, out: &mut dyn Features) {
+        out.feature(format_args!("star"), cfg.star.cardinality(), &|| {
+            (cfg.star.neighbourhood(), super::star::star_names(&cfg.star))
+        });
+        let r = &cfg.landmark.ring;
+        out.feature(format_args!("ring"), r.cardinality(), &|| {
+            (r.neighbourhood(), r.names())
+        });
+    }
+    fn region(&self, cfg: &Config, u: &Own, r: &Region, qsr: &mut Vec<u8>) {
+        let (px, py) = r.rect.centre();
+        let (s, g) = cfg.landmark.of(&cfg.star, u.axis, u.me.x, u.me.y, px, py);
+        qsr.push(s);
+        qsr.push(g);
     }
 }
 

@@ -13,6 +13,10 @@
 //! * [`aim`] — whom an enemy is after: me, nobody yet, another of my units;
 //! * [`clearance`] — near / mid / far open ground along each sector (where the walls are);
 //! * [`danger`] — whether a step along each sector comes within an enemy's reach;
+//! * [`weapon`] — the own weapon ready or cooling; [`count`] — how many enemies are in
+//!   sight; [`motion`] — the direction of the unit's own motion;
+//! * [`calculi`] — the list of the calculi ([`calculi::ALL`], the `calculi!` lines below)
+//!   and what each declares, which the layout, the perspective and the search walk;
 //! * [`cardir`], [`mos`] — QSRlib's cardinal directions
 //!   and moving-or-stationary;
 //! * [`neighbourhood`] — neighbourhood graphs, shortest-path tables, tuple distance;
@@ -26,31 +30,48 @@
 
 pub mod action;
 pub mod action_label;
-pub mod aim;
+pub mod calculi;
 pub mod cardir;
-pub mod clearance;
 pub mod config;
-pub mod danger;
 pub mod frame;
-pub mod health;
-pub mod health_cmp;
-pub mod landmark;
 pub mod mos;
 pub mod neighbourhood;
 pub mod perspective;
 pub mod qsrlib;
-pub mod qtc;
-pub mod rcc;
-pub mod reach;
-pub mod ring;
-pub mod shields;
-pub mod star;
-pub mod threat_class;
-pub mod timing;
+
+/// Declares each calculus file and lists its calculi, in order, as [`calculi::ALL`].
+macro_rules! calculi {
+    ($($file:ident: $($calculus:ident),+;)*) => {
+        $(pub mod $file;)*
+        const CALCULI: &[&dyn calculi::Calculus] = &[$($(&$file::$calculus,)+)*];
+    };
+}
+
+// The calculi: one line per file (its module: its calculi), in list order.
+calculi! {
+    star: Star;
+    ring: Ring;
+    qtc: Qtc;
+    health: Health, OwnHealth;
+    weapon: Weapon;
+    rcc: Regions;
+    count: Count;
+    motion: Motion;
+    reach: Reach;
+    timing: Timing;
+    landmark: Landmarks;
+    shields: Shields;
+    health_cmp: HealthCmp;
+    threat_class: Threat;
+    aim: Aim;
+    clearance: Clearance;
+    danger: Danger;
+}
 
 pub use action_label::{ActionKind, ActionQsr, ActionSpec, RawAction};
+pub use calculi::{Calculi, Calculus};
 pub use clearance::ClearanceConfig;
-pub use config::{Calculi, Config, ConfigError, QtcConfig};
+pub use config::{Config, ConfigError, QtcConfig};
 pub use frame::{Axis, Frame, FrameRefs};
 pub use health::HealthBins;
 pub use health_cmp::HealthCmpConfig;

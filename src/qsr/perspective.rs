@@ -24,6 +24,9 @@
 //! `danger.s<k>` for each star sector k (a step along it clear of or within reach of an
 //! enemy slot unit, [`super::danger`]; with `danger`).
 //!
+//! The calculi are declared once ([`super::calculi`]); the layout and the computation
+//! walk their list, so this order is the list's order within each scope.
+//!
 //! QTC velocities: `UnitState.vx/vy` (px/frame) are taken as the step from the previous
 //! frame to this one, so the previous position is (x − vx, y − vy) and a single frame
 //! suffices. y is negated before QTC so left/right are as seen on screen.
@@ -39,16 +42,11 @@
 //! `dy` (px to the region's centre), `inside` (0/1, centre in the region); `own.enemies`
 //! (visible enemies; only with the `count` calculus).
 
-use super::clearance::{self, ClearanceConfig, RayClearances};
+use super::calculi::{EmptyValues, Features, Own, Pair, Scope};
+use super::clearance::{self, RayClearances};
 use super::config::{Config, ConfigError};
-use super::danger::DangerConfig;
 use super::frame::{Axis, Frame, FrameRefs};
-use super::health_cmp::{self, HealthCmpConfig};
 use super::neighbourhood::{Neighbourhood, TupleMetric};
-use super::qtc::{self, QtcVariant};
-use super::rcc::Rcc5;
-use super::reach::{self, ReachConfig};
-use super::timing::TimingConfig;
 use crate::game::Turn;
 use crate::game::{Observation, Rect, Region, UnitId, UnitState, UnitType, box_distance};
 
@@ -77,14 +75,12 @@ pub struct Layout {
     pub metric_names: Vec<String>,
 }
 
-/// Values of the enemy-count feature: 0, 1, 2, 3, 4 or more.
-const COUNT_VALUES: usize = 5;
-
 /// Per-slot metric feature names.
 const SLOT_METRIC: [&str; 7] = ["present", "dx", "dy", "dist", "health", "dvx", "dvy"];
 
 impl Layout {
-    /// The layout for `cfg` on a map with these named regions.
+    /// The layout for `cfg` on a map with these named regions: the features of the
+    /// calculi that are on, in the order of [`calculi::ALL`] within each scope.
     pub fn new(cfg: &Config, regions: &[Region]) -> Layout {
         let mut l = Layout {
             names: Vec::new(),
@@ -93,153 +89,29 @@ impl Layout {
             value_names: Vec::new(),
             metric_names: Vec::new(),
         };
-        let empty = |mut v: Vec<String>| {
-            v.push("empty".to_string());
-            v
-        };
-        let signs = || vec!["-".to_string(), "0".to_string(), "+".to_string()];
-        let star_names: Vec<String> = (0..cfg.star.cardinality() as u8)
-            .map(|r| cfg.star.relation_name(r))
-            .collect();
-        let ring_names: Vec<String> = (0..cfg.ring.count).map(|r| format!("ring{r}")).collect();
-        let health_names: Vec<String> = (0..cfg.health.cardinality() as u8)
-            .map(|h| cfg.health.name(h))
-            .collect();
-        let c = &cfg.calculi;
-        let comp = qtc::component_neighbourhood().with_empty();
+        let on = cfg.calculi;
         let slots = (0..cfg.k_enemies)
             .map(|i| (format!("enemy{i}"), true))
             .chain((0..cfg.k_allies).map(|i| (format!("ally{i}"), false)));
-        for (slot, is_enemy) in slots {
-            if c.star {
-                let n = cfg.star.neighbourhood().with_empty();
-                l.push(&slot, "star", n, empty(star_names.clone()));
-            }
-            if c.ring {
-                let n = cfg.ring.neighbourhood().with_empty();
-                l.push(&slot, "ring", n, empty(ring_names.clone()));
-            }
-            if c.qtc {
-                l.push(&slot, "qtc_q1", comp.clone(), empty(signs()));
-                l.push(&slot, "qtc_q2", comp.clone(), empty(signs()));
-                if cfg.qtc.speed {
-                    l.push(&slot, "qtc_q3", comp.clone(), empty(signs()));
-                }
-                match cfg.qtc.variant {
-                    QtcVariant::B => {}
-                    QtcVariant::C => {
-                        l.push(&slot, "qtc_q4", comp.clone(), empty(signs()));
-                        l.push(&slot, "qtc_q5", comp.clone(), empty(signs()));
-                    }
-                    QtcVariant::Bc => {
-                        // −, 0, +, "far" (no left/right beyond the BC distance), empty.
-                        let far =
-                            Neighbourhood::from_edges(4, &[(0, 1), (1, 2), (0, 3), (1, 3), (2, 3)])
-                                .with_empty();
-                        let names = || {
-                            let mut v = signs();
-                            v.push("far".to_string());
-                            empty(v)
-                        };
-                        l.push(&slot, "qtc_q4", far.clone(), names());
-                        l.push(&slot, "qtc_q5", far, names());
-                    }
-                }
-            }
-            if c.health {
-                let n = cfg.health.neighbourhood().with_empty();
-                l.push(&slot, "health", n, empty(health_names.clone()));
-            }
-            if c.reach && is_enemy {
-                let n = ReachConfig::neighbourhood().with_empty();
-                l.push(&slot, "my_reach", n.clone(), empty(ReachConfig::names()));
-                l.push(&slot, "its_reach", n, empty(ReachConfig::names()));
-            }
-            if c.health_cmp && !is_enemy {
-                let n = HealthCmpConfig::neighbourhood().with_empty();
-                l.push(&slot, "health_cmp", n, empty(HealthCmpConfig::names()));
-            }
-            if c.threat && is_enemy {
-                let n = super::threat_class::neighbourhood().with_empty();
-                l.push(&slot, "threat", n, empty(super::threat_class::names()));
-            }
-            if c.aim && is_enemy {
-                let n = super::aim::neighbourhood().with_empty();
-                l.push(&slot, "aim", n, empty(super::aim::names()));
+        for (slot, enemy) in slots {
+            for c in on.slot(enemy) {
+                c.features(cfg, &mut Columns::slot(&mut l, &slot));
             }
             for m in SLOT_METRIC {
                 l.metric_names.push(format!("{slot}.{m}"));
             }
         }
-        if c.own_health {
-            l.push("own", "health", cfg.health.neighbourhood(), health_names);
+        for c in on.of_scope(Scope::Unit) {
+            c.features(cfg, &mut Columns::whole(&mut l));
         }
-        if c.weapon {
-            let names = vec!["ready".to_string(), "cooling".to_string()];
-            l.push("own", "weapon", Neighbourhood::path(2), names);
-        }
-        if c.timing {
-            l.push(
-                "own",
-                "timing",
-                TimingConfig::neighbourhood(),
-                TimingConfig::names(),
-            );
-        }
-        if c.shields {
-            let n = cfg.shields.neighbourhood();
-            l.push("own", "shields", n.clone(), cfg.shields.names());
-            l.push("team", "shields", n, cfg.shields.names());
-        }
-        if c.regions || c.landmarks {
-            let names: Vec<String> = Rcc5::ALL.iter().map(|r| r.label().to_string()).collect();
-            let lm_rings: Vec<String> = (0..cfg.landmark.ring.count)
-                .map(|r| format!("ring{r}"))
-                .collect();
-            for r in regions {
-                let prefix = format!("region.{}", r.name);
-                if c.regions {
-                    l.push(&prefix, "rcc5", Rcc5::neighbourhood(), names.clone());
-                }
-                if c.landmarks {
-                    l.push(
-                        &prefix,
-                        "star",
-                        cfg.star.neighbourhood(),
-                        star_names.clone(),
-                    );
-                    l.push(
-                        &prefix,
-                        "ring",
-                        cfg.landmark.ring.neighbourhood(),
-                        lm_rings.clone(),
-                    );
-                }
+        for r in regions {
+            let prefix = format!("region.{}", r.name);
+            for c in on.of_scope(Scope::Region) {
+                c.features(cfg, &mut Columns::within(&mut l, &prefix));
             }
         }
-        if c.count {
-            let names = ["0", "1", "2", "3", "4+"].map(String::from).to_vec();
-            l.push("own", "enemies", Neighbourhood::path(COUNT_VALUES), names);
-        }
-        if c.motion {
-            l.push(
-                "own",
-                "motion",
-                cfg.star.neighbourhood(),
-                star_names.clone(),
-            );
-        }
-        if c.clearance {
-            for s in 0..cfg.star.sectors() {
-                let n = ClearanceConfig::neighbourhood();
-                l.push("clear", &format!("s{s}"), n, ClearanceConfig::names());
-            }
-        }
-        if c.danger {
-            for s in 0..cfg.star.sectors().min(super::danger::MAX_SECTORS) {
-                let n = DangerConfig::neighbourhood();
-                l.push("danger", &format!("s{s}"), n, DangerConfig::names());
-            }
+        for c in on.of_scope(Scope::Around) {
+            c.features(cfg, &mut Columns::whole(&mut l));
         }
         for m in ["health", "cooldown", "vx", "vy"] {
             l.metric_names.push(format!("own.{m}"));
@@ -249,15 +121,15 @@ impl Layout {
                 l.metric_names.push(format!("region.{}.{m}", r.name));
             }
         }
-        if c.count {
-            l.metric_names.push("own.enemies".to_string());
+        for c in on.iter() {
+            c.metric_names(&mut l.metric_names);
         }
         l
     }
 
-    fn push(&mut self, prefix: &str, name: &str, n: Neighbourhood, values: Vec<String>) {
-        debug_assert_eq!(n.len(), values.len(), "{prefix}.{name}");
-        self.names.push(format!("{prefix}.{name}"));
+    fn push(&mut self, name: String, n: Neighbourhood, values: Vec<String>) {
+        debug_assert_eq!(n.len(), values.len(), "{name}");
+        self.names.push(name);
         self.cards.push(n.len() as u8);
         self.neighbourhoods.push(n);
         self.value_names.push(values);
@@ -296,6 +168,61 @@ impl Layout {
     }
 }
 
+/// A [`Features`] that adds each feature to a layout: a slot's with the slot's name in
+/// front and one more value, `empty`; a region's with the region's name in front.
+struct Columns<'a> {
+    layout: &'a mut Layout,
+    prefix: Option<&'a str>,
+    empty: bool,
+}
+
+impl<'a> Columns<'a> {
+    fn slot(layout: &'a mut Layout, slot: &'a str) -> Self {
+        Columns {
+            layout,
+            prefix: Some(slot),
+            empty: true,
+        }
+    }
+
+    fn within(layout: &'a mut Layout, prefix: &'a str) -> Self {
+        Columns {
+            layout,
+            prefix: Some(prefix),
+            empty: false,
+        }
+    }
+
+    fn whole(layout: &'a mut Layout) -> Self {
+        Columns {
+            layout,
+            prefix: None,
+            empty: false,
+        }
+    }
+}
+
+impl Features for Columns<'_> {
+    fn feature(
+        &mut self,
+        name: std::fmt::Arguments<'_>,
+        values: usize,
+        describe: &dyn Fn() -> (Neighbourhood, Vec<String>),
+    ) {
+        let (mut n, mut names) = describe();
+        debug_assert_eq!(n.len(), values, "{name}");
+        if self.empty {
+            n = n.with_empty();
+            names.push("empty".to_string());
+        }
+        let name = match self.prefix {
+            Some(p) => format!("{p}.{name}"),
+            None => name.to_string(),
+        };
+        self.layout.push(name, n, names);
+    }
+}
+
 /// A reusable buffer for perspectives: computing one per unit per frame into the same
 /// buffer does not allocate once its vectors have grown.
 #[derive(Clone, Debug, Default)]
@@ -306,8 +233,10 @@ pub struct PerspectiveBuf {
     pub qsr: Vec<u8>,
     /// Metric features, in [`Layout::metric_names`] order.
     pub metric: Vec<f32>,
-    /// Scratch: (box distance, id, index) of candidate slot units.
+    /// Scratch: (box distance, id, index) of the enemy slot units and the nearest enemy.
     near: Vec<(i32, UnitId, u32)>,
+    /// Scratch: the same of the ally slot units.
+    near_allies: Vec<(i32, UnitId, u32)>,
     /// The whole team's shields and their maximum (shield points, every living own unit,
     /// this one included) for the `shields` calculus, when the allies given to
     /// [`Perspective::compute_parts`] are only the nearest few (a learner's view); `None`:
@@ -324,6 +253,7 @@ impl PerspectiveBuf {
             qsr: Vec::with_capacity(qsr),
             metric: Vec::with_capacity(metric),
             near: Vec::with_capacity(units),
+            near_allies: Vec::with_capacity(units),
             team_shields: None,
         }
     }
@@ -349,7 +279,7 @@ impl Perspective {
         let enemies = obs.enemies.iter().filter(|e| e.visible && e.hp > 0).count();
         let open = cfg
             .calculi
-            .clearance
+            .is_on("clearance")
             .then(|| clearance::profile(&obs.map.walk, me.x, me.y));
         Self::compute_parts(
             cfg,
@@ -429,90 +359,65 @@ impl Perspective {
             turn,
         }
         .axis(cfg.frame);
-        let k = cfg.k_enemies as usize;
-        slots(cfg, &axis, me, &my_box, enemies, buf, k, true);
-        // Danger per sector from the enemy slot units (pushed after the clearance).
-        let mut danger = [0u8; super::danger::MAX_SECTORS];
-        let sectors = cfg.star.sectors().min(danger.len());
-        if cfg.calculi.danger {
-            let threats = || {
-                buf.near
-                    .iter()
-                    .take(k)
-                    .map(|&(_, _, i)| &enemies[i as usize])
-            };
-            for (s, d) in danger.iter_mut().enumerate().take(sectors) {
-                *d = cfg.danger.of(me, threats(), &cfg.star, &axis, s);
-            }
-        }
+        let k = (cfg.k_enemies as usize).min(buf.near.len());
+        let (enemy_slots, qsr, metric) = (&buf.near[..k], &mut buf.qsr, &mut buf.metric);
+        slots(
+            cfg,
+            &axis,
+            me,
+            &my_box,
+            enemies,
+            enemy_slots,
+            cfg.k_enemies,
+            true,
+            qsr,
+            metric,
+        );
         nearest(
-            &mut buf.near,
+            &mut buf.near_allies,
             &my_box,
             allies,
             |a| a.id != me.id && a.hp > 0,
             cfg.k_allies as usize,
         );
-        let k = cfg.k_allies as usize;
-        slots(cfg, &axis, me, &my_box, allies, buf, k, false);
+        let near = &buf.near_allies;
+        slots(
+            cfg,
+            &axis,
+            me,
+            &my_box,
+            allies,
+            near,
+            cfg.k_allies,
+            false,
+            qsr,
+            metric,
+        );
 
-        let c = &cfg.calculi;
-        let max = me.unit_type.data().max_health();
-        if c.own_health {
-            buf.qsr.push(cfg.health.of(me.health(), max));
+        let own = Own {
+            axis: &axis,
+            me,
+            my_box,
+            enemies,
+            enemy_slots,
+            allies,
+            enemy_count,
+            team_shields: buf.team_shields,
+            open,
+        };
+        let on = cfg.calculi;
+        for c in on.of_scope(Scope::Unit) {
+            c.own(cfg, &own, qsr);
         }
-        if c.weapon {
-            buf.qsr.push(if me.weapon_ready() { 0 } else { 1 });
-        }
-        if c.timing {
-            buf.qsr.push(cfg.timing.of(me.cooldown));
-        }
-        if c.shields {
-            let max = me.unit_type.data().shields as i64;
-            buf.qsr.push(cfg.shields.of(me.shields as i64, max));
-            // The team: the whole team when the caller knows it (a learner's view keeps
-            // only the nearest allies), else this unit and the other living allies given
-            // (all of them from an observation).
-            let (now, max) = buf
-                .team_shields
-                .unwrap_or_else(|| super::shields::team_shields(me, allies));
-            buf.qsr.push(cfg.shields.of(now, max));
-        }
-        if c.regions || c.landmarks {
-            for r in regions {
-                if c.regions {
-                    buf.qsr.push(Rcc5::between_rects(&my_box, &r.rect) as u8);
-                }
-                if c.landmarks {
-                    let (px, py) = r.rect.centre();
-                    let (s, g) = cfg.landmark.of(&cfg.star, &axis, me.x, me.y, px, py);
-                    buf.qsr.push(s);
-                    buf.qsr.push(g);
-                }
+        for r in regions {
+            for c in on.of_scope(Scope::Region) {
+                c.region(cfg, &own, r, qsr);
             }
         }
-        if c.count {
-            buf.qsr.push(enemy_count.min(COUNT_VALUES - 1) as u8);
+        for c in on.of_scope(Scope::Around) {
+            c.own(cfg, &own, qsr);
         }
-        if c.motion {
-            let moving = me.vx.hypot(me.vy) > cfg.qtc.threshold.max(1e-9);
-            buf.qsr.push(if moving {
-                axis.star_f64(&cfg.star, me.vx, me.vy)
-            } else {
-                cfg.star.same()
-            });
-        }
-        if c.clearance {
-            for s in 0..cfg.star.sectors() {
-                buf.qsr.push(match open {
-                    Some(p) => cfg.clearance.of(p, &cfg.star, &axis, s),
-                    None => (clearance::VALUES - 1) as u8,
-                });
-            }
-        }
-        if c.danger {
-            buf.qsr.extend_from_slice(&danger[..sectors]);
-        }
-        buf.metric.extend_from_slice(&[
+        metric.extend_from_slice(&[
             me.health_fraction() as f32,
             me.cooldown as f32,
             me.vx as f32,
@@ -520,7 +425,7 @@ impl Perspective {
         ]);
         for r in regions {
             let (cx, cy) = r.rect.centre();
-            buf.metric.extend_from_slice(&[
+            metric.extend_from_slice(&[
                 (cx - me.x) as f32,
                 (cy - me.y) as f32,
                 if r.rect.contains(me.x, me.y) {
@@ -530,8 +435,8 @@ impl Perspective {
                 },
             ]);
         }
-        if c.count {
-            buf.metric.push(enemy_count as f32);
+        for c in on.iter() {
+            c.metric(&own, metric);
         }
         Ok(())
     }
@@ -573,7 +478,8 @@ fn nearest(
     near.sort_unstable_by_key(|&(d, id, _)| (d, id));
 }
 
-/// Pushes the k slots' features for the units listed in `buf.near`, then empty slots.
+/// Pushes the k slots' features for the units listed in `near` (indices into `pool`),
+/// then empty slots.
 #[allow(clippy::too_many_arguments)]
 fn slots(
     cfg: &Config,
@@ -581,23 +487,18 @@ fn slots(
     me: &UnitState,
     my_box: &Rect,
     pool: &[UnitState],
-    buf: &mut PerspectiveBuf,
-    k: usize,
-    is_enemy: bool,
+    near: &[(i32, UnitId, u32)],
+    k: u8,
+    enemy: bool,
+    qsr: &mut Vec<u8>,
+    metric: &mut Vec<f32>,
 ) {
-    for s in 0..k {
-        match buf.near.get(s) {
-            Some(&(_, _, i)) => pair_features(
-                cfg,
-                axis,
-                me,
-                my_box,
-                &pool[i as usize],
-                is_enemy,
-                &mut buf.qsr,
-                &mut buf.metric,
-            ),
-            None => empty_slot(cfg, is_enemy, &mut buf.qsr, &mut buf.metric),
+    for s in 0..k as usize {
+        match near.get(s) {
+            Some(&(_, _, i)) => {
+                pair_features(cfg, axis, me, my_box, &pool[i as usize], enemy, qsr, metric)
+            }
+            None => empty_slot(cfg, enemy, qsr, metric),
         }
     }
 }
@@ -619,82 +520,23 @@ fn pair_features(
     me: &UnitState,
     my_box: &Rect,
     o: &UnitState,
-    is_enemy: bool,
+    enemy: bool,
     qsr: &mut Vec<u8>,
     metric: &mut Vec<f32>,
 ) {
-    let c = &cfg.calculi;
     let (dx, dy) = (o.x - me.x, o.y - me.y);
-    let o_box = o.bbox();
-    let dist = box_distance(my_box, &o_box);
-    if c.star {
-        qsr.push(axis.star(&cfg.star, dx, dy));
-    }
-    if c.ring {
-        qsr.push(cfg.ring.of_distance(dist));
-    }
-    if c.qtc {
-        // Previous positions from this frame's velocities; y negated (screen → y up).
-        let k1 = [me.x as f64, -(me.y as f64)];
-        let k0 = [k1[0] - me.vx, k1[1] + me.vy];
-        let l1 = [o.x as f64, -(o.y as f64)];
-        let l0 = [l1[0] - o.vx, l1[1] + o.vy];
-        let q = cfg.qtc.threshold;
-        let s = qtc::qtc_c(k0, k1, l0, l1, q);
-        qsr.push((s[0] + 1) as u8);
-        qsr.push((s[1] + 1) as u8);
-        if cfg.qtc.speed {
-            let moves = |u: &UnitState| {
-                let v = u.vx.hypot(u.vy);
-                v > q && v > 0.0
-            };
-            let q3 = qtc::speed_component(
-                moves(me),
-                moves(o),
-                me.unit_type.data().top_speed(),
-                o.unit_type.data().top_speed(),
-            );
-            qsr.push((q3 + 1) as u8);
-        }
-        // Left and right swap in a reflected frame, as its sectors do.
-        let side = |q: i8| (if axis.is_reflected() { -q } else { q } + 1) as u8;
-        match cfg.qtc.variant {
-            QtcVariant::B => {}
-            QtcVariant::C => {
-                qsr.push(side(s[2]));
-                qsr.push(side(s[3]));
-            }
-            QtcVariant::Bc => {
-                if dist as i64 <= cfg.qtc.bc_distance as i64 {
-                    qsr.push(side(s[2]));
-                    qsr.push(side(s[3]));
-                } else {
-                    qsr.push(3);
-                    qsr.push(3);
-                }
-            }
-        }
-    }
-    if c.health {
-        qsr.push(cfg.health.of(o.health(), o.unit_type.data().max_health()));
-    }
-    if c.reach && is_enemy {
-        qsr.push(cfg.reach.of(dist, weapon_range(me.unit_type, o.unit_type)));
-        qsr.push(cfg.reach.of(dist, weapon_range(o.unit_type, me.unit_type)));
-    }
-    if c.health_cmp && !is_enemy {
-        qsr.push(cfg.health_cmp.of(
-            me.health(),
-            me.unit_type.data().max_health(),
-            o.health(),
-            o.unit_type.data().max_health(),
-        ));
-    }
-    if c.threat && is_enemy {
-        qsr.push(super::threat_class::of(me.unit_type, o.unit_type));
-    }
-    if c.aim && is_enemy {
-        qsr.push(super::aim::of(me.id, o));
+    let dist = box_distance(my_box, &o.bbox());
+    let p = Pair {
+        axis,
+        me,
+        other: o,
+        enemy,
+        dx,
+        dy,
+        dist,
+    };
+    for c in cfg.calculi.slot(enemy) {
+        c.pair(cfg, &p, qsr);
     }
     metric.extend_from_slice(&[
         1.0,
@@ -707,48 +549,11 @@ fn pair_features(
     ]);
 }
 
-/// An empty slot: every feature's last value; metric all zero.
-fn empty_slot(cfg: &Config, is_enemy: bool, qsr: &mut Vec<u8>, metric: &mut Vec<f32>) {
-    let c = &cfg.calculi;
-    if c.star {
-        qsr.push(cfg.star.cardinality() as u8);
-    }
-    if c.ring {
-        qsr.push(cfg.ring.cardinality() as u8);
-    }
-    if c.qtc {
-        qsr.push(3);
-        qsr.push(3);
-        if cfg.qtc.speed {
-            qsr.push(3);
-        }
-        match cfg.qtc.variant {
-            QtcVariant::B => {}
-            QtcVariant::C => {
-                qsr.push(3);
-                qsr.push(3);
-            }
-            QtcVariant::Bc => {
-                qsr.push(4);
-                qsr.push(4);
-            }
-        }
-    }
-    if c.health {
-        qsr.push(cfg.health.cardinality() as u8);
-    }
-    if c.reach && is_enemy {
-        qsr.push(reach::VALUES as u8);
-        qsr.push(reach::VALUES as u8);
-    }
-    if c.health_cmp && !is_enemy {
-        qsr.push(health_cmp::VALUES as u8);
-    }
-    if c.threat && is_enemy {
-        qsr.push(super::threat_class::VALUES as u8);
-    }
-    if c.aim && is_enemy {
-        qsr.push(super::aim::VALUES as u8);
+/// An empty slot: every feature's last value (its number of relation values); metric all
+/// zero.
+fn empty_slot(cfg: &Config, enemy: bool, qsr: &mut Vec<u8>, metric: &mut Vec<f32>) {
+    for c in cfg.calculi.slot(enemy) {
+        c.features(cfg, &mut EmptyValues(qsr));
     }
     metric.extend_from_slice(&[0.0; SLOT_METRIC.len()]);
 }

@@ -19,7 +19,10 @@
 //! Values are encoded as `i8` −1, 0, +1; as categorical features (`u8`) they are 0, 1, 2
 //! (`sign + 1`), so the per-component neighbourhood is the path − – 0 – +.
 
+use super::calculi::{Calculus, Features, Pair, Scope, Search, Sides};
+use super::config::Config;
 use super::neighbourhood::Neighbourhood;
+use crate::game::UnitState;
 use serde::{Deserialize, Serialize};
 
 /// Which QTC variant.
@@ -201,6 +204,95 @@ pub fn state_neighbourhood(n: usize) -> Neighbourhood {
 /// The per-component neighbourhood − – 0 – + (values 0, 1, 2 = sign + 1).
 pub fn component_neighbourhood() -> Neighbourhood {
     Neighbourhood::path(3)
+}
+
+/// QTC in the perspective: q1, q2, with `speed` q3, with QTC_C or QTC_BC q4, q5 (left and
+/// right, swapped in a reflected frame as its sectors are), with each slot unit.
+pub struct Qtc;
+
+impl Calculus for Qtc {
+    fn name(&self) -> &'static str {
+        "qtc"
+    }
+    fn scope(&self) -> Scope {
+        Scope::Slot(Sides::Both)
+    }
+    fn on_by_default(&self) -> bool {
+        true
+    }
+    fn search(&self) -> Search {
+        Search::Drawn(0.5)
+    }
+    fn features(&self, cfg: &Config, out: &mut dyn Features) {
+        let signs = || ["-", "0", "+"].map(String::from).to_vec();
+        let comp = || (component_neighbourhood(), signs());
+        out.feature(format_args!("qtc_q1"), 3, &comp);
+        out.feature(format_args!("qtc_q2"), 3, &comp);
+        if cfg.qtc.speed {
+            out.feature(format_args!("qtc_q3"), 3, &comp);
+        }
+        match cfg.qtc.variant {
+            QtcVariant::B => {}
+            QtcVariant::C => {
+                out.feature(format_args!("qtc_q4"), 3, &comp);
+                out.feature(format_args!("qtc_q5"), 3, &comp);
+            }
+            QtcVariant::Bc => {
+                // −, 0, +, "far" (no left/right beyond the BC distance).
+                let far = || {
+                    let n = Neighbourhood::from_edges(4, &[(0, 1), (1, 2), (0, 3), (1, 3), (2, 3)]);
+                    let mut v = signs();
+                    v.push("far".to_string());
+                    (n, v)
+                };
+                out.feature(format_args!("qtc_q4"), 4, &far);
+                out.feature(format_args!("qtc_q5"), 4, &far);
+            }
+        }
+    }
+    fn pair(&self, cfg: &Config, p: &Pair, qsr: &mut Vec<u8>) {
+        let (me, o) = (p.me, p.other);
+        // Previous positions from this frame's velocities; y negated (screen → y up).
+        let k1 = [me.x as f64, -(me.y as f64)];
+        let k0 = [k1[0] - me.vx, k1[1] + me.vy];
+        let l1 = [o.x as f64, -(o.y as f64)];
+        let l0 = [l1[0] - o.vx, l1[1] + o.vy];
+        let q = cfg.qtc.threshold;
+        let s = qtc_c(k0, k1, l0, l1, q);
+        qsr.push((s[0] + 1) as u8);
+        qsr.push((s[1] + 1) as u8);
+        if cfg.qtc.speed {
+            let moves = |u: &UnitState| {
+                let v = u.vx.hypot(u.vy);
+                v > q && v > 0.0
+            };
+            let q3 = speed_component(
+                moves(me),
+                moves(o),
+                me.unit_type.data().top_speed(),
+                o.unit_type.data().top_speed(),
+            );
+            qsr.push((q3 + 1) as u8);
+        }
+        // Left and right swap in a reflected frame, as its sectors do.
+        let side = |q: i8| (if p.axis.is_reflected() { -q } else { q } + 1) as u8;
+        match cfg.qtc.variant {
+            QtcVariant::B => {}
+            QtcVariant::C => {
+                qsr.push(side(s[2]));
+                qsr.push(side(s[3]));
+            }
+            QtcVariant::Bc => {
+                if p.dist as i64 <= cfg.qtc.bc_distance as i64 {
+                    qsr.push(side(s[2]));
+                    qsr.push(side(s[3]));
+                } else {
+                    qsr.push(3);
+                    qsr.push(3);
+                }
+            }
+        }
+    }
 }
 
 #[cfg(test)]

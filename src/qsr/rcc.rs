@@ -9,8 +9,11 @@
 //! q-widened boxes meet but the boxes do not overlap by more than the widening; `po`
 //! otherwise. With q = 0 touching boxes are `ec`.
 
+use super::calculi::{Calculus, Features, Own, Scope, Search};
+use super::config::Config;
 use super::neighbourhood::Neighbourhood;
 use crate::game::Rect;
+use crate::game::Region;
 use serde::{Deserialize, Serialize};
 
 /// An axis-aligned box with real coordinates, x1 ≤ x2, y1 ≤ y2. The y direction does not
@@ -221,6 +224,34 @@ impl Rcc5 {
         let e = [(Dr, Po), (Po, Pp), (Po, Ppi), (Pp, Eq), (Ppi, Eq)];
         let edges: Vec<_> = e.iter().map(|&(a, b)| (a as usize, b as usize)).collect();
         Neighbourhood::from_edges(5, &edges)
+    }
+}
+
+/// RCC5 in the perspective: of the unit's box with each named map region.
+pub struct Regions;
+
+impl Calculus for Regions {
+    fn name(&self) -> &'static str {
+        "regions"
+    }
+    fn scope(&self) -> Scope {
+        Scope::Region
+    }
+    fn on_by_default(&self) -> bool {
+        true
+    }
+    fn search(&self) -> Search {
+        Search::Drawn(0.5)
+    }
+    fn features(&self, _cfg: &Config, out: &mut dyn Features) {
+        out.feature(format_args!("rcc5"), Rcc5::CARDINALITY, &|| {
+            let names = Rcc5::ALL.iter().map(|r| r.label().to_string()).collect();
+            (Rcc5::neighbourhood(), names)
+        });
+    }
+    #[inline]
+    fn region(&self, _cfg: &Config, u: &Own, r: &Region, qsr: &mut Vec<u8>) {
+        qsr.push(Rcc5::between_rects(&u.my_box, &r.rect) as u8);
     }
 }
 

@@ -6,7 +6,10 @@
 //! Distances are BW's box distance between the unit boxes (pixels), the distance weapon
 //! ranges are compared with (`game::box_distance`, `WeaponType::max_range`).
 
+use super::calculi::{Calculus, Features, Pair, Scope, Search, Sides};
+use super::config::Config;
 use super::neighbourhood::Neighbourhood;
+use super::perspective::weapon_range;
 use serde::{Deserialize, Serialize};
 
 /// Inside the weapon's range (min range < gap ≤ max range).
@@ -75,6 +78,33 @@ impl ReachConfig {
     /// The value names, `in`, `near`, `out`.
     pub fn names() -> Vec<String> {
         NAMES.iter().map(|s| s.to_string()).collect()
+    }
+}
+
+/// Weapon reach in the perspective: with each enemy slot unit, whether my weapon reaches
+/// it (`my_reach`) and whether its weapon reaches me (`its_reach`).
+pub struct Reach;
+
+impl Calculus for Reach {
+    fn name(&self) -> &'static str {
+        "reach"
+    }
+    fn scope(&self) -> Scope {
+        Scope::Slot(Sides::Enemies)
+    }
+    fn search(&self) -> Search {
+        Search::Drawn(0.5)
+    }
+    fn features(&self, _cfg: &Config, out: &mut dyn Features) {
+        let d = || (ReachConfig::neighbourhood(), ReachConfig::names());
+        out.feature(format_args!("my_reach"), VALUES, &d);
+        out.feature(format_args!("its_reach"), VALUES, &d);
+    }
+    #[inline]
+    fn pair(&self, cfg: &Config, p: &Pair, qsr: &mut Vec<u8>) {
+        let (me, o) = (p.me.unit_type, p.other.unit_type);
+        qsr.push(cfg.reach.of(p.dist, weapon_range(me, o)));
+        qsr.push(cfg.reach.of(p.dist, weapon_range(o, me)));
     }
 }
 

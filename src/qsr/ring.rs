@@ -8,6 +8,8 @@
 //! * from a unit to a point: BW's [`approx_distance`] from the unit's **centre** to the
 //!   point (a point has no box; move targets are points).
 
+use super::calculi::{Calculus, Features, Pair, Scope, Search, Sides};
+use super::config::Config;
 use super::neighbourhood::Neighbourhood;
 use crate::game::{Rect, approx_distance, box_distance};
 use serde::{Deserialize, Serialize};
@@ -69,6 +71,11 @@ impl RingConfig {
     pub fn neighbourhood(&self) -> Neighbourhood {
         Neighbourhood::path(self.cardinality())
     }
+
+    /// The ring names, `ring0` outwards.
+    pub fn names(&self) -> Vec<String> {
+        (0..self.count).map(|r| format!("ring{r}")).collect()
+    }
 }
 
 /// QSRlib's `argd`: labelled distance thresholds. The relation is the first label (in
@@ -125,6 +132,34 @@ impl Argd {
     /// The neighbourhood: a path in threshold order.
     pub fn neighbourhood(&self) -> Neighbourhood {
         Neighbourhood::path(self.cardinality())
+    }
+}
+
+/// The ring calculus in the perspective: the box distance to each slot unit.
+pub struct Ring;
+
+impl Calculus for Ring {
+    fn name(&self) -> &'static str {
+        "ring"
+    }
+    fn scope(&self) -> Scope {
+        Scope::Slot(Sides::Both)
+    }
+    fn on_by_default(&self) -> bool {
+        true
+    }
+    fn search(&self) -> Search {
+        Search::Drawn(0.75)
+    }
+    fn features(&self, cfg: &Config, out: &mut dyn Features) {
+        let r = &cfg.ring;
+        out.feature(format_args!("ring"), r.cardinality(), &|| {
+            (r.neighbourhood(), r.names())
+        });
+    }
+    #[inline]
+    fn pair(&self, cfg: &Config, p: &Pair, qsr: &mut Vec<u8>) {
+        qsr.push(cfg.ring.of_distance(p.dist));
     }
 }
 

@@ -7,6 +7,8 @@
 //! Bins as [`super::health::HealthBins`]: k ascending percentage thresholds make k + 1
 //! bins; one more value, `none`, for units (or teams) without shields.
 
+use super::calculi::{Calculus, Features, Own, Scope, Search};
+use super::config::Config;
 use super::neighbourhood::Neighbourhood;
 use crate::game::UnitState;
 use serde::{Deserialize, Serialize};
@@ -105,6 +107,39 @@ impl ShieldBins {
         };
         v.push("none".to_string());
         v
+    }
+}
+
+/// Shields in the perspective: the unit's own (`own.shields`) and its whole team's
+/// (`team.shields`).
+pub struct Shields;
+
+impl Calculus for Shields {
+    fn name(&self) -> &'static str {
+        "shields"
+    }
+    fn scope(&self) -> Scope {
+        Scope::Unit
+    }
+    fn search(&self) -> Search {
+        Search::Drawn(0.5)
+    }
+    fn features(&self, cfg: &Config, out: &mut dyn Features) {
+        let s = &cfg.shields;
+        let d = || (s.neighbourhood(), s.names());
+        out.feature(format_args!("own.shields"), s.cardinality(), &d);
+        out.feature(format_args!("team.shields"), s.cardinality(), &d);
+    }
+    fn own(&self, cfg: &Config, u: &Own, qsr: &mut Vec<u8>) {
+        let max = u.me.unit_type.data().shields as i64;
+        qsr.push(cfg.shields.of(u.me.shields as i64, max));
+        // The team: the whole team when the caller knows it (a learner's view keeps only
+        // the nearest allies), else this unit and the other living allies given (all of
+        // them from an observation).
+        let (now, max) = u
+            .team_shields
+            .unwrap_or_else(|| team_shields(u.me, u.allies));
+        qsr.push(cfg.shields.of(now, max));
     }
 }
 

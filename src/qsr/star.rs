@@ -19,6 +19,8 @@
 //! between platforms cannot move it across one (for map-sized offsets the angular gap to
 //! a boundary is many orders of magnitude above an ulp).
 
+use super::calculi::{Calculus, Features, Pair, Scope, Search, Sides};
+use super::config::Config;
 use super::neighbourhood::Neighbourhood;
 use serde::{Deserialize, Serialize};
 
@@ -213,6 +215,41 @@ fn angle_deg(dx: f64, dy: f64) -> f64 {
     let a = dy.atan2(dx).to_degrees();
     let a = if a < 0.0 { a + 360.0 } else { a };
     if a >= 360.0 { 0.0 } else { a }
+}
+
+/// The star calculus in the perspective: the direction of each slot unit, in the frame.
+pub struct Star;
+
+impl Calculus for Star {
+    fn name(&self) -> &'static str {
+        "star"
+    }
+    fn scope(&self) -> Scope {
+        Scope::Slot(Sides::Both)
+    }
+    fn on_by_default(&self) -> bool {
+        true
+    }
+    fn search(&self) -> Search {
+        Search::Drawn(0.75)
+    }
+    fn features(&self, cfg: &Config, out: &mut dyn Features) {
+        let n = cfg.star.cardinality();
+        out.feature(format_args!("star"), n, &|| {
+            (cfg.star.neighbourhood(), star_names(&cfg.star))
+        });
+    }
+    #[inline]
+    fn pair(&self, cfg: &Config, p: &Pair, qsr: &mut Vec<u8>) {
+        qsr.push(p.axis.star(&cfg.star, p.dx, p.dy));
+    }
+}
+
+/// The name of each relation of `star` (`s0` … and `same`).
+pub fn star_names(star: &StarConfig) -> Vec<String> {
+    (0..star.cardinality() as u8)
+        .map(|r| star.relation_name(r))
+        .collect()
 }
 
 #[cfg(test)]

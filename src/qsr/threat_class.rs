@@ -8,6 +8,8 @@
 //! and health cannot tell a Zergling from a Marine. Simplification: the types' base
 //! figures (no Stim, no upgrades, not the seen speed).
 
+use super::calculi::{Calculus, Features, Pair, Scope, Sides};
+use super::config::Config;
 use super::neighbourhood::Neighbourhood;
 use crate::game::UnitType;
 
@@ -54,6 +56,27 @@ pub fn names() -> Vec<String> {
     NAMES.iter().map(|s| s.to_string()).collect()
 }
 
+/// The threat class in the perspective: of each enemy slot unit.
+pub struct Threat;
+
+impl Calculus for Threat {
+    fn name(&self) -> &'static str {
+        "threat"
+    }
+    fn scope(&self) -> Scope {
+        Scope::Slot(Sides::Enemies)
+    }
+    fn features(&self, _cfg: &Config, out: &mut dyn Features) {
+        out.feature(format_args!("threat"), VALUES, &|| {
+            (neighbourhood(), names())
+        });
+    }
+    #[inline]
+    fn pair(&self, _cfg: &Config, p: &Pair, qsr: &mut Vec<u8>) {
+        qsr.push(of(p.me.unit_type, p.other.unit_type));
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -96,10 +119,10 @@ mod tests {
             k_enemies: 3,
             ..Config::default()
         };
-        assert!(!cfg.calculi.threat, "off by default");
+        assert!(!cfg.calculi.is_on("threat"), "off by default");
         let off = cfg.feature_names(&[]);
         assert!(!off.iter().any(|n| n.ends_with(".threat")));
-        cfg.calculi.threat = true;
+        cfg.calculi.set("threat", true);
         let names = cfg.feature_names(&[]);
         assert_eq!(
             names.len(),

@@ -3,6 +3,8 @@
 //! it is ready) and `cooling` (more). Finer than the binary `weapon` calculus, coarser
 //! than the metric cooldown in frames.
 
+use super::calculi::{Calculus, Features, Own, Scope, Search};
+use super::config::Config;
 use super::neighbourhood::Neighbourhood;
 use serde::{Deserialize, Serialize};
 
@@ -62,6 +64,29 @@ impl TimingConfig {
     /// The bin names, `ready`, `soon`, `cooling`.
     pub fn names() -> Vec<String> {
         NAMES.iter().map(|s| s.to_string()).collect()
+    }
+}
+
+/// Weapon timing in the perspective: the unit's own cooldown.
+pub struct Timing;
+
+impl Calculus for Timing {
+    fn name(&self) -> &'static str {
+        "timing"
+    }
+    fn scope(&self) -> Scope {
+        Scope::Unit
+    }
+    fn search(&self) -> Search {
+        Search::Drawn(0.5)
+    }
+    fn features(&self, _cfg: &Config, out: &mut dyn Features) {
+        out.feature(format_args!("own.timing"), VALUES, &|| {
+            (TimingConfig::neighbourhood(), TimingConfig::names())
+        });
+    }
+    fn own(&self, cfg: &Config, u: &Own, qsr: &mut Vec<u8>) {
+        qsr.push(cfg.timing.of(u.me.cooldown));
     }
 }
 

@@ -291,7 +291,7 @@ impl Default for StateSpec {
     /// (it lifts kiting C4.5 R_K from 0.45 to 0.63, docs/experiments/qsr-vs-metric.md), no window, no regions.
     fn default() -> Self {
         let mut qsr = Config::default();
-        qsr.calculi.motion = true;
+        qsr.calculi.set("motion", true);
         StateSpec {
             kind: ReprKind::Qsr,
             qsr,
@@ -508,8 +508,8 @@ mod tests {
             region("safe", 600, 600, 1000, 1000),
         ];
         let mut cfg = Config::default();
-        cfg.calculi.regions = true;
-        cfg.calculi.landmarks = true;
+        cfg.calculi.set("regions", true);
+        cfg.calculi.set("landmarks", true);
         let spec = StateSpec {
             kind: ReprKind::Qsr,
             qsr: cfg.clone(),
@@ -598,9 +598,9 @@ mod tests {
         for k in 0..200 {
             let mut cfg = Config::sample(&mut rng);
             // The calculi `sample` never switches, on in turn.
-            cfg.calculi.threat = k % 3 == 0;
-            cfg.calculi.aim = k % 2 == 0;
-            cfg.calculi.danger = k % 5 < 2;
+            cfg.calculi.set("threat", k % 3 == 0);
+            cfg.calculi.set("aim", k % 2 == 0);
+            cfg.calculi.set("danger", k % 5 < 2);
             cfg.k_enemies = cfg.k_enemies.min(MAX_ENEMIES as u8);
             cfg.k_allies = cfg.k_allies.min(MAX_ALLIES as u8);
             let whole = Perspective::compute(&cfg, &obs, me.id).unwrap();
@@ -629,18 +629,7 @@ mod tests {
         }
         // Own motion: heading east is sector 0; standing still is "same".
         let cfg = Config {
-            calculi: crate::qsr::Calculi {
-                star: false,
-                ring: true,
-                qtc: false,
-                health: false,
-                own_health: false,
-                weapon: false,
-                regions: false,
-                count: false,
-                motion: true,
-                ..crate::qsr::Calculi::default()
-            },
+            calculi: crate::qsr::Calculi::only(&["ring", "motion"]),
             ..Config::default()
         };
         let spec = StateSpec {

@@ -77,7 +77,7 @@ fn tables_from_shared_frame_encodings_equal_the_encoded_tables() {
     let vocab = o.vocab(&ActionSpec::default());
     let rows: Vec<u32> = o.rows(0).into_iter().step_by(3).collect();
     let mut state = StateSpec::default();
-    state.qsr.calculi.reach = true;
+    state.qsr.calculi.set("reach", true);
     let frames = o.frames(&state, &rows, 5);
     for window in 0..=5 {
         let s = StateSpec {

@@ -187,13 +187,17 @@ pub fn sample_learner<R: Rng + ?Sized>(name: &str, rng: &mut R) -> LearnerParams
 fn canonical(mut s: StateSpec) -> StateSpec {
     if s.kind == ReprKind::Metric {
         let d = crate::qsr::Config::default();
-        let (k_enemies, k_allies, count) = (s.qsr.k_enemies, s.qsr.k_allies, s.qsr.calculi.count);
+        let (k_enemies, k_allies, count) = (
+            s.qsr.k_enemies,
+            s.qsr.k_allies,
+            s.qsr.calculi.is_on("count"),
+        );
         s.qsr = crate::qsr::Config {
             k_enemies,
             k_allies,
             ..d
         };
-        s.qsr.calculi.count = count;
+        s.qsr.calculi.set("count", count);
     }
     s
 }
@@ -326,25 +330,25 @@ fn seeded_variants(default: &StateSpec) -> Vec<StateSpec> {
         Vec::new()
     } else {
         vec![with(&|c| {
-            c.reach = true;
-            c.clearance = true;
+            c.set("reach", true);
+            c.set("clearance", true);
         })]
     };
     turning
         .into_iter()
         .chain([
-            with(&|c| c.reach = true),
+            with(&|c| c.set("reach", true)),
             with(&|c| {
-                c.reach = true;
-                c.landmarks = true;
+                c.set("reach", true);
+                c.set("landmarks", true);
             }),
             with(&|c| {
-                c.reach = true;
-                c.timing = true;
-                c.landmarks = true;
+                c.set("reach", true);
+                c.set("timing", true);
+                c.set("landmarks", true);
             }),
-            with(&|c| c.landmarks = true),
-            with(&|c| c.shields = true),
+            with(&|c| c.set("landmarks", true)),
+            with(&|c| c.set("shields", true)),
         ])
         // The nearest enemy's frame for a map-frame search. A search whose labels turn
         // (`train --frame enemy`) keeps every state in the labels' frame (see `pin_frame`).
@@ -373,31 +377,7 @@ pub fn with_calculi(
     calculi: &crate::qsr::Calculi,
     names: &[String],
 ) -> Result<crate::qsr::Calculi, SearchError> {
-    let mut v = serde_json::to_value(calculi).map_err(|e| SearchError::Calculus(e.to_string()))?;
-    let map = v
-        .as_object_mut()
-        .ok_or_else(|| SearchError::Calculus("calculi are not a JSON object".into()))?;
-    // Calculi not written while off (model files without them stay as they were).
-    const UNWRITTEN_WHEN_OFF: [&str; 4] = ["threat", "aim", "clearance", "danger"];
-    for n in names {
-        if UNWRITTEN_WHEN_OFF.contains(&n.as_str()) {
-            map.insert(n.clone(), serde_json::Value::Bool(true));
-            continue;
-        }
-        match map.get_mut(n.as_str()) {
-            Some(b @ serde_json::Value::Bool(_)) => *b = serde_json::Value::Bool(true),
-            _ => {
-                let mut known: Vec<&str> = map.keys().map(String::as_str).collect();
-                known.extend(UNWRITTEN_WHEN_OFF.iter().filter(|k| !map.contains_key(**k)));
-                known.sort_unstable();
-                return Err(SearchError::Calculus(format!(
-                    "unknown calculus `{n}` (known: {})",
-                    known.join(", ")
-                )));
-            }
-        }
-    }
-    serde_json::from_value(v).map_err(|e| SearchError::Calculus(e.to_string()))
+    calculi.switch_on(names).map_err(SearchError::Calculus)
 }
 
 /// Whether any observed own unit has shields (a Protoss unit: its shields regenerate).
@@ -473,7 +453,10 @@ pub fn search(
         regions: data.regions().to_vec(),
         ..StateSpec::default()
     };
-    default_state.qsr.calculi.shields = cfg.shields.unwrap_or_else(|| has_shields(data));
+    default_state
+        .qsr
+        .calculi
+        .set("shields", cfg.shields.unwrap_or_else(|| has_shields(data)));
     default_state.qsr.calculi = with_calculi(&default_state.qsr.calculi, &cfg.start_calculi)?;
     // The state starts in the labels' frame, so that state and action agree.
     default_state.qsr.frame = vocab.spec.frame;
@@ -602,7 +585,7 @@ mod tests {
         let qsr = StateSpec::default();
         assert_eq!(qsr.kind, ReprKind::Qsr);
         let v = seeded_variants(&qsr);
-        assert!(v[0].qsr.calculi.reach && !v[0].qsr.calculi.landmarks);
+        assert!(v[0].qsr.calculi.is_on("reach") && !v[0].qsr.calculi.is_on("landmarks"));
         let mut seen: HashSet<String> = HashSet::new();
         seen.insert(serde_json::to_string(&canonical(qsr.clone())).unwrap());
         for s in &v {
@@ -621,7 +604,7 @@ mod tests {
         let mut enemy = StateSpec::default();
         enemy.qsr.frame = crate::qsr::Frame::Enemy;
         let e = seeded_variants(&enemy);
-        assert!(e[0].qsr.calculi.clearance && e[0].qsr.calculi.reach);
+        assert!(e[0].qsr.calculi.is_on("clearance") && e[0].qsr.calculi.is_on("reach"));
         assert!(e.iter().all(|s| s.qsr.frame == crate::qsr::Frame::Enemy));
         // A perturbed state that drifted to the map frame is put back in the labels'.
         let mut drifted = enemy.clone();
@@ -641,14 +624,19 @@ mod tests {
     #[test]
     fn start_calculi_are_switched_on_by_name() {
         let d = crate::qsr::Calculi::default();
-        assert!(!d.health_cmp && !d.reach);
+        assert!(!d.is_on("health_cmp") && !d.is_on("reach"));
         let c = with_calculi(&d, &["health_cmp".into(), "reach".into()]).unwrap();
-        assert!(c.health_cmp && c.reach);
-        assert_eq!(c.star, d.star);
+        assert!(c.is_on("health_cmp") && c.is_on("reach"));
+        assert_eq!(c.is_on("star"), d.is_on("star"));
         // Calculi a file does not mention while they are off are switched on too.
         let names = ["threat", "clearance", "aim", "danger"].map(String::from);
         let t = with_calculi(&d, &names).unwrap();
-        assert!(t.threat && t.clearance && t.aim && t.danger && !t.reach);
+        assert!(
+            ["threat", "clearance", "aim", "danger"]
+                .iter()
+                .all(|n| t.is_on(n))
+        );
+        assert!(!t.is_on("reach"));
         let e = with_calculi(&d, &["nope".into()]).unwrap_err().to_string();
         assert!(
             e.contains("unknown calculus `nope`")
