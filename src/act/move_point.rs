@@ -159,14 +159,7 @@ impl MoveSampler {
 }
 
 /// Whether every walk tile under the segment from `a` to `b` (centres, sampled every 4 px)
-/// is walkable.
+/// is walkable (`WalkGrid::segment_walkable`).
 pub fn line_walkable(map: &MapInfo, a: Position, b: Position) -> bool {
-    let (dx, dy) = (b.x - a.x, b.y - a.y);
-    let steps = (dx.abs().max(dy.abs()) / 4).max(1);
-    let t = crate::game::WALK_TILE;
-    (0..=steps).all(|i| {
-        let x = a.x + dx * i / steps;
-        let y = a.y + dy * i / steps;
-        map.walk.walkable(x.div_euclid(t), y.div_euclid(t))
-    })
+    map.walk.segment_walkable((a.x, a.y), (b.x, b.y))
 }

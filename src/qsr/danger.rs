@@ -16,6 +16,7 @@ use super::frame::Axis;
 use super::neighbourhood::Neighbourhood;
 use super::star::StarConfig;
 use crate::game::{Rect, UnitState, box_distance};
+use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
 /// No enemy slot unit reaches the stepped-to point.
@@ -91,10 +92,12 @@ impl DangerConfig {
         let rad = axis
             .bearing(super::clearance::sector_centre(star, s))
             .to_radians();
-        let step = self.step as f64;
-        let x = me.x + (step * rad.cos()).round() as i32;
-        let y = me.y + (step * rad.sin()).round() as i32;
-        let at = Rect::unit_box(me.unit_type, x, y);
+        let to = Vector2::new(rad.cos(), rad.sin()) * self.step as f64;
+        let at = Rect::unit_box(
+            me.unit_type,
+            me.x + to.x.round() as i32,
+            me.y + to.y.round() as i32,
+        );
         for e in threats {
             let Some((_, range)) = super::perspective::weapon_range(e.unit_type, me.unit_type)
             else {

@@ -32,6 +32,12 @@
 //! is a frame that jumps when two enemies swap as nearest (the labels jump with it, as
 //! both are computed from the same observation).
 //!
+//! The transforms are nalgebra's: the facing frame is a rotation (`UnitComplex`, built
+//! from the heading), the enemy frame a rotation scaled by the length of its integer
+//! reference offset (a `Matrix2<i64>`, exact), and the handed frame that rotation followed
+//! by the reflection `diag(1, −1)` (exact too). Offsets are rotated into the frame, i.e.
+//! by the inverse of the frame's own rotation.
+//!
 //! A frame is applied by rotating an offset (dx, dy) before its star relation: to the
 //! perspective's slots, landmarks and own motion (`qsr::Config::frame`), and to the action
 //! QSRs, in labels and in the realisation (`ActionSpec::frame`), from the same
@@ -42,6 +48,7 @@
 
 use super::star::StarConfig;
 use crate::game::{MapInfo, Turn, UnitState, box_distance};
+use nalgebra::{Matrix2, UnitComplex, Vector2};
 use serde::{Deserialize, Serialize};
 
 /// Which way sector 0 of the star relations points.
@@ -163,11 +170,31 @@ pub enum Axis {
     Map,
     /// Towards an integer offset (pixels): rotations in exact integer arithmetic.
     Toward(i32, i32),
-    /// Along a direction given by its cosine and sine (clockwise on screen).
-    Angle { cos: f64, sin: f64 },
+    /// Along a direction: the rotation from east to it (clockwise on screen).
+    Angle(UnitComplex<f64>),
     /// Towards an integer offset like `Toward`, then reflected across that direction:
     /// sectors count counter-clockwise on screen (a mirrored map's clockwise).
     Reflected(i32, i32),
+}
+
+/// The rotation that takes the integer direction r to east, scaled by |r|: row-major
+/// [rx ry; −ry rx], which maps r to (|r|², 0) and changes no direction.
+#[inline]
+fn toward_matrix<T: nalgebra::Scalar + std::ops::Neg<Output = T> + Copy>(
+    rx: T,
+    ry: T,
+) -> Matrix2<T> {
+    Matrix2::new(rx, ry, -ry, rx)
+}
+
+/// [`toward_matrix`] followed by the reflection diag(1, −1) across east: row-major
+/// [rx ry; ry −rx].
+#[inline]
+fn reflected_matrix<T: nalgebra::Scalar + std::ops::Neg<Output = T> + Copy>(
+    rx: T,
+    ry: T,
+) -> Matrix2<T> {
+    Matrix2::new(rx, ry, ry, -rx)
 }
 
 impl Axis {
@@ -177,10 +204,7 @@ impl Axis {
             // Exactly east (or no heading known): no rotation, exactly.
             return Axis::Map;
         }
-        Axis::Angle {
-            cos: radians.cos(),
-            sin: radians.sin(),
-        }
+        Axis::Angle(UnitComplex::new(radians))
     }
 
     /// The axis's direction, degrees clockwise from east (0 for the map frame).
@@ -190,7 +214,7 @@ impl Axis {
             Axis::Toward(rx, ry) | Axis::Reflected(rx, ry) => {
                 (ry as f64).atan2(rx as f64).to_degrees()
             }
-            Axis::Angle { cos, sin } => sin.atan2(cos).to_degrees(),
+            Axis::Angle(r) => r.angle().to_degrees(),
         }
     }
 
@@ -209,40 +233,32 @@ impl Axis {
         }
     }
 
-    /// Offset (dx, dy) in this frame, as an integer offset when the rotation is exact:
+    /// Offset (dx, dy) in this frame, as an integer offset when the transform is exact:
     /// `Toward(rx, ry)` maps (dx, dy) to (dx·rx + dy·ry, dy·rx − dx·ry) — the rotation
     /// scaled by |r|, which changes no direction.
     #[inline]
     fn exact(&self, dx: i32, dy: i32) -> Option<(i64, i64)> {
-        match *self {
-            Axis::Map => Some((dx as i64, dy as i64)),
-            Axis::Toward(rx, ry) => {
-                let (dx, dy, rx, ry) = (dx as i64, dy as i64, rx as i64, ry as i64);
-                Some((dx * rx + dy * ry, dy * rx - dx * ry))
-            }
-            Axis::Reflected(rx, ry) => {
-                let (dx, dy, rx, ry) = (dx as i64, dy as i64, rx as i64, ry as i64);
-                Some((dx * rx + dy * ry, dx * ry - dy * rx))
-            }
-            Axis::Angle { .. } => None,
-        }
+        let d = Vector2::new(dx as i64, dy as i64);
+        let v = match *self {
+            Axis::Map => d,
+            Axis::Toward(rx, ry) => toward_matrix(rx as i64, ry as i64) * d,
+            Axis::Reflected(rx, ry) => reflected_matrix(rx as i64, ry as i64) * d,
+            Axis::Angle(_) => return None,
+        };
+        Some((v.x, v.y))
     }
 
     /// Offset (dx, dy) in this frame (real-valued; the direction is what matters).
     #[inline]
     pub fn rotate_f64(&self, dx: f64, dy: f64) -> (f64, f64) {
-        match *self {
-            Axis::Map => (dx, dy),
-            Axis::Toward(rx, ry) => {
-                let (rx, ry) = (rx as f64, ry as f64);
-                (dx * rx + dy * ry, dy * rx - dx * ry)
-            }
-            Axis::Reflected(rx, ry) => {
-                let (rx, ry) = (rx as f64, ry as f64);
-                (dx * rx + dy * ry, dx * ry - dy * rx)
-            }
-            Axis::Angle { cos, sin } => (dx * cos + dy * sin, dy * cos - dx * sin),
-        }
+        let d = Vector2::new(dx, dy);
+        let v = match *self {
+            Axis::Map => d,
+            Axis::Toward(rx, ry) => toward_matrix(rx as f64, ry as f64) * d,
+            Axis::Reflected(rx, ry) => reflected_matrix(rx as f64, ry as f64) * d,
+            Axis::Angle(r) => r.inverse_transform_vector(&d),
+        };
+        (v.x, v.y)
     }
 
     /// The star relation of integer offset (dx, dy) in this frame; `Map` is exactly
@@ -278,6 +294,56 @@ impl Axis {
 mod tests {
     use super::*;
     use crate::game::UnitType;
+    use proptest::prelude::*;
+
+    /// An offset as the frames' transforms are written out by hand: (dx·rx + dy·ry,
+    /// dy·rx − dx·ry) towards r, (dx·rx + dy·ry, dx·ry − dy·rx) reflected, and
+    /// (dx·cos + dy·sin, dy·cos − dx·sin) along a heading. Trained models depend on every
+    /// relation, so nalgebra's transforms must give these bit for bit.
+    fn by_hand(axis: &Axis, radians: f64, dx: f64, dy: f64) -> (f64, f64) {
+        match *axis {
+            Axis::Map => (dx, dy),
+            Axis::Toward(rx, ry) => {
+                let (rx, ry) = (rx as f64, ry as f64);
+                (dx * rx + dy * ry, dy * rx - dx * ry)
+            }
+            Axis::Reflected(rx, ry) => {
+                let (rx, ry) = (rx as f64, ry as f64);
+                (dx * rx + dy * ry, dx * ry - dy * rx)
+            }
+            Axis::Angle(_) => {
+                let (cos, sin) = (radians.cos(), radians.sin());
+                (dx * cos + dy * sin, dy * cos - dx * sin)
+            }
+        }
+    }
+
+    proptest! {
+        #[test]
+        fn transforms_are_the_hand_written_rotations_bit_for_bit(
+            rx in -4000i32..4000, ry in -4000i32..4000,
+            dx in -4000i32..4000, dy in -4000i32..4000,
+            radians in -7.0f64..7.0,
+            fx in -600.0f64..600.0, fy in -600.0f64..600.0,
+        ) {
+            let s = StarConfig::Sectors(16);
+            let axes = [Axis::Toward(rx, ry), Axis::Reflected(rx, ry), Axis::angle(radians)];
+            for a in axes {
+                for (x, y) in [(dx as f64, dy as f64), (fx, fy)] {
+                    let (nx, ny) = a.rotate_f64(x, y);
+                    let (hx, hy) = by_hand(&a, radians, x, y);
+                    prop_assert_eq!((nx.to_bits(), ny.to_bits()), (hx.to_bits(), hy.to_bits()));
+                }
+                if let Some((ex, ey)) = a.exact(dx, dy) {
+                    let (hx, hy) = by_hand(&a, radians, dx as f64, dy as f64);
+                    prop_assert_eq!((ex as f64, ey as f64), (hx, hy));
+                    prop_assert_eq!(a.star(&s, dx, dy), s.relation_i64(ex, ey));
+                }
+            }
+            let deg = Axis::angle(radians).degrees();
+            prop_assert_eq!(deg.to_bits(), radians.sin().atan2(radians.cos()).to_degrees().to_bits());
+        }
+    }
 
     #[test]
     fn the_enemy_frame_points_at_the_nearest_enemy() {
