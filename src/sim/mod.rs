@@ -9,15 +9,15 @@
 //! Where the emulator simplifies Brood War it says so next to the code and in
 //! `maps/README.md` (no projectile travel time, simplified splash, no unit pushing, …).
 //!
-//! Arithmetic: the emulator keeps Brood War's own integer fixed point (positions and
-//! speeds in 1/256 px, acceleration in 1/256 px per frame², headings in 1/256 of a circle,
-//! integer damage and cooldowns, a sine table for directions), not the float geometry
-//! (nalgebra's rotations) of the QSR frames. Two reasons: integer steps are bit-identical on every
-//! platform and compiler, so the same seed replays the same fight exactly (the
-//! fingerprint tests pin that), and they are the engine's own arithmetic, so rounding
-//! (a speed of 1280/256 px/frame, a halt distance of 14569/256 px) matches StarCraft's
-//! instead of approximating it. Floats appear only at the edge, where a unit's state is
-//! handed to the agents (`UnitState`'s velocity in px/frame, its angle in radians).
+//! Arithmetic: the emulator keeps Brood War's own integer fixed point (positions and speeds
+//! in 1/256 px, acceleration in 1/256 px per frame², headings in 1/256 of a circle, integer
+//! damage and cooldowns, a sine table for directions), not the float geometry (nalgebra's
+//! rotations) of the QSR frames. Two reasons: integer steps are bit-identical on every
+//! platform and compiler, so the same seed replays the same fight exactly (the fingerprint
+//! tests pin that), and they are the engine's own arithmetic, so rounding (a speed of
+//! 1280/256 px/frame, a halt distance of 14569/256 px) matches StarCraft's instead of
+//! approximating it. Floats appear only at the edge, where a unit's state is handed to the
+//! agents (`UnitState`'s velocity in px/frame, its angle in radians).
 
 pub mod combat;
 pub mod direction;
