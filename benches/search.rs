@@ -1,10 +1,11 @@
 //! Representation-search speed: `search` (cross-validated C4.5 over QSR granularities) on
 //! recorded traces, timed apart from reading them. `QSRMICRO_SEARCH_TRACES` names trace
 //! files (comma-separated; default: a synthetic toy trace), `QSRMICRO_SEARCH_ITERATIONS`
-//! the candidates (default 16). Prints the search time and a fingerprint of its result
-//! (timing fields excluded), so two builds can be compared for identical searches.
+//! the candidates (default 16). The search is `train`'s (its folds and action labels).
+//! Prints the search time and a fingerprint of its result (timing fields excluded), so two
+//! builds can be compared for identical searches.
 
-use qsrmicro::learn::lbo::labels::ActionSpec;
+use qsrmicro::learn::lbo::train::{DEFAULT_FOLDS, default_actions};
 use qsrmicro::learn::lbo::{Observed, SearchConfig, search};
 use std::time::Instant;
 
@@ -38,9 +39,10 @@ fn main() {
     let t = Instant::now();
     let data = Observed::from_traces(&paths).expect("traces");
     let read = t.elapsed().as_secs_f64();
-    let vocab = data.vocab(&ActionSpec::default());
+    let vocab = data.vocab(&default_actions());
     let cfg = SearchConfig {
         iterations,
+        folds: DEFAULT_FOLDS,
         ..SearchConfig::default()
     };
     let (t, cpu) = (Instant::now(), cpu_seconds());

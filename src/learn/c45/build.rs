@@ -3,7 +3,7 @@
 use rayon::prelude::*;
 
 use super::distribution::{Distribution, eq};
-use super::split::{Counts, Selector, split_insts};
+use super::split::{Counts, Live, Selector, split_insts};
 use super::{Inst, Node};
 
 /// Subtrees of at least this many rows are grown in parallel with their siblings.
@@ -11,14 +11,21 @@ const PARALLEL_ROWS: usize = 20_000;
 
 /// Grows the subtree for `insts`; keeps each node's rows when `keep` (needed for raising).
 pub fn grow(sel: &Selector<'_>, insts: Vec<Inst>, keep: bool) -> Node {
-    grow_with(sel, insts, keep, None)
+    grow_with(sel, insts, keep, None, None)
 }
 
-/// [`grow`] with the node's count table when the parent could derive it.
-fn grow_with(sel: &Selector<'_>, insts: Vec<Inst>, keep: bool, table: Option<Counts>) -> Node {
+/// [`grow`] with the node's count table when the parent could derive it and the parent's
+/// live attributes ([`Live`]).
+fn grow_with(
+    sel: &Selector<'_>,
+    insts: Vec<Inst>,
+    keep: bool,
+    table: Option<Counts>,
+    live: Live,
+) -> Node {
     let data = sel.data();
-    let mut table = table;
-    match sel.select_with(&insts, &mut table) {
+    let (mut table, mut live) = (table, live);
+    match sel.select_with(&insts, &mut table, &mut live) {
         None => {
             let dist = Distribution::of_insts(data, &insts);
             let is_empty = eq(dist.total(), 0.0);
@@ -33,20 +40,23 @@ fn grow_with(sel: &Selector<'_>, insts: Vec<Inst>, keep: bool, table: Option<Cou
         Some((test, dist)) => {
             let parts = split_insts(&test, &dist, data, &insts);
             let tables = match table {
-                Some(t) if sel.uses_tables() => sel.child_tables(t, &parts, insts.len()),
+                Some(t) if sel.uses_tables() => match live.as_deref() {
+                    Some(js) => sel.child_tables(t, &parts, insts.len(), js),
+                    None => parts.iter().map(|_| None).collect(),
+                },
                 _ => parts.iter().map(|_| None).collect(),
             };
             let children: Vec<Node> = if insts.len() >= PARALLEL_ROWS {
                 parts
                     .into_par_iter()
                     .zip(tables)
-                    .map(|(p, t)| grow_with(sel, p, keep, t))
+                    .map(|(p, t)| grow_with(sel, p, keep, t, live.clone()))
                     .collect()
             } else {
                 parts
                     .into_iter()
                     .zip(tables)
-                    .map(|(p, t)| grow_with(sel, p, keep, t))
+                    .map(|(p, t)| grow_with(sel, p, keep, t, live.clone()))
                     .collect()
             };
             Node {

@@ -107,19 +107,32 @@ struct RowMajor {
     values: usize,
 }
 
-/// Unit-weight counts of a node's rows per (attribute value, class), over a subset of the
-/// classes that holds every class of the node's rows, renumbered in ascending order: the
-/// non-zero counts come in the same order as over all classes, so every score summed from
-/// them is bit for bit the full table's (a zero count adds +0.0), while a deep node, which
-/// holds few classes, has a table a fraction of the size.
+/// Unit-weight counts of a node's rows per (attribute value, class), over the attributes
+/// that can still split there ([`Live`]) and over a subset of the classes that holds every
+/// class of the node's rows, renumbered in ascending order: the non-zero counts come in the
+/// same order as over all classes, so every score summed from them is bit for bit the full
+/// table's (a zero count adds +0.0), while a deep node, which holds few classes and few
+/// live attributes, has a table a fraction of the size.
 pub struct Counts {
     /// Class → its column in the table, `u8::MAX` when not counted.
     map: [u8; 64],
     /// Classes counted.
     kl: usize,
-    /// `t[(bases[j] + value) × kl + map[class]]`.
+    /// The attributes counted (positions in the row-major attributes, ascending).
+    atts: Vec<u32>,
+    /// Row of the table of each counted attribute's first value.
+    bases: Vec<usize>,
+    /// `t[(bases[i] + value) × kl + map[class]]` for attribute `atts[i]`.
     t: Vec<u32>,
 }
+
+/// The `u8` nominal attributes (positions in the row-major attributes) that can still split
+/// somewhere in a subtree, `None` = all. With unit weights a node's rows are a subset of its
+/// parent's, so every (value) bag holds at most the parent's count: an attribute with fewer
+/// than two bags of min-obj rows at a node (no candidate split) has none in the whole
+/// subtree, and its children neither count nor score it. Nodes of fractional weights
+/// score every attribute.
+pub type Live = Option<Vec<u32>>;
 
 /// The classes among `labels` (of `k ≤ 64` classes) numbered in ascending order, and how many.
 fn class_map(labels: &[u16], k: usize) -> ([u8; 64], usize) {
@@ -177,22 +190,63 @@ impl RowMajor {
         }
     }
 
+    /// Where each of the attributes `live` (positions in `atts`) starts in a table that
+    /// counts only them (rows of values, missing last), and the table's rows.
+    fn layout(&self, live: &[u32]) -> (Vec<usize>, usize) {
+        let mut off = 0;
+        let bases = live
+            .iter()
+            .map(|&j| {
+                let j = j as usize;
+                let b = off;
+                off += self.width(j);
+                b
+            })
+            .collect();
+        (bases, off)
+    }
+
+    /// Values of attribute position `j`, missing included.
+    fn width(&self, j: usize) -> usize {
+        self.bases.get(j + 1).copied().unwrap_or(self.values) - self.bases[j]
+    }
+
     /// Counts per attribute, value (missing last) and class over `insts` (unit weights),
-    /// `labels` being the rows' columns among `kl` counted classes.
-    fn count(&self, insts: &[Inst], labels: &[u16], kl: usize) -> Vec<u32> {
+    /// `labels` being the rows' columns among `kl` counted classes, for the attributes
+    /// `live` (positions in `atts`, ascending; `None` = all) laid out as [`RowMajor::layout`].
+    fn count(&self, insts: &[Inst], labels: &[u16], kl: usize, live: Option<&[u32]>) -> Vec<u32> {
         let m = self.atts.len();
-        let len = self.values * kl;
+        let narrow = live.filter(|js| js.len() < m);
+        let (bases, values) = match narrow {
+            Some(js) => self.layout(js),
+            None => (Vec::new(), self.values),
+        };
+        let len = values * kl;
         let count_chunk = |insts: &[Inst], labels: &[u16]| {
             let mut t = vec![0u32; len];
-            for (i, &l) in insts.iter().zip(labels) {
-                let codes = &self.codes[i.row as usize * m..(i.row as usize + 1) * m];
-                let l = l as usize;
-                for (&c, &base) in codes.iter().zip(&self.bases) {
-                    t[(base + c as usize) * kl + l] += 1;
+            match narrow {
+                Some(js) => {
+                    for (i, &l) in insts.iter().zip(labels) {
+                        let codes = &self.codes[i.row as usize * m..(i.row as usize + 1) * m];
+                        let l = l as usize;
+                        for (&j, &base) in js.iter().zip(&bases) {
+                            t[(base + codes[j as usize] as usize) * kl + l] += 1;
+                        }
+                    }
+                }
+                None => {
+                    for (i, &l) in insts.iter().zip(labels) {
+                        let codes = &self.codes[i.row as usize * m..(i.row as usize + 1) * m];
+                        let l = l as usize;
+                        for (&c, &base) in codes.iter().zip(&self.bases) {
+                            t[(base + c as usize) * kl + l] += 1;
+                        }
+                    }
                 }
             }
             t
         };
+        let m = narrow.map_or(m, <[u32]>::len);
         if insts.len() * m < 4 * PARALLEL_WORK {
             return count_chunk(insts, labels);
         }
@@ -208,6 +262,25 @@ impl RowMajor {
                 a
             })
             .unwrap_or_else(|| vec![0; len])
+    }
+
+    /// The count table of `insts` over the attributes `live` and the classes `map`.
+    fn counts(
+        &self,
+        insts: &[Inst],
+        labels: &[u16],
+        map: [u8; 64],
+        kl: usize,
+        live: &[u32],
+    ) -> Counts {
+        let (bases, _) = self.layout(live);
+        Counts {
+            map,
+            kl,
+            atts: live.to_vec(),
+            bases,
+            t: self.count(insts, labels, kl, Some(live)),
+        }
     }
 }
 
@@ -393,8 +466,9 @@ impl<'a> Selector<'a> {
     /// `u8` attributes are at least a quarter of the table) or from sorted keys
     /// ([`Selector::score_sorted`]): zeroing and scanning a table of every (value, class)
     /// pair costs more than sorting a few rows.
-    fn dense(&self, n: usize, kl: usize) -> bool {
-        n * self.rows.atts.len() * 4 >= self.rows.values * kl
+    fn dense(&self, n: usize, kl: usize, live: &[u32]) -> bool {
+        let values: usize = live.iter().map(|&j| self.rows.width(j as usize)).sum();
+        n * live.len() * 4 >= values * kl
     }
 
     /// Count tables of the children of a node whose table is `parent`, when every child has
@@ -402,11 +476,14 @@ impl<'a> Selector<'a> {
     /// table is the parent's minus the others' rows (exact: integers), narrowed to its own
     /// classes; the others are counted over theirs. A child too small for a table
     /// ([`Selector::dense`]) or that will be a leaf (fewer than 2·min-obj rows) gets none.
+    /// Only the attributes `live` (positions in the row-major attributes, `None` = all: the
+    /// node's [`Live`] set) are counted; the others' entries are left as they are, unread.
     pub fn child_tables(
         &self,
         parent: Counts,
         parts: &[Vec<Inst>],
         n_parent: usize,
+        live: &[u32],
     ) -> Vec<Option<Counts>> {
         let none = || parts.iter().map(|_| None).collect();
         if parts.iter().map(Vec::len).sum::<usize>() != n_parent
@@ -423,7 +500,8 @@ impl<'a> Selector<'a> {
             .collect();
         let maps: Vec<([u8; 64], usize)> = part_labels.iter().map(|l| class_map(l, k)).collect();
         let wanted = |i: usize| {
-            self.dense(parts[i].len(), maps[i].1) && !sm(parts[i].len() as f64, 2.0 * self.min_obj)
+            self.dense(parts[i].len(), maps[i].1, live)
+                && !sm(parts[i].len() as f64, 2.0 * self.min_obj)
         };
         let largest = (0..parts.len())
             .max_by_key(|&i| (parts[i].len(), std::cmp::Reverse(i)))
@@ -436,24 +514,40 @@ impl<'a> Selector<'a> {
                         .iter()
                         .map(|&l| map[l as usize] as u16)
                         .collect();
-                    Counts {
-                        map,
-                        kl,
-                        t: self.rows.count(&parts[i], &ll, kl),
-                    }
+                    self.rows.counts(&parts[i], &ll, map, kl, live)
                 })
             })
             .collect();
         if wanted(largest) {
             let mut big = parent;
             let kp = big.kl;
+            if big.atts != live {
+                // The parent's rows of the attributes still live, in their layout.
+                let (bases, values) = self.rows.layout(live);
+                let mut t = vec![0u32; values * kp];
+                let mut p = 0;
+                for (&j, &b) in live.iter().zip(&bases) {
+                    while big.atts[p] != j {
+                        p += 1;
+                    }
+                    let (src, w) = (big.bases[p] * kp, self.rows.width(j as usize) * kp);
+                    t[b * kp..b * kp + w].copy_from_slice(&big.t[src..src + w]);
+                }
+                big = Counts {
+                    map: big.map,
+                    kl: kp,
+                    atts: live.to_vec(),
+                    bases,
+                    t,
+                };
+            }
             for (i, p) in parts.iter().enumerate() {
                 if i == largest {
                     continue;
                 }
                 match &out[i] {
                     // As many classes as the parent's, of the parent's: the same columns.
-                    Some(c) if c.kl == kp && p.len() * m >= c.t.len() => {
+                    Some(c) if c.kl == kp && p.len() * live.len() >= c.t.len() => {
                         big.t.iter_mut().zip(&c.t).for_each(|(b, x)| *b -= x);
                     }
                     _ => {
@@ -461,8 +555,8 @@ impl<'a> Selector<'a> {
                             let r = x.row as usize;
                             let l = big.map[labels[r] as usize] as usize;
                             let codes = &self.rows.codes[r * m..(r + 1) * m];
-                            for (&c, &base) in codes.iter().zip(&self.rows.bases) {
-                                big.t[(base + c as usize) * kp + l] -= 1;
+                            for (&j, &base) in live.iter().zip(&big.bases) {
+                                big.t[(base + codes[j as usize] as usize) * kp + l] -= 1;
                             }
                         }
                     }
@@ -475,13 +569,13 @@ impl<'a> Selector<'a> {
                     .filter(|&c| map[c] != u8::MAX)
                     .map(|c| big.map[c] as usize)
                     .collect();
-                let mut t = vec![0u32; self.rows.values * kl];
+                let mut t = vec![0u32; big.t.len() / kp * kl];
                 for (dst, src) in t.chunks_exact_mut(kl).zip(big.t.chunks_exact(kp)) {
                     for (d, &c) in dst.iter_mut().zip(&cols) {
                         *d = src[c];
                     }
                 }
-                big = Counts { map, kl, t };
+                big = Counts { map, kl, t, ..big };
             }
             out[largest] = Some(big);
         }
@@ -519,16 +613,20 @@ impl<'a> Selector<'a> {
     /// The split for a node holding `insts`, with its full distribution (rows of missing
     /// value spread over the branches), or `None` for a leaf.
     pub fn select(&self, insts: &[Inst]) -> Option<(Test, Distribution)> {
-        self.select_with(insts, &mut None)
+        self.select_with(insts, &mut None, &mut None)
     }
 
     /// [`Selector::select`] with the node's unit-weight count table: used when `Some`
-    /// (derived by the parent), filled in when computed here, for the children to derive theirs.
+    /// (derived by the parent), filled in when computed here, for the children to derive
+    /// theirs. `live` holds the parent's [`Live`] attributes (`None` = all) and is replaced
+    /// by this node's, for its children.
     pub fn select_with(
         &self,
         insts: &[Inst],
         table: &mut Option<Counts>,
+        live: &mut Live,
     ) -> Option<(Test, Distribution)> {
+        let inherited = live.take();
         let data = self.data;
         let labels: Vec<u16> = insts
             .iter()
@@ -557,18 +655,27 @@ impl<'a> Selector<'a> {
             let n = insts.len();
             let (map, kl) = class_map(&labels, k);
             let ll: Vec<u16> = labels.iter().map(|&l| map[l as usize] as u16).collect();
-            if table.is_none() && self.dense(n, kl) {
-                *table = Some(Counts {
-                    map,
-                    kl,
-                    t: self.rows.count(insts, &ll, kl),
-                });
+            // Attributes dead at the parent cannot split here (see `Live`): no candidate,
+            // as scoring them would find.
+            let js: Vec<u32> = match inherited {
+                Some(js) => {
+                    for &a in &self.rows.atts {
+                        fast[a] = Some(None);
+                    }
+                    js
+                }
+                None => (0..self.rows.atts.len() as u32).collect(),
+            };
+            if table.is_none() && self.dense(n, kl, &js) {
+                *table = Some(self.rows.counts(insts, &ll, map, kl, &js));
             }
             if let Some(c) = table.as_ref() {
                 // All u8 nominal attributes in one pass; only the scores are kept per attribute.
-                for (j, &a) in self.rows.atts.iter().enumerate() {
+                debug_assert_eq!(c.atts, js, "a table over the parent's live attributes");
+                for (&j, &base) in c.atts.iter().zip(&c.bases) {
+                    let a = self.rows.atts[j as usize];
                     let card = data.attribute(a).cardinality();
-                    let lo = self.rows.bases[j] * c.kl;
+                    let lo = base * c.kl;
                     let t = &c.t[lo..lo + (card + 1) * c.kl];
                     fast[a] = Some(self.score_counts(t, card, c.kl, total_weight));
                 }
@@ -579,7 +686,9 @@ impl<'a> Selector<'a> {
                 let log_n = (usize::BITS - n.leading_zeros()) as usize;
                 let mut keys = vec![0u32; n];
                 let mut t: Vec<u32> = Vec::new();
-                for (j, &a) in self.rows.atts.iter().enumerate() {
+                for &j in &js {
+                    let j = j as usize;
+                    let a = self.rows.atts[j];
                     let card = data.attribute(a).cardinality();
                     let len = (card + 1) * kl;
                     if len <= 2 * n * log_n {
@@ -600,6 +709,9 @@ impl<'a> Selector<'a> {
                     }
                 }
             }
+            let mut js = js;
+            js.retain(|&j| matches!(fast[self.rows.atts[j as usize]], Some(Some(_))));
+            *live = Some(js);
         }
         let eval = |a: usize| match fast[a] {
             Some(None) => None,
@@ -670,7 +782,11 @@ impl<'a> Selector<'a> {
             let counts: Vec<f64> = match table.as_ref() {
                 Some(c) => {
                     // Classes the table does not count have no row at the node.
-                    let lo = self.rows.bases[j] * c.kl;
+                    let p = c
+                        .atts
+                        .binary_search(&(j as u32))
+                        .expect("the split is on a counted attribute");
+                    let lo = c.bases[p] * c.kl;
                     let mut counts = vec![0.0f64; card * k];
                     for (b, row) in counts.chunks_exact_mut(k).enumerate() {
                         let src = &c.t[lo + b * c.kl..lo + (b + 1) * c.kl];
@@ -970,12 +1086,12 @@ mod tests {
                     .iter()
                     .map(|i| data.labels()[i.row as usize])
                     .collect();
-                let table = sel.rows.count(&insts, &l, k);
+                let table = sel.rows.count(&insts, &l, k, None);
                 let keys = sel.sorted_keys(&insts, &l, k);
                 // Over the node's classes only.
                 let (map, kl) = class_map(&l, k);
                 let ll: Vec<u16> = l.iter().map(|&c| map[c as usize] as u16).collect();
-                let narrow = sel.rows.count(&insts, &ll, kl);
+                let narrow = sel.rows.count(&insts, &ll, kl, None);
                 for (j, &card) in cards.iter().enumerate() {
                     let off = sel.rows.bases[j] * k;
                     let dense =
