@@ -22,6 +22,7 @@
 //! * [`bench`] — benchmarks: every agent on the same seeded episodes, one table.
 //! * [`dagger`] — DAgger: the learner plays, the expert labels, refit; repeat.
 //! * [`net`] — `qsrmicro serve` and `qsrmicro bot`: the emulator and a bot as two processes.
+//! * [`ui`] — `qsrmicro ui`: people play, and are recorded, in the browser.
 //! * [`study`] — `qsrmicro reproduce`: the thesis-style study end to end.
 //! * [`cli`] — the `qsrmicro` command line: arguments into the options of the stages above.
 
@@ -39,3 +40,4 @@ pub mod run;
 pub mod sim;
 pub mod study;
 pub mod trace;
+pub mod ui;

@@ -22,6 +22,7 @@ fn main() -> anyhow::Result<()> {
         Cmd::Reproduce(a) => a.run()?,
         Cmd::Serve(a) => a.run()?,
         Cmd::Bot(a) => a.run()?,
+        Cmd::Ui(a) => a.run()?,
         Cmd::Qsrlib(a) => {
             a.run()?;
             String::new()

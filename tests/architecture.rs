@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 /// The top-level modules of `src/`.
 const MODULES: &[&str] = &[
     "game", "sim", "qsr", "protocol", "learn", "act", "agents", "trace", "run", "dagger", "bench",
-    "study", "net", "cli",
+    "study", "net", "ui", "cli",
 ];
 
 /// For each module, the modules it must not use.
@@ -54,12 +54,21 @@ fn forbidden() -> BTreeMap<&'static str, Vec<&'static str>> {
             ),
         ),
         // The study drives everything below it; it is not a server.
-        ("study", vec!["net", "cli"]),
+        ("study", vec!["net", "ui", "cli"]),
         (
             "net",
             all_but(
                 &["game", "sim", "protocol", "agents", "trace", "run"],
                 "net",
+            ),
+        ),
+        // The browser UI plays through the runner and speaks the protocol; it may reuse
+        // the server's conversions, but nothing below it knows of it.
+        (
+            "ui",
+            all_but(
+                &["game", "sim", "protocol", "agents", "trace", "run", "net"],
+                "ui",
             ),
         ),
         // The command line turns arguments into any stage's options.

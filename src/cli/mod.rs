@@ -9,6 +9,7 @@ pub mod dagger;
 pub mod learn;
 pub mod measure;
 pub mod reference;
+pub mod ui;
 
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use std::sync::atomic::AtomicBool;
@@ -54,6 +55,8 @@ pub enum Cmd {
     Serve(connect::ServeArgs),
     /// A bot process: plays an agent against a server (emulator or BWAPI relay).
     Bot(connect::BotArgs),
+    /// Play the maps in a browser (a local web server), recorded as learning traces.
+    Ui(ui::UiArgs),
     /// QSRlib-compatible mode: read a QSRlib CSV trace, print one JSON line per relation.
     Qsrlib(reference::QsrlibArgs),
     /// Fit C4.5 (as Weka's J48) on a train ARFF and score it on a test ARFF.
@@ -62,7 +65,10 @@ pub enum Cmd {
 
 /// The commands by task, as `qsrmicro --help` lists them.
 pub const GROUPS: &[(&str, &[&str])] = &[
-    ("Play and measure", &["play", "bench", "units", "maps"]),
+    (
+        "Play and measure",
+        &["play", "ui", "bench", "units", "maps"],
+    ),
     (
         "Learn",
         &[

@@ -1,6 +1,9 @@
-//! A `qsrmicro serve` process for the tests that play over loopback
+//! A `qsrmicro serve` (or `qsrmicro ui`) process for the tests that play over loopback
 //! (`#[path = "common/server.rs"] mod server;`): started on a free port, its address read
 //! from its log, killed if the test fails before it finishes.
+
+// Each test file uses its own part of the helper.
+#![allow(dead_code)]
 
 use serde_json::Value;
 use std::io::{BufRead, BufReader, Read};
@@ -21,8 +24,14 @@ pub struct Server {
 impl Server {
     /// Starts `qsrmicro serve --port 0 ARGS` and waits for the address it listens on.
     pub fn start(args: &[&str]) -> Server {
+        Server::start_command("serve", args)
+    }
+
+    /// Starts `qsrmicro COMMAND --port 0 ARGS` (`serve` or `ui`) and waits for the
+    /// address it listens on.
+    pub fn start_command(command: &str, args: &[&str]) -> Server {
         let mut child = Command::new(BIN)
-            .arg("serve")
+            .arg(command)
             .args(["--port", "0"])
             .args(args)
             .env("RUST_LOG", "qsrmicro=info")
@@ -38,6 +47,7 @@ impl Server {
             for line in BufReader::new(pipe).lines() {
                 let Ok(line) = line else { break };
                 if let Some(addr) = line.split("listening on ").nth(1) {
+                    let addr = addr.split(';').next().unwrap_or_default();
                     let _ = tx.send(addr.trim().to_string());
                 }
                 let mut l = log.lock().unwrap();
@@ -49,7 +59,7 @@ impl Server {
             .recv_timeout(Duration::from_secs(60))
             .unwrap_or_else(|_| {
                 let _ = child.kill();
-                panic!("serve printed no address: {}", stderr.lock().unwrap())
+                panic!("{command} printed no address: {}", stderr.lock().unwrap())
             });
         assert!(addr.starts_with("127.0.0.1:"), "{addr}");
         Server {

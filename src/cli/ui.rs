@@ -1,0 +1,66 @@
+//! `qsrmicro ui`: people play, and are recorded, in the browser.
+
+use super::args::SeedArg;
+use crate::ui::UiOptions;
+use std::path::PathBuf;
+
+/// Options of `qsrmicro ui`.
+#[derive(clap::Args)]
+pub struct UiArgs {
+    /// A map file to offer besides the bundled maps (repeatable); the first is the one
+    /// the page starts on (default: kiting).
+    #[arg(long)]
+    pub map: Vec<PathBuf>,
+    /// TCP port (0: any free port; the address is printed on stderr).
+    #[arg(long, default_value_t = UiOptions::new().port)]
+    pub port: u16,
+    /// Address to listen on.
+    #[arg(long, default_value_t = UiOptions::new().bind)]
+    pub bind: std::net::IpAddr,
+    /// Record every episode played as a learning trace in this directory
+    /// (NAME_MAP.trace.gz, appended to if it exists).
+    #[arg(long)]
+    pub record: Option<PathBuf>,
+    /// The player's name in the traces.
+    #[arg(long, default_value_t = UiOptions::new().player)]
+    pub player: String,
+    #[command(flatten)]
+    pub seed: SeedArg,
+    /// Speed a page starts at, as a factor of Fastest (23.81 frames/s), 0.25 to 16.
+    #[arg(long, default_value_t = UiOptions::new().speed)]
+    pub speed: f64,
+    /// End every episode after this many frames at most (short episodes, e.g. for tests).
+    #[arg(long)]
+    pub frame_limit: Option<u32>,
+    /// Lock-step connections (`/ws?lockstep=1`): milliseconds to wait for a frame's commands.
+    #[arg(long, default_value_t = UiOptions::new().deadline_ms)]
+    pub deadline_ms: u32,
+}
+
+impl UiArgs {
+    /// The server's options.
+    pub fn options(&self) -> anyhow::Result<UiOptions> {
+        let (lo, hi) = crate::ui::messages::SPEED_RANGE;
+        if !(lo..=hi).contains(&self.speed) {
+            anyhow::bail!("--speed {} is outside {lo} to {hi}", self.speed);
+        }
+        Ok(UiOptions {
+            maps: self.map.clone(),
+            bind: self.bind,
+            port: self.port,
+            record: self.record.clone(),
+            player: self.player.clone(),
+            seed: self.seed.seed,
+            speed: self.speed,
+            frame_limit: self.frame_limit,
+            deadline_ms: self.deadline_ms,
+            ..UiOptions::new()
+        })
+    }
+
+    /// Serves until the process is stopped (Ctrl-C: every finished episode is on disk).
+    pub fn run(&self) -> anyhow::Result<String> {
+        crate::ui::run_ui(&self.options()?)?;
+        Ok(String::new())
+    }
+}

@@ -1,0 +1,186 @@
+//! The browser UI's additions to the wire protocol (`bridge/PROTOCOL.md`, "The browser
+//! UI's additions"): what the page asks of the game (speed, pause, restart, another map,
+//! the watch timeline) and what the server tells only a page (its state, the scores).
+//! A client's text message is one of these or a protocol message; anything else gets an
+//! `error` naming what was wrong, and the session goes on.
+
+use crate::protocol::{DecodeError, MESSAGE_TYPES, Message, decode_line};
+use serde::{Deserialize, Serialize};
+
+/// Game speeds a client may ask for, as factors of BW's Fastest (23.81 frames/s): from
+/// BW's Slowest-like 0.25 to 16 (above 1 is faster than BW plays, for watching and tests).
+pub const SPEED_RANGE: (f64, f64) = (0.25, 16.0);
+
+/// The `"type"` tags of the UI's client messages.
+pub const UI_TYPES: &[&str] = &["speed", "pause", "restart", "map", "seek"];
+
+/// What a page asks of the game.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum UiRequest {
+    /// Play at `factor` × Fastest (see [`SPEED_RANGE`]).
+    Speed { factor: f64 },
+    /// Stop or resume the game clock (orders given while paused apply on the next frame).
+    Pause { paused: bool },
+    /// End the episode now (it is kept, marked as left early) and start the next one.
+    Restart {},
+    /// End the episode now and play the next one on map `name` (one of `state.maps`).
+    Map { name: String },
+    /// Watching: jump to frame `frame` of episode `episode` of the trace.
+    Seek { episode: u32, frame: u32 },
+}
+
+/// One client text message: a protocol message or a UI request.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ClientMessage {
+    Protocol(Message),
+    Ui(UiRequest),
+}
+
+/// Decodes client message number `line` (from 1). Errors are the text of the `error`
+/// message to send back: the message number, the type and the field that was wrong.
+pub fn decode_client(line: u64, bytes: &[u8]) -> Result<ClientMessage, String> {
+    #[derive(Deserialize)]
+    struct Tag<'a> {
+        #[serde(rename = "type", borrow)]
+        kind: std::borrow::Cow<'a, str>,
+    }
+    let ui = serde_json::from_slice::<Tag>(bytes)
+        .ok()
+        .filter(|t| UI_TYPES.contains(&t.kind.as_ref()))
+        .map(|t| t.kind.into_owned());
+    if let Some(kind) = ui {
+        let de = &mut serde_json::Deserializer::from_slice(bytes);
+        let req: UiRequest = serde_path_to_error::deserialize(de).map_err(|e| {
+            let path = e.path().to_string();
+            format!(
+                "line {line}: `{kind}` message, field `{path}`: {}",
+                e.inner()
+            )
+        })?;
+        if let UiRequest::Speed { factor } = req
+            && !(SPEED_RANGE.0..=SPEED_RANGE.1).contains(&factor)
+        {
+            return Err(format!(
+                "line {line}: `speed` message, field `factor`: {factor} is outside {} to {}",
+                SPEED_RANGE.0, SPEED_RANGE.1
+            ));
+        }
+        return Ok(ClientMessage::Ui(req));
+    }
+    decode_line(line, bytes)
+        .map(ClientMessage::Protocol)
+        .map_err(|e| match e {
+            DecodeError::UnknownType { line, found } => format!(
+                "line {line}: unknown message type `{found}` (known: {}, {})",
+                MESSAGE_TYPES.join(", "),
+                UI_TYPES.join(", ")
+            ),
+            other => other.to_string(),
+        })
+}
+
+/// What the server tells a page (never a plain bot: see `/ws?ui=1`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(tag = "type", rename_all = "snake_case")]
+pub enum UiEvent {
+    /// The game's settings, after every `start` and every change.
+    State(UiState),
+    /// The scores of the episodes played on this server so far, after every `end`.
+    Scores { episodes: Vec<EpisodeScore> },
+    /// Watching: where the replay is and how long the trace's episodes are.
+    Timeline {
+        episode: u32,
+        frame: u32,
+        /// Frames of each episode of the trace, in order.
+        lengths: Vec<u32>,
+    },
+}
+
+/// The game's settings as the page shows them.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct UiState {
+    /// `play` (a person or bot plays player 0), `watch` (a trace replays) or `spectate`.
+    pub mode: &'static str,
+    pub map: String,
+    /// Maps the page may pick (`map` requests).
+    pub maps: Vec<String>,
+    /// Speed, factor of Fastest.
+    pub speed: f64,
+    pub paused: bool,
+    pub lockstep: bool,
+    /// Index of the episode in progress (its trace episode when recording).
+    pub episode: u32,
+    /// The person's name as the trace records it.
+    pub player: String,
+    /// The trace file this episode goes to, if recording.
+    pub recording: Option<String>,
+    /// Command types the server accepts (the page's hotkeys for others say "not yet").
+    pub commands: Vec<&'static str>,
+    /// Frames at which the map sends units (waves and timed triggers), for the wave HUD.
+    pub waves: Vec<u32>,
+    /// The episode's frame limit.
+    pub frame_limit: u32,
+}
+
+/// One episode's result on the page's score list.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct EpisodeScore {
+    pub episode: u32,
+    pub map: String,
+    /// `win`, `loss`, `draw`, `unfinished`, or `left` (closed, restarted or another map).
+    pub result: String,
+    pub kills: u32,
+    pub losses: u32,
+    pub frames: u32,
+    /// The map's score (kills, or 1/0 for a win/loss map).
+    pub score_value: f64,
+}
+
+/// The JSON text of a UI event.
+pub fn encode_event(e: &UiEvent) -> String {
+    serde_json::to_string(e).unwrap_or_else(|err| {
+        format!("{{\"type\":\"error\",\"message\":\"could not encode a UI event: {err}\"}}")
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ui_requests_decode() {
+        assert_eq!(
+            decode_client(1, br#"{"type":"speed","factor":2}"#),
+            Ok(ClientMessage::Ui(UiRequest::Speed { factor: 2.0 }))
+        );
+        assert_eq!(
+            decode_client(1, br#"{"type":"restart"}"#),
+            Ok(ClientMessage::Ui(UiRequest::Restart {}))
+        );
+        assert!(matches!(
+            decode_client(1, br#"{"type":"commands","frame":3,"commands":[]}"#),
+            Ok(ClientMessage::Protocol(Message::Commands(_)))
+        ));
+    }
+
+    #[test]
+    fn bad_ui_requests_name_line_type_and_field() {
+        let e = decode_client(4, br#"{"type":"speed","factor":"fast"}"#).unwrap_err();
+        assert!(
+            e.starts_with("line 4: `speed` message, field `factor`"),
+            "{e}"
+        );
+        let e = decode_client(2, br#"{"type":"speed","factor":100}"#).unwrap_err();
+        assert!(e.contains("outside 0.25 to 16"), "{e}");
+        let e = decode_client(3, br#"{"type":"fly"}"#).unwrap_err();
+        assert!(
+            e.contains("unknown message type `fly`") && e.contains("pause"),
+            "{e}"
+        );
+        let e = decode_client(5, b"{nope").unwrap_err();
+        assert!(e.starts_with("line 5: malformed JSON"), "{e}");
+        let e = decode_client(6, br#"{"type":"map"}"#).unwrap_err();
+        assert!(e.contains("`map` message") && e.contains("name"), "{e}");
+    }
+}

@@ -1,0 +1,159 @@
+// The page: connects to the game, draws it every animation frame, keeps the HUD, the
+// score list and the hotkey card, and exposes `window.qsr` (state, screen positions,
+// the commands sent, draw timings) for the browser tests.
+
+import { game, connect, on, send } from './net.js';
+import { camera, draw, drawMinimap, prepareMap, centreOn, toScreen, drawnAt, isOwn, COLORS } from './render.js';
+import { ui, install, panCamera, hotkeyRows } from './controls.js';
+
+const view = document.getElementById('view');
+const ctx = view.getContext('2d');
+const minimap = document.getElementById('minimap');
+const mctx = minimap.getContext('2d');
+const $ = (id) => document.getElementById(id);
+
+const drawTimes = [];   // ms per draw of the view and minimap
+const perf = { drawTimes, frameGaps: game.frameGaps };
+
+function logLine(text) {
+  const d = document.createElement('div');
+  d.textContent = text;
+  $('log').prepend(d);
+  while ($('log').childElementCount > 30) $('log').lastChild.remove();
+}
+
+function banner(text) {
+  const b = $('banner');
+  b.hidden = !text;
+  b.textContent = text || '';
+}
+
+const seconds = (frames) => {
+  const s = frames / (game.start ? game.start.frame_rate : 23.81);
+  return `${Math.floor(s / 60)}:${String(Math.floor(s % 60)).padStart(2, '0')}`;
+};
+
+function hud() {
+  const f = game.frame, st = game.state;
+  if (!f) { $('hud').textContent = ''; return; }
+  let wave = '';
+  if (st && st.waves.length) {
+    const done = st.waves.filter((w) => w <= f.frame).length;
+    const next = st.waves.find((w) => w > f.frame);
+    wave = ` · wave <b>${done}</b>${next != null ? ` (next in ${seconds(next - f.frame)})` : ''}`;
+  }
+  const limit = st ? ` / ${seconds(st.frame_limit)}` : '';
+  $('hud').innerHTML = `time <b>${seconds(f.frame)}</b>${limit} · frame ${f.frame}<br>` +
+    `kills <b>${f.score.kills}</b> · losses <b>${f.score.losses}</b>${wave}`;
+  const sel = f.units.filter((u) => ui.selected.has(u.id));
+  $('selection').textContent = sel.length === 0 ? '' : sel.length === 1
+    ? `${sel[0].type.replace(/_/g, ' ')} · hp ${sel[0].hp}${sel[0].shields ? ' · shields ' + sel[0].shields : ''} · ${sel[0].order.replace('_', ' ')}`
+    : `${sel.length} units selected`;
+}
+
+function fillHotkeys() {
+  $('hotkeys').innerHTML = '';
+  for (const r of hotkeyRows()) {
+    const tr = document.createElement('tr');
+    if (r.na) tr.className = 'na';
+    tr.innerHTML = '<td></td><td></td>';
+    tr.children[0].textContent = r.key;
+    tr.children[1].textContent = r.what;
+    $('hotkeys').append(tr);
+  }
+}
+
+function fillScores(list) {
+  const body = $('scores').querySelector('tbody');
+  body.innerHTML = '';
+  for (const e of list.slice().reverse()) {
+    const tr = document.createElement('tr');
+    for (const v of [e.episode, e.map, e.result, e.kills, e.losses, seconds(e.frames)]) {
+      const td = document.createElement('td');
+      td.textContent = v;
+      tr.append(td);
+    }
+    body.append(tr);
+  }
+}
+
+on('start', (s) => {
+  prepareMap(s);
+  ui.selected.clear();
+  ui.markers.length = 0;
+  banner(null);
+  centred = false;
+});
+let centred = false;
+on('frame', (f) => {
+  if (!centred) {
+    const own = f.units.filter(isOwn);
+    if (own.length) {
+      centreOn(own.reduce((a, u) => a + u.x, 0) / own.length, own.reduce((a, u) => a + u.y, 0) / own.length);
+      centred = true;
+    }
+  }
+  // Drop dead units from the selection.
+  const alive = new Set(f.units.map((u) => u.id));
+  for (const id of ui.selected) if (!alive.has(id)) ui.selected.delete(id);
+  hud();
+});
+on('end', (e) => banner(`${e.result} — kills ${e.score.kills}, losses ${e.score.losses}, ${seconds(e.frames)}. Play again?`));
+on('state', (st) => {
+  const sel = $('map');
+  if (sel.options.length !== st.maps.length) {
+    sel.innerHTML = '';
+    for (const m of st.maps) sel.append(new Option(m, m));
+  }
+  sel.value = st.map;
+  $('speed').value = String(st.speed);
+  $('pause').textContent = st.paused ? 'Resume' : 'Pause';
+  $('status').textContent = `${st.player} · episode ${st.episode} · ${st.recording ? 'recording' : 'not recording'}${st.paused ? ' · paused' : ''}`;
+  fillHotkeys();
+});
+on('scores', fillScores);
+on('error', (m) => { logLine(m); if (!game.start) banner(m); });
+on('close', () => { $('status').textContent = 'disconnected'; });
+
+$('map').addEventListener('change', (ev) => send({ type: 'map', name: ev.target.value }));
+$('again').addEventListener('click', () => send({ type: 'restart' }));
+$('speed').addEventListener('change', (ev) => send({ type: 'speed', factor: Number(ev.target.value) }));
+$('pause').addEventListener('click', () => send({ type: 'pause', paused: !(game.state && game.state.paused) }));
+
+install(view, minimap, logLine);
+fillHotkeys();
+
+let last = performance.now();
+function tick(now) {
+  panCamera(now - last);
+  last = now;
+  const t0 = performance.now();
+  draw(ctx, ui, now);
+  drawMinimap(mctx, minimap.width, now);
+  if (game.frame) {
+    drawTimes.push(performance.now() - t0);
+    if (drawTimes.length > 20000) drawTimes.splice(0, 10000);
+  }
+  ui.markers = ui.markers.filter((m) => now - m.t0 < 600);
+  requestAnimationFrame(tick);
+}
+requestAnimationFrame(tick);
+
+const params = new URLSearchParams(location.search);
+connect(params.get('name') || 'human');
+
+// For the browser tests: the game as the page knows it, where units are on the canvas
+// (client px, relative to the page), the commands sent and the draw timings.
+window.qsr = {
+  game, ui, camera, perf, COLORS,
+  unitsOnScreen() {
+    const r = view.getBoundingClientRect();
+    const now = performance.now();
+    return (game.frame ? game.frame.units : []).map((u) => {
+      const [sx, sy] = toScreen(...drawnAt(u, now));
+      return { id: u.id, type: u.type, own: isOwn(u), x: u.x, y: u.y, hp: u.hp, order: u.order,
+        cx: r.left + sx, cy: r.top + sy, inView: sx >= 0 && sy >= 0 && sx < camera.w && sy < camera.h };
+    });
+  },
+  toClient(x, y) { const r = view.getBoundingClientRect(); const [sx, sy] = toScreen(x, y); return [r.left + sx, r.top + sy]; },
+};

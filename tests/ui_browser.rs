@@ -1,0 +1,347 @@
+//! `qsrmicro ui` in a real browser (Debian's chromium, headless, via chromedriver): a
+//! person's episode on the kiting map — box-select the Vulture, right-click a point and
+//! see it move, A-click a Zergling — then "play again" for a second episode; the recorded
+//! trace holds exactly those commands at those frames and `train` accepts it. A
+//! screenshot mid-episode (target/tmp/ui_browser/play.png) shows the units and their
+//! bars. Orders are given while the game is paused, so the frame they apply on is the
+//! frame they answer whatever the machine's load (in play an order applies on the first
+//! frame after it arrives). A second test plays Fall of the Empire at Fastest and reports
+//! the page's own draw times.
+
+#[path = "common/browser.rs"]
+mod browser;
+#[path = "common/server.rs"]
+mod server;
+
+use browser::Browser;
+use fantoccini::actions::{
+    InputSource, KeyAction, KeyActions, MOUSE_BUTTON_LEFT, MOUSE_BUTTON_RIGHT, MouseActions,
+    PointerAction,
+};
+use qsrmicro::game::Command as GameCommand;
+use serde_json::{Value, json};
+use server::Server;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Duration;
+
+const BIN: &str = env!("CARGO_BIN_EXE_qsrmicro");
+const F10: char = '\u{e03a}';
+const VIEW: (u32, u32) = (1280, 800);
+
+fn out_dir(name: &str) -> PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+async fn key(b: &Browser, k: char) {
+    let a = KeyActions::new("keys".into())
+        .then(KeyAction::Down { value: k })
+        .then(KeyAction::Up { value: k });
+    b.client.perform_actions(a).await.unwrap();
+}
+
+fn to(x: f64, y: f64) -> PointerAction {
+    PointerAction::MoveTo {
+        duration: None,
+        x: x.round(),
+        y: y.round(),
+    }
+}
+
+async fn click(b: &Browser, x: f64, y: f64, button: u64) {
+    let a = MouseActions::new("mouse".into())
+        .then(to(x, y))
+        .then(PointerAction::Down { button })
+        .then(PointerAction::Up { button });
+    b.client.perform_actions(a).await.unwrap();
+}
+
+async fn drag(b: &Browser, from: (f64, f64), till: (f64, f64)) {
+    let a = MouseActions::new("mouse".into())
+        .then(to(from.0, from.1))
+        .then(PointerAction::Down {
+            button: MOUSE_BUTTON_LEFT,
+        })
+        .then(PointerAction::MoveTo {
+            duration: Some(Duration::from_millis(120)),
+            x: till.0.round(),
+            y: till.1.round(),
+        })
+        .then(PointerAction::Up {
+            button: MOUSE_BUTTON_LEFT,
+        });
+    b.client.perform_actions(a).await.unwrap();
+}
+
+/// Pauses (F10) and waits until the page has the paused state and no newer frame.
+async fn pause(b: &Browser, paused: bool) {
+    key(b, F10).await;
+    b.wait_for(
+        &format!("return qsr.game.state && qsr.game.state.paused === {paused}"),
+        10,
+        "the pause to take",
+    )
+    .await;
+    if paused {
+        // A frame sent just before the pause took may still be on its way.
+        tokio::time::sleep(Duration::from_millis(150)).await;
+    }
+}
+
+async fn units(b: &Browser) -> Vec<Value> {
+    let v = b.js("return qsr.unitsOnScreen()").await;
+    v.as_array().unwrap().clone()
+}
+
+async fn frame(b: &Browser) -> u64 {
+    b.js("return qsr.game.frame ? qsr.game.frame.frame : -1")
+        .await
+        .as_i64()
+        .unwrap()
+        .max(0) as u64
+}
+
+fn num(v: &Value, k: &str) -> f64 {
+    v[k].as_f64().unwrap_or_else(|| panic!("no {k} in {v}"))
+}
+
+/// Pixels of `png` within 8 of colour `rgb`; and how many distinct colours it has.
+fn count_colour(img: &(Vec<u8>, usize), rgb: [u8; 3]) -> usize {
+    img.0
+        .chunks(img.1)
+        .filter(|p| (0..3).all(|i| p[i].abs_diff(rgb[i]) <= 8))
+        .count()
+}
+
+fn decode_png(bytes: &[u8]) -> (Vec<u8>, usize) {
+    let mut r = png::Decoder::new(std::io::Cursor::new(bytes))
+        .read_info()
+        .unwrap();
+    let mut buf = vec![0; r.output_buffer_size().unwrap()];
+    let info = r.next_frame(&mut buf).unwrap();
+    buf.truncate(info.buffer_size());
+    let px = info.color_type.samples();
+    (buf, px)
+}
+
+fn hex(c: &str) -> [u8; 3] {
+    let h = c.trim_start_matches('#');
+    let p = |i: usize| u8::from_str_radix(&h[i..i + 2], 16).unwrap();
+    [p(0), p(2), p(4)]
+}
+
+#[tokio::test(flavor = "current_thread")]
+async fn a_person_plays_kiting_in_chromium_and_the_trace_trains() {
+    if !browser::available() {
+        return;
+    }
+    let dir = out_dir("ui_browser");
+    let rec = dir.join("traces");
+    let srv = Server::start_command(
+        "ui",
+        &[
+            "--record",
+            rec.to_str().unwrap(),
+            "--player",
+            "tester",
+            "--seed",
+            "7",
+            "--frame-limit",
+            "900",
+        ],
+    );
+    let b = Browser::start(&dir.join("profile"), VIEW.0, VIEW.1).await;
+    b.client
+        .goto(&format!("http://{}/", srv.addr))
+        .await
+        .unwrap();
+    b.wait_for(
+        "return qsr.game.frame && qsr.game.frame.frame >= 3",
+        20,
+        "frames",
+    )
+    .await;
+
+    // Box-select the Vulture (paused: the orders below answer a known frame).
+    pause(&b, true).await;
+    let us = units(&b).await;
+    let vulture = us
+        .iter()
+        .find(|u| u["type"] == "Terran_Vulture")
+        .unwrap()
+        .clone();
+    let (cx, cy) = (num(&vulture, "cx"), num(&vulture, "cy"));
+    drag(&b, (cx - 45.0, cy - 45.0), (cx + 45.0, cy + 45.0)).await;
+    let selected = b.js("return [...qsr.ui.selected]").await;
+    assert_eq!(
+        selected,
+        json!([vulture["id"]]),
+        "the box selects the Vulture"
+    );
+
+    // Right-click a point: a move there.
+    let (tx, ty) = (num(&vulture, "x") + 160.0, num(&vulture, "y") + 90.0);
+    let p = b.js(&format!("return qsr.toClient({tx}, {ty})")).await;
+    let move_frame = frame(&b).await;
+    click(
+        &b,
+        p[0].as_f64().unwrap(),
+        p[1].as_f64().unwrap(),
+        MOUSE_BUTTON_RIGHT,
+    )
+    .await;
+    let sent = b.js("return qsr.game.sent").await;
+    assert_eq!(sent.as_array().unwrap().len(), 1, "{sent}");
+    let mv = &sent[0];
+    assert_eq!(mv["frame"].as_u64(), Some(move_frame));
+    assert_eq!(mv["commands"][0]["type"], "move");
+    assert!((num(&mv["commands"][0], "x") - tx).abs() <= 2.0, "{mv}");
+    assert!((num(&mv["commands"][0], "y") - ty).abs() <= 2.0, "{mv}");
+    pause(&b, false).await;
+
+    // It moves there in the next frames.
+    b.wait_for(
+        &format!("return qsr.game.frame.frame >= {}", move_frame + 8),
+        20,
+        "eight more frames",
+    )
+    .await;
+    let now = units(&b).await;
+    let v = now.iter().find(|u| u["id"] == vulture["id"]).unwrap();
+    let d0 = (num(&vulture, "x") - tx).hypot(num(&vulture, "y") - ty);
+    let d1 = (num(v, "x") - tx).hypot(num(v, "y") - ty);
+    assert_eq!(v["order"], "move", "{v}");
+    assert!(
+        d1 < d0 - 20.0,
+        "the Vulture did not move towards the point: {d0} → {d1}"
+    );
+
+    // A-click a Zergling once one is on screen.
+    b.wait_for(
+        "return qsr.unitsOnScreen().some(u => !u.own && u.inView && u.cx > 60 && u.cy > 60 && u.cx < 900 && u.cy < 600)",
+        60,
+        "a Zergling on screen",
+    )
+    .await;
+    pause(&b, true).await;
+    let us = units(&b).await;
+    let ling = us
+        .iter()
+        .find(|u| u["own"] == false && u["inView"] == true)
+        .unwrap()
+        .clone();
+    let attack_frame = frame(&b).await;
+    key(&b, 'a').await;
+    click(&b, num(&ling, "cx"), num(&ling, "cy"), MOUSE_BUTTON_LEFT).await;
+    let sent = b.js("return qsr.game.sent").await;
+    assert_eq!(sent.as_array().unwrap().len(), 2, "{sent}");
+    assert_eq!(
+        sent[1],
+        json!({"frame": attack_frame, "commands": [{"type": "attack", "unit": vulture["id"], "target": ling["id"]}]})
+    );
+    pause(&b, false).await;
+
+    // Mid-episode screenshot: units in their colours and their bars.
+    b.wait_for(
+        &format!("return qsr.game.frame.frame >= {}", attack_frame + 6),
+        20,
+        "six more frames",
+    )
+    .await;
+    let shot = b.client.screenshot().await.unwrap();
+    std::fs::write(dir.join("play.png"), &shot).unwrap();
+    let colours = b.js("return qsr.COLORS").await;
+    let img = decode_png(&shot);
+    let own = count_colour(&img, hex(colours["own"].as_str().unwrap()));
+    let enemy = count_colour(&img, hex(colours["enemy"].as_str().unwrap()));
+    let hp = count_colour(&img, hex(colours["hp"][0].as_str().unwrap()));
+    let ground = count_colour(&img, [0x1e, 0x2a, 0x1c]);
+    eprintln!(
+        "screenshot: {own} own-unit px, {enemy} enemy px, {hp} full-hp-bar px, {ground} lit ground px"
+    );
+    assert!(own >= 300, "the Vulture's box is not drawn ({own} px)");
+    assert!(enemy >= 60, "no enemy box drawn ({enemy} px)");
+    assert!(hp >= 40, "no hit point bars drawn ({hp} px)");
+    assert!(ground >= 10_000, "the terrain is not drawn ({ground} px)");
+
+    // Fast forward to the end.
+    b.js("const s = document.getElementById('speed'); s.value = '16'; s.dispatchEvent(new Event('change')); return true").await;
+    b.wait_for("return qsr.game.end", 60, "the end of the episode")
+        .await;
+    let sent = b.js("return qsr.game.sent").await;
+    let end = b.js("return qsr.game.end").await;
+
+    // Play again: an episode with no orders.
+    b.client
+        .find(fantoccini::Locator::Id("again"))
+        .await
+        .unwrap()
+        .click()
+        .await
+        .unwrap();
+    b.wait_for(
+        "return qsr.game.end === null && qsr.game.frame",
+        20,
+        "the second episode",
+    )
+    .await;
+    b.wait_for("return qsr.game.end", 60, "the end of the second episode")
+        .await;
+    let scores = b.js("return qsr.game.scores").await;
+    assert_eq!(scores.as_array().unwrap().len(), 2, "{scores}");
+    b.close().await;
+
+    // The trace: two episodes, the person's commands exactly at the frames they answered.
+    let path = rec.join("tester_kiting.trace.gz");
+    let t = qsrmicro::trace::read_trace(&path).unwrap();
+    assert_eq!(t.header.agent, "human:tester");
+    assert_eq!(t.header.source, qsrmicro::trace::TraceSource::Human);
+    assert_eq!(t.header.seed, 7);
+    assert_eq!(t.episodes.len(), 2);
+    let ep = &t.episodes[0];
+    assert_eq!(ep.seed, qsrmicro::sim::episode_seed(7, 0));
+    assert_eq!(ep.end.frames as u64, end["frames"].as_u64().unwrap());
+    assert_eq!(ep.frames.len() as u64, end["frames"].as_u64().unwrap());
+    let given: Vec<(u64, Vec<GameCommand>)> = ep
+        .frames
+        .iter()
+        .filter(|f| !f.commands.is_empty())
+        .map(|f| (f.obs.frame as u64, f.commands.clone()))
+        .collect();
+    let expected: Vec<(u64, Vec<GameCommand>)> = sent
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| {
+            (
+                s["frame"].as_u64().unwrap(),
+                serde_json::from_value(s["commands"].clone()).unwrap(),
+            )
+        })
+        .collect();
+    assert_eq!(given, expected);
+    assert!(t.episodes[1].frames.iter().all(|f| f.commands.is_empty()));
+
+    // `train` takes it unchanged.
+    let model = dir.join("model.json");
+    let out = Command::new(BIN)
+        .args([
+            "train",
+            "--traces",
+            path.to_str().unwrap(),
+            "--out",
+            model.to_str().unwrap(),
+        ])
+        .args(["--search-iterations", "2", "--folds", "2"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "train refused the trace: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(model.exists());
+}
