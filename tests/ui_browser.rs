@@ -345,3 +345,95 @@ async fn a_person_plays_kiting_in_chromium_and_the_trace_trains() {
     );
     assert!(model.exists());
 }
+
+/// Summary of a list of milliseconds: (count, mean, worst).
+fn summary(v: &Value) -> (usize, f64, f64) {
+    let xs: Vec<f64> = v
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(Value::as_f64)
+        .collect();
+    let n = xs.len();
+    let mean = xs.iter().sum::<f64>() / n.max(1) as f64;
+    (n, mean, xs.iter().cloned().fold(0.0, f64::max))
+}
+
+#[tokio::test(flavor = "current_thread")]
+async fn fall_of_the_empire_with_60_units_at_fastest_reports_the_page_timing() {
+    if !browser::available() {
+        return;
+    }
+    let dir = out_dir("ui_browser_foe");
+    // The largest bundled map with 30 Dragoons against 20 Zerglings and 10 Marines.
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("maps/fall_of_the_empire.json"),
+    )
+    .unwrap();
+    let mut map: Value = serde_json::from_str(&text).unwrap();
+    map["name"] = json!("fall_of_the_empire_60");
+    map["players"][0]["units"] =
+        json!([{"type": "Protoss_Dragoon", "count": 30, "region": "start"}]);
+    map["players"][1]["units"] = json!([
+        {"type": "Zerg_Zergling", "count": 20, "region": "group1"},
+        {"type": "Terran_Marine", "count": 10, "region": "group2"}
+    ]);
+    map["triggers"] = json!([]);
+    let file = dir.join("fall_of_the_empire_60.json");
+    std::fs::write(&file, serde_json::to_string(&map).unwrap()).unwrap();
+    let srv = Server::start_command("ui", &["--map", file.to_str().unwrap()]);
+    let b = Browser::start(&dir.join("profile"), VIEW.0, VIEW.1).await;
+    b.client
+        .goto(&format!("http://{}/", srv.addr))
+        .await
+        .unwrap();
+    b.wait_for(
+        "return qsr.game.state && qsr.game.state.map === 'fall_of_the_empire_60' && qsr.game.frame",
+        20,
+        "the map",
+    )
+    .await;
+    let own = b
+        .js("return qsr.unitsOnScreen().filter(u => u.own).length")
+        .await;
+    let most = b.js("return qsr.game.frame.units.length").await;
+    // About eight seconds of the fight at Fastest.
+    b.wait_for(
+        "return qsr.game.frame.frame >= 190 || qsr.game.end",
+        60,
+        "190 frames",
+    )
+    .await;
+    let shot = b.client.screenshot().await.unwrap();
+    std::fs::write(dir.join("fall_of_the_empire.png"), &shot).unwrap();
+    let perf = b
+        .js("return {draw: qsr.perf.drawTimes, raf: qsr.perf.rafGaps, gaps: qsr.perf.frameGaps, units: qsr.game.frame.units.length}")
+        .await;
+    b.close().await;
+    let (n, draw_mean, draw_worst) = summary(&perf["draw"]);
+    let (_, raf_mean, raf_worst) = summary(&perf["raf"]);
+    let (frames, gap_mean, gap_worst) = summary(&perf["gaps"]);
+    let report = json!({
+        "units_at_start": most, "units_at_end": perf["units"],
+        "draws": n, "draw_ms_mean": draw_mean, "draw_ms_worst": draw_worst,
+        "animation_frame_ms_mean": raf_mean, "animation_frame_ms_worst": raf_worst,
+        "game_frames": frames, "game_frame_gap_ms_mean": gap_mean, "game_frame_gap_ms_worst": gap_worst,
+    });
+    std::fs::write(dir.join("perf.json"), report.to_string()).unwrap();
+    eprintln!("page timing at Fastest, Fall of the Empire, 60 units: {report}");
+    // The enemies are under the fog until the Dragoons see them.
+    assert_eq!(
+        own,
+        json!(30),
+        "the 30 Dragoons are on screen from the first frame"
+    );
+    assert!(
+        n > 0 && frames > 100,
+        "the page drew and the game ran: {report}"
+    );
+    let img = decode_png(&shot);
+    assert!(
+        count_colour(&img, hex("#2f8cff")) > 2000,
+        "the Dragoons are drawn"
+    );
+}

@@ -13,7 +13,8 @@ const mctx = minimap.getContext('2d');
 const $ = (id) => document.getElementById(id);
 
 const drawTimes = [];   // ms per draw of the view and minimap
-const perf = { drawTimes, frameGaps: game.frameGaps };
+const rafGaps = [];     // ms between animation frames (the page's refresh as it ran)
+const perf = { drawTimes, rafGaps, get frameGaps() { return game.frameGaps; } };
 
 function logLine(text) {
   const d = document.createElement('div');
@@ -125,14 +126,16 @@ fillHotkeys();
 
 let last = performance.now();
 function tick(now) {
+  const last0 = last;
   panCamera(now - last);
   last = now;
   const t0 = performance.now();
   draw(ctx, ui, now);
   drawMinimap(mctx, minimap.width, now);
-  if (game.frame) {
+  if (game.frame && !game.end) {
     drawTimes.push(performance.now() - t0);
-    if (drawTimes.length > 20000) drawTimes.splice(0, 10000);
+    rafGaps.push(now - last0);
+    if (drawTimes.length > 20000) { drawTimes.splice(0, 10000); rafGaps.splice(0, 10000); }
   }
   ui.markers = ui.markers.filter((m) => now - m.t0 < 600);
   requestAnimationFrame(tick);

@@ -105,20 +105,7 @@ export function draw(ctx, ui, now) {
   ctx.fillStyle = '#000';
   ctx.fillRect(0, 0, W, H);
   if (!game.start || !terrain) return;
-  ctx.imageSmoothingEnabled = false;
-  ctx.drawImage(terrain, camera.x / 8, camera.y / 8, W / 8, H / 8, 0, 0, W, H);
-  // Regions, faintly.
-  ctx.strokeStyle = COLORS.region;
-  ctx.fillStyle = COLORS.region;
-  ctx.font = '10px system-ui, sans-serif';
-  ctx.lineWidth = 1;
-  for (const r of game.start.map.regions) {
-    const [sx, sy] = toScreen(r.left, r.top);
-    const w = r.right - r.left + 1, h = r.bottom - r.top + 1;
-    if (sx > W || sy > H || sx + w < 0 || sy + h < 0) continue;
-    ctx.strokeRect(sx + 0.5, sy + 0.5, w - 1, h - 1);
-    ctx.fillText(r.name, sx + 3, sy + 11);
-  }
+  drawBackground(ctx);
   if (!game.frame) return;
   const units = game.frame.units;
   drawFog(ctx, units, now);
@@ -159,6 +146,8 @@ export function draw(ctx, ui, now) {
       ctx.ellipse(ux, uy + d * 0.5, (l + r) * 0.75 + 3, (up + d) * 0.45 + 2, 0, 0, Math.PI * 2);
       ctx.stroke();
     }
+    // A unit known but not seen this frame is drawn faintly.
+    ctx.globalAlpha = u.visible === false ? 0.35 : 1;
     ctx.fillStyle = color;
     ctx.fillRect(x0, y0, w, h);
     ctx.strokeStyle = u.attacking ? '#fff' : '#000';
@@ -192,6 +181,7 @@ export function draw(ctx, ui, now) {
     }
     ctx.fillStyle = '#eee';
     ctx.fillText(shortName(u.type), ux, y0 + h + 13);
+    ctx.globalAlpha = 1;
   }
   ctx.textAlign = 'start';
   // Click markers: a shrinking ring where an order went.
@@ -213,11 +203,46 @@ export function draw(ctx, ui, now) {
   }
 }
 
+let background = null;   // terrain and regions of the view, redrawn when the camera moves
+let backgroundKey = '';
+
+/// The terrain, walls and regions under the camera (cached: one copy per camera spot).
+function drawBackground(ctx) {
+  const W = camera.w, H = camera.h;
+  const key = `${camera.x},${camera.y},${W},${H},${game.start.map.name}`;
+  if (!background || background.width !== W || background.height !== H) {
+    background = document.createElement('canvas');
+    background.width = W; background.height = H;
+    backgroundKey = '';
+  }
+  if (key !== backgroundKey) {
+    backgroundKey = key;
+    const b = background.getContext('2d');
+    b.fillStyle = '#000';
+    b.fillRect(0, 0, W, H);
+    b.imageSmoothingEnabled = false;
+    b.drawImage(terrain, camera.x / 8, camera.y / 8, W / 8, H / 8, 0, 0, W, H);
+    b.strokeStyle = COLORS.region;
+    b.fillStyle = COLORS.region;
+    b.font = '10px system-ui, sans-serif';
+    b.lineWidth = 1;
+    for (const r of game.start.map.regions) {
+      const [sx, sy] = toScreen(r.left, r.top);
+      const w = r.right - r.left + 1, h = r.bottom - r.top + 1;
+      if (sx > W || sy > H || sx + w < 0 || sy + h < 0) continue;
+      b.strokeRect(sx + 0.5, sy + 0.5, w - 1, h - 1);
+      b.fillText(r.name, sx + 3, sy + 11);
+    }
+  }
+  ctx.drawImage(background, 0, 0);
+}
+
+const FOG_SCALE = 4;     // the fog is drawn at a quarter of the view's resolution
 let fog = null;
 
 /// Darkens what none of the player's units can see (their sight circles).
 function drawFog(ctx, units, now) {
-  const W = camera.w, H = camera.h;
+  const W = Math.ceil(camera.w / FOG_SCALE), H = Math.ceil(camera.h / FOG_SCALE);
   if (!fog || fog.width !== W || fog.height !== H) {
     fog = document.createElement('canvas');
     fog.width = W; fog.height = H;
@@ -229,16 +254,18 @@ function drawFog(ctx, units, now) {
   f.fillRect(0, 0, W, H);
   f.globalCompositeOperation = 'destination-out';
   f.fillStyle = '#000';
+  f.beginPath();
   for (const u of units) {
     if (!isOwn(u)) continue;
     const t = game.types.get(u.type);
     if (!t) continue;
     const [sx, sy] = toScreen(...drawnAt(u, now));
-    f.beginPath();
-    f.arc(sx, sy, t.sight, 0, Math.PI * 2);
-    f.fill();
+    f.moveTo(sx / FOG_SCALE + t.sight / FOG_SCALE, sy / FOG_SCALE);
+    f.arc(sx / FOG_SCALE, sy / FOG_SCALE, t.sight / FOG_SCALE, 0, Math.PI * 2);
   }
-  ctx.drawImage(fog, 0, 0);
+  f.fill();
+  ctx.imageSmoothingEnabled = true;
+  ctx.drawImage(fog, 0, 0, W * FOG_SCALE, H * FOG_SCALE);
 }
 
 /// The minimap: the whole map, units as dots, the camera's rectangle.
