@@ -204,9 +204,9 @@ async fn a_person_plays_kiting_in_chromium_and_the_trace_trains() {
 
     // It moves there in the next frames.
     b.wait_for(
-        &format!("return qsr.game.frame.frame >= {}", move_frame + 8),
+        &format!("return qsr.game.frame.frame >= {}", move_frame + 12),
         20,
-        "eight more frames",
+        "twelve more frames",
     )
     .await;
     let now = units(&b).await;
@@ -344,6 +344,60 @@ async fn a_person_plays_kiting_in_chromium_and_the_trace_trains() {
         String::from_utf8_lossy(&out.stderr)
     );
     assert!(model.exists());
+
+    // Watching the trace: the timeline jumps, the recorded orders show.
+    let watch = Server::start_command("ui", &["--watch", path.to_str().unwrap(), "--speed", "0.5"]);
+    let b = Browser::start(&dir.join("profile-watch"), VIEW.0, VIEW.1).await;
+    b.client
+        .goto(&format!("http://{}/", watch.addr))
+        .await
+        .unwrap();
+    b.wait_for(
+        "return qsr.game.state && qsr.game.state.mode === 'watch' && qsr.game.timeline && qsr.game.frame",
+        20,
+        "the replay",
+    )
+    .await;
+    let lengths = b.js("return qsr.game.timeline.lengths").await;
+    assert_eq!(
+        lengths,
+        json!([ep.frames.len(), t.episodes[1].frames.len()])
+    );
+    assert!(
+        !b.js("return document.getElementById('timeline').hidden")
+            .await
+            .as_bool()
+            .unwrap()
+    );
+    // Drag the timeline to just before the attack order.
+    let to_frame = expected[1].0 - 2;
+    b.js(&format!(
+        "const s = document.getElementById('seek'); s.value = '{to_frame}'; s.dispatchEvent(new Event('input')); s.dispatchEvent(new Event('change')); return true"
+    ))
+    .await;
+    b.wait_for(
+        &format!(
+            "return qsr.game.frame.frame >= {to_frame} && qsr.game.frame.frame <= {}",
+            to_frame + 6
+        ),
+        20,
+        "the jump",
+    )
+    .await;
+    b.wait_for(
+        "return qsr.ui.markers.some(m => m.kind === 'attack')",
+        20,
+        "the recorded attack's marker",
+    )
+    .await;
+    let shot = b.client.screenshot().await.unwrap();
+    std::fs::write(dir.join("watch.png"), &shot).unwrap();
+    let img = decode_png(&shot);
+    assert!(
+        count_colour(&img, hex(colours["own"].as_str().unwrap())) >= 300,
+        "the Vulture is drawn"
+    );
+    b.close().await;
 }
 
 /// Summary of a list of milliseconds: (count, mean, worst).

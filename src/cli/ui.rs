@@ -35,6 +35,13 @@ pub struct UiArgs {
     /// Lock-step connections (`/ws?lockstep=1`): milliseconds to wait for a frame's commands.
     #[arg(long, default_value_t = UiOptions::new().deadline_ms)]
     pub deadline_ms: u32,
+    /// Replay this trace (any: expert, learned, human) with play, pause, speed and a
+    /// timeline, instead of playing.
+    #[arg(long, conflicts_with_all = ["spectate", "record"])]
+    pub watch: Option<PathBuf>,
+    /// Watch this agent play player 0 live (builtin, expert, learned:MODEL, ...).
+    #[arg(long, conflicts_with = "record")]
+    pub spectate: Option<String>,
 }
 
 impl UiArgs {
@@ -54,6 +61,8 @@ impl UiArgs {
             speed: self.speed,
             frame_limit: self.frame_limit,
             deadline_ms: self.deadline_ms,
+            watch: self.watch.clone(),
+            spectate: self.spectate.clone(),
             ..UiOptions::new()
         })
     }

@@ -88,6 +88,11 @@ pub enum UiEvent {
     State(UiState),
     /// The scores of the episodes played on this server so far, after every `end`.
     Scores { episodes: Vec<EpisodeScore> },
+    /// Watching: the commands the observed player gave on frame `frame`.
+    Orders {
+        frame: u32,
+        commands: Vec<crate::game::Command>,
+    },
     /// Watching: where the replay is and how long the trace's episodes are.
     Timeline {
         episode: u32,

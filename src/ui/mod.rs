@@ -9,6 +9,7 @@
 //! * [`messages`] — the UI's additions to the protocol (speed, pause, restart, map).
 //! * [`recording`] — the traces of people's episodes, flushed per episode.
 //! * [`catalogue`] — the maps a page can pick.
+//! * [`watch`] — replaying a recorded trace (`--watch`) with a timeline.
 //!
 //! The page (`src/ui/page/`: HTML, CSS, plain JavaScript modules, no build step) is
 //! compiled into the binary.
@@ -18,6 +19,7 @@ pub mod messages;
 pub mod recording;
 pub mod routes;
 pub mod session;
+pub mod watch;
 
 use catalogue::Catalogue;
 use recording::Recording;
@@ -48,6 +50,10 @@ pub struct UiOptions {
     pub deadline_ms: u32,
     /// Milliseconds a new connection has to send its `hello`.
     pub handshake_timeout_ms: u64,
+    /// Replay this trace instead of playing (`--watch`).
+    pub watch: Option<PathBuf>,
+    /// An agent plays player 0 and the page watches (`--spectate`); nothing is recorded.
+    pub spectate: Option<String>,
 }
 
 impl UiOptions {
@@ -65,6 +71,8 @@ impl UiOptions {
             frame_limit: None,
             deadline_ms: 1000,
             handshake_timeout_ms: 10_000,
+            watch: None,
+            spectate: None,
         }
     }
 }
@@ -82,6 +90,10 @@ pub struct App {
     pub speed: f64,
     pub deadline_ms: u32,
     pub handshake_timeout_ms: u64,
+    /// The trace being replayed, when watching.
+    pub watch: Option<Arc<crate::trace::Trace>>,
+    /// The agent playing player 0, when spectating.
+    pub spectate: Option<String>,
     /// Who plays now (the peer address), if anyone.
     seat: Mutex<Option<String>>,
 }
@@ -118,7 +130,25 @@ impl App {
 
 /// Runs the UI server until the process is stopped; prints the page's address on stderr.
 pub fn run_ui(opts: &UiOptions) -> anyhow::Result<()> {
+    if let Some(spec) = &opts.spectate {
+        crate::agents::by_name(spec)?;
+        if opts.record.is_some() {
+            anyhow::bail!("spectating records nothing (`qsrmicro record` records an agent)");
+        }
+    }
+    let watch = match &opts.watch {
+        Some(p) => {
+            let t = crate::trace::read_trace(p)?;
+            if t.episodes.is_empty() {
+                anyhow::bail!("{}: the trace holds no whole episode to watch", p.display());
+            }
+            Some(Arc::new(t))
+        }
+        None => None,
+    };
     let app = Arc::new(App {
+        watch,
+        spectate: opts.spectate.clone(),
         catalogue: Catalogue::load(&opts.maps, opts.frame_limit)?,
         recording: Mutex::new(Recording::new(
             opts.record.clone(),

@@ -50,17 +50,17 @@ enum Leave {
 }
 
 /// What the connection is set to.
-struct Session {
-    ws: WebSocket,
-    app: Arc<App>,
-    ui: bool,
-    speed: f64,
-    paused: bool,
+pub(super) struct Session {
+    pub(super) ws: WebSocket,
+    pub(super) app: Arc<App>,
+    pub(super) ui: bool,
+    pub(super) speed: f64,
+    pub(super) paused: bool,
     lockstep: bool,
     map: String,
     name: String,
     /// Client messages read so far (the `line` of error messages).
-    line: u64,
+    pub(super) line: u64,
 }
 
 /// Plays on one connection until it closes (a bot: after its episode ends).
@@ -105,6 +105,14 @@ pub async fn run(ws: WebSocket, app: Arc<App>, params: Params, peer: String) {
             return;
         }
     }
+    if let Some(trace) = s.app.watch.clone() {
+        info!("{peer}: `{}` watches", s.name);
+        if let Err(e) = s.watch(&trace).await {
+            warn!("{peer}: {e}");
+        }
+        let _ = s.ws.send(WsMessage::Close(None)).await;
+        return;
+    }
     info!("{peer}: `{}` plays", s.name);
     if let Err(e) = s.play_on(&peer).await {
         warn!("{peer}: {e}");
@@ -114,25 +122,25 @@ pub async fn run(ws: WebSocket, app: Arc<App>, params: Params, peer: String) {
 }
 
 impl Session {
-    async fn send_text(&mut self, text: String) -> Result<(), String> {
+    pub(super) async fn send_text(&mut self, text: String) -> Result<(), String> {
         self.ws
             .send(WsMessage::Text(text.into()))
             .await
             .map_err(|e| format!("sending: {e}"))
     }
 
-    async fn send_msg(&mut self, m: &Message) -> Result<(), String> {
+    pub(super) async fn send_msg(&mut self, m: &Message) -> Result<(), String> {
         let mut line = crate::protocol::encode_line(m);
         line.pop();
         self.send_text(String::from_utf8_lossy(&line).into_owned())
             .await
     }
 
-    async fn send_error(&mut self, text: String) -> Result<(), String> {
+    pub(super) async fn send_error(&mut self, text: String) -> Result<(), String> {
         self.send_msg(&Message::error(text)).await
     }
 
-    async fn send_event(&mut self, e: &UiEvent) -> Result<(), String> {
+    pub(super) async fn send_event(&mut self, e: &UiEvent) -> Result<(), String> {
         if !self.ui {
             return Ok(());
         }
@@ -141,7 +149,7 @@ impl Session {
 
     /// The next client message: `None` when the connection is gone; a bad one decodes to
     /// the text of its `error` answer.
-    async fn recv(&mut self) -> Option<Result<ClientMessage, String>> {
+    pub(super) async fn recv(&mut self) -> Option<Result<ClientMessage, String>> {
         loop {
             let m = match self.ws.recv().await? {
                 Ok(m) => m,
@@ -193,7 +201,11 @@ impl Session {
         let rec = self.app.recording.lock().unwrap_or_else(|p| p.into_inner());
         let limit = s.file().end.frame_limit;
         UiEvent::State(UiState {
-            mode: "play",
+            mode: if self.app.spectate.is_some() {
+                "spectate"
+            } else {
+                "play"
+            },
             map: s.name().to_string(),
             maps: self.app.catalogue.names(),
             speed: self.speed,
@@ -311,7 +323,7 @@ impl Session {
         )
     }
 
-    fn period(&self) -> Duration {
+    pub(super) fn period(&self) -> Duration {
         Duration::from_secs_f64(1.0 / (FRAMES_PER_SECOND * self.speed))
     }
 
@@ -335,6 +347,15 @@ impl Session {
         }
         let mut opponent = by_name(s.opponent())?;
         opponent.start_episode(&game.info(1));
+        // Spectating: an agent plays player 0 here and the client only watches.
+        let mut player = match &self.app.spectate {
+            Some(spec) => {
+                let mut a = by_name(spec)?;
+                a.start_episode(&game.info(0));
+                Some(a)
+            }
+            None => None,
+        };
         let mut obs = [Observation::default(), Observation::default()];
         let mut theirs: Vec<Command> = Vec::new();
         let mut mine: Vec<Command> = Vec::new();
@@ -352,7 +373,10 @@ impl Session {
             let sent = Instant::now();
             theirs.clear();
             opponent.act(&obs[1], &mut theirs);
-            let mut answered = false;
+            let mut answered = player.is_some();
+            if let Some(a) = player.as_mut() {
+                a.act(&obs[0], &mut mine);
+            }
             loop {
                 let wake = if self.paused {
                     None

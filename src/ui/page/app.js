@@ -4,7 +4,7 @@
 
 import { game, connect, on, send } from './net.js';
 import { camera, draw, drawMinimap, prepareMap, centreOn, toScreen, drawnAt, isOwn, COLORS } from './render.js';
-import { ui, install, panCamera, hotkeyRows } from './controls.js';
+import { ui, install, panCamera, hotkeyRows, marker } from './controls.js';
 
 const view = document.getElementById('view');
 const ctx = view.getContext('2d');
@@ -109,10 +109,48 @@ on('state', (st) => {
   sel.value = st.map;
   $('speed').value = String(st.speed);
   $('pause').textContent = st.paused ? 'Resume' : 'Pause';
-  $('status').textContent = `${st.player} · episode ${st.episode} · ${st.recording ? 'recording' : 'not recording'}${st.paused ? ' · paused' : ''}`;
+  const what = st.mode === 'watch' ? 'watching' : st.mode === 'spectate' ? 'spectating' : st.recording ? 'recording' : 'not recording';
+  $('status').textContent = `${st.player} · episode ${st.episode} · ${what}${st.paused ? ' · paused' : ''}`;
+  $('timeline').hidden = st.mode !== 'watch';
+  $('again').textContent = st.mode === 'watch' ? 'From the start' : 'Play again';
   fillHotkeys();
 });
 on('scores', fillScores);
+
+// Watching a trace: the timeline (drag to seek), the episode list, the recorded orders.
+let dragging = false;
+on('timeline', (t) => {
+  const ep = $('episode');
+  if (ep.options.length !== t.lengths.length) {
+    ep.innerHTML = '';
+    t.lengths.forEach((n, i) => ep.append(new Option(`${i} (${seconds(n)})`, String(i))));
+  }
+  ep.value = String(t.episode);
+  $('seek').max = String(Math.max(0, t.lengths[t.episode] - 1));
+  if (!dragging) $('seek').value = String(t.frame);
+});
+on('frame', (f) => {
+  if (game.state && game.state.mode === 'watch' && !dragging) {
+    $('seek').value = String(f.frame);
+    $('where').textContent = `${seconds(f.frame)} / ${seconds(Number($('seek').max) + 1)}`;
+  }
+});
+on('orders', (o) => {
+  const units = game.frame ? game.frame.units : [];
+  for (const c of o.commands) {
+    if (c.x != null) marker(c.x, c.y, c.type);
+    else if (c.target != null) {
+      const t = units.find((u) => u.id === c.target);
+      if (t) marker(t.x, t.y, 'attack');
+    }
+  }
+});
+$('seek').addEventListener('input', (ev) => {
+  dragging = true;
+  send({ type: 'seek', episode: Number($('episode').value), frame: Number(ev.target.value) });
+});
+$('seek').addEventListener('change', () => { dragging = false; });
+$('episode').addEventListener('change', (ev) => send({ type: 'seek', episode: Number(ev.target.value), frame: 0 }));
 on('error', (m) => { logLine(m); if (!game.start) banner(m); });
 on('close', () => { $('status').textContent = 'disconnected'; });
 

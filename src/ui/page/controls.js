@@ -65,7 +65,7 @@ function selectedUnits() {
   return game.frame.units.filter((u) => ui.selected.has(u.id) && isOwn(u));
 }
 
-function marker(x, y, kind) { ui.markers.push({ x, y, kind, t0: performance.now() }); }
+export function marker(x, y, kind) { ui.markers.push({ x, y, kind, t0: performance.now() }); }
 
 /// Gives `order` to the selection at world (x, y) / on `target`.
 function order(order, x, y, target) {

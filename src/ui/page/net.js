@@ -12,6 +12,7 @@ export const game = {
   frameAt: 0,         // performance.now() when `frame` arrived
   state: null,        // the UI's `state` event
   scores: [],         // the UI's `scores` event
+  timeline: null,     // watching: the `timeline` event
   end: null,          // the `end` message of the episode that ended, if any
   errors: [],         // texts of `error` messages
   sent: [],           // every `commands` sent: {frame, commands}
@@ -19,7 +20,7 @@ export const game = {
 };
 
 let socket = null;
-const listeners = { start: [], frame: [], end: [], state: [], scores: [], error: [], close: [] };
+const listeners = { start: [], frame: [], end: [], state: [], scores: [], error: [], close: [], timeline: [], orders: [] };
 
 export function on(kind, f) { listeners[kind].push(f); }
 function emit(kind, x) { for (const f of listeners[kind]) f(x); }
@@ -42,6 +43,8 @@ export function send(msg) {
 /// Sends commands as the answer to the latest frame; returns false when there is none.
 export function sendCommands(commands) {
   if (!game.frame || game.end || commands.length === 0) return false;
+  // Watching a trace or an agent: the page gives no orders.
+  if (game.state && game.state.mode !== 'play') return false;
   const msg = { type: 'commands', frame: game.frame.frame, commands };
   game.sent.push({ frame: msg.frame, commands });
   send(msg);
@@ -75,6 +78,8 @@ function receive(text) {
     case 'end': game.end = m; emit('end', m); break;
     case 'state': game.state = m; emit('state', m); break;
     case 'scores': game.scores = m.episodes; emit('scores', m.episodes); break;
+    case 'timeline': game.timeline = m; emit('timeline', m); break;
+    case 'orders': emit('orders', m); break;
     case 'error': game.errors.push(m.message); emit('error', m.message); break;
     default: break;
   }
