@@ -221,6 +221,57 @@ async fn a_bot_plays_through_ws_as_bench_and_record_play() {
         assert_eq!(a, b, "frame {}", a.obs.frame);
     }
 
+    // A client that leaves mid-episode: the episode is kept, marked disconnected.
+    let mut again = None;
+    for _ in 0..100 {
+        // The seat frees when the server has seen the first connection close.
+        let (mut ws, _) = tokio_tungstenite::connect_async(request(&url, None))
+            .await
+            .unwrap();
+        ws.send(text(&Message::Hello(Hello::new("expert"))))
+            .await
+            .unwrap();
+        match decode(ws.next().await.unwrap().unwrap()) {
+            Some(Message::Start(_)) => {
+                again = Some(ws);
+                break;
+            }
+            _ => tokio::time::sleep(Duration::from_millis(20)).await,
+        }
+    }
+    let mut ws = again.expect("the seat was never freed");
+    let mut answered = 0;
+    while answered < 20 {
+        if let Some(Message::Frame(f)) = decode(ws.next().await.unwrap().unwrap()) {
+            ws.send(text(&Message::Commands(Commands {
+                frame: f.frame,
+                commands: vec![],
+            })))
+            .await
+            .unwrap();
+            answered += 1;
+        }
+    }
+    ws.close(None).await.unwrap();
+    drop(ws);
+    let until = Instant::now() + Duration::from_secs(10);
+    let left = loop {
+        let t = qsrmicro::trace::read_trace(&recorded).unwrap();
+        if t.episodes.len() == 2 {
+            break t.episodes[1].clone();
+        }
+        assert!(Instant::now() < until, "the left episode was not written");
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    };
+    assert!(left.end.disconnected);
+    assert_eq!(left.end.episode, 1);
+    assert_eq!(left.seed, qsrmicro::sim::episode_seed(5, 1));
+    assert!(
+        left.frames.len() >= 20 && left.frames.len() <= 21,
+        "{}",
+        left.frames.len()
+    );
+
     round_trips.sort_by(|a, b| a.total_cmp(b));
     let n = round_trips.len();
     let mean = round_trips.iter().sum::<f64>() / n as f64;
