@@ -542,7 +542,7 @@ fn a_late_answer_counts_as_no_commands_and_is_applied_on_the_next_frame() {
         map("kiting").to_str().unwrap(),
         "--json",
         "--deadline-ms",
-        "50",
+        "1000",
         "--record",
         trace.to_str().unwrap(),
     ]);
@@ -550,7 +550,8 @@ fn a_late_answer_counts_as_no_commands_and_is_applied_on_the_next_frame() {
     c.hello("late");
     let f0 = c.recv().unwrap();
     let unit = f0["units"][0]["id"].as_u64().unwrap();
-    // No answer to frame 0: after the 50 ms deadline the game steps on without one.
+    // No answer to frame 0: after the deadline the game steps on without one. The
+    // deadline (1 s) is frame 1's too: its answers below must beat it on a loaded machine.
     let f1 = c.recv().unwrap();
     assert_eq!(f1["frame"], 1);
     // The answer to frame 0 arrives during frame 1, then frame 1's own answer.

@@ -282,3 +282,64 @@ async fn a_bot_plays_through_ws_as_bench_and_record_play() {
         round_trips[n - 1]
     );
 }
+
+#[tokio::test(flavor = "current_thread")]
+async fn ctrl_c_loses_no_finished_episode() {
+    let dir = out_dir("ui_ws_ctrlc");
+    let srv = Server::start_command(
+        "ui",
+        &[
+            "--record",
+            dir.to_str().unwrap(),
+            "--player",
+            "p",
+            "--frame-limit",
+            "30",
+        ],
+    );
+    let url = format!("ws://{}/ws?lockstep=1&ui=1", srv.addr);
+    let (mut ws, _) = tokio_tungstenite::connect_async(request(&url, None))
+        .await
+        .unwrap();
+    ws.send(text(&Message::Hello(Hello::new("p"))))
+        .await
+        .unwrap();
+    let mut ends = 0;
+    let mut frames_in_third = 0;
+    // Two whole episodes (`restart` after each `end`), then Ctrl-C during the third.
+    while ends < 2 || frames_in_third < 5 {
+        let WsMessage::Text(t) = ws.next().await.unwrap().unwrap() else {
+            continue;
+        };
+        let v: serde_json::Value = serde_json::from_str(&t).unwrap();
+        match v["type"].as_str().unwrap() {
+            "frame" => {
+                if ends == 2 {
+                    frames_in_third += 1;
+                }
+                let f = v["frame"].as_u64().unwrap();
+                ws.send(WsMessage::Text(
+                    format!(r#"{{"type":"commands","frame":{f},"commands":[]}}"#).into(),
+                ))
+                .await
+                .unwrap();
+            }
+            "end" => {
+                ends += 1;
+                ws.send(WsMessage::Text(r#"{"type":"restart"}"#.into()))
+                    .await
+                    .unwrap();
+            }
+            _ => {}
+        }
+    }
+    srv.interrupt();
+    let t = qsrmicro::trace::read_trace(&dir.join("p_kiting.trace.gz")).unwrap();
+    assert_eq!(t.episodes.len(), 2, "the two finished episodes are on disk");
+    assert!(
+        t.episodes
+            .iter()
+            .all(|e| !e.end.disconnected && e.frames.len() == 30)
+    );
+    assert!(t.dropped.is_none());
+}

@@ -16,7 +16,7 @@ pub const UI_TYPES: &[&str] = &["speed", "pause", "restart", "map", "seek"];
 
 /// What a page asks of the game.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+#[serde(tag = "type", rename_all = "snake_case")]
 pub enum UiRequest {
     /// Play at `factor` × Fastest (see [`SPEED_RANGE`]).
     Speed { factor: f64 },
@@ -50,13 +50,42 @@ pub fn decode_client(line: u64, bytes: &[u8]) -> Result<ClientMessage, String> {
         .filter(|t| UI_TYPES.contains(&t.kind.as_ref()))
         .map(|t| t.kind.into_owned());
     if let Some(kind) = ui {
-        let de = &mut serde_json::Deserializer::from_slice(bytes);
-        let req: UiRequest = serde_path_to_error::deserialize(de).map_err(|e| {
-            let path = e.path().to_string();
-            format!(
-                "line {line}: `{kind}` message, field `{path}`: {}",
-                e.inner()
-            )
+        // Each type's fields as a plain struct, so an error names the field (an
+        // internally tagged enum buffers the message and loses the path).
+        fn body<T: serde::de::DeserializeOwned>(bytes: &[u8]) -> Result<T, (String, String)> {
+            let de = &mut serde_json::Deserializer::from_slice(bytes);
+            serde_path_to_error::deserialize(de)
+                .map_err(|e| (e.path().to_string(), e.inner().to_string()))
+        }
+        #[derive(Deserialize)]
+        struct SpeedBody {
+            factor: f64,
+        }
+        #[derive(Deserialize)]
+        struct PauseBody {
+            paused: bool,
+        }
+        #[derive(Deserialize)]
+        struct MapBody {
+            name: String,
+        }
+        #[derive(Deserialize)]
+        struct SeekBody {
+            episode: u32,
+            frame: u32,
+        }
+        let parsed = match kind.as_str() {
+            "speed" => body::<SpeedBody>(bytes).map(|b| UiRequest::Speed { factor: b.factor }),
+            "pause" => body::<PauseBody>(bytes).map(|b| UiRequest::Pause { paused: b.paused }),
+            "map" => body::<MapBody>(bytes).map(|b| UiRequest::Map { name: b.name }),
+            "seek" => body::<SeekBody>(bytes).map(|b| UiRequest::Seek {
+                episode: b.episode,
+                frame: b.frame,
+            }),
+            _ => Ok(UiRequest::Restart {}),
+        };
+        let req = parsed.map_err(|(path, reason)| {
+            format!("line {line}: `{kind}` message, field `{path}`: {reason}")
         })?;
         if let UiRequest::Speed { factor } = req
             && !(SPEED_RANGE.0..=SPEED_RANGE.1).contains(&factor)

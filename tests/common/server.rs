@@ -73,6 +73,30 @@ impl Server {
         self.stderr.lock().unwrap().clone()
     }
 
+    /// Sends the server Ctrl-C (SIGINT) and waits for it to exit.
+    pub fn interrupt(mut self) {
+        let mut child = self.child.take().unwrap();
+        let ok = Command::new("kill")
+            .args(["-INT", &child.id().to_string()])
+            .status()
+            .is_ok_and(|s| s.success());
+        assert!(ok, "kill -INT failed");
+        let _ = child.wait();
+    }
+
+    /// Waits for the server to exit by itself with a failure; returns its stderr.
+    pub fn fail(mut self) -> String {
+        let mut child = self.child.take().unwrap();
+        let status = child.wait().unwrap();
+        std::thread::sleep(Duration::from_millis(50));
+        assert!(
+            !status.success(),
+            "the server did not fail: {}",
+            self.stderr()
+        );
+        self.stderr()
+    }
+
     /// Waits for the server to exit by itself and returns its `--json` object.
     pub fn finish(mut self) -> Value {
         let mut child = self.child.take().unwrap();
