@@ -4,7 +4,7 @@
 //! as `bridge/PROTOCOL.md` says. Everything connects to 127.0.0.1 only.
 
 use serde_json::Value;
-use std::io::{BufRead, BufReader, Read, Write};
+use std::io::{Read, Write};
 use std::net::{Shutdown, TcpListener, TcpStream};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
@@ -12,8 +12,11 @@ use std::time::Duration;
 
 const BIN: &str = env!("CARGO_BIN_EXE_qsrmicro");
 
+#[path = "common/raw.rs"]
+mod raw;
 #[path = "common/server.rs"]
 mod server;
+use raw::Raw;
 use server::Server;
 
 fn map(name: &str) -> PathBuf {
@@ -72,22 +75,7 @@ fn outcome(v: &Value) -> Value {
     })
 }
 
-/// A raw protocol client for the robustness tests.
-struct Raw {
-    reader: BufReader<TcpStream>,
-    writer: TcpStream,
-}
-
 impl Raw {
-    fn connect(addr: &str) -> Raw {
-        let s = TcpStream::connect(addr).unwrap();
-        s.set_read_timeout(Some(Duration::from_secs(60))).unwrap();
-        Raw {
-            reader: BufReader::new(s.try_clone().unwrap()),
-            writer: s,
-        }
-    }
-
     /// Starts `qsrmicro bot` (one episode, no retries, plus `args`) against a listener of
     /// the test's own, which plays the server's side over the returned connection.
     fn accept_bot(args: &[&str]) -> (Child, Raw) {
@@ -109,56 +97,7 @@ impl Raw {
             .spawn()
             .unwrap();
         let (s, _) = listener.accept().unwrap();
-        s.set_read_timeout(Some(Duration::from_secs(60))).unwrap();
-        let raw = Raw {
-            reader: BufReader::new(s.try_clone().unwrap()),
-            writer: s,
-        };
-        (child, raw)
-    }
-
-    /// Sends a typed protocol message (as the server would).
-    fn send_message(&mut self, m: qsrmicro::protocol::Message) {
-        self.writer
-            .write_all(&qsrmicro::protocol::encode_line(&m))
-            .unwrap();
-    }
-
-    fn send(&mut self, line: &str) {
-        self.writer.write_all(line.as_bytes()).unwrap();
-        self.writer.write_all(b"\n").unwrap();
-    }
-
-    /// The next message as JSON; None at the end of the stream.
-    fn recv(&mut self) -> Option<Value> {
-        let mut line = String::new();
-        match self.reader.read_line(&mut line) {
-            Ok(0) => None,
-            Ok(_) => Some(serde_json::from_str(&line).unwrap()),
-            Err(e) if e.kind() == std::io::ErrorKind::ConnectionReset => None,
-            Err(e) => panic!("{e}"),
-        }
-    }
-
-    fn recv_error(&mut self) -> String {
-        let m = self.recv().expect("an error message");
-        assert_eq!(m["type"], "error", "{m}");
-        m["message"].as_str().unwrap().to_string()
-    }
-
-    fn hello(&mut self, name: &str) -> Value {
-        self.send(&format!(
-            r#"{{"type":"hello","protocol":1,"name":"{name}"}}"#
-        ));
-        let start = self.recv().unwrap();
-        assert_eq!(start["type"], "start", "{start}");
-        start
-    }
-
-    fn answer(&mut self, frame: u64) {
-        self.send(&format!(
-            r#"{{"type":"commands","frame":{frame},"commands":[]}}"#
-        ));
+        (child, Raw::of(s))
     }
 }
 

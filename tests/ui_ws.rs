@@ -101,6 +101,7 @@ async fn a_bot_plays_through_ws_as_bench_and_record_play() {
         map: &map_info,
         player: start.self_player,
         seed: start.seed.expect("the emulator sends the agent's seed"),
+        index: 0,
     });
 
     // A second client is told the game has a player, and closed.
