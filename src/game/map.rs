@@ -332,8 +332,14 @@ impl MapInfo {
     }
 
     fn goal_routes_for(&self, t: super::UnitType) -> &GoalRoutes {
+        let (need, slot) = self.route_slot(t);
+        slot.get_or_init(|| GoalRoutes::of(self, need))
+    }
+
+    /// The clearance units of type `t` need and the cache slot of its routes.
+    fn route_slot(&self, t: super::UnitType) -> (i32, &std::sync::OnceLock<GoalRoutes>) {
         let need = needed_clearance(t).clamp(1, MAX_ROUTE_CLEARANCE);
-        self.routes.0[need as usize - 1].get_or_init(|| GoalRoutes::of(self, need))
+        (need, &self.routes.0[need as usize - 1])
     }
 
     /// Computes now the goal routes units of `types` will ask for, so that no decision
@@ -348,8 +354,7 @@ impl MapInfo {
     /// Whether the goal routes of units of type `t` are computed (by
     /// [`MapInfo::prepare_goal_routes`] or a first use).
     pub fn goal_routes_ready(&self, t: super::UnitType) -> bool {
-        let need = needed_clearance(t).clamp(1, MAX_ROUTE_CLEARANCE);
-        self.routes.0[need as usize - 1].get().is_some()
+        self.route_slot(t).1.get().is_some()
     }
 
     /// The side `me`'s walking route to its player's goal region turns to next, or on the

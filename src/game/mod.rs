@@ -10,6 +10,7 @@ mod distance;
 mod map;
 mod observation;
 pub(crate) mod route;
+mod seed;
 mod state;
 mod unit_type;
 
@@ -22,6 +23,7 @@ pub use route::{
     FlowField, GoalRoutes, HEADING_LOOKAHEAD, MAX_ROUTE_CLEARANCE, TURN_DEGREES, Turn,
     clearance_for_extent, goal_player, needed_clearance,
 };
+pub use seed::splitmix64;
 pub use state::{Order, PlayerId, Position, UnitId, UnitState};
 pub use unit_type::{
     DamageType, Race, Splash, UnitSize, UnitType, UnitTypeData, UnknownUnitType, WeaponType,

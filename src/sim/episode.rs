@@ -3,19 +3,12 @@
 
 use super::scenario::{Condition, MapFile, Placement, Scenario, Scoring, Vision};
 use super::world::{World, WorldStats};
+pub use crate::game::splitmix64;
 use crate::game::{Command, MapInfo, Observation, PlayerId, Score};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg32;
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
-
-/// SplitMix64: a well-mixed 64-bit hash, used to derive independent seeds.
-pub fn splitmix64(x: u64) -> u64 {
-    let mut z = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
-}
 
 /// The seed of episode `index` of a run seeded with `run_seed`: every agent benchmarked
 /// with the same run seed meets the same seeded episodes.

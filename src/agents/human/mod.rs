@@ -22,7 +22,7 @@ pub use profile::{Limits, Profile};
 
 use super::expert::Expert;
 use super::{Agent, EpisodeInfo};
-use crate::game::{Command, Observation, UnitId};
+use crate::game::{Command, MapInfo, Observation, UnitId};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg32;
 use std::collections::VecDeque;
@@ -64,7 +64,6 @@ pub struct Human {
     busy_until: u32,
     /// Actions that can be spent now.
     budget: f64,
-    map_size: (i32, i32),
     expert_out: Vec<Command>,
     actions: u64,
     switches: u64,
@@ -87,7 +86,6 @@ impl Human {
             focus: Vec::new(),
             busy_until: 0,
             budget: 0.0,
-            map_size: (0, 0),
             expert_out: Vec::new(),
             actions: 0,
             switches: 0,
@@ -106,15 +104,14 @@ impl Human {
     }
 
     fn draw_delay(&mut self) -> u32 {
-        let l = &self.limits;
-        // A normal draw (Box–Muller) held within half and twice the mean.
-        let (u1, u2): (f64, f64) = (self.rng.random(), self.rng.random());
-        let z = (-2.0 * (1.0 - u1).ln()).sqrt() * (std::f64::consts::TAU * u2).cos();
-        let d = (l.reaction_frames + z * l.reaction_sd_frames)
+        // A normal draw held within half and twice the mean.
+        let l = self.limits;
+        let d = (l.reaction_frames + self.gauss(l.reaction_sd_frames))
             .clamp(l.reaction_frames / 2.0, l.reaction_frames * 2.0);
         d.round().max(1.0) as u32
     }
 
+    /// A normal draw of standard deviation `sd` (Box–Muller).
     fn gauss(&mut self, sd: f64) -> f64 {
         let (u1, u2): (f64, f64) = (self.rng.random(), self.rng.random());
         sd * (-2.0 * (1.0 - u1).ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
@@ -132,7 +129,7 @@ impl Human {
             newest = self.seen.pop_front();
         }
         let Some(mut obs) = newest else { return };
-        predict(&mut obs, frame, self.map_size);
+        predict(&mut obs, frame);
         self.expert_out.clear();
         self.expert.act(&obs, &mut self.expert_out);
         for c in self.expert_out.drain(..) {
@@ -222,12 +219,12 @@ impl Human {
                 }
                 self.misclicks += 1;
                 let t = obs.enemy(target)?;
-                let (x, y) = self.scatter(t.x, t.y, l.scatter_px);
+                let (x, y) = self.scatter(&obs.map, t.x, t.y, l.scatter_px);
                 Some(Command::Move { unit, x, y })
             }
             _ => match order.point() {
                 Some(p) => {
-                    let (x, y) = self.scatter(p.x, p.y, l.scatter_px);
+                    let (x, y) = self.scatter(&obs.map, p.x, p.y, l.scatter_px);
                     with_point(order, x, y)
                 }
                 None => Some(*order),
@@ -235,10 +232,11 @@ impl Human {
         }
     }
 
-    fn scatter(&mut self, x: i32, y: i32, sd: f64) -> (i32, i32) {
+    /// (x, y) moved by a normal draw of `sd` pixels on each axis, kept on `map`.
+    fn scatter(&mut self, map: &MapInfo, x: i32, y: i32, sd: f64) -> (i32, i32) {
         let dx = self.gauss(sd).round() as i32;
         let dy = self.gauss(sd).round() as i32;
-        let (w, h) = self.map_size;
+        let (w, h) = (map.width as i32, map.height as i32);
         (
             (x + dx).clamp(0, (w - 1).max(0)),
             (y + dy).clamp(0, (h - 1).max(0)),
@@ -250,11 +248,12 @@ impl Human {
 /// on at its velocity and counting its weapon's cooldown down (people compensate for
 /// their own delay by prediction; what they cannot predict — a unit appearing, turning,
 /// dying — they still learn of late).
-fn predict(obs: &mut Observation, now: u32, (w, h): (i32, i32)) {
+fn predict(obs: &mut Observation, now: u32) {
     let d = now.saturating_sub(obs.frame) as i32;
     if d == 0 {
         return;
     }
+    let (w, h) = (obs.map.width as i32, obs.map.height as i32);
     for u in obs.own.iter_mut().chain(obs.enemies.iter_mut()) {
         u.x = (u.x + (u.vx * d as f64).round() as i32).clamp(0, (w - 1).max(0));
         u.y = (u.y + (u.vy * d as f64).round() as i32).clamp(0, (h - 1).max(0));
@@ -317,7 +316,6 @@ impl Agent for Human {
         self.focus.clear();
         self.busy_until = 0;
         self.budget = 1.0;
-        self.map_size = (info.map.width as i32, info.map.height as i32);
         (self.actions, self.switches, self.misclicks) = (0, 0, 0);
     }
 

@@ -20,10 +20,8 @@
 //!   (Young 2015, Figures 6.23–6.24): the limits start [`Profile::first_episode`] times
 //!   worse and approach the profile's with an e-folding of [`Profile::learn_episodes`].
 
+use crate::game::{FRAMES_PER_SECOND, splitmix64};
 use serde::{Deserialize, Serialize};
-
-/// Frames per second at BW's Fastest speed.
-pub const FASTEST_FPS: f64 = 23.81;
 
 /// One person's limits, at their practised level.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -122,7 +120,7 @@ impl Profile {
         };
         let mut z = 0x5EED_0000_u64 + k as u64;
         let mut jitter = || {
-            z = splitmix(z);
+            z = splitmix64(z);
             // Uniform in [0.8, 1.2).
             0.8 + 0.4 * ((z >> 11) as f64 / (1u64 << 53) as f64)
         };
@@ -149,11 +147,11 @@ impl Profile {
     /// The limits on episode `index`, in frames where they are times.
     pub fn at_episode(&self, index: u32) -> Limits {
         let f = self.practice_factor(index);
-        let frames = |ms: f64| ms / 1000.0 * FASTEST_FPS;
+        let frames = |ms: f64| ms / 1000.0 * FRAMES_PER_SECOND;
         Limits {
             reaction_frames: frames(self.reaction_ms * f),
             reaction_sd_frames: frames(self.reaction_sd_ms * f),
-            actions_per_frame: self.apm / f / 60.0 / FASTEST_FPS,
+            actions_per_frame: self.apm / f / 60.0 / FRAMES_PER_SECOND,
             scatter_px: self.scatter_px * f,
             switch_frames: frames(self.switch_ms * f),
             misclick: (self.misclick * f).min(1.0),
@@ -226,13 +224,6 @@ pub struct Limits {
     pub scatter_px: f64,
     pub switch_frames: f64,
     pub misclick: f64,
-}
-
-fn splitmix(x: u64) -> u64 {
-    let mut z = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
 }
 
 #[cfg(test)]
