@@ -4,7 +4,7 @@
 //! as `bridge/PROTOCOL.md` says. Everything connects to 127.0.0.1 only.
 
 use serde_json::Value;
-use std::io::{BufRead, BufReader, Read, Write};
+use std::io::{Read, Write};
 use std::net::{Shutdown, TcpListener, TcpStream};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
@@ -12,8 +12,11 @@ use std::time::Duration;
 
 const BIN: &str = env!("CARGO_BIN_EXE_qsrmicro");
 
+#[path = "common/raw.rs"]
+mod raw;
 #[path = "common/server.rs"]
 mod server;
+use raw::Raw;
 use server::Server;
 
 fn map(name: &str) -> PathBuf {
@@ -72,22 +75,7 @@ fn outcome(v: &Value) -> Value {
     })
 }
 
-/// A raw protocol client for the robustness tests.
-struct Raw {
-    reader: BufReader<TcpStream>,
-    writer: TcpStream,
-}
-
 impl Raw {
-    fn connect(addr: &str) -> Raw {
-        let s = TcpStream::connect(addr).unwrap();
-        s.set_read_timeout(Some(Duration::from_secs(60))).unwrap();
-        Raw {
-            reader: BufReader::new(s.try_clone().unwrap()),
-            writer: s,
-        }
-    }
-
     /// Starts `qsrmicro bot` (one episode, no retries, plus `args`) against a listener of
     /// the test's own, which plays the server's side over the returned connection.
     fn accept_bot(args: &[&str]) -> (Child, Raw) {
@@ -109,56 +97,7 @@ impl Raw {
             .spawn()
             .unwrap();
         let (s, _) = listener.accept().unwrap();
-        s.set_read_timeout(Some(Duration::from_secs(60))).unwrap();
-        let raw = Raw {
-            reader: BufReader::new(s.try_clone().unwrap()),
-            writer: s,
-        };
-        (child, raw)
-    }
-
-    /// Sends a typed protocol message (as the server would).
-    fn send_message(&mut self, m: qsrmicro::protocol::Message) {
-        self.writer
-            .write_all(&qsrmicro::protocol::encode_line(&m))
-            .unwrap();
-    }
-
-    fn send(&mut self, line: &str) {
-        self.writer.write_all(line.as_bytes()).unwrap();
-        self.writer.write_all(b"\n").unwrap();
-    }
-
-    /// The next message as JSON; None at the end of the stream.
-    fn recv(&mut self) -> Option<Value> {
-        let mut line = String::new();
-        match self.reader.read_line(&mut line) {
-            Ok(0) => None,
-            Ok(_) => Some(serde_json::from_str(&line).unwrap()),
-            Err(e) if e.kind() == std::io::ErrorKind::ConnectionReset => None,
-            Err(e) => panic!("{e}"),
-        }
-    }
-
-    fn recv_error(&mut self) -> String {
-        let m = self.recv().expect("an error message");
-        assert_eq!(m["type"], "error", "{m}");
-        m["message"].as_str().unwrap().to_string()
-    }
-
-    fn hello(&mut self, name: &str) -> Value {
-        self.send(&format!(
-            r#"{{"type":"hello","protocol":2,"name":"{name}"}}"#
-        ));
-        let start = self.recv().unwrap();
-        assert_eq!(start["type"], "start", "{start}");
-        start
-    }
-
-    fn answer(&mut self, frame: u64) {
-        self.send(&format!(
-            r#"{{"type":"commands","frame":{frame},"commands":[]}}"#
-        ));
+        (child, Raw::of(s))
     }
 }
 
@@ -542,7 +481,7 @@ fn a_late_answer_counts_as_no_commands_and_is_applied_on_the_next_frame() {
         map("kiting").to_str().unwrap(),
         "--json",
         "--deadline-ms",
-        "50",
+        "1000",
         "--record",
         trace.to_str().unwrap(),
     ]);
@@ -550,7 +489,8 @@ fn a_late_answer_counts_as_no_commands_and_is_applied_on_the_next_frame() {
     c.hello("late");
     let f0 = c.recv().unwrap();
     let unit = f0["units"][0]["id"].as_u64().unwrap();
-    // No answer to frame 0: after the 50 ms deadline the game steps on without one.
+    // No answer to frame 0: after the deadline the game steps on without one. The
+    // deadline (1 s) is frame 1's too: its answers below must beat it on a loaded machine.
     let f1 = c.recv().unwrap();
     assert_eq!(f1["frame"], 1);
     // The answer to frame 0 arrives during frame 1, then frame 1's own answer.

@@ -12,10 +12,13 @@
 //! observation), the step is straight from the unit's centre along the sector's centre
 //! direction, and walls are ignored (the `clearance` calculus says where they are).
 
+use super::calculi::{Calculus, Features, Own, Scope};
+use super::config::Config;
 use super::frame::Axis;
 use super::neighbourhood::Neighbourhood;
 use super::star::StarConfig;
 use crate::game::{Rect, UnitState, box_distance};
+use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
 /// No enemy slot unit reaches the stepped-to point.
@@ -91,10 +94,12 @@ impl DangerConfig {
         let rad = axis
             .bearing(super::clearance::sector_centre(star, s))
             .to_radians();
-        let step = self.step as f64;
-        let x = me.x + (step * rad.cos()).round() as i32;
-        let y = me.y + (step * rad.sin()).round() as i32;
-        let at = Rect::unit_box(me.unit_type, x, y);
+        let to = Vector2::new(rad.cos(), rad.sin()) * self.step as f64;
+        let at = Rect::unit_box(
+            me.unit_type,
+            me.x + to.x.round() as i32,
+            me.y + to.y.round() as i32,
+        );
         for e in threats {
             let Some((_, range)) = super::perspective::weapon_range(e.unit_type, me.unit_type)
             else {
@@ -111,6 +116,31 @@ impl DangerConfig {
             }
         }
         CLEAR
+    }
+}
+
+/// Danger in the perspective: for each star sector (up to [`MAX_SECTORS`]), whether a step
+/// along it comes within an enemy slot unit's reach (`danger.s<k>`).
+pub struct Danger;
+
+impl Calculus for Danger {
+    fn name(&self) -> &'static str {
+        "danger"
+    }
+    fn scope(&self) -> Scope {
+        Scope::Around
+    }
+    fn features(&self, cfg: &Config, out: &mut dyn Features) {
+        for s in 0..cfg.star.sectors().min(MAX_SECTORS) {
+            out.feature(format_args!("danger.s{s}"), VALUES, &|| {
+                (DangerConfig::neighbourhood(), DangerConfig::names())
+            });
+        }
+    }
+    fn own(&self, cfg: &Config, u: &Own, qsr: &mut Vec<u8>) {
+        for s in 0..cfg.star.sectors().min(MAX_SECTORS) {
+            qsr.push(cfg.danger.of(u.me, u.slot_enemies(), &cfg.star, u.axis, s));
+        }
     }
 }
 
