@@ -11,9 +11,11 @@ use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
 /// The seed of episode `index` of a run seeded with `run_seed`: every agent benchmarked
-/// with the same run seed meets the same seeded episodes.
+/// with the same run seed meets the same seeded episodes. The run seed is mixed before the
+/// index goes in, so two run seeds share no episode (with `run_seed ^ index`, run seeds
+/// that differ only in low bits, such as 1 and 23, met each other's first episodes).
 pub fn episode_seed(run_seed: u64, index: u64) -> u64 {
-    splitmix64(run_seed ^ index)
+    splitmix64(splitmix64(run_seed) ^ index)
 }
 
 /// How an episode ended.
@@ -261,5 +263,25 @@ impl Episode {
                 score_value,
             });
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::episode_seed;
+    use std::collections::HashSet;
+
+    #[test]
+    fn run_seeds_share_no_episode() {
+        // The training runs use seed 1, held-out checks 23 and benchmarks 1001: their
+        // first thousand episodes must be different episodes.
+        let set = |run: u64| {
+            (0..1000)
+                .map(|i| episode_seed(run, i))
+                .collect::<HashSet<_>>()
+        };
+        let (a, b, c) = (set(1), set(23), set(1001));
+        assert_eq!(a.len(), 1000);
+        assert!(a.is_disjoint(&b) && a.is_disjoint(&c) && b.is_disjoint(&c));
     }
 }
