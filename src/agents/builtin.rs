@@ -53,15 +53,19 @@ impl Agent for Builtin {
         let fallback = *self
             .goal
             .get_or_insert_with(|| Builtin::fallback_goal(obs, player));
-        for u in &obs.own {
+        for (rank, u) in obs.own.iter().enumerate() {
             if u.unit_type.data().weapon.is_none() || u.unit_type.data().building {
                 continue;
             }
             // Only idle units and attack-moving units without a target may need an order;
-            // the latter are checked for a redirect every 8 frames (staggered by id).
+            // the latter are checked for a redirect every 8 frames, staggered by the unit's
+            // rank among its side's (by id, the sides of a mirrored map were checked on
+            // different frames and the first to turn at the enemy won most fights).
             let candidate = match u.order {
                 Order::Idle => u.order_target.is_none(),
-                Order::AttackMove => u.order_target.is_none() && (obs.frame + u.id) % 8 == 0,
+                Order::AttackMove => {
+                    u.order_target.is_none() && (obs.frame as usize + rank) % 8 == 0
+                }
                 _ => false,
             };
             if !candidate || u.attacking {
