@@ -272,7 +272,7 @@ async fn async_handshakes_agree_and_refuse_another_version() {
     let (br, bw) = tokio::io::split(b);
     let mut w = AsyncMessageWriter::new(bw);
     w.write(&Message::Hello(Hello {
-        protocol: 2,
+        protocol: 3,
         name: "new".into(),
     }))
     .await
@@ -282,6 +282,6 @@ async fn async_handshakes_agree_and_refuse_another_version() {
     let Message::Error(e) = reply else {
         panic!("{reply:?}")
     };
-    assert!(e.message.contains("bot speaks version 2"), "{}", e.message);
+    assert!(e.message.contains("bot speaks version 3"), "{}", e.message);
     assert!(server.await.unwrap().is_err());
 }

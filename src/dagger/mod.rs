@@ -927,7 +927,11 @@ mod tests {
         let second = r.iter().filter(|&&i| i as usize >= split).count() as f64;
         let share = second / r.len() as f64;
         assert!((0.72..0.78).contains(&share), "share {share}");
-        assert!(r.len() <= rows && r.len() + 2 >= rows, "{} rows", r.len());
+        assert!(
+            r.len() <= rows && r.len() + 2 >= rows,
+            "{} rows of {rows}",
+            r.len()
+        );
         assert!(r.windows(2).all(|w| w[0] < w[1]));
         assert!(r.iter().all(|&i| data.samples[i as usize].action.is_some()));
     }
