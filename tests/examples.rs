@@ -21,16 +21,16 @@ fn root(rel: &str) -> PathBuf {
 #[test]
 fn the_rust_example_agent_is_benchmarked_next_to_the_shipped_ones() {
     let map = root("maps/dragoons_vs_hydralisks.json");
-    let report = my_agent::run(map.to_str().unwrap(), 6).expect("benchmark");
+    let report = my_agent::run(map.to_str().unwrap(), 20).expect("benchmark");
     let names: Vec<&str> = report.results.iter().map(|r| r.agent.as_str()).collect();
     assert_eq!(names, ["builtin", "expert", "hit-and-run"]);
     for r in &report.results {
-        assert_eq!(r.episodes, 6, "{}", r.agent);
+        assert_eq!(r.episodes, 20, "{}", r.agent);
         assert!(r.frames_mean > 0.0, "{}", r.agent);
     }
-    // Hit and run wins this fight (100 % over the 100 episodes of the example's default);
-    // attack-moving (`builtin`) never does.
-    assert!(report.results[2].win_rate >= 0.8, "{:?}", report.results[2]);
+    // Hit and run wins this fight most of the time (84 % over the 100 episodes of the
+    // example's default, 16 of these 20); attack-moving (`builtin`) never does.
+    assert!(report.results[2].win_rate >= 0.6, "{:?}", report.results[2]);
     assert_eq!(report.results[0].win_rate, 0.0);
     let table = qsrmicro::bench::format_report(&report);
     assert!(table.contains("hit-and-run"), "{table}");

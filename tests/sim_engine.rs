@@ -289,8 +289,12 @@ fn hydralisk_needs_twenty_hits_and_cooldown_jitters_within_bounds() {
         "{} hits: {hits:?}",
         hits.len()
     );
+    // Shields and hit points are reported rounded up, so a hit on regenerated shields
+    // can read 9 or 11.
     assert!(
-        hits[..8].iter().all(|&(_, hp, sh)| (hp, sh) == (0, 10)),
+        hits[..8]
+            .iter()
+            .all(|&(_, hp, sh)| hp == 0 && (9..=11).contains(&sh)),
         "{hits:?}"
     );
     let on_hp: Vec<_> = hits[8..].iter().filter(|h| h.2 == 0).collect();
@@ -361,7 +365,8 @@ fn a_one_frame_attack_fires_even_when_a_new_order_follows_at_once() {
             y: 256,
         },
     );
-    step(&mut w, 1);
+    // The grenade flies about 4 frames to a Zergling 120 px off (Bullet::flight_frames).
+    step(&mut w, 8);
     assert_eq!(w.unit(z).unwrap().hp, 15, "35 - 20: the grenade landed");
 }
 
@@ -393,8 +398,7 @@ fn commands_for_foreign_or_dead_units_are_ignored_and_counted() {
 fn zerg_regenerates_hit_points_and_protoss_shields() {
     let (mut w, d, h) = duel(100);
     step(&mut w, 40);
-    let (s0, h0) = (w.unit(d).unwrap(), w.unit(h).unwrap());
-    // Separate them and let them heal.
+    // Separate them and let them heal (from when the shots still in flight have landed).
     w.apply(
         0,
         &Command::Move {
@@ -411,6 +415,8 @@ fn zerg_regenerates_hit_points_and_protoss_shields() {
             y: 256,
         },
     );
+    step(&mut w, 20);
+    let (s0, h0) = (w.unit(d).unwrap(), w.unit(h).unwrap());
     step(&mut w, 256);
     let (s1, h1) = (w.unit(d).unwrap(), w.unit(h).unwrap());
     assert!(
@@ -555,7 +561,8 @@ fn vulture_slides_to_its_halt_point_facing_forward_then_turns_and_fires_behind_i
                 assert!(s.angle.abs() < 0.01, "faces forward while sliding: {s:?}");
             }
         }
-        if fired_at.is_none() && w.unit(z).unwrap().hp < 35 {
+        // It fires when its cooldown starts (the grenade then flies about 10 frames).
+        if fired_at.is_none() && s.cooldown > 0 {
             fired_at = Some(f);
         }
     }
@@ -565,7 +572,7 @@ fn vulture_slides_to_its_halt_point_facing_forward_then_turns_and_fires_behind_i
         "slid {slid} px, BW's halt distance is 57"
     );
     assert!((12..=16).contains(&rest), "at rest after {rest} frames");
-    let f = fired_at.expect("the grenade lands");
+    let f = fired_at.expect("the Vulture fires");
     assert!(
         f >= rest + 3 && f <= rest + 4,
         "fired {f} frames after the order, at rest after {rest}: a 3-frame turn first"
@@ -779,8 +786,10 @@ fn the_firebats_splash_hurts_enemies_near_its_target_and_spares_friends() {
     let target = w.spawn(1, UnitType::ZergZergling, 530, 256).unwrap();
     let enemy = w.spawn(1, UnitType::ZergZergling, 540, 268).unwrap();
     let friend = w.spawn(0, UnitType::TerranMarine, 532, 240).unwrap();
-    for u in [target, enemy] {
-        w.apply(1, &Command::Hold { unit: u });
+    // The Zerglings are told to stay where they are (a Move order ignores enemies), so
+    // that only the flames can hurt the Marine.
+    for (u, x, y) in [(target, 530, 256), (enemy, 540, 268)] {
+        w.apply(1, &Command::Move { unit: u, x, y });
     }
     w.apply(0, &Command::Hold { unit: friend });
     w.apply(0, &Command::Attack { unit: f, target });

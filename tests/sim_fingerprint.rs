@@ -186,12 +186,12 @@ fn dragoons_vs_hydralisks_is_reproducible() {
         &map("dragoons_vs_hydralisks.json"),
         &AGENTS,
         &[
-            ("builtin", 0x1, 0xa207393675750566),
-            ("builtin", 0x5eed0f2026, 0xc0b6c79e0d872ab5),
-            ("expert", 0x1, 0xa7867f901a328a4f),
-            ("expert", 0x5eed0f2026, 0xa8e659dd70ff00c0),
-            ("random", 0x1, 0xc4a389ed3056f9cc),
-            ("random", 0x5eed0f2026, 0x7e9f86cf9bb6dfe9),
+            ("builtin", 0x1, 0x8807cf2504ab48f4),
+            ("builtin", 0x5eed0f2026, 0x7aa34ffabf60fdd1),
+            ("expert", 0x1, 0x889b7becca919c23),
+            ("expert", 0x5eed0f2026, 0xa0cd983bbdeae5ac),
+            ("random", 0x1, 0x6ed7187e58874559),
+            ("random", 0x5eed0f2026, 0x45e5439ee1f846a3),
         ],
     );
 }
@@ -203,12 +203,12 @@ fn dragoons_vs_hydralisks_rotated_is_reproducible() {
         &map("dragoons_vs_hydralisks_rotated.json"),
         &AGENTS,
         &[
-            ("builtin", 0x1, 0x0aee89c4e2ba0a4b),
-            ("builtin", 0x5eed0f2026, 0xc5029d3e44ea1bce),
-            ("expert", 0x1, 0x6578160f872d974c),
-            ("expert", 0x5eed0f2026, 0x5a2cb63bed7b59bf),
-            ("random", 0x1, 0x13f03a63eed59da4),
-            ("random", 0x5eed0f2026, 0xa362ee576caad30e),
+            ("builtin", 0x1, 0x021bf88b18fba9dd),
+            ("builtin", 0x5eed0f2026, 0xa7f88f7bc7ab54dc),
+            ("expert", 0x1, 0xebc844453175cb2a),
+            ("expert", 0x5eed0f2026, 0xb745f2f41c2c7198),
+            ("random", 0x1, 0xf4ea3ca0322dfe18),
+            ("random", 0x5eed0f2026, 0x0e57e16194908330),
         ],
     );
 }
@@ -220,12 +220,12 @@ fn kiting_is_reproducible() {
         &map("kiting.json"),
         &AGENTS,
         &[
-            ("builtin", 0x1, 0x97c0c7d5ae97ab44),
-            ("builtin", 0x5eed0f2026, 0x0b052b9b33947f24),
-            ("expert", 0x1, 0xabdba3661e415dca),
-            ("expert", 0x5eed0f2026, 0x83e2be5e09cf1aee),
-            ("random", 0x1, 0x015f6a4003f8e7fa),
-            ("random", 0x5eed0f2026, 0xf23fb171c481148b),
+            ("builtin", 0x1, 0x54a178277ceb9cae),
+            ("builtin", 0x5eed0f2026, 0xcbf1014ddb8d7439),
+            ("expert", 0x1, 0xc66a6bff37fce183),
+            ("expert", 0x5eed0f2026, 0x5aea9f1925727fa1),
+            ("random", 0x1, 0xbae7b5dbb365992f),
+            ("random", 0x5eed0f2026, 0xc958671bf8c0ad06),
         ],
     );
 }
@@ -237,12 +237,12 @@ fn kiting_resized_is_reproducible() {
         &map("kiting_resized.json"),
         &AGENTS,
         &[
-            ("builtin", 0x1, 0x47bfb4da254f3bba),
-            ("builtin", 0x5eed0f2026, 0xd1b4f7f3c7cd6358),
-            ("expert", 0x1, 0xdc29114f28c5c2c8),
-            ("expert", 0x5eed0f2026, 0xad0c3f9e85370fb2),
-            ("random", 0x1, 0x6406a0257a3bfd0f),
-            ("random", 0x5eed0f2026, 0xa334db8e0b125045),
+            ("builtin", 0x1, 0x1f2d29ea0b846642),
+            ("builtin", 0x5eed0f2026, 0xa011173d48afd3b9),
+            ("expert", 0x1, 0xb6a38cc2fa4783b0),
+            ("expert", 0x5eed0f2026, 0x47dc13af9e49926e),
+            ("random", 0x1, 0x15ecbddd593583ac),
+            ("random", 0x5eed0f2026, 0xc8d343ff30dc7321),
         ],
     );
 }
@@ -254,12 +254,12 @@ fn fall_of_the_empire_is_reproducible() {
         &map("fall_of_the_empire.json"),
         &AGENTS,
         &[
-            ("builtin", 0x1, 0x27fcd885797f0d54),
-            ("builtin", 0x5eed0f2026, 0xf833afee6f4c1d44),
-            ("expert", 0x1, 0x5da15b22f41b37cf),
-            ("expert", 0x5eed0f2026, 0xb55260f043d995ac),
-            ("random", 0x1, 0x6c142fdc67b7797b),
-            ("random", 0x5eed0f2026, 0xf5d3477cc3e0a51d),
+            ("builtin", 0x1, 0x05a06e0b591fbbe5),
+            ("builtin", 0x5eed0f2026, 0xa2122cb6fed50248),
+            ("expert", 0x1, 0x008b137af4e41ebf),
+            ("expert", 0x5eed0f2026, 0xc1b8125f08e8ca5d),
+            ("random", 0x1, 0x70f68800a324599c),
+            ("random", 0x5eed0f2026, 0x272bafb09bad99be),
         ],
     );
 }
@@ -271,12 +271,12 @@ fn fall_of_the_empire_mirrored_is_reproducible() {
         &map("fall_of_the_empire_mirrored.json"),
         &AGENTS,
         &[
-            ("builtin", 0x1, 0x852d4e2c4e495e2b),
-            ("builtin", 0x5eed0f2026, 0x91e345671cb930e0),
-            ("expert", 0x1, 0xd14730fd3a88657f),
-            ("expert", 0x5eed0f2026, 0x9fbd59b737becb99),
-            ("random", 0x1, 0x062820edc7b839ae),
-            ("random", 0x5eed0f2026, 0x436ac7bb905581ed),
+            ("builtin", 0x1, 0xe3bbb45661dea326),
+            ("builtin", 0x5eed0f2026, 0xf8abba05980d3d8c),
+            ("expert", 0x1, 0xe7334b93740c1688),
+            ("expert", 0x5eed0f2026, 0xaca6a69862f7a430),
+            ("random", 0x1, 0xd7edf4915c5ed388),
+            ("random", 0x5eed0f2026, 0xfe0dd18805f48c2b),
         ],
     );
 }
@@ -288,8 +288,8 @@ fn fifty_v_fifty_dragoons_is_reproducible() {
         &fifty_v_fifty(),
         &["builtin"],
         &[
-            ("builtin", 0x1, 0x105931b37c8d2793),
-            ("builtin", 0x5eed0f2026, 0xb71af624df74d6a4),
+            ("builtin", 0x1, 0xbd1bf53512d8873d),
+            ("builtin", 0x5eed0f2026, 0x2b79f28dd561748c),
         ],
     );
 }
@@ -303,12 +303,12 @@ const LEARNED: [(&str, &str, [u64; 2]); 2] = [
     (
         "kiting.json",
         "learned:models/kiting-qsr-dagger.json.gz",
-        [0x720b215c31113943, 0xa54255c23e62ec70],
+        [0x1fb2adce4cb82e6a, 0x382778ee9220e0fa],
     ),
     (
         "dragoons_vs_hydralisks.json",
         "learned:models/dragoons_vs_hydralisks.json.gz",
-        [0xba9b062dfe611914, 0x79ca00f82cf2d93a],
+        [0x92624c6c735277d6, 0x5231bba2de6f3a1c],
     ),
 ];
 

@@ -121,6 +121,10 @@ pub struct UnitTypeData {
     pub dim_down: i32,
     /// Sight range in pixels.
     pub sight: i32,
+    /// Target acquisition (seek) range in pixels: units.dat's value × 32 px, as BWAPI 4.4's
+    /// `seekRange` gives it (0 for most ranged units, which acquire within weapon range;
+    /// see `acquisition_range`).
+    pub seek: i32,
     /// Ground weapon, if the unit has one.
     pub weapon: Option<WeaponType>,
     /// How many times one attack applies the weapon (Zealot 2).
@@ -136,6 +140,14 @@ pub struct UnitTypeData {
 }
 
 impl UnitTypeData {
+    /// How far this type looks for a target to acquire, pixels: the larger of its seek
+    /// range and its weapon's range (BW acquires within weapon range where units.dat's
+    /// seek range is 0 or shorter: Marine, Hydralisk and Dragoon 128, Vulture 160, as
+    /// BWAPI 3.7's table gave them; Zergling, Zealot, Firebat 96).
+    pub fn acquisition_range(&self) -> i32 {
+        self.seek.max(self.weapon.map_or(0, |w| w.max_range))
+    }
+
     /// The weapon this type attacks a unit of type `target` with: `None` without a
     /// weapon, or with a ground-only weapon against a flyer.
     #[inline]
@@ -253,7 +265,7 @@ const fn unit(
     (top, upgraded): (i32, i32),
     (acceleration, halt_distance, turn_rate): (i32, i32, i32),
     (l, u, r, d): (i32, i32, i32, i32),
-    sight: i32,
+    (sight, seek_tiles): (i32, i32),
     weapon: Option<WeaponType>,
     hits: i32,
     (first, repeat): (i32, i32),
@@ -277,6 +289,7 @@ const fn unit(
         dim_right: r,
         dim_down: d,
         sight,
+        seek: seek_tiles * 32,
         weapon,
         hits,
         attack_frames_first: first,
@@ -288,47 +301,50 @@ const fn unit(
 
 const GROUND: (bool, bool) = (false, false);
 
+// Each row's `(sight, seek)` pair: sight in pixels (BWAPI `sightRange`) and the seek range
+// in build tiles (BWAPI 4.4 `seekRangeTiles`, from units.dat).
+
 // Attack animation frames for units that bw_units.md does not list (Goliath, Siege Tank,
 // workers, Lurker, Archon, Medic) are approximations: 1/1, i.e. damage right after the
 // attack starts, which is what their BW iscripts do to within a frame or two.
 unit_types! {
-    TerranMarine = "Terran_Marine" => unit("Terran_Marine", 0, Terran, (40, 0, 0), Small, (400, 400), (1, 1, 40), (8, 9, 8, 10), 224,
+    TerranMarine = "Terran_Marine" => unit("Terran_Marine", 0, Terran, (40, 0, 0), Small, (400, 400), (1, 1, 40), (8, 9, 8, 10), (224, 0),
         weapon("Gauss_Rifle", 6, 1, 15, 128, 160, Normal, Splash::None, true), 1, (8, 6), GROUND),
-    TerranFirebat = "Terran_Firebat" => unit("Terran_Firebat", 32, Terran, (50, 0, 1), Small, (400, 400), (1, 1, 40), (11, 7, 11, 14), 224,
+    TerranFirebat = "Terran_Firebat" => unit("Terran_Firebat", 32, Terran, (50, 0, 1), Small, (400, 400), (1, 1, 40), (11, 7, 11, 14), (224, 3),
         weapon("Flame_Thrower", 8, 1, 22, 32, 32, Concussive, Splash::EnemyRadial { inner: 15, medium: 20, outer: 25 }, false), 3, (8, 8), GROUND),
-    TerranMedic = "Terran_Medic" => unit("Terran_Medic", 34, Terran, (60, 0, 1), Small, (400, 400), (1, 1, 40), (8, 9, 8, 10), 288,
+    TerranMedic = "Terran_Medic" => unit("Terran_Medic", 34, Terran, (60, 0, 1), Small, (400, 400), (1, 1, 40), (8, 9, 8, 10), (288, 9),
         None, 0, (1, 1), GROUND),
-    TerranVulture = "Terran_Vulture" => unit("Terran_Vulture", 2, Terran, (80, 0, 0), Medium, (640, 960), (100, 14569, 40), (16, 16, 15, 15), 256,
+    TerranVulture = "Terran_Vulture" => unit("Terran_Vulture", 2, Terran, (80, 0, 0), Medium, (640, 960), (100, 14569, 40), (16, 16, 15, 15), (256, 0),
         weapon("Fragmentation_Grenade", 20, 2, 30, 160, 160, Concussive, Splash::None, false), 1, (1, 1), GROUND),
-    TerranGoliath = "Terran_Goliath" => unit("Terran_Goliath", 3, Terran, (125, 0, 1), Large, (457, 457), (1, 1, 17), (16, 16, 15, 15), 256,
+    TerranGoliath = "Terran_Goliath" => unit("Terran_Goliath", 3, Terran, (125, 0, 1), Large, (457, 457), (1, 1, 17), (16, 16, 15, 15), (256, 5),
         weapon("Twin_Autocannons", 12, 1, 22, 192, 192, Normal, Splash::None, true), 1, (1, 1), GROUND),
-    TerranSiegeTankTankMode = "Terran_Siege_Tank_Tank_Mode" => unit("Terran_Siege_Tank_Tank_Mode", 5, Terran, (150, 0, 1), Large, (400, 400), (1, 1, 13), (16, 16, 15, 15), 320,
+    TerranSiegeTankTankMode = "Terran_Siege_Tank_Tank_Mode" => unit("Terran_Siege_Tank_Tank_Mode", 5, Terran, (150, 0, 1), Large, (400, 400), (1, 1, 13), (16, 16, 15, 15), (320, 8),
         weapon("Arclite_Cannon", 30, 3, 37, 224, 224, Explosive, Splash::None, false), 1, (1, 1), GROUND),
-    TerranScv = "Terran_SCV" => unit("Terran_SCV", 7, Terran, (60, 0, 0), Small, (492, 492), (67, 12227, 40), (11, 11, 11, 11), 224,
+    TerranScv = "Terran_SCV" => unit("Terran_SCV", 7, Terran, (60, 0, 0), Small, (492, 492), (67, 12227, 40), (11, 11, 11, 11), (224, 1),
         weapon("Fusion_Cutter", 5, 1, 15, 10, 10, Normal, Splash::None, false), 1, (1, 1), GROUND),
-    ZergZergling = "Zerg_Zergling" => unit("Zerg_Zergling", 37, Zerg, (35, 0, 0), Small, (549, 824), (1, 1, 27), (8, 4, 7, 11), 160,
+    ZergZergling = "Zerg_Zergling" => unit("Zerg_Zergling", 37, Zerg, (35, 0, 0), Small, (549, 824), (1, 1, 27), (8, 4, 7, 11), (160, 3),
         weapon("Claws", 5, 1, 8, 15, 15, Normal, Splash::None, false), 1, (5, 5), GROUND),
-    ZergHydralisk = "Zerg_Hydralisk" => unit("Zerg_Hydralisk", 38, Zerg, (80, 0, 0), Medium, (366, 549), (1, 1, 27), (10, 10, 10, 12), 192,
+    ZergHydralisk = "Zerg_Hydralisk" => unit("Zerg_Hydralisk", 38, Zerg, (80, 0, 0), Medium, (366, 549), (1, 1, 27), (10, 10, 10, 12), (192, 0),
         weapon("Needle_Spines", 10, 1, 15, 128, 160, Explosive, Splash::None, true), 1, (3, 2), GROUND),
-    ZergUltralisk = "Zerg_Ultralisk" => unit("Zerg_Ultralisk", 39, Zerg, (400, 0, 1), Large, (512, 768), (1, 1, 40), (19, 16, 18, 15), 224,
+    ZergUltralisk = "Zerg_Ultralisk" => unit("Zerg_Ultralisk", 39, Zerg, (400, 0, 1), Large, (512, 768), (1, 1, 40), (19, 16, 18, 15), (224, 3),
         weapon("Kaiser_Blades", 20, 3, 15, 25, 25, Normal, Splash::None, false), 1, (14, 14), GROUND),
-    ZergLurker = "Zerg_Lurker" => unit("Zerg_Lurker", 103, Zerg, (125, 0, 1), Medium, (582, 582), (1, 1, 40), (15, 15, 16, 16), 256,
+    ZergLurker = "Zerg_Lurker" => unit("Zerg_Lurker", 103, Zerg, (125, 0, 1), Medium, (582, 582), (1, 1, 40), (15, 15, 16, 16), (256, 6),
         weapon("Subterranean_Spines", 20, 2, 37, 192, 192, Normal, Splash::Line { width: 20 }, false), 1, (1, 1), GROUND),
-    ZergMutalisk = "Zerg_Mutalisk" => unit("Zerg_Mutalisk", 43, Zerg, (120, 0, 0), Small, (667, 667), (67, 21745, 40), (22, 22, 21, 21), 224,
+    ZergMutalisk = "Zerg_Mutalisk" => unit("Zerg_Mutalisk", 43, Zerg, (120, 0, 0), Small, (667, 667), (67, 21745, 40), (22, 22, 21, 21), (224, 3),
         weapon("Glave_Wurm", 9, 1, 30, 96, 96, Normal, Splash::Bounce { bounces: 2 }, true), 1, (1, 1), (true, false)),
-    ZergDrone = "Zerg_Drone" => unit("Zerg_Drone", 41, Zerg, (40, 0, 0), Small, (492, 492), (67, 12227, 40), (11, 11, 11, 11), 224,
+    ZergDrone = "Zerg_Drone" => unit("Zerg_Drone", 41, Zerg, (40, 0, 0), Small, (492, 492), (67, 12227, 40), (11, 11, 11, 11), (224, 0),
         weapon("Spines", 5, 0, 22, 32, 32, Normal, Splash::None, false), 1, (1, 1), GROUND),
-    ProtossZealot = "Protoss_Zealot" => unit("Protoss_Zealot", 65, Protoss, (100, 60, 1), Small, (400, 600), (1, 1, 40), (11, 5, 11, 13), 224,
+    ProtossZealot = "Protoss_Zealot" => unit("Protoss_Zealot", 65, Protoss, (100, 60, 1), Small, (400, 600), (1, 1, 40), (11, 5, 11, 13), (224, 3),
         weapon("Psi_Blades", 8, 1, 22, 15, 15, Normal, Splash::None, false), 2, (8, 7), GROUND),
-    ProtossDragoon = "Protoss_Dragoon" => unit("Protoss_Dragoon", 66, Protoss, (100, 80, 1), Large, (500, 500), (1, 1, 40), (15, 15, 16, 16), 256,
+    ProtossDragoon = "Protoss_Dragoon" => unit("Protoss_Dragoon", 66, Protoss, (100, 80, 1), Large, (500, 500), (1, 1, 40), (15, 15, 16, 16), (256, 0),
         weapon("Phase_Disruptor", 20, 2, 30, 128, 192, Explosive, Splash::None, true), 1, (7, 3), GROUND),
-    ProtossDarkTemplar = "Protoss_Dark_Templar" => unit("Protoss_Dark_Templar", 61, Protoss, (80, 40, 1), Small, (492, 492), (27, 13474, 40), (12, 6, 11, 19), 224,
+    ProtossDarkTemplar = "Protoss_Dark_Templar" => unit("Protoss_Dark_Templar", 61, Protoss, (80, 40, 1), Small, (492, 492), (27, 13474, 40), (12, 6, 11, 19), (224, 3),
         weapon("Warp_Blades", 40, 3, 30, 15, 15, Normal, Splash::None, false), 1, (9, 9), GROUND),
-    ProtossArchon = "Protoss_Archon" => unit("Protoss_Archon", 68, Protoss, (10, 350, 0), Large, (492, 492), (160, 5120, 40), (16, 16, 15, 15), 256,
+    ProtossArchon = "Protoss_Archon" => unit("Protoss_Archon", 68, Protoss, (10, 350, 0), Large, (492, 492), (160, 5120, 40), (16, 16, 15, 15), (256, 3),
         weapon("Psionic_Shockwave", 30, 3, 20, 64, 64, Normal, Splash::Radial { inner: 3, medium: 15, outer: 30 }, true), 1, (1, 1), GROUND),
-    ProtossProbe = "Protoss_Probe" => unit("Protoss_Probe", 64, Protoss, (20, 20, 0), Small, (492, 492), (67, 12227, 40), (11, 11, 11, 11), 256,
+    ProtossProbe = "Protoss_Probe" => unit("Protoss_Probe", 64, Protoss, (20, 20, 0), Small, (492, 492), (67, 12227, 40), (11, 11, 11, 11), (256, 0),
         weapon("Particle_Beam", 5, 0, 22, 32, 32, Normal, Splash::None, false), 1, (1, 1), GROUND),
-    ProtossPhotonCannon = "Protoss_Photon_Cannon" => unit("Protoss_Photon_Cannon", 162, Protoss, (100, 100, 0), Large, (0, 0), (0, 0, 0), (20, 16, 20, 16), 352,
+    ProtossPhotonCannon = "Protoss_Photon_Cannon" => unit("Protoss_Photon_Cannon", 162, Protoss, (100, 100, 0), Large, (0, 0), (0, 0, 0), (20, 16, 20, 16), (352, 0),
         weapon("STS_Photon_Cannon", 20, 0, 22, 224, 224, Normal, Splash::None, true), 1, (1, 1), (false, true)),
 }
 
@@ -405,6 +421,17 @@ mod tests {
         assert_eq!(v.top_speed_256, 1638); // 6.40 px/frame
         assert_eq!((v.acceleration, v.halt_distance), (100, 14569));
         assert_eq!(UnitType::ProtossZealot.data().hits, 2);
+        // Seek ranges (BWAPI 4.4 seekRange), and acquisition within weapon range for the
+        // ranged units whose seek range is 0 (audit M27).
+        let acq = |t: UnitType| t.data().acquisition_range();
+        assert_eq!(acq(UnitType::TerranMarine), 128);
+        assert_eq!(acq(UnitType::ZergHydralisk), 128);
+        assert_eq!(acq(UnitType::ProtossDragoon), 128);
+        assert_eq!(acq(UnitType::TerranVulture), 160);
+        assert_eq!(acq(UnitType::ZergZergling), 96);
+        assert_eq!(acq(UnitType::ProtossZealot), 96);
+        assert_eq!(acq(UnitType::TerranFirebat), 96);
+        assert_eq!(acq(UnitType::TerranSiegeTankTankMode), 256);
         assert_eq!(UnitType::from_bwapi_id(38), Some(UnitType::ZergHydralisk));
     }
 

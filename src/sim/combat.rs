@@ -1,5 +1,5 @@
-//! Weapon arithmetic: the damage of one hit in BW's 1/256 fixed point, and the weapon
-//! cooldown with the engine's random jitter.
+//! Weapon arithmetic: the damage of one hit in BW's 1/256 fixed point, the weapon
+//! cooldown with the engine's random jitter, and how long a bullet takes to land.
 
 use crate::game::{DamageType, UnitSize};
 use rand::RngExt;
@@ -171,5 +171,105 @@ mod tests {
             assert_eq!(jittered_cooldown(400, &mut rng), 250);
         }
         assert!(seen.iter().all(|&s| s), "all of −1..+2 occur");
+    }
+}
+
+/// How a weapon's bullet reaches its target (weapons.dat behaviour and the flingy.dat
+/// motion of its graphic, 1.16.1 data as OpenBW loads it).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Bullet {
+    /// Damage on the frame of the attack (appear on target: Gauss Rifle, Needle Spines,
+    /// melee blades and claws; also every weapon whose figures are not known here).
+    Instant,
+    /// Damage a fixed number of frames after the attack, with no miss roll (appear on
+    /// attacker: the Flame Thrower's iscript waits 5 frames before `domissiledmg`).
+    Delayed(u32),
+    /// A projectile that starts at rest `launch` px in front of the shooter's centre and
+    /// gains `accel_256` (1/256 px per frame, each frame) up to `top_256`, never braking;
+    /// damage on the frame it arrives (OpenBW `bullet_state_move` / `bullet_state_follow`).
+    Flying {
+        accel_256: i32,
+        top_256: i32,
+        launch: i32,
+    },
+}
+
+impl Bullet {
+    /// The bullet of the weapon named `weapon` (BWAPI name): Fragmentation Grenade flingy
+    /// 145 (top 8533, acceleration 667, launched 20 px ahead), Phase Disruptor flingy 159
+    /// (top 17067, acceleration 850), Flame Thrower 5 frames; the rest at once.
+    pub fn of(weapon: &str) -> Bullet {
+        match weapon {
+            "Fragmentation_Grenade" => Bullet::Flying {
+                accel_256: 667,
+                top_256: 8533,
+                launch: 20,
+            },
+            "Phase_Disruptor" => Bullet::Flying {
+                accel_256: 850,
+                top_256: 17067,
+                launch: 0,
+            },
+            "Flame_Thrower" => Bullet::Delayed(5),
+            _ => Bullet::Instant,
+        }
+    }
+
+    /// Frames from the attack to the damage for a target `distance` px from the shooter's
+    /// centre: a flying bullet moves min(k × accel, top) on its k-th step, the first on the
+    /// frame it is made, and lands on the step whose speed covers what is left (OpenBW
+    /// `set_movement_values` snaps it onto the target). Dragoon: 32 px → 3 frames, 160 → 9.
+    pub fn flight_frames(self, distance: i32) -> u32 {
+        match self {
+            Bullet::Instant => 0,
+            Bullet::Delayed(n) => n,
+            Bullet::Flying {
+                accel_256,
+                top_256,
+                launch,
+            } => {
+                let mut left = i64::from((distance - launch).max(0)) * 256;
+                let mut k = 1i64;
+                loop {
+                    let speed = (k * i64::from(accel_256)).min(i64::from(top_256));
+                    if speed >= left {
+                        return (k - 1) as u32;
+                    }
+                    left -= speed;
+                    k += 1;
+                }
+            }
+        }
+    }
+
+    /// Whether the shot rolls for a miss when it is made (1 in 256 on open ground; OpenBW
+    /// `initialize_bullet`, `unit_target_miss_chance`); the Flame Thrower does not.
+    pub fn can_miss(self) -> bool {
+        !matches!(self, Bullet::Delayed(_))
+    }
+}
+
+#[cfg(test)]
+mod bullet_tests {
+    use super::Bullet;
+
+    #[test]
+    fn flight_times_follow_the_flingy_motion() {
+        // From the flingy figures by hand (arrival on the step whose speed covers the rest).
+        let dragoon = Bullet::of("Phase_Disruptor");
+        let got: Vec<u32> = [32, 64, 96, 128, 160, 192, 224]
+            .iter()
+            .map(|&d| dragoon.flight_frames(d))
+            .collect();
+        assert_eq!(got, [3, 5, 7, 8, 9, 10, 11]);
+        let vulture = Bullet::of("Fragmentation_Grenade");
+        let got: Vec<u32> = [32, 64, 96, 128, 160, 192, 224]
+            .iter()
+            .map(|&d| vulture.flight_frames(d + 20))
+            .collect();
+        assert_eq!(got, [4, 6, 8, 9, 10, 11, 12]);
+        assert_eq!(Bullet::of("Flame_Thrower").flight_frames(30), 5);
+        assert_eq!(Bullet::of("Gauss_Rifle").flight_frames(128), 0);
+        assert!(!Bullet::of("Flame_Thrower").can_miss());
     }
 }

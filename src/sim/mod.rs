@@ -32,4 +32,4 @@ pub use scenario::{
     Condition, EndConditions, MapError, MapFile, Placement, PlayerSpec, Reach, Scenario, Scoring,
     Spawn, Trigger, Vision, Wave,
 };
-pub use world::{ACQUISITION_MARGIN, ATTACK_ANGLE, CHASE_LEASH, World, WorldStats};
+pub use world::{ATTACK_ANGLE, CHASE_LEASH, HELP_RANGE, World, WorldStats};

@@ -7,7 +7,7 @@
 //! updated before it at their new positions), in an order that alternates between
 //! ascending and descending slots; shots land after every unit has been updated.
 
-use super::combat::{hit_damage, jittered_cooldown};
+use super::combat::{Bullet, hit_damage, jittered_cooldown};
 use super::direction::{
     cos65536, direction_delta, direction_of, sin65536, to_radians, turn_towards,
 };
@@ -15,18 +15,20 @@ use super::grid::{CELL, SpatialGrid};
 use super::pathing::{PathScratch, Terrain, clearance_needed, plan};
 use crate::game::{
     Command, MapInfo, Observation, Order, PlayerId, Position, Race, Rect, Score, Splash, UnitId,
-    UnitState, UnitType, UnitTypeData, approx_distance, box_distance, box_gaps,
+    UnitState, UnitType, UnitTypeData, approx_distance, box_distance, box_gaps, splitmix64,
 };
-use rand::SeedableRng;
+use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg32;
 use std::sync::Arc;
 
-/// Extra reach of attack-move target acquisition beyond weapon range, pixels (our choice,
-/// 2 build tiles; BW uses units.dat's per-type acquisition range, BWAPI `seekRange`).
-pub const ACQUISITION_MARGIN: i32 = 64;
-/// How far beyond its acquisition range an attack-moving unit chases a target before it
-/// gives up and resumes its walk, pixels.
+/// How far beyond its acquisition range (`UnitTypeData::acquisition_range`) a unit chases
+/// a target it acquired before it gives up (and an attack-moving one resumes its walk),
+/// pixels. Our choice: BW chases on while the target is seen, but re-targets (see
+/// `World::keep_or_acquire`), which most chases end in first.
 pub const CHASE_LEASH: i32 = 96;
+/// Half the side of the square around a unit that is hit in which its allies take the
+/// attacker as their target, pixels (OpenBW `on_unit_damage`, `on_hit_aoe_change_target`).
+pub const HELP_RANGE: i32 = 96;
 /// Facing tolerance before a weapon fires, 1/256 circle (about 22.5°): weapons.dat's
 /// attack angle, which neither OpenBW's source nor BWAPI gives; 16 is an estimate.
 pub const ATTACK_ANGLE: i32 = 16;
@@ -110,6 +112,9 @@ pub(crate) struct Unit {
     pub patrol_from: Option<(i32, i32)>,
     /// Target the unit acquired by itself (idle or attack-moving).
     pub auto_target: Option<UnitId>,
+    /// Whether `auto_target` is an attacker it answers (it hit this unit or an ally
+    /// within `HELP_RANGE`): chased while in sight, without the leash.
+    pub answering: bool,
     /// Last unit that damaged this one, and when.
     pub attacked_by: Option<(UnitId, u32)>,
     /// Waypoints (pixels) toward `path_goal`, next one at `path_i`.
@@ -219,10 +224,17 @@ pub struct World {
     full_vision: [bool; 2],
     /// Living units per player.
     alive: [u32; 2],
+    /// Units each player has been given so far: a unit's order and scan phases come from
+    /// its rank among its own player's units, so mirrored sides decide on the same frames.
+    spawned: [u32; 2],
+    /// Seeds the per-frame coin that picks the update order (see `step`).
+    order_salt: u64,
     /// Scratch: boxes near the unit being moved.
     near: Vec<(Rect, u32)>,
-    /// Shots fired this frame (attacker slot, target slot), landed after the update.
-    shots: Vec<(u32, u32)>,
+    /// Scratch for `call_for_help`: slots near a unit that was hit.
+    helpers: Vec<u32>,
+    /// Bullets on their way, in the order they were fired (see `Shot`).
+    shots: Vec<Shot>,
     /// Per slot, the unit's box and flags, packed for the neighbour scans (kept in step
     /// with `units`).
     slim: Vec<Slim>,
@@ -240,6 +252,16 @@ pub struct World {
     /// Per slot, a count of the changes of the unit's box (moves and death), for
     /// `BlockedStep`.
     box_ver: Vec<u32>,
+}
+
+/// A bullet on its way: it lands at the end of frame `lands`, after the units' update.
+#[derive(Clone, Copy, Debug)]
+struct Shot {
+    attacker: u32,
+    target: u32,
+    lands: u32,
+    /// The miss roll failed: it lands without damage.
+    missed: bool,
 }
 
 /// What neighbour scans read of a unit, packed (20 bytes instead of a whole `Unit`).
@@ -348,7 +370,10 @@ impl World {
             ignored_commands: 0,
             full_vision: [false; 2],
             alive: [0; 2],
+            spawned: [0; 2],
+            order_salt: splitmix64(seed ^ 0x0DE5_0A17),
             near: Vec::new(),
+            helpers: Vec::new(),
             shots: Vec::new(),
             slim: Vec::new(),
             seen: Vec::new(),
@@ -451,6 +476,8 @@ impl World {
         let (fx, fy) = self.free_spot(t, x, y)?;
         let d = t.data();
         let id = self.units.len() as UnitId + 1;
+        let rank = self.spawned[p as usize];
+        self.spawned[p as usize] += 1;
         self.units.push(Unit {
             id,
             ty: t,
@@ -476,6 +503,7 @@ impl World {
             order_pos: None,
             patrol_from: None,
             auto_target: None,
+            answering: false,
             attacked_by: None,
             path: Vec::new(),
             path_i: 0,
@@ -485,10 +513,11 @@ impl World {
             detour: (0, 0),
             need: clearance_needed(d),
             blocked: None,
-            // Phases from the unit id, so that units do not all decide on one frame.
-            order_timer: (id % (ORDER_PERIOD as u32 + 1)) as u8,
+            // Phases from the unit's rank in its side, so that a side's units do not all
+            // decide on one frame and neither side decides before the other.
+            order_timer: (rank % (ORDER_PERIOD as u32 + 1)) as u8,
             legs: Legs::Stay,
-            next_scan: id % ACQUIRE_PERIOD,
+            next_scan: rank % ACQUIRE_PERIOD,
             aim: None,
         });
         self.alive[p as usize] += 1;
@@ -569,6 +598,7 @@ impl World {
             u.streak = false;
         }
         u.auto_target = None;
+        u.answering = false;
         u.order_target = None;
         u.order_pos = None;
         u.patrol_from = None;
@@ -614,13 +644,16 @@ impl World {
             }
         }
         self.grid.build();
-        // Simplification: BW updates units in one fixed list order; here the order
-        // alternates every frame (ascending slots, then descending) so that neither side
-        // of a symmetric fight moves first every frame (with a fixed order, 50 vs 50
-        // Dragoons went ~80 % to player 0).
+        // Simplification: BW updates units in one fixed list order; here each frame goes
+        // through the slots ascending or descending, as a coin seeded by the world's seed
+        // and the frame says, so that neither side of a symmetric fight moves first on the
+        // frames that decide it (with a fixed order, 50 vs 50 Dragoons went ~80 % to
+        // player 0; alternating by frame parity, a mirrored 6 vs 6 went to whichever side
+        // the parity of its first shot favoured).
         let n = self.units.len();
+        let ascending = splitmix64(self.order_salt ^ u64::from(self.frame)) & 1 == 0;
         for k in 0..n {
-            let i = if self.frame % 2 == 0 { k } else { n - 1 - k };
+            let i = if ascending { k } else { n - 1 - k };
             if self.units[i].alive {
                 self.update(i);
             }
@@ -760,23 +793,38 @@ impl World {
     }
 
     /// The target a unit keeps or acquires: its current one while alive and within
-    /// `keep` px, else the best enemy within `reach` px (enemies that can shoot back
-    /// first, then the nearest, then the lowest id).
+    /// `keep` px (an attacker it answers: within its sight), else the best enemy within
+    /// `reach` px (enemies that can shoot back first, then the nearest, then the lowest
+    /// id). A kept target out of weapon range gives way to a nearer enemy within `reach`
+    /// (OpenBW `attack_unit_reacquire_target`: an AI-acquired target out of range is
+    /// dropped for another within the seek range).
     fn keep_or_acquire(&mut self, i: usize, reach: i32, keep: i32) -> Option<usize> {
         let me = &self.units[i];
         let mb = me.bbox();
+        let mut kept = None;
         if let Some(t) = me.auto_target.and_then(|t| self.alive_slot(t)) {
             let o = &self.units[t];
-            if me.can_hit(o) && box_distance(&mb, &o.bbox()) <= keep {
-                return Some(t);
+            let d = box_distance(&mb, &o.bbox());
+            let keep = if me.answering {
+                keep.max(me.d.sight)
+            } else {
+                keep
+            };
+            if me.can_hit(o) && d <= keep {
+                if d <= me.range() {
+                    return Some(t);
+                }
+                kept = Some((t, d));
             }
         }
         // Units without a target scan for one every ACQUIRE_PERIOD frames, phased by unit
         // id (OpenBW's `main_order_timer`); one that just lost its target scans at once.
-        if me.auto_target.is_none() && self.frame < me.next_scan {
+        if kept.is_none() && me.auto_target.is_none() && self.frame < me.next_scan {
             return None;
         }
-        self.units[i].next_scan = self.frame + ACQUIRE_PERIOD;
+        if kept.is_none() {
+            self.units[i].next_scan = self.frame + ACQUIRE_PERIOD;
+        }
         let me = &self.units[i];
         let margin = reach + 32;
         let mut best: Option<(bool, i32, UnitId, usize)> = None;
@@ -809,17 +857,74 @@ impl World {
                 }
             },
         );
+        if let Some((t, d)) = kept
+            && best.is_none_or(|b| b.1 >= d)
+        {
+            return Some(t);
+        }
         let found = best.map(|b| b.3);
-        self.units[i].auto_target = found.map(|t| self.units[t].id);
+        let id = found.map(|t| self.units[t].id);
+        let u = &mut self.units[i];
+        u.auto_target = id;
+        u.answering = false;
         found
     }
 
-    /// The attacker that hit unit `i` in the last two frames, if it is alive and hittable.
-    fn recent_attacker(&self, i: usize) -> Option<usize> {
-        let u = &self.units[i];
-        let (a, f) = u.attacked_by?;
-        let s = self.alive_slot(a)?;
-        (self.frame.saturating_sub(f) <= 2 && u.can_hit(&self.units[s])).then_some(s)
+    /// Slot `victim` was hit by slot `attacker` (OpenBW `on_unit_damage`): the victim and
+    /// each ally whose box meets the square of ±`HELP_RANGE` px around the victim's centre
+    /// take the attacker as their target if they can hit it and
+    /// `on_hit_should_change_target` says so: they have no live target they can hit, or
+    /// the attacker is within weapon range and the old target is not. Only the orders
+    /// that use an acquired target (idle, attack-move, patrol, hold) are touched.
+    fn call_for_help(&mut self, attacker: usize, victim: usize) {
+        let (vx, vy) = (self.slim[victim].x, self.slim[victim].y);
+        let square = Rect::new(
+            vx - HELP_RANGE,
+            vy - HELP_RANGE,
+            vx + HELP_RANGE,
+            vy + HELP_RANGE,
+        );
+        let vp = self.units[victim].player;
+        let (aid, ab) = (self.units[attacker].id, self.units[attacker].bbox());
+        let mut helpers = std::mem::take(&mut self.helpers);
+        helpers.clear();
+        self.grid.for_each_in(
+            vx - HELP_RANGE - 32,
+            vy - HELP_RANGE - 32,
+            vx + HELP_RANGE + 32,
+            vy + HELP_RANGE + 32,
+            |s| helpers.push(s),
+        );
+        for &s in &helpers {
+            let s = s as usize;
+            let u = &self.units[s];
+            if !u.alive
+                || u.player != vp
+                || !self.slim[s].bbox.intersects(&square)
+                || !matches!(
+                    u.order,
+                    Order::Idle | Order::AttackMove | Order::Patrol | Order::Hold
+                )
+                || !u.can_hit(&self.units[attacker])
+                || u.auto_target == Some(aid)
+            {
+                continue;
+            }
+            let ub = u.bbox();
+            let in_range = |b: &Rect| box_distance(&ub, b) <= u.range();
+            let keep_old = u
+                .auto_target
+                .and_then(|t| self.alive_slot(t))
+                .filter(|&t| u.can_hit(&self.units[t]))
+                .is_some_and(|t| in_range(&self.units[t].bbox()) || !in_range(&ab));
+            if keep_old {
+                continue;
+            }
+            let u = &mut self.units[s];
+            u.auto_target = Some(aid);
+            u.answering = true;
+        }
+        self.helpers = helpers;
     }
 
     fn decide(&mut self, i: usize) -> Legs {
@@ -829,22 +934,14 @@ impl World {
                 if u.d.weapon.is_none() {
                     return Legs::Stay;
                 }
-                let range = u.range();
-                if let Some(t) = self.keep_or_acquire(i, range, range) {
-                    return self.engage(i, t, false);
+                // OpenBW `order_PlayerGuard`: acquire within the seek range and chase it
+                // (buildings cannot chase); an attacker it answers comes as its target.
+                let reach = u.d.acquisition_range();
+                let chase = !u.d.building;
+                match self.keep_or_acquire(i, reach, reach + CHASE_LEASH) {
+                    Some(t) => self.engage(i, t, chase),
+                    None => Legs::Stay,
                 }
-                // Fight back: an idle unit hit from out of range attacks its attacker
-                // (buildings cannot chase and do not).
-                if let Some(a) = self.recent_attacker(i)
-                    && !self.units[i].d.building
-                {
-                    let id = self.units[a].id;
-                    let u = &mut self.units[i];
-                    u.order = Order::AttackUnit;
-                    u.order_target = Some(id);
-                    return self.engage(i, a, true);
-                }
-                Legs::Stay
             }
             Order::Move => match u.order_pos {
                 Some((x, y)) => Legs::Goto { x, y, arrive: true },
@@ -864,13 +961,9 @@ impl World {
             }
             Order::AttackMove | Order::Patrol => {
                 if u.d.weapon.is_some() {
-                    let reach = (u.range() + ACQUISITION_MARGIN).min(u.d.sight.max(u.range()));
+                    let reach = u.d.acquisition_range();
                     if let Some(t) = self.keep_or_acquire(i, reach, reach + CHASE_LEASH) {
                         return self.engage(i, t, true);
-                    }
-                    if let Some(a) = self.recent_attacker(i) {
-                        self.units[i].auto_target = Some(self.units[a].id);
-                        return self.engage(i, a, true);
                     }
                 }
                 match self.units[i].order_pos {
@@ -953,33 +1046,52 @@ impl World {
         }
     }
 
-    /// The weapon of slot `i` fires at unit `target` (the end of the attack animation).
-    /// Simplifications: no projectile travel time (damage lands at once); radial splash
-    /// (Archon, Firebat) uses BW's 100/50/25 % radii once per attack; line splash
-    /// (Lurker) and bounces (Mutalisk) hit the main target only. The Firebat's three
-    /// flames (`hits` 3) put two hits on the main target, as usually connect in BW.
+    /// The weapon of slot `i` fires at unit `target` (the end of the attack animation):
+    /// a bullet that lands after its flight time (`Bullet::flight_frames` for the centres'
+    /// distance now: the grenade flies to where the target is, the Phase Disruptor
+    /// follows it, which the time at firing approximates to a frame or two) and misses
+    /// 1 shot in 256. Simplifications: radial splash (Archon, Firebat) uses BW's
+    /// 100/50/25 % radii once per attack; line splash (Lurker) and bounces (Mutalisk) hit
+    /// the main target only. The Firebat's three flames (`hits` 3) put two hits on the
+    /// main target, as usually connect in BW.
     fn fire(&mut self, i: usize, target: UnitId) {
         let Some(t) = self.alive_slot(target) else {
             self.units[i].streak = false;
             return;
         };
-        if self.units[i].d.weapon.is_none() {
+        let Some(w) = self.units[i].d.weapon else {
             return;
-        }
+        };
         self.units[i].streak = true;
-        self.shots.push((i as u32, t as u32));
+        let bullet = Bullet::of(w.name);
+        let ((ax, ay), (tx, ty)) = (self.units[i].px(), self.units[t].px());
+        let lands = self.frame + bullet.flight_frames(approx_distance(tx - ax, ty - ay));
+        // BW rolls `rand & 0xff` and hits above the miss chance (0 on open ground).
+        let missed = bullet.can_miss() && self.rng.next_u32() & 0xff == 0;
+        self.shots.push(Shot {
+            attacker: i as u32,
+            target: t as u32,
+            lands,
+            missed,
+        });
     }
 
-    /// Applies the shots fired this frame, in firing order, once every unit has been
-    /// updated (as BW's bullets hit in their own pass after the units): a unit killed this
-    /// frame has still fired if its animation ended this frame, so the slot order of the
-    /// update gives neither side the first shot.
+    /// Lands the bullets due this frame, in firing order, once every unit has been updated
+    /// (OpenBW `update_bullets` after `update_units`): a unit killed this frame has still
+    /// fired if its animation ended this frame, so the slot order of the update gives
+    /// neither side the first shot. A bullet whose target died on the way is wasted.
     fn resolve_shots(&mut self) {
         let mut shots = std::mem::take(&mut self.shots);
-        for &(i, t) in &shots {
-            self.land(i as usize, t as usize);
-        }
-        shots.clear();
+        let frame = self.frame;
+        shots.retain(|s| {
+            if s.lands > frame {
+                return true;
+            }
+            if !s.missed {
+                self.land(s.attacker as usize, s.target as usize);
+            }
+            false
+        });
         self.shots = shots;
     }
 
@@ -999,6 +1111,9 @@ impl World {
                 break;
             }
             self.damage(i, t, w.damage * 256);
+        }
+        if self.units[i].alive && self.units[i].player != self.units[t].player {
+            self.call_for_help(i, t);
         }
         let radii = match w.splash {
             Splash::Radial {
@@ -1411,7 +1526,7 @@ impl World {
     }
 
     /// A 64-bit hash (FNV-1a) of the complete state of the world: frame, scores, the
-    /// random stream and every unit's internal fields (1/256 px position, heading, speed,
+    /// random stream, the bullets on their way and every unit's internal fields (1/256 px position, heading, speed,
     /// hit points, shields, cooldown, animation, orders, targets, path, detour). Two runs
     /// are bit-identical exactly when these agree every frame; tests pin it so that a
     /// speed-up cannot change a result unnoticed.
@@ -1426,7 +1541,11 @@ impl World {
         h.u64(self.alive[1] as u64);
         h.u64(self.ignored_commands);
         // The stream's next draw stands for its state (a clone: the world is untouched).
-        h.u64(rand::Rng::next_u64(&mut self.rng.clone()));
+        h.u64(Rng::next_u64(&mut self.rng.clone()));
+        for s in &self.shots {
+            h.u64(u64::from(s.attacker) << 32 | u64::from(s.target));
+            h.u64(u64::from(s.lands) << 1 | u64::from(s.missed));
+        }
         let opt = |h: &mut Fnv64, v: Option<UnitId>| h.u64(v.map_or(u64::MAX, |v| v as u64));
         let opt_pos = |h: &mut Fnv64, p: Option<(i32, i32)>| match p {
             Some((x, y)) => {
