@@ -795,7 +795,14 @@ fn the_firebats_splash_hurts_enemies_near_its_target_and_spares_friends() {
     w.apply(0, &Command::Attack { unit: f, target });
     let mut hurt_enemy = false;
     for _ in 0..30 {
-        step(&mut w, 1);
+        // Told again every frame: a finished move would leave them idle, and idle
+        // Zerglings acquire (and claw) the Marine 96 px around.
+        let stay = [(target, 530, 256), (enemy, 540, 268)].map(|(unit, x, y)| Command::Move {
+            unit,
+            x,
+            y,
+        });
+        w.step([&[], &stay]);
         if w.unit(target).unwrap().hp < 35 {
             hurt_enemy = w.unit(enemy).unwrap().hp < 35;
             break;

@@ -306,7 +306,8 @@ pub fn weighted_rows(data: &Observed, weights: &[(usize, f64)], final_rows: usiz
     let mut rows = Vec::with_capacity(final_rows);
     for (i, w) in labelled {
         let end = acc + w;
-        if next < end {
+        // Rounding can put one point more than `final_rows` below the total: stop there.
+        if next < end && rows.len() < final_rows {
             rows.push(i);
             while next < end {
                 next += step;
