@@ -1,5 +1,5 @@
 //! The agents on the benchmark maps, through the emulator: the expert clearly beats the
-//! built-in behaviour. (The full calibration numbers come from `qsrmicro bench`; see
+//! built-in behaviour where scores are kills, and wins 2 Dragoons vs 3 Hydralisks. (The full calibration numbers come from `qsrmicro bench`; see
 //! maps/README.md.) `trace_episode` (ignored) prints one episode frame by frame for
 //! tuning: `QSR_MAP=maps/kiting.json QSR_SEED=1 cargo test --release --test
 //! agents_calibration trace -- --ignored --nocapture`.
@@ -53,12 +53,12 @@ fn expert_beats_builtin_through_the_corridors() {
 }
 
 #[test]
-fn expert_wins_two_dragoons_vs_three_hydralisks_where_builtin_loses() {
+fn expert_wins_two_dragoons_vs_three_hydralisks() {
+    // (Attack-moving wins most of these too since BW's call for help: see
+    // tests/sim_maps.rs for the Dragoons left to the engine, which lose.)
     let map = scenario("dragoons_vs_hydralisks.json");
     let expert = mean_score(&map, "expert", 6);
-    let builtin = mean_score(&map, "builtin", 6);
-    assert!(expert >= 4.0 / 6.0, "expert win rate {expert}");
-    assert!(builtin <= 1.0 / 6.0, "builtin win rate {builtin}");
+    assert!(expert >= 5.0 / 6.0, "expert win rate {expert}");
 }
 
 /// Prints what player 0 sees and commands every frame.

@@ -28,10 +28,14 @@ fn the_rust_example_agent_is_benchmarked_next_to_the_shipped_ones() {
         assert_eq!(r.episodes, 20, "{}", r.agent);
         assert!(r.frames_mean > 0.0, "{}", r.agent);
     }
-    // Hit and run wins this fight most of the time (84 % over the 100 episodes of the
-    // example's default, 16 of these 20); attack-moving (`builtin`) never does.
-    assert!(report.results[2].win_rate >= 0.6, "{:?}", report.results[2]);
-    assert_eq!(report.results[0].win_rate, 0.0);
+    // The expert wins every fight; plain hit and run wins some (40 % over the 100
+    // episodes of the example's default).
+    assert_eq!(report.results[1].win_rate, 1.0, "{:?}", report.results[1]);
+    assert!(
+        report.results[2].win_rate >= 0.15,
+        "{:?}",
+        report.results[2]
+    );
     let table = qsrmicro::bench::format_report(&report);
     assert!(table.contains("hit-and-run"), "{table}");
 }

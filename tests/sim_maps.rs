@@ -61,21 +61,35 @@ fn every_shipped_map_loads_and_plays_a_little() {
     }
 }
 
+/// Gives no orders: the units do what Brood War's engine does by itself (guard: acquire
+/// within the seek range, chase, answer attackers).
+struct Unordered;
+
+impl qsrmicro::game::Agent for Unordered {
+    fn name(&self) -> String {
+        "unordered".into()
+    }
+    fn act(&mut self, _: &qsrmicro::game::Observation, _: &mut Vec<qsrmicro::game::Command>) {}
+}
+
 #[test]
-fn builtin_loses_dragoons_vs_hydralisks_and_scores_kills_in_kiting() {
+fn dragoons_left_to_the_engine_lose_to_three_hydralisks_and_builtin_scores_kills_in_kiting() {
+    // The thesis's built-in AI won none of these fights. (Attack-moving Dragoons win most
+    // of them here: when the first Hydralisk hits one, BW's call for help gives the other
+    // the same target, and the pair focuses while the Hydralisks split.)
     let s = Scenario::load(&maps_dir().join("dragoons_vs_hydralisks.json")).unwrap();
     assert_eq!(s.scoring(), Scoring::WinLoss);
     let mut wins = 0;
     for seed in 0..10 {
-        let (mut a, mut b) = (by_name("builtin").unwrap(), by_name("builtin").unwrap());
-        let r = run_episode(&s, [a.as_mut(), b.as_mut()], seed);
+        let mut b = by_name("builtin").unwrap();
+        let r = run_episode(&s, [&mut Unordered, b.as_mut()], seed);
         assert!(r.winner.is_some() && r.frames > 100, "{r:?}");
         wins += u32::from(r.winner == Some(0));
         assert_eq!(r.score_value, f64::from(u8::from(r.winner == Some(0))));
     }
     assert!(
         wins <= 1,
-        "the built-in behaviour should not win 2 Dragoons vs 3 Hydralisks ({wins}/10)"
+        "Dragoons without orders should not win 2 Dragoons vs 3 Hydralisks ({wins}/10)"
     );
     let s = Scenario::load(&maps_dir().join("kiting.json")).unwrap();
     let (mut a, mut b) = (by_name("builtin").unwrap(), by_name("builtin").unwrap());
