@@ -34,7 +34,7 @@ fn expert_beats_builtin_at_kiting() {
     let map = scenario("kiting.json");
     let expert = mean_score(&map, "expert", 3);
     let builtin = mean_score(&map, "builtin", 3);
-    // 100 episodes give 26.3 against 3.0 (maps/README.md); 3 episodes leave room for noise.
+    // 100 episodes give 56.2 against 2.5 (maps/README.md); 3 episodes leave room for noise.
     assert!(expert >= 12.0, "expert {expert}");
     // The calibration: the builtin under a quarter of the expert.
     assert!(
@@ -48,7 +48,7 @@ fn expert_beats_builtin_through_the_corridors() {
     let map = scenario("fall_of_the_empire.json");
     let expert = mean_score(&map, "expert", 3);
     let builtin = mean_score(&map, "builtin", 3);
-    // 100 episodes give 25.6 against 10.6 (maps/README.md).
+    // 100 episodes give 25.0 against 9.8 (maps/README.md).
     assert!(expert > builtin + 6.0, "expert {expert} builtin {builtin}");
 }
 

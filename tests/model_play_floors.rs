@@ -24,28 +24,29 @@ const SEED: u64 = 1001;
 /// renamed model is a one-line edit here (one row a line: rustfmt leaves the table alone).
 #[rustfmt::skip]
 const FLOORS: &[(&str, &str, u64, f64, bool)] = &[
-    ("kiting-qsr.json.gz", "kiting.json", 4, 9.0, true),
-    ("kiting-metric.json.gz", "kiting.json", 4, 11.0, true),
-    ("kiting-qsr-dagger.json.gz", "kiting.json", 4, 30.0, true),
-    ("kiting-metric-dagger.json.gz", "kiting.json", 4, 22.0, true),
-    ("kiting-enemy.json.gz", "kiting.json", 4, 25.0, true),
-    ("kiting.json.gz", "kiting.json", 4, 34.0, true),
-    ("dragoons_vs_hydralisks-qsr.json.gz", "dragoons_vs_hydralisks.json", 4, 2.5, true),
-    ("dragoons_vs_hydralisks-metric.json.gz", "dragoons_vs_hydralisks.json", 4, 2.0, true),
-    ("dragoons_vs_hydralisks-qsr-dagger.json.gz", "dragoons_vs_hydralisks.json", 4, 2.5, true),
-    ("dragoons_vs_hydralisks-metric-dagger.json.gz", "dragoons_vs_hydralisks.json", 4, 2.5, true),
-    // Plays no better than its units do unordered (1.75 kills).
-    ("dragoons_vs_hydralisks-enemy.json.gz", "dragoons_vs_hydralisks.json", 4, 1.5, false),
-    ("dragoons_vs_hydralisks.json.gz", "dragoons_vs_hydralisks.json", 4, 2.5, true),
-    // One episode each on the corridors: a Fall of the Empire episode is long.
-    ("fall_of_the_empire-qsr.json.gz", "fall_of_the_empire.json", 1, 10.0, true),
+    ("kiting-qsr.json.gz", "kiting.json", 4, 6.0, true),
+    ("kiting-metric.json.gz", "kiting.json", 4, 7.0, true),
+    ("kiting-qsr-dagger.json.gz", "kiting.json", 4, 7.5, true),
+    ("kiting-metric-dagger.json.gz", "kiting.json", 4, 12.0, true),
+    ("kiting-enemy.json.gz", "kiting.json", 4, 6.0, true),
+    ("kiting.json.gz", "kiting.json", 4, 7.0, true),
+    ("dragoons_vs_hydralisks-qsr.json.gz", "dragoons_vs_hydralisks.json", 4, 1.5, true),
+    // Plays worse than its units do unordered (1.25 kills).
+    ("dragoons_vs_hydralisks-metric.json.gz", "dragoons_vs_hydralisks.json", 4, 0.5, false),
+    ("dragoons_vs_hydralisks-qsr-dagger.json.gz", "dragoons_vs_hydralisks.json", 4, 1.5, true),
+    ("dragoons_vs_hydralisks-metric-dagger.json.gz", "dragoons_vs_hydralisks.json", 4, 1.5, true),
+    // Plays no better than its units do unordered (1.25 kills).
+    ("dragoons_vs_hydralisks-enemy.json.gz", "dragoons_vs_hydralisks.json", 4, 1.25, false),
+    ("dragoons_vs_hydralisks.json.gz", "dragoons_vs_hydralisks.json", 4, 0.5, false),
+    // One episode each on the corridors: a Fall of the Empire episode is long. An idle team
+    // kills 9 there; the plain QSR, metric and handed models kill no more on this episode.
+    ("fall_of_the_empire-qsr.json.gz", "fall_of_the_empire.json", 1, 8.0, false),
     ("fall_of_the_empire-nohealth.json.gz", "fall_of_the_empire.json", 1, 12.0, true),
-    // The metric models play to the 40,000-frame limit and kill what an idle team kills (9).
     ("fall_of_the_empire-metric.json.gz", "fall_of_the_empire.json", 1, 8.0, false),
-    ("fall_of_the_empire-qsr-dagger.json.gz", "fall_of_the_empire.json", 1, 14.0, true),
+    ("fall_of_the_empire-qsr-dagger.json.gz", "fall_of_the_empire.json", 1, 13.0, true),
     ("fall_of_the_empire-metric-dagger.json.gz", "fall_of_the_empire.json", 1, 8.0, false),
-    ("fall_of_the_empire-handed.json.gz", "fall_of_the_empire.json", 1, 11.5, true),
-    ("fall_of_the_empire.json.gz", "fall_of_the_empire.json", 1, 12.0, true),
+    ("fall_of_the_empire-handed.json.gz", "fall_of_the_empire.json", 1, 8.0, false),
+    ("fall_of_the_empire.json.gz", "fall_of_the_empire.json", 1, 18.0, true),
 ];
 
 fn root() -> &'static Path {

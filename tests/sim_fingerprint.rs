@@ -303,12 +303,12 @@ const LEARNED: [(&str, &str, [u64; 2]); 2] = [
     (
         "kiting.json",
         "learned:models/kiting-qsr-dagger.json.gz",
-        [0x1fb2adce4cb82e6a, 0x382778ee9220e0fa],
+        [0xd4be60193a842e43, 0xa5b3e76695b1c7c5],
     ),
     (
         "dragoons_vs_hydralisks.json",
         "learned:models/dragoons_vs_hydralisks.json.gz",
-        [0x92624c6c735277d6, 0x5231bba2de6f3a1c],
+        [0x7899ba8a2a181397, 0xe2593d206ed9fe44],
     ),
 ];
 
