@@ -186,12 +186,12 @@ fn dragoons_vs_hydralisks_is_reproducible() {
         &map("dragoons_vs_hydralisks.json"),
         &AGENTS,
         &[
-            ("builtin", 0x1, 0x8807cf2504ab48f4),
-            ("builtin", 0x5eed0f2026, 0x7aa34ffabf60fdd1),
-            ("expert", 0x1, 0x889b7becca919c23),
-            ("expert", 0x5eed0f2026, 0xa0cd983bbdeae5ac),
-            ("random", 0x1, 0x6ed7187e58874559),
-            ("random", 0x5eed0f2026, 0x45e5439ee1f846a3),
+            ("builtin", 0x1, 0x816fad5a47472204),
+            ("builtin", 0x5eed0f2026, 0xc08e301437c0bd6f),
+            ("expert", 0x1, 0x071c1eacdc03bf1b),
+            ("expert", 0x5eed0f2026, 0x1d083a65d827ce27),
+            ("random", 0x1, 0x66b4fcdcc2ae4f83),
+            ("random", 0x5eed0f2026, 0x96e07b9429b3e83f),
         ],
     );
 }
@@ -203,12 +203,12 @@ fn dragoons_vs_hydralisks_rotated_is_reproducible() {
         &map("dragoons_vs_hydralisks_rotated.json"),
         &AGENTS,
         &[
-            ("builtin", 0x1, 0x021bf88b18fba9dd),
-            ("builtin", 0x5eed0f2026, 0xa7f88f7bc7ab54dc),
-            ("expert", 0x1, 0xebc844453175cb2a),
-            ("expert", 0x5eed0f2026, 0xb745f2f41c2c7198),
-            ("random", 0x1, 0xf4ea3ca0322dfe18),
-            ("random", 0x5eed0f2026, 0x0e57e16194908330),
+            ("builtin", 0x1, 0x9a645fdd7a4206e7),
+            ("builtin", 0x5eed0f2026, 0x1bf2820a2c4fec95),
+            ("expert", 0x1, 0xd15415ab39cc5ba5),
+            ("expert", 0x5eed0f2026, 0x791ee8675bb8e432),
+            ("random", 0x1, 0xd204262142ed7e23),
+            ("random", 0x5eed0f2026, 0x178f9694f1b539f4),
         ],
     );
 }
@@ -220,12 +220,12 @@ fn kiting_is_reproducible() {
         &map("kiting.json"),
         &AGENTS,
         &[
-            ("builtin", 0x1, 0x54a178277ceb9cae),
-            ("builtin", 0x5eed0f2026, 0xcbf1014ddb8d7439),
-            ("expert", 0x1, 0xc66a6bff37fce183),
-            ("expert", 0x5eed0f2026, 0x5aea9f1925727fa1),
-            ("random", 0x1, 0xbae7b5dbb365992f),
-            ("random", 0x5eed0f2026, 0xc958671bf8c0ad06),
+            ("builtin", 0x1, 0xd09fbdae4337f2aa),
+            ("builtin", 0x5eed0f2026, 0xb59f52f758235a7c),
+            ("expert", 0x1, 0xac4534ba1932338d),
+            ("expert", 0x5eed0f2026, 0x8089fe6afba9506c),
+            ("random", 0x1, 0xf56de21ad42ff0a6),
+            ("random", 0x5eed0f2026, 0x1df0afb79a64b839),
         ],
     );
 }
@@ -237,12 +237,12 @@ fn kiting_resized_is_reproducible() {
         &map("kiting_resized.json"),
         &AGENTS,
         &[
-            ("builtin", 0x1, 0x1f2d29ea0b846642),
-            ("builtin", 0x5eed0f2026, 0xa011173d48afd3b9),
-            ("expert", 0x1, 0xb6a38cc2fa4783b0),
-            ("expert", 0x5eed0f2026, 0x47dc13af9e49926e),
-            ("random", 0x1, 0x15ecbddd593583ac),
-            ("random", 0x5eed0f2026, 0xc8d343ff30dc7321),
+            ("builtin", 0x1, 0x563d18ec035f8f39),
+            ("builtin", 0x5eed0f2026, 0x72728cd65bd2df64),
+            ("expert", 0x1, 0xee23f855ee343da0),
+            ("expert", 0x5eed0f2026, 0xb6e96dbd15579b3e),
+            ("random", 0x1, 0xb403b815a4f80850),
+            ("random", 0x5eed0f2026, 0x2097cba7f821afef),
         ],
     );
 }
@@ -254,12 +254,12 @@ fn fall_of_the_empire_is_reproducible() {
         &map("fall_of_the_empire.json"),
         &AGENTS,
         &[
-            ("builtin", 0x1, 0x05a06e0b591fbbe5),
-            ("builtin", 0x5eed0f2026, 0xa2122cb6fed50248),
-            ("expert", 0x1, 0x008b137af4e41ebf),
-            ("expert", 0x5eed0f2026, 0xc1b8125f08e8ca5d),
-            ("random", 0x1, 0x70f68800a324599c),
-            ("random", 0x5eed0f2026, 0x272bafb09bad99be),
+            ("builtin", 0x1, 0xeeeb37f51c99d252),
+            ("builtin", 0x5eed0f2026, 0x50e927f87c732571),
+            ("expert", 0x1, 0xa77b3f11f604a097),
+            ("expert", 0x5eed0f2026, 0xb0ef4ea85b278326),
+            ("random", 0x1, 0x792dc4f81267f611),
+            ("random", 0x5eed0f2026, 0x9cb97a77ee1b7d64),
         ],
     );
 }
@@ -271,12 +271,12 @@ fn fall_of_the_empire_mirrored_is_reproducible() {
         &map("fall_of_the_empire_mirrored.json"),
         &AGENTS,
         &[
-            ("builtin", 0x1, 0xe3bbb45661dea326),
-            ("builtin", 0x5eed0f2026, 0xf8abba05980d3d8c),
-            ("expert", 0x1, 0xe7334b93740c1688),
-            ("expert", 0x5eed0f2026, 0xaca6a69862f7a430),
-            ("random", 0x1, 0xd7edf4915c5ed388),
-            ("random", 0x5eed0f2026, 0xfe0dd18805f48c2b),
+            ("builtin", 0x1, 0xb1d4e4d73e918489),
+            ("builtin", 0x5eed0f2026, 0x12f428dd67f1405e),
+            ("expert", 0x1, 0xb57b198b1c5421f8),
+            ("expert", 0x5eed0f2026, 0xcfaae9dc821fc268),
+            ("random", 0x1, 0xc6018a0fcbe11ca5),
+            ("random", 0x5eed0f2026, 0x2160dfbeba7ceed9),
         ],
     );
 }
@@ -288,8 +288,8 @@ fn fifty_v_fifty_dragoons_is_reproducible() {
         &fifty_v_fifty(),
         &["builtin"],
         &[
-            ("builtin", 0x1, 0xbd1bf53512d8873d),
-            ("builtin", 0x5eed0f2026, 0x2b79f28dd561748c),
+            ("builtin", 0x1, 0xc6a856a7b1875710),
+            ("builtin", 0x5eed0f2026, 0x2a2f6ed4ffaa4ea3),
         ],
     );
 }
@@ -303,12 +303,12 @@ const LEARNED: [(&str, &str, [u64; 2]); 2] = [
     (
         "kiting.json",
         "learned:models/kiting-qsr-dagger.json.gz",
-        [0xd4be60193a842e43, 0xa5b3e76695b1c7c5],
+        [0xfd2a599ccf5aaac2, 0xdb8fccb6f28fd629],
     ),
     (
         "dragoons_vs_hydralisks.json",
         "learned:models/dragoons_vs_hydralisks.json.gz",
-        [0x7899ba8a2a181397, 0xe2593d206ed9fe44],
+        [0x8d58832c6cd4cffb, 0x4e8797a0739d5594],
     ),
 ];
 

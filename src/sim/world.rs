@@ -1,11 +1,12 @@
 //! The world of the emulator: units in fixed point, orders, movement, collision, combat,
 //! one frame at a time. Everything is integer arithmetic on 1/256 px positions and speeds
-//! and the only chance (weapon cooldown jitter) comes from a seeded PCG stream, so a rerun
-//! with the same seed and commands is bit-identical.
+//! and the only chance (weapon cooldown jitter, the miss roll) comes from a seeded PCG
+//! stream, so a rerun with the same seed and commands is bit-identical.
 //!
 //! Units are updated one after the other each frame, as BW does (a unit sees the units
-//! updated before it at their new positions), in an order that alternates between
-//! ascending and descending slots; shots land after every unit has been updated.
+//! updated before it at their new positions), through the slots ascending or descending
+//! as a coin seeded by the world's seed says; bullets land after every unit has been
+//! updated.
 
 use super::combat::{Bullet, hit_damage, jittered_cooldown};
 use super::direction::{
@@ -115,8 +116,6 @@ pub(crate) struct Unit {
     /// Whether `auto_target` is an attacker it answers (it hit this unit or an ally
     /// within `HELP_RANGE`): chased while in sight, without the leash.
     pub answering: bool,
-    /// Last unit that damaged this one, and when.
-    pub attacked_by: Option<(UnitId, u32)>,
     /// Waypoints (pixels) toward `path_goal`, next one at `path_i`.
     pub path: Vec<(i32, i32)>,
     pub path_i: usize,
@@ -504,7 +503,6 @@ impl World {
             patrol_from: None,
             auto_target: None,
             answering: false,
-            attacked_by: None,
             path: Vec::new(),
             path_i: 0,
             path_goal: None,
@@ -817,12 +815,13 @@ impl World {
                 kept = Some((t, d));
             }
         }
-        // Units without a target scan for one every ACQUIRE_PERIOD frames, phased by unit
-        // id (OpenBW's `main_order_timer`); one that just lost its target scans at once.
-        if kept.is_none() && me.auto_target.is_none() && self.frame < me.next_scan {
-            return None;
-        }
+        // Units without a target scan for one every ACQUIRE_PERIOD frames, phased by their
+        // rank in their side (OpenBW's `main_order_timer`); one that just lost its target
+        // scans at once, and one whose target is out of range looks for a nearer one.
         if kept.is_none() {
+            if me.auto_target.is_none() && self.frame < me.next_scan {
+                return None;
+            }
             self.units[i].next_scan = self.frame + ACQUIRE_PERIOD;
         }
         let me = &self.units[i];
@@ -1155,13 +1154,11 @@ impl World {
     /// One hit of `damage_256` from slot `a` on slot `t`; deaths update the scores.
     fn damage(&mut self, a: usize, t: usize, damage_256: i32) {
         let w = self.units[a].d.weapon.expect("damage needs a weapon");
-        let (aid, ap) = (self.units[a].id, self.units[a].player);
-        let frame = self.frame;
+        let ap = self.units[a].player;
         let v = &mut self.units[t];
         let o = hit_damage(damage_256, w.damage_type, v.d.size, v.d.armor, v.shields);
         v.shields -= o.shield_damage;
         v.hp -= o.hp_damage;
-        v.attacked_by = Some((aid, frame));
         if v.hp <= 0 {
             v.hp = 0;
             v.alive = false;
@@ -1573,13 +1570,6 @@ impl World {
             opt_pos(&mut h, u.order_pos);
             opt_pos(&mut h, u.patrol_from);
             opt(&mut h, u.auto_target);
-            match u.attacked_by {
-                Some((a, f)) => {
-                    h.u64(a as u64);
-                    h.u64(f as u64)
-                }
-                None => h.u64(u64::MAX),
-            }
             h.u64(u.path.len() as u64);
             for &p in &u.path {
                 opt_pos(&mut h, Some(p));
