@@ -3,7 +3,7 @@
 //! `maps/README.md`; a malformed file gets an error naming the file and the field.
 
 use super::pathing::Terrain;
-use crate::game::{MapInfo, PlayerId, Rect, Region, UnitType, WALK_TILE, WalkGrid};
+use crate::game::{MapInfo, PlayerId, Rect, Region, Splash, UnitType, WALK_TILE, WalkGrid};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 use std::sync::Arc;
@@ -358,7 +358,25 @@ impl Scenario {
                 Err(err(field, format!("player {p} is not 0 or 1")))
             }
         };
+        // The Lurker's line splash and the Mutalisk's bounces are in the unit table but not
+        // in the emulator: a map with either would score them as single-target units.
+        let check_type = |field: &str, t: UnitType| -> Result<(), MapError> {
+            let what = match t.data().weapon.map(|w| w.splash) {
+                Some(Splash::Line { .. }) => "line splash",
+                Some(Splash::Bounce { .. }) => "bouncing attack",
+                _ => return Ok(()),
+            };
+            Err(err(
+                field,
+                format!(
+                    "{}: its {what} is not emulated (the emulator would hit the main target \
+                     only), so maps cannot use it",
+                    t.name()
+                ),
+            ))
+        };
         let check_placement = |field: &str, pl: &Placement| -> Result<(), MapError> {
+            check_type(&format!("{field}.type"), pl.unit_type)?;
             match (&pl.region, pl.x, pl.y) {
                 (Some(r), None, None) => check_region(&format!("{field}.region"), r),
                 (None, Some(x), Some(y)) => {
@@ -398,6 +416,7 @@ impl Scenario {
         for (i, w) in file.waves.iter().enumerate() {
             let f = format!("waves[{i}]");
             check_player(&format!("{f}.player"), w.player)?;
+            check_type(&format!("{f}.unit_type"), w.unit_type)?;
             if w.every == 0 {
                 return Err(err(
                     &format!("{f}.every"),
@@ -554,6 +573,32 @@ mod tests {
         Scenario::from_json(text, "bad.json")
             .unwrap_err()
             .to_string()
+    }
+
+    #[test]
+    fn lurkers_and_mutalisks_are_refused_naming_the_field_and_what_is_missing() {
+        let e = error_of(&MINI.replace("\"Zerg_Hydralisk\"", "\"Zerg_Lurker\""));
+        assert!(e.starts_with("bad.json: players[1].units[0].type"), "{e}");
+        assert!(
+            e.contains("Zerg_Lurker") && e.contains("line splash is not emulated"),
+            "{e}"
+        );
+        let waves = MINI.replace(
+            "\"scoring\"",
+            r#""waves": [{"player": 1, "unit_type": "Zerg_Mutalisk", "every": 9, "count": 1, "regions": ["a"]}], "scoring""#,
+        );
+        let e = error_of(&waves);
+        assert!(e.contains("waves[0].unit_type"), "{e}");
+        assert!(e.contains("bouncing attack is not emulated"), "{e}");
+        // Single-target and radial-splash units load.
+        for t in [
+            "Zerg_Zergling",
+            "Terran_Firebat",
+            "Terran_Siege_Tank_Tank_Mode",
+        ] {
+            let text = MINI.replace("\"Zerg_Hydralisk\"", &format!("\"{t}\""));
+            assert!(Scenario::from_json(&text, "ok.json").is_ok(), "{t}");
+        }
     }
 
     #[test]
