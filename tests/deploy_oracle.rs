@@ -130,3 +130,51 @@ fn the_oracle_is_deterministic_and_never_cancels_a_shot() {
             .contains("guard")
     );
 }
+
+/// Mean score of agent `spec` over `episodes` benchmark episodes of `map_name` (seed 1001).
+fn score(map_name: &str, spec: &str, episodes: u32) -> f64 {
+    use qsrmicro::bench::{BenchOptions, run_agent};
+    let s = Scenario::load(&map(map_name)).unwrap();
+    let opts = BenchOptions {
+        episodes,
+        seed: 1001,
+        progress: false,
+        parallel: true,
+    };
+    let stop = std::sync::atomic::AtomicBool::new(false);
+    run_agent(&s, spec, &opts, &stop).unwrap().0.score_mean
+}
+
+#[test]
+fn the_action_qsrs_can_express_the_expert_on_2v3_and_kiting() {
+    // A perfect model loses nothing to the QSR → command step when its attack orders are
+    // given again to a Dragoon still walking into its shot (BW runs an order only every
+    // 9th frame, a new one at once): with the nudge the oracle wins as the expert does.
+    let nudged = score("dragoons_vs_hydralisks.json", "oracle", 20);
+    let plain = score("dragoons_vs_hydralisks.json", "oracle?nudge=0", 20);
+    assert!(nudged >= 0.9, "oracle wins {nudged} of 2v3 fights");
+    assert!(
+        nudged >= plain + 0.3,
+        "the nudge is what wins: {nudged} with it, {plain} without"
+    );
+    // Kiting: 8 star sectors (45°) cannot steer a Vulture that slides and turns before it
+    // fires; 16 can.
+    let expert = score("kiting.json", "expert", 10);
+    let fine = score("kiting.json", "oracle?sectors=16", 10);
+    let coarse = score("kiting.json", "oracle", 10);
+    assert!(
+        fine >= 0.9 * expert,
+        "16 sectors: {fine} kills against the expert's {expert}"
+    );
+    assert!(
+        coarse < 0.8 * fine,
+        "8 sectors lose a share: {coarse} against {fine}"
+    );
+    assert!(
+        by_name("oracle?sectors=20")
+            .err()
+            .unwrap()
+            .to_string()
+            .contains("action sectors = 20")
+    );
+}

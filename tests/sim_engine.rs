@@ -857,6 +857,39 @@ fn a_units_order_runs_every_ninth_frame_so_a_chaser_stops_up_to_eight_frames_lat
 }
 
 #[test]
+fn an_attack_order_given_again_runs_at_once_so_the_chaser_stops_on_entering_range() {
+    // OpenBW `activate_next_order`: a new order sets `order_process_timer` to 0, so the
+    // same attack order given again runs on the next frame. Told again each frame once in
+    // range, the Hydralisk of the test above stops within a frame's walk of its range,
+    // whatever the phase of its order timer (what the realisation's `nudge` relies on).
+    for start in (0..9).map(|k| 700 + 4 * k) {
+        let mut w = World::open(2048, 512, 1);
+        let z = w.spawn(0, UnitType::ProtossZealot, 300, 256).unwrap();
+        w.apply(0, &Command::Hold { unit: z });
+        let h = w.spawn(1, UnitType::ZergHydralisk, start, 256).unwrap();
+        let attack = [Command::Attack { unit: h, target: z }];
+        w.apply(1, &attack[0]);
+        let mut stopped = None;
+        for _ in 0..200 {
+            let s = w.unit(h).unwrap();
+            let in_range = box_distance(&w.unit(z).unwrap().bbox(), &s.bbox()) <= 128;
+            w.step([&[], if in_range { &attack } else { &[] }]);
+            let s = w.unit(h).unwrap();
+            if s.vx == 0.0 && s.vy == 0.0 && s.x < start {
+                stopped = Some(s);
+                break;
+            }
+        }
+        let s = stopped.expect("the Hydralisk stops to fire");
+        let gap = box_distance(&w.unit(z).unwrap().bbox(), &s.bbox());
+        assert!(
+            (128 - 12..=128).contains(&gap),
+            "start {start}: stops within a frame or two of entering range: gap {gap}"
+        );
+    }
+}
+
+#[test]
 fn a_chasing_unit_re_aims_at_its_target_at_most_every_fifteen_frames() {
     // OpenBW `try_follow_unit` / `set_unit_move_target`: a chase's move target follows the
     // target only when `move_target_timer` (15) has run out, so a Zergling runs toward

@@ -303,12 +303,12 @@ const LEARNED: [(&str, &str, [u64; 2]); 2] = [
     (
         "kiting.json",
         "learned:models/kiting-qsr-dagger.json.gz",
-        [0xfd2a599ccf5aaac2, 0xdb8fccb6f28fd629],
+        [0xc3194a0499128865, 0x7f2dea3173a05ef2],
     ),
     (
         "dragoons_vs_hydralisks.json",
         "learned:models/dragoons_vs_hydralisks.json.gz",
-        [0x8d58832c6cd4cffb, 0x4e8797a0739d5594],
+        [0x64538c3f7aa17a93, 0x763b3342b64540af],
     ),
 ];
 

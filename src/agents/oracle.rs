@@ -7,7 +7,8 @@
 //!
 //! Spec: `oracle[?OPTIONS]` (action spec: 8 sectors, move rings 96×2, attack rings 64×2,
 //! 3 health bins — the shipped models' labels) or `oracle:MODEL[?OPTIONS]` (the model
-//! file's action spec); OPTIONS are the learned agent's realisation options.
+//! file's action spec); OPTIONS are the learned agent's realisation options, and
+//! `sectors=N` sets the labels' star sectors (2..=16).
 
 use super::expert::Expert;
 use super::{Agent, EpisodeInfo};
@@ -145,12 +146,26 @@ pub fn from_spec(spec: &str, rest: &str) -> Result<Oracle, String> {
     } else {
         Some(super::learned::load_model(Path::new(path))?)
     };
-    let actions = match &model {
+    let mut actions = match &model {
         Some(m) => m.actions.spec.clone(),
         None => default_spec(),
     };
+    // `sectors=N`: the labels' star sectors, to measure what a finer action vocabulary
+    // would express; the other options are the realisation's.
+    let mut rest = Vec::new();
+    for kv in query.split('&').filter(|s| !s.is_empty()) {
+        match kv.split_once('=') {
+            Some(("sectors", v)) => {
+                actions.sectors = v
+                    .parse()
+                    .map_err(|_| format!("sectors = `{v}`: expected a number of star sectors"))?;
+                actions.validate()?;
+            }
+            _ => rest.push(kv),
+        }
+    }
     let mut o = Oracle::new(spec, actions);
     o._model = model;
-    super::learned::set_options(o.realiser_mut(), query)?;
+    super::learned::set_options(o.realiser_mut(), &rest.join("&"))?;
     Ok(o)
 }

@@ -218,7 +218,7 @@ pub fn format_realisation(c: &std::collections::BTreeMap<String, u64>) -> String
     let decisions = g("decisions").max(1) as f64;
     let commands = (g("moves") + g("attacks") + g("stops")).max(1) as f64;
     format!(
-        "flips {:.2} % of decisions, cancelled shots {}, interrupted pending shots {}, commands {:.1} % of decisions, inexact {:.1} % of commands (mean CN distance {:.2}), guarded {}",
+        "flips {:.2} % of decisions, cancelled shots {}, interrupted pending shots {}, commands {:.1} % of decisions, inexact {:.1} % of commands (mean CN distance {:.2}), guarded {}, nudged {}",
         100.0 * g("flips") as f64 / decisions,
         g("cancelled_shots"),
         g("interrupted_shots"),
@@ -226,6 +226,7 @@ pub fn format_realisation(c: &std::collections::BTreeMap<String, u64>) -> String
         100.0 * g("inexact") as f64 / commands,
         g("distance_sum") as f64 / g("inexact").max(1) as f64,
         g("guarded"),
+        g("nudged"),
     )
 }
 
