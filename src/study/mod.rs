@@ -566,10 +566,13 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
                 let specs: Vec<String> = vec![
                     "expert".into(),
                     "oracle?raw=1".into(),
+                    "oracle?nudge=0".into(),
                     "oracle".into(),
+                    "oracle?sectors=16".into(),
                     format!("{l}?raw=1"),
                     format!("{l}?raw=1&guard=1"),
                     format!("{l}?raw=1&guard=1&commit=1"),
+                    format!("{l}?raw=1&guard=1&commit=1&nudge=1"),
                     l.clone(),
                 ];
                 Some(run_bench_episodes(&scenario, &specs, &bopts, stop)?.0)
@@ -876,7 +879,8 @@ fn write_page(
          on all data so far (same representations; at most {cap} labelled learner samples \
          kept per iteration, a seeded draw weighted back to all it played, docs/experiments/dagger.md{mix}). \
          The learned and oracle agents use the \
-         default realisation (no command inside an attack animation, a pending shot kept).\n",
+         default realisation (no command inside an attack animation, a pending shot kept, \
+         an attack given again to a unit still walking into its shot).\n",
         cap = crate::dagger::DEFAULT_MAX_ITERATION_SAMPLES,
         mix = if crate::dagger::REPRODUCE_BETA > 0.0 {
             format!(
@@ -1109,8 +1113,12 @@ fn write_page(
                 p,
                 "The plain QSR model and the oracle with the realisation of the first release \
                  (`raw=1`: no guards, `closest` points), then adding: no command inside an attack \
-                 animation (`guard`), a pending shot kept (`commit`), points from the middle of \
-                 the QSR cell (`centre`, the default). Flips: attack ↔ move switches per \
+                 animation (`guard`), a pending shot kept (`commit`), an attack given again to a \
+                 unit still walking into its shot (`nudge`: BW runs an order every 9th frame, a \
+                 new one at once), points from the middle of the QSR cell (`centre`; all four \
+                 are the default). `oracle?sectors=16` labels moves and targets with 16 star \
+                 sectors instead of 8: what a finer action vocabulary would express. Flips: \
+                 attack ↔ move switches per \
                  decision; cancelled: commands inside an attack animation (the shot is lost); \
                  interrupted: commands that took a unit off a pending shot (per episode).\n"
             )?;
