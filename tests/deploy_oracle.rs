@@ -41,6 +41,17 @@ fn round_trip(map_name: &str, seed: u64) {
             .expect("commanded unit is ours");
         // The QSR of the realised command, computed afresh from the observation.
         let (got, metric) = match d.command {
+            Command::Move { x, y, .. } if d.want.kind == ActionKind::Attack => {
+                // A running Vulture steered onto the target it does not face yet.
+                attacks += 1;
+                let t = f
+                    .obs
+                    .enemies
+                    .iter()
+                    .find(|e| (e.x, e.y) == (x, y))
+                    .expect("a steer moves onto the matched enemy");
+                (spec.target_label(&f.obs, me, t), attack_metric(&spec))
+            }
             Command::Move { x, y, .. } => {
                 moves += 1;
                 assert_eq!(d.want.kind, ActionKind::Move);
@@ -157,18 +168,25 @@ fn the_action_qsrs_can_express_the_expert_on_2v3_and_kiting() {
         nudged >= plain + 0.3,
         "the nudge is what wins: {nudged} with it, {plain} without"
     );
-    // Kiting: 8 star sectors (45°) cannot steer a Vulture that slides and turns before it
-    // fires; 16 can.
+    // Kiting: a Vulture fires only facing its target and slides to a halt on an attack
+    // order, so a predicted attack on one it does not face is steered onto it (`steer`),
+    // and 8 star sectors (45°) bend its run too coarsely; with 16 the oracle matches the
+    // expert.
     let expert = score("kiting.json", "expert", 10);
     let fine = score("kiting.json", "oracle?sectors=16", 10);
     let coarse = score("kiting.json", "oracle", 10);
+    let unsteered = score("kiting.json", "oracle?steer=0", 10);
     assert!(
         fine >= 0.9 * expert,
         "16 sectors: {fine} kills against the expert's {expert}"
     );
     assert!(
-        coarse < 0.8 * fine,
+        coarse < fine,
         "8 sectors lose a share: {coarse} against {fine}"
+    );
+    assert!(
+        unsteered < 0.85 * coarse,
+        "steering is worth kills: {unsteered} without, {coarse} with"
     );
     assert!(
         by_name("oracle?sectors=20")

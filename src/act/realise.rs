@@ -14,6 +14,11 @@
 //!   moving with its weapon ready and the target in range: BW runs a unit's order only
 //!   every 9th frame but a new order at once, so the re-issued order stops it and fires
 //!   now (what the expert does; without it the oracle won 30 % of 2v3 fights, with it 100 %).
+//! - `steer`: a unit that fires on the move (the Vulture) fires only facing its target
+//!   within BW's attack angle, and its facing turns only toward where it moves; an attack
+//!   order on a target it does not face stops it (a 57 px slide) to turn at rest. So, while
+//!   it runs, a predicted attack is a move onto the target until it faces it; then the
+//!   attack goes out and fires at once (Vulture micro; the kiting models' kills tripled).
 //! - `hold`: a move whose predicted QSR is unchanged keeps its point for up to `hold`
 //!   frames instead of re-sampling a fresh one every frame (off: it measured worse).
 //! - `path`: candidate points must be reachable in a straight walkable line (off: no
@@ -29,7 +34,7 @@ use crate::qsr::{ActionKind, ActionQsr, ActionSpec};
 use rand::SeedableRng;
 use rand_pcg::Pcg64Mcg;
 
-/// Options of the realisation step (agent spec `?guard=0|1&commit=0|1&nudge=0|1&hold=N&path=0|1`).
+/// Options of the realisation step (agent spec `?guard=0|1&commit=0|1&nudge=0|1&steer=0|1&hold=N&path=0|1`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct RealiseOptions {
     /// No command inside an attack animation.
@@ -44,6 +49,10 @@ pub struct RealiseOptions {
     /// ready and the target in range, so that the order runs now, not at its next order
     /// frame (BW runs a unit's order every 9th frame, and at once on a new one).
     pub nudge: bool,
+    /// A unit that fires on the move (the Vulture), running without facing the enemy it
+    /// is to attack, is moved onto that enemy until it faces it, instead of ordered to
+    /// attack at once (which would stop it to turn).
+    pub steer: bool,
 }
 
 impl RealiseOptions {
@@ -54,6 +63,7 @@ impl RealiseOptions {
         hold: 0,
         path: false,
         nudge: false,
+        steer: false,
     };
 }
 
@@ -66,6 +76,7 @@ impl Default for RealiseOptions {
             hold: 0,
             path: false,
             nudge: true,
+            steer: true,
         }
     }
 }
@@ -92,6 +103,8 @@ pub struct RealiseStats {
     pub interrupted_shots: u64,
     /// Attack orders re-issued to a unit still moving with its shot due ([`stalled_shot`]).
     pub nudged: u64,
+    /// Attacks realised as a move onto the target until the unit faces it ([`steers_to_fire`]).
+    pub steered: u64,
     /// Decisions where a guard (animation, pending shot, move hold) kept the order.
     pub guarded: u64,
     /// Realised commands whose QSR differs from the prediction (CN distance > 0), and the
@@ -116,6 +129,7 @@ impl RealiseStats {
             ("interrupted_shots", self.interrupted_shots),
             ("guarded", self.guarded),
             ("nudged", self.nudged),
+            ("steered", self.steered),
             ("inexact", self.inexact),
             ("distance_sum", self.distance_sum),
             ("sampler_exact", self.sampler.exact),
@@ -178,6 +192,27 @@ pub fn stalled_shot(me: &UnitState, obs: &Observation) -> bool {
             .order_target
             .and_then(|t| obs.enemy(t))
             .is_some_and(|t| t.hp > 0 && box_distance(&me.bbox(), &t.bbox()) <= w.max_range)
+}
+
+/// BW's attack angle: a unit fires only when its facing is within 16 of 256 directions
+/// (22.5°) of its target (OpenBW `unit_can_fire_weapon` … `attack_angle`), radians.
+pub const ATTACK_ANGLE_RAD: f64 = 16.0 * std::f64::consts::TAU / 256.0;
+
+/// Whether unit `me` fires on the move (a one-frame attack and an accelerating flingy, as
+/// the Vulture) and is moving without facing `target` within BW's attack angle: an attack
+/// order now would slide it to a halt (57 px from top speed) and turn it at rest before
+/// the shot, with its chasers closing in.
+pub fn steers_to_fire(me: &UnitState, target: &UnitState) -> bool {
+    let d = me.unit_type.data();
+    if d.attack_frames_first > 1 || d.acceleration <= 1 || me.attacking {
+        return false;
+    }
+    if me.vx == 0.0 && me.vy == 0.0 {
+        return false;
+    }
+    let want = ((target.y - me.y) as f64).atan2((target.x - me.x) as f64);
+    let err = (want - me.angle).rem_euclid(std::f64::consts::TAU);
+    err.min(std::f64::consts::TAU - err) > ATTACK_ANGLE_RAD
 }
 
 impl Realiser {
@@ -343,6 +378,22 @@ impl Realiser {
                 }
             }
             ActionKind::Attack => match self.matcher.pick(me, &obs.enemies, &refs, want) {
+                Some(t)
+                    if self.options.steer
+                        && !committed
+                        && obs.enemy(t.target).is_some_and(|e| steers_to_fire(me, e)) =>
+                {
+                    // Move onto the target until the unit faces it; the attack order
+                    // then fires at once and the unit runs on.
+                    let e = obs.enemy(t.target).expect("checked above");
+                    out.push(Command::Move {
+                        unit: me.id,
+                        x: e.x,
+                        y: e.y,
+                    });
+                    self.stats.steered += 1;
+                    distance = Some(t.distance);
+                }
                 Some(t) if me.order == Order::AttackUnit && me.order_target == Some(t.target) => {
                     if self.options.nudge && stalled_shot(me, obs) {
                         out.push(Command::Attack {
@@ -402,6 +453,7 @@ impl Realiser {
             "commit" => self.options.commit = flag(value)?,
             "path" => self.options.path = flag(value)?,
             "nudge" => self.options.nudge = flag(value)?,
+            "steer" => self.options.steer = flag(value)?,
             "hold" => {
                 self.options.hold = value
                     .parse()
@@ -421,7 +473,7 @@ impl Realiser {
 
 /// The realisation options an agent spec knows (for error messages).
 pub const REALISE_KEYS: &str =
-    "select=…, n=…, guard=0|1, commit=0|1, nudge=0|1, hold=FRAMES, path=0|1, raw=1";
+    "select=…, n=…, guard=0|1, commit=0|1, nudge=0|1, steer=0|1, hold=FRAMES, path=0|1, raw=1";
 
 #[cfg(test)]
 mod tests {
@@ -671,6 +723,52 @@ mod tests {
     }
 
     #[test]
+    fn a_running_vulture_is_steered_onto_a_target_it_does_not_face() {
+        // A Vulture running east at 6 px/frame, a Zergling 100 px behind it (west).
+        let mut v = UnitState::new(1, UnitType::TerranVulture, 0, 400, 500);
+        (v.vx, v.angle) = (6.0, 0.0);
+        v.order = Order::Move;
+        v.order_position = Some(Position::new(700, 500));
+        let behind = UnitState::new(10, UnitType::ZergZergling, 1, 300, 500);
+        let ahead = UnitState::new(11, UnitType::ZergZergling, 1, 520, 510);
+        let decide_on = |r: &mut Realiser, me: &UnitState, e: &UnitState| {
+            let o = obs(0, me, std::slice::from_ref(e));
+            let want = ActionSpec::default().target_label(&o, me, e);
+            let mut out = Vec::new();
+            r.realise(&o, me, &want, &mut out);
+            out
+        };
+        let mut r = realiser(&[]);
+        assert!(r.options.steer, "steer is on by default");
+        assert!(steers_to_fire(&v, &behind));
+        assert_eq!(
+            decide_on(&mut r, &v, &behind),
+            vec![Command::Move {
+                unit: 1,
+                x: 300,
+                y: 500
+            }],
+            "moved onto the Zergling it does not face"
+        );
+        assert_eq!(r.stats().steered, 1);
+        // One it faces within BW's attack angle (22.5°), or a Vulture standing still (it
+        // turns at rest without a slide), is attacked at once.
+        let attack = |t| vec![Command::Attack { unit: 1, target: t }];
+        assert!(!steers_to_fire(&v, &ahead));
+        assert_eq!(decide_on(&mut r, &v, &ahead), attack(11));
+        let mut standing = v.clone();
+        standing.vx = 0.0;
+        assert_eq!(decide_on(&mut r, &standing, &behind), attack(10));
+        // A Dragoon stops to fire anyway: never steered.
+        let mut d = dragoon();
+        d.vx = 4.0;
+        assert!(!steers_to_fire(&d, &behind));
+        // steer=0: the attack order goes out.
+        let mut r = realiser(&[("steer", "0")]);
+        assert_eq!(decide_on(&mut r, &v, &behind), attack(10));
+    }
+
+    #[test]
     fn bad_options_are_refused_naming_the_option_and_the_value() {
         let mut r = Realiser::new(&ActionSpec::default());
         for (key, value, says) in [
@@ -680,6 +778,7 @@ mod tests {
             ("commit", "", "commit = ``: expected 0 or 1"),
             ("path", "maybe", "path = `maybe`: expected 0 or 1"),
             ("nudge", "yes", "nudge = `yes`: expected 0 or 1"),
+            ("steer", "2", "steer = `2`: expected 0 or 1"),
             ("hold", "-1", "hold = `-1`: expected a number of frames"),
             (
                 "n",

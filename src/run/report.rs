@@ -216,9 +216,10 @@ pub fn format_report(r: &BenchReport) -> String {
 pub fn format_realisation(c: &std::collections::BTreeMap<String, u64>) -> String {
     let g = |k: &str| c.get(k).copied().unwrap_or(0);
     let decisions = g("decisions").max(1) as f64;
-    let commands = (g("moves") + g("attacks") + g("stops")).max(1) as f64;
+    let commands =
+        (g("moves") + g("attacks") + g("stops") + g("nudged") + g("steered")).max(1) as f64;
     format!(
-        "flips {:.2} % of decisions, cancelled shots {}, interrupted pending shots {}, commands {:.1} % of decisions, inexact {:.1} % of commands (mean CN distance {:.2}), guarded {}, nudged {}",
+        "flips {:.2} % of decisions, cancelled shots {}, interrupted pending shots {}, commands {:.1} % of decisions, inexact {:.1} % of commands (mean CN distance {:.2}), guarded {}, nudged {}, steered {}",
         100.0 * g("flips") as f64 / decisions,
         g("cancelled_shots"),
         g("interrupted_shots"),
@@ -227,6 +228,7 @@ pub fn format_realisation(c: &std::collections::BTreeMap<String, u64>) -> String
         g("distance_sum") as f64 / g("inexact").max(1) as f64,
         g("guarded"),
         g("nudged"),
+        g("steered"),
     )
 }
 

@@ -567,12 +567,14 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
                     "expert".into(),
                     "oracle?raw=1".into(),
                     "oracle?nudge=0".into(),
+                    "oracle?steer=0".into(),
                     "oracle".into(),
                     "oracle?sectors=16".into(),
                     format!("{l}?raw=1"),
                     format!("{l}?raw=1&guard=1"),
                     format!("{l}?raw=1&guard=1&commit=1"),
                     format!("{l}?raw=1&guard=1&commit=1&nudge=1"),
+                    format!("{l}?raw=1&guard=1&commit=1&nudge=1&steer=1"),
                     l.clone(),
                 ];
                 Some(run_bench_episodes(&scenario, &specs, &bopts, stop)?.0)
@@ -880,7 +882,8 @@ fn write_page(
          kept per iteration, a seeded draw weighted back to all it played, docs/experiments/dagger.md{mix}). \
          The learned and oracle agents use the \
          default realisation (no command inside an attack animation, a pending shot kept, \
-         an attack given again to a unit still walking into its shot).\n",
+         an attack given again to a unit still walking into its shot, a running Vulture \
+         steered onto a target it does not face).\n",
         cap = crate::dagger::DEFAULT_MAX_ITERATION_SAMPLES,
         mix = if crate::dagger::REPRODUCE_BETA > 0.0 {
             format!(
@@ -1115,8 +1118,10 @@ fn write_page(
                  (`raw=1`: no guards, `closest` points), then adding: no command inside an attack \
                  animation (`guard`), a pending shot kept (`commit`), an attack given again to a \
                  unit still walking into its shot (`nudge`: BW runs an order every 9th frame, a \
-                 new one at once), points from the middle of the QSR cell (`centre`; all four \
-                 are the default). `oracle?sectors=16` labels moves and targets with 16 star \
+                 new one at once), a running Vulture moved onto a target it does not face \
+                 until it does (`steer`: it fires only within BW's attack angle, and an attack \
+                 order would stop it to turn), points from the middle of the QSR cell \
+                 (`centre`; all five are the default). `oracle?sectors=16` labels moves and targets with 16 star \
                  sectors instead of 8: what a finer action vocabulary would express. Flips: \
                  attack ↔ move switches per \
                  decision; cancelled: commands inside an attack animation (the shot is lost); \
