@@ -84,9 +84,23 @@ pub fn turn_towards(from: i32, to: i32, rate: i32) -> i32 {
     (from + step).rem_euclid(256)
 }
 
+/// `d · 2π / 256` for every direction d in 0..256, worked out at compile time with the
+/// same operations as at run time (IEEE multiplication and division are correctly
+/// rounded either way, so every entry is the same bits).
+const RADIANS: [f64; 256] = {
+    let mut t = [0.0; 256];
+    let mut d = 0;
+    while d < 256 {
+        t[d] = d as f64 * std::f64::consts::TAU / 256.0;
+        d += 1;
+    }
+    t
+};
+
 /// A direction in radians (0..2π), as BWAPI's `getAngle` reports it.
 pub fn to_radians(d: i32) -> f64 {
-    d.rem_euclid(256) as f64 * std::f64::consts::TAU / 256.0
+    // d & 255 is d.rem_euclid(256) for every i32 (two's complement).
+    RADIANS[(d & 255) as usize]
 }
 
 #[cfg(test)]
@@ -112,6 +126,15 @@ mod tests {
         for d in 0..256 {
             let (c, s) = (cos65536(d) as i64, sin65536(d) as i64);
             assert_eq!(direction_of(c, s), d, "direction {d}");
+        }
+    }
+
+    #[test]
+    fn radians_table_is_the_run_time_arithmetic() {
+        for d in -600..600i32 {
+            let x = std::hint::black_box(d).rem_euclid(256) as f64;
+            let expected = x * std::hint::black_box(std::f64::consts::TAU) / 256.0;
+            assert_eq!(to_radians(d).to_bits(), expected.to_bits(), "direction {d}");
         }
     }
 
