@@ -127,9 +127,6 @@ pub(crate) struct Unit {
     pub detour: (i8, u8),
     /// Walk-tile clearance the unit's box needs (see `pathing::clearance_needed`).
     pub need: u8,
-    /// The last step this unit found blocked, to skip the same search while nothing
-    /// around it has changed (see `World::try_move`).
-    pub(crate) blocked: Option<BlockedStep>,
     /// Frames until the main order runs again (see `ORDER_PERIOD`).
     pub order_timer: u8,
     /// What the last run of the main order asked of the legs, kept until the next run.
@@ -251,6 +248,10 @@ pub struct World {
     /// Per slot, a count of the changes of the unit's box (moves and death), for
     /// `BlockedStep`.
     box_ver: Vec<u32>,
+    /// Per slot, the last step the unit found blocked, to skip the same search while
+    /// nothing around it has changed (see `World::try_move`); kept out of `Unit`, whose
+    /// other fields the per-frame loops read, as it is large and rarely read.
+    blocked: Vec<Option<BlockedStep>>,
 }
 
 /// A bullet on its way: it lands at the end of frame `lands`, after the units' update.
@@ -380,6 +381,7 @@ impl World {
             sight_fresh: false,
             near_slack: 0,
             box_ver: Vec::new(),
+            blocked: Vec::new(),
         }
     }
 
@@ -510,7 +512,6 @@ impl World {
             planned_at: 0,
             detour: (0, 0),
             need: clearance_needed(d),
-            blocked: None,
             // Phases from the unit's rank in its side, so that a side's units do not all
             // decide on one frame and neither side decides before the other.
             order_timer: (rank % (ORDER_PERIOD as u32 + 1)) as u8,
@@ -527,6 +528,7 @@ impl World {
             self.near_slack = self.near_slack.max(near_slack(d));
         }
         self.box_ver.push(0);
+        self.blocked.push(None);
         self.slim.push(Slim {
             bbox,
             x: ux,
@@ -1354,7 +1356,7 @@ impl World {
     fn try_move(&mut self, i: usize, dx: i32, dy: i32) -> bool {
         let u = &self.units[i];
         let wide = u.stuck >= 2;
-        if let Some(b) = &u.blocked
+        if let Some(b) = &self.blocked[i]
             && (b.x, b.y, b.dx, b.dy) == (u.x, u.y, dx, dy)
             && (b.travel, b.speed, b.wide) == (u.travel, u.speed, wide)
             && b.blockers
@@ -1368,9 +1370,9 @@ impl World {
         let mut blockers = [(NO_BLOCKER, 0); 7];
         let moved = self.try_move_among(i, dx, dy, &near, &mut blockers);
         self.near = near;
-        let u = &mut self.units[i];
+        let u = &self.units[i];
         // The inputs are those of before the search (a failed one changes nothing).
-        u.blocked = (!moved && !u.d.flyer).then_some(BlockedStep {
+        self.blocked[i] = (!moved && !u.d.flyer).then_some(BlockedStep {
             x: u.x,
             y: u.y,
             dx,
