@@ -1372,7 +1372,7 @@ impl World {
         self.near = near;
         let u = &self.units[i];
         // The inputs are those of before the search (a failed one changes nothing).
-        self.blocked[i] = (!moved && !u.d.flyer).then_some(BlockedStep {
+        self.blocked[i] = (!moved && !u.d.flyer).then(|| BlockedStep {
             x: u.x,
             y: u.y,
             dx,
@@ -1414,16 +1414,14 @@ impl World {
         let n = if u.stuck >= 2 { 7 } else { 5 };
         let mover = Mover::new(u, &self.map);
         let full = dx.abs() + dy.abs();
-        let candidates = [
-            (dx, dy),
-            axis[0],
-            axis[1],
-            rot(32),
-            rot(-32),
-            rot(64),
-            rot(-64),
-        ];
-        for (k, &(cx, cy)) in candidates[..n].iter().enumerate() {
+        // Worked out only when tried: most steps go through as the first candidate.
+        let candidate = |k: usize| match k {
+            0 => (dx, dy),
+            1 | 2 => axis[k - 1],
+            _ => rot([32, -32, 64, -64][k - 3]),
+        };
+        for k in 0..n {
+            let (cx, cy) = candidate(k);
             if (cx, cy) == (0, 0) || (cx.abs() + cy.abs()) * 4 < full {
                 continue;
             }
