@@ -160,8 +160,57 @@ impl Episode {
     }
 
     fn run_script(&mut self) {
-        let file = Arc::clone(&self.file);
         let frame = self.world.frame();
+        if !self.file.waves.is_empty() || !self.file.triggers.is_empty() {
+            self.spawn_due(frame);
+        }
+        // End conditions (fields borrowed apart: no reference count taken every frame).
+        let (file, world) = (&self.file, &self.world);
+        let end = &file.end;
+        let mut winner = None;
+        let mut ended = false;
+        for r in &end.reached {
+            let rect = world.map().region(&r.region).expect("validated").rect;
+            if world.count_in(r.player, &rect) > 0 {
+                ended = true;
+                winner = Some(r.player);
+                break;
+            }
+        }
+        if !ended {
+            let mut out = [false; 2];
+            for &p in &end.eliminated {
+                out[p as usize] = world.alive_count(p) == 0 && !self.pending(p);
+            }
+            match out {
+                [true, true] => ended = true,
+                [true, false] => (ended, winner) = (true, Some(1)),
+                [false, true] => (ended, winner) = (true, Some(0)),
+                [false, false] => {}
+            }
+        }
+        if !ended && frame >= end.frame_limit {
+            ended = true;
+        }
+        if ended {
+            let score = [world.score(0), world.score(1)];
+            let score_value = match file.scoring {
+                Scoring::Kills => score[0].kills as f64,
+                Scoring::WinLoss => f64::from(u8::from(winner == Some(0))),
+            };
+            self.result = Some(EpisodeResult {
+                seed: self.seed,
+                frames: frame,
+                score,
+                winner,
+                score_value,
+            });
+        }
+    }
+
+    /// Spawns the waves due by `frame` and the units of the triggers that fire now.
+    fn spawn_due(&mut self, frame: u32) {
+        let file = Arc::clone(&self.file);
         // Waves.
         for (i, w) in file.waves.iter().enumerate() {
             loop {
@@ -221,47 +270,6 @@ impl Episode {
                     self.place(s.player, &s.placement());
                 }
             }
-        }
-        // End conditions.
-        let end = &file.end;
-        let mut winner = None;
-        let mut ended = false;
-        for r in &end.reached {
-            let rect = self.world.map().region(&r.region).expect("validated").rect;
-            if self.world.count_in(r.player, &rect) > 0 {
-                ended = true;
-                winner = Some(r.player);
-                break;
-            }
-        }
-        if !ended {
-            let mut out = [false; 2];
-            for &p in &end.eliminated {
-                out[p as usize] = self.world.alive_count(p) == 0 && !self.pending(p);
-            }
-            match out {
-                [true, true] => ended = true,
-                [true, false] => (ended, winner) = (true, Some(1)),
-                [false, true] => (ended, winner) = (true, Some(0)),
-                [false, false] => {}
-            }
-        }
-        if !ended && frame >= end.frame_limit {
-            ended = true;
-        }
-        if ended {
-            let score = [self.world.score(0), self.world.score(1)];
-            let score_value = match file.scoring {
-                Scoring::Kills => score[0].kills as f64,
-                Scoring::WinLoss => f64::from(u8::from(winner == Some(0))),
-            };
-            self.result = Some(EpisodeResult {
-                seed: self.seed,
-                frames: frame,
-                score,
-                winner,
-                score_value,
-            });
         }
     }
 }
