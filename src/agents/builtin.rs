@@ -54,9 +54,6 @@ impl Agent for Builtin {
             .goal
             .get_or_insert_with(|| Builtin::fallback_goal(obs, player));
         for (rank, u) in obs.own.iter().enumerate() {
-            if u.unit_type.data().weapon.is_none() || u.unit_type.data().building {
-                continue;
-            }
             // Only idle units and attack-moving units without a target may need an order;
             // the latter are checked for a redirect every 8 frames, staggered by the unit's
             // rank among its side's (by id, the sides of a mirrored map were checked on
@@ -68,7 +65,9 @@ impl Agent for Builtin {
                 }
                 _ => false,
             };
-            if !candidate || u.attacking {
+            // The unit type is looked up only for candidates (most units are not).
+            let d = u.unit_type.data();
+            if !candidate || u.attacking || d.weapon.is_none() || d.building {
                 continue;
             }
             let goal = match Builtin::nearest(u, &obs.enemies) {
