@@ -1372,16 +1372,20 @@ impl World {
         self.near = near;
         let u = &self.units[i];
         // The inputs are those of before the search (a failed one changes nothing).
-        self.blocked[i] = (!moved && !u.d.flyer).then(|| BlockedStep {
-            x: u.x,
-            y: u.y,
-            dx,
-            dy,
-            travel: u.travel,
-            speed: u.speed,
-            wide,
-            blockers,
-        });
+        self.blocked[i] = if !moved && !u.d.flyer {
+            Some(BlockedStep {
+                x: u.x,
+                y: u.y,
+                dx,
+                dy,
+                travel: u.travel,
+                speed: u.speed,
+                wide,
+                blockers,
+            })
+        } else {
+            None
+        };
         moved
     }
 
@@ -1420,7 +1424,7 @@ impl World {
             1 | 2 => axis[k - 1],
             _ => rot([32, -32, 64, -64][k - 3]),
         };
-        for k in 0..n {
+        for (k, blocked_by) in blockers.iter_mut().enumerate().take(n) {
             let (cx, cy) = candidate(k);
             if (cx, cy) == (0, 0) || (cx.abs() + cy.abs()) * 4 < full {
                 continue;
@@ -1428,7 +1432,7 @@ impl World {
             let blocker = mover.blocker(&self.terrain, &self.map, cx, cy, near);
             if let Some(b) = blocker {
                 if b != NO_BLOCKER {
-                    blockers[k] = (b, self.box_ver[b as usize]);
+                    *blocked_by = (b, self.box_ver[b as usize]);
                 }
             } else {
                 let u = &mut self.units[i];
