@@ -24,29 +24,27 @@ const SEED: u64 = 1001;
 /// renamed model is a one-line edit here (one row a line: rustfmt leaves the table alone).
 #[rustfmt::skip]
 const FLOORS: &[(&str, &str, u64, f64, bool)] = &[
-    ("kiting-qsr.json.gz", "kiting.json", 4, 6.0, true),
-    ("kiting-metric.json.gz", "kiting.json", 4, 7.0, true),
-    ("kiting-qsr-dagger.json.gz", "kiting.json", 4, 7.5, true),
-    ("kiting-metric-dagger.json.gz", "kiting.json", 4, 12.0, true),
-    ("kiting-enemy.json.gz", "kiting.json", 4, 6.0, true),
-    ("kiting.json.gz", "kiting.json", 4, 7.0, true),
-    ("dragoons_vs_hydralisks-qsr.json.gz", "dragoons_vs_hydralisks.json", 4, 1.5, true),
-    // Plays worse than its units do unordered (1.25 kills).
-    ("dragoons_vs_hydralisks-metric.json.gz", "dragoons_vs_hydralisks.json", 4, 0.5, false),
-    ("dragoons_vs_hydralisks-qsr-dagger.json.gz", "dragoons_vs_hydralisks.json", 4, 1.5, true),
-    ("dragoons_vs_hydralisks-metric-dagger.json.gz", "dragoons_vs_hydralisks.json", 4, 1.5, true),
-    // Plays no better than its units do unordered (1.25 kills).
-    ("dragoons_vs_hydralisks-enemy.json.gz", "dragoons_vs_hydralisks.json", 4, 1.25, false),
-    ("dragoons_vs_hydralisks.json.gz", "dragoons_vs_hydralisks.json", 4, 0.5, false),
+    ("kiting-qsr.json.gz", "kiting.json", 4, 21.75, true),
+    ("kiting-metric.json.gz", "kiting.json", 4, 15.0, true),
+    ("kiting-qsr-dagger.json.gz", "kiting.json", 4, 28.25, true),
+    ("kiting-metric-dagger.json.gz", "kiting.json", 4, 21.5, true),
+    ("kiting-enemy.json.gz", "kiting.json", 4, 31.75, true),
+    ("kiting.json.gz", "kiting.json", 4, 40.25, true),
+    ("dragoons_vs_hydralisks-qsr.json.gz", "dragoons_vs_hydralisks.json", 4, 2.25, true),
+    ("dragoons_vs_hydralisks-metric.json.gz", "dragoons_vs_hydralisks.json", 4, 2.5, true),
+    ("dragoons_vs_hydralisks-qsr-dagger.json.gz", "dragoons_vs_hydralisks.json", 4, 2.5, true),
+    ("dragoons_vs_hydralisks-metric-dagger.json.gz", "dragoons_vs_hydralisks.json", 4, 2.5, true),
+    ("dragoons_vs_hydralisks-enemy.json.gz", "dragoons_vs_hydralisks.json", 4, 1.75, true),
+    ("dragoons_vs_hydralisks.json.gz", "dragoons_vs_hydralisks.json", 4, 2.5, true),
     // One episode each on the corridors: a Fall of the Empire episode is long. An idle team
-    // kills 9 there; the plain QSR, metric and handed models kill no more on this episode.
-    ("fall_of_the_empire-qsr.json.gz", "fall_of_the_empire.json", 1, 8.0, false),
-    ("fall_of_the_empire-nohealth.json.gz", "fall_of_the_empire.json", 1, 12.0, true),
-    ("fall_of_the_empire-metric.json.gz", "fall_of_the_empire.json", 1, 8.0, false),
-    ("fall_of_the_empire-qsr-dagger.json.gz", "fall_of_the_empire.json", 1, 13.0, true),
-    ("fall_of_the_empire-metric-dagger.json.gz", "fall_of_the_empire.json", 1, 8.0, false),
-    ("fall_of_the_empire-handed.json.gz", "fall_of_the_empire.json", 1, 8.0, false),
-    ("fall_of_the_empire.json.gz", "fall_of_the_empire.json", 1, 18.0, true),
+    // kills 9 there; the plain metric model kills no more on this episode.
+    ("fall_of_the_empire-qsr.json.gz", "fall_of_the_empire.json", 1, 9.25, true),
+    ("fall_of_the_empire-nohealth.json.gz", "fall_of_the_empire.json", 1, 11.75, true),
+    ("fall_of_the_empire-metric.json.gz", "fall_of_the_empire.json", 1, 7.5, false),
+    ("fall_of_the_empire-qsr-dagger.json.gz", "fall_of_the_empire.json", 1, 11.75, true),
+    ("fall_of_the_empire-metric-dagger.json.gz", "fall_of_the_empire.json", 1, 12.75, true),
+    ("fall_of_the_empire-handed.json.gz", "fall_of_the_empire.json", 1, 11.0, true),
+    ("fall_of_the_empire.json.gz", "fall_of_the_empire.json", 1, 26.25, true),
 ];
 
 fn root() -> &'static Path {

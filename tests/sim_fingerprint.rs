@@ -303,12 +303,12 @@ const LEARNED: [(&str, &str, [u64; 2]); 2] = [
     (
         "kiting.json",
         "learned:models/kiting-qsr-dagger.json.gz",
-        [0xc3194a0499128865, 0x7f2dea3173a05ef2],
+        [0x35733caa806762bb, 0xe6b293f660282ee2],
     ),
     (
         "dragoons_vs_hydralisks.json",
         "learned:models/dragoons_vs_hydralisks.json.gz",
-        [0x64538c3f7aa17a93, 0x763b3342b64540af],
+        [0x082d7bed632a5a1b, 0xea5dc88acf7ca770],
     ),
 ];
 
