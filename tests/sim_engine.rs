@@ -823,27 +823,13 @@ fn a_units_order_runs_every_ninth_frame_so_a_chaser_stops_up_to_eight_frames_lat
     // which then restarts at 8. A Hydralisk walking up to a held Zealot notices it is in
     // range only when its order runs, so it stops anywhere up to 8 frames (8 × 3.66 px)
     // inside its 128 px range, not within one frame's walk of it.
-    let mut overshoots = Vec::new();
-    for start in (0..9).map(|k| 700 + 4 * k) {
-        let mut w = World::open(2048, 512, 1);
-        let z = w.spawn(0, UnitType::ProtossZealot, 300, 256).unwrap();
-        w.apply(0, &Command::Hold { unit: z });
-        let h = w.spawn(1, UnitType::ZergHydralisk, start, 256).unwrap();
-        w.apply(1, &Command::Attack { unit: h, target: z });
-        let mut stopped = None;
-        for _ in 0..200 {
-            w.step([&[], &[]]);
-            let s = w.unit(h).unwrap();
-            if s.vx == 0.0 && s.vy == 0.0 && s.x < start {
-                stopped = Some(s);
-                break;
-            }
-        }
-        let s = stopped.expect("the Hydralisk stops to fire");
-        let gap = box_distance(&w.unit(z).unwrap().bbox(), &s.bbox());
-        assert!(gap <= 128, "stops in range: {gap}");
-        overshoots.push(128 - gap);
-    }
+    let overshoots: Vec<i32> = (0..9)
+        .map(|k| {
+            let gap = hydralisk_stopping_gap(700 + 4 * k, false);
+            assert!(gap <= 128, "stops in range: {gap}");
+            128 - gap
+        })
+        .collect();
     let (lo, hi) = (
         *overshoots.iter().min().unwrap(),
         *overshoots.iter().max().unwrap(),
@@ -863,30 +849,34 @@ fn an_attack_order_given_again_runs_at_once_so_the_chaser_stops_on_entering_rang
     // range, the Hydralisk of the test above stops within a frame's walk of its range,
     // whatever the phase of its order timer (what the realisation's `nudge` relies on).
     for start in (0..9).map(|k| 700 + 4 * k) {
-        let mut w = World::open(2048, 512, 1);
-        let z = w.spawn(0, UnitType::ProtossZealot, 300, 256).unwrap();
-        w.apply(0, &Command::Hold { unit: z });
-        let h = w.spawn(1, UnitType::ZergHydralisk, start, 256).unwrap();
-        let attack = [Command::Attack { unit: h, target: z }];
-        w.apply(1, &attack[0]);
-        let mut stopped = None;
-        for _ in 0..200 {
-            let s = w.unit(h).unwrap();
-            let in_range = box_distance(&w.unit(z).unwrap().bbox(), &s.bbox()) <= 128;
-            w.step([&[], if in_range { &attack } else { &[] }]);
-            let s = w.unit(h).unwrap();
-            if s.vx == 0.0 && s.vy == 0.0 && s.x < start {
-                stopped = Some(s);
-                break;
-            }
-        }
-        let s = stopped.expect("the Hydralisk stops to fire");
-        let gap = box_distance(&w.unit(z).unwrap().bbox(), &s.bbox());
+        let gap = hydralisk_stopping_gap(start, true);
         assert!(
             (128 - 12..=128).contains(&gap),
             "start {start}: stops within a frame or two of entering range: gap {gap}"
         );
     }
+}
+
+/// A Hydralisk spawned at x = `start` attacks a held Zealot at x = 300 (y 256 both) and
+/// walks up to it; the box gap where it stops to fire, pixels. With `reissue` its attack
+/// order is given again on every frame it starts within its 128 px range.
+fn hydralisk_stopping_gap(start: i32, reissue: bool) -> i32 {
+    let mut w = World::open(2048, 512, 1);
+    let z = w.spawn(0, UnitType::ProtossZealot, 300, 256).unwrap();
+    w.apply(0, &Command::Hold { unit: z });
+    let h = w.spawn(1, UnitType::ZergHydralisk, start, 256).unwrap();
+    let attack = [Command::Attack { unit: h, target: z }];
+    w.apply(1, &attack[0]);
+    for _ in 0..200 {
+        let gap = box_distance(&w.unit(z).unwrap().bbox(), &w.unit(h).unwrap().bbox());
+        let again: &[Command] = if reissue && gap <= 128 { &attack } else { &[] };
+        w.step([&[], again]);
+        let s = w.unit(h).unwrap();
+        if s.vx == 0.0 && s.vy == 0.0 && s.x < start {
+            return box_distance(&w.unit(z).unwrap().bbox(), &s.bbox());
+        }
+    }
+    panic!("the Hydralisk from x = {start} never stops to fire");
 }
 
 #[test]
