@@ -167,31 +167,28 @@ pub struct Realiser {
 /// Whether unit `me` has a shot pending: ordered to attack a visible target within weapon
 /// range (plus 8 px slack) with its weapon ready.
 pub fn shot_pending(me: &UnitState, obs: &Observation) -> bool {
-    let Some(w) = me.unit_type.data().weapon else {
-        return false;
-    };
-    me.order == Order::AttackUnit
-        && me.cooldown <= 0
-        && me
-            .order_target
-            .and_then(|t| obs.enemy(t))
-            .is_some_and(|t| t.hp > 0 && box_distance(&me.bbox(), &t.bbox()) <= w.max_range + 8)
+    ready_on_target_within(me, obs, 8)
 }
 
 /// Whether unit `me`, ordered to attack, is still moving although its weapon is ready and
 /// its target within weapon range: its order would stop it and fire only at its next order
 /// frame (up to 8 frames later).
 pub fn stalled_shot(me: &UnitState, obs: &Observation) -> bool {
+    (me.vx != 0.0 || me.vy != 0.0) && ready_on_target_within(me, obs, 0)
+}
+
+/// Whether `me` is ordered to attack a visible, living target within its weapon range plus
+/// `slack` pixels (box distance) with its weapon ready.
+fn ready_on_target_within(me: &UnitState, obs: &Observation, slack: i32) -> bool {
     let Some(w) = me.unit_type.data().weapon else {
         return false;
     };
     me.order == Order::AttackUnit
         && me.cooldown <= 0
-        && (me.vx != 0.0 || me.vy != 0.0)
         && me
             .order_target
             .and_then(|t| obs.enemy(t))
-            .is_some_and(|t| t.hp > 0 && box_distance(&me.bbox(), &t.bbox()) <= w.max_range)
+            .is_some_and(|t| t.hp > 0 && box_distance(&me.bbox(), &t.bbox()) <= w.max_range + slack)
 }
 
 /// BW's attack angle: a unit fires only when its facing is within 16 of 256 directions
@@ -203,16 +200,10 @@ pub const ATTACK_ANGLE_RAD: f64 = 16.0 * std::f64::consts::TAU / 256.0;
 /// order now would slide it to a halt (57 px from top speed) and turn it at rest before
 /// the shot, with its chasers closing in.
 pub fn steers_to_fire(me: &UnitState, target: &UnitState) -> bool {
-    let d = me.unit_type.data();
-    if d.attack_frames_first > 1 || d.acceleration <= 1 || me.attacking {
-        return false;
-    }
-    if me.vx == 0.0 && me.vy == 0.0 {
-        return false;
-    }
-    let want = ((target.y - me.y) as f64).atan2((target.x - me.x) as f64);
-    let err = (want - me.angle).rem_euclid(std::f64::consts::TAU);
-    err.min(std::f64::consts::TAU - err) > ATTACK_ANGLE_RAD
+    me.unit_type.data().fires_on_move()
+        && !me.attacking
+        && (me.vx != 0.0 || me.vy != 0.0)
+        && me.facing_error(target.x, target.y) > ATTACK_ANGLE_RAD
 }
 
 impl Realiser {

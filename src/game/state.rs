@@ -141,4 +141,11 @@ impl UnitState {
     pub fn weapon_ready(&self) -> bool {
         self.cooldown <= 0
     }
+
+    /// How far the unit's facing is from the direction to (tx, ty), radians (0..π).
+    pub fn facing_error(&self, tx: i32, ty: i32) -> f64 {
+        let want = ((ty - self.y) as f64).atan2((tx - self.x) as f64);
+        let delta = (want - self.angle).rem_euclid(std::f64::consts::TAU);
+        delta.min(std::f64::consts::TAU - delta)
+    }
 }

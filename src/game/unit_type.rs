@@ -178,6 +178,11 @@ impl UnitTypeData {
     pub fn iscript_movement(&self) -> bool {
         self.acceleration <= 1
     }
+    /// Whether the unit fires on the move: a one-frame attack and a flingy-controlled
+    /// body (the Vulture, workers), so it fires at what it faces while it keeps running.
+    pub fn fires_on_move(&self) -> bool {
+        self.attack_frames_first <= 1 && !self.iscript_movement()
+    }
     /// How fast the unit's facing turns, 1/256 circle per frame: the full flingy.dat turn
     /// rate (OpenBW `update_unit_heading` clamps the heading change to `flingy_turn_rate`).
     pub fn facing_turn_rate(&self) -> i32 {

@@ -40,7 +40,7 @@ impl HitAndRun {
     pub fn of(t: UnitType) -> HitAndRun {
         let d = t.data();
         let speed = d.top_speed().max(1.0);
-        let fires_on_move = d.attack_frames_first <= 1 && d.acceleration > 1;
+        let fires_on_move = d.fires_on_move();
         if fires_on_move {
             HitAndRun {
                 fires_on_move,

@@ -249,7 +249,7 @@ impl Expert {
                 .copied()
                 .filter(|_| self.safe_to_fire(u, weapon.max_range, prof.exposure));
             if let Some((_, (t, tx, ty))) = pick {
-                if u.cooldown == 0 && facing_error(u, tx, ty) <= FACING_TOLERANCE {
+                if u.cooldown == 0 && u.facing_error(tx, ty) <= FACING_TOLERANCE {
                     self.memory[mi].shot = Some((obs.frame, t));
                     out.push(Command::Attack {
                         unit: u.id,
@@ -631,13 +631,6 @@ impl Expert {
             y: point.1,
         });
     }
-}
-
-/// How far unit `u`'s facing is from the direction to (tx, ty), radians (0..π).
-fn facing_error(u: &UnitState, tx: i32, ty: i32) -> f64 {
-    let want = ((ty - u.y) as f64).atan2((tx - u.x) as f64);
-    let delta = (want - u.angle).rem_euclid(std::f64::consts::TAU);
-    delta.min(std::f64::consts::TAU - delta)
 }
 
 /// Frames a unit of type `t` at (x, y) facing `angle` (radians) needs to turn until its
