@@ -14,6 +14,7 @@ pub mod knn;
 pub mod lbo;
 pub mod metrics;
 pub mod naive_bayes;
+pub mod rl;
 pub mod row;
 pub mod synthetic;
 
