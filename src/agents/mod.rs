@@ -9,6 +9,7 @@ pub mod human;
 pub mod learned;
 pub mod oracle;
 pub mod random;
+pub mod rl;
 pub mod timed;
 
 pub use crate::game::{Agent, EpisodeInfo};
@@ -36,6 +37,7 @@ pub const KNOWN_AGENTS: &[&str] = &[
     "oracle:PATH",
     "handover:PHASE:AGENT",
     "human:PROFILE",
+    "rl:PATH",
 ];
 
 /// Makes a fresh agent from its spec (`"builtin"`, `"expert"`, `"random"`, …).
@@ -47,6 +49,11 @@ pub fn by_name(spec: &str) -> Result<Box<dyn Agent>, AgentError> {
         other => match other
             .strip_prefix("learned:")
             .map(|rest| learned::from_spec(other, rest).map(|a| Box::new(a) as Box<dyn Agent>))
+            .or_else(|| {
+                other
+                    .strip_prefix("rl:")
+                    .map(|rest| rl::from_spec(other, rest).map(|a| Box::new(a) as Box<dyn Agent>))
+            })
             .or_else(|| {
                 other
                     .strip_prefix("human:")

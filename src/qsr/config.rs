@@ -423,7 +423,7 @@ fn round_to(x: f64, step: f64) -> f64 {
 }
 
 /// A standard normal draw (Box–Muller), deterministic for a seeded stream.
-fn normal<R: Rng + ?Sized>(rng: &mut R) -> f64 {
+pub fn normal<R: Rng + ?Sized>(rng: &mut R) -> f64 {
     let u1: f64 = 1.0 - rng.random::<f64>(); // (0, 1]
     let u2: f64 = rng.random::<f64>();
     (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()

@@ -176,7 +176,7 @@ mod tests {
 
     /// A corridor of `n` cells: action 1 steps right, action 0 stays; reaching the end
     /// pays 1. SARSA(λ) with greedy play after exploration learns to step right from
-    /// every cell, and the start's value approaches γ^(n-1).
+    /// every cell, and the start's value approaches γ^(n-2) (n − 1 steps, the last one paid).
     #[test]
     fn sarsa_lambda_learns_the_corridor_values() {
         let n = 6u64;
