@@ -21,6 +21,7 @@
 //! * [`run`] — the one episode runner, recording, and the rows episodes are scored in.
 //! * [`bench`] — benchmarks: every agent on the same seeded episodes, one table.
 //! * [`dagger`] — DAgger: the learner plays, the expert labels, refit; repeat.
+//! * [`rl`] — `qsrmicro rl`: SARSA(λ) from the learned model past it (EXPERT-LbO).
 //! * [`net`] — `qsrmicro serve` and `qsrmicro bot`: the emulator and a bot as two processes.
 //! * [`ui`] — `qsrmicro ui`: people play, and are recorded, in the browser.
 //! * [`study`] — `qsrmicro reproduce`: the thesis-style study end to end.
@@ -36,6 +37,7 @@ pub mod learn;
 pub mod net;
 pub mod protocol;
 pub mod qsr;
+pub mod rl;
 pub mod run;
 pub mod sim;
 pub mod study;

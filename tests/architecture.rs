@@ -9,8 +9,8 @@ use std::path::{Path, PathBuf};
 
 /// The top-level modules of `src/`.
 const MODULES: &[&str] = &[
-    "game", "sim", "qsr", "protocol", "learn", "act", "agents", "trace", "run", "dagger", "bench",
-    "study", "net", "ui", "cli",
+    "game", "sim", "qsr", "protocol", "learn", "act", "agents", "trace", "run", "dagger", "rl",
+    "bench", "study", "net", "ui", "cli",
 ];
 
 /// For each module, the modules it must not use.
@@ -42,6 +42,17 @@ fn forbidden() -> BTreeMap<&'static str, Vec<&'static str>> {
                     "game", "sim", "qsr", "learn", "agents", "trace", "run", "bench",
                 ],
                 "dagger",
+            ),
+        ),
+        // Reinforcement learning trains through the runner and evaluates through the
+        // benchmark; the policy it learns is played by `agents::rl`.
+        (
+            "rl",
+            all_but(
+                &[
+                    "game", "sim", "qsr", "learn", "act", "agents", "run", "bench",
+                ],
+                "rl",
             ),
         ),
         (

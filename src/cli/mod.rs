@@ -9,6 +9,7 @@ pub mod dagger;
 pub mod learn;
 pub mod measure;
 pub mod reference;
+pub mod rl;
 pub mod ui;
 
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
@@ -51,6 +52,8 @@ pub enum Cmd {
     /// Records the expert, trains QSR and metric models, benchmarks everything and writes
     /// docs/results.md with tables and SVG plots.
     Reproduce(dagger::ReproduceArgs),
+    /// Reinforcement learning past the learned model: SARSA(λ), EXPERT-LbO.
+    Rl(rl::RlArgs),
     /// The emulator as a server: bots connect over TCP (protocol: bridge/PROTOCOL.md).
     Serve(connect::ServeArgs),
     /// A bot process: plays an agent against a server (emulator or BWAPI relay).
@@ -78,6 +81,7 @@ pub const GROUPS: &[(&str, &[&str])] = &[
             "explain",
             "export",
             "dagger",
+            "rl",
             "reproduce",
         ],
     ),
