@@ -773,10 +773,8 @@ impl World {
     fn order_due(&mut self, i: usize, weapon_ready_now: bool) -> bool {
         // A target that died ends the order's wait too (BW clears orders on a dead target).
         let u = &self.units[i];
-        let lost = [u.auto_target, u.order_target]
-            .into_iter()
-            .flatten()
-            .any(|t| self.alive_slot(t).is_none());
+        let dead = |t: Option<UnitId>| t.is_some_and(|t| self.alive_slot(t).is_none());
+        let lost = dead(u.auto_target) || dead(u.order_target);
         let u = &mut self.units[i];
         let timer_due = if u.order_timer == 0 {
             u.order_timer = ORDER_PERIOD;
