@@ -95,7 +95,7 @@ pub struct RlArgs {
     pub tilings: u8,
     /// The keys of a QSR state: `joint` (tabular: the whole state), `single` (each
     /// relation alone) or `both`.
-    #[arg(long, value_enum, default_value = "both", help_heading = RATES)]
+    #[arg(long, value_enum, default_value = "joint", help_heading = RATES)]
     pub qsr_keys: QsrKeys,
     /// φ at the start: the probability of following the model.
     #[arg(long, default_value_t = Anneal::default().phi, help_heading = EXPERT)]

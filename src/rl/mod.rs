@@ -82,8 +82,8 @@ impl Default for RlOptions {
     /// The thesis's learners as this project runs them: α 0.1, γ 0.99 and λ 0.95 per
     /// frame, softmax at τ 0.05, decisions held 8 frames (a third of a second: a deviation
     /// from the model lasts long enough to matter), φ from 0.9 annealed to 0.15, ρ 0.25
-    /// with one sector/ring of noise, a margin of 0.5 to leave the model, 2^20 value rows,
-    /// 4 metric tilings.
+    /// with one sector/ring of noise, a margin of 0.5 to leave the model, a tabular QSR
+    /// state (the whole state as one key), 2^20 value rows, 4 metric tilings.
     fn default() -> Self {
         RlOptions {
             map: PathBuf::from("maps/kiting.json"),
@@ -103,7 +103,10 @@ impl Default for RlOptions {
             decide_every: 8,
             bits: 20,
             tilings: 4,
-            qsr_keys: QsrTiling::default(),
+            qsr_keys: QsrTiling {
+                joint: true,
+                single: false,
+            },
             reward: None,
             realise: String::new(),
             eval_episodes: 20,
