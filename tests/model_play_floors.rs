@@ -1,5 +1,5 @@
 //! Play floors of the shipped models: each model in `models/` plays a few seeded episodes
-//! as `learned:PATH` on its map and must reach a floor on its mean kills. The episodes are
+//! as `learned:PATH` (an RL policy, `NAME-rl.json.gz`, as `rl:PATH`) on its map and must reach a floor on its mean kills. The episodes are
 //! seeded, so the scores are exact; the floors sit somewhat below what each model scores
 //! with the code of the commit that set them, so that a refactor that changes how the
 //! shipped models play for the worse fails here (the exact play is pinned in
@@ -30,6 +30,8 @@ const FLOORS: &[(&str, &str, u64, f64, bool)] = &[
     ("kiting-metric-dagger.json.gz", "kiting.json", 4, 21.5, true),
     ("kiting-enemy.json.gz", "kiting.json", 4, 31.75, true),
     ("kiting.json.gz", "kiting.json", 4, 40.25, true),
+    // An RL policy (`qsrmicro rl`), played as `rl:PATH`.
+    ("kiting-rl.json.gz", "kiting.json", 4, 40.25, true),
     ("dragoons_vs_hydralisks-qsr.json.gz", "dragoons_vs_hydralisks.json", 4, 2.25, true),
     ("dragoons_vs_hydralisks-metric.json.gz", "dragoons_vs_hydralisks.json", 4, 2.5, true),
     ("dragoons_vs_hydralisks-qsr-dagger.json.gz", "dragoons_vs_hydralisks.json", 4, 2.5, true),
@@ -113,7 +115,12 @@ fn shipped_models_play_above_their_floors() {
     let learned: Vec<f64> = FLOORS
         .par_iter()
         .map(|&(model, map, episodes, _, _)| {
-            let spec = format!("learned:{}", model_path(model).display());
+            let kind = if model.ends_with("-rl.json.gz") {
+                "rl"
+            } else {
+                "learned"
+            };
+            let spec = format!("{kind}:{}", model_path(model).display());
             // Held for the run: the model file is read once, not once per episode.
             let _keep = by_name(&spec).unwrap_or_else(|e| panic!("{model}: {e}"));
             mean_kills(map, episodes, &|| by_name(&spec).unwrap())

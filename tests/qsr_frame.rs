@@ -595,8 +595,6 @@ fn shipped_models_load_in_their_frame_and_the_map_frame_plays_as_before() {
         if !path.to_string_lossy().ends_with(".json.gz") {
             continue;
         }
-        seen += 1;
-        let m = qsrmicro::agents::learned::load_model(&path).unwrap();
         let mut text = String::new();
         std::io::Read::read_to_string(
             &mut flate2::read::GzDecoder::new(std::fs::File::open(&path).unwrap()),
@@ -604,6 +602,11 @@ fn shipped_models_load_in_their_frame_and_the_map_frame_plays_as_before() {
         )
         .unwrap();
         let file: serde_json::Value = serde_json::from_str(&text).unwrap();
+        if file["format"] == "qsrmicro-rl" {
+            continue; // an RL policy, not a behaviour model (tests/rl.rs)
+        }
+        seen += 1;
+        let m = qsrmicro::agents::learned::load_model(&path).unwrap();
         if file["actions"]["spec"].get("frame").is_none() {
             assert_eq!(m.actions.spec.frame, Frame::Map, "{}", path.display());
         }
