@@ -32,10 +32,9 @@ fn dir(name: &str) -> PathBuf {
     d
 }
 
-/// A short 2 Dragoons vs 3 Hydralisks run of `algo` into `out`.
-fn train(algo: &str, out: &Path, episodes: u32, seed: u32, extra: &[&str]) -> String {
-    let (e, s) = (episodes.to_string(), seed.to_string());
-    let mut args = vec![
+/// The arguments of a short 2 Dragoons vs 3 Hydralisks run of `algo` into `out`.
+fn train_args(algo: &str, out: &Path, episodes: u32, seed: u32) -> Vec<String> {
+    let mut args: Vec<String> = [
         "rl",
         "--map",
         "maps/dragoons_vs_hydralisks.json",
@@ -43,21 +42,31 @@ fn train(algo: &str, out: &Path, episodes: u32, seed: u32, extra: &[&str]) -> St
         "models/dragoons_vs_hydralisks.json.gz",
         "--algo",
         algo,
-        "--episodes",
-        &e,
-        "--seed",
-        &s,
         "--checkpoint-every",
         "2",
         "--eval-episodes",
         "2",
         "--bits",
         "16",
-        "--out",
-    ];
-    let out = out.to_str().unwrap();
-    args.push(out);
-    args.extend_from_slice(extra);
+    ]
+    .map(String::from)
+    .to_vec();
+    args.extend([
+        "--episodes".into(),
+        episodes.to_string(),
+        "--seed".into(),
+        seed.to_string(),
+        "--out".into(),
+        out.display().to_string(),
+    ]);
+    args
+}
+
+/// Runs [`train_args`] with `extra` arguments.
+fn train(algo: &str, out: &Path, episodes: u32, seed: u32, extra: &[&str]) -> String {
+    let mut args = train_args(algo, out, episodes, seed);
+    args.extend(extra.iter().map(|a| a.to_string()));
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
     ok(&args)
 }
 
@@ -107,27 +116,9 @@ fn a_run_is_reproducible_and_resumes_from_its_checkpoint_to_the_same_policy() {
     assert!(svg.starts_with("<svg") && svg.contains("expert"), "{svg}");
 
     // A checkpoint of other options is not resumed.
-    let o = qsrmicro(&[
-        "rl",
-        "--map",
-        "maps/dragoons_vs_hydralisks.json",
-        "--expert",
-        "models/dragoons_vs_hydralisks.json.gz",
-        "--episodes",
-        "6",
-        "--seed",
-        "7",
-        "--checkpoint-every",
-        "2",
-        "--eval-episodes",
-        "2",
-        "--bits",
-        "16",
-        "--alpha",
-        "0.5",
-        "--out",
-        parts.to_str().unwrap(),
-    ]);
+    let mut args = train_args("rl-qsr-expert", &parts, 6, 7);
+    args.extend(["--alpha".to_string(), "0.5".to_string()]);
+    let o = qsrmicro(&args.iter().map(String::as_str).collect::<Vec<_>>());
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
@@ -270,25 +261,7 @@ fn an_interrupted_run_resumes_to_the_policy_of_an_uninterrupted_one() {
     let state = side(&cut, ".checkpoint.state.json");
     let child = Command::new(env!("CARGO_BIN_EXE_qsrmicro"))
         .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args([
-            "rl",
-            "--map",
-            "maps/dragoons_vs_hydralisks.json",
-            "--expert",
-            "models/dragoons_vs_hydralisks.json.gz",
-            "--episodes",
-            "12",
-            "--seed",
-            "5",
-            "--checkpoint-every",
-            "2",
-            "--eval-episodes",
-            "2",
-            "--bits",
-            "16",
-            "--out",
-        ])
-        .arg(&cut)
+        .args(train_args("rl-qsr-expert", &cut, 12, 5))
         .stdout(std::process::Stdio::piped())
         .stderr(std::process::Stdio::piped())
         .spawn()

@@ -11,13 +11,13 @@
 //! Spec: `learned:PATH[?select=closest|furthest|max_x|…&n=CANDIDATES&guard=0|1&commit=0|1&hold=FRAMES&path=0|1&raw=1]`
 //! (the realisation options of [`crate::act::realise`]; `raw=1`: none of the guards).
 
+use super::shared::FileCache;
 use super::{Agent, EpisodeInfo};
 use crate::act::{RealiseOptions, RealiseStats, Realiser, Selection};
 use crate::game::{Command, MapInfo, Observation, UnitId};
 use crate::learn::lbo::{ActionQsr, ActionSpec, BehaviourModel, Scratch, UnitHistory, UnitView};
-use std::collections::HashMap;
-use std::path::{Path, PathBuf};
-use std::sync::{Arc, Mutex, OnceLock, Weak};
+use std::path::Path;
+use std::sync::Arc;
 
 /// What the learned agent needs from a model: the action granularity and, for one unit's
 /// recent views, a predicted action QSR with a confidence in 0..=1.
@@ -140,34 +140,10 @@ impl<P: Policy> Agent for Learned<P> {
     }
 }
 
-/// Loaded models by (path, length, modification time), held weakly. Benchmarks make a
-/// fresh agent per episode: while any agent holds a model, the file is not read again.
-/// A model no agent holds any more is freed, so a study that plays dozens of models in
-/// turn (every DAgger iterate) holds only those in play (a Fall of the Empire model takes
-/// about 0.3-0.5 GB in memory).
-type ModelKey = (PathBuf, u64, Option<std::time::SystemTime>);
-fn cache() -> &'static Mutex<HashMap<ModelKey, Weak<BehaviourModel>>> {
-    static CACHE: OnceLock<Mutex<HashMap<ModelKey, Weak<BehaviourModel>>>> = OnceLock::new();
-    CACHE.get_or_init(|| Mutex::new(HashMap::new()))
-}
-
 /// Loads a model, or shares the one an agent already holds (same file version).
 pub fn load_model(path: &Path) -> Result<Arc<BehaviourModel>, String> {
-    let meta = std::fs::metadata(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let key = (path.to_path_buf(), meta.len(), meta.modified().ok());
-    if let Some(m) = cache()
-        .lock()
-        .ok()
-        .and_then(|c| c.get(&key).and_then(Weak::upgrade))
-    {
-        return Ok(m);
-    }
-    let m = Arc::new(BehaviourModel::load(path).map_err(|e| e.to_string())?);
-    if let Ok(mut c) = cache().lock() {
-        c.retain(|_, w| w.strong_count() > 0);
-        c.insert(key, Arc::downgrade(&m));
-    }
-    Ok(m)
+    static MODELS: FileCache<BehaviourModel> = FileCache::new();
+    MODELS.load(path, |p| BehaviourModel::load(p).map_err(|e| e.to_string()))
 }
 
 /// Makes the agent of spec `learned:PATH[?select=S&n=N]` (`rest` is what follows `learned:`).

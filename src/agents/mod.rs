@@ -10,6 +10,7 @@ pub mod learned;
 pub mod oracle;
 pub mod random;
 pub mod rl;
+pub mod shared;
 pub mod timed;
 
 pub use crate::game::{Agent, EpisodeInfo};

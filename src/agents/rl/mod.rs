@@ -20,6 +20,7 @@ pub mod reward;
 pub use policy::{Algo, POLICY_FORMAT, PolicyError, PolicyProvenance, RlPolicy};
 pub use reward::{Reward, RewardMemo};
 
+use super::shared::FileCache;
 use super::{Agent, EpisodeInfo};
 use crate::act::Realiser;
 use crate::game::{Command, Observation, PlayerId, Region, UnitId, splitmix64};
@@ -29,9 +30,8 @@ use crate::qsr::PerspectiveBuf;
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 use serde::{Deserialize, Serialize};
-use std::collections::HashMap;
-use std::path::{Path, PathBuf};
-use std::sync::{Arc, Mutex, OnceLock, Weak};
+use std::path::Path;
+use std::sync::Arc;
 
 /// How a learning agent explores when it does not follow the expert.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -390,31 +390,10 @@ impl Agent for RlAgent {
     }
 }
 
-/// Loaded policies by (path, length, modification time), held weakly (as
-/// `learned::load_model` holds models): benchmarks make a fresh agent per episode.
-type PolicyKey = (PathBuf, u64, Option<std::time::SystemTime>);
-fn cache() -> &'static Mutex<HashMap<PolicyKey, Weak<RlPolicy>>> {
-    static CACHE: OnceLock<Mutex<HashMap<PolicyKey, Weak<RlPolicy>>>> = OnceLock::new();
-    CACHE.get_or_init(|| Mutex::new(HashMap::new()))
-}
-
 /// Loads a policy, or shares the one an agent already holds (same file version).
 pub fn load_policy(path: &Path) -> Result<Arc<RlPolicy>, String> {
-    let meta = std::fs::metadata(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let key = (path.to_path_buf(), meta.len(), meta.modified().ok());
-    if let Some(p) = cache()
-        .lock()
-        .ok()
-        .and_then(|c| c.get(&key).and_then(Weak::upgrade))
-    {
-        return Ok(p);
-    }
-    let p = Arc::new(RlPolicy::load(path).map_err(|e| e.to_string())?);
-    if let Ok(mut c) = cache().lock() {
-        c.retain(|_, w| w.strong_count() > 0);
-        c.insert(key, Arc::downgrade(&p));
-    }
-    Ok(p)
+    static POLICIES: FileCache<RlPolicy> = FileCache::new();
+    POLICIES.load(path, |p| RlPolicy::load(p).map_err(|e| e.to_string()))
 }
 
 /// Makes the agent of spec `rl:PATH[?OPTIONS]` (`rest` is what follows `rl:`).
