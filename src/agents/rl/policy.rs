@@ -3,10 +3,11 @@
 //! model's, so it acts in the learned bot's space), its action values, and where it came
 //! from. Versioned JSON, gzip-compressed when the name ends in `.gz`.
 
+use crate::learn::lbo::model::read_maybe_gz;
 use crate::learn::lbo::{StateSpec, Vocab};
 use crate::learn::rl::{QFunction, StateCoding};
 use serde::{Deserialize, Serialize};
-use std::io::{Read, Write};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// The `format` field of every RL policy file.
@@ -234,24 +235,6 @@ impl RlPolicy {
         p.check().map_err(corrupt)?;
         Ok(p)
     }
-}
-
-/// The bytes of `path`, gunzipped when its name ends in `.gz` (a file that is not gzip
-/// is an `InvalidData` error).
-pub fn read_maybe_gz(path: &Path) -> std::io::Result<Vec<u8>> {
-    let bytes = std::fs::read(path)?;
-    if path.extension().is_some_and(|e| e == "gz") {
-        let bad = |m: String| std::io::Error::new(std::io::ErrorKind::InvalidData, m);
-        if !bytes.starts_with(&[0x1f, 0x8b]) {
-            return Err(bad("no gzip header".into()));
-        }
-        let mut plain = Vec::new();
-        flate2::read::GzDecoder::new(&bytes[..])
-            .read_to_end(&mut plain)
-            .map_err(|e| bad(e.to_string()))?;
-        return Ok(plain);
-    }
-    Ok(bytes)
 }
 
 /// Writes `bytes` to `path` (gzip-compressed when its name ends in `.gz`) through

@@ -311,24 +311,19 @@ impl BehaviourModel {
     /// Reads a model (`.json`, or gzip-compressed `.json.gz`), checking its format, version
     /// and consistency.
     pub fn load(path: &Path) -> Result<Self, ModelError> {
-        let mut bytes = std::fs::read(path).map_err(|e| ModelError::Io {
-            path: path.to_path_buf(),
-            source: e,
-        })?;
         let corrupt = |m: String| ModelError::Corrupt {
             path: path.to_path_buf(),
             message: m,
         };
         // `NAME.json.gz`: the shipped models (the JSON of a large per-class model
         // compresses about tenfold).
-        if path.extension().is_some_and(|e| e == "gz") {
-            use std::io::Read;
-            let mut plain = Vec::new();
-            flate2::read::GzDecoder::new(&bytes[..])
-                .read_to_end(&mut plain)
-                .map_err(|e| corrupt(format!("not a gzip file ({e})")))?;
-            bytes = plain;
-        }
+        let bytes = read_maybe_gz(path).map_err(|e| match e.kind() {
+            std::io::ErrorKind::InvalidData => corrupt(format!("not a gzip file ({e})")),
+            _ => ModelError::Io {
+                path: path.to_path_buf(),
+                source: e,
+            },
+        })?;
         let v: serde_json::Value =
             serde_json::from_slice(&bytes).map_err(|e| corrupt(e.to_string()))?;
         if v.get("format").and_then(|f| f.as_str()) != Some(MODEL_FORMAT) {
@@ -386,6 +381,25 @@ impl BehaviourModel {
         }
         Ok(())
     }
+}
+
+/// The bytes of `path`, gunzipped when its name ends in `.gz` (a file that is not gzip is
+/// an `InvalidData` error): how models and RL policies are read.
+pub fn read_maybe_gz(path: &Path) -> std::io::Result<Vec<u8>> {
+    use std::io::Read;
+    let bytes = std::fs::read(path)?;
+    if path.extension().is_some_and(|e| e == "gz") {
+        let bad = |m: String| std::io::Error::new(std::io::ErrorKind::InvalidData, m);
+        if !bytes.starts_with(&[0x1f, 0x8b]) {
+            return Err(bad("no gzip header".into()));
+        }
+        let mut plain = Vec::new();
+        flate2::read::GzDecoder::new(&bytes[..])
+            .read_to_end(&mut plain)
+            .map_err(|e| bad(e.to_string()))?;
+        return Ok(plain);
+    }
+    Ok(bytes)
 }
 
 /// Builds the combined model from a search: one component per distinct representation
