@@ -316,10 +316,8 @@ impl Agent for RlAgent {
             if !self.units[i].decided || self.units[i].since >= every {
                 let p = &*self.policy;
                 let h = &self.units[i].history;
-                let views: [&UnitView; crate::learn::lbo::features::MAX_WINDOW + 1] =
-                    std::array::from_fn(|k| h.get(k));
                 p.state.encode_on(
-                    &views[..=p.state.window as usize],
+                    &h.views()[..=p.state.window as usize],
                     &self.regions,
                     &mut self.buf,
                     &mut self.x,

@@ -165,6 +165,11 @@ impl UnitHistory {
         self.len
     }
 
+    /// The views newest first, as [`StateSpec::encode_on`] reads a window of them.
+    pub fn views(&self) -> [&UnitView; MAX_WINDOW + 1] {
+        std::array::from_fn(|i| self.get(i))
+    }
+
     pub fn is_empty(&self) -> bool {
         self.len == 0
     }
@@ -228,7 +233,7 @@ impl BehaviourModel {
 
     /// The predicted action of a unit and its confidence (0..=1). No allocation.
     pub fn predict(&self, history: &UnitHistory, s: &mut Scratch) -> (ActionQsr, f32) {
-        let views: [&UnitView; MAX_WINDOW + 1] = std::array::from_fn(|i| history.get(i));
+        let views = history.views();
         let regions = std::mem::take(&mut s.regions);
         let c = self.predict_class(
             |i, state, buf, out| {
