@@ -3,6 +3,7 @@
 
 use crate::agents::rl::Algo;
 use crate::learn::rl::{QsrTiling, SarsaParams};
+use crate::rl::curve::recent_mean;
 use crate::rl::{Anneal, CurveRow, RlOptions, train};
 use std::path::PathBuf;
 
@@ -174,12 +175,12 @@ impl RlArgs {
         super::install_ctrlc();
         let o = self.options();
         let every = o.checkpoint_every.max(1);
-        let mut recent: Vec<f64> = Vec::new();
-        let mut show = |r: &CurveRow| {
-            recent.push(r.score);
+        let mut show = |rows: &[CurveRow]| {
+            let Some(r) = rows.last() else {
+                return;
+            };
             if (r.episode + 1) % 10 == 0 || r.eval.is_some() {
-                let n = recent.len().min(50);
-                let mean = recent[recent.len() - n..].iter().sum::<f64>() / n as f64;
+                let (n, mean) = recent_mean(rows);
                 let eval = r.eval.map_or(String::new(), |e| format!(", greedy {e:.2}"));
                 let ckpt = if (r.episode + 1) % every == 0 {
                     " [checkpoint]"

@@ -51,6 +51,14 @@ pub fn moving_mean(rows: &[CurveRow]) -> Vec<f64> {
     out
 }
 
+/// The number of the last scores the moving mean covers at the end of `rows`, and their
+/// mean (what the moving mean's last point is).
+pub fn recent_mean(rows: &[CurveRow]) -> (usize, f64) {
+    let n = rows.len().min(MOVING);
+    let sum: f64 = rows[rows.len() - n..].iter().map(|r| r.score).sum();
+    (n, if n == 0 { 0.0 } else { sum / n as f64 })
+}
+
 /// The curve as CSV: `episode,score,moving_mean,frames,reward,phi,advised,explored,eval`.
 pub fn csv(rows: &[CurveRow]) -> String {
     let mut s = String::from("episode,score,moving_mean,frames,reward,phi,advised,explored,eval\n");

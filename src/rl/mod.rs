@@ -30,7 +30,7 @@ use crate::run::run_nth_episode;
 use crate::sim::{Scenario, Scoring};
 use anyhow::{Context, bail};
 use serde::{Deserialize, Serialize};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
@@ -265,12 +265,12 @@ fn evaluate(
 }
 
 /// Trains as `o` says, resuming from a checkpoint of the same options if there is one.
-/// `progress` is called after every episode; `stop` (checked between episodes) ends the
+/// `progress` is called after every episode with the curve so far; `stop` (checked between episodes) ends the
 /// run with the policy so far written to `out`, and the last checkpoint to resume from.
 pub fn train(
     o: &RlOptions,
     stop: &AtomicBool,
-    progress: &mut dyn FnMut(&CurveRow),
+    progress: &mut dyn FnMut(&[CurveRow]),
 ) -> anyhow::Result<RlSummary> {
     let s = Scenario::load(&o.map).map_err(|e| anyhow::anyhow!("{e}"))?;
     let model = learned::load_model(&o.model).map_err(|e| anyhow::anyhow!("{e}"))?;
@@ -318,10 +318,9 @@ pub fn train(
     };
     let name = format!("{}:learning", o.algo.name());
     let advisor = policy.advisor.is_some().then(|| Arc::clone(&model));
-    let mut agent = RlAgent::learning(&name, Arc::new(policy.clone()), advisor.clone(), learning);
+    let mut agent = RlAgent::learning(&name, Arc::new(policy), advisor.clone(), learning);
     learned::set_options(agent.realiser_mut(), &o.realise)
         .map_err(|e| anyhow::anyhow!("--realise: {e}"))?;
-    drop(policy);
     let mut interrupted = false;
     while st.next_episode < o.episodes {
         if stop.load(Ordering::Relaxed) {
@@ -329,11 +328,12 @@ pub fn train(
             break;
         }
         let i = st.next_episode;
-        agent.set_phi(if o.algo == Algo::RlQsrExpert {
+        let phi = if o.algo == Algo::RlQsrExpert {
             st.anneal.phi
         } else {
             0.0
-        });
+        };
+        agent.set_phi(phi);
         let mut opp = by_name(s.opponent()).map_err(|e| anyhow::anyhow!("{e}"))?;
         let r = run_nth_episode(&s, [&mut agent, opp.as_mut()], o.seed, i);
         let me = r.score[0];
@@ -344,11 +344,7 @@ pub fn train(
             score: r.score_value,
             frames: r.frames,
             reward: stats.reward,
-            phi: if o.algo == Algo::RlQsrExpert {
-                st.anneal.phi
-            } else {
-                0.0
-            },
+            phi,
             advised: ratio(stats.advised, stats.decisions),
             explored: ratio(stats.explored, stats.decisions),
             eval: None,
@@ -356,6 +352,7 @@ pub fn train(
         st.anneal = o.anneal.after_episode(&st.anneal, r.score_value);
         st.rows.push(row);
         st.next_episode += 1;
+        agent.policy_mut().provenance.episodes = st.next_episode;
         if st.next_episode % o.checkpoint_every.max(1) == 0 || st.next_episode == o.episodes {
             let p = Arc::clone(agent.policy());
             let ev = evaluate(&s, o, &|| {
@@ -369,12 +366,9 @@ pub fn train(
             st.seconds = base_seconds + started.elapsed().as_secs_f64();
             checkpoint(o, &p, &st)?;
         }
-        progress(st.rows.last().expect("a row was just pushed"));
+        progress(&st.rows);
     }
-    let p = Arc::clone(agent.policy());
-    let mut out = (*p).clone();
-    out.provenance.episodes = st.next_episode;
-    out.save(&o.out)?;
+    agent.policy().save(&o.out)?;
     write_atomic(&o.csv_path(), curve::csv(&st.rows).as_bytes())
         .with_context(|| o.csv_path().display().to_string())?;
     let title = format!("{} on {}", o.algo.name(), s.name());
@@ -396,11 +390,9 @@ fn ratio(a: u64, b: u64) -> f64 {
     if b == 0 { 0.0 } else { a as f64 / b as f64 }
 }
 
-/// Writes the policy so far and the trainer's state (each through a rename; the state
-/// last, so a state file always has its policy).
+/// Writes the policy so far (its provenance counts the episodes played) and the trainer's
+/// state, each through a rename; the state last, so a state file always has its policy.
 fn checkpoint(o: &RlOptions, p: &RlPolicy, st: &TrainState) -> anyhow::Result<()> {
-    let mut p = p.clone();
-    p.provenance.episodes = st.next_episode;
     p.save(&o.checkpoint_path())?;
     let json = serde_json::to_vec(st)?;
     write_atomic(&o.state_path(), &json).with_context(|| o.state_path().display().to_string())
@@ -431,13 +423,4 @@ fn resume(o: &RlOptions, identity: &str) -> anyhow::Result<Option<(RlPolicy, Tra
         );
     }
     Ok(Some((p, st)))
-}
-
-/// Where the checkpoint of `out` would be (for messages and tests).
-pub fn checkpoint_files(out: &Path) -> [PathBuf; 2] {
-    let o = RlOptions {
-        out: out.to_path_buf(),
-        ..RlOptions::default()
-    };
-    [o.checkpoint_path(), o.state_path()]
 }

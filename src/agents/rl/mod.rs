@@ -69,7 +69,6 @@ pub struct RlStats {
     pub decisions: u64,
     /// Decisions that took the expert's action (perturbed ones included).
     pub advised: u64,
-    pub perturbed: u64,
     /// Decisions that explored (a non-greedy action by the learner's own choice).
     pub explored: u64,
     /// The episode's undiscounted reward.
@@ -171,6 +170,11 @@ impl RlAgent {
         &self.policy
     }
 
+    /// The policy, to edit (copied first if anything else holds it).
+    pub fn policy_mut(&mut self) -> &mut RlPolicy {
+        Arc::make_mut(&mut self.policy)
+    }
+
     /// Sets the probability of following the expert (EXPERT-LbO's φ) for the next episodes.
     pub fn set_phi(&mut self, phi: f64) {
         if let Some(ad) = self.learning.as_mut().and_then(|l| l.advice.as_mut()) {
@@ -232,7 +236,6 @@ impl RlAgent {
                     ..want_q
                 };
                 if let Ok(i) = labels.binary_search(&moved) {
-                    self.stats.perturbed += u64::from(moved != want_q);
                     pick = i as u16;
                 }
             }
