@@ -18,12 +18,12 @@ pub mod curve;
 pub use anneal::Anneal;
 pub use curve::{CurveRow, Levels};
 
-use crate::agents::rl::policy::write_atomic;
 use crate::agents::rl::{
     Advice, Algo, Explore, Learning, PolicyProvenance, Reward, RlAgent, RlPolicy,
 };
 use crate::agents::{Agent, by_name, learned};
 use crate::bench::{BenchOptions, run_with};
+use crate::learn::lbo::files::write_atomic;
 use crate::learn::lbo::{BehaviourModel, ReprKind, StateSpec};
 use crate::learn::rl::{MetricTiling, QFunction, QsrTiling, SarsaParams, StateCoding};
 use crate::run::run_nth_episode;

@@ -3,11 +3,10 @@
 //! model's, so it acts in the learned bot's space), its action values, and where it came
 //! from. Versioned JSON, gzip-compressed when the name ends in `.gz`.
 
-use crate::learn::lbo::model::read_maybe_gz;
+use crate::learn::lbo::files::{read_maybe_gz, write_atomic};
 use crate::learn::lbo::{StateSpec, Vocab};
 use crate::learn::rl::{QFunction, StateCoding};
 use serde::{Deserialize, Serialize};
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// The `format` field of every RL policy file.
@@ -235,28 +234,4 @@ impl RlPolicy {
         p.check().map_err(corrupt)?;
         Ok(p)
     }
-}
-
-/// Writes `bytes` to `path` (gzip-compressed when its name ends in `.gz`) through
-/// `path.tmp` and a rename, creating the directory.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir)?;
-    }
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    let tmp = PathBuf::from(tmp);
-    {
-        let f = std::fs::File::create(&tmp)?;
-        let mut f = std::io::BufWriter::new(f);
-        if path.extension().is_some_and(|e| e == "gz") {
-            let mut z = flate2::write::GzEncoder::new(f, flate2::Compression::default());
-            z.write_all(bytes)?;
-            f = z.finish()?;
-        } else {
-            f.write_all(bytes)?;
-        }
-        f.into_inner().map_err(|e| e.into_error())?.sync_all()?;
-    }
-    std::fs::rename(&tmp, path)
 }

@@ -17,6 +17,7 @@ pub mod classifiers;
 pub mod compare;
 pub mod explain;
 pub mod features;
+pub mod files;
 pub mod labels;
 pub mod model;
 pub mod observed;

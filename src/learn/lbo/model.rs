@@ -14,6 +14,7 @@
 
 use super::classifiers::{FittedLearner, LearnerParams};
 use super::features::{MAX_WINDOW, ReprKind, StateSpec, UnitView};
+use super::files::read_maybe_gz;
 use super::labels::ActionQsr;
 use super::observed::{Observed, TraceProvenance, Vocab};
 use super::search::SearchResult;
@@ -386,25 +387,6 @@ impl BehaviourModel {
         }
         Ok(())
     }
-}
-
-/// The bytes of `path`, gunzipped when its name ends in `.gz` (a file that is not gzip is
-/// an `InvalidData` error): how models and RL policies are read.
-pub fn read_maybe_gz(path: &Path) -> std::io::Result<Vec<u8>> {
-    use std::io::Read;
-    let bytes = std::fs::read(path)?;
-    if path.extension().is_some_and(|e| e == "gz") {
-        let bad = |m: String| std::io::Error::new(std::io::ErrorKind::InvalidData, m);
-        if !bytes.starts_with(&[0x1f, 0x8b]) {
-            return Err(bad("no gzip header".into()));
-        }
-        let mut plain = Vec::new();
-        flate2::read::GzDecoder::new(&bytes[..])
-            .read_to_end(&mut plain)
-            .map_err(|e| bad(e.to_string()))?;
-        return Ok(plain);
-    }
-    Ok(bytes)
 }
 
 /// Builds the combined model from a search: one component per distinct representation

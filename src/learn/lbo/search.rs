@@ -141,12 +141,8 @@ impl SearchResult {
     /// Writes the result as JSON (to a temporary file renamed into place, so a reader
     /// never sees half a checkpoint).
     pub fn save(&self, path: &std::path::Path) -> std::io::Result<()> {
-        let tmp = path.with_extension("tmp");
-        std::fs::write(
-            &tmp,
-            serde_json::to_vec_pretty(self).map_err(std::io::Error::other)?,
-        )?;
-        std::fs::rename(&tmp, path)
+        let json = serde_json::to_vec_pretty(self).map_err(std::io::Error::other)?;
+        super::files::write_atomic(path, &json)
     }
 }
 
