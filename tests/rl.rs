@@ -212,17 +212,21 @@ fn the_rl_agent_plays_a_policy_in_bench_and_a_bad_policy_is_a_clear_error() {
         r#"{"format": "qsrmicro-rl", "version": 1, "algo": "rl-qsr"}"#,
     )
     .unwrap();
-    let o = qsrmicro(&[
-        "bench",
-        "--map",
-        "maps/dragoons_vs_hydralisks.json",
-        "--agents",
-        &format!("rl:{}", bad.display()),
-        "--episodes",
-        "1",
-    ]);
-    assert!(!o.status.success());
-    let err = String::from_utf8_lossy(&o.stderr);
+    // `bench` with the policy `file`: it fails; its error message.
+    let refused = |file: &Path| {
+        let o = qsrmicro(&[
+            "bench",
+            "--map",
+            "maps/dragoons_vs_hydralisks.json",
+            "--agents",
+            &format!("rl:{}", file.display()),
+            "--episodes",
+            "1",
+        ]);
+        assert!(!o.status.success());
+        String::from_utf8_lossy(&o.stderr).into_owned()
+    };
+    let err = refused(&bad);
     assert!(
         err.contains("bad.json") && err.contains("not a qsrmicro RL policy"),
         "{err}"
@@ -231,20 +235,8 @@ fn the_rl_agent_plays_a_policy_in_bench_and_a_bad_policy_is_a_clear_error() {
 
     let model = d.join("model.json.gz");
     std::fs::write(&model, b"not gzip").unwrap();
-    let o = qsrmicro(&[
-        "bench",
-        "--map",
-        "maps/dragoons_vs_hydralisks.json",
-        "--agents",
-        &format!("rl:{}", model.display()),
-        "--episodes",
-        "1",
-    ]);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(
-        !o.status.success() && err.contains("not a gzip file"),
-        "{err}"
-    );
+    let err = refused(&model);
+    assert!(err.contains("not a gzip file"), "{err}");
     let _ = std::fs::remove_dir_all(&d);
 }
 
