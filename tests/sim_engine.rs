@@ -32,6 +32,65 @@ fn dragoon_walks_at_top_speed() {
 }
 
 #[test]
+fn a_player_order_makes_a_dragoon_at_rest_wait_zero_to_two_frames_before_it_sets_off() {
+    // OpenBW `movement_UM_StartPath`: a unit moved by its animation script (flingy
+    // movement type 2) that sets off from rest after a player's order first waits
+    // `lcg_rand(51, 0, 2)` frames (`UM_UIOrderDelay`); a flingy unit (the Vulture) never
+    // waits. Each of 0, 1 and 2 frames comes up over the seeds, and nothing longer.
+    let mut waits = [0u32; 3];
+    for seed in 0..60 {
+        let mut w = World::open(2048, 512, seed);
+        let d = w.spawn(0, UnitType::ProtossDragoon, 100, 256).unwrap();
+        let v = w.spawn(0, UnitType::TerranVulture, 100, 400).unwrap();
+        for unit in [d, v] {
+            let y = w.unit(unit).unwrap().y;
+            w.apply(0, &Command::Move { unit, x: 1900, y });
+        }
+        let mut waited = 0;
+        loop {
+            step(&mut w, 1);
+            assert!(
+                w.unit(v).unwrap().vx > 0.0,
+                "seed {seed}: the Vulture sets off at once"
+            );
+            if w.unit(d).unwrap().vx > 0.0 {
+                break;
+            }
+            waited += 1;
+            assert!(waited <= 2, "seed {seed}: the Dragoon waited over 2 frames");
+        }
+        waits[waited] += 1;
+    }
+    assert!(
+        waits.iter().all(|&k| k > 0),
+        "waits of 0, 1, 2 frames: {waits:?}"
+    );
+}
+
+#[test]
+fn a_walking_dragoon_given_a_new_order_walks_on_without_waiting() {
+    // BW takes the start delay only in `UM_StartPath`, which a unit enters from rest: a
+    // new move target while it walks (`UM_NewMoveTarget`) costs no frame.
+    for seed in 0..20 {
+        let mut w = World::open(2048, 512, seed);
+        let d = w.spawn(0, UnitType::ProtossDragoon, 100, 256).unwrap();
+        let go = |w: &mut World, x| w.apply(0, &Command::Move { unit: d, x, y: 256 });
+        go(&mut w, 1900);
+        step(&mut w, 10);
+        assert_eq!(w.unit(d).unwrap().vx, 5.0, "seed {seed}: walking");
+        go(&mut w, 1800);
+        for f in 0..5 {
+            step(&mut w, 1);
+            assert_eq!(
+                w.unit(d).unwrap().vx,
+                5.0,
+                "seed {seed}: frame {f} after the order"
+            );
+        }
+    }
+}
+
+#[test]
 fn dragoon_turns_before_walking_back() {
     // A Dragoon faces east (player 0 starts facing east); sent west it turns in place at
     // 40/256 circle per frame (its full turn rate: OpenBW halves the turn rate only for

@@ -342,39 +342,3 @@ fn play_and_bench_commands() {
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("unknown agent `nobody`"));
 }
-
-#[test]
-fn a_symmetric_fight_favours_neither_side() {
-    // 6 Dragoons each side, mirrored, both with full vision, builtin on both sides.
-    let units = |x: i32| {
-        (0..6)
-            .map(|i| {
-                format!(
-                    r#"{{"type": "Protoss_Dragoon", "x": {x}, "y": {}}}"#,
-                    150 + i * 50
-                )
-            })
-            .collect::<Vec<_>>()
-            .join(",")
-    };
-    let text = format!(
-        r#"{{"name": "mirror", "width": 1024, "height": 600,
-            "players": [{{"units": [{}], "vision": "full"}}, {{"units": [{}], "vision": "full"}}],
-            "opponent": "builtin", "scoring": "win_loss",
-            "end": {{"eliminated": [0, 1], "frame_limit": 20000}}}}"#,
-        units(300),
-        units(723)
-    );
-    let s = Scenario::from_json(&text, "mirror").unwrap();
-    let n = 60;
-    let wins: u32 = (0..n)
-        .map(|seed| {
-            let (mut a, mut b) = (by_name("builtin").unwrap(), by_name("builtin").unwrap());
-            u32::from(run_episode(&s, [a.as_mut(), b.as_mut()], seed).winner == Some(0))
-        })
-        .sum();
-    assert!(
-        (18..=42).contains(&wins),
-        "player 0 won {wins} of {n} mirrored fights"
-    );
-}

@@ -1,7 +1,8 @@
 //! The world of the emulator: units in fixed point, orders, movement, collision, combat,
 //! one frame at a time. Everything is integer arithmetic on 1/256 px positions and speeds
-//! and the only chance (weapon cooldown jitter, the miss roll) comes from a seeded PCG
-//! stream, so a rerun with the same seed and commands is bit-identical.
+//! and the only chance (weapon cooldown jitter, the miss roll, the start delay after a
+//! player order) comes from a seeded PCG stream, so a rerun with the same seed and
+//! commands is bit-identical.
 //!
 //! Units are updated one after the other each frame, as BW does (a unit sees the units
 //! updated before it at their new positions), through the slots ascending or descending
@@ -18,7 +19,7 @@ use crate::game::{
     Command, MapInfo, Observation, Order, PlayerId, Position, Race, Rect, Score, Splash, UnitId,
     UnitState, UnitType, UnitTypeData, approx_distance, box_distance, box_gaps, splitmix64,
 };
-use rand::{Rng, SeedableRng};
+use rand::{Rng, RngExt, SeedableRng};
 use rand_pcg::Pcg32;
 use std::sync::Arc;
 
@@ -58,6 +59,11 @@ pub const ORDER_PERIOD: u8 = 8;
 /// Least frames between two re-aims of a chasing unit's move target at its target
 /// (OpenBW `move_target_timer` 15, `set_unit_move_target` / `try_follow_unit`).
 pub const REAIM_PERIOD: u32 = 15;
+/// Most frames a unit moved by its animation script waits before it sets off from rest
+/// after a player order that moves it (OpenBW `movement_UM_StartPath`: a delay of
+/// `lcg_rand(51, 0, 2)` frames, spent in `UM_UIOrderDelay`, for flingy movement type 2
+/// when the order came from a player action, `user_action_flags & 2`).
+pub const START_DELAY_MAX: u8 = 2;
 /// Frames blocked on the last leg of a move after which the unit stops there.
 const GIVE_UP_FRAMES: u16 = 24;
 /// Frames a unit that sidestepped a blocking unit keeps veering to that side.
@@ -136,6 +142,12 @@ pub(crate) struct Unit {
     /// A chase's move target: the target, the point aimed at (pixels) and the frame of
     /// the aim (see `REAIM_PERIOD`).
     pub aim: Option<(UnitId, (i32, i32), u32)>,
+    /// A player order that moves the unit came and its start delay is still to be drawn:
+    /// the next time the unit sets off from rest (BW's `user_action_flags & 2`, which
+    /// survives until `UM_StartPath` takes it; see `START_DELAY_MAX`).
+    pub start_pending: bool,
+    /// Frames the unit still waits before it sets off (0..=`START_DELAY_MAX`).
+    pub start_delay: u8,
 }
 
 /// A step a ground unit found blocked on every side: the inputs of the collision search
@@ -518,6 +530,8 @@ impl World {
             legs: Legs::Stay,
             next_scan: rank % ACQUIRE_PERIOD,
             aim: None,
+            start_pending: false,
+            start_delay: 0,
         });
         self.alive[p as usize] += 1;
         self.sight_fresh = false;
@@ -606,6 +620,16 @@ impl World {
         u.aim = None;
         // A new order runs at once (OpenBW `set_unit_order` … `order_process_timer = 0`).
         u.order_timer = 0;
+        // A player's move, attack-move, attack or patrol (OpenBW `action_order`, not
+        // `action_stop` or `action_hold_position`) delays the next start from rest of a
+        // unit moved by its animation script (see `START_DELAY_MAX`); one that is
+        // already waiting to start sets off when that wait ends.
+        if u.d.iscript_movement()
+            && u.start_delay == 0
+            && !matches!(c, Command::Stop { .. } | Command::Hold { .. })
+        {
+            u.start_pending = true;
+        }
         match *c {
             Command::Move { x, y, .. } => {
                 u.order = Order::Move;
@@ -1184,6 +1208,12 @@ impl World {
             }
             return;
         }
+        if let Legs::Goto { .. } = legs
+            && self.waits_to_start(i)
+        {
+            return;
+        }
+        let u = &self.units[i];
         let accel = u.d.acceleration.max(1);
         let top = u.d.top_speed_256;
         let flingy = accel > 1;
@@ -1295,6 +1325,27 @@ impl World {
                 }
             }
         }
+    }
+
+    /// Whether slot `i`, asked to walk, waits this frame instead (BW's `UM_UIOrderDelay`):
+    /// a unit at rest with a player order's start delay pending draws 0..=`START_DELAY_MAX`
+    /// frames from the world's stream, and stands (no step, no turn) until they are spent.
+    /// A unit already walking keeps the delay pending, as BW takes it only in
+    /// `UM_StartPath`, which a unit enters from rest.
+    fn waits_to_start(&mut self, i: usize) -> bool {
+        let u = &self.units[i];
+        if u.start_pending && u.speed == 0 && u.vx == 0 && u.vy == 0 {
+            let delay = self.rng.random_range(0..=START_DELAY_MAX);
+            let u = &mut self.units[i];
+            u.start_pending = false;
+            u.start_delay = delay;
+        }
+        let u = &mut self.units[i];
+        if u.start_delay == 0 {
+            return false;
+        }
+        u.start_delay -= 1;
+        true
     }
 
     /// The next waypoint toward pixel goal `g` (planning or replanning the path when the
@@ -1582,6 +1633,7 @@ impl World {
             h.u64(u.planned_at as u64);
             h.i32(u.detour.0 as i32);
             h.u64(u.detour.1 as u64);
+            h.u64(u64::from(u.start_pending) << 8 | u64::from(u.start_delay));
         }
         h.finish()
     }
