@@ -148,6 +148,9 @@ pub(crate) struct Unit {
     pub start_pending: bool,
     /// Frames the unit still waits before it sets off (0..=`START_DELAY_MAX`).
     pub start_delay: u8,
+    /// Whether the legs were asked to walk last frame (BW: past `UM_StartPath`, on a
+    /// path); a unit that stands, faces or attacks is at rest.
+    pub walking: bool,
 }
 
 /// A step a ground unit found blocked on every side: the inputs of the collision search
@@ -532,6 +535,7 @@ impl World {
             aim: None,
             start_pending: false,
             start_delay: 0,
+            walking: false,
         });
         self.alive[p as usize] += 1;
         self.sight_fresh = false;
@@ -622,12 +626,8 @@ impl World {
         u.order_timer = 0;
         // A player's move, attack-move, attack or patrol (OpenBW `action_order`, not
         // `action_stop` or `action_hold_position`) delays the next start from rest of a
-        // unit moved by its animation script (see `START_DELAY_MAX`); one that is
-        // already waiting to start sets off when that wait ends.
-        if u.d.iscript_movement()
-            && u.start_delay == 0
-            && !matches!(c, Command::Stop { .. } | Command::Hold { .. })
-        {
+        // unit moved by its animation script (see `START_DELAY_MAX`).
+        if u.d.iscript_movement() && !matches!(c, Command::Stop { .. } | Command::Hold { .. }) {
             u.start_pending = true;
         }
         match *c {
@@ -1208,9 +1208,10 @@ impl World {
             }
             return;
         }
-        if let Legs::Goto { .. } = legs
-            && self.waits_to_start(i)
-        {
+        let walk = matches!(legs, Legs::Goto { .. });
+        let wait = walk && self.waits_to_start(i);
+        self.units[i].walking = walk;
+        if wait {
             return;
         }
         let u = &self.units[i];
@@ -1328,13 +1329,14 @@ impl World {
     }
 
     /// Whether slot `i`, asked to walk, waits this frame instead (BW's `UM_UIOrderDelay`):
-    /// a unit at rest with a player order's start delay pending draws 0..=`START_DELAY_MAX`
-    /// frames from the world's stream, and stands (no step, no turn) until they are spent.
-    /// A unit already walking keeps the delay pending, as BW takes it only in
-    /// `UM_StartPath`, which a unit enters from rest.
+    /// a unit setting off from rest with a player order's start delay pending draws
+    /// 0..=`START_DELAY_MAX` frames from the world's stream, and stands (no step, no
+    /// turn) until they are spent. A unit already walking (or waiting, or turning to
+    /// walk) keeps the delay pending, as BW takes it only in `UM_StartPath`, which a
+    /// unit enters from rest.
     fn waits_to_start(&mut self, i: usize) -> bool {
         let u = &self.units[i];
-        if u.start_pending && u.speed == 0 && u.vx == 0 && u.vy == 0 {
+        if u.start_pending && !u.walking {
             let delay = self.rng.random_range(0..=START_DELAY_MAX);
             let u = &mut self.units[i];
             u.start_pending = false;
@@ -1633,7 +1635,11 @@ impl World {
             h.u64(u.planned_at as u64);
             h.i32(u.detour.0 as i32);
             h.u64(u.detour.1 as u64);
-            h.u64(u64::from(u.start_pending) << 8 | u64::from(u.start_delay));
+            h.u64(
+                u64::from(u.walking) << 9
+                    | u64::from(u.start_pending) << 8
+                    | u64::from(u.start_delay),
+            );
         }
         h.finish()
     }
