@@ -3,7 +3,9 @@
 //! The maps here mirror player 0's Dragoons about the map's centre (x → width − x, the
 //! point the builtin agent walks to while it sees no enemy), with the headings mirrored
 //! too (player 0 starts facing east, player 1 west). Builtin plays both sides; player 0's
-//! wins among the decided fights must lie within the 95 % interval of a fair coin. The
+//! wins among the decided fights must lie within three standard deviations of a fair
+//! coin's (the 99.7 % interval: with six layouts checked, a fair emulator passes all six
+//! 98 % of the time, where 95 % intervals would pass all six only 74 % of the time). The
 //! units are placed side by side (player 0's slots first) or alternating (each unit's
 //! mirror image in the next slot), as the update order goes through the slots.
 
@@ -59,7 +61,7 @@ fn mirrored(n: usize, fog: bool, alternate: bool) -> Scenario {
 }
 
 /// Plays `fights` episodes (run seed 1) builtin against builtin and asserts that player
-/// 0 won a share of the decided ones within the 95 % interval of a fair coin.
+/// 0 won a share of the decided ones within three standard deviations of a fair coin's.
 fn assert_fair(n: usize, fog: bool, alternate: bool, fights: u32) {
     let s = mirrored(n, fog, alternate);
     let (mut wins, mut decided) = (0u32, 0u32);
@@ -71,7 +73,7 @@ fn assert_fair(n: usize, fog: bool, alternate: bool, fights: u32) {
         }
     }
     let half = decided as f64 / 2.0;
-    let margin = 1.96 * (decided as f64 * 0.25).sqrt();
+    let margin = 3.0 * (decided as f64 * 0.25).sqrt();
     assert!(
         decided * 10 >= fights * 9,
         "{n} v {n}: only {decided} of {fights} fights decided"
