@@ -414,7 +414,7 @@ fn same_seed_same_decisions() {
 
 #[test]
 fn dragoon_fights_zerglings_it_cannot_outrun_instead_of_fleeing() {
-    // Zerglings (5.49 px/frame) outrun Dragoons (5.00): running only gives free hits.
+    // Zerglings (5.57 px/frame) outrun Dragoons (5.25): running only gives free hits.
     let map = arena();
     let mut e = expert(&map, 10);
     let d = unit(1, UnitType::ProtossDragoon, 0, 500, 500);

@@ -148,7 +148,10 @@ fn start_lists_present_unit_types_once_with_their_figures() {
     let dragoon = &s.unit_types[1];
     assert_eq!((dragoon.hp, dragoon.shields, dragoon.armor), (100, 80, 1));
     assert_eq!(dragoon.weapon.as_ref().unwrap().max_range, 128);
-    assert!((dragoon.top_speed - 5.0).abs() < 1e-9);
+    assert!(
+        (dragoon.top_speed - 5.25).abs() < 1e-9,
+        "42 px per 8-frame walk loop"
+    );
     // The walk grid travels as readable rows.
     let text = String::from_utf8(encode_line(&Message::Start(s))).unwrap();
     assert!(text.contains(r#""rows":["........","..##....""#), "{text}");

@@ -124,7 +124,7 @@ fn perspective_layout_slots_and_relations() {
     // QTC: I move towards e1 (−), e1 towards me (−); values are sign + 1.
     assert_eq!(value(&c, &obs, &p, "enemy0.qtc_q1"), 0);
     assert_eq!(value(&c, &obs, &p, "enemy0.qtc_q2"), 0);
-    // Both move: dragoon 5.00 px/frame vs hydralisk 3.66: I am faster (+).
+    // Both move: dragoon 5.25 px/frame vs hydralisk 3.71: I am faster (+).
     assert_eq!(value(&c, &obs, &p, "enemy0.qtc_q3"), 2);
     // e2 stands still: q2 = 0. My previous position (96, 100) is straight north of e2;
     // I move east, perpendicular to that line: q1 = 0 and, seen on screen, moving east

@@ -11,7 +11,10 @@ fn step(w: &mut World, n: u32) {
 }
 
 #[test]
-fn dragoon_walks_at_top_speed() {
+fn dragoon_walks_by_the_steps_of_its_walking_animation() {
+    // BW moves a Dragoon by its iscript: the Walking loop's `move 4, 6, 8, 8, 2, 2, 6,
+    // 6`, one step per frame (OpenBW `opc_move`), restarted each time it sets off: 42 px
+    // every 8 frames, 5.25 px/frame (BWAPI's `topSpeed` says 5.00).
     let mut w = World::open(2048, 512, 1);
     let d = w.spawn(0, UnitType::ProtossDragoon, 100, 256).unwrap();
     w.apply(
@@ -22,13 +25,70 @@ fn dragoon_walks_at_top_speed() {
             y: 256,
         },
     );
-    step(&mut w, 20);
+    let mut waited = 0;
+    while w.unit(d).unwrap().x == 100 {
+        step(&mut w, 1);
+        waited += 1;
+        assert!(waited <= 3, "sets off within its start delay");
+    }
+    let steps = [4, 6, 8, 8, 2, 2, 6, 6];
+    let mut x = 100;
+    for (f, &s) in steps.iter().cycle().take(24).enumerate() {
+        if f > 0 {
+            step(&mut w, 1);
+        }
+        x += s;
+        let u = w.unit(d).unwrap();
+        assert_eq!(u.x, x, "frame {f} of the walk");
+        assert_eq!(u.vx, s as f64, "frame {f}: this frame's step");
+        assert_eq!(u.vy, 0.0);
+    }
+    assert_eq!(x - 100, 3 * 42, "three loops, 24 frames × 5.25 px");
     let s = w.unit(d).unwrap();
-    assert_eq!(s.vx, 5.0, "5.00 px/frame");
-    assert_eq!(s.vy, 0.0);
-    assert_eq!(s.x, 200, "20 frames × 5 px");
     assert_eq!(s.order, Order::Move);
     assert_eq!(s.order_position.map(|p| (p.x, p.y)), Some((1900, 256)));
+    assert_eq!(UnitType::ProtossDragoon.data().top_speed(), 5.25);
+}
+
+#[test]
+fn zergling_and_hydralisk_walk_their_loops_and_restart_them_from_rest() {
+    // Their Walking loops (iscript.bin, as decoded for OpenBW's `opc_move`): Zergling
+    // 2 8 9 5 6 7 2 (39 px in 7 frames, 5.57 px/frame), Hydralisk 2 2 2 6 6 6 2 (26 in
+    // 7, 3.71). A unit that stops and sets off again starts its loop over.
+    for (t, steps) in [
+        (UnitType::ZergZergling, [2, 8, 9, 5, 6, 7, 2]),
+        (UnitType::ZergHydralisk, [2, 2, 2, 6, 6, 6, 2]),
+    ] {
+        let mut w = World::open(2048, 512, 3);
+        let z = w.spawn(0, t, 100, 256).unwrap();
+        for round in 0..2 {
+            let x0 = w.unit(z).unwrap().x;
+            w.apply(
+                0,
+                &Command::Move {
+                    unit: z,
+                    x: 1900,
+                    y: 256,
+                },
+            );
+            let mut waited = 0;
+            while w.unit(z).unwrap().x == x0 {
+                step(&mut w, 1);
+                waited += 1;
+                assert!(waited <= 3, "{t}: sets off within its start delay");
+            }
+            let mut x = x0;
+            for (f, &s) in steps.iter().cycle().take(10).enumerate() {
+                if f > 0 {
+                    step(&mut w, 1);
+                }
+                x += s;
+                assert_eq!(w.unit(z).unwrap().x, x, "{t}, walk {round}, frame {f}");
+            }
+            w.apply(0, &Command::Stop { unit: z });
+            step(&mut w, 3);
+        }
+    }
 }
 
 #[test]
@@ -77,13 +137,12 @@ fn a_walking_dragoon_given_a_new_order_walks_on_without_waiting() {
         let go = |w: &mut World, x| w.apply(0, &Command::Move { unit: d, x, y: 256 });
         go(&mut w, 1900);
         step(&mut w, 10);
-        assert_eq!(w.unit(d).unwrap().vx, 5.0, "seed {seed}: walking");
+        assert!(w.unit(d).unwrap().vx > 0.0, "seed {seed}: walking");
         go(&mut w, 1800);
         for f in 0..5 {
             step(&mut w, 1);
-            assert_eq!(
-                w.unit(d).unwrap().vx,
-                5.0,
+            assert!(
+                w.unit(d).unwrap().vx > 0.0,
                 "seed {seed}: frame {f} after the order"
             );
         }
@@ -695,7 +754,7 @@ fn zergling_turns_at_its_full_turn_rate() {
 
 #[test]
 fn a_boxed_in_unit_walks_on_once_the_unit_blocking_it_leaves() {
-    // A Dragoon ringed by eight others stays put; when the one in its way walks off, it
+    // A Dragoon ringed by eight others, their boxes touching its own, stays put; when the one in its way walks off, it
     // follows on the next frames (a blocked unit's search is skipped only while the units
     // that blocked it have not moved).
     let mut w = World::open(1024, 512, 1);
@@ -712,11 +771,11 @@ fn a_boxed_in_unit_walks_on_once_the_unit_blocking_it_leaves() {
         (0, 1),
         (1, 1),
     ] {
-        let id = w.spawn(0, UnitType::ProtossDragoon, cx + 33 * dx, cy + 33 * dy);
+        let id = w.spawn(0, UnitType::ProtossDragoon, cx + 32 * dx, cy + 32 * dy);
         let id = id.expect("ring spot free");
         assert_eq!(
             w.unit(id).map(|s| (s.x, s.y)),
-            Some((cx + 33 * dx, cy + 33 * dy))
+            Some((cx + 32 * dx, cy + 32 * dy))
         );
         if (dx, dy) == (1, 0) {
             east = id;
@@ -880,7 +939,7 @@ fn the_firebats_splash_hurts_enemies_near_its_target_and_spares_friends() {
 fn a_units_order_runs_every_ninth_frame_so_a_chaser_stops_up_to_eight_frames_late() {
     // OpenBW `execute_main_order`: the main order runs when `order_process_timer` is 0,
     // which then restarts at 8. A Hydralisk walking up to a held Zealot notices it is in
-    // range only when its order runs, so it stops anywhere up to 8 frames (8 × 3.66 px)
+    // range only when its order runs, so it stops anywhere up to 8 frames (8 frames of its 3.71 px/frame walk)
     // inside its 128 px range, not within one frame's walk of it.
     let overshoots: Vec<i32> = (0..9)
         .map(|k| {
@@ -961,7 +1020,12 @@ fn a_chasing_unit_re_aims_at_its_target_at_most_every_fifteen_frames() {
     for f in 10..130 {
         w.step([&[], &[]]);
         let a = w.unit(l).unwrap().angle;
-        if a != angle {
+        // A step of one direction (1/256 circle) either way is the heading to the same
+        // aim point rounded from a new position, not a new aim.
+        let turned = (a - angle)
+            .abs()
+            .min(std::f64::consts::TAU - (a - angle).abs());
+        if turned > 1.5 * std::f64::consts::TAU / 256.0 {
             changes.push(f);
         }
         angle = a;

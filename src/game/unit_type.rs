@@ -110,6 +110,11 @@ pub struct UnitTypeData {
     pub top_speed_upgraded_256: i32,
     /// Acceleration in 1/256 px per frame²; 1 means "starts and stops at once".
     pub acceleration: i32,
+    /// Pixels walked on each frame of the walking animation's loop, from a standing
+    /// start, for units whose animation script moves them (the `move N` steps of
+    /// iscript.bin's Walking loop, one per frame); empty for units that move at
+    /// `top_speed_256` every frame. When given, `top_speed_256` is its mean.
+    pub walk_cycle: &'static [i32],
     /// Halt distance in 1/256 px: how far the unit slides when it stops.
     pub halt_distance: i32,
     /// Turn rate in 1/256 of a full circle per frame (BWAPI's `turnRadius`).
@@ -157,6 +162,15 @@ impl UnitTypeData {
     /// Top speed in pixels per frame.
     pub fn top_speed(&self) -> f64 {
         self.top_speed_256 as f64 / 256.0
+    }
+    /// The most a unit of this type moves in one frame, 1/256 px: its top speed (with
+    /// the upgrade) or the longest step of its walk cycle.
+    pub fn max_step_256(&self) -> i32 {
+        let mut most = self.top_speed_256.max(self.top_speed_upgraded_256);
+        for &s in self.walk_cycle {
+            most = most.max(s * 256);
+        }
+        most
     }
     /// Hit points plus shields at full health.
     pub fn max_health(&self) -> i32 {
@@ -230,6 +244,24 @@ const fn speed(px_per_frame_100: i32) -> i32 {
     (px_per_frame_100 * 256 + 50) / 100
 }
 
+/// `data` walking by the steps of its animation script's Walking loop, pixels per frame
+/// (see `UnitTypeData::walk_cycle`); its top speed becomes the loop's mean, rounded to
+/// 1/256 px, which is the rate BW sustains on a straight walk.
+const fn walking(data: UnitTypeData, steps: &'static [i32]) -> UnitTypeData {
+    let mut sum = 0;
+    let mut i = 0;
+    while i < steps.len() {
+        sum += steps[i];
+        i += 1;
+    }
+    let n = steps.len() as i32;
+    UnitTypeData {
+        walk_cycle: steps,
+        top_speed_256: (sum * 256 + n / 2) / n,
+        ..data
+    }
+}
+
 #[allow(clippy::too_many_arguments)]
 const fn weapon(
     name: &'static str,
@@ -287,6 +319,7 @@ const fn unit(
         top_speed_256: speed(top),
         top_speed_upgraded_256: speed(upgraded),
         acceleration,
+        walk_cycle: &[],
         halt_distance,
         turn_rate,
         dim_left: l,
@@ -327,10 +360,10 @@ unit_types! {
         weapon("Arclite_Cannon", 30, 3, 37, 224, 224, Explosive, Splash::None, false), 1, (1, 1), GROUND),
     TerranScv = "Terran_SCV" => unit("Terran_SCV", 7, Terran, (60, 0, 0), Small, (492, 492), (67, 12227, 40), (11, 11, 11, 11), (224, 1),
         weapon("Fusion_Cutter", 5, 1, 15, 10, 10, Normal, Splash::None, false), 1, (1, 1), GROUND),
-    ZergZergling = "Zerg_Zergling" => unit("Zerg_Zergling", 37, Zerg, (35, 0, 0), Small, (549, 824), (1, 1, 27), (8, 4, 7, 11), (160, 3),
-        weapon("Claws", 5, 1, 8, 15, 15, Normal, Splash::None, false), 1, (5, 5), GROUND),
-    ZergHydralisk = "Zerg_Hydralisk" => unit("Zerg_Hydralisk", 38, Zerg, (80, 0, 0), Medium, (366, 549), (1, 1, 27), (10, 10, 10, 12), (192, 0),
-        weapon("Needle_Spines", 10, 1, 15, 128, 160, Explosive, Splash::None, true), 1, (3, 2), GROUND),
+    ZergZergling = "Zerg_Zergling" => walking(unit("Zerg_Zergling", 37, Zerg, (35, 0, 0), Small, (549, 824), (1, 1, 27), (8, 4, 7, 11), (160, 3),
+        weapon("Claws", 5, 1, 8, 15, 15, Normal, Splash::None, false), 1, (5, 5), GROUND), &[2, 8, 9, 5, 6, 7, 2]),
+    ZergHydralisk = "Zerg_Hydralisk" => walking(unit("Zerg_Hydralisk", 38, Zerg, (80, 0, 0), Medium, (366, 549), (1, 1, 27), (10, 10, 10, 12), (192, 0),
+        weapon("Needle_Spines", 10, 1, 15, 128, 160, Explosive, Splash::None, true), 1, (3, 2), GROUND), &[2, 2, 2, 6, 6, 6, 2]),
     ZergUltralisk = "Zerg_Ultralisk" => unit("Zerg_Ultralisk", 39, Zerg, (400, 0, 1), Large, (512, 768), (1, 1, 40), (19, 16, 18, 15), (224, 3),
         weapon("Kaiser_Blades", 20, 3, 15, 25, 25, Normal, Splash::None, false), 1, (14, 14), GROUND),
     ZergLurker = "Zerg_Lurker" => unit("Zerg_Lurker", 103, Zerg, (125, 0, 1), Medium, (582, 582), (1, 1, 40), (15, 15, 16, 16), (256, 6),
@@ -341,8 +374,8 @@ unit_types! {
         weapon("Spines", 5, 0, 22, 32, 32, Normal, Splash::None, false), 1, (1, 1), GROUND),
     ProtossZealot = "Protoss_Zealot" => unit("Protoss_Zealot", 65, Protoss, (100, 60, 1), Small, (400, 600), (1, 1, 40), (11, 5, 11, 13), (224, 3),
         weapon("Psi_Blades", 8, 1, 22, 15, 15, Normal, Splash::None, false), 2, (8, 7), GROUND),
-    ProtossDragoon = "Protoss_Dragoon" => unit("Protoss_Dragoon", 66, Protoss, (100, 80, 1), Large, (500, 500), (1, 1, 40), (15, 15, 16, 16), (256, 0),
-        weapon("Phase_Disruptor", 20, 2, 30, 128, 192, Explosive, Splash::None, true), 1, (7, 3), GROUND),
+    ProtossDragoon = "Protoss_Dragoon" => walking(unit("Protoss_Dragoon", 66, Protoss, (100, 80, 1), Large, (500, 500), (1, 1, 40), (15, 15, 16, 16), (256, 0),
+        weapon("Phase_Disruptor", 20, 2, 30, 128, 192, Explosive, Splash::None, true), 1, (7, 3), GROUND), &[4, 6, 8, 8, 2, 2, 6, 6]),
     ProtossDarkTemplar = "Protoss_Dark_Templar" => unit("Protoss_Dark_Templar", 61, Protoss, (80, 40, 1), Small, (492, 492), (27, 13474, 40), (12, 6, 11, 19), (224, 3),
         weapon("Warp_Blades", 40, 3, 30, 15, 15, Normal, Splash::None, false), 1, (9, 9), GROUND),
     ProtossArchon = "Protoss_Archon" => unit("Protoss_Archon", 68, Protoss, (10, 350, 0), Large, (492, 492), (160, 5120, 40), (16, 16, 15, 15), (256, 3),
@@ -420,7 +453,10 @@ mod tests {
     fn figures_match_bwapi() {
         let d = UnitType::ProtossDragoon.data();
         assert_eq!((d.hp, d.shields, d.armor), (100, 80, 1));
-        assert_eq!(d.top_speed_256, 1280);
+        assert_eq!(
+            d.top_speed_256, 1344,
+            "5.25 px/frame, its walk cycle's mean"
+        );
         assert_eq!(d.weapon.unwrap().max_range, 128);
         let v = UnitType::TerranVulture.data();
         assert_eq!(v.top_speed_256, 1638); // 6.40 px/frame

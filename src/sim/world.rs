@@ -151,6 +151,10 @@ pub(crate) struct Unit {
     /// Whether the legs were asked to walk last frame (BW: past `UM_StartPath`, on a
     /// path); a unit that stands, faces or attacks is at rest.
     pub walking: bool,
+    /// The frame of its walk cycle a unit walking by animation steps next
+    /// (`UnitTypeData::walk_cycle`); 0 at rest, as BW restarts the Walking animation
+    /// each time a unit sets off.
+    pub walk_phase: u8,
 }
 
 /// A step a ground unit found blocked on every side: the inputs of the collision search
@@ -293,12 +297,12 @@ struct Slim {
 }
 
 /// The largest box extent of ground unit type `d` plus the most pixels its centre moves
-/// in one frame (top speed, rounded up, plus one for the 1/256 px remainder): a box of
+/// in one frame (its longest step, rounded up, plus one for the 1/256 px remainder): a box of
 /// this type that touches a rectangle has its centre at the start of the frame within
 /// this of it. A world keeps the largest over the ground types it has spawned.
 fn near_slack(d: &UnitTypeData) -> i32 {
     let dim = d.dim_left.max(d.dim_up).max(d.dim_right).max(d.dim_down);
-    dim + (d.top_speed_256.max(d.top_speed_upgraded_256) >> 8) + 2
+    dim + (d.max_step_256() >> 8) + 2
 }
 
 /// What the collision test reads of the unit being moved, gathered once per move.
@@ -536,6 +540,7 @@ impl World {
             start_pending: false,
             start_delay: 0,
             walking: false,
+            walk_phase: 0,
         });
         self.alive[p as usize] += 1;
         self.sight_fresh = false;
@@ -1211,6 +1216,9 @@ impl World {
         let walk = matches!(legs, Legs::Goto { .. });
         let wait = walk && self.waits_to_start(i);
         self.units[i].walking = walk;
+        if !walk {
+            self.units[i].walk_phase = 0;
+        }
         if wait {
             return;
         }
@@ -1284,10 +1292,14 @@ impl World {
                         u.speed = (u.speed + accel).min(top);
                     }
                 } else {
+                    // The animation runs on while the unit turns in place, so a turn
+                    // spends the steps of its frames (OpenBW sets the speed to 0 when
+                    // the heading is 45° or more off).
+                    let stride = walk_step(u, top);
                     u.speed = if direction_delta(u.heading, dir).abs() >= WALK_ANGLE {
                         0
                     } else {
-                        top
+                        stride
                     };
                 }
             }
@@ -1636,7 +1648,8 @@ impl World {
             h.i32(u.detour.0 as i32);
             h.u64(u.detour.1 as u64);
             h.u64(
-                u64::from(u.walking) << 9
+                u64::from(u.walk_phase) << 10
+                    | u64::from(u.walking) << 9
                     | u64::from(u.start_pending) << 8
                     | u64::from(u.start_delay),
             );
@@ -1680,6 +1693,20 @@ fn turn_legs(u: &mut Unit, dir: i32) {
     } else {
         u.travel = turn_towards(u.travel, dir, u.d.travel_turn_rate());
     }
+}
+
+/// The step of a unit walking by animation this frame, 1/256 px, advancing its walk
+/// cycle: the cycle's `move N` for this frame (OpenBW `opc_move`, which moves the unit N
+/// pixels on one frame; the walking speed is the loop's pixels over its frames), or
+/// `top` for a type without a cycle.
+fn walk_step(u: &mut Unit, top: i32) -> i32 {
+    let cycle = u.d.walk_cycle;
+    if cycle.is_empty() {
+        return top;
+    }
+    let step = cycle[u.walk_phase as usize % cycle.len()] * 256;
+    u.walk_phase = ((u.walk_phase as usize + 1) % cycle.len()) as u8;
+    step
 }
 
 /// How far unit `u` slides when it stops now, 1/256 px (OpenBW `unit_halt_distance`):

@@ -125,7 +125,7 @@ mod tests {
         let h = unit(5, UnitType::ZergHydralisk, 1, 300, 100);
         let t = Threat::new(&h, UnitType::ProtossDragoon, Aim::Us).unwrap();
         assert_eq!(t.range, 128);
-        assert!((t.speed - 3.66).abs() < 0.01);
+        assert!((t.speed - 3.71).abs() < 0.01, "26 px per 7-frame walk loop");
         // 10 on shields, (10 - 1) × 100 % on hit points: 9.5 per hit, every 15 frames.
         assert!((t.dpf - 9.5 / 15.0).abs() < 1e-9);
         assert!(!t.outranged_by(128));
