@@ -186,12 +186,12 @@ fn dragoons_vs_hydralisks_is_reproducible() {
         &map("dragoons_vs_hydralisks.json"),
         &AGENTS,
         &[
-            ("builtin", 0x1, 0x816fad5a47472204),
-            ("builtin", 0x5eed0f2026, 0xc08e301437c0bd6f),
-            ("expert", 0x1, 0x071c1eacdc03bf1b),
-            ("expert", 0x5eed0f2026, 0x1d083a65d827ce27),
-            ("random", 0x1, 0x66b4fcdcc2ae4f83),
-            ("random", 0x5eed0f2026, 0x96e07b9429b3e83f),
+            ("builtin", 0x1, 0x25ee170b573dde40),
+            ("builtin", 0x5eed0f2026, 0x5dd62b147bbf401c),
+            ("expert", 0x1, 0xfdac1d8805a2071d),
+            ("expert", 0x5eed0f2026, 0x7c51f418db56db5f),
+            ("random", 0x1, 0xcb8be647e26a8f9c),
+            ("random", 0x5eed0f2026, 0x1ceba33d88376fb1),
         ],
     );
 }
@@ -203,12 +203,12 @@ fn dragoons_vs_hydralisks_rotated_is_reproducible() {
         &map("dragoons_vs_hydralisks_rotated.json"),
         &AGENTS,
         &[
-            ("builtin", 0x1, 0x9a645fdd7a4206e7),
-            ("builtin", 0x5eed0f2026, 0x1bf2820a2c4fec95),
-            ("expert", 0x1, 0xd15415ab39cc5ba5),
-            ("expert", 0x5eed0f2026, 0x791ee8675bb8e432),
-            ("random", 0x1, 0xd204262142ed7e23),
-            ("random", 0x5eed0f2026, 0x178f9694f1b539f4),
+            ("builtin", 0x1, 0x14fee46e5fedbd29),
+            ("builtin", 0x5eed0f2026, 0x4b980e62158720aa),
+            ("expert", 0x1, 0x82c7a4973de07535),
+            ("expert", 0x5eed0f2026, 0x90db2e4e67c5543f),
+            ("random", 0x1, 0x2c636dafbfb1c7e3),
+            ("random", 0x5eed0f2026, 0x6a89cde85149b887),
         ],
     );
 }
@@ -220,12 +220,12 @@ fn kiting_is_reproducible() {
         &map("kiting.json"),
         &AGENTS,
         &[
-            ("builtin", 0x1, 0xd09fbdae4337f2aa),
-            ("builtin", 0x5eed0f2026, 0xb59f52f758235a7c),
-            ("expert", 0x1, 0xac4534ba1932338d),
-            ("expert", 0x5eed0f2026, 0x8089fe6afba9506c),
-            ("random", 0x1, 0xf56de21ad42ff0a6),
-            ("random", 0x5eed0f2026, 0x1df0afb79a64b839),
+            ("builtin", 0x1, 0x6933a19d6638cbb2),
+            ("builtin", 0x5eed0f2026, 0xd9299a35dcf0bd05),
+            ("expert", 0x1, 0x52455930493fe2d8),
+            ("expert", 0x5eed0f2026, 0x5730316393c2793e),
+            ("random", 0x1, 0x06e0493f684d9271),
+            ("random", 0x5eed0f2026, 0x920a3d33894aac90),
         ],
     );
 }
@@ -237,12 +237,12 @@ fn kiting_resized_is_reproducible() {
         &map("kiting_resized.json"),
         &AGENTS,
         &[
-            ("builtin", 0x1, 0x563d18ec035f8f39),
-            ("builtin", 0x5eed0f2026, 0x72728cd65bd2df64),
-            ("expert", 0x1, 0xee23f855ee343da0),
-            ("expert", 0x5eed0f2026, 0xb6e96dbd15579b3e),
-            ("random", 0x1, 0xb403b815a4f80850),
-            ("random", 0x5eed0f2026, 0x2097cba7f821afef),
+            ("builtin", 0x1, 0x2755d755b97410b7),
+            ("builtin", 0x5eed0f2026, 0x9b8adc5758f8f5a3),
+            ("expert", 0x1, 0x59a86414a99e267d),
+            ("expert", 0x5eed0f2026, 0x0d1f774bbec7385a),
+            ("random", 0x1, 0xdffe529d1e47bcf7),
+            ("random", 0x5eed0f2026, 0xeb84031a34f0245a),
         ],
     );
 }
@@ -254,12 +254,12 @@ fn fall_of_the_empire_is_reproducible() {
         &map("fall_of_the_empire.json"),
         &AGENTS,
         &[
-            ("builtin", 0x1, 0xeeeb37f51c99d252),
-            ("builtin", 0x5eed0f2026, 0x50e927f87c732571),
-            ("expert", 0x1, 0xa77b3f11f604a097),
-            ("expert", 0x5eed0f2026, 0xb0ef4ea85b278326),
-            ("random", 0x1, 0x792dc4f81267f611),
-            ("random", 0x5eed0f2026, 0x9cb97a77ee1b7d64),
+            ("builtin", 0x1, 0x8fd5d44e3eeaced6),
+            ("builtin", 0x5eed0f2026, 0xa0ddcd29479c7d51),
+            ("expert", 0x1, 0x92ce381232d83d41),
+            ("expert", 0x5eed0f2026, 0xac7c62f60e58768f),
+            ("random", 0x1, 0x212bc3d790644960),
+            ("random", 0x5eed0f2026, 0x15966e4651354f3b),
         ],
     );
 }
@@ -271,12 +271,12 @@ fn fall_of_the_empire_mirrored_is_reproducible() {
         &map("fall_of_the_empire_mirrored.json"),
         &AGENTS,
         &[
-            ("builtin", 0x1, 0xb1d4e4d73e918489),
-            ("builtin", 0x5eed0f2026, 0x12f428dd67f1405e),
-            ("expert", 0x1, 0xb57b198b1c5421f8),
-            ("expert", 0x5eed0f2026, 0xcfaae9dc821fc268),
-            ("random", 0x1, 0xc6018a0fcbe11ca5),
-            ("random", 0x5eed0f2026, 0x2160dfbeba7ceed9),
+            ("builtin", 0x1, 0x4d23cc00e148749d),
+            ("builtin", 0x5eed0f2026, 0xef05be5cf4e957a0),
+            ("expert", 0x1, 0xc8103325475312f4),
+            ("expert", 0x5eed0f2026, 0xa736bcd4e94a5060),
+            ("random", 0x1, 0xd8300e5d079d26aa),
+            ("random", 0x5eed0f2026, 0x862bb69fb15adf5e),
         ],
     );
 }
@@ -288,8 +288,8 @@ fn fifty_v_fifty_dragoons_is_reproducible() {
         &fifty_v_fifty(),
         &["builtin"],
         &[
-            ("builtin", 0x1, 0xc6a856a7b1875710),
-            ("builtin", 0x5eed0f2026, 0x2a2f6ed4ffaa4ea3),
+            ("builtin", 0x1, 0xcfa8f1a03b8ee7a8),
+            ("builtin", 0x5eed0f2026, 0x7828cfa418fb25c7),
         ],
     );
 }
@@ -303,12 +303,12 @@ const LEARNED: [(&str, &str, [u64; 2]); 2] = [
     (
         "kiting.json",
         "learned:models/kiting-qsr-dagger.json.gz",
-        [0x35733caa806762bb, 0xe6b293f660282ee2],
+        [0x61e2527c464abd33, 0x917ce3ef20a56697],
     ),
     (
         "dragoons_vs_hydralisks.json",
         "learned:models/dragoons_vs_hydralisks.json.gz",
-        [0x082d7bed632a5a1b, 0xea5dc88acf7ca770],
+        [0xbca039dd2d7dbbe9, 0x36e942ecb2bda176],
     ),
 ];
 
