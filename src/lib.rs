@@ -13,6 +13,7 @@
 //! * [`qsr`] — the qualitative calculi (Star, ring distance, QTC, RCC5, health, …), the QSR
 //!   state of a unit ([`qsr::Perspective`]) and the action vocabulary ([`qsr::ActionQsr`]).
 //! * [`protocol`] — the wire messages shared by the emulator server and the BWAPI relay.
+//! * [`shard`] — a long job split over a cluster's processes: work items, part headers.
 //! * [`trace`] — the learning-trace file format.
 //! * [`learn`] — classifiers (C4.5 with J48 parity, naive Bayes, kNN), cross-validation,
 //!   scores; `learn::lbo`: labels, data sets, the representation search, behaviour models.
@@ -39,6 +40,7 @@ pub mod protocol;
 pub mod qsr;
 pub mod rl;
 pub mod run;
+pub mod shard;
 pub mod sim;
 pub mod study;
 pub mod trace;

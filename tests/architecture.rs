@@ -9,8 +9,8 @@ use std::path::{Path, PathBuf};
 
 /// The top-level modules of `src/`.
 const MODULES: &[&str] = &[
-    "game", "sim", "qsr", "protocol", "learn", "act", "agents", "trace", "run", "dagger", "rl",
-    "bench", "study", "net", "ui", "cli",
+    "game", "sim", "qsr", "protocol", "shard", "learn", "act", "agents", "trace", "run", "dagger",
+    "rl", "bench", "study", "net", "ui", "cli",
 ];
 
 /// For each module, the modules it must not use.
@@ -27,19 +27,25 @@ fn forbidden() -> BTreeMap<&'static str, Vec<&'static str>> {
         ("sim", all_but(&["game"], "sim")),
         ("qsr", all_but(&["game"], "qsr")),
         ("protocol", all_but(&["game"], "protocol")),
+        // A part file's header and the bookkeeping of shards: a format, below every stage
+        // that shards its work.
+        ("shard", all_but(&[], "shard")),
         ("learn", all_but(&["game", "qsr", "trace"], "learn")),
         ("act", all_but(&["game", "qsr"], "act")),
         (
             "agents",
             all_but(&["game", "qsr", "learn", "act"], "agents"),
         ),
-        ("trace", all_but(&["game", "sim"], "trace")),
-        ("run", all_but(&["game", "sim", "agents", "trace"], "run")),
+        ("trace", all_but(&["game", "sim", "shard"], "trace")),
+        (
+            "run",
+            all_but(&["game", "sim", "shard", "agents", "trace"], "run"),
+        ),
         (
             "dagger",
             all_but(
                 &[
-                    "game", "sim", "qsr", "learn", "agents", "trace", "run", "bench",
+                    "game", "sim", "shard", "qsr", "learn", "agents", "trace", "run", "bench",
                 ],
                 "dagger",
             ),
@@ -50,7 +56,7 @@ fn forbidden() -> BTreeMap<&'static str, Vec<&'static str>> {
             "rl",
             all_but(
                 &[
-                    "game", "sim", "qsr", "learn", "act", "agents", "run", "bench",
+                    "game", "sim", "shard", "qsr", "learn", "act", "agents", "run", "bench",
                 ],
                 "rl",
             ),
@@ -59,7 +65,7 @@ fn forbidden() -> BTreeMap<&'static str, Vec<&'static str>> {
             "bench",
             all_but(
                 &[
-                    "game", "sim", "qsr", "learn", "act", "agents", "trace", "run",
+                    "game", "sim", "shard", "qsr", "learn", "act", "agents", "trace", "run",
                 ],
                 "bench",
             ),
