@@ -11,6 +11,7 @@ fn main() -> anyhow::Result<()> {
     let out = match cli::parse().command {
         Cmd::Play(a) => a.run()?,
         Cmd::Bench(a) => a.run()?,
+        Cmd::Merge(a) => a.run()?,
         Cmd::Units => cli::measure::units(),
         Cmd::Maps(a) => a.run()?,
         Cmd::Record(a) => a.run()?,

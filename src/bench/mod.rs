@@ -1,5 +1,6 @@
 //! Benchmark runners: every agent on the same seeded episodes of a scenario, one table.
 
+pub mod part;
 pub mod svg;
 
 pub use crate::run::report::{
@@ -52,7 +53,7 @@ fn run_made_agent(
 ) -> Result<(AgentResult, Vec<EpisodeResult>), AgentError> {
     let made = run_named(s, keep.name(), &|| by_name(spec).ok(), opts, stop);
     drop(keep);
-    made
+    made.map(|(r, eps, _)| (r, eps))
 }
 
 /// Plays `opts.episodes` episodes of `s` with a fresh agent from `make` as player 0 (one
@@ -69,8 +70,12 @@ pub fn run_with(
         known: String::new(),
         reason: Some("the agent factory made no agent".into()),
     })?;
-    run_named(s, name, make, opts, stop)
+    run_named(s, name, make, opts, stop).map(|(r, eps, _)| (r, eps))
 }
+
+/// An agent's run: its summary, its episodes' results in order, and the wall time
+/// (seconds) and decision times the summary was made of.
+type Ran = (AgentResult, Vec<EpisodeResult>, (f64, DecisionTimes));
 
 /// [`run_with`] for an agent whose table name is `name`.
 fn run_named(
@@ -79,11 +84,23 @@ fn run_named(
     make: &(dyn Fn() -> Option<Box<dyn Agent>> + Sync),
     opts: &BenchOptions,
     stop: &AtomicBool,
-) -> Result<(AgentResult, Vec<EpisodeResult>), AgentError> {
+) -> Result<Ran, AgentError> {
+    run_range(s, name, make, opts, 0..opts.episodes, stop)
+}
+
+/// [`run_named`] over episodes `items` of the run only (a shard's block).
+fn run_range(
+    s: &Scenario,
+    name: String,
+    make: &(dyn Fn() -> Option<Box<dyn Agent>> + Sync),
+    opts: &BenchOptions,
+    items: std::ops::Range<u32>,
+    stop: &AtomicBool,
+) -> Result<Ran, AgentError> {
     by_name(s.opponent())?;
     let bar = if opts.progress {
         let b = indicatif::ProgressBar::with_draw_target(
-            Some(opts.episodes as u64),
+            Some(items.len() as u64),
             indicatif::ProgressDrawTarget::stderr(),
         );
         b.set_message(format!("{} on {}", name, s.name()));
@@ -111,7 +128,8 @@ fn run_named(
     };
     let start = Instant::now();
     let played: Vec<Played> = if opts.parallel {
-        (0..opts.episodes)
+        items
+            .clone()
             .into_par_iter()
             .map(play)
             .collect::<Vec<_>>()
@@ -119,7 +137,8 @@ fn run_named(
             .flatten()
             .collect()
     } else {
-        (0..opts.episodes)
+        items
+            .clone()
             .map(play)
             .collect::<Vec<_>>()
             .into_iter()
@@ -137,7 +156,7 @@ fn run_named(
     let results: Vec<EpisodeResult> = played.into_iter().map(|p| p.0).collect();
     let mut summary = summarize(name, &results, secs, dt);
     summary.counters = counters;
-    Ok((summary, results))
+    Ok((summary, results, (secs, dt)))
 }
 
 /// Benchmarks each agent spec on the same seeded episodes of `s`.
@@ -166,31 +185,45 @@ pub fn run_bench_episodes(
         .collect::<Result<Vec<_>, _>>()?;
     let mut results = Vec::new();
     let mut episodes = Vec::new();
-    let (mut frames, mut secs) = (0.0, 0.0);
     for (spec, keep) in specs.iter().zip(made) {
         if stop.load(Ordering::Relaxed) {
             break;
         }
         let (r, eps) = run_made_agent(s, spec, keep, opts, stop)?;
+        results.push(r);
+        episodes.push(eps);
+    }
+    let interrupted = stop.load(Ordering::Relaxed);
+    Ok((
+        report(s.name(), s.scoring(), opts, results, interrupted),
+        episodes,
+    ))
+}
+
+/// The report of agents' `results` on the run `opts` of a map: each learned agent's
+/// fraction of the expert, and the run's simulated frames per second of wall time.
+fn report(
+    map: &str,
+    scoring: crate::sim::Scoring,
+    opts: &BenchOptions,
+    mut results: Vec<AgentResult>,
+    interrupted: bool,
+) -> BenchReport {
+    let (mut frames, mut secs) = (0.0, 0.0);
+    for r in &results {
         frames += r.frames_mean * r.episodes as f64;
         if r.sim_frames_per_second > 0.0 {
             secs += r.frames_mean * r.episodes as f64 / r.sim_frames_per_second;
         }
-        results.push(r);
-        episodes.push(eps);
     }
-    set_fractions(s.scoring(), &mut results);
-    let interrupted = stop.load(Ordering::Relaxed);
-    Ok((
-        BenchReport {
-            map: s.name().to_string(),
-            episodes: opts.episodes,
-            seed: opts.seed,
-            scoring: s.scoring(),
-            sim_frames_per_second: if secs > 0.0 { frames / secs } else { 0.0 },
-            results,
-            interrupted,
-        },
-        episodes,
-    ))
+    set_fractions(scoring, &mut results);
+    BenchReport {
+        map: map.to_string(),
+        episodes: opts.episodes,
+        seed: opts.seed,
+        scoring,
+        sim_frames_per_second: if secs > 0.0 { frames / secs } else { 0.0 },
+        results,
+        interrupted,
+    }
 }

@@ -3,8 +3,11 @@
 
 use super::args::{SeedArg, progress};
 use crate::agents::by_name;
+use crate::bench::part::run_part;
 use crate::bench::{BenchOptions, format_csv, format_episode, format_report, run_bench};
+use crate::learn::lbo::files::write_atomic;
 use crate::run::run_episode;
+use crate::shard::ShardSpec;
 use crate::sim::Scenario;
 use std::path::PathBuf;
 
@@ -89,6 +92,15 @@ pub struct BenchArgs {
     /// Also write the table as CSV to this file.
     #[arg(long)]
     pub csv: Option<PathBuf>,
+    /// Play only shard I of N of the episodes (I from 1; `env` or `env/N` reads I from
+    /// SLURM_ARRAY_TASK_ID, or JOB_COMPLETION_INDEX + 1) and write its part to
+    /// --part-out; `qsrmicro merge` makes the whole run's report from the parts.
+    #[arg(long, requires = "part_out", conflicts_with_all = ["json", "csv"], help_heading = "Sharding (docs/cluster.md)")]
+    pub shard: Option<ShardSpec>,
+    /// The part file of --shard (`{I}` and `{N}` are replaced by the shard's index and
+    /// count); written through a temporary file and a rename.
+    #[arg(long, requires = "shard", help_heading = "Sharding (docs/cluster.md)")]
+    pub part_out: Option<PathBuf>,
 }
 
 impl BenchArgs {
@@ -106,6 +118,29 @@ impl BenchArgs {
     pub fn run(&self) -> anyhow::Result<String> {
         super::install_ctrlc();
         let s = Scenario::load(&self.map)?;
+        if let (Some(spec), Some(out)) = (&self.shard, &self.part_out) {
+            let shard = spec.resolve()?;
+            let path = shard.path(out);
+            let Some(part) = run_part(&s, &self.agents, &self.options(), shard, &super::STOP)?
+            else {
+                anyhow::bail!(
+                    "interrupted: no part written; rerun shard {}/{}",
+                    shard.index,
+                    shard.count
+                );
+            };
+            let bytes = serde_json::to_vec(&part)?;
+            write_atomic(&path, &[bytes.as_slice(), b"\n"].concat())
+                .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+            let [a, b] = part.part.items;
+            return Ok(format!(
+                "shard {}/{}: episodes {a}..{b} of {}; wrote {}\n",
+                shard.index,
+                shard.count,
+                self.episodes,
+                path.display()
+            ));
+        }
         let report = run_bench(&s, &self.agents, &self.options(), &super::STOP)?;
         if let Some(path) = &self.csv {
             std::fs::write(path, format_csv(&report))

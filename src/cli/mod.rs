@@ -8,6 +8,7 @@ pub mod connect;
 pub mod dagger;
 pub mod learn;
 pub mod measure;
+pub mod merge;
 pub mod reference;
 pub mod rl;
 pub mod ui;
@@ -30,6 +31,8 @@ pub enum Cmd {
     Play(measure::PlayArgs),
     /// Benchmark agents on the same seeded episodes of a map.
     Bench(measure::BenchArgs),
+    /// Merge the parts of a sharded job (`--shard I/N`) into the unsharded job's output.
+    Merge(merge::MergeArgs),
     /// List the unit types qsrmicro knows, with their BWAPI figures.
     Units,
     /// Map files.
@@ -85,6 +88,7 @@ pub const GROUPS: &[(&str, &[&str])] = &[
             "reproduce",
         ],
     ),
+    ("Run on a cluster", &["merge"]),
     ("Connect", &["serve", "bot"]),
     ("Reference implementations", &["qsrlib", "c45"]),
 ];

@@ -180,9 +180,10 @@ pub fn order_parts(
         .collect();
     if !missing.is_empty() {
         return Err(ShardError::Incomplete(format!(
-            "the `{}` job has {} shards; missing: shard {} (given: {})",
+            "the `{}` job has {} shards; missing: shard{} {} (given: {})",
             first.command,
             first.shards,
+            if missing.len() > 1 { "s" } else { "" },
             missing.join(", "),
             parts
                 .iter()

@@ -1,0 +1,101 @@
+//! `qsrmicro merge`: the parts of a sharded job into the output of the unsharded one
+//! (docs/cluster.md): a benchmark's report, a recording's trace file.
+
+use crate::bench::part::{self as bench_part, BenchPart};
+use crate::bench::{format_csv, format_report};
+use crate::learn::lbo::files::read_maybe_gz;
+use crate::shard::PartHeader;
+use std::io::{BufRead, BufReader, Read};
+use std::path::{Path, PathBuf};
+
+/// Options of `qsrmicro merge`.
+#[derive(clap::Args)]
+pub struct MergeArgs {
+    /// The part files, every shard's once, in any order.
+    #[arg(required = true)]
+    pub parts: Vec<PathBuf>,
+    /// Print the benchmark's report as one JSON object (as `bench --json`).
+    #[arg(long)]
+    pub json: bool,
+    /// Also write a benchmark's table as CSV to this file (as `bench --csv`).
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
+    /// The trace file a recording's parts merge into (as `record --out`; must not exist).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+/// The first line of `path` (gunzipped when its name ends in `.gz`) as JSON.
+fn first_line(path: &Path) -> anyhow::Result<serde_json::Value> {
+    let file = std::fs::File::open(path).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+    let input: Box<dyn Read> = if path.extension().is_some_and(|e| e == "gz") {
+        Box::new(flate2::read::MultiGzDecoder::new(file))
+    } else {
+        Box::new(file)
+    };
+    let mut line = String::new();
+    BufReader::new(input)
+        .read_line(&mut line)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+    serde_json::from_str(&line)
+        .map_err(|e| anyhow::anyhow!("{}:1: not a part file: {e}", path.display()))
+}
+
+/// The kind of job a part file is from: `bench`, `record`, …
+fn command_of(path: &Path) -> anyhow::Result<String> {
+    // A benchmark's part is one JSON object; a trace part's first line is the trace
+    // header. Both hold the part header as `part`.
+    let v = first_line(path)?;
+    let h: PartHeader = serde_json::from_value(v["part"].clone()).map_err(|e| {
+        anyhow::anyhow!(
+            "{}:1: not a part file (no part header: {e}); parts are written by --shard",
+            path.display()
+        )
+    })?;
+    Ok(h.command)
+}
+
+impl MergeArgs {
+    /// Checks the parts are one whole job and writes or prints its output.
+    pub fn run(&self) -> anyhow::Result<String> {
+        let commands = self
+            .parts
+            .iter()
+            .map(|p| command_of(p))
+            .collect::<anyhow::Result<Vec<_>>>()?;
+        match commands[0].as_str() {
+            bench_part::COMMAND => self.bench(),
+            other => anyhow::bail!(
+                "{}: parts of `{other}` cannot be merged by this build",
+                self.parts[0].display()
+            ),
+        }
+    }
+
+    fn bench(&self) -> anyhow::Result<String> {
+        if self.out.is_some() {
+            anyhow::bail!("--out is for a recording's parts; a benchmark's report is printed");
+        }
+        let parts = self
+            .parts
+            .iter()
+            .map(|p| {
+                let bytes =
+                    read_maybe_gz(p).map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?;
+                let part: BenchPart = serde_json::from_slice(&bytes)
+                    .map_err(|e| anyhow::anyhow!("{}: not a benchmark part: {e}", p.display()))?;
+                Ok((p.clone(), part))
+            })
+            .collect::<anyhow::Result<Vec<_>>>()?;
+        let report = bench_part::merge(parts)?;
+        if let Some(path) = &self.csv {
+            std::fs::write(path, format_csv(&report))
+                .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+        }
+        Ok(if self.json {
+            format!("{}\n", serde_json::to_string(&report)?)
+        } else {
+            format_report(&report)
+        })
+    }
+}

@@ -1,0 +1,210 @@
+//! Sharded jobs (`--shard I/N`, `qsrmicro merge`): three shards run as separate
+//! processes of the built binary, merged, give the unsharded run's output; parts that are
+//! missing, doubled or from another run are refused with an error naming them.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_qsrmicro"))
+}
+
+/// A fresh scratch directory for one test.
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("qsrmicro_shard_{name}_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn ok(o: Output) -> String {
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8(o.stdout).unwrap()
+}
+
+fn failed(o: Output) -> String {
+    assert!(!o.status.success(), "expected a failure");
+    String::from_utf8(o.stderr).unwrap()
+}
+
+/// The benchmark's command line (seed 7, 30 episodes of kiting).
+const BENCH: &[&str] = &[
+    "bench",
+    "--map",
+    "maps/kiting.json",
+    "--agents",
+    "builtin,expert",
+    "--episodes",
+    "30",
+    "--seed",
+    "7",
+];
+
+/// The fields that measure time, not play: they differ from run to run.
+const TIMING: &[&str] = &[
+    "sim_frames_per_second",
+    "episodes_per_second",
+    "decision_us_p50",
+    "decision_us_p99",
+    "decision_us_max",
+];
+
+fn without_timing(mut v: serde_json::Value) -> serde_json::Value {
+    for k in TIMING {
+        v.as_object_mut().unwrap().remove(*k);
+        for r in v["results"].as_array_mut().unwrap() {
+            r.as_object_mut().unwrap().remove(*k);
+        }
+    }
+    v
+}
+
+fn bench_parts(dir: &Path, args: &[&str]) -> Vec<PathBuf> {
+    // Shard 3 first: the parts do not depend on the order they are made in.
+    for i in [3, 1, 2] {
+        let out = ok(bin()
+            .args(args)
+            .args(["--shard", &format!("{i}/3"), "--part-out"])
+            .arg(dir.join("bench-{I}-of-{N}.json"))
+            .output()
+            .unwrap());
+        assert!(out.starts_with(&format!("shard {i}/3: episodes")), "{out}");
+    }
+    (1..=3)
+        .map(|i| dir.join(format!("bench-{i}-of-3.json")))
+        .collect()
+}
+
+#[test]
+fn three_bench_shards_merge_into_the_unsharded_report() {
+    let dir = scratch("bench");
+    let whole: serde_json::Value =
+        serde_json::from_str(&ok(bin().args(BENCH).arg("--json").output().unwrap())).unwrap();
+    let parts = bench_parts(&dir, BENCH);
+    let merged: serde_json::Value = serde_json::from_str(&ok(bin()
+        .arg("merge")
+        .args(parts.iter().rev())
+        .arg("--json")
+        .output()
+        .unwrap()))
+    .unwrap();
+    assert_eq!(whole["results"][1]["episodes"], 30);
+    assert_eq!(
+        without_timing(merged.clone()),
+        without_timing(whole.clone())
+    );
+    // The timing fields are there, merged: the maximum decision time is a part's maximum.
+    assert!(merged["results"][0]["decision_us_max"].as_f64().unwrap() > 0.0);
+
+    // The text table is the same report's.
+    let table = ok(bin().arg("merge").args(&parts).output().unwrap());
+    assert!(
+        table.starts_with("map kiting — 30 episodes, seed 7\n"),
+        "{table}"
+    );
+
+    // A missing shard, a doubled one and one of another seed are named.
+    let e = failed(
+        bin()
+            .arg("merge")
+            .arg(&parts[0])
+            .arg(&parts[2])
+            .output()
+            .unwrap(),
+    );
+    assert!(e.contains("missing: shard 2 "), "{e}");
+    let e = failed(
+        bin()
+            .arg("merge")
+            .args(&parts)
+            .arg(&parts[1])
+            .output()
+            .unwrap(),
+    );
+    assert!(e.contains("shard 2 of 3 is given twice"), "{e}");
+    let other = scratch("bench_other");
+    let mut seed8: Vec<&str> = BENCH.to_vec();
+    *seed8.last_mut().unwrap() = "8";
+    let foreign = ok(bin()
+        .args(&seed8)
+        .args(["--shard", "2/3", "--part-out"])
+        .arg(other.join("b2.json"))
+        .output()
+        .unwrap());
+    assert!(foreign.contains("episodes 10..20 of 30"), "{foreign}");
+    let e = failed(
+        bin()
+            .arg("merge")
+            .arg(&parts[0])
+            .arg(other.join("b2.json"))
+            .arg(&parts[2])
+            .output()
+            .unwrap(),
+    );
+    assert!(e.contains("b2.json: from another configuration"), "{e}");
+    assert!(e.contains("`seed` is 7 there, 8 here"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_dir_all(&other);
+}
+
+#[test]
+fn a_shard_reads_its_index_from_the_cluster_engine() {
+    let dir = scratch("env");
+    let args = [
+        "bench",
+        "--map",
+        "maps/kiting.json",
+        "--episodes",
+        "4",
+        "--seed",
+        "3",
+    ];
+    // Kubernetes counts its completion index from 0: index 1 is shard 2.
+    let out = ok(bin()
+        .args(args)
+        .args(["--shard", "env/2", "--part-out"])
+        .arg(dir.join("k-{I}.json"))
+        .env_remove("SLURM_ARRAY_TASK_ID")
+        .env("JOB_COMPLETION_INDEX", "1")
+        .output()
+        .unwrap());
+    assert!(out.starts_with("shard 2/2: episodes 2..4 of 4"), "{out}");
+    assert!(dir.join("k-2.json").is_file());
+    // Slurm's array ids are the script's: from 1 (`--array=1-N`).
+    let out = ok(bin()
+        .args(args)
+        .args(["--shard", "env", "--part-out"])
+        .arg(dir.join("s-{I}.json"))
+        .env("SLURM_ARRAY_TASK_ID", "1")
+        .env("SLURM_ARRAY_TASK_COUNT", "2")
+        .output()
+        .unwrap());
+    assert!(out.starts_with("shard 1/2: episodes 0..2 of 4"), "{out}");
+    let e = failed(
+        bin()
+            .args(args)
+            .args(["--shard", "env", "--part-out"])
+            .arg(dir.join("x.json"))
+            .env_remove("SLURM_ARRAY_TASK_ID")
+            .env_remove("JOB_COMPLETION_INDEX")
+            .output()
+            .unwrap(),
+    );
+    assert!(
+        e.contains("neither SLURM_ARRAY_TASK_ID nor JOB_COMPLETION_INDEX"),
+        "{e}"
+    );
+    // Both shards' parts make the 4-episode run, whichever engine numbered them.
+    let merged = ok(bin()
+        .arg("merge")
+        .arg(dir.join("s-1.json"))
+        .arg(dir.join("k-2.json"))
+        .arg("--json")
+        .output()
+        .unwrap());
+    let merged: serde_json::Value = serde_json::from_str(&merged).unwrap();
+    let whole: serde_json::Value =
+        serde_json::from_str(&ok(bin().args(args).arg("--json").output().unwrap())).unwrap();
+    assert_eq!(without_timing(merged), without_timing(whole));
+    let _ = std::fs::remove_dir_all(&dir);
+}
