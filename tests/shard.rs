@@ -208,3 +208,90 @@ fn a_shard_reads_its_index_from_the_cluster_engine() {
     assert_eq!(without_timing(merged), without_timing(whole));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The recording's command line (seed 7, 6 episodes of kiting by the expert).
+const RECORD: &[&str] = &[
+    "record",
+    "--map",
+    "maps/kiting.json",
+    "--agent",
+    "expert",
+    "--episodes",
+    "6",
+    "--seed",
+    "7",
+];
+
+#[test]
+fn three_record_shards_merge_into_the_file_one_process_writes() {
+    let dir = scratch("record");
+    for ext in ["jsonl", "jsonl.gz"] {
+        let whole = dir.join(format!("whole.{ext}"));
+        let one = ok(bin()
+            .args(RECORD)
+            .arg("--out")
+            .arg(&whole)
+            .output()
+            .unwrap());
+        for i in [2, 3, 1] {
+            let out = ok(bin()
+                .args(RECORD)
+                .args(["--shard", &format!("{i}/3"), "--out"])
+                .arg(dir.join(format!("part-{{I}}.{ext}")))
+                .output()
+                .unwrap());
+            assert!(
+                out.starts_with(&format!("shard {i}/3: recorded episodes")),
+                "{out}"
+            );
+        }
+        let parts: Vec<PathBuf> = (1..=3)
+            .map(|i| dir.join(format!("part-{i}.{ext}")))
+            .collect();
+        // A part is itself a trace: its block of episodes, numbered as in the whole run.
+        let t = qsrmicro::trace::read_trace(&parts[1]).unwrap();
+        let ids: Vec<u32> = t.episodes.iter().map(|e| e.episode).collect();
+        assert_eq!(ids, [2, 3]);
+        assert_eq!(t.header.part.as_ref().unwrap().shard, 2);
+
+        let merged = dir.join(format!("merged.{ext}"));
+        let said = ok(bin()
+            .arg("merge")
+            .args(parts.iter().rev())
+            .arg("--out")
+            .arg(&merged)
+            .output()
+            .unwrap());
+        assert_eq!(
+            std::fs::read(&merged).unwrap(),
+            std::fs::read(&whole).unwrap(),
+            "{ext}: the merged trace differs from the one-process recording"
+        );
+        // The same summary line as the one-process recording, but for the file's name.
+        let name = |s: &str, p: &Path| s.replace(&p.display().to_string(), "OUT");
+        assert_eq!(name(&said, &merged), name(&one, &whole));
+
+        let e = failed(
+            bin()
+                .arg("merge")
+                .arg(&parts[0])
+                .arg(&parts[1])
+                .arg("--out")
+                .arg(&merged)
+                .output()
+                .unwrap(),
+        );
+        assert!(e.contains("missing: shard 3 "), "{e}");
+        let e = failed(
+            bin()
+                .arg("merge")
+                .arg(&whole)
+                .arg("--out")
+                .arg(&merged)
+                .output()
+                .unwrap(),
+        );
+        assert!(e.contains("not a part file"), "{e}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

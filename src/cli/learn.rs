@@ -9,7 +9,8 @@ use crate::learn::lbo::model::{BehaviourModel, Combination};
 use crate::learn::lbo::observed::Observed;
 use crate::learn::lbo::train::{TrainOptions, checkpoint_path, train};
 use crate::learn::lbo::{ReprKind, StateSpec};
-use crate::run::record::{RecordOptions, record};
+use crate::run::record::{RecordOptions, record, record_part};
+use crate::shard::ShardSpec;
 use std::fmt::Write;
 use std::path::PathBuf;
 
@@ -28,9 +29,15 @@ pub struct RecordArgs {
     #[command(flatten)]
     pub seed: SeedArg,
     /// Trace file (.jsonl or .jsonl.gz); an existing trace of the same map and agent is
-    /// appended to.
+    /// appended to. With --shard, the shard's part (`{I}` and `{N}` are replaced by the
+    /// shard's index and count), replaced whole.
     #[arg(long)]
     pub out: PathBuf,
+    /// Record only shard I of N of a fresh trace's episodes into the part --out (I from
+    /// 1; `env` or `env/N` reads I from SLURM_ARRAY_TASK_ID, or JOB_COMPLETION_INDEX + 1);
+    /// `qsrmicro merge PARTS --out TRACE` joins the parts.
+    #[arg(long, help_heading = "Sharding (docs/cluster.md)")]
+    pub shard: Option<ShardSpec>,
 }
 
 impl RecordArgs {
@@ -48,8 +55,31 @@ impl RecordArgs {
 
     /// Records the episodes; Ctrl-C stops after the episode in progress is written.
     pub fn run(&self) -> anyhow::Result<String> {
-        let opts = self.options();
+        let mut opts = self.options();
         super::install_ctrlc();
+        if let Some(spec) = &self.shard {
+            let shard = spec.resolve()?;
+            opts.out = shard.path(&self.out);
+            let Some(r) = record_part(&opts, shard, &super::STOP)? else {
+                anyhow::bail!(
+                    "interrupted: no part written; rerun shard {}/{}",
+                    shard.index,
+                    shard.count
+                );
+            };
+            let items = shard.items(self.episodes);
+            return Ok(format!(
+                "shard {}/{}: recorded episodes {}..{} of {} ({} frames, mean score {:.2}); wrote {}\n",
+                shard.index,
+                shard.count,
+                items.start,
+                items.end,
+                self.episodes,
+                r.frames,
+                r.mean_score,
+                opts.out.display()
+            ));
+        }
         let r = record(&opts, &super::STOP)?;
         Ok(format!(
             "recorded {} episodes ({} frames, mean score {:.2}); {} holds {} episodes\n",

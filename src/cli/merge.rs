@@ -4,7 +4,9 @@
 use crate::bench::part::{self as bench_part, BenchPart};
 use crate::bench::{format_csv, format_report};
 use crate::learn::lbo::files::read_maybe_gz;
-use crate::shard::PartHeader;
+use crate::run::record;
+use crate::shard::{PartHeader, order_parts};
+use crate::trace::{TraceReader, concat_parts};
 use std::io::{BufRead, BufReader, Read};
 use std::path::{Path, PathBuf};
 
@@ -20,7 +22,8 @@ pub struct MergeArgs {
     /// Also write a benchmark's table as CSV to this file (as `bench --csv`).
     #[arg(long)]
     pub csv: Option<PathBuf>,
-    /// The trace file a recording's parts merge into (as `record --out`; must not exist).
+    /// The trace file a recording's parts merge into (as a fresh `record --out`; an
+    /// existing file is replaced).
     #[arg(long)]
     pub out: Option<PathBuf>,
 }
@@ -65,11 +68,44 @@ impl MergeArgs {
             .collect::<anyhow::Result<Vec<_>>>()?;
         match commands[0].as_str() {
             bench_part::COMMAND => self.bench(),
+            record::COMMAND => self.record(),
             other => anyhow::bail!(
                 "{}: parts of `{other}` cannot be merged by this build",
                 self.parts[0].display()
             ),
         }
+    }
+
+    fn record(&self) -> anyhow::Result<String> {
+        let Some(out) = &self.out else {
+            anyhow::bail!("a recording's parts merge into a trace file: give --out TRACE");
+        };
+        if self.json || self.csv.is_some() {
+            anyhow::bail!("--json and --csv are for a benchmark's parts");
+        }
+        let mut heads = Vec::new();
+        let mut first = None;
+        for p in &self.parts {
+            let h = TraceReader::open(p)?.header().clone();
+            let part = h.part.clone().ok_or_else(|| {
+                anyhow::anyhow!("{}: a whole trace, not a part of one", p.display())
+            })?;
+            heads.push((p.clone(), *part));
+            first.get_or_insert(h);
+        }
+        let order = order_parts(heads)?;
+        let parts: Vec<(PathBuf, [u32; 2])> =
+            order.iter().map(|(p, h)| (p.clone(), h.items)).collect();
+        let header = first.ok_or_else(|| anyhow::anyhow!("no part files given"))?;
+        let m = concat_parts(out, &header, &parts)?;
+        Ok(format!(
+            "recorded {} episodes ({} frames, mean score {:.2}); {} holds {} episodes\n",
+            m.episodes,
+            m.frames,
+            m.mean_score,
+            out.display(),
+            m.episodes
+        ))
     }
 
     fn bench(&self) -> anyhow::Result<String> {

@@ -7,9 +7,14 @@
 //! `qsrmicro bench` uses: a fresh trace of N episodes holds exactly the N episodes a bench
 //! with the same seed plays. Recording into an existing trace of the same map and agent
 //! appends N more episodes, numbered (and seeded) on from the last whole one.
+//!
+//! Sharded ([`record_part`]), shard I of N records its block of a fresh trace's episodes
+//! into a part, itself a trace; `trace::concat_parts` joins the parts into the file one
+//! process writes.
 
 use super::{Recorder, run_nth_episode};
 use crate::agents::by_name;
+use crate::shard::{PartHeader, Shard, config_hash};
 use crate::sim::{Scenario, episode_seed};
 use crate::trace::{EpisodeEnd, TraceHeader, TraceSource, TraceWriter};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -48,22 +53,94 @@ pub struct RecordSummary {
 /// Records `opts.episodes` episodes; stops early (after a whole episode) when `stop` is set.
 pub fn record(opts: &RecordOptions, stop: &AtomicBool) -> anyhow::Result<RecordSummary> {
     let s = Scenario::load(&opts.map)?;
-    let mut agent = by_name(&opts.agent)?;
-    let mut opponent = by_name(s.opponent())?;
-    let header = TraceHeader::new(
-        (**s.map()).clone(),
-        &opts.agent,
-        0,
-        opts.seed,
-        TraceSource::Emulator,
-    );
+    let header = header(&s, opts);
     let mut w = if opts.out.exists() {
         TraceWriter::append(&opts.out, &header)?
     } else {
         TraceWriter::create(&opts.out, &header)?
     };
+    play(&s, opts, &mut w, opts.episodes, stop)
+}
+
+/// The `command` of a recording's part header.
+pub const COMMAND: &str = "record";
+
+/// What a recording's output depends on: the parts of one sharded recording agree on it.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RecordConfig {
+    pub map: String,
+    /// [`config_hash`] of the scenario file's contents.
+    pub scenario: String,
+    pub agent: String,
+    pub episodes: u32,
+    pub seed: u64,
+    /// Whether the parts (and so the merged trace) are gzip.
+    pub gzip: bool,
+}
+
+/// Records shard `shard`'s block of the `opts.episodes` episodes of a fresh trace into
+/// the part `opts.out` (replaced whole: written to `OUT.tmp` and renamed when every
+/// episode of the block is in). `None` when `stop` interrupted it: no part is written.
+pub fn record_part(
+    opts: &RecordOptions,
+    shard: Shard,
+    stop: &AtomicBool,
+) -> anyhow::Result<Option<RecordSummary>> {
+    let s = Scenario::load(&opts.map)?;
+    let config = RecordConfig {
+        map: s.name().to_string(),
+        scenario: config_hash(&serde_json::to_value(s.file())?),
+        agent: opts.agent.clone(),
+        episodes: opts.episodes,
+        seed: opts.seed,
+        gzip: opts.out.extension().is_some_and(|e| e == "gz"),
+    };
+    let gzip = config.gzip;
+    let part = PartHeader::new(COMMAND, serde_json::to_value(config)?, shard, opts.episodes);
+    let [start, end] = part.items;
+    let mut header = header(&s, opts);
+    header.part = Some(Box::new(part));
+    let mut tmp = opts.out.as_os_str().to_owned();
+    tmp.push(".tmp");
+    let tmp = PathBuf::from(tmp);
+    if let Some(dir) = opts.out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| anyhow::anyhow!("{}: {e}", dir.display()))?;
+    }
+    let mut w = TraceWriter::create_from(&tmp, &header, start, gzip)?;
+    let sum = play(&s, opts, &mut w, end - start, stop)?;
+    if sum.written < end - start {
+        return Ok(None);
+    }
+    w.sync()?;
+    drop(w);
+    std::fs::rename(&tmp, &opts.out).map_err(|e| anyhow::anyhow!("{}: {e}", opts.out.display()))?;
+    Ok(Some(sum))
+}
+
+/// The trace header of recording `opts` on `s`.
+fn header(s: &Scenario, opts: &RecordOptions) -> TraceHeader {
+    TraceHeader::new(
+        (**s.map()).clone(),
+        &opts.agent,
+        0,
+        opts.seed,
+        TraceSource::Emulator,
+    )
+}
+
+/// Plays `episodes` episodes into `w`, numbered and seeded on from its next episode.
+fn play(
+    s: &Scenario,
+    opts: &RecordOptions,
+    w: &mut TraceWriter,
+    episodes: u32,
+    stop: &AtomicBool,
+) -> anyhow::Result<RecordSummary> {
+    let mut agent = by_name(&opts.agent)?;
+    let mut opponent = by_name(s.opponent())?;
     let bar = if opts.progress {
-        ProgressBar::with_draw_target(Some(opts.episodes as u64), ProgressDrawTarget::stderr())
+        ProgressBar::with_draw_target(Some(episodes as u64), ProgressDrawTarget::stderr())
     } else {
         ProgressBar::hidden()
     };
@@ -81,7 +158,7 @@ pub fn record(opts: &RecordOptions, stop: &AtomicBool) -> anyhow::Result<RecordS
         mean_score: 0.0,
     };
     let mut score_sum = 0.0;
-    for _ in 0..opts.episodes {
+    for _ in 0..episodes {
         if stop.load(Ordering::Relaxed) {
             break;
         }
@@ -89,7 +166,7 @@ pub fn record(opts: &RecordOptions, stop: &AtomicBool) -> anyhow::Result<RecordS
         let seed = episode_seed(opts.seed, index as u64);
         let mut rec = Recorder::new(agent.as_mut());
         rec.set_episode(index);
-        let r = run_nth_episode(&s, [&mut rec, opponent.as_mut()], opts.seed, index);
+        let r = run_nth_episode(s, [&mut rec, opponent.as_mut()], opts.seed, index);
         let frames = rec.take_frames();
         let end = EpisodeEnd::finished(index, &r);
         w.write_episode(seed, &frames, &end)?;

@@ -56,6 +56,10 @@ pub struct TraceHeader {
     /// The agent whose commands are the labels (with `"labels": "commands"`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub labeller: Option<String>,
+    /// In a shard's part of a sharded recording (`record --shard`): which job and shard
+    /// it is, and which episodes it holds. Absent in a whole trace.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub part: Option<Box<crate::shard::PartHeader>>,
 }
 
 impl TraceHeader {
@@ -79,6 +83,7 @@ impl TraceHeader {
             source,
             labels: None,
             labeller: None,
+            part: None,
         }
     }
 }

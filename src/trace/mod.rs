@@ -9,6 +9,7 @@
 //! runner's (`run::record`, and DAgger's rollouts in `dagger`).
 
 mod format;
+mod parts;
 mod reader;
 mod writer;
 
@@ -16,6 +17,7 @@ pub use format::{
     EpisodeEnd, EpisodeTrace, FrameRecord, TRACE_FORMAT, TRACE_VERSION, TraceHeader, TraceLine,
     TraceSource,
 };
+pub use parts::{Merged, concat_parts};
 pub use reader::{Dropped, Trace, TraceReader, read_trace};
 pub use writer::TraceWriter;
 

@@ -28,18 +28,41 @@ fn is_gzip(path: &Path) -> bool {
 impl TraceWriter {
     /// Creates (or truncates) `path` and writes the header line.
     pub fn create(path: &Path, header: &TraceHeader) -> Result<Self, TraceError> {
+        TraceWriter::create_from(path, header, 0, is_gzip(path))
+    }
+
+    /// Creates (or truncates) `path`, gzip or not as `gzip` says (a temporary file takes
+    /// its final name's), writes the header line, and numbers episodes from `first`: a
+    /// shard's part of a recording holds the episodes from its block's start.
+    pub fn create_from(
+        path: &Path,
+        header: &TraceHeader,
+        first: u32,
+        gzip: bool,
+    ) -> Result<Self, TraceError> {
         let file = File::create(path).map_err(|e| TraceError::io(path, e))?;
         let mut w = TraceWriter {
             path: path.to_path_buf(),
             file: BufWriter::new(file),
-            gzip: is_gzip(path),
+            gzip,
             pending: Vec::new(),
             episode: None,
-            episodes_written: 0,
+            episodes_written: first,
         };
         w.encode(&TraceLine::Header(header.clone()))?;
         w.flush_pending()?;
         Ok(w)
+    }
+
+    /// Syncs the file to disk: before a part's temporary file is renamed into place.
+    pub fn sync(&mut self) -> Result<(), TraceError> {
+        self.file
+            .flush()
+            .map_err(|e| TraceError::io(&self.path, e))?;
+        self.file
+            .get_ref()
+            .sync_all()
+            .map_err(|e| TraceError::io(&self.path, e))
     }
 
     /// Opens an existing trace to append episodes after those it holds. Its header must
