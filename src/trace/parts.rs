@@ -4,8 +4,7 @@
 //! process recording every episode writes, byte for byte.
 
 use super::TraceError;
-use super::format::TraceHeader;
-use super::reader::TraceReader;
+use super::format::{TraceHeader, TraceLine};
 use super::writer::TraceWriter;
 use std::fs::{File, OpenOptions};
 use std::io::{BufRead, BufReader, Read, Write};
@@ -24,40 +23,82 @@ fn is_gzip(path: &Path) -> bool {
     path.extension().is_some_and(|e| e == "gz")
 }
 
-/// Checks that part `path` holds whole episodes `items` (numbered in order, none
-/// dropped) and returns their frames and scores.
+/// Checks that part `path` holds whole episodes `items`, numbered in order, and returns
+/// their frames and scores. Only the episode start and end lines are parsed (a frame line
+/// is counted by its tag), so the check costs little more than reading the file; a torn
+/// last line or gzip member is an error.
 fn check_part(path: &Path, items: [u32; 2]) -> Result<(u64, Vec<f64>), TraceError> {
     let bad = |message: String| TraceError::Mismatch {
         path: path.to_path_buf(),
         message,
     };
-    let mut r = TraceReader::open(path)?;
+    let file = File::open(path).map_err(|e| TraceError::io(path, e))?;
+    let mut input: Box<dyn BufRead> = if is_gzip(path) {
+        Box::new(BufReader::new(flate2::read::MultiGzDecoder::new(file)))
+    } else {
+        Box::new(BufReader::new(file))
+    };
     let (mut frames, mut scores) = (0, Vec::new());
+    // The episode in progress, with its frames so far.
+    let mut open: Option<(u32, u64)> = None;
     let mut next = items[0];
-    while let Some(ep) = r.next_episode()? {
-        if ep.episode != next || next >= items[1] {
+    let mut line = Vec::new();
+    for line_no in 1u64.. {
+        line.clear();
+        let n = input
+            .read_until(b'\n', &mut line)
+            .map_err(|e| TraceError::io(path, e))?;
+        if n == 0 {
+            break;
+        }
+        if line.last() != Some(&b'\n') {
             return Err(bad(format!(
-                "holds episode {} where its block {}..{} has {}",
-                ep.episode,
-                items[0],
-                items[1],
-                if next < items[1] {
-                    next.to_string()
-                } else {
-                    "no more".into()
-                }
+                "line {line_no} is torn: a part is whole or absent"
             )));
         }
-        frames += ep.frames.len() as u64;
-        scores.push(ep.end.score_value);
-        next += 1;
+        if line_no == 1 {
+            continue; // the header, read by the caller
+        }
+        if line.starts_with(br#"{"type":"frame""#) {
+            let Some((_, f)) = open.as_mut() else {
+                return Err(bad(format!("line {line_no}: a frame outside an episode")));
+            };
+            *f += 1;
+            continue;
+        }
+        let parsed: TraceLine = serde_json::from_slice(&line).map_err(|e| TraceError::Parse {
+            path: path.to_path_buf(),
+            line: line_no,
+            message: e.to_string(),
+        })?;
+        match (parsed, open) {
+            (TraceLine::EpisodeStart { episode, .. }, None) => {
+                if episode != next || next >= items[1] {
+                    return Err(bad(format!(
+                        "line {line_no}: episode {episode}, where its block {}..{} has {}",
+                        items[0],
+                        items[1],
+                        if next < items[1] {
+                            next.to_string()
+                        } else {
+                            "no more".into()
+                        }
+                    )));
+                }
+                open = Some((episode, 0));
+            }
+            (TraceLine::EpisodeEnd(end), Some((episode, f))) if end.episode == episode => {
+                frames += f;
+                scores.push(end.score_value);
+                next += 1;
+                open = None;
+            }
+            _ => return Err(bad(format!("line {line_no}: out of place"))),
+        }
     }
-    if let Some(d) = r.dropped() {
-        return Err(bad(format!("a torn part: {d}")));
-    }
-    if next != items[1] {
+    if next != items[1] || open.is_some() {
         return Err(bad(format!(
-            "holds episodes {}..{next} of its block {}..{}",
+            "holds whole episodes {}..{next} of its block {}..{}",
             items[0], items[0], items[1]
         )));
     }
