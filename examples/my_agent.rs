@@ -59,6 +59,7 @@ pub fn run(map: &str, episodes: u32) -> anyhow::Result<BenchReport> {
         seed: 1001,
         progress: false,
         parallel: true,
+        clock: qsrmicro::agents::timed::DecisionClock::Wall,
     };
     // The shipped agents go by their specs (as `qsrmicro bench --agents` takes them).
     let specs = ["builtin".to_string(), "expert".to_string()];

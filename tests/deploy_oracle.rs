@@ -151,6 +151,7 @@ fn score(map_name: &str, spec: &str, episodes: u32) -> f64 {
         seed: 1001,
         progress: false,
         parallel: true,
+        clock: qsrmicro::agents::timed::DecisionClock::Wall,
     };
     let stop = std::sync::atomic::AtomicBool::new(false);
     run_agent(&s, spec, &opts, &stop).unwrap().0.score_mean

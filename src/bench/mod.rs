@@ -8,7 +8,7 @@ pub use crate::run::report::{
     headline, mean_sd, score_cell, set_fractions, summarize, wilson95,
 };
 
-use crate::agents::timed::{DecisionTimes, Timed};
+use crate::agents::timed::{DecisionClock, DecisionTimes, Timed};
 use crate::agents::{Agent, AgentError, by_name};
 use crate::run::run_nth_episode;
 use crate::sim::{EpisodeResult, Scenario};
@@ -26,6 +26,8 @@ pub struct BenchOptions {
     pub progress: bool,
     /// Run episodes on all cores (results are the same as sequentially).
     pub parallel: bool,
+    /// The clock that times decisions.
+    pub clock: DecisionClock,
 }
 
 /// Plays `opts.episodes` episodes of `s` with agent `spec` as player 0 and the scenario's
@@ -119,7 +121,7 @@ fn run_range(
         if stop.load(Ordering::Relaxed) {
             return None;
         }
-        let mut a = Timed::new(make()?);
+        let mut a = Timed::with_clock(make()?, opts.clock);
         let mut b = by_name(s.opponent()).ok()?;
         let r = run_nth_episode(s, [&mut a, b.as_mut()], opts.seed, i);
         bar.inc(1);

@@ -214,6 +214,7 @@ pub fn merge(parts: Vec<(PathBuf, BenchPart)>) -> Result<BenchReport, ShardError
         seed: config.seed,
         progress: false,
         parallel: false,
+        clock: crate::agents::timed::DecisionClock::Wall,
     };
     Ok(report(&config.map, first.scoring, &opts, results, false))
 }

@@ -3,6 +3,7 @@
 
 use super::args::{SeedArg, progress};
 use crate::agents::by_name;
+use crate::agents::timed::DecisionClock;
 use crate::bench::part::run_part;
 use crate::bench::{BenchOptions, format_csv, format_episode, format_report, run_bench};
 use crate::learn::lbo::files::write_atomic;
@@ -89,6 +90,12 @@ pub struct BenchArgs {
     /// Run episodes on one core only (the results are the same).
     #[arg(long)]
     pub sequential: bool,
+    /// What times the decisions: `wall` (elapsed time, which counts whatever else the
+    /// host runs meanwhile) or `thread` (the deciding thread's CPU time, what the bot's
+    /// own code costs; a system call per reading, about 1 µs a decision, so cheap agents
+    /// read high).
+    #[arg(long, default_value = "wall")]
+    pub clock: DecisionClock,
     /// Also write the table as CSV to this file.
     #[arg(long)]
     pub csv: Option<PathBuf>,
@@ -111,6 +118,7 @@ impl BenchArgs {
             seed: self.seed.seed,
             progress: progress(),
             parallel: !self.sequential,
+            clock: self.clock,
         }
     }
 
@@ -148,6 +156,11 @@ impl BenchArgs {
         }
         Ok(if self.json {
             format!("{}\n", serde_json::to_string(&report)?)
+        } else if self.clock == DecisionClock::Thread {
+            format!(
+                "{}decision times: CPU time of the deciding thread (--clock thread)\n",
+                format_report(&report)
+            )
         } else {
             format_report(&report)
         })

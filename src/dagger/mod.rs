@@ -604,6 +604,7 @@ fn measure_iterates(opts: &DaggerOptions, n: u32, stop: &AtomicBool) -> anyhow::
         seed: selection_seed_base(opts.seed, n),
         progress: false,
         parallel: true,
+        clock: crate::agents::timed::DecisionClock::Wall,
     };
     let mut out = Vec::new();
     for i in 0..=n {
@@ -1033,6 +1034,7 @@ mod tests {
             seed: selection_seed_base(1, 2),
             progress: false,
             parallel: false,
+            clock: crate::agents::timed::DecisionClock::Wall,
         };
         for (i, &score) in run.selection_scores.iter().enumerate() {
             let m = iteration_paths(&opts.model_out, i as u32).0;

@@ -258,6 +258,7 @@ fn evaluate(
         seed: o.eval_seed,
         progress: false,
         parallel: true,
+        clock: crate::agents::timed::DecisionClock::Wall,
     };
     let never = AtomicBool::new(false);
     let (r, _) = run_with(s, make, &bo, &never).map_err(|e| anyhow::anyhow!("{e}"))?;

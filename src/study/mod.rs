@@ -557,6 +557,7 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
             seed: opts.seed + 1000,
             progress: opts.progress,
             parallel: true,
+            clock: crate::agents::timed::DecisionClock::Wall,
         };
         let (report, episodes) = run_bench_episodes(&scenario, &specs, &bopts, stop)?;
         // 3b. The realisation step, one change at a time.
@@ -727,6 +728,7 @@ fn data_study(
             seed: opts.seed + 1000,
             progress: opts.progress,
             parallel: true,
+            clock: crate::agents::timed::DecisionClock::Wall,
         };
         let spec = format!("learned:{}", path.display());
         let (r, _) = run_bench_episodes(scenario, &[spec], &bopts, stop)?;
