@@ -2,7 +2,7 @@
 //! checkpoint to the very policy an uninterrupted run learns, refuses a checkpoint of
 //! other options, writes its learning curve; EXPERT-LbO with φ = 1 plays exactly the
 //! learned model; the `rl:PATH` agent plays the policy in `bench` and a bad policy file is
-//! a clear error.
+//! a clear error; several seeds train in one job, sharded or not, to the same policies.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -280,4 +280,90 @@ fn an_interrupted_run_resumes_to_the_policy_of_an_uninterrupted_one() {
     train("rl-qsr-expert", &cut, 12, 5, &[]);
     assert_eq!(gunzip(&whole), gunzip(&cut));
     let _ = std::fs::remove_dir_all(&d);
+}
+
+/// The summary of a multi-seed run without what differs between runs of the same job:
+/// each seed's seconds and policy path.
+fn summary_without_timing(s: &str) -> Vec<String> {
+    s.lines()
+        .map(|l| {
+            let f: Vec<&str> = l.split_whitespace().collect();
+            if f.first().is_some_and(|w| w.parse::<u64>().is_ok()) {
+                // seed, episodes, [seconds], expert, model, greedy, [path]
+                format!("{} {} {} {} {}", f[0], f[1], f[3], f[4], f[5])
+            } else {
+                l.to_string()
+            }
+        })
+        .collect()
+}
+
+#[test]
+fn three_seeds_sharded_over_three_processes_merge_to_the_one_process_summary() {
+    let d = dir("seeds");
+    let run = |prefix: &str, extra: &[String]| -> String {
+        let out = d.join(format!("{prefix}-{{seed}}.json.gz"));
+        let mut args: Vec<String> = [
+            "rl",
+            "--map",
+            "maps/dragoons_vs_hydralisks.json",
+            "--expert",
+            "models/dragoons_vs_hydralisks.json.gz",
+            "--checkpoint-every",
+            "2",
+            "--eval-episodes",
+            "2",
+            "--bits",
+            "16",
+            "--episodes",
+            "4",
+            "--seeds",
+            "1,2,3",
+        ]
+        .map(String::from)
+        .to_vec();
+        args.extend(["--out".to_string(), out.display().to_string()]);
+        args.extend(extra.iter().cloned());
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        ok(&args)
+    };
+    let whole = run("whole", &[]);
+    assert!(whole.contains("greedy policy over 3 seeds:"), "{whole}");
+    let part = d.join("part-{I}.json");
+    for i in 1..=3 {
+        let said = run(
+            "shard",
+            &[
+                "--shard".into(),
+                format!("{i}/3"),
+                "--part-out".into(),
+                part.display().to_string(),
+            ],
+        );
+        assert!(said.contains(&format!("shard {i}/3: seeds")), "{said}");
+    }
+    for seed in 1..=3 {
+        let p = |prefix: &str| d.join(format!("{prefix}-{seed}.json.gz"));
+        assert_eq!(
+            gunzip(&p("whole")),
+            gunzip(&p("shard")),
+            "seed {seed}: the shard learned another policy"
+        );
+    }
+    let parts: Vec<String> = (1..=3)
+        .rev()
+        .map(|i| d.join(format!("part-{i}.json")).display().to_string())
+        .collect();
+    let mut args = vec!["merge"];
+    args.extend(parts.iter().map(String::as_str));
+    let merged = ok(&args);
+    assert_eq!(
+        summary_without_timing(&merged),
+        summary_without_timing(&whole)
+    );
+    // A missing shard is named.
+    let o = qsrmicro(&["merge", &parts[0], &parts[1]]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("missing: shard 1"), "{err}");
 }

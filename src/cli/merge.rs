@@ -1,9 +1,11 @@
 //! `qsrmicro merge`: the parts of a sharded job into the output of the unsharded one
-//! (docs/cluster.md): a benchmark's report, a recording's trace file.
+//! (docs/cluster.md): a benchmark's report, a recording's trace file, a multi-seed
+//! training's summary.
 
 use crate::bench::part::{self as bench_part, BenchPart};
 use crate::bench::{format_csv, format_report};
 use crate::learn::lbo::files::read_maybe_gz;
+use crate::rl::seeds::{self, SeedsPart, format_summary};
 use crate::run::record;
 use crate::shard::{PartHeader, order_parts};
 use crate::trace::{TraceReader, concat_parts};
@@ -69,6 +71,7 @@ impl MergeArgs {
         match commands[0].as_str() {
             bench_part::COMMAND => self.bench(),
             record::COMMAND => self.record(),
+            seeds::COMMAND => self.rl(),
             other => anyhow::bail!(
                 "{}: parts of `{other}` cannot be merged by this build",
                 self.parts[0].display()
@@ -105,6 +108,31 @@ impl MergeArgs {
             m.mean_score,
             out.display(),
             m.episodes
+        ))
+    }
+
+    fn rl(&self) -> anyhow::Result<String> {
+        if self.out.is_some() || self.json || self.csv.is_some() {
+            anyhow::bail!("--out, --json and --csv are not for a training's parts");
+        }
+        let parts = self
+            .parts
+            .iter()
+            .map(|p| {
+                let bytes =
+                    read_maybe_gz(p).map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?;
+                let part: SeedsPart = serde_json::from_slice(&bytes)
+                    .map_err(|e| anyhow::anyhow!("{}: not a training part: {e}", p.display()))?;
+                Ok((p.clone(), part))
+            })
+            .collect::<anyhow::Result<Vec<_>>>()?;
+        let config = parts[0].1.part.config.clone();
+        let runs = seeds::merge(parts)?;
+        let num = |k: &str| config[k].as_u64().unwrap_or_default();
+        Ok(format_summary(
+            &runs,
+            num("eval_episodes") as u32,
+            num("eval_seed"),
         ))
     }
 

@@ -2,9 +2,12 @@
 //! RL-QSR-EXPERT).
 
 use crate::agents::rl::Algo;
+use crate::learn::lbo::files::write_atomic;
 use crate::learn::rl::{QsrTiling, SarsaParams};
 use crate::rl::curve::recent_mean;
+use crate::rl::seeds::{format_summary, train_part, train_seeds};
 use crate::rl::{Anneal, CurveRow, RlOptions, train};
+use crate::shard::ShardSpec;
 use std::path::PathBuf;
 
 /// The help heading of EXPERT-LbO's options.
@@ -57,10 +60,23 @@ pub struct RlArgs {
     /// Seed of the training episodes and of the learner's draws.
     #[arg(long, default_value_t = RlOptions::default().seed)]
     pub seed: u64,
+    /// Train once per seed of this list (e.g. `1,2,3,4,5`; in parallel), each to --out
+    /// with `{seed}` replaced, and print their final greedy scores with the spread.
+    #[arg(long, value_delimiter = ',', conflicts_with = "seed")]
+    pub seeds: Vec<u64>,
     /// The policy file (`.json.gz` is compressed); the curve goes to OUT.csv and OUT.svg,
     /// checkpoints to OUT.checkpoint.gz and OUT.checkpoint.state.json.
     #[arg(long)]
     pub out: PathBuf,
+    /// Train only shard I of N of the --seeds (I from 1; `env` or `env/N` reads I from
+    /// SLURM_ARRAY_TASK_ID, or JOB_COMPLETION_INDEX + 1) and write its part to
+    /// --part-out; `qsrmicro merge` prints the summary from the parts.
+    #[arg(long, requires_all = ["part_out", "seeds"], help_heading = "Sharding (docs/cluster.md)")]
+    pub shard: Option<ShardSpec>,
+    /// The part file of --shard (`{I}` and `{N}` are replaced by the shard's index and
+    /// count); written through a temporary file and a rename.
+    #[arg(long, requires = "shard", help_heading = "Sharding (docs/cluster.md)")]
+    pub part_out: Option<PathBuf>,
     /// Episodes between checkpoints (each evaluates the greedy policy).
     #[arg(long, default_value_t = RlOptions::default().checkpoint_every)]
     pub checkpoint_every: u32,
@@ -169,11 +185,60 @@ impl RlArgs {
         }
     }
 
+    /// Trains every seed of --seeds (or this shard's block of them), a progress line per
+    /// seed at each checkpoint; the summary (or the part written) on stdout.
+    fn run_seeds(&self, o: &RlOptions) -> anyhow::Result<String> {
+        let show = |seed: u64, rows: &[CurveRow]| {
+            if let Some(r) = rows.last().filter(|r| r.eval.is_some()) {
+                let (n, mean) = recent_mean(rows);
+                eprintln!(
+                    "seed {seed}, episode {:>5}: mean of last {n} {mean:.2}, φ {:.3}, greedy {:.2} [checkpoint]",
+                    r.episode + 1,
+                    r.phi,
+                    r.eval.unwrap_or_default()
+                );
+            }
+        };
+        if let (Some(spec), Some(out)) = (&self.shard, &self.part_out) {
+            let shard = spec.resolve()?;
+            let path = shard.path(out);
+            let Some(part) = train_part(o, &self.seeds, shard, &super::STOP, &show)? else {
+                anyhow::bail!(
+                    "interrupted: no part written; rerun shard {}/{} to resume from the checkpoints",
+                    shard.index,
+                    shard.count
+                );
+            };
+            let bytes = serde_json::to_vec(&part)?;
+            write_atomic(&path, &[bytes.as_slice(), b"\n"].concat())
+                .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+            let [a, b] = part.part.items;
+            return Ok(format!(
+                "shard {}/{}: seeds {a}..{b} of {}; wrote {}\n",
+                shard.index,
+                shard.count,
+                self.seeds.len(),
+                path.display()
+            ));
+        }
+        let runs = train_seeds(o, &self.seeds, 0..self.seeds.len(), &super::STOP, &show)?;
+        let interrupted = runs.iter().any(|(_, i)| *i);
+        let runs: Vec<_> = runs.into_iter().map(|(r, _)| r).collect();
+        let mut out = format_summary(&runs, o.eval_episodes, o.eval_seed);
+        if interrupted {
+            out.push_str("interrupted: rerun to resume every seed from its last checkpoint\n");
+        }
+        Ok(out)
+    }
+
     /// Trains; a progress line on stderr every 10 episodes and at each checkpoint, the
     /// summary on stdout.
     pub fn run(&self) -> anyhow::Result<String> {
         super::install_ctrlc();
         let o = self.options();
+        if !self.seeds.is_empty() {
+            return self.run_seeds(&o);
+        }
         let every = o.checkpoint_every.max(1);
         let mut show = |rows: &[CurveRow]| {
             let Some(r) = rows.last() else {

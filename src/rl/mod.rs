@@ -14,6 +14,7 @@
 
 pub mod anneal;
 pub mod curve;
+pub mod seeds;
 
 pub use anneal::Anneal;
 pub use curve::{CurveRow, Levels};
