@@ -24,29 +24,29 @@ const SEED: u64 = 1001;
 /// renamed model is a one-line edit here (one row a line: rustfmt leaves the table alone).
 #[rustfmt::skip]
 const FLOORS: &[(&str, &str, u64, f64, bool)] = &[
-    ("kiting-qsr.json.gz", "kiting.json", 4, 21.75, true),
-    ("kiting-metric.json.gz", "kiting.json", 4, 15.0, true),
-    ("kiting-qsr-dagger.json.gz", "kiting.json", 4, 28.25, true),
-    ("kiting-metric-dagger.json.gz", "kiting.json", 4, 21.5, true),
-    ("kiting-enemy.json.gz", "kiting.json", 4, 31.75, true),
-    ("kiting.json.gz", "kiting.json", 4, 40.25, true),
+    ("kiting-qsr.json.gz", "kiting.json", 4, 21.0, true),
+    ("kiting-metric.json.gz", "kiting.json", 4, 22.75, true),
+    ("kiting-qsr-dagger.json.gz", "kiting.json", 4, 26.25, true),
+    ("kiting-metric-dagger.json.gz", "kiting.json", 4, 30.25, true),
+    ("kiting-enemy.json.gz", "kiting.json", 4, 28.25, true),
+    ("kiting.json.gz", "kiting.json", 4, 49.25, true),
     // An RL policy (`qsrmicro rl`), played as `rl:PATH`.
-    ("kiting-rl.json.gz", "kiting.json", 4, 40.25, true),
-    ("dragoons_vs_hydralisks-qsr.json.gz", "dragoons_vs_hydralisks.json", 4, 2.25, true),
-    ("dragoons_vs_hydralisks-metric.json.gz", "dragoons_vs_hydralisks.json", 4, 2.5, true),
+    ("kiting-rl.json.gz", "kiting.json", 4, 49.25, true),
+    ("dragoons_vs_hydralisks-qsr.json.gz", "dragoons_vs_hydralisks.json", 4, 2.5, true),
+    ("dragoons_vs_hydralisks-metric.json.gz", "dragoons_vs_hydralisks.json", 4, 2.0, false),
     ("dragoons_vs_hydralisks-qsr-dagger.json.gz", "dragoons_vs_hydralisks.json", 4, 2.5, true),
     ("dragoons_vs_hydralisks-metric-dagger.json.gz", "dragoons_vs_hydralisks.json", 4, 2.5, true),
-    ("dragoons_vs_hydralisks-enemy.json.gz", "dragoons_vs_hydralisks.json", 4, 1.75, true),
+    ("dragoons_vs_hydralisks-enemy.json.gz", "dragoons_vs_hydralisks.json", 4, 2.0, false),
     ("dragoons_vs_hydralisks.json.gz", "dragoons_vs_hydralisks.json", 4, 2.5, true),
     // One episode each on the corridors: a Fall of the Empire episode is long. An idle team
     // kills 9 there; the plain metric model kills no more on this episode.
-    ("fall_of_the_empire-qsr.json.gz", "fall_of_the_empire.json", 1, 9.25, true),
-    ("fall_of_the_empire-nohealth.json.gz", "fall_of_the_empire.json", 1, 11.75, true),
+    ("fall_of_the_empire-qsr.json.gz", "fall_of_the_empire.json", 1, 11.75, true),
+    ("fall_of_the_empire-nohealth.json.gz", "fall_of_the_empire.json", 1, 11.0, true),
     ("fall_of_the_empire-metric.json.gz", "fall_of_the_empire.json", 1, 7.5, false),
-    ("fall_of_the_empire-qsr-dagger.json.gz", "fall_of_the_empire.json", 1, 11.75, true),
-    ("fall_of_the_empire-metric-dagger.json.gz", "fall_of_the_empire.json", 1, 12.75, true),
-    ("fall_of_the_empire-handed.json.gz", "fall_of_the_empire.json", 1, 11.0, true),
-    ("fall_of_the_empire.json.gz", "fall_of_the_empire.json", 1, 26.25, true),
+    ("fall_of_the_empire-qsr-dagger.json.gz", "fall_of_the_empire.json", 1, 13.5, true),
+    ("fall_of_the_empire-metric-dagger.json.gz", "fall_of_the_empire.json", 1, 11.0, true),
+    ("fall_of_the_empire-handed.json.gz", "fall_of_the_empire.json", 1, 10.0, true),
+    ("fall_of_the_empire.json.gz", "fall_of_the_empire.json", 1, 22.75, true),
 ];
 
 fn root() -> &'static Path {

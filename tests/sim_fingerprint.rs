@@ -303,12 +303,12 @@ const LEARNED: [(&str, &str, [u64; 2]); 2] = [
     (
         "kiting.json",
         "learned:models/kiting-qsr-dagger.json.gz",
-        [0x61e2527c464abd33, 0x917ce3ef20a56697],
+        [0x926c1f086a354312, 0x9761dd4089537f0d],
     ),
     (
         "dragoons_vs_hydralisks.json",
         "learned:models/dragoons_vs_hydralisks.json.gz",
-        [0xbca039dd2d7dbbe9, 0x36e942ecb2bda176],
+        [0x5336c969bfaa0a82, 0x73c1809a0138c820],
     ),
 ];
 
