@@ -34,7 +34,7 @@ fn expert_beats_builtin_at_kiting() {
     let map = scenario("kiting.json");
     let expert = mean_score(&map, "expert", 3);
     let builtin = mean_score(&map, "builtin", 3);
-    // 100 episodes give 56.2 against 2.5 (maps/README.md); 3 episodes leave room for noise.
+    // 100 episodes give 58.7 against 2.4 (maps/README.md); 3 episodes leave room for noise.
     assert!(expert >= 12.0, "expert {expert}");
     // The calibration: the builtin under a quarter of the expert.
     assert!(
@@ -48,14 +48,15 @@ fn expert_beats_builtin_through_the_corridors() {
     let map = scenario("fall_of_the_empire.json");
     let expert = mean_score(&map, "expert", 3);
     let builtin = mean_score(&map, "builtin", 3);
-    // 100 episodes give 25.0 against 9.8 (maps/README.md).
+    // 100 episodes give 25.0 against 9.5 (maps/README.md).
     assert!(expert > builtin + 6.0, "expert {expert} builtin {builtin}");
 }
 
 #[test]
 fn expert_wins_two_dragoons_vs_three_hydralisks() {
-    // (Attack-moving wins most of these too since BW's call for help: see
-    // tests/sim_maps.rs for the Dragoons left to the engine, which lose.)
+    // (Attack-moving wins about one in seven, when BW's call for help brings both
+    // Dragoons onto one Hydralisk in time: see tests/sim_maps.rs for the Dragoons left
+    // to the engine, which lose.)
     let map = scenario("dragoons_vs_hydralisks.json");
     let expert = mean_score(&map, "expert", 6);
     assert!(expert >= 5.0 / 6.0, "expert win rate {expert}");

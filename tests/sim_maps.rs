@@ -74,9 +74,10 @@ impl qsrmicro::game::Agent for Unordered {
 
 #[test]
 fn dragoons_left_to_the_engine_lose_to_three_hydralisks_and_builtin_scores_kills_in_kiting() {
-    // The thesis's built-in AI won none of these fights. (Attack-moving Dragoons win most
-    // of them here: when the first Hydralisk hits one, BW's call for help gives the other
-    // the same target, and the pair focuses while the Hydralisks split.)
+    // The thesis's built-in AI won none of these fights. (Attack-moving Dragoons win about
+    // one in seven here: when the first Hydralisk hits one, BW's call for help gives the
+    // other the same target, and if it comes in time the pair focuses while the
+    // Hydralisks split.)
     let s = Scenario::load(&maps_dir().join("dragoons_vs_hydralisks.json")).unwrap();
     assert_eq!(s.scoring(), Scoring::WinLoss);
     let mut wins = 0;
