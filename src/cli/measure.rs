@@ -6,7 +6,6 @@ use crate::agents::by_name;
 use crate::agents::timed::DecisionClock;
 use crate::bench::part::run_part;
 use crate::bench::{BenchOptions, format_csv, format_episode, format_report, run_bench};
-use crate::learn::lbo::files::write_atomic;
 use crate::run::run_episode;
 use crate::shard::ShardSpec;
 use crate::sim::Scenario;
@@ -131,23 +130,9 @@ impl BenchArgs {
             let path = shard.path(out);
             let Some(part) = run_part(&s, &self.agents, &self.options(), shard, &super::STOP)?
             else {
-                anyhow::bail!(
-                    "interrupted: no part written; rerun shard {}/{}",
-                    shard.index,
-                    shard.count
-                );
+                return Err(super::merge::interrupted(shard, ""));
             };
-            let bytes = serde_json::to_vec(&part)?;
-            write_atomic(&path, &[bytes.as_slice(), b"\n"].concat())
-                .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
-            let [a, b] = part.part.items;
-            return Ok(format!(
-                "shard {}/{}: episodes {a}..{b} of {}; wrote {}\n",
-                shard.index,
-                shard.count,
-                self.episodes,
-                path.display()
-            ));
+            return super::merge::write_part(&path, &part, &part.part, "episodes");
         }
         let report = run_bench(&s, &self.agents, &self.options(), &super::STOP)?;
         if let Some(path) = &self.csv {

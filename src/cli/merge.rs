@@ -5,9 +5,10 @@
 use crate::bench::part::{self as bench_part, BenchPart};
 use crate::bench::{format_csv, format_report};
 use crate::learn::lbo::files::read_maybe_gz;
+use crate::learn::lbo::files::write_atomic;
 use crate::rl::seeds::{self, SeedsPart, format_summary};
 use crate::run::record;
-use crate::shard::{PartHeader, order_parts};
+use crate::shard::{PartHeader, Shard, order_parts};
 use crate::trace::{TraceReader, concat_parts};
 use std::io::{BufRead, BufReader, Read};
 use std::path::{Path, PathBuf};
@@ -28,6 +29,53 @@ pub struct MergeArgs {
     /// existing file is replaced).
     #[arg(long)]
     pub out: Option<PathBuf>,
+}
+
+/// Writes a shard's `part` (whose header is `header`) to `path` through a temporary file
+/// and a rename, and says which of the job's `items` (episodes, seeds) it holds.
+pub(super) fn write_part(
+    path: &Path,
+    part: &impl serde::Serialize,
+    header: &PartHeader,
+    items: &str,
+) -> anyhow::Result<String> {
+    let bytes = serde_json::to_vec(part)?;
+    write_atomic(path, &[bytes.as_slice(), b"\n"].concat())
+        .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+    let [a, b] = header.items;
+    Ok(format!(
+        "shard {}/{}: {items} {a}..{b} of {}; wrote {}\n",
+        header.shard,
+        header.shards,
+        header.total,
+        path.display()
+    ))
+}
+
+/// The error of a shard that `stop` interrupted: it wrote no part (`then`: what a rerun
+/// does).
+pub(super) fn interrupted(shard: Shard, then: &str) -> anyhow::Error {
+    anyhow::anyhow!(
+        "interrupted: no part written; rerun shard {}/{}{then}",
+        shard.index,
+        shard.count
+    )
+}
+
+/// Every part file of `parts` read as a `what` part (gunzipped by name).
+fn read_parts<T: serde::de::DeserializeOwned>(
+    parts: &[PathBuf],
+    what: &str,
+) -> anyhow::Result<Vec<(PathBuf, T)>> {
+    parts
+        .iter()
+        .map(|p| {
+            let bytes = read_maybe_gz(p).map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?;
+            let part: T = serde_json::from_slice(&bytes)
+                .map_err(|e| anyhow::anyhow!("{}: not a {what} part: {e}", p.display()))?;
+            Ok((p.clone(), part))
+        })
+        .collect()
 }
 
 /// The first line of `path` (gunzipped when its name ends in `.gz`) as JSON.
@@ -115,17 +163,7 @@ impl MergeArgs {
         if self.out.is_some() || self.json || self.csv.is_some() {
             anyhow::bail!("--out, --json and --csv are not for a training's parts");
         }
-        let parts = self
-            .parts
-            .iter()
-            .map(|p| {
-                let bytes =
-                    read_maybe_gz(p).map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?;
-                let part: SeedsPart = serde_json::from_slice(&bytes)
-                    .map_err(|e| anyhow::anyhow!("{}: not a training part: {e}", p.display()))?;
-                Ok((p.clone(), part))
-            })
-            .collect::<anyhow::Result<Vec<_>>>()?;
+        let parts: Vec<(PathBuf, SeedsPart)> = read_parts(&self.parts, "training")?;
         let config = parts[0].1.part.config.clone();
         let runs = seeds::merge(parts)?;
         let num = |k: &str| config[k].as_u64().unwrap_or_default();
@@ -140,17 +178,7 @@ impl MergeArgs {
         if self.out.is_some() {
             anyhow::bail!("--out is for a recording's parts; a benchmark's report is printed");
         }
-        let parts = self
-            .parts
-            .iter()
-            .map(|p| {
-                let bytes =
-                    read_maybe_gz(p).map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?;
-                let part: BenchPart = serde_json::from_slice(&bytes)
-                    .map_err(|e| anyhow::anyhow!("{}: not a benchmark part: {e}", p.display()))?;
-                Ok((p.clone(), part))
-            })
-            .collect::<anyhow::Result<Vec<_>>>()?;
+        let parts: Vec<(PathBuf, BenchPart)> = read_parts(&self.parts, "benchmark")?;
         let report = bench_part::merge(parts)?;
         if let Some(path) = &self.csv {
             std::fs::write(path, format_csv(&report))

@@ -2,7 +2,6 @@
 //! RL-QSR-EXPERT).
 
 use crate::agents::rl::Algo;
-use crate::learn::lbo::files::write_atomic;
 use crate::learn::rl::{QsrTiling, SarsaParams};
 use crate::rl::curve::recent_mean;
 use crate::rl::seeds::{format_summary, train_part, train_seeds};
@@ -203,23 +202,12 @@ impl RlArgs {
             let shard = spec.resolve()?;
             let path = shard.path(out);
             let Some(part) = train_part(o, &self.seeds, shard, &super::STOP, &show)? else {
-                anyhow::bail!(
-                    "interrupted: no part written; rerun shard {}/{} to resume from the checkpoints",
-                    shard.index,
-                    shard.count
-                );
+                return Err(super::merge::interrupted(
+                    shard,
+                    " to resume from the checkpoints",
+                ));
             };
-            let bytes = serde_json::to_vec(&part)?;
-            write_atomic(&path, &[bytes.as_slice(), b"\n"].concat())
-                .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
-            let [a, b] = part.part.items;
-            return Ok(format!(
-                "shard {}/{}: seeds {a}..{b} of {}; wrote {}\n",
-                shard.index,
-                shard.count,
-                self.seeds.len(),
-                path.display()
-            ));
+            return super::merge::write_part(&path, &part, &part.part, "seeds");
         }
         let runs = train_seeds(o, &self.seeds, 0..self.seeds.len(), &super::STOP, &show)?;
         let interrupted = runs.iter().any(|(_, i)| *i);
