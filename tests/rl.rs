@@ -34,6 +34,11 @@ fn dir(name: &str) -> PathBuf {
 
 /// The arguments of a short 2 Dragoons vs 3 Hydralisks run of `algo` into `out`.
 fn train_args(algo: &str, out: &Path, episodes: u32, seed: u32) -> Vec<String> {
+    short_run(algo, out, episodes, &["--seed".into(), seed.to_string()])
+}
+
+/// [`train_args`] with the seed arguments `seeds` (`--seed S` or `--seeds A,B,…`).
+fn short_run(algo: &str, out: &Path, episodes: u32, seeds: &[String]) -> Vec<String> {
     let mut args: Vec<String> = [
         "rl",
         "--map",
@@ -51,14 +56,9 @@ fn train_args(algo: &str, out: &Path, episodes: u32, seed: u32) -> Vec<String> {
     ]
     .map(String::from)
     .to_vec();
-    args.extend([
-        "--episodes".into(),
-        episodes.to_string(),
-        "--seed".into(),
-        seed.to_string(),
-        "--out".into(),
-        out.display().to_string(),
-    ]);
+    args.extend(["--episodes".into(), episodes.to_string()]);
+    args.extend(seeds.iter().cloned());
+    args.extend(["--out".into(), out.display().to_string()]);
     args
 }
 
@@ -303,26 +303,8 @@ fn three_seeds_sharded_over_three_processes_merge_to_the_one_process_summary() {
     let d = dir("seeds");
     let run = |prefix: &str, extra: &[String]| -> String {
         let out = d.join(format!("{prefix}-{{seed}}.json.gz"));
-        let mut args: Vec<String> = [
-            "rl",
-            "--map",
-            "maps/dragoons_vs_hydralisks.json",
-            "--expert",
-            "models/dragoons_vs_hydralisks.json.gz",
-            "--checkpoint-every",
-            "2",
-            "--eval-episodes",
-            "2",
-            "--bits",
-            "16",
-            "--episodes",
-            "4",
-            "--seeds",
-            "1,2,3",
-        ]
-        .map(String::from)
-        .to_vec();
-        args.extend(["--out".to_string(), out.display().to_string()]);
+        let seeds = ["--seeds".to_string(), "1,2,3".to_string()];
+        let mut args = short_run("rl-qsr-expert", &out, 4, &seeds);
         args.extend(extra.iter().cloned());
         let args: Vec<&str> = args.iter().map(String::as_str).collect();
         ok(&args)
