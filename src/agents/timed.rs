@@ -108,17 +108,10 @@ impl Agent for Timed {
     }
 
     fn act(&mut self, obs: &Observation, out: &mut Vec<Command>) {
-        if self.clock == DecisionClock::Wall {
-            let t = Instant::now();
-            self.inner.act(obs, out);
-            let ns = t.elapsed().as_nanos().min(u32::MAX as u128) as u32;
-            self.times_ns.push(ns);
-        } else {
-            let t = self.clock.now_ns(self.origin);
-            self.inner.act(obs, out);
-            let ns = self.clock.now_ns(self.origin).saturating_sub(t);
-            self.times_ns.push(ns.min(u32::MAX as u64) as u32);
-        }
+        let t = self.clock.now_ns(self.origin);
+        self.inner.act(obs, out);
+        let ns = self.clock.now_ns(self.origin).saturating_sub(t);
+        self.times_ns.push(ns.min(u32::MAX as u64) as u32);
     }
 
     fn counters(&self) -> Vec<(&'static str, u64)> {
