@@ -298,20 +298,19 @@ impl BehaviourModel {
         Ok(m)
     }
 
-    /// Writes the model as pretty JSON.
+    /// Writes the model as JSON (gzip-compressed when the name ends in `.gz`), whole,
+    /// through a temporary file and a rename.
     pub fn save(&self, path: &Path) -> Result<(), ModelError> {
         let io = |e| ModelError::Io {
             path: path.to_path_buf(),
             source: e,
         };
-        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir).map_err(io)?;
-        }
         let bytes = serde_json::to_vec(self).map_err(|e| ModelError::Corrupt {
             path: path.to_path_buf(),
             message: e.to_string(),
         })?;
-        std::fs::write(path, bytes).map_err(io)
+        // Gzip-compressed for `NAME.json.gz`, as `load` reads it.
+        super::files::write_atomic(path, &bytes).map_err(io)
     }
 
     /// Reads a model (`.json`, or gzip-compressed `.json.gz`), checking its format, version
