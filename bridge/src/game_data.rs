@@ -184,6 +184,97 @@ impl GameDataBuffer {
     }
 }
 
+/// Edits of a loaded buffer, to derive a sequence of frames from one real dump (units
+/// moved, orders changed, a unit destroyed) the way BWAPI would have written them.
+impl GameDataBuffer {
+    fn ptr_mut(&mut self) -> *mut BWAPI_GameData {
+        self.words.as_mut_ptr().cast()
+    }
+
+    /// Writes `u` into unit slot `u.id` (which then exists); `None` targets and positions
+    /// are written as BWAPI writes them (index -1, `Positions::None` = (32000, 32032)).
+    /// Slots are 0..10000.
+    pub fn set_unit(&mut self, u: &RawUnit) -> Result<(), String> {
+        let i = u.id as usize;
+        if i >= 10000 {
+            return Err(format!(
+                "unit id {} is not a BWAPI unit slot (0..10000)",
+                u.id
+            ));
+        }
+        let idx = |t: Option<u32>| t.map_or(NONE, |t| t as i32);
+        let (nx, ny) = (32000, 32032);
+        let d = self.ptr_mut();
+        // SAFETY: i < 10000, the array's length; plain fields written through the raw
+        // pointer into this buffer's own memory; bools written as 0/1 bytes.
+        unsafe {
+            let p = &raw mut (*d).units[i];
+            (&raw mut (*p).exists).cast::<u8>().write(1);
+            (&raw mut (*p).isCompleted)
+                .cast::<u8>()
+                .write(u8::from(u.completed));
+            (&raw mut (*p).isAttackFrame)
+                .cast::<u8>()
+                .write(u8::from(u.attack_frame));
+            (*p).type_ = u.bwapi_type;
+            (*p).player = u.player;
+            (*p).positionX = u.x;
+            (*p).positionY = u.y;
+            (*p).velocityX = u.vx;
+            (*p).velocityY = u.vy;
+            (*p).angle = u.angle;
+            (*p).hitPoints = u.hp;
+            (*p).shields = u.shields;
+            (*p).groundWeaponCooldown = u.ground_cooldown;
+            (*p).order = u.order;
+            (*p).orderTarget = idx(u.order_target);
+            let (ox, oy) = u.order_target_position.unwrap_or((nx, ny));
+            (*p).orderTargetPositionX = ox;
+            (*p).orderTargetPositionY = oy;
+            (*p).target = idx(u.target);
+            let (tx, ty) = u.target_position.unwrap_or((nx, ny));
+            (*p).targetPositionX = tx;
+            (*p).targetPositionY = ty;
+        }
+        Ok(())
+    }
+
+    /// Empties unit slot `id` (the unit no longer exists); ids ≥ 10000 are ignored.
+    pub fn remove_unit(&mut self, id: u32) {
+        if id < 10000 {
+            let d = self.ptr_mut();
+            // SAFETY: id < 10000; a bool field written as a 0 byte.
+            unsafe {
+                (&raw mut (*d).units[id as usize].exists)
+                    .cast::<u8>()
+                    .write(0)
+            }
+        }
+    }
+
+    /// Sets the frame count.
+    pub fn set_frame(&mut self, frame: i32) {
+        // SAFETY: a plain field of this buffer.
+        unsafe { (*self.ptr_mut()).frameCount = frame }
+    }
+
+    /// Marks the buffer as a replay's (BWAPI then has no self player).
+    pub fn set_replay(&mut self, replay: bool) {
+        // SAFETY: a bool field written as a 0/1 byte.
+        unsafe {
+            (&raw mut (*self.ptr_mut()).isReplay)
+                .cast::<u8>()
+                .write(u8::from(replay))
+        }
+    }
+
+    /// Sets the game's random seed (`Game::getRandomSeed`).
+    pub fn set_random_seed(&mut self, seed: u32) {
+        // SAFETY: a plain field of this buffer.
+        unsafe { (*self.ptr_mut()).randomSeed = seed }
+    }
+}
+
 /// Reads a C string field (NUL-terminated or full length), lossy UTF-8.
 fn c_string(chars: &[std::os::raw::c_char]) -> String {
     let bytes: Vec<u8> = chars
@@ -298,5 +389,10 @@ impl GameSource for GameDataBuffer {
     fn is_replay(&self) -> bool {
         // SAFETY: bool read as a byte.
         unsafe { Self::flag(&raw const (*self.ptr()).isReplay) }
+    }
+
+    fn random_seed(&self) -> u32 {
+        // SAFETY: plain field.
+        unsafe { (*self.ptr()).randomSeed }
     }
 }

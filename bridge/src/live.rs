@@ -118,6 +118,10 @@ impl GameSource for LiveGame<'_> {
     fn is_replay(&self) -> bool {
         self.0.is_replay()
     }
+
+    fn random_seed(&self) -> u32 {
+        self.0.get_random_seed()
+    }
 }
 
 /// Issues checked commands through rsbwapi (sent to BWAPI at the end of the frame).

@@ -5,8 +5,8 @@ use clap::{Parser, Subcommand};
 use qsrmicro::protocol::{DEFAULT_MAX_LINE, Message, encode_line};
 use qsrmicro_bridge::convert::{convert_units, frame_message, start_message};
 use qsrmicro_bridge::game_data::GameDataBuffer;
-use qsrmicro_bridge::map_file::write_map;
-use qsrmicro_bridge::relay::{Relay, RelayConfig};
+use qsrmicro_bridge::map_file::{DEFAULT_FRAME_LIMIT, default_player, write_map};
+use qsrmicro_bridge::relay::{Relay, RelayConfig, run};
 use qsrmicro_bridge::source::GameSource;
 use std::io::Write;
 use std::path::PathBuf;
@@ -30,13 +30,18 @@ enum Cmd {
         /// Do not hold the game at its start until a bot has connected.
         #[arg(long)]
         no_wait: bool,
-        /// Write the map (walkability, regions, starting units) as a qsrmicro map file.
+        /// Write the map (walkability, regions, starting units) as an emulator map file
+        /// (maps/*.json format) at the game's start.
         #[arg(long)]
         save_map: Option<PathBuf>,
-        /// Replay mode: JSON-lines file of per-frame observations and actions.
-        #[arg(long, default_value = "replay-trace.jsonl")]
-        trace_out: PathBuf,
-        /// Replay mode: record only this BWAPI player index.
+        /// Frame limit of the saved map, frames.
+        #[arg(long, default_value_t = DEFAULT_FRAME_LIMIT)]
+        map_frame_limit: u32,
+        /// Replay mode: directory of the learning traces, one per player and map
+        /// (PLAYER_MAP.trace.gz, appended to: one episode per replay).
+        #[arg(long, default_value = "replay-traces")]
+        trace_dir: PathBuf,
+        /// Replay mode: record only this BWAPI player index (player 0 of --save-map).
         #[arg(long)]
         trace_player: Option<i32>,
         /// Maximum line length of the protocol, bytes.
@@ -53,6 +58,12 @@ enum Cmd {
         file: PathBuf,
         #[arg(long)]
         save_map: Option<PathBuf>,
+        /// BWAPI player that becomes player 0 of --save-map (default: the dump's own).
+        #[arg(long)]
+        map_player: Option<i32>,
+        /// Frame limit of the saved map, frames.
+        #[arg(long, default_value_t = DEFAULT_FRAME_LIMIT)]
+        map_frame_limit: u32,
         /// Print the `start` and `frame` messages as JSON lines on stdout.
         #[arg(long)]
         messages: bool,
@@ -72,7 +83,8 @@ fn main() -> anyhow::Result<()> {
             listen,
             no_wait,
             save_map,
-            trace_out,
+            map_frame_limit,
+            trace_dir,
             trace_player,
             max_line,
             hello_timeout,
@@ -87,19 +99,22 @@ fn main() -> anyhow::Result<()> {
                 listen,
                 wait_for_bot: !no_wait,
                 save_map,
-                trace_out,
+                map_frame_limit,
+                trace_dir,
                 trace_player,
                 max_line,
                 hello_timeout: std::time::Duration::from_secs(hello_timeout),
             })
             .with_context(|| format!("listening on {listen}"))?;
             tracing::info!("bots connect to {listen}; looking for a BWAPI server");
-            rsbwapi::start(move |_game| relay);
+            run(relay);
             Ok(())
         }
         Cmd::Buffer {
             file,
             save_map,
+            map_player,
+            map_frame_limit,
             messages,
         } => {
             let b = GameDataBuffer::load_zlib(&file)?;
@@ -115,12 +130,19 @@ fn main() -> anyhow::Result<()> {
                 conv.neutral
             );
             if let Some(path) = save_map {
-                let m = write_map(&b, &path)?;
+                let Some(player) = map_player.or_else(|| default_player(&b)) else {
+                    bail!(
+                        "{}: no player has units qsrmicro models; nothing to save",
+                        file.display()
+                    );
+                };
+                let m = write_map(&b, player, map_frame_limit, &path)?;
                 eprintln!(
-                    "saved {} ({} regions, {} units) to {}",
-                    m.map.name,
-                    m.map.regions.len(),
-                    m.units.len(),
+                    "saved {} ({} regions; BWAPI player {player} as player 0: {} units, player 1: {}) to {}",
+                    m.file.name,
+                    m.file.regions.len(),
+                    m.file.players[0].units.len(),
+                    m.file.players[1].units.len(),
                     path.display()
                 );
             }

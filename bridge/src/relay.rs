@@ -7,13 +7,12 @@ use crate::commands::{CommandSink, apply};
 use crate::convert::{convert_units, frame_message, start_message};
 use crate::link::BotLink;
 use crate::live::{LiveGame, LiveSink};
-use crate::map_file::write_map;
-use crate::replay::{ReplayRecorder, write_replay_frame};
+use crate::map_file::{default_player, write_map};
+use crate::replay::ReplayRecorder;
 use crate::source::GameSource;
 use qsrmicro::game::{Command, PlayerId, Score};
 use qsrmicro::protocol::{Commands, End, GameResult, Message, Start};
 use rsbwapi::{AiModule, Game, Unit};
-use std::io::{BufWriter, Write};
 use std::net::TcpListener;
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
@@ -31,9 +30,11 @@ pub struct RelayConfig {
     pub wait_for_bot: bool,
     /// Write the map (walkability, regions, starting units) here at the start.
     pub save_map: Option<PathBuf>,
-    /// Replay mode: where the per-frame records go.
-    pub trace_out: PathBuf,
-    /// Replay mode: record only this BWAPI player.
+    /// Frame limit of the saved map, frames.
+    pub map_frame_limit: u32,
+    /// Replay mode: the directory of the learning traces (one per player and map).
+    pub trace_dir: PathBuf,
+    /// Replay mode: record only this BWAPI player (and make it player 0 of the saved map).
     pub trace_player: Option<i32>,
     /// Maximum line length both ways, bytes.
     pub max_line: usize,
@@ -201,26 +202,41 @@ impl RelayCore {
 
     /// The game is over: `end` to the bot, then close.
     pub fn finish(&mut self, winner: bool, frames: u32) {
+        self.finish_with(
+            if winner {
+                GameResult::Win
+            } else {
+                GameResult::Loss
+            },
+            frames,
+        );
+    }
+
+    /// The game is over with `result` (`Unfinished` when the game's pipe closed): `end`
+    /// to the bot, then close.
+    pub fn finish_with(&mut self, result: GameResult, frames: u32) {
         if let Some(bot) = self.bot.take() {
             bot.send(Message::End(End {
-                result: if winner {
-                    GameResult::Win
-                } else {
-                    GameResult::Loss
-                },
+                result,
                 score: self.score,
                 frames,
             }));
             bot.close(Duration::from_secs(2));
         }
-        tracing::info!("game over: {:?}", self.stats);
+        tracing::info!("game over ({result:?}): {:?}", self.stats);
     }
 }
 
 /// The rsbwapi module: [`RelayCore`] on a live game, or the replay recorder.
 pub struct Relay {
     core: RelayCore,
-    recorder: Option<(ReplayRecorder, BufWriter<std::fs::File>)>,
+    recorder: Option<ReplayRecorder>,
+    /// Whether the current game is a replay, and its last frame.
+    replay: bool,
+    last_frame: u32,
+    in_game: bool,
+    /// Games (or replays) started.
+    games: u32,
 }
 
 impl Relay {
@@ -228,19 +244,125 @@ impl Relay {
         Ok(Relay {
             core: RelayCore::new(cfg)?,
             recorder: None,
+            replay: false,
+            last_frame: 0,
+            in_game: false,
+            games: 0,
         })
     }
 
     fn record_frame(&mut self, game: &Game) {
-        let Some((rec, out)) = self.recorder.as_mut() else {
+        let Some(rec) = self.recorder.as_mut() else {
             return;
         };
-        for r in rec.record(&LiveGame(game)) {
-            if let Err(e) = write_replay_frame(out, &r) {
-                tracing::error!("writing {}: {e}", self.core.cfg.trace_out.display());
-                self.recorder = None;
+        if let Err(e) = rec.frame(&LiveGame(game)) {
+            tracing::error!("replay not recorded: {e}");
+            rec.abandon();
+            self.recorder = None;
+        }
+    }
+
+    /// Ends the replay's episodes (`disconnected`: cut short) and says where they went.
+    fn finish_replay(&mut self, disconnected: bool) {
+        let Some(mut rec) = self.recorder.take() else {
+            return;
+        };
+        match rec.finish(disconnected) {
+            Ok(eps) => {
+                for e in eps {
+                    tracing::info!(
+                        "replay: player {} `{}`: episode {} of {} ({} frames, {} kills, {} losses{})",
+                        e.player,
+                        e.name,
+                        e.episode,
+                        e.path.display(),
+                        e.frames,
+                        e.score.kills,
+                        e.score.losses,
+                        if disconnected { ", cut short" } else { "" }
+                    );
+                }
+            }
+            Err(e) => tracing::error!("replay not recorded: {e}"),
+        }
+    }
+
+    /// The game ended without BWAPI's end event (its pipe closed: StarCraft quit or
+    /// crashed): `end` (`unfinished`) to the bot, or the replay's episodes kept and
+    /// marked cut short (`disconnected`).
+    pub fn cut_short(&mut self) {
+        if !self.in_game {
+            return;
+        }
+        self.in_game = false;
+        if self.replay {
+            self.finish_replay(true);
+        } else {
+            self.core
+                .finish_with(GameResult::Unfinished, self.last_frame);
+        }
+    }
+}
+
+/// How one step of the game loop went.
+pub enum Step {
+    Ok,
+    /// rsbwapi panicked because the game's pipe closed (StarCraft quit or crashed).
+    PipeClosed,
+    /// Some other panic, to be passed on once the bot has its `end`.
+    Panicked(Box<dyn std::any::Any + Send>),
+}
+
+/// Whether a panic payload is rsbwapi's `Pipe closed while reading/writing`.
+pub fn is_pipe_closed(payload: &(dyn std::any::Any + Send)) -> bool {
+    payload
+        .downcast_ref::<String>()
+        .map(String::as_str)
+        .or_else(|| payload.downcast_ref::<&str>().copied())
+        .is_some_and(|m| m.starts_with("Pipe closed"))
+}
+
+/// Runs one step of the game loop, catching rsbwapi's panics.
+pub fn guard(step: impl FnOnce()) -> Step {
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(step)) {
+        Ok(()) => Step::Ok,
+        Err(p) if is_pipe_closed(p.as_ref()) => Step::PipeClosed,
+        Err(p) => Step::Panicked(p),
+    }
+}
+
+/// Runs the relay on the BWAPI server it finds: one game, or replay after replay (BWAPI
+/// starts the next with `auto_restart`) until StarCraft closes. rsbwapi panics when the
+/// game's pipe closes; that panic is caught here and ends the game cleanly
+/// ([`Relay::cut_short`]: the bot gets `end`) instead of killing the relay.
+pub fn run(mut relay: Relay) {
+    let previous = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        if !is_pipe_closed(info.payload()) {
+            previous(info);
+        }
+    }));
+    let mut client = rsbwapi::client::Client::default();
+    loop {
+        match guard(|| client.update(&mut relay)) {
+            Step::Ok => {}
+            Step::PipeClosed => {
+                tracing::warn!("the game's pipe closed: StarCraft is gone");
+                relay.cut_short();
                 return;
             }
+            Step::Panicked(p) => {
+                relay.cut_short();
+                std::panic::resume_unwind(p);
+            }
+        }
+        let in_game = client.get_game().is_in_game();
+        if relay.in_game && !in_game {
+            // The game was left without its end event.
+            relay.cut_short();
+        }
+        if !in_game && relay.games > 0 && !relay.replay {
+            return;
         }
     }
 }
@@ -248,26 +370,39 @@ impl Relay {
 impl AiModule for Relay {
     fn on_start(&mut self, game: &Game) {
         let src = LiveGame(game);
+        self.in_game = true;
+        self.games += 1;
+        self.replay = game.is_replay();
+        self.last_frame = 0;
         let cfg = &self.core.cfg;
         if let Some(path) = &cfg.save_map {
-            match write_map(&src, path) {
+            match cfg
+                .trace_player
+                .or_else(|| default_player(&src))
+                .ok_or_else(|| anyhow::anyhow!("no player has units qsrmicro models"))
+                .and_then(|p| write_map(&src, p, cfg.map_frame_limit, path))
+            {
                 Ok(m) => tracing::info!(
-                    "saved map {} ({} units) to {}",
-                    m.map.name,
-                    m.units.len(),
+                    "saved map {} (BWAPI player {} as player 0; {} + {} units) to {}",
+                    m.file.name,
+                    m.player,
+                    m.file.players[0].units.len(),
+                    m.file.players[1].units.len(),
                     path.display()
                 ),
                 Err(e) => tracing::error!("--save-map: {e:#}"),
             }
         }
-        if game.is_replay() {
-            match std::fs::File::create(&cfg.trace_out) {
-                Ok(f) => {
-                    tracing::info!("replay: recording to {}", cfg.trace_out.display());
-                    self.recorder =
-                        Some((ReplayRecorder::new(cfg.trace_player), BufWriter::new(f)));
+        if self.replay {
+            let mut rec = ReplayRecorder::new(&cfg.trace_dir, cfg.trace_player);
+            match rec.begin(&src) {
+                Ok(paths) => {
+                    for p in paths {
+                        tracing::info!("replay: recording to {}", p.display());
+                    }
+                    self.recorder = Some(rec);
                 }
-                Err(e) => tracing::error!("creating {}: {e}", cfg.trace_out.display()),
+                Err(e) => tracing::error!("replay not recorded: {e}"),
             }
         } else {
             self.core.begin(&src);
@@ -275,6 +410,7 @@ impl AiModule for Relay {
     }
 
     fn on_frame(&mut self, game: &Game) {
+        self.last_frame = game.get_frame_count().max(0) as u32;
         if game.is_replay() {
             self.core.stats.frames += 1;
             self.record_frame(game);
@@ -284,20 +420,24 @@ impl AiModule for Relay {
     }
 
     fn on_unit_destroy(&mut self, game: &Game, unit: Unit) {
-        if !game.is_replay() {
-            let owner = unit.get_player();
-            self.core
-                .unit_destroyed(owner.get_id() as i32, owner.is_neutral());
+        let owner = unit.get_player();
+        let (id, neutral) = (owner.get_id() as i32, owner.is_neutral());
+        if game.is_replay() {
+            if let Some(rec) = self.recorder.as_mut() {
+                rec.unit_destroyed(id, neutral);
+            }
+        } else {
+            self.core.unit_destroyed(id, neutral);
         }
     }
 
     fn on_end(&mut self, game: &Game, winner: bool) {
-        if let Some((_, out)) = self.recorder.as_mut()
-            && let Err(e) = out.flush()
-        {
-            tracing::error!("writing {}: {e}", self.core.cfg.trace_out.display());
+        self.in_game = false;
+        if self.replay {
+            self.finish_replay(false);
+        } else {
+            self.core
+                .finish(winner, game.get_frame_count().max(0) as u32);
         }
-        self.core
-            .finish(winner, game.get_frame_count().max(0) as u32);
     }
 }

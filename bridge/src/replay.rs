@@ -1,27 +1,50 @@
-//! Replay mode: per frame and per recorded player, what that player's units looked like
-//! and which actions the player gave, read from each unit's order, order target and
-//! target position (BWAPI has no `getLastCommand` for recorded players).
+//! Replay mode: a replay of a real game as a learning trace, in the format `qsrmicro
+//! record` writes (`src/trace/`), so `qsrmicro train` reads it unchanged.
 //!
-//! The learning-trace format is not fixed yet; [`write_replay_frame`] writes one JSON line
-//! `{"frame", "player", "units", "actions"}` per player and frame, and is the one place to
-//! switch to the trace format once it exists.
+//! One replay is one episode of one trace per recorded player and map
+//! (`DIR/<player>_<map>.trace.gz`, appended to when it exists, as the browser client
+//! records people): header `source: replay`, agent `replay:<player name>`, run seed 0
+//! (replays are not seeded by qsrmicro); each episode's seed is the recorded game's
+//! random seed (BWAPI `getRandomSeed`), which tells replays apart. The recorded player is
+//! player 0 of its trace and every other playing player is player 1, as in the emulator
+//! and in the map `--save-map` writes. Each frame holds what the player saw (its units
+//! of modelled types, enemies within their sight range: the emulator's fog of war, since
+//! a replay has none) and the actions it gave, read from unit orders (BWAPI has no
+//! `getLastCommand` for recorded players). As in every trace, the learner labels a frame
+//! from the unit's order in the next frame; the actions are what a person's commands are
+//! in the browser client's traces. The episode is written whole and flushed when the
+//! replay ends; a replay cut short (StarCraft closed) is kept, marked `disconnected`.
 
-use crate::convert::{orders, unit_state};
+use crate::convert::{bwapi_type_name, display_map_name, map_info, orders, unit_state};
 use crate::source::{GameSource, RawUnit};
-use qsrmicro::game::{Command, Order, PlayerId, UnitState};
-use serde::{Deserialize, Serialize};
+use qsrmicro::game::{
+    Command, MapInfo, Observation, Order, PlayerId, Score, UnitState, approx_distance,
+};
+use qsrmicro::trace::{EpisodeEnd, FrameRecord, TraceError, TraceHeader, TraceSource, TraceWriter};
 use std::collections::HashMap;
-use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
-/// One recorded player's frame.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct ReplayFrame {
-    pub frame: u32,
-    pub player: PlayerId,
-    /// Every known-type unit of the game this frame (own and enemy: a replay has no fog).
-    pub units: Vec<UnitState>,
-    /// The actions the player gave this frame, as qsrmicro commands.
-    pub actions: Vec<Command>,
+/// What the learning traces of replays name their agent: `replay:<player name>`.
+pub const AGENT_PREFIX: &str = "replay:";
+
+/// Why a replay could not be recorded; each names the frame and what was wrong.
+#[derive(Debug, thiserror::Error)]
+pub enum ReplayError {
+    #[error("frame {frame}: unit {unit}: {message}")]
+    BadUnit {
+        frame: i32,
+        unit: u32,
+        message: String,
+    },
+    #[error("replay on `{map}`: {message}")]
+    Players { map: String, message: String },
+    #[error("{}: {message}", path.display())]
+    Dir { path: PathBuf, message: String },
+    #[error("replay: {0} (call `begin` at the replay's start)")]
+    NotStarted(&'static str),
+    #[error(transparent)]
+    Trace(#[from] TraceError),
 }
 
 /// What a unit was told, as far as orders show it.
@@ -35,7 +58,8 @@ struct Intent {
 /// Turns order changes into actions.
 ///
 /// An action is recorded when a unit's (order, order target, target position) differs
-/// from the previous frame: `Move` → `move` to the order's position, an attack order →
+/// from the previous frame (the position of an attack on a unit is its target's, so it
+/// does not count): `Move` → `move` to the order's position, an attack order →
 /// `attack` its target, `AttackMove` → `attack_move`, `HoldPosition` → `hold`, `Patrol` →
 /// `patrol` to the order's position, BWAPI's `Stop` → `stop`.
 /// Simplifications: a repeated identical click is invisible in orders; an attack a unit
@@ -56,10 +80,17 @@ impl ActionTracker {
         let mut out: HashMap<i32, Vec<Command>> = HashMap::new();
         let mut seen = HashMap::with_capacity(units.len());
         for u in units {
+            // The point of an attack on a unit is where its target is: that moving is
+            // no new action.
+            let on_unit = crate::convert::order_of(u.order) == Order::AttackUnit;
             let intent = Intent {
                 order: u.order,
                 target: u.order_target.or(u.target),
-                position: u.order_target_position.or(u.target_position),
+                position: if on_unit {
+                    None
+                } else {
+                    u.order_target_position.or(u.target_position)
+                },
             };
             seen.insert(u.id, intent);
             if self.last.get(&u.id) == Some(&intent) {
@@ -88,45 +119,315 @@ fn command_of(unit: u32, i: &Intent) -> Option<Command> {
     }
 }
 
-/// Records replay frames: one [`ReplayFrame`] per recorded player with units.
-#[derive(Debug, Default)]
+/// Checks what a corrupt buffer or a foreign game could get wrong in a unit: its type
+/// must be a BWAPI 4.4 unit type (a type qsrmicro does not model is fine: it is left
+/// out), its player a BWAPI player slot (0..12).
+pub fn check_unit(frame: i32, u: &RawUnit) -> Result<(), ReplayError> {
+    let bad = |message: String| ReplayError::BadUnit {
+        frame,
+        unit: u.id,
+        message,
+    };
+    if bwapi_type_name(u.bwapi_type).starts_with('#') {
+        return Err(bad(format!(
+            "type id {} is not a BWAPI 4.4 unit type",
+            u.bwapi_type
+        )));
+    }
+    if !(0..12).contains(&u.player) {
+        return Err(bad(format!(
+            "player {} is not a BWAPI player slot (0..12)",
+            u.player
+        )));
+    }
+    Ok(())
+}
+
+/// One recorded player's trace and episode in progress.
+struct Recorded {
+    bwapi: i32,
+    name: String,
+    path: PathBuf,
+    writer: TraceWriter,
+    /// Kills and losses of the player (index 0) and of the others (1).
+    score: [Score; 2],
+    frames: u32,
+}
+
+/// One episode written when a replay ended.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RecordedEpisode {
+    pub path: PathBuf,
+    /// BWAPI player index and name of the recorded player.
+    pub player: i32,
+    pub name: String,
+    /// The episode's index in its trace.
+    pub episode: u32,
+    pub frames: u32,
+    pub score: Score,
+}
+
+/// Records replays into learning traces: [`ReplayRecorder::begin`] at a replay's start,
+/// [`ReplayRecorder::frame`] every frame, [`ReplayRecorder::unit_destroyed`] on BWAPI's
+/// `onUnitDestroy`, [`ReplayRecorder::finish`] at its end.
 pub struct ReplayRecorder {
-    tracker: ActionTracker,
+    dir: PathBuf,
     /// Only this BWAPI player, or every playing one.
     pub only_player: Option<i32>,
+    tracker: ActionTracker,
+    map: Arc<MapInfo>,
+    seed: u64,
+    players: Vec<Recorded>,
+}
+
+/// A file-name-safe form of a player or map name (as the browser client names traces).
+pub fn clean_name(s: &str) -> String {
+    let c: String = s
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    if c.is_empty() { "_".into() } else { c }
+}
+
+/// The trace file of player `name` on map `map` in `dir`.
+pub fn trace_path(dir: &Path, name: &str, map: &str) -> PathBuf {
+    dir.join(format!("{}_{}.trace.gz", clean_name(name), clean_name(map)))
 }
 
 impl ReplayRecorder {
-    pub fn new(only_player: Option<i32>) -> Self {
+    /// Records into directory `dir` (created if missing) every playing player, or only
+    /// BWAPI player `only_player`.
+    pub fn new(dir: &Path, only_player: Option<i32>) -> Self {
         ReplayRecorder {
-            tracker: ActionTracker::new(),
+            dir: dir.to_path_buf(),
             only_player,
+            tracker: ActionTracker::new(),
+            map: Arc::new(MapInfo::default()),
+            seed: 0,
+            players: Vec::new(),
         }
     }
 
-    /// This frame's records.
-    pub fn record(&mut self, src: &impl GameSource) -> Vec<ReplayFrame> {
-        let raw = src.units();
-        let mut actions = self.tracker.actions(&raw);
-        let units: Vec<UnitState> = raw.iter().filter_map(|u| unit_state(u).ok()).collect();
-        let frame = src.frame().max(0) as u32;
-        src.players()
+    /// At a replay's start: opens (or creates) each recorded player's trace and starts
+    /// its episode; the trace files.
+    pub fn begin(&mut self, src: &impl GameSource) -> Result<Vec<PathBuf>, ReplayError> {
+        self.players.clear();
+        self.tracker = ActionTracker::new();
+        let mut map = map_info(src);
+        map.name = display_map_name(src);
+        self.map = Arc::new(map);
+        self.seed = u64::from(src.random_seed());
+        let playing: Vec<_> = src
+            .players()
+            .into_iter()
+            .filter(|p| !p.neutral && p.participating && (0..12).contains(&p.id))
+            .collect();
+        let names = || {
+            playing
+                .iter()
+                .map(|p| format!("{} `{}`", p.id, p.name))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let err = |message: String| ReplayError::Players {
+            map: self.map.name.clone(),
+            message,
+        };
+        if playing.len() < 2 {
+            return Err(err(format!(
+                "{} playing player(s) ({}); a replay to learn from needs two sides",
+                playing.len(),
+                names()
+            )));
+        }
+        if let Some(o) = self.only_player
+            && !playing.iter().any(|p| p.id == o)
+        {
+            return Err(err(format!(
+                "--trace-player {o} is not a playing player (playing: {})",
+                names()
+            )));
+        }
+        std::fs::create_dir_all(&self.dir).map_err(|e| ReplayError::Dir {
+            path: self.dir.clone(),
+            message: format!("cannot create the directory: {e}"),
+        })?;
+        for p in playing
             .iter()
-            .filter(|p| !p.neutral && p.participating && (0..=255).contains(&p.id))
             .filter(|p| self.only_player.is_none_or(|o| o == p.id))
-            .filter(|p| units.iter().any(|u| i32::from(u.player) == p.id))
-            .map(|p| ReplayFrame {
-                frame,
-                player: p.id as PlayerId,
-                units: units.clone(),
-                actions: actions.remove(&p.id).unwrap_or_default(),
-            })
-            .collect()
+        {
+            let name = if p.name.trim().is_empty() {
+                format!("player{}", p.id)
+            } else {
+                p.name.clone()
+            };
+            let path = trace_path(&self.dir, &name, &self.map.name);
+            let header = TraceHeader::new(
+                MapInfo::clone(&self.map),
+                &format!("{AGENT_PREFIX}{name}"),
+                0,
+                0,
+                TraceSource::Replay,
+            );
+            let mut writer = if path.exists() {
+                TraceWriter::append(&path, &header)?
+            } else {
+                TraceWriter::create(&path, &header)?
+            };
+            writer.start_episode(self.seed)?;
+            self.players.push(Recorded {
+                bwapi: p.id,
+                name,
+                path,
+                writer,
+                score: [Score::default(); 2],
+                frames: 0,
+            });
+        }
+        Ok(self.players.iter().map(|p| p.path.clone()).collect())
+    }
+
+    /// Whether a replay is being recorded.
+    pub fn recording(&self) -> bool {
+        !self.players.is_empty()
+    }
+
+    /// Adds this frame to every recorded player's episode. A unit that is not a BWAPI
+    /// unit (bad type id or player) is an error naming it; units of types qsrmicro does
+    /// not model, unfinished ones and those off the map (loaded in a transport) are left
+    /// out.
+    pub fn frame(&mut self, src: &impl GameSource) -> Result<(), ReplayError> {
+        if !self.recording() {
+            return Err(ReplayError::NotStarted("a frame before the replay started"));
+        }
+        let frame = src.frame();
+        let raw = src.units();
+        for u in &raw {
+            check_unit(frame, u)?;
+        }
+        let mut actions = self.tracker.actions(&raw);
+        let (w, h) = src.map_size_px();
+        let units: Vec<UnitState> = raw
+            .iter()
+            .filter(|u| u.completed && u.x >= 0 && u.y >= 0 && (u.x as u32) < w && (u.y as u32) < h)
+            .filter_map(|u| unit_state(u).ok())
+            .collect();
+        for p in &mut self.players {
+            let obs = observe(&self.map, &units, p.bwapi, frame.max(0) as u32, p.score[0]);
+            let commands: Vec<Command> = actions
+                .remove(&p.bwapi)
+                .unwrap_or_default()
+                .into_iter()
+                .filter(|c| obs.own_unit(c.unit()).is_some())
+                .collect();
+            let episode = p.writer.next_episode();
+            p.writer.frame(&FrameRecord {
+                episode,
+                obs,
+                commands,
+            })?;
+            p.frames += 1;
+        }
+        Ok(())
+    }
+
+    /// A unit of BWAPI player `owner` was destroyed: a loss for its recorded player, a
+    /// kill for the others (neutral units count for no one).
+    pub fn unit_destroyed(&mut self, owner: i32, neutral: bool) {
+        if neutral {
+            return;
+        }
+        for p in &mut self.players {
+            if p.bwapi == owner {
+                p.score[0].losses += 1;
+                p.score[1].kills += 1;
+            } else {
+                p.score[0].kills += 1;
+                p.score[1].losses += 1;
+            }
+        }
+    }
+
+    /// The replay ended (`disconnected`: it was cut short): writes each recorded
+    /// player's episode whole and flushes it. Score value: the player's kills.
+    pub fn finish(&mut self, disconnected: bool) -> Result<Vec<RecordedEpisode>, ReplayError> {
+        let mut out = Vec::new();
+        for mut p in std::mem::take(&mut self.players) {
+            let episode = p.writer.next_episode();
+            p.writer.end_episode(&EpisodeEnd {
+                episode,
+                seed: self.seed,
+                frames: p.frames,
+                score: p.score.to_vec(),
+                // Simplification: BWAPI reports no winner for the players of a replay.
+                winner: None,
+                score_value: f64::from(p.score[0].kills),
+                disconnected,
+            })?;
+            out.push(RecordedEpisode {
+                path: p.path,
+                player: p.bwapi,
+                name: p.name,
+                episode,
+                frames: p.frames,
+                score: p.score[0],
+            });
+        }
+        Ok(out)
+    }
+
+    /// Drops the episodes in progress without writing them (after an error).
+    pub fn abandon(&mut self) {
+        for p in &mut self.players {
+            p.writer.abandon_episode();
+        }
+        self.players.clear();
     }
 }
 
-/// Writes one record as a JSON line (to become the learning-trace format).
-pub fn write_replay_frame(out: &mut impl Write, rec: &ReplayFrame) -> std::io::Result<()> {
-    serde_json::to_writer(&mut *out, rec)?;
-    out.write_all(b"\n")
+/// What BWAPI player `bwapi` saw: its units as player 0, the other players' units within
+/// sight range of one of them (BW's approximate distance, as the emulator's fog) as
+/// player 1.
+fn observe(
+    map: &Arc<MapInfo>,
+    units: &[UnitState],
+    bwapi: i32,
+    frame: u32,
+    score: Score,
+) -> Observation {
+    let mine = |u: &&UnitState| i32::from(u.player) == bwapi;
+    let own: Vec<UnitState> = units
+        .iter()
+        .filter(mine)
+        .map(|u| UnitState {
+            player: 0 as PlayerId,
+            ..u.clone()
+        })
+        .collect();
+    let enemies = units
+        .iter()
+        .filter(|u| i32::from(u.player) != bwapi)
+        .filter(|t| {
+            own.iter()
+                .any(|u| approx_distance(u.x - t.x, u.y - t.y) <= u.unit_type.data().sight)
+        })
+        .map(|u| UnitState {
+            player: 1,
+            ..u.clone()
+        })
+        .collect();
+    Observation {
+        frame,
+        player: 0,
+        map: map.clone(),
+        own,
+        enemies,
+        score,
+    }
 }

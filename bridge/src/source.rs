@@ -82,6 +82,9 @@ pub trait GameSource {
     fn self_player(&self) -> Option<i32>;
     fn frame(&self) -> i32;
     fn is_replay(&self) -> bool;
+    /// The game's random seed (`Game::getRandomSeed`); in a replay, the recorded game's,
+    /// so it tells replays apart.
+    fn random_seed(&self) -> u32;
 
     /// Map size in pixels.
     fn map_size_px(&self) -> (u32, u32) {

@@ -7,7 +7,6 @@ use qsrmicro_bridge::commands::{Rejected, check};
 use qsrmicro_bridge::convert::{convert_units, frame_message, map_info, start_message, unit_state};
 use qsrmicro_bridge::game_data::{GameDataBuffer, LoadError};
 use qsrmicro_bridge::map_file::{read_map, write_map};
-use qsrmicro_bridge::replay::ReplayRecorder;
 use qsrmicro_bridge::source::GameSource;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
@@ -193,20 +192,41 @@ fn start_and_frame_messages_from_real_data_cross_the_wire() {
 }
 
 #[test]
-fn save_map_writes_walkability_regions_and_units_that_read_back() {
+fn save_map_writes_an_emulator_map_with_the_real_walkability_regions_and_units() {
     let b = &buffers()[0];
     let dir = std::env::temp_dir().join(format!("qsrmicro-bridge-test-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("benzene.json");
-    let written = write_map(b, &path).unwrap();
-    let back = read_map(&path).unwrap();
-    assert_eq!(back, written);
-    assert_eq!(back.map.walk, map_info(b).walk);
-    assert_eq!(back.units.len(), 4);
-    assert_eq!(back.source_file, "(2)Benzene.scx");
-    assert_eq!(back.skipped_units.get("Terran_Command_Center"), Some(&1));
+    let me = b.self_player().unwrap();
+    let written = write_map(b, me, 500, &path).unwrap();
+    // The emulator loads it as it loads maps/*.json.
+    let s = read_map(&path).unwrap();
+    assert_eq!(s.map().walk, map_info(b).walk);
+    assert_eq!((s.map().width, s.map().height), (4096, 3584));
+    assert_eq!(s.file().players[0].units.len(), 4, "the four SCVs");
+    assert!(
+        s.file().players[1].units.is_empty(),
+        "the enemy is under fog"
+    );
+    assert_eq!(s.file().end.frame_limit, 500);
+    // Goals: player 1 heads for player 0's start location.
+    let home = s.map().region("p1_goal").unwrap().rect;
+    let (hx, hy) = home.centre();
+    let u = &s.file().players[0].units[0];
+    assert!((u.x.unwrap() - hx).abs() < 160 && (u.y.unwrap() - hy).abs() < 160);
+    assert!(s.map().region("p0_goal").is_some());
+    assert_eq!(written.skipped.get("Terran_Command_Center"), Some(&1));
+    assert!(
+        s.file().description.contains("(2)Benzene.scx")
+            && s.file().description.contains("1 Terran_Command_Center"),
+        "{}",
+        s.file().description
+    );
     let text = std::fs::read_to_string(&path).unwrap();
-    assert!(text.contains("\"rows\""), "walk rows are readable text");
+    assert!(
+        text.contains("\"walk_rows\""),
+        "walk rows are readable text"
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -273,16 +293,6 @@ fn commands_are_checked_against_the_real_frame() {
             target: 0
         })
     );
-}
-
-#[test]
-fn replay_recorder_on_a_real_frame_records_units_and_no_actions_for_idle_workers() {
-    let b = &buffers()[1];
-    let mut rec = ReplayRecorder::new(None);
-    let frames = rec.record(b);
-    assert_eq!(frames.len(), 1, "only the player with visible units");
-    assert_eq!(frames[0].units.len(), 4);
-    assert!(frames[0].actions.is_empty(), "{:?}", frames[0].actions);
 }
 
 #[test]

@@ -27,8 +27,8 @@ fn buffer_command_saves_the_map_and_prints_start_and_frame() {
         if s.map.walk.width == 512 && f.units.len() == 4));
     let map: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
-    assert_eq!(map["walk"]["rows"].as_array().unwrap().len(), 384);
-    assert_eq!(map["units"].as_array().unwrap().len(), 4);
+    assert_eq!(map["walk_rows"].as_array().unwrap().len(), 384);
+    assert_eq!(map["players"][0]["units"].as_array().unwrap().len(), 4);
     std::fs::remove_file(&out).ok();
 
     let bad = Command::new(env!("CARGO_BIN_EXE_qsrmicro-bridge"))

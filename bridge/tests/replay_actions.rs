@@ -2,7 +2,7 @@
 
 use qsrmicro::game::Command;
 use qsrmicro_bridge::convert::orders;
-use qsrmicro_bridge::replay::{ActionTracker, ReplayFrame, write_replay_frame};
+use qsrmicro_bridge::replay::ActionTracker;
 use qsrmicro_bridge::source::RawUnit;
 
 fn unit(id: u32, player: i32, order: i32) -> RawUnit {
@@ -102,27 +102,5 @@ fn order_changes_become_actions_once() {
     assert_eq!(
         t.actions(&[stop, enemy_am])[&0],
         vec![Command::Stop { unit: 1 }]
-    );
-}
-
-#[test]
-fn records_are_one_json_line_each_and_read_back() {
-    let rec = ReplayFrame {
-        frame: 12,
-        player: 1,
-        units: vec![],
-        actions: vec![Command::Stop { unit: 3 }],
-    };
-    let mut out = Vec::new();
-    write_replay_frame(&mut out, &rec).unwrap();
-    write_replay_frame(&mut out, &rec).unwrap();
-    let text = String::from_utf8(out).unwrap();
-    let lines: Vec<_> = text.lines().collect();
-    assert_eq!(lines.len(), 2);
-    assert_eq!(serde_json::from_str::<ReplayFrame>(lines[1]).unwrap(), rec);
-    assert!(
-        lines[0].starts_with(r#"{"frame":12,"player":1,"units":[],"actions":"#),
-        "{}",
-        lines[0]
     );
 }
