@@ -22,7 +22,8 @@ struct Cli {
 #[derive(Subcommand)]
 enum Cmd {
     /// Join the running BWAPI game as a client. In a game: serve one bot (it connects to
-    /// --listen); in a replay: record every frame to --trace-out.
+    /// --listen); in a replay (or a folder of them, one after another): record learning
+    /// traces into --trace-dir.
     Run {
         /// Address bots connect to.
         #[arg(long, default_value = "127.0.0.1:7777")]
@@ -31,7 +32,8 @@ enum Cmd {
         #[arg(long)]
         no_wait: bool,
         /// Write the map (walkability, regions, starting units) as an emulator map file
-        /// (maps/*.json format) at the game's start.
+        /// (maps/*.json format) at the game's start; `{map}` in the path becomes the
+        /// map's name.
         #[arg(long)]
         save_map: Option<PathBuf>,
         /// Frame limit of the saved map, frames.

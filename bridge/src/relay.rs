@@ -4,11 +4,11 @@
 //! (late ones included: they apply on the frame they arrive in).
 
 use crate::commands::{CommandSink, apply};
-use crate::convert::{convert_units, frame_message, start_message};
+use crate::convert::{convert_units, display_map_name, frame_message, start_message};
 use crate::link::BotLink;
 use crate::live::{LiveGame, LiveSink};
 use crate::map_file::{default_player, write_map};
-use crate::replay::ReplayRecorder;
+use crate::replay::{ReplayRecorder, clean_name};
 use crate::source::GameSource;
 use qsrmicro::game::{Command, PlayerId, Score};
 use qsrmicro::protocol::{Commands, End, GameResult, Message, Start};
@@ -28,7 +28,8 @@ pub struct RelayConfig {
     pub listen: std::net::SocketAddr,
     /// Hold the game at its start until a bot completed the handshake.
     pub wait_for_bot: bool,
-    /// Write the map (walkability, regions, starting units) here at the start.
+    /// Write the map (walkability, regions, starting units) here at the start (`{map}`
+    /// in the path becomes the map's name).
     pub save_map: Option<PathBuf>,
     /// Frame limit of the saved map, frames.
     pub map_frame_limit: u32,
@@ -237,6 +238,9 @@ pub struct Relay {
     in_game: bool,
     /// Games (or replays) started.
     games: u32,
+    /// The replay that started was recorded before (BWAPI's `mapiteration = SEQUENCE`
+    /// starts again at the folder's first replay after its last).
+    come_round: bool,
 }
 
 impl Relay {
@@ -248,6 +252,7 @@ impl Relay {
             last_frame: 0,
             in_game: false,
             games: 0,
+            come_round: false,
         })
     }
 
@@ -304,6 +309,12 @@ impl Relay {
     }
 }
 
+/// `--save-map`'s path for map `name`: `{map}` in it becomes the map's name (file-name
+/// safe), so a folder of replays on several maps saves each map once.
+pub fn map_path(path: &std::path::Path, name: &str) -> PathBuf {
+    PathBuf::from(path.to_string_lossy().replace("{map}", &clean_name(name)))
+}
+
 /// How one step of the game loop went.
 pub enum Step {
     Ok,
@@ -332,7 +343,8 @@ pub fn guard(step: impl FnOnce()) -> Step {
 }
 
 /// Runs the relay on the BWAPI server it finds: one game, or replay after replay (BWAPI
-/// starts the next with `auto_restart`) until StarCraft closes. rsbwapi panics when the
+/// starts the next with `auto_restart`) until StarCraft closes or a replay recorded
+/// before comes again. rsbwapi panics when the
 /// game's pipe closes; that panic is caught here and ends the game cleanly
 /// ([`Relay::cut_short`]: the bot gets `end`) instead of killing the relay.
 pub fn run(mut relay: Relay) {
@@ -364,6 +376,10 @@ pub fn run(mut relay: Relay) {
         if !in_game && relay.games > 0 && !relay.replay {
             return;
         }
+        if relay.come_round {
+            tracing::info!("every replay of the folder is recorded; stopping");
+            return;
+        }
     }
 }
 
@@ -376,6 +392,7 @@ impl AiModule for Relay {
         self.last_frame = 0;
         let cfg = &self.core.cfg;
         if let Some(path) = &cfg.save_map {
+            let path = &map_path(path, &display_map_name(&src));
             match cfg
                 .trace_player
                 .or_else(|| default_player(&src))
@@ -396,11 +413,18 @@ impl AiModule for Relay {
         if self.replay {
             let mut rec = ReplayRecorder::new(&cfg.trace_dir, cfg.trace_player);
             match rec.begin(&src) {
-                Ok(paths) => {
-                    for p in paths {
+                Ok(begun) => {
+                    for p in &begun.already {
+                        tracing::info!("replay: already in {}, not recorded again", p.display());
+                    }
+                    for p in &begun.recording {
                         tracing::info!("replay: recording to {}", p.display());
                     }
-                    self.recorder = Some(rec);
+                    // Every trace held it: the folder of replays has come round.
+                    self.come_round = begun.recording.is_empty() && !begun.already.is_empty();
+                    if rec.recording() {
+                        self.recorder = Some(rec);
+                    }
                 }
                 Err(e) => tracing::error!("replay not recorded: {e}"),
             }

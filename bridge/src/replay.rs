@@ -20,7 +20,9 @@ use crate::source::{GameSource, RawUnit};
 use qsrmicro::game::{
     Command, MapInfo, Observation, Order, PlayerId, Score, UnitState, approx_distance,
 };
-use qsrmicro::trace::{EpisodeEnd, FrameRecord, TraceError, TraceHeader, TraceSource, TraceWriter};
+use qsrmicro::trace::{
+    EpisodeEnd, FrameRecord, TraceError, TraceHeader, TraceSource, TraceWriter, read_trace,
+};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -154,6 +156,15 @@ struct Recorded {
     frames: u32,
 }
 
+/// The traces a replay's start opened.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Begun {
+    /// The traces the replay is recorded into.
+    pub recording: Vec<PathBuf>,
+    /// The traces that already hold this replay (same game seed): not recorded again.
+    pub already: Vec<PathBuf>,
+}
+
 /// One episode written when a replay ended.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RecordedEpisode {
@@ -215,8 +226,10 @@ impl ReplayRecorder {
     }
 
     /// At a replay's start: opens (or creates) each recorded player's trace and starts
-    /// its episode; the trace files.
-    pub fn begin(&mut self, src: &impl GameSource) -> Result<Vec<PathBuf>, ReplayError> {
+    /// its episode. A trace that already holds an episode of this game (same random
+    /// seed) is left alone: running the relay twice over a folder records each replay
+    /// once.
+    pub fn begin(&mut self, src: &impl GameSource) -> Result<Begun, ReplayError> {
         self.players.clear();
         self.tracker = ActionTracker::new();
         let mut map = map_info(src);
@@ -258,6 +271,7 @@ impl ReplayRecorder {
             path: self.dir.clone(),
             message: format!("cannot create the directory: {e}"),
         })?;
+        let mut begun = Begun::default();
         for p in playing
             .iter()
             .filter(|p| self.only_player.is_none_or(|o| o == p.id))
@@ -276,6 +290,14 @@ impl ReplayRecorder {
                 TraceSource::Replay,
             );
             let mut writer = if path.exists() {
+                if read_trace(&path)?
+                    .episodes
+                    .iter()
+                    .any(|e| e.seed == self.seed)
+                {
+                    begun.already.push(path);
+                    continue;
+                }
                 TraceWriter::append(&path, &header)?
             } else {
                 TraceWriter::create(&path, &header)?
@@ -290,7 +312,8 @@ impl ReplayRecorder {
                 frames: 0,
             });
         }
-        Ok(self.players.iter().map(|p| p.path.clone()).collect())
+        begun.recording = self.players.iter().map(|p| p.path.clone()).collect();
+        Ok(begun)
     }
 
     /// Whether a replay is being recorded.

@@ -134,3 +134,60 @@ fn a_bot_plays_a_real_frame_through_the_relay() {
         Some(&1)
     );
 }
+
+#[test]
+fn when_the_games_pipe_closes_the_bot_gets_end_unfinished() {
+    use qsrmicro_bridge::relay::{Step, guard};
+    // rsbwapi's panic on a closed pipe is caught and told apart from other panics.
+    assert!(matches!(guard(|| {}), Step::Ok));
+    assert!(matches!(
+        guard(|| panic!("Pipe closed while reading: {}", "broken pipe")),
+        Step::PipeClosed
+    ));
+    assert!(matches!(
+        guard(|| std::panic::panic_any("Pipe closed while writing")),
+        Step::PipeClosed
+    ));
+    assert!(matches!(
+        guard(|| panic!("index out of bounds")),
+        Step::Panicked(_)
+    ));
+
+    // What the relay does then: `end` with no winner to the bot, which can tell.
+    let buf = GameDataBuffer::load_zlib(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/benzene_frame0_buffer.bin"),
+    )
+    .unwrap();
+    let mut relay = RelayCore::new(RelayConfig {
+        listen: "127.0.0.1:0".parse().unwrap(),
+        wait_for_bot: true,
+        save_map: None,
+        map_frame_limit: 14_400,
+        trace_dir: "unused".into(),
+        trace_player: None,
+        max_line: DEFAULT_MAX_LINE,
+        hello_timeout: Duration::from_secs(10),
+    })
+    .unwrap();
+    let addr = relay.local_addr();
+    let bot = std::thread::spawn(move || {
+        let s = TcpStream::connect(addr).unwrap();
+        let mut w = MessageWriter::new(s.try_clone().unwrap());
+        let mut r = MessageReader::new(BufReader::new(s));
+        w.write(&Message::Hello(Hello::new("e2e"))).unwrap();
+        loop {
+            match r.read().unwrap() {
+                Some(Ok(Message::End(end))) => return end,
+                Some(Ok(_)) => {}
+                other => panic!("unexpected {other:?}"),
+            }
+        }
+    });
+    relay.begin(&buf);
+    relay.step(&buf, &mut Recorder::default());
+    relay.unit_destroyed(0, false);
+    relay.finish_with(GameResult::Unfinished, 3);
+    let end = bot.join().unwrap();
+    assert_eq!(end.result, GameResult::Unfinished);
+    assert_eq!((end.score.kills, end.frames), (1, 3));
+}

@@ -104,3 +104,38 @@ fn order_changes_become_actions_once() {
         vec![Command::Stop { unit: 1 }]
     );
 }
+
+#[test]
+fn save_map_paths_name_each_map_of_a_folder_of_replays() {
+    use qsrmicro_bridge::relay::map_path;
+    use std::path::Path;
+    assert_eq!(
+        map_path(Path::new("maps/{map}.json"), "(2)Fighting Spirit"),
+        Path::new("maps/_2_Fighting_Spirit.json")
+    );
+    assert_eq!(
+        map_path(Path::new("maps/real.json"), "Benzene1.1"),
+        Path::new("maps/real.json")
+    );
+}
+
+#[test]
+fn an_attacked_unit_moving_is_no_new_attack() {
+    let mut t = ActionTracker::new();
+    let mut a = unit(1, 0, orders::ATTACK_UNIT);
+    a.order_target = Some(7);
+    a.order_target_position = Some((200, 200));
+    assert_eq!(
+        t.actions(std::slice::from_ref(&a))[&0],
+        vec![Command::Attack { unit: 1, target: 7 }]
+    );
+    // BWAPI's order target position follows the target.
+    a.order_target_position = Some((230, 210));
+    assert!(t.actions(std::slice::from_ref(&a)).is_empty());
+    a.order_target = Some(8);
+    assert_eq!(
+        t.actions(std::slice::from_ref(&a))[&0],
+        vec![Command::Attack { unit: 1, target: 8 }],
+        "a new target is a new attack"
+    );
+}

@@ -312,6 +312,15 @@ fn replays_become_a_trace_that_trains_a_model_that_plays_the_saved_map() {
     let path = trace_path(&dir, name, &map_name);
     assert!(path.exists(), "{}", path.display());
 
+    // The same replay again (a folder gone round) is not recorded twice.
+    let mut again = ReplayRecorder::new(&dir, None);
+    let begun = again.begin(&b).unwrap();
+    assert!(
+        begun.recording.is_empty() && begun.already.len() == 2,
+        "{begun:?}"
+    );
+    assert!(!again.recording());
+
     // The trace: the project's format, one episode per replay, appended.
     let t = read_trace(&path).unwrap();
     assert!(t.dropped.is_none());
