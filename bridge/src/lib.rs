@@ -9,8 +9,8 @@
 //! * [`link`] — the bot's TCP connection, never blocking the game.
 //! * [`relay`] — the frame loop ([`relay::RelayCore`], testable without a game) and the
 //!   rsbwapi `AiModule` around it.
-//! * [`replay`] — replay mode: observations and the recorded players' actions.
-//! * [`map_file`] — `--save-map`: a real map as a qsrmicro map file.
+//! * [`replay`] — replay mode: replays of real games as learning traces (`src/trace/`).
+//! * [`map_file`] — `--save-map`: a real map as an emulator map file (`maps/*.json`).
 
 pub mod commands;
 pub mod convert;

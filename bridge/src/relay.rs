@@ -1,7 +1,8 @@
-//! The relay proper: an rsbwapi `AiModule` that serves one bot in a game, or records a
-//! replay. In a game it converts every frame to a `frame` message, offers it to the bot
-//! without waiting, and applies whatever `commands` have arrived since the last frame
-//! (late ones included: they apply on the frame they arrive in).
+//! The relay proper: an rsbwapi `AiModule` that serves one bot in a game, or records
+//! replays as learning traces, and the game loop around it ([`run`]), which survives
+//! StarCraft closing. In a game it converts every frame to a `frame` message, offers it
+//! to the bot without waiting, and applies whatever `commands` have arrived since the
+//! last frame (late ones included: they apply on the frame they arrive in).
 
 use crate::commands::{CommandSink, apply};
 use crate::convert::{convert_units, display_map_name, frame_message, start_message};
@@ -232,9 +233,11 @@ impl RelayCore {
 pub struct Relay {
     core: RelayCore,
     recorder: Option<ReplayRecorder>,
-    /// Whether the current game is a replay, and its last frame.
+    /// Whether the current game is a replay.
     replay: bool,
+    /// The current game's last frame.
     last_frame: u32,
+    /// Between a game's start and its end.
     in_game: bool,
     /// Games (or replays) started.
     games: u32,

@@ -188,6 +188,8 @@ pub struct ReplayRecorder {
     tracker: ActionTracker,
     map: Arc<MapInfo>,
     seed: u64,
+    /// BWAPI ids of the playing players (neutral units and observers are left out).
+    playing: Vec<i32>,
     players: Vec<Recorded>,
 }
 
@@ -221,6 +223,7 @@ impl ReplayRecorder {
             tracker: ActionTracker::new(),
             map: Arc::new(MapInfo::default()),
             seed: 0,
+            playing: Vec::new(),
             players: Vec::new(),
         }
     }
@@ -252,6 +255,7 @@ impl ReplayRecorder {
             map: self.map.name.clone(),
             message,
         };
+        self.playing = playing.iter().map(|p| p.id).collect();
         if playing.len() < 2 {
             return Err(err(format!(
                 "{} playing player(s) ({}); a replay to learn from needs two sides",
@@ -323,8 +327,8 @@ impl ReplayRecorder {
 
     /// Adds this frame to every recorded player's episode. A unit that is not a BWAPI
     /// unit (bad type id or player) is an error naming it; units of types qsrmicro does
-    /// not model, unfinished ones and those off the map (loaded in a transport) are left
-    /// out.
+    /// not model, of neutral players, unfinished ones and those off the map (loaded in a
+    /// transport) are left out.
     pub fn frame(&mut self, src: &impl GameSource) -> Result<(), ReplayError> {
         if !self.recording() {
             return Err(ReplayError::NotStarted("a frame before the replay started"));
@@ -338,7 +342,14 @@ impl ReplayRecorder {
         let (w, h) = src.map_size_px();
         let units: Vec<UnitState> = raw
             .iter()
-            .filter(|u| u.completed && u.x >= 0 && u.y >= 0 && (u.x as u32) < w && (u.y as u32) < h)
+            .filter(|u| {
+                self.playing.contains(&u.player)
+                    && u.completed
+                    && u.x >= 0
+                    && u.y >= 0
+                    && (u.x as u32) < w
+                    && (u.y as u32) < h
+            })
             .filter_map(|u| unit_state(u).ok())
             .collect();
         for p in &mut self.players {

@@ -516,3 +516,16 @@ fn a_replay_cut_short_keeps_its_frames_marked_disconnected() {
     assert!(t.episodes[0].end.disconnected);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn the_same_replay_gives_the_same_trace_bit_for_bit() {
+    let (a, b) = (temp_dir("replay-same-a"), temp_dir("replay-same-b"));
+    let (s, _) = record(&a, 11, None);
+    record(&b, 11, None);
+    let name = &s.b.players()[s.me as usize].name;
+    let map = qsrmicro_bridge::convert::display_map_name(&s.b);
+    let bytes = |d: &Path| std::fs::read(trace_path(d, name, &map)).unwrap();
+    assert_eq!(bytes(&a), bytes(&b));
+    std::fs::remove_dir_all(&a).ok();
+    std::fs::remove_dir_all(&b).ok();
+}
