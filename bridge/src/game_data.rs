@@ -252,6 +252,24 @@ impl GameDataBuffer {
         }
     }
 
+    /// Renames player slot `id` (0..12; BWAPI keeps 24 bytes of a name).
+    pub fn set_player_name(&mut self, id: usize, name: &str) -> Result<(), String> {
+        if id >= 12 {
+            return Err(format!("player {id} is not a BWAPI player slot (0..12)"));
+        }
+        let d = self.ptr_mut();
+        // SAFETY: id < 12, the array's length; c_chars written inside the 25-byte field,
+        // NUL-terminated.
+        unsafe {
+            let field = &mut (*d).players[id].name;
+            field.fill(0);
+            for (c, b) in field.iter_mut().zip(name.bytes().take(24)) {
+                *c = b as std::os::raw::c_char;
+            }
+        }
+        Ok(())
+    }
+
     /// Sets the frame count.
     pub fn set_frame(&mut self, frame: i32) {
         // SAFETY: a plain field of this buffer.

@@ -280,8 +280,15 @@ impl ReplayRecorder {
             .iter()
             .filter(|p| self.only_player.is_none_or(|o| o == p.id))
         {
+            // Nameless players, and players of the same name (computer players), are
+            // told apart by their BWAPI slot.
+            let twin = playing
+                .iter()
+                .any(|o| o.id != p.id && clean_name(&o.name) == clean_name(&p.name));
             let name = if p.name.trim().is_empty() {
                 format!("player{}", p.id)
+            } else if twin {
+                format!("{} {}", p.name, p.id)
             } else {
                 p.name.clone()
             };

@@ -529,3 +529,28 @@ fn the_same_replay_gives_the_same_trace_bit_for_bit() {
     std::fs::remove_dir_all(&a).ok();
     std::fs::remove_dir_all(&b).ok();
 }
+
+#[test]
+fn players_of_the_same_name_get_a_trace_each() {
+    let dir = temp_dir("replay-twins");
+    let mut s = Script::new(3);
+    for p in [s.me, s.enemy] {
+        s.b.set_player_name(p as usize, "Computer").unwrap();
+    }
+    let begun = ReplayRecorder::new(&dir, None).begin(&s.b).unwrap();
+    let mut names: Vec<String> = begun
+        .recording
+        .iter()
+        .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    let map =
+        qsrmicro_bridge::replay::clean_name(&qsrmicro_bridge::convert::display_map_name(&s.b));
+    let mut want = vec![
+        format!("Computer_{}_{map}.trace.gz", s.me),
+        format!("Computer_{}_{map}.trace.gz", s.enemy),
+    ];
+    want.sort();
+    assert_eq!(names, want);
+    std::fs::remove_dir_all(&dir).ok();
+}
