@@ -217,6 +217,9 @@ impl TraceReader {
         }
         self.line_no += 1;
         let complete = self.buf.last() == Some(&b'\n');
+        if let Some(f) = parse_frame(&mut self.buf) {
+            return Ok(Next::Line(TraceLine::Frame(f)));
+        }
         match serde_json::from_slice::<TraceLine>(&self.buf) {
             Ok(line) => Ok(Next::Line(line)),
             Err(e) => {
@@ -250,9 +253,55 @@ impl TraceReader {
     }
 }
 
+/// How the writer starts every frame line (the tag first, as serde writes it).
+const FRAME_PREFIX: &[u8] = br#"{"type":"frame","#;
+
+/// A frame line parsed as its [`FrameRecord`] directly: `TraceLine`'s internally tagged
+/// form first buffers the whole line into serde's generic `Content` tree, which took most
+/// of the reading time. The line's prefix `{"type":"frame",` becomes `{` (the buffer is
+/// overwritten in place) and the rest is the record's own fields: the same values. `None`
+/// when the line does not start so or does not parse (the buffer then back as it was, for
+/// the tagged parse to read and report).
+fn parse_frame(buf: &mut [u8]) -> Option<FrameRecord> {
+    if !buf.starts_with(FRAME_PREFIX) {
+        return None;
+    }
+    let at = FRAME_PREFIX.len() - 1;
+    buf[at] = b'{';
+    let f = serde_json::from_slice::<FrameRecord>(&buf[at..]).ok();
+    buf[at] = b',';
+    f
+}
+
 fn is_truncation(e: &std::io::Error) -> bool {
     matches!(
         e.kind(),
         ErrorKind::UnexpectedEof | ErrorKind::InvalidInput | ErrorKind::InvalidData
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A frame line read through the direct path is the tagged parse's record, and a line
+    /// the direct path cannot read is left as it was for the tagged parse.
+    #[test]
+    fn frame_lines_parse_as_the_tagged_form() {
+        let line = br#"{"type":"frame","episode":3,"obs":{"frame":7,"player":0,"own":[{"id":1,"type":"Terran_Vulture","player":0,"x":512,"y":500,"vx":0.1,"vy":-2.5,"angle":1.25,"hp":80,"shields":0,"cooldown":3,"attacking":false,"order":"idle","order_target":null,"order_position":null,"visible":true}],"enemies":[],"score":{"kills":1,"losses":0}},"commands":[{"type":"move","unit":1,"x":516,"y":516}]}
+"#;
+        let mut buf = line.to_vec();
+        let direct = parse_frame(&mut buf).expect("a frame line");
+        assert_eq!(buf, line.to_vec());
+        let Ok(TraceLine::Frame(tagged)) = serde_json::from_slice::<TraceLine>(line) else {
+            panic!("the tagged parse reads a frame");
+        };
+        assert_eq!(direct, tagged);
+        let bad = br#"{"type":"frame","episode":3,"bogus":1}"#;
+        let mut buf = bad.to_vec();
+        assert!(parse_frame(&mut buf).is_none());
+        assert_eq!(buf, bad.to_vec());
+        let start = br#"{"type":"episode_start","episode":0,"seed":1}"#;
+        assert!(parse_frame(&mut start.to_vec()).is_none());
+    }
 }
