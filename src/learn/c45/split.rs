@@ -101,7 +101,8 @@ struct RowMajor {
     atts: Vec<usize>,
     codes: Vec<u8>,
     /// Index of attribute `atts[j]`'s first of `card + 1` values (missing last) among all
-    /// attributes' values: its counts start at `bases[j] × classes` in a [`Counts`] table.
+    /// attributes' values: its counts start at `bases[j]` in each class's run of a
+    /// [`Counts`] table.
     bases: Vec<usize>,
     /// Values of all attributes (missing included).
     values: usize,
@@ -113,6 +114,10 @@ struct RowMajor {
 /// same order as over all classes, so every score summed from them is bit for bit the full
 /// table's (a zero count adds +0.0), while a deep node, which holds few classes and few
 /// live attributes, has a table a fraction of the size.
+///
+/// The table is class-major (one run of every counted value per class): counting a row
+/// adds one to each attribute's value within the run of the row's class, a few cache
+/// lines, where value-major counts would touch one line per attribute.
 pub struct Counts {
     /// Class → its column in the table, `u8::MAX` when not counted.
     map: [u8; 64],
@@ -120,10 +125,27 @@ pub struct Counts {
     kl: usize,
     /// The attributes counted (positions in the row-major attributes, ascending).
     atts: Vec<u32>,
-    /// Row of the table of each counted attribute's first value.
+    /// Index within a class's run of each counted attribute's first value.
     bases: Vec<usize>,
-    /// `t[(bases[i] + value) × kl + map[class]]` for attribute `atts[i]`.
+    /// Values counted (of every counted attribute, missing included): a class's run.
+    values: usize,
+    /// `t[map[class] × values + bases[i] + value]` for attribute `atts[i]`.
     t: Vec<u32>,
+}
+
+impl Counts {
+    /// The `width` values from `base` of every class, value-major (`out[value × kl +
+    /// class]`, the layout [`Selector::score_counts`] reads).
+    fn block(&self, base: usize, width: usize, out: &mut Vec<u32>) {
+        let kl = self.kl;
+        out.clear();
+        out.resize(width * kl, 0);
+        for (c, run) in self.t.chunks_exact(self.values).enumerate() {
+            for (b, &n) in run[base..base + width].iter().enumerate() {
+                out[b * kl + c] = n;
+            }
+        }
+    }
 }
 
 /// The `u8` nominal attributes (positions in the row-major attributes) that can still split
@@ -211,9 +233,10 @@ impl RowMajor {
         self.bases.get(j + 1).copied().unwrap_or(self.values) - self.bases[j]
     }
 
-    /// Counts per attribute, value (missing last) and class over `insts` (unit weights),
+    /// Counts per class, attribute and value (missing last) over `insts` (unit weights),
     /// `labels` being the rows' columns among `kl` counted classes, for the attributes
-    /// `live` (positions in `atts`, ascending; `None` = all) laid out as [`RowMajor::layout`].
+    /// `live` (positions in `atts`, ascending; `None` = all) laid out as [`RowMajor::layout`]
+    /// within each class's run (class-major, see [`Counts`]).
     fn count(&self, insts: &[Inst], labels: &[u16], kl: usize, live: Option<&[u32]>) -> Vec<u32> {
         let m = self.atts.len();
         let narrow = live.filter(|js| js.len() < m);
@@ -228,18 +251,18 @@ impl RowMajor {
                 Some(js) => {
                     for (i, &l) in insts.iter().zip(labels) {
                         let codes = &self.codes[i.row as usize * m..(i.row as usize + 1) * m];
-                        let l = l as usize;
+                        let run = &mut t[l as usize * values..(l as usize + 1) * values];
                         for (&j, &base) in js.iter().zip(&bases) {
-                            t[(base + codes[j as usize] as usize) * kl + l] += 1;
+                            run[base + codes[j as usize] as usize] += 1;
                         }
                     }
                 }
                 None => {
                     for (i, &l) in insts.iter().zip(labels) {
                         let codes = &self.codes[i.row as usize * m..(i.row as usize + 1) * m];
-                        let l = l as usize;
+                        let run = &mut t[l as usize * values..(l as usize + 1) * values];
                         for (&c, &base) in codes.iter().zip(&self.bases) {
-                            t[(base + c as usize) * kl + l] += 1;
+                            run[base + c as usize] += 1;
                         }
                     }
                 }
@@ -273,12 +296,13 @@ impl RowMajor {
         kl: usize,
         live: &[u32],
     ) -> Counts {
-        let (bases, _) = self.layout(live);
+        let (bases, values) = self.layout(live);
         Counts {
             map,
             kl,
             atts: live.to_vec(),
             bases,
+            values,
             t: self.count(insts, labels, kl, Some(live)),
         }
     }
@@ -522,22 +546,35 @@ impl<'a> Selector<'a> {
             let mut big = parent;
             let kp = big.kl;
             if big.atts != live {
-                // The parent's rows of the attributes still live, in their layout.
+                // The parent's counts of the attributes still live, in their layout: per
+                // class, the runs of consecutive attributes copied whole.
                 let (bases, values) = self.rows.layout(live);
-                let mut t = vec![0u32; values * kp];
+                let mut runs: Vec<(usize, usize, usize)> = Vec::new();
                 let mut p = 0;
                 for (&j, &b) in live.iter().zip(&bases) {
                     while big.atts[p] != j {
                         p += 1;
                     }
-                    let (src, w) = (big.bases[p] * kp, self.rows.width(j as usize) * kp);
-                    t[b * kp..b * kp + w].copy_from_slice(&big.t[src..src + w]);
+                    let (src, w) = (big.bases[p], self.rows.width(j as usize));
+                    match runs.last_mut() {
+                        Some((s, d, n)) if *s + *n == src && *d + *n == b => *n += w,
+                        _ => runs.push((src, b, w)),
+                    }
+                }
+                let mut t = vec![0u32; values * kp];
+                // (No live attribute: an empty table, and no run to copy.)
+                let chunks = t.chunks_exact_mut(values.max(1));
+                for (dst, src) in chunks.zip(big.t.chunks_exact(big.values.max(1))) {
+                    for &(s, d, n) in &runs {
+                        dst[d..d + n].copy_from_slice(&src[s..s + n]);
+                    }
                 }
                 big = Counts {
                     map: big.map,
                     kl: kp,
                     atts: live.to_vec(),
                     bases,
+                    values,
                     t,
                 };
             }
@@ -551,12 +588,14 @@ impl<'a> Selector<'a> {
                         big.t.iter_mut().zip(&c.t).for_each(|(b, x)| *b -= x);
                     }
                     _ => {
+                        let v = big.values;
                         for x in p {
                             let r = x.row as usize;
                             let l = big.map[labels[r] as usize] as usize;
                             let codes = &self.rows.codes[r * m..(r + 1) * m];
+                            let run = &mut big.t[l * v..(l + 1) * v];
                             for (&j, &base) in live.iter().zip(&big.bases) {
-                                big.t[(base + codes[j as usize] as usize) * kp + l] -= 1;
+                                run[base + codes[j as usize] as usize] -= 1;
                             }
                         }
                     }
@@ -564,16 +603,12 @@ impl<'a> Selector<'a> {
             }
             let (map, kl) = maps[largest];
             if kl < kp {
-                // The parent's columns of the child's classes, ascending.
-                let cols: Vec<usize> = (0..k)
-                    .filter(|&c| map[c] != u8::MAX)
-                    .map(|c| big.map[c] as usize)
-                    .collect();
-                let mut t = vec![0u32; big.t.len() / kp * kl];
-                for (dst, src) in t.chunks_exact_mut(kl).zip(big.t.chunks_exact(kp)) {
-                    for (d, &c) in dst.iter_mut().zip(&cols) {
-                        *d = src[c];
-                    }
+                // The parent's runs of the child's classes, ascending.
+                let v = big.values;
+                let mut t = Vec::with_capacity(v * kl);
+                for c in (0..k).filter(|&c| map[c] != u8::MAX) {
+                    let src = big.map[c] as usize;
+                    t.extend_from_slice(&big.t[src * v..(src + 1) * v]);
                 }
                 big = Counts { map, kl, t, ..big };
             }
@@ -672,12 +707,12 @@ impl<'a> Selector<'a> {
             if let Some(c) = table.as_ref() {
                 // All u8 nominal attributes in one pass; only the scores are kept per attribute.
                 debug_assert_eq!(c.atts, js, "a table over the parent's live attributes");
+                let mut t = Vec::new();
                 for (&j, &base) in c.atts.iter().zip(&c.bases) {
                     let a = self.rows.atts[j as usize];
                     let card = data.attribute(a).cardinality();
-                    let lo = base * c.kl;
-                    let t = &c.t[lo..lo + (card + 1) * c.kl];
-                    fast[a] = Some(self.score_counts(t, card, c.kl, total_weight));
+                    c.block(base, card + 1, &mut t);
+                    fast[a] = Some(self.score_counts(&t, card, c.kl, total_weight));
                 }
             } else {
                 // A small node: per attribute, a count table over the node's classes or, for
@@ -786,13 +821,13 @@ impl<'a> Selector<'a> {
                         .atts
                         .binary_search(&(j as u32))
                         .expect("the split is on a counted attribute");
-                    let lo = c.bases[p] * c.kl;
+                    let base = c.bases[p];
                     let mut counts = vec![0.0f64; card * k];
-                    for (b, row) in counts.chunks_exact_mut(k).enumerate() {
-                        let src = &c.t[lo + b * c.kl..lo + (b + 1) * c.kl];
-                        for (x, &col) in row.iter_mut().zip(&c.map[..k]) {
-                            if col != u8::MAX {
-                                *x = src[col as usize] as f64;
+                    for (class, &col) in c.map[..k].iter().enumerate() {
+                        if col != u8::MAX {
+                            let run = &c.t[col as usize * c.values + base..][..card];
+                            for (b, &n) in run.iter().enumerate() {
+                                counts[b * k + class] = n as f64;
                             }
                         }
                     }
@@ -1086,21 +1121,28 @@ mod tests {
                     .iter()
                     .map(|i| data.labels()[i.row as usize])
                     .collect();
-                let table = sel.rows.count(&insts, &l, k, None);
+                let full = |t: Vec<u32>, kl: usize| Counts {
+                    map: [0; 64],
+                    kl,
+                    atts: Vec::new(),
+                    bases: Vec::new(),
+                    values: sel.rows.values,
+                    t,
+                };
+                let table = full(sel.rows.count(&insts, &l, k, None), k);
                 let keys = sel.sorted_keys(&insts, &l, k);
                 // Over the node's classes only.
                 let (map, kl) = class_map(&l, k);
                 let ll: Vec<u16> = l.iter().map(|&c| map[c as usize] as u16).collect();
-                let narrow = sel.rows.count(&insts, &ll, kl, None);
+                let narrow = full(sel.rows.count(&insts, &ll, kl, None), kl);
+                let mut block = Vec::new();
                 for (j, &card) in cards.iter().enumerate() {
-                    let off = sel.rows.bases[j] * k;
-                    let dense =
-                        sel.score_counts(&table[off..off + (card + 1) * k], card, k, size as f64);
+                    table.block(sel.rows.bases[j], card + 1, &mut block);
+                    let dense = sel.score_counts(&block, card, k, size as f64);
                     let sparse =
                         sel.score_sorted(&keys[j * size..(j + 1) * size], card, k, size as f64);
-                    let lo = sel.rows.bases[j] * kl;
-                    let local =
-                        sel.score_counts(&narrow[lo..lo + (card + 1) * kl], card, kl, size as f64);
+                    narrow.block(sel.rows.bases[j], card + 1, &mut block);
+                    let local = sel.score_counts(&block, card, kl, size as f64);
                     let bits = |s: Option<(f64, f64)>| s.map(|(g, r)| (g.to_bits(), r.to_bits()));
                     assert_eq!(
                         bits(dense),
