@@ -68,15 +68,37 @@ fn estimated_errors(node: &Node, cf: f32) -> f64 {
     }
 }
 
+/// The buffers of [`estimated_errors_for_branch`]'s unit-weight path, allocated once per
+/// pruned tree: a node's rows and their partition's scratch (the root's are tens of
+/// thousands of rows, allocated and freed at every inner node otherwise), class counts.
+#[derive(Default)]
+struct Scratch {
+    rows: Vec<u32>,
+    scratch: Vec<u32>,
+    counts: Vec<u32>,
+}
+
 /// Pessimistic errors if the rows `insts` (of an ancestor) were classified by this subtree.
-fn estimated_errors_for_branch(node: &Node, data: &Dataset, insts: &[Inst], cf: f32) -> f64 {
+fn estimated_errors_for_branch(
+    node: &Node,
+    data: &Dataset,
+    insts: &[Inst],
+    cf: f32,
+    buf: &mut Scratch,
+) -> f64 {
     if insts.iter().all(|i| i.w == 1.0) {
-        let mut rows: Vec<u32> = insts.iter().map(|i| i.row).collect();
-        let mut scratch = vec![0u32; rows.len()];
-        let mut counts = vec![0u32; data.num_classes()];
-        if let Some(e) =
-            unit_errors_for_branch(node, data, &mut rows, &mut scratch, &mut counts, cf)
-        {
+        let Scratch {
+            rows,
+            scratch,
+            counts,
+        } = buf;
+        rows.clear();
+        rows.extend(insts.iter().map(|i| i.row));
+        scratch.clear();
+        scratch.resize(rows.len(), 0);
+        counts.clear();
+        counts.resize(data.num_classes(), 0);
+        if let Some(e) = unit_errors_for_branch(node, data, rows, scratch, counts, cf) {
             return e;
         }
     }
@@ -118,15 +140,23 @@ fn unit_errors_for_branch(
         return Some(incorrect + add_errs(total, incorrect, cf));
     };
     let nb = node.children.len();
-    // Branch sizes, then a stable counting sort of the rows by branch.
-    let mut starts = vec![0usize; nb + 1];
+    // Branch sizes, then a stable counting sort of the rows by branch (the offsets on the
+    // stack for a test of up to 32 branches).
+    let mut small = [0usize; 66];
+    let mut large = Vec::new();
+    let (starts, next) = if 2 * (nb + 1) <= small.len() {
+        small[..2 * (nb + 1)].split_at_mut(nb + 1)
+    } else {
+        large.resize(2 * (nb + 1), 0);
+        large.split_at_mut(nb + 1)
+    };
     for &r in rows.iter() {
         starts[test.branch(data, r as usize)? + 1] += 1;
     }
     for b in 0..nb {
         starts[b + 1] += starts[b];
     }
-    let mut next = starts.clone();
+    next.copy_from_slice(starts);
     for &r in rows.iter() {
         let b = test.branch(data, r as usize)?;
         scratch[next[b]] = r;
@@ -189,25 +219,31 @@ fn new_distribution(node: &mut Node, data: &Dataset, insts: Vec<Inst>) {
 /// branch (subtree raising, when `raising`), whenever that does not raise the estimated errors
 /// by more than 0.1.
 pub fn prune(node: &mut Node, data: &Dataset, cf: f32, raising: bool) {
-    prune_subtree(node, data, cf, raising);
+    prune_subtree(node, data, cf, raising, &mut Scratch::default());
 }
 
 /// [`prune`], returning the pruned subtree's pessimistic errors: the sum over its leaves in
 /// the order [`estimated_errors`] sums them, so a node reads its subtree's errors from its
 /// children's results instead of walking the subtree again.
-fn prune_subtree(node: &mut Node, data: &Dataset, cf: f32, raising: bool) -> f64 {
+fn prune_subtree(
+    node: &mut Node,
+    data: &Dataset,
+    cf: f32,
+    raising: bool,
+    buf: &mut Scratch,
+) -> f64 {
     if node.is_leaf() {
         return errors_for_distribution(&node.dist, cf);
     }
     let errors_tree: f64 = node
         .children
         .iter_mut()
-        .map(|c| prune_subtree(c, data, cf, raising))
+        .map(|c| prune_subtree(c, data, cf, raising, buf))
         .sum();
     debug_assert_eq!(errors_tree.to_bits(), estimated_errors(node, cf).to_bits());
     let largest = node.dist.max_bag();
     let errors_largest = if raising {
-        estimated_errors_for_branch(&node.children[largest], data, &node.train, cf)
+        estimated_errors_for_branch(&node.children[largest], data, &node.train, cf, buf)
     } else {
         f64::MAX
     };
@@ -223,7 +259,7 @@ fn prune_subtree(node: &mut Node, data: &Dataset, cf: f32, raising: bool) -> f64
         node.children = branch.children;
         let insts = std::mem::take(&mut node.train);
         new_distribution(node, data, insts);
-        return prune_subtree(node, data, cf, raising);
+        return prune_subtree(node, data, cf, raising, buf);
     }
     errors_tree
 }

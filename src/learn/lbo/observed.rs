@@ -516,20 +516,40 @@ impl Table {
         let n = self.len();
         let mut attributes = Vec::with_capacity(w);
         let mut columns = Vec::with_capacity(w);
-        for (f, feat) in self.features.iter().enumerate() {
-            let values = (0..n).map(|r| self.x[r * w + f]);
+        for feat in &self.features {
             if feat.card == 0 {
                 attributes.push(Attribute {
                     name: feat.name.clone(),
                     kind: AttributeKind::Numeric,
                 });
-                columns.push(Column::Numeric(values.map(|v| v as f64).collect()));
+                columns.push(Column::Numeric(vec![0.0; n]));
             } else {
                 attributes.push(Attribute {
                     name: feat.name.clone(),
                     kind: AttributeKind::Nominal((0..feat.card).map(|v| v.to_string()).collect()),
                 });
-                columns.push(Column::U8(values.map(|v| v as u8).collect()));
+                columns.push(Column::U8(vec![0; n]));
+            }
+        }
+        // Transposed in blocks of rows, so that the rows read stay in cache while every
+        // column takes its part (column by column, each read strode through the table).
+        const BLOCK: usize = 64;
+        for start in (0..n).step_by(BLOCK) {
+            let rows = start..(start + BLOCK).min(n);
+            for (f, col) in columns.iter_mut().enumerate() {
+                match col {
+                    Column::Numeric(c) => {
+                        for r in rows.clone() {
+                            c[r] = self.x[r * w + f] as f64;
+                        }
+                    }
+                    Column::U8(c) => {
+                        for r in rows.clone() {
+                            c[r] = self.x[r * w + f] as u8;
+                        }
+                    }
+                    Column::U16(_) => unreachable!("built as u8 or numeric above"),
+                }
             }
         }
         let mut d = Dataset::from_columns(

@@ -17,9 +17,11 @@
 
 use super::classifiers::LearnerParams;
 use super::features::{ReprKind, StateSpec};
+use super::observed::Table;
 use super::observed::{Frames, Observed, Vocab};
-use super::search_cv::{Folds, cross_validate};
-use crate::learn::LearnError;
+use super::search_cv::{Folds, cross_validate_prepared};
+use crate::learn::c45::Prepared;
+use crate::learn::{Dataset, LearnError};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rand::{Rng, RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
@@ -233,12 +235,54 @@ pub fn evaluate_with(
     iteration: usize,
     frames: Option<&Frames>,
 ) -> Result<Evaluated, SearchError> {
-    let t = match frames {
-        Some(f) => data.table_from(f, &c.state, vocab, rows),
-        None => data.table(&c.state, vocab, rows),
-    };
-    let d = t.to_dataset(names.to_vec()).map_err(LearnError::from)?;
-    let cv = cross_validate(&t, &d, &c.learner, folds)?;
+    let e = Encoded::new(data, vocab, names, rows, c, frames)?;
+    evaluate_encoded(&e, vocab, c, folds, lambda, iteration)
+}
+
+/// A candidate's table, its data set and the learner's split-selection data on it: what
+/// every candidate of one representation and window learns from ([`evaluate_encoded`]).
+pub struct Encoded {
+    table: Table,
+    dataset: Dataset,
+    prepared: Option<Prepared>,
+}
+
+impl Encoded {
+    /// `c`'s table over `rows` (from `frames` when given, as [`evaluate_with`]) for the
+    /// learner of `c`.
+    pub fn new(
+        data: &Observed,
+        vocab: &Vocab,
+        names: &[String],
+        rows: &[u32],
+        c: &Candidate,
+        frames: Option<&Frames>,
+    ) -> Result<Self, SearchError> {
+        let table = match frames {
+            Some(f) => data.table_from(f, &c.state, vocab, rows),
+            None => data.table(&c.state, vocab, rows),
+        };
+        let dataset = table.to_dataset(names.to_vec()).map_err(LearnError::from)?;
+        let prepared = c.learner.prepare(&dataset);
+        Ok(Encoded {
+            table,
+            dataset,
+            prepared,
+        })
+    }
+}
+
+/// [`evaluate_with`] on `c`'s encoding `e` (made for `c`'s representation, window and
+/// kind of learner): the same result.
+pub fn evaluate_encoded(
+    e: &Encoded,
+    vocab: &Vocab,
+    c: &Candidate,
+    folds: &Folds,
+    lambda: f64,
+    iteration: usize,
+) -> Result<Evaluated, SearchError> {
+    let cv = cross_validate_prepared(&e.table, &e.dataset, &c.learner, folds, e.prepared.as_ref())?;
     let bits = c.state.complexity_bits();
     let r_k = cv.r_k();
     Ok(Evaluated {
@@ -288,6 +332,42 @@ fn shared_frames(
         .filter(|g| g.3 >= 2)
         .map(|(k, s, w, _)| (k, data.frames(s, rows, w)))
         .collect()
+}
+
+/// The encodings ([`Encoded`]) that two or more candidates of `batch` share: those with the
+/// same representation (`keys`, [`frame_key`]) and window learn on the same table (a step
+/// samples windows and learners for one representation), so it is encoded, turned into a
+/// data set and prepared once. Per candidate, its shared encoding or `None`. Built in
+/// parallel; each is dropped with its last candidate's.
+fn shared_encodings(
+    data: &Observed,
+    vocab: &Vocab,
+    names: &[String],
+    rows: &[u32],
+    batch: &[Candidate],
+    keys: &[String],
+    frames: &[(String, Frames)],
+) -> Result<Vec<Option<std::sync::Arc<Encoded>>>, SearchError> {
+    let group = |i: usize| (&keys[i], batch[i].state.window, batch[i].learner.name());
+    let firsts: Vec<usize> = (0..batch.len())
+        .filter(|&i| (0..i).all(|j| group(j) != group(i)))
+        .filter(|&i| (i + 1..batch.len()).any(|j| group(j) == group(i)))
+        .collect();
+    let built: Vec<std::sync::Arc<Encoded>> = firsts
+        .par_iter()
+        .map(|&i| {
+            let f = frames.iter().find(|(k, _)| *k == keys[i]).map(|(_, f)| f);
+            Encoded::new(data, vocab, names, rows, &batch[i], f).map(std::sync::Arc::new)
+        })
+        .collect::<Result<_, _>>()?;
+    Ok((0..batch.len())
+        .map(|i| {
+            firsts
+                .iter()
+                .position(|&f| group(f) == group(i))
+                .map(|p| built[p].clone())
+        })
+        .collect())
 }
 
 /// Errors of a search.
@@ -518,22 +598,27 @@ pub fn search(
         let base = res.iterations_done;
         let keys: Vec<String> = batch.iter().map(|c| frame_key(&c.state)).collect();
         let frames = shared_frames(data, &batch, &keys, &rows);
+        let shared = shared_encodings(data, vocab, &names, &rows, &batch, &keys, &frames)?;
         let done: Vec<Evaluated> = batch
             .par_iter()
+            .zip(shared)
             .enumerate()
-            .map(|(i, c)| {
+            .map(|(i, (c, enc))| {
                 let f = frames.iter().find(|(k, _)| *k == keys[i]).map(|(_, f)| f);
-                let e = evaluate_with(
-                    data,
-                    vocab,
-                    &names,
-                    &rows,
-                    c,
-                    &folds,
-                    cfg.penalty,
-                    base + i,
-                    f,
-                );
+                let e = match enc {
+                    Some(enc) => evaluate_encoded(&enc, vocab, c, &folds, cfg.penalty, base + i),
+                    None => evaluate_with(
+                        data,
+                        vocab,
+                        &names,
+                        &rows,
+                        c,
+                        &folds,
+                        cfg.penalty,
+                        base + i,
+                        f,
+                    ),
+                };
                 bar.inc(1);
                 e
             })

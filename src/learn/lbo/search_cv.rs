@@ -6,6 +6,7 @@
 
 use super::classifiers::LearnerParams;
 use super::observed::Table;
+use crate::learn::c45::Prepared;
 use crate::learn::cv::stratified_group_folds;
 use crate::learn::metrics::Confusion;
 use crate::learn::{Dataset, LearnError};
@@ -76,13 +77,24 @@ pub fn cross_validate(
     learner: &LearnerParams,
     folds: &Folds,
 ) -> Result<Confusion, LearnError> {
-    let prepared = learner.prepare(d);
+    cross_validate_prepared(t, d, learner, folds, learner.prepare(d).as_ref())
+}
+
+/// [`cross_validate`] with the learner's split-selection data of `d` built by the caller
+/// (`prepared`, [`LearnerParams::prepare`]), shared by candidates that learn on one table.
+pub fn cross_validate_prepared(
+    t: &Table,
+    d: &Dataset,
+    learner: &LearnerParams,
+    folds: &Folds,
+    prepared: Option<&Prepared>,
+) -> Result<Confusion, LearnError> {
     let per_fold: Vec<Confusion> = folds
         .test
         .par_iter()
         .zip(&folds.train)
         .map(|(test, train)| {
-            let c = learner.fit_prepared(d, train, prepared.as_ref())?;
+            let c = learner.fit_prepared(d, train, prepared)?;
             let mut conf = Confusion::new(t.classes);
             let mut dist = vec![0.0f64; t.classes];
             for &r in test {
