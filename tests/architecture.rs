@@ -30,7 +30,10 @@ fn forbidden() -> BTreeMap<&'static str, Vec<&'static str>> {
         // A part file's header and the bookkeeping of shards: a format, below every stage
         // that shards its work.
         ("shard", all_but(&[], "shard")),
-        ("learn", all_but(&["game", "qsr", "trace"], "learn")),
+        (
+            "learn",
+            all_but(&["game", "qsr", "shard", "trace"], "learn"),
+        ),
         ("act", all_but(&["game", "qsr"], "act")),
         (
             "agents",

@@ -295,3 +295,139 @@ fn three_record_shards_merge_into_the_file_one_process_writes() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Runs shards 1..=3 of one job at the same time, shard i with the arguments `args(i)`
+/// and `--shard i/3`; their outputs in shard order.
+fn concurrent_shards(args: impl Fn(u32) -> Vec<String>) -> Vec<Output> {
+    let children: Vec<_> = (1..=3)
+        .map(|i| {
+            bin()
+                .args(args(i))
+                .args(["--shard".to_string(), format!("{i}/3")])
+                .stdout(std::process::Stdio::piped())
+                .stderr(std::process::Stdio::piped())
+                .spawn()
+                .unwrap()
+        })
+        .collect();
+    children
+        .into_iter()
+        .map(|c| c.wait_with_output().unwrap())
+        .collect()
+}
+
+/// A JSON file with the fields `keys` (at any depth) removed.
+fn json_without(path: &Path, keys: &[&str]) -> serde_json::Value {
+    fn strip(v: &mut serde_json::Value, keys: &[&str]) {
+        match v {
+            serde_json::Value::Object(m) => {
+                for k in keys {
+                    m.remove(*k);
+                }
+                m.values_mut().for_each(|x| strip(x, keys));
+            }
+            serde_json::Value::Array(a) => a.iter_mut().for_each(|x| strip(x, keys)),
+            _ => {}
+        }
+    }
+    let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut v: serde_json::Value = serde_json::from_slice(&bytes).unwrap();
+    strip(&mut v, keys);
+    v
+}
+
+/// A small expert trace of kiting (4 episodes, seed 3) in `dir`.
+fn small_trace(dir: &Path) -> PathBuf {
+    let t = dir.join("kiting.trace.gz");
+    ok(bin()
+        .args(["record", "--map", "maps/kiting.json", "--agent", "expert"])
+        .args(["--episodes", "4", "--seed", "3", "--out"])
+        .arg(&t)
+        .output()
+        .unwrap());
+    t
+}
+
+/// Strings of `xs`.
+fn strings(xs: &[&str]) -> Vec<String> {
+    xs.iter().map(|x| x.to_string()).collect()
+}
+
+#[test]
+fn three_train_shards_search_together_into_the_unsharded_model() {
+    let dir = scratch("train");
+    let trace = small_trace(&dir);
+    let train = |out: &Path| -> Vec<String> {
+        let mut a = strings(&["train", "--traces"]);
+        a.extend([trace.display().to_string(), "--out".into()]);
+        a.push(out.display().to_string());
+        // Three outer steps of 8 candidates and one of 2: blocks of 2/3/3 and 0/1/1.
+        a.extend(strings(&[
+            "--search-iterations",
+            "26",
+            "--folds",
+            "3",
+            "--max-rows",
+            "2000",
+            "--final-rows",
+            "2000",
+        ]));
+        a
+    };
+    let whole = dir.join("whole/m.json");
+    ok(bin().args(train(&whole)).output().unwrap());
+    let shard_out = |i: u32| dir.join(format!("shard{i}/m.json"));
+    let sharded = |i: u32, exchange: &str| -> Vec<String> {
+        let mut a = train(&shard_out(i));
+        a.extend([
+            "--shard-dir".to_string(),
+            dir.join(exchange).display().to_string(),
+        ]);
+        a
+    };
+    let said: Vec<String> = concurrent_shards(|i| sharded(i, "exchange"))
+        .into_iter()
+        .map(ok)
+        .collect();
+    assert!(said[0].starts_with("trained "), "{}", said[0]);
+    assert!(
+        said[1].starts_with("shard 2/3: searched 26 candidates"),
+        "{}",
+        said[1]
+    );
+    // Shard 1 writes the model and the checkpoint one process writes, timing aside.
+    let timing = ["search_seconds", "seconds"];
+    assert_eq!(
+        json_without(&shard_out(1), &timing),
+        json_without(&whole, &timing)
+    );
+    assert_eq!(
+        json_without(&dir.join("shard1/m.search.json"), &timing),
+        json_without(&dir.join("whole/m.search.json"), &timing)
+    );
+    assert!(!shard_out(2).exists() && !shard_out(3).exists());
+    let parts = std::fs::read_dir(dir.join("exchange")).unwrap().count();
+    assert_eq!(parts, 4 * 3, "a part per step and shard");
+
+    // A rerun shard (a pod rerun with the same index) finds every step's parts and
+    // finishes alone, with the same model.
+    std::fs::remove_dir_all(dir.join("shard1")).unwrap();
+    let rerun = |exchange: &str, timeout: &str| {
+        bin()
+            .args(sharded(1, exchange))
+            .args(["--shard", "1/3", "--shard-timeout", timeout])
+            .output()
+            .unwrap()
+    };
+    ok(rerun("exchange", "0"));
+    assert_eq!(
+        json_without(&shard_out(1), &timing),
+        json_without(&whole, &timing)
+    );
+
+    // A shard alone in a fresh directory names the shards it waited for.
+    let e = failed(rerun("empty", "1"));
+    assert!(e.contains("shard 2 (") && e.contains("shard 3 ("), "{e}");
+    assert!(e.contains("must run at the same time"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

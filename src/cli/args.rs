@@ -255,3 +255,38 @@ pub fn progress() -> bool {
     use std::io::IsTerminal;
     std::io::stderr().is_terminal()
 }
+
+/// `--shard I/N --shard-dir DIR`: one of the concurrently running shards of a job whose
+/// steps need every shard's results (docs/cluster.md).
+#[derive(clap::Args, Clone, Debug)]
+#[command(next_help_heading = "Sharding (docs/cluster.md)")]
+pub struct ExchangeArgs {
+    /// Run as shard I of N (I from 1; `env` or `env/N` reads I from SLURM_ARRAY_TASK_ID or
+    /// JOB_COMPLETION_INDEX): every shard runs the whole job but computes only its block
+    /// of each step, exchanging the rest through --shard-dir. The N shards must run at the
+    /// same time.
+    #[arg(long, requires = "shard_dir")]
+    pub shard: Option<crate::shard::ShardSpec>,
+    /// The directory every shard of the job reads and writes its steps' parts in (shared
+    /// between the nodes; one per job). A rerun shard reuses its parts there.
+    #[arg(long, requires = "shard")]
+    pub shard_dir: Option<std::path::PathBuf>,
+    /// Seconds a shard waits for another shard's part of a step before it gives up,
+    /// naming the missing shard.
+    #[arg(long, default_value_t = crate::shard::DEFAULT_TIMEOUT_SECONDS)]
+    pub shard_timeout: u64,
+}
+
+impl ExchangeArgs {
+    /// The exchange of this shard (`None`: unsharded).
+    pub fn exchange(&self) -> anyhow::Result<Option<crate::shard::Exchange>> {
+        let (Some(spec), Some(dir)) = (&self.shard, &self.shard_dir) else {
+            return Ok(None);
+        };
+        Ok(Some(crate::shard::Exchange {
+            dir: dir.clone(),
+            shard: spec.resolve()?,
+            timeout: std::time::Duration::from_secs(self.shard_timeout),
+        }))
+    }
+}

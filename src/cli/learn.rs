@@ -1,12 +1,13 @@
 //! Learn: `record`, `train`, `explain`, `export`, `compare`. Each command's `run` returns
 //! the text to print on stdout.
 
-use super::args::{ActionArgs, Repr, SearchArgs, SearchStartArgs, SeedArg, progress};
+use super::args::{ActionArgs, ExchangeArgs, Repr, SearchArgs, SearchStartArgs, SeedArg, progress};
 use crate::learn::lbo::arff_export::write_arff;
 use crate::learn::lbo::compare::{CompareOptions, compare, format_report};
 use crate::learn::lbo::explain::explain;
 use crate::learn::lbo::model::{BehaviourModel, Combination};
 use crate::learn::lbo::observed::Observed;
+use crate::learn::lbo::search::SearchShards;
 use crate::learn::lbo::train::{TrainOptions, checkpoint_path, train};
 use crate::learn::lbo::{ReprKind, StateSpec};
 use crate::run::record::{RecordOptions, record, record_part};
@@ -119,6 +120,8 @@ pub struct TrainArgs {
     pub start: SearchStartArgs,
     #[command(flatten)]
     pub actions: ActionArgs,
+    #[command(flatten)]
+    pub shards: ExchangeArgs,
 }
 
 impl TrainArgs {
@@ -142,18 +145,43 @@ impl TrainArgs {
             attack_decisions: self.start.attack_decisions,
             start_calculi: self.start.start_calculi.clone(),
             from_search: self.from_search.clone(),
+            shards: None,
         }
     }
 
     /// Trains and saves the model; a summary of the search and the model.
     pub fn run(&self) -> anyhow::Result<String> {
-        train_report(&self.options())
+        let mut opts = self.options();
+        if let Some(exchange) = self.shards.exchange()? {
+            if opts.from_search.is_some() {
+                anyhow::bail!(
+                    "--from-search builds a model without searching: it takes no --shard"
+                );
+            }
+            opts.shards = Some(SearchShards {
+                exchange,
+                job: "train".into(),
+            });
+        }
+        train_report(&opts)
     }
 }
 
 /// Trains with `opts`; a summary of the search and the model.
 pub fn train_report(opts: &TrainOptions) -> anyhow::Result<String> {
     let (m, res) = train(opts)?;
+    let Some(m) = m else {
+        let s = opts.shards.as_ref().map(|x| x.exchange.shard);
+        let best = res.best.as_ref().map_or(f64::NAN, |b| b.score);
+        return Ok(format!(
+            "shard {}/{}: searched {} candidates with the other shards in {:.1} s (best score {best:.3}); shard 1 writes {}\n",
+            s.map_or(0, |s| s.index),
+            s.map_or(0, |s| s.count),
+            res.iterations_done,
+            res.seconds,
+            opts.out.display()
+        ));
+    };
     let p = &m.provenance;
     let mut out = String::new();
     writeln!(

@@ -7,13 +7,19 @@
 //! split. Shards take contiguous blocks of item ids, so a part's episodes are in order
 //! and the merge concatenates them.
 //!
+//! A job whose steps need every shard's results of the step before the next (a
+//! representation search, DAgger) exchanges them through a shared directory while its
+//! shards run concurrently ([`Exchange`]).
+//!
 //! This module is the format and the bookkeeping only: the commands that play the items
 //! and merge what they produced are the stages' (`bench`, `run::record`, `rl`) and the
 //! command line's.
 
+mod exchange;
 mod part;
 mod spec;
 
+pub use exchange::{DEFAULT_TIMEOUT_SECONDS, Exchange, StepPart, write_atomic};
 pub use part::{PART_FORMAT, PART_VERSION, PartHeader, config_hash, order_parts};
 pub use spec::{Shard, ShardSpec};
 

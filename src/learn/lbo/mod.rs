@@ -23,6 +23,7 @@ pub mod model;
 pub mod observed;
 pub mod search;
 pub mod search_cv;
+pub mod search_shard;
 pub mod toy_world;
 pub mod train;
 

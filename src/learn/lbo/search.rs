@@ -12,13 +12,16 @@
 //! representations). The action labels are fixed for the whole search.
 //!
 //! The candidates of one outer step are evaluated in parallel (rayon) and gathered in
-//! order, so a seed gives the same search on any number of threads. After each outer step
+//! order, so a seed gives the same search on any number of threads — or of processes:
+//! sharded ([`SearchShards`]), each process scores its block of a step's candidates and
+//! gathers the others'. After each outer step
 //! the best-so-far is written to a checkpoint file, so an interrupted search keeps it.
 
 use super::classifiers::LearnerParams;
 use super::features::{ReprKind, StateSpec};
 use super::observed::{Frames, Observed, Vocab};
 use super::search_cv::{Folds, cross_validate};
+pub use super::search_shard::SearchShards;
 use crate::learn::LearnError;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rand::{Rng, RngExt, SeedableRng};
@@ -71,6 +74,9 @@ pub struct SearchConfig {
     /// Calculi switched on in the representation the search starts from, by their
     /// `qsr::Calculi` field names (e.g. `health_cmp`, `reach`); empty by default.
     pub start_calculi: Vec<String>,
+    /// As one shard of a search run by concurrent processes: each outer step scores this
+    /// shard's block of the candidates and gathers the others' ([`SearchShards`]).
+    pub shards: Option<SearchShards>,
 }
 
 impl Default for SearchConfig {
@@ -90,6 +96,7 @@ impl Default for SearchConfig {
             decision_rows: true,
             attack_decisions: true,
             start_calculi: Vec::new(),
+            shards: None,
         }
     }
 }
@@ -301,6 +308,8 @@ pub enum SearchError {
     Calculus(String),
     #[error(transparent)]
     Learn(#[from] LearnError),
+    #[error(transparent)]
+    Shard(#[from] crate::shard::ShardError),
     #[error("cannot write the checkpoint {}: {source}", path.display())]
     Checkpoint {
         path: PathBuf,
@@ -516,28 +525,35 @@ pub fn search(
             break; // the whole neighbourhood is tabu
         }
         let base = res.iterations_done;
-        let keys: Vec<String> = batch.iter().map(|c| frame_key(&c.state)).collect();
-        let frames = shared_frames(data, &batch, &keys, &rows);
-        let done: Vec<Evaluated> = batch
-            .par_iter()
-            .enumerate()
-            .map(|(i, c)| {
-                let f = frames.iter().find(|(k, _)| *k == keys[i]).map(|(_, f)| f);
-                let e = evaluate_with(
-                    data,
-                    vocab,
-                    &names,
-                    &rows,
-                    c,
-                    &folds,
-                    cfg.penalty,
-                    base + i,
-                    f,
-                );
-                bar.inc(1);
-                e
-            })
-            .collect::<Result<_, _>>()?;
+        // The candidates `block` of the batch, scored in parallel and gathered in order.
+        let evaluate_block = |block: std::ops::Range<usize>| {
+            let own = &batch[block.clone()];
+            let keys: Vec<String> = own.iter().map(|c| frame_key(&c.state)).collect();
+            let frames = shared_frames(data, own, &keys, &rows);
+            own.par_iter()
+                .enumerate()
+                .map(|(i, c)| {
+                    let f = frames.iter().find(|(k, _)| *k == keys[i]).map(|(_, f)| f);
+                    let e = evaluate_with(
+                        data,
+                        vocab,
+                        &names,
+                        &rows,
+                        c,
+                        &folds,
+                        cfg.penalty,
+                        base + block.start + i,
+                        f,
+                    );
+                    bar.inc(1);
+                    e
+                })
+                .collect::<Result<Vec<Evaluated>, _>>()
+        };
+        let done = match &cfg.shards {
+            None => evaluate_block(0..batch.len())?,
+            Some(x) => x.step(cfg, data, rows.len(), &batch, base, evaluate_block)?,
+        };
         for e in done {
             if res.first.is_none() {
                 res.first = Some(e.clone());

@@ -6,7 +6,7 @@ use super::features::ReprKind;
 use super::labels::{ActionSpec, RawAction, changes_kind, starts_or_stops};
 use super::model::{BehaviourModel, build_model};
 use super::observed::Observed;
-use super::search::{SearchConfig, SearchResult, search};
+use super::search::{SearchConfig, SearchResult, SearchShards, search};
 use anyhow::{Context, bail};
 use std::path::{Path, PathBuf};
 
@@ -59,6 +59,9 @@ pub struct TrainOptions {
     /// Build the model from a saved search (an interrupted run's checkpoint) instead of
     /// searching.
     pub from_search: Option<PathBuf>,
+    /// As one shard of a search run by concurrent processes ([`SearchShards`]): every
+    /// shard searches, shard 1 alone writes the checkpoint and the model.
+    pub shards: Option<SearchShards>,
 }
 
 impl Default for TrainOptions {
@@ -81,6 +84,7 @@ impl Default for TrainOptions {
             attack_decisions: SearchConfig::default().attack_decisions,
             start_calculi: Vec::new(),
             from_search: None,
+            shards: None,
         }
     }
 }
@@ -103,6 +107,7 @@ impl TrainOptions {
             decision_rows: self.decision_rows,
             attack_decisions: self.attack_decisions,
             start_calculi: self.start_calculi.clone(),
+            shards: self.shards.clone(),
             ..SearchConfig::default()
         }
     }
@@ -196,8 +201,16 @@ pub fn checkpoint_path(model: &Path) -> PathBuf {
     model.with_extension("search.json")
 }
 
-/// Trains, saves the model at `opts.out`, and returns it with its search.
-pub fn train(opts: &TrainOptions) -> anyhow::Result<(BehaviourModel, SearchResult)> {
+/// Whether these options write the model and the checkpoint: unsharded, or shard 1.
+pub fn writes_model(opts: &TrainOptions) -> bool {
+    opts.shards
+        .as_ref()
+        .is_none_or(|x| x.exchange.shard.index == 1)
+}
+
+/// Trains, saves the model at `opts.out`, and returns it with its search; a shard other
+/// than shard 1 of a sharded search ([`writes_model`]) returns the search alone.
+pub fn train(opts: &TrainOptions) -> anyhow::Result<(Option<BehaviourModel>, SearchResult)> {
     if opts.traces.is_empty() {
         bail!("no trace files given (--traces FILE...)");
     }
@@ -220,8 +233,13 @@ pub fn train(opts: &TrainOptions) -> anyhow::Result<(BehaviourModel, SearchResul
             if let Some(dir) = opts.out.parent().filter(|d| !d.as_os_str().is_empty()) {
                 std::fs::create_dir_all(dir).with_context(|| format!("{}", dir.display()))?;
             }
-            let cfg = opts.search_config(Some(checkpoint_path(&opts.out)));
-            search(&data, &vocab, &cfg)?
+            let writes = writes_model(opts);
+            let cfg = opts.search_config(writes.then(|| checkpoint_path(&opts.out)));
+            let res = search(&data, &vocab, &cfg)?;
+            if !writes {
+                return Ok((None, res));
+            }
+            res
         }
     };
     let rows = opts.final_rows_of(&data);
@@ -229,7 +247,7 @@ pub fn train(opts: &TrainOptions) -> anyhow::Result<(BehaviourModel, SearchResul
     let iterations = res.iterations_done;
     let model = build_model(&data, &res, &rows, iterations).map_err(anyhow::Error::msg)?;
     model.save(&opts.out)?;
-    Ok((model, res))
+    Ok((Some(model), res))
 }
 
 /// Trains a model from samples already in memory (the library form of `qsrmicro train`,
