@@ -41,6 +41,25 @@ pub const KNOWN_AGENTS: &[&str] = &[
     "rl:PATH",
 ];
 
+/// The files an agent spec plays from (a `learned:` model, an `rl:` policy, an
+/// `oracle:` model; a handover's agents' too), so that a job's configuration can say
+/// which bytes it played, not only which paths.
+pub fn spec_files(spec: &str) -> Vec<std::path::PathBuf> {
+    let spec = spec.trim();
+    if let Some(rest) = spec.strip_prefix("handover:") {
+        return rest
+            .split_once(':')
+            .map_or_else(Vec::new, |(_, agent)| spec_files(agent));
+    }
+    ["learned:", "rl:", "oracle:"]
+        .iter()
+        .find_map(|p| spec.strip_prefix(p))
+        .map(|rest| rest.split_once('?').map_or(rest, |(path, _)| path))
+        .filter(|path| !path.is_empty())
+        .map(|path| vec![std::path::PathBuf::from(path)])
+        .unwrap_or_default()
+}
+
 /// Makes a fresh agent from its spec (`"builtin"`, `"expert"`, `"random"`, …).
 pub fn by_name(spec: &str) -> Result<Box<dyn Agent>, AgentError> {
     match spec.trim() {

@@ -12,7 +12,7 @@ use super::{AgentResult, BenchOptions, BenchReport, report, run_range, summarize
 use crate::agents::AgentError;
 use crate::agents::by_name;
 use crate::agents::timed::DecisionTimes;
-use crate::shard::{PartHeader, Shard, ShardError, config_hash, order_parts};
+use crate::shard::{PartHeader, Shard, ShardError, config_hash, files_hash, order_parts};
 use crate::sim::{EpisodeResult, Scenario, Scoring, episode_seed};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -27,6 +27,9 @@ pub struct BenchConfig {
     /// [`config_hash`] of the scenario file's contents.
     pub scenario: String,
     pub agents: Vec<String>,
+    /// [`crate::shard::bytes_hash`] of every file the agents play from (`learned:` models, `rl:`
+    /// policies), by path: parts played from other bytes at the same path are foreign.
+    pub files: BTreeMap<String, String>,
     pub episodes: u32,
     pub seed: u64,
 }
@@ -39,6 +42,7 @@ impl BenchConfig {
             map: s.name().to_string(),
             scenario: config_hash(&file),
             agents: specs.to_vec(),
+            files: files_hash(specs.iter().flat_map(|s| crate::agents::spec_files(s))),
             episodes: opts.episodes,
             seed: opts.seed,
         }

@@ -14,7 +14,7 @@
 
 use super::{Recorder, run_nth_episode};
 use crate::agents::by_name;
-use crate::shard::{PartHeader, Shard, config_hash};
+use crate::shard::{PartHeader, Shard, config_hash, files_hash};
 use crate::sim::{Scenario, episode_seed};
 use crate::trace::{EpisodeEnd, TraceHeader, TraceSource, TraceWriter};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -73,6 +73,9 @@ pub struct RecordConfig {
     /// [`config_hash`] of the scenario file's contents.
     pub scenario: String,
     pub agent: String,
+    /// [`crate::shard::bytes_hash`] of every file the agent plays from (a `learned:`
+    /// model), by path.
+    pub files: std::collections::BTreeMap<String, String>,
     pub episodes: u32,
     pub seed: u64,
     /// Whether the parts (and so the merged trace) are gzip.
@@ -92,6 +95,7 @@ pub fn record_part(
         map: s.name().to_string(),
         scenario: config_hash(&serde_json::to_value(s.file())?),
         agent: opts.agent.clone(),
+        files: files_hash(crate::agents::spec_files(&opts.agent)),
         episodes: opts.episodes,
         seed: opts.seed,
         gzip: opts.out.extension().is_some_and(|e| e == "gz"),

@@ -20,7 +20,9 @@ mod part;
 mod spec;
 
 pub use exchange::{DEFAULT_TIMEOUT_SECONDS, Exchange, StepPart, write_atomic};
-pub use part::{PART_FORMAT, PART_VERSION, PartHeader, config_hash, order_parts};
+pub use part::{
+    PART_FORMAT, PART_VERSION, PartHeader, bytes_hash, config_hash, files_hash, order_parts,
+};
 pub use spec::{Shard, ShardSpec};
 
 use std::path::PathBuf;

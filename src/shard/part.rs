@@ -37,13 +37,34 @@ pub struct PartHeader {
 /// FNV-1a (64 bits) of the configuration's JSON text: the same options give the same
 /// hash on every machine and build.
 pub fn config_hash(config: &serde_json::Value) -> String {
-    let text = config.to_string();
+    bytes_hash(config.to_string().as_bytes())
+}
+
+/// FNV-1a (64 bits) of `bytes`, 16 hex digits: what a configuration says about a file it
+/// names (a model, a policy), so that parts made from other bytes at the same path are
+/// refused.
+pub fn bytes_hash(bytes: &[u8]) -> String {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in text.bytes() {
+    for &b in bytes {
         h ^= b as u64;
         h = h.wrapping_mul(0x0000_0100_0000_01b3);
     }
     format!("{h:016x}")
+}
+
+/// The [`bytes_hash`] of each file of `paths` by its path; a file that cannot be read
+/// hashes to the error's words (the job itself then fails on it, naming it).
+pub fn files_hash(
+    paths: impl IntoIterator<Item = std::path::PathBuf>,
+) -> std::collections::BTreeMap<String, String> {
+    paths
+        .into_iter()
+        .map(|p| {
+            let h =
+                std::fs::read(&p).map_or_else(|e| format!("unreadable: {e}"), |b| bytes_hash(&b));
+            (p.display().to_string(), h)
+        })
+        .collect()
 }
 
 impl PartHeader {
