@@ -431,3 +431,148 @@ fn three_train_shards_search_together_into_the_unsharded_model() {
     assert!(e.contains("must run at the same time"), "{e}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn bench_parts_played_from_other_model_bytes_at_the_same_path_are_refused() {
+    let dir = scratch("bench_model");
+    let model = dir.join("m.json.gz");
+    let agent = format!("learned:{}", model.display());
+    let args = strings(&[
+        "bench",
+        "--map",
+        "maps/kiting.json",
+        "--episodes",
+        "3",
+        "--seed",
+        "2",
+    ]);
+    let part = |i: u32, from: &str| {
+        std::fs::copy(from, &model).unwrap();
+        ok(bin()
+            .args(&args)
+            .args([
+                "--agents",
+                &agent,
+                "--shard",
+                &format!("{i}/3"),
+                "--part-out",
+            ])
+            .arg(dir.join(format!("p{i}.json")))
+            .output()
+            .unwrap());
+        dir.join(format!("p{i}.json"))
+    };
+    let parts = [
+        part(1, "models/kiting-metric.json.gz"),
+        part(2, "models/kiting-metric.json.gz"),
+        part(3, "models/kiting-metric-dagger.json.gz"),
+    ];
+    let e = failed(bin().arg("merge").args(&parts).output().unwrap());
+    assert!(e.contains("p3.json: from another configuration"), "{e}");
+    assert!(e.contains("`files` is"), "{e}");
+    // The same bytes merge.
+    let p3 = part(3, "models/kiting-metric.json.gz");
+    let merged = ok(bin()
+        .arg("merge")
+        .args(&parts[..2])
+        .arg(p3)
+        .arg("--json")
+        .output()
+        .unwrap());
+    let whole = ok(bin()
+        .args(&args)
+        .args(["--agents", &agent, "--json"])
+        .output()
+        .unwrap());
+    let v = |s: &str| without_timing(serde_json::from_str(s).unwrap());
+    assert_eq!(v(&merged), v(&whole));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn three_dagger_shards_refit_the_unsharded_models() {
+    let dir = scratch("dagger");
+    let trace = small_trace(&dir);
+    let mut args = strings(&["dagger", "--map", "maps/kiting.json", "--traces"]);
+    args.push(trace.display().to_string());
+    args.extend(strings(&[
+        "--dagger-iterations",
+        "1",
+        "--episodes",
+        "3",
+        "--search-iterations",
+        "10",
+        "--final-rows",
+        "2000",
+        "--model-out",
+    ]));
+    // The unsharded run writes where shard 1 will, then moves aside: shard 1's files
+    // then name the same paths as the unsharded run's.
+    let run = dir.join("run");
+    let mut whole = args.clone();
+    whole.push(run.join("1/m.json").display().to_string());
+    let one = ok(bin().args(&whole).output().unwrap());
+    std::fs::rename(run.join("1"), dir.join("whole")).unwrap();
+    let mut sharded = args.clone();
+    sharded.push(run.join("{I}/m.json").display().to_string());
+    sharded.extend([
+        "--shard-dir".to_string(),
+        dir.join("exchange").display().to_string(),
+    ]);
+    let said: Vec<String> = concurrent_shards(|_| sharded.clone())
+        .into_iter()
+        .map(ok)
+        .collect();
+    // Every shard reports the unsharded run's iterations and scores, and refits the same
+    // models; shard 1's name the same files.
+    let rows = |s: &str| -> Vec<String> {
+        s.lines()
+            .map(|l| {
+                let mut w: Vec<&str> = l.split_whitespace().collect();
+                if w[0].parse::<u32>().is_ok() {
+                    w.remove(w.len() - 2); // an iteration's seconds
+                }
+                w.join(" ").replace(&run.display().to_string(), "RUN")
+            })
+            .collect()
+    };
+    let whole_rows = rows(&one);
+    let timing = ["search_seconds", "seconds"];
+    let files = ["m.json", "m.dagger-0.json", "m.dagger-1.json"];
+    for (i, s) in said.iter().enumerate() {
+        let mine = rows(s)
+            .into_iter()
+            .map(|l| l.replace(&format!("RUN/{}/", i + 1), "RUN/1/"))
+            .collect::<Vec<_>>();
+        assert_eq!(mine, whole_rows, "shard {}", i + 1);
+        for f in files {
+            let (a, b) = (
+                dir.join("whole").join(f),
+                run.join(format!("{}/{f}", i + 1)),
+            );
+            if i == 0 {
+                assert_eq!(json_without(&a, &timing), json_without(&b, &timing), "{f}");
+            } else {
+                // Other shards' models name their own trace files.
+                let paths = ["search_seconds", "seconds", "path", "agent", "fnv1a64"];
+                assert_eq!(json_without(&a, &paths), json_without(&b, &paths), "{f}");
+            }
+        }
+    }
+    // The iteration's trace is the one one process records.
+    assert_eq!(
+        std::fs::read(dir.join("whole/m.dagger-1.trace.gz")).unwrap(),
+        std::fs::read(run.join("1/m.dagger-1.trace.gz")).unwrap()
+    );
+    let e = failed(
+        bin()
+            .args(&args)
+            .arg(run.join("m.json"))
+            .args(["--shard", "1/3", "--shard-dir"])
+            .arg(dir.join("exchange"))
+            .output()
+            .unwrap(),
+    );
+    assert!(e.contains("put {I}"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

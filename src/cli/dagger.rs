@@ -1,7 +1,7 @@
 //! Learn further: `dagger` and `reproduce`. Each command's `run` returns the text to print
 //! on stdout; Ctrl-C stops them between episodes.
 
-use super::args::{ActionArgs, BetaPer, Repr, SeedArg, progress};
+use super::args::{ActionArgs, BetaPer, ExchangeArgs, Repr, SeedArg, progress};
 use crate::dagger::{DaggerOptions, dagger, format_iterations};
 use crate::study::{ReproduceOptions, reproduce};
 use std::path::PathBuf;
@@ -75,6 +75,9 @@ pub struct DaggerArgs {
     pub search_iterations: usize,
     #[command(flatten)]
     pub actions: ActionArgs,
+    // With --shard every shard keeps its own iteration files: --model-out holds `{I}`.
+    #[command(flatten)]
+    pub shards: ExchangeArgs,
 }
 
 impl DaggerArgs {
@@ -108,7 +111,17 @@ impl DaggerArgs {
     /// Runs DAgger; one line per iteration and the iterate written.
     pub fn run(&self) -> anyhow::Result<String> {
         super::install_ctrlc();
-        let opts = self.options();
+        let mut opts = self.options();
+        if let Some(x) = self.shards.exchange()? {
+            if !opts.model_out.to_string_lossy().contains("{I}") {
+                anyhow::bail!(
+                    "--model-out {}: with --shard every shard writes its own iteration traces and models; put {{I}} (the shard's index) in the path",
+                    opts.model_out.display()
+                );
+            }
+            opts.model_out = x.shard.path(&opts.model_out);
+            opts.shards = Some(x);
+        }
         let run = dagger(&opts, &super::STOP)?;
         Ok(format_iterations(&run, &opts.model_out))
     }

@@ -54,6 +54,7 @@ use crate::learn::lbo::train::TrainOptions;
 use crate::learn::lbo::{BehaviourModel, ReprKind};
 use crate::learn::lbo::{LearnerParams, build_model};
 pub mod record;
+pub mod shard;
 
 use anyhow::Context;
 pub use record::{
@@ -120,6 +121,10 @@ pub struct DaggerOptions {
     /// judged by the learner's score while it played the next iteration (different
     /// episodes per iterate, `episodes` of them).
     pub select_episodes: u32,
+    /// As one shard of a DAgger run by concurrent processes ([`shard`]): each iteration's
+    /// rollouts and each search step are split between the shards, which all refit the
+    /// same models.
+    pub shards: Option<crate::shard::Exchange>,
 }
 
 impl Default for DaggerOptions {
@@ -146,6 +151,7 @@ impl Default for DaggerOptions {
             beta_per: MixUnit::Decision,
             decision_rows: true,
             select_episodes: 0,
+            shards: None,
         }
     }
 }
@@ -327,6 +333,7 @@ pub fn research(
     seed: u64,
     final_rows: usize,
     decisions: bool,
+    shards: Option<crate::learn::lbo::search::SearchShards>,
 ) -> anyhow::Result<BehaviourModel> {
     use crate::learn::lbo::search::{SearchConfig, search};
     let learner = LearnerParams::default_for(&base.provenance.learner)
@@ -344,6 +351,7 @@ pub fn research(
         checkpoint: None,
         progress: false,
         decision_rows: decisions,
+        shards,
         ..SearchConfig::default()
     };
     let res = search(data, &vocab, &cfg)?;
@@ -369,6 +377,15 @@ pub fn dagger(opts: &DaggerOptions, stop: &AtomicBool) -> anyhow::Result<DaggerR
     {
         std::fs::create_dir_all(dir).with_context(|| dir.display().to_string())?;
     }
+    // A sharded run's searches: shard the outer steps through the same directory.
+    let search_shards = |job: &str| {
+        opts.shards
+            .as_ref()
+            .map(|x| crate::learn::lbo::search::SearchShards {
+                exchange: x.clone(),
+                job: job.to_string(),
+            })
+    };
     // Iteration 0: plain LbO.
     let (m0, _) = iteration_paths(&opts.model_out, 0);
     let base: BehaviourModel = match &opts.base_model {
@@ -387,6 +404,7 @@ pub fn dagger(opts: &DaggerOptions, stop: &AtomicBool) -> anyhow::Result<DaggerR
                     seed: opts.seed,
                     actions: opts.actions.clone(),
                     progress: opts.progress,
+                    shards: search_shards("dagger-0-search"),
                     ..TrainOptions::default()
                 },
             )?
@@ -398,22 +416,29 @@ pub fn dagger(opts: &DaggerOptions, stop: &AtomicBool) -> anyhow::Result<DaggerR
     // The learner `model` plays iteration `i`'s episodes, the expert labelling them.
     // (the evaluation: β = 0).
     let play = |model: &Path, i: u32, out: PathBuf, beta: f64| -> anyhow::Result<DaggerRecorded> {
-        record_dagger(
-            &DaggerRecordOptions {
-                map: opts.map.clone(),
-                actor: learned_spec(model, &opts.realise),
-                labeller: opts.labeller.clone(),
-                episodes: opts.episodes,
-                seed: iteration_seed(opts.seed, i),
-                out,
-                progress: opts.progress,
-                mixing: Mixing {
-                    beta,
-                    per: opts.beta_per,
-                },
+        let o = DaggerRecordOptions {
+            map: opts.map.clone(),
+            actor: learned_spec(model, &opts.realise),
+            labeller: opts.labeller.clone(),
+            episodes: opts.episodes,
+            seed: iteration_seed(opts.seed, i),
+            out,
+            progress: opts.progress,
+            mixing: Mixing {
+                beta,
+                per: opts.beta_per,
             },
-            stop,
-        )
+        };
+        match &opts.shards {
+            None => record_dagger(&o, stop),
+            Some(x) => {
+                let played = serde_json::json!({
+                    "model": shard::played_hash(&BehaviourModel::load(model)?)?,
+                    "realise": opts.realise,
+                });
+                shard::record_dagger_sharded(&o, x, &format!("dagger-{i}-rollouts"), played, stop)
+            }
+        }
     };
     Mixing {
         beta: opts.beta,
@@ -498,6 +523,7 @@ pub fn dagger(opts: &DaggerOptions, stop: &AtomicBool) -> anyhow::Result<DaggerR
                     opts.seed.wrapping_add(i as u64),
                     opts.final_rows,
                     opts.decision_rows,
+                    search_shards(&format!("dagger-{i}-research")),
                 )?
             } else {
                 let (rows, stride) =

@@ -241,16 +241,47 @@ pub fn record_dagger(
     opts: &DaggerRecordOptions,
     stop: &std::sync::atomic::AtomicBool,
 ) -> anyhow::Result<DaggerRecorded> {
+    use crate::trace::TraceWriter;
+    let (s, header, keep) = scenario_and_header(opts)?;
+    let mut w = if opts.out.exists() {
+        TraceWriter::append(&opts.out, &header)?
+    } else {
+        TraceWriter::create(&opts.out, &header)?
+    };
+    let played = record_into(opts, &s, &mut w, opts.episodes, stop)?;
+    drop(keep);
+    Ok(recorded(&played))
+}
+
+/// What [`record_dagger`] recorded, from each episode's score and (labeller's, all)
+/// decisions, in episode order.
+pub fn recorded(played: &[(f64, (u64, u64))]) -> DaggerRecorded {
+    let ratio = |a: f64, b: f64| if b > 0.0 { a / b } else { 0.0 };
+    let (mut score_sum, mut expert_decisions, mut decisions) = (0.0, 0u64, 0u64);
+    for (score, (e, d)) in played {
+        score_sum += score;
+        expert_decisions += e;
+        decisions += d;
+    }
+    DaggerRecorded {
+        written: played.len() as u32,
+        score: ratio(score_sum, played.len() as f64),
+        expert_share: ratio(expert_decisions as f64, decisions as f64),
+    }
+}
+
+/// The actor and the labeller of a recording, made once and kept while it plays: they
+/// hold their models loaded for the fresh agents of every episode.
+pub(super) type Keep = (Box<dyn Agent>, Box<dyn Agent>);
+
+/// The scenario of `opts`, the header of its trace and its agents (checked, to keep).
+pub(super) fn scenario_and_header(
+    opts: &DaggerRecordOptions,
+) -> anyhow::Result<(crate::sim::Scenario, crate::trace::TraceHeader, Keep)> {
     use crate::agents::by_name;
-    use crate::run::run_nth_episode;
-    use crate::sim::{Scenario, episode_seed};
-    use crate::trace::{EpisodeEnd, TraceHeader, TraceSource, TraceWriter};
-    use rayon::prelude::*;
-    use std::sync::atomic::Ordering;
+    use crate::trace::{TraceHeader, TraceSource};
     opts.mixing.check().map_err(anyhow::Error::msg)?;
-    let s = Scenario::load(&opts.map)?;
-    // Fail early on bad specs. The two agents are kept until the end: they hold their
-    // models loaded for the fresh agents of every episode.
+    let s = crate::sim::Scenario::load(&opts.map)?;
     let keep = (by_name(&opts.actor)?, by_name(&opts.labeller)?);
     by_name(s.opponent())?;
     let mut header = TraceHeader::new(
@@ -262,14 +293,29 @@ pub fn record_dagger(
     );
     header.labels = Some(crate::learn::lbo::labels::LABELS_COMMANDS.to_string());
     header.labeller = Some(opts.labeller.clone());
-    let mut w = if opts.out.exists() {
-        TraceWriter::append(&opts.out, &header)?
-    } else {
-        TraceWriter::create(&opts.out, &header)?
-    };
+    Ok((s, header, keep))
+}
+
+/// Plays `episodes` episodes of `opts` into `w`, numbered (and seeded) on from its next
+/// episode; each episode's score and (labeller's, all) decisions, in episode order
+/// (fewer when `stop` interrupted it). The caller keeps the agents of
+/// [`scenario_and_header`] while it plays.
+pub(super) fn record_into(
+    opts: &DaggerRecordOptions,
+    s: &crate::sim::Scenario,
+    w: &mut crate::trace::TraceWriter,
+    episodes: u32,
+    stop: &std::sync::atomic::AtomicBool,
+) -> anyhow::Result<Vec<(f64, (u64, u64))>> {
+    use crate::agents::by_name;
+    use crate::run::run_nth_episode;
+    use crate::sim::episode_seed;
+    use crate::trace::EpisodeEnd;
+    use rayon::prelude::*;
+    use std::sync::atomic::Ordering;
     let bar = if opts.progress {
         indicatif::ProgressBar::with_draw_target(
-            Some(opts.episodes as u64),
+            Some(episodes as u64),
             indicatif::ProgressDrawTarget::stderr(),
         )
     } else {
@@ -283,11 +329,10 @@ pub fn record_dagger(
     }
     let first = w.next_episode();
     let chunk = (2 * rayon::current_num_threads()).max(1) as u32;
-    let (mut written, mut score_sum) = (0u32, 0.0);
-    let (mut expert_decisions, mut decisions) = (0u64, 0u64);
+    let mut out = Vec::with_capacity(episodes as usize);
     let mut next = 0u32;
-    while next < opts.episodes && !stop.load(Ordering::Relaxed) {
-        let batch: Vec<u32> = (next..(next + chunk).min(opts.episodes)).collect();
+    while next < episodes && !stop.load(Ordering::Relaxed) {
+        let batch: Vec<u32> = (next..(next + chunk).min(episodes)).collect();
         next += batch.len() as u32;
         type Played = (u64, Vec<FrameRecord>, EpisodeEnd, (u64, u64));
         let played: Vec<anyhow::Result<Played>> = batch
@@ -301,7 +346,7 @@ pub fn record_dagger(
                 let mut rec = DaggerRecorder::new(actor.as_mut(), labeller.as_mut());
                 rec.set_episode(index);
                 rec.set_mixing(opts.mixing, mixing_seed(seed));
-                let r = run_nth_episode(&s, [&mut rec, opponent.as_mut()], opts.seed, index);
+                let r = run_nth_episode(s, [&mut rec, opponent.as_mut()], opts.seed, index);
                 let frames = rec.take_frames();
                 let share = rec.expert_share();
                 bar.inc(1);
@@ -309,22 +354,13 @@ pub fn record_dagger(
             })
             .collect();
         for p in played {
-            let (seed, frames, end, (e, d)) = p?;
+            let (seed, frames, end, share) = p?;
             w.write_episode(seed, &frames, &end)?;
-            written += 1;
-            score_sum += end.score_value;
-            expert_decisions += e;
-            decisions += d;
+            out.push((end.score_value, share));
         }
     }
-    drop(keep);
     bar.finish_and_clear();
-    let ratio = |a: f64, b: f64| if b > 0.0 { a / b } else { 0.0 };
-    Ok(DaggerRecorded {
-        written,
-        score: ratio(score_sum, written as f64),
-        expert_share: ratio(expert_decisions as f64, decisions as f64),
-    })
+    Ok(out)
 }
 
 #[cfg(test)]
