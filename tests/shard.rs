@@ -576,3 +576,44 @@ fn three_dagger_shards_refit_the_unsharded_models() {
     assert!(e.contains("put {I}"), "{e}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn exchanged_record_shards_each_join_the_trace_one_process_records() {
+    // The study's sharded recording (reproduce --shard): three shards at once, each
+    // ending with the whole trace.
+    use qsrmicro::run::record::{RecordOptions, record, record_exchanged};
+    use qsrmicro::shard::{Exchange, Shard};
+    let dir = scratch("record_exchanged");
+    let opts = |out: PathBuf| RecordOptions {
+        map: PathBuf::from("maps/kiting.json"),
+        agent: "expert".into(),
+        episodes: 4,
+        seed: 5,
+        out,
+        progress: false,
+    };
+    let stop = std::sync::atomic::AtomicBool::new(false);
+    let whole = record(&opts(dir.join("whole.trace.gz")), &stop).unwrap();
+    let handles: Vec<_> = (1..=3)
+        .map(|i| {
+            let (o, d) = (opts(dir.join(format!("s{i}/t.trace.gz"))), dir.clone());
+            std::thread::spawn(move || {
+                let x = Exchange {
+                    dir: d.join("exchange"),
+                    shard: Shard::new(i, 3).unwrap(),
+                    timeout: std::time::Duration::from_secs(600),
+                };
+                let stop = std::sync::atomic::AtomicBool::new(false);
+                record_exchanged(&o, &x, "record-kiting", &stop).unwrap()
+            })
+        })
+        .collect();
+    let want = std::fs::read(dir.join("whole.trace.gz")).unwrap();
+    for (i, h) in handles.into_iter().enumerate() {
+        let got = h.join().unwrap();
+        assert_eq!(got, whole, "shard {}", i + 1);
+        let t = dir.join(format!("s{}/t.trace.gz", i + 1));
+        assert_eq!(std::fs::read(&t).unwrap(), want, "shard {}", i + 1);
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

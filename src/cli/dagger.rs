@@ -174,6 +174,9 @@ pub struct ReproduceArgs {
     /// enemy-frame model on 2 Dragoons vs 3 Hydralisks; 10 with --quick).
     #[arg(long)]
     pub dagger_episodes: Option<u32>,
+    // With --shard every shard keeps its own traces and models: --work holds `{I}`.
+    #[command(flatten)]
+    pub shards: ExchangeArgs,
 }
 
 impl ReproduceArgs {
@@ -193,6 +196,7 @@ impl ReproduceArgs {
             dagger_episodes: self.dagger_episodes,
             progress: progress(),
             command,
+            shards: None,
         }
     }
 
@@ -202,6 +206,23 @@ impl ReproduceArgs {
         let command = std::env::args()
             .skip(1)
             .fold("qsrmicro".to_string(), |c, x| c + " " + &x);
-        reproduce(&self.options(command), &super::STOP)
+        let mut opts = self.options(command);
+        if let Some(x) = self.shards.exchange()? {
+            if !opts.work.to_string_lossy().contains("{I}") {
+                anyhow::bail!(
+                    "--work {}: with --shard every shard writes its own traces and models; put {{I}} (the shard's index) in the path",
+                    opts.work.display()
+                );
+            }
+            opts.work = x.shard.path(&opts.work);
+            // Shard 1 writes the page and ships the models; the others' pages (the
+            // same tables) stay in their work directories.
+            if x.shard.index != 1 {
+                opts.doc = opts.work.join("results.md");
+                opts.models = None;
+            }
+            opts.shards = Some(x);
+        }
+        reproduce(&opts, &super::STOP)
     }
 }

@@ -189,3 +189,64 @@ fn play(
     };
     Ok(sum)
 }
+
+/// Records `opts.episodes` episodes of a fresh trace as shard `x.shard` of a job whose
+/// shards run at the same time (`step` names it in `x.dir`): this shard records its
+/// block into a part there (a rerun keeps a finished one), waits for the others' and
+/// joins them all into `opts.out`, the file one process records. Every shard of the job
+/// ends with the same trace and summary.
+pub fn record_exchanged(
+    opts: &RecordOptions,
+    x: &crate::shard::Exchange,
+    step: &str,
+    stop: &AtomicBool,
+) -> anyhow::Result<RecordSummary> {
+    let s = Scenario::load(&opts.map)?;
+    let config = serde_json::json!({
+        "map": s.name(),
+        "scenario": config_hash(&serde_json::to_value(s.file())?),
+        "agent": opts.agent,
+        "files": files_hash(crate::agents::spec_files(&opts.agent)),
+        "episodes": opts.episodes,
+        "seed": opts.seed,
+    });
+    let ext = "trace.gz";
+    let ids: Vec<u32> = x.step(COMMAND, &config, step, opts.episodes, |block| {
+        let part = RecordOptions {
+            out: x.part_path(step, x.shard.index, ext),
+            ..opts.clone()
+        };
+        match record_part(&part, x.shard, stop)? {
+            Some(_) => Ok(block.collect()),
+            None => anyhow::bail!(
+                "interrupted: no part written; rerun shard {}/{}",
+                x.shard.index,
+                x.shard.count
+            ),
+        }
+    })?;
+    let mut heads = Vec::new();
+    for k in 1..=x.shard.count {
+        let p = x.part_path(step, k, ext);
+        let h = crate::trace::TraceReader::open(&p)?.header().clone();
+        let part = h
+            .part
+            .ok_or_else(|| anyhow::anyhow!("{}: a whole trace, not a part of one", p.display()))?;
+        heads.push((p, *part));
+    }
+    let parts: Vec<(PathBuf, [u32; 2])> = crate::shard::order_parts(heads)?
+        .into_iter()
+        .map(|(p, h)| (p, h.items))
+        .collect();
+    if let Some(dir) = opts.out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| anyhow::anyhow!("{}: {e}", dir.display()))?;
+    }
+    let m = crate::trace::concat_parts(&opts.out, &header(&s, opts), &parts)?;
+    debug_assert_eq!(ids.len() as u32, m.episodes);
+    Ok(RecordSummary {
+        written: m.episodes,
+        total: m.episodes,
+        frames: m.frames,
+        mean_score: m.mean_score,
+    })
+}

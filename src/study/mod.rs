@@ -18,7 +18,7 @@ use crate::learn::lbo::labels::ActionSpec;
 use crate::learn::lbo::observed::Observed;
 use crate::learn::lbo::train::TrainOptions;
 use crate::learn::lbo::train::train_observed;
-use crate::run::record::{RecordOptions, record};
+use crate::run::record::{RecordOptions, record, record_exchanged};
 use crate::run::report::score_cell;
 use crate::sim::{EpisodeResult, Scenario, Scoring};
 use anyhow::Context;
@@ -57,6 +57,11 @@ pub struct ReproduceOptions {
     pub progress: bool,
     /// The command line, for the page.
     pub command: String,
+    /// As one shard of a study run by concurrent processes: the recordings, the
+    /// representation searches and DAgger's rollouts are split between the shards through
+    /// the exchange's directory (each step in a directory of its own); the benchmarks run
+    /// whole on every shard. Every shard trains the same models.
+    pub shards: Option<crate::shard::Exchange>,
 }
 
 /// One benchmark map of the study.
@@ -268,6 +273,7 @@ fn train_options(
 ) -> TrainOptions {
     TrainOptions {
         traces: vec![trace.to_path_buf()],
+        shards: search_shards(opts, &out),
         out,
         representation: kind,
         iterations,
@@ -277,6 +283,29 @@ fn train_options(
         progress: opts.progress,
         ..TrainOptions::default()
     }
+}
+
+/// A sharded study's exchange for the step that writes `out`: a directory of the
+/// exchange's own per step, named by the file (the same on every shard).
+fn step_exchange(opts: &ReproduceOptions, out: &Path) -> Option<crate::shard::Exchange> {
+    let stem = out
+        .file_stem()
+        .map_or(String::new(), |s| s.to_string_lossy().to_string());
+    opts.shards.as_ref().map(|x| crate::shard::Exchange {
+        dir: x.dir.join(stem),
+        ..x.clone()
+    })
+}
+
+/// A sharded study's search shards for the model written to `out`.
+fn search_shards(
+    opts: &ReproduceOptions,
+    out: &Path,
+) -> Option<crate::learn::lbo::search::SearchShards> {
+    step_exchange(opts, out).map(|exchange| crate::learn::lbo::search::SearchShards {
+        exchange,
+        job: "train".into(),
+    })
 }
 
 /// The training options of the study's plain QSR model of a map (the `qsr` row, shipped
@@ -390,17 +419,18 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
         if trace.exists() {
             std::fs::remove_file(&trace).with_context(|| trace.display().to_string())?;
         }
-        let rec = record(
-            &RecordOptions {
-                map: map_file.clone(),
-                agent: "expert".into(),
-                episodes: plan.record,
-                seed: opts.seed,
-                out: trace.clone(),
-                progress: opts.progress,
-            },
-            stop,
-        )?;
+        let ropts = RecordOptions {
+            map: map_file.clone(),
+            agent: "expert".into(),
+            episodes: plan.record,
+            seed: opts.seed,
+            out: trace.clone(),
+            progress: opts.progress,
+        };
+        let rec = match &opts.shards {
+            None => record(&ropts, stop)?,
+            Some(x) => record_exchanged(&ropts, x, &format!("record-{}", plan.name), stop)?,
+        };
         tracing::info!("{}: recorded {} expert episodes", plan.name, rec.written);
         // 2. Train QSR and metric models from the same samples.
         let data = Observed::from_traces(&[&trace])?;
@@ -514,6 +544,7 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
                         beta: crate::dagger::REPRODUCE_BETA,
                         beta_per: crate::dagger::REPRODUCE_BETA_PER,
                         select_episodes,
+                        shards: step_exchange(opts, &out),
                         ..Default::default()
                     },
                     stop,
@@ -720,6 +751,7 @@ fn data_study(
                 folds: crate::learn::lbo::train::DEFAULT_FOLDS,
                 seed: opts.seed,
                 actions: with_health(),
+                shards: search_shards(opts, &path),
                 ..TrainOptions::default()
             },
         )?;
