@@ -295,3 +295,325 @@ fn three_record_shards_merge_into_the_file_one_process_writes() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Runs shards 1..=3 of one job at the same time, shard i with the arguments `args(i)`
+/// and `--shard i/3`; their outputs in shard order.
+fn concurrent_shards(args: impl Fn(u32) -> Vec<String>) -> Vec<Output> {
+    let children: Vec<_> = (1..=3)
+        .map(|i| {
+            bin()
+                .args(args(i))
+                .args(["--shard".to_string(), format!("{i}/3")])
+                .stdout(std::process::Stdio::piped())
+                .stderr(std::process::Stdio::piped())
+                .spawn()
+                .unwrap()
+        })
+        .collect();
+    children
+        .into_iter()
+        .map(|c| c.wait_with_output().unwrap())
+        .collect()
+}
+
+/// A JSON file with the fields `keys` (at any depth) removed.
+fn json_without(path: &Path, keys: &[&str]) -> serde_json::Value {
+    fn strip(v: &mut serde_json::Value, keys: &[&str]) {
+        match v {
+            serde_json::Value::Object(m) => {
+                for k in keys {
+                    m.remove(*k);
+                }
+                m.values_mut().for_each(|x| strip(x, keys));
+            }
+            serde_json::Value::Array(a) => a.iter_mut().for_each(|x| strip(x, keys)),
+            _ => {}
+        }
+    }
+    let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut v: serde_json::Value = serde_json::from_slice(&bytes).unwrap();
+    strip(&mut v, keys);
+    v
+}
+
+/// A small expert trace of kiting (4 episodes, seed 3) in `dir`.
+fn small_trace(dir: &Path) -> PathBuf {
+    let t = dir.join("kiting.trace.gz");
+    ok(bin()
+        .args(["record", "--map", "maps/kiting.json", "--agent", "expert"])
+        .args(["--episodes", "4", "--seed", "3", "--out"])
+        .arg(&t)
+        .output()
+        .unwrap());
+    t
+}
+
+/// Strings of `xs`.
+fn strings(xs: &[&str]) -> Vec<String> {
+    xs.iter().map(|x| x.to_string()).collect()
+}
+
+#[test]
+fn three_train_shards_search_together_into_the_unsharded_model() {
+    let dir = scratch("train");
+    let trace = small_trace(&dir);
+    let train = |out: &Path| -> Vec<String> {
+        let mut a = strings(&["train", "--traces"]);
+        a.extend([trace.display().to_string(), "--out".into()]);
+        a.push(out.display().to_string());
+        // Three outer steps of 8 candidates and one of 2: blocks of 2/3/3 and 0/1/1.
+        a.extend(strings(&[
+            "--search-iterations",
+            "26",
+            "--folds",
+            "3",
+            "--max-rows",
+            "2000",
+            "--final-rows",
+            "2000",
+        ]));
+        a
+    };
+    let whole = dir.join("whole/m.json");
+    ok(bin().args(train(&whole)).output().unwrap());
+    let shard_out = |i: u32| dir.join(format!("shard{i}/m.json"));
+    let sharded = |i: u32, exchange: &str| -> Vec<String> {
+        let mut a = train(&shard_out(i));
+        a.extend([
+            "--shard-dir".to_string(),
+            dir.join(exchange).display().to_string(),
+        ]);
+        a
+    };
+    let said: Vec<String> = concurrent_shards(|i| sharded(i, "exchange"))
+        .into_iter()
+        .map(ok)
+        .collect();
+    assert!(said[0].starts_with("trained "), "{}", said[0]);
+    assert!(
+        said[1].starts_with("shard 2/3: searched 26 candidates"),
+        "{}",
+        said[1]
+    );
+    // Shard 1 writes the model and the checkpoint one process writes, timing aside.
+    let timing = ["search_seconds", "seconds"];
+    assert_eq!(
+        json_without(&shard_out(1), &timing),
+        json_without(&whole, &timing)
+    );
+    assert_eq!(
+        json_without(&dir.join("shard1/m.search.json"), &timing),
+        json_without(&dir.join("whole/m.search.json"), &timing)
+    );
+    assert!(!shard_out(2).exists() && !shard_out(3).exists());
+    let parts = std::fs::read_dir(dir.join("exchange")).unwrap().count();
+    assert_eq!(parts, 4 * 3, "a part per step and shard");
+
+    // A rerun shard (a pod rerun with the same index) finds every step's parts and
+    // finishes alone, with the same model.
+    std::fs::remove_dir_all(dir.join("shard1")).unwrap();
+    let rerun = |exchange: &str, timeout: &str| {
+        bin()
+            .args(sharded(1, exchange))
+            .args(["--shard", "1/3", "--shard-timeout", timeout])
+            .output()
+            .unwrap()
+    };
+    ok(rerun("exchange", "0"));
+    assert_eq!(
+        json_without(&shard_out(1), &timing),
+        json_without(&whole, &timing)
+    );
+
+    // A shard alone in a fresh directory names the shards it waited for.
+    let e = failed(rerun("empty", "1"));
+    assert!(e.contains("shard 2 (") && e.contains("shard 3 ("), "{e}");
+    assert!(e.contains("must run at the same time"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bench_parts_played_from_other_model_bytes_at_the_same_path_are_refused() {
+    let dir = scratch("bench_model");
+    let model = dir.join("m.json.gz");
+    let agent = format!("learned:{}", model.display());
+    let args = strings(&[
+        "bench",
+        "--map",
+        "maps/kiting.json",
+        "--episodes",
+        "3",
+        "--seed",
+        "2",
+    ]);
+    let part = |i: u32, from: &str| {
+        std::fs::copy(from, &model).unwrap();
+        ok(bin()
+            .args(&args)
+            .args([
+                "--agents",
+                &agent,
+                "--shard",
+                &format!("{i}/3"),
+                "--part-out",
+            ])
+            .arg(dir.join(format!("p{i}.json")))
+            .output()
+            .unwrap());
+        dir.join(format!("p{i}.json"))
+    };
+    let parts = [
+        part(1, "models/kiting-metric.json.gz"),
+        part(2, "models/kiting-metric.json.gz"),
+        part(3, "models/kiting-metric-dagger.json.gz"),
+    ];
+    let e = failed(bin().arg("merge").args(&parts).output().unwrap());
+    assert!(e.contains("p3.json: from another configuration"), "{e}");
+    assert!(e.contains("`files` is"), "{e}");
+    // The same bytes merge.
+    let p3 = part(3, "models/kiting-metric.json.gz");
+    let merged = ok(bin()
+        .arg("merge")
+        .args(&parts[..2])
+        .arg(p3)
+        .arg("--json")
+        .output()
+        .unwrap());
+    let whole = ok(bin()
+        .args(&args)
+        .args(["--agents", &agent, "--json"])
+        .output()
+        .unwrap());
+    let v = |s: &str| without_timing(serde_json::from_str(s).unwrap());
+    assert_eq!(v(&merged), v(&whole));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn three_dagger_shards_refit_the_unsharded_models() {
+    let dir = scratch("dagger");
+    let trace = small_trace(&dir);
+    let mut args = strings(&["dagger", "--map", "maps/kiting.json", "--traces"]);
+    args.push(trace.display().to_string());
+    args.extend(strings(&[
+        "--dagger-iterations",
+        "1",
+        "--episodes",
+        "3",
+        "--search-iterations",
+        "10",
+        "--final-rows",
+        "2000",
+        "--model-out",
+    ]));
+    // The unsharded run writes where shard 1 will, then moves aside: shard 1's files
+    // then name the same paths as the unsharded run's.
+    let run = dir.join("run");
+    let mut whole = args.clone();
+    whole.push(run.join("1/m.json").display().to_string());
+    let one = ok(bin().args(&whole).output().unwrap());
+    std::fs::rename(run.join("1"), dir.join("whole")).unwrap();
+    let mut sharded = args.clone();
+    sharded.push(run.join("{I}/m.json").display().to_string());
+    sharded.extend([
+        "--shard-dir".to_string(),
+        dir.join("exchange").display().to_string(),
+    ]);
+    let said: Vec<String> = concurrent_shards(|_| sharded.clone())
+        .into_iter()
+        .map(ok)
+        .collect();
+    // Every shard reports the unsharded run's iterations and scores, and refits the same
+    // models; shard 1's name the same files.
+    let rows = |s: &str| -> Vec<String> {
+        s.lines()
+            .map(|l| {
+                let mut w: Vec<&str> = l.split_whitespace().collect();
+                if w[0].parse::<u32>().is_ok() {
+                    w.remove(w.len() - 2); // an iteration's seconds
+                }
+                w.join(" ").replace(&run.display().to_string(), "RUN")
+            })
+            .collect()
+    };
+    let whole_rows = rows(&one);
+    let timing = ["search_seconds", "seconds"];
+    let files = ["m.json", "m.dagger-0.json", "m.dagger-1.json"];
+    for (i, s) in said.iter().enumerate() {
+        let mine = rows(s)
+            .into_iter()
+            .map(|l| l.replace(&format!("RUN/{}/", i + 1), "RUN/1/"))
+            .collect::<Vec<_>>();
+        assert_eq!(mine, whole_rows, "shard {}", i + 1);
+        for f in files {
+            let (a, b) = (
+                dir.join("whole").join(f),
+                run.join(format!("{}/{f}", i + 1)),
+            );
+            if i == 0 {
+                assert_eq!(json_without(&a, &timing), json_without(&b, &timing), "{f}");
+            } else {
+                // Other shards' models name their own trace files.
+                let paths = ["search_seconds", "seconds", "path", "agent", "fnv1a64"];
+                assert_eq!(json_without(&a, &paths), json_without(&b, &paths), "{f}");
+            }
+        }
+    }
+    // The iteration's trace is the one one process records.
+    assert_eq!(
+        std::fs::read(dir.join("whole/m.dagger-1.trace.gz")).unwrap(),
+        std::fs::read(run.join("1/m.dagger-1.trace.gz")).unwrap()
+    );
+    let e = failed(
+        bin()
+            .args(&args)
+            .arg(run.join("m.json"))
+            .args(["--shard", "1/3", "--shard-dir"])
+            .arg(dir.join("exchange"))
+            .output()
+            .unwrap(),
+    );
+    assert!(e.contains("put {I}"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn exchanged_record_shards_each_join_the_trace_one_process_records() {
+    // The study's sharded recording (reproduce --shard): three shards at once, each
+    // ending with the whole trace.
+    use qsrmicro::run::record::{RecordOptions, record, record_exchanged};
+    use qsrmicro::shard::{Exchange, Shard};
+    let dir = scratch("record_exchanged");
+    let opts = |out: PathBuf| RecordOptions {
+        map: PathBuf::from("maps/kiting.json"),
+        agent: "expert".into(),
+        episodes: 4,
+        seed: 5,
+        out,
+        progress: false,
+    };
+    let stop = std::sync::atomic::AtomicBool::new(false);
+    let whole = record(&opts(dir.join("whole.trace.gz")), &stop).unwrap();
+    let handles: Vec<_> = (1..=3)
+        .map(|i| {
+            let (o, d) = (opts(dir.join(format!("s{i}/t.trace.gz"))), dir.clone());
+            std::thread::spawn(move || {
+                let x = Exchange {
+                    dir: d.join("exchange"),
+                    shard: Shard::new(i, 3).unwrap(),
+                    timeout: std::time::Duration::from_secs(600),
+                };
+                let stop = std::sync::atomic::AtomicBool::new(false);
+                record_exchanged(&o, &x, "record-kiting", &stop).unwrap()
+            })
+        })
+        .collect();
+    let want = std::fs::read(dir.join("whole.trace.gz")).unwrap();
+    for (i, h) in handles.into_iter().enumerate() {
+        let got = h.join().unwrap();
+        assert_eq!(got, whole, "shard {}", i + 1);
+        let t = dir.join(format!("s{}/t.trace.gz", i + 1));
+        assert_eq!(std::fs::read(&t).unwrap(), want, "shard {}", i + 1);
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -12,7 +12,9 @@
 //! representations). The action labels are fixed for the whole search.
 //!
 //! The candidates of one outer step are evaluated in parallel (rayon) and gathered in
-//! order, so a seed gives the same search on any number of threads. After each outer step
+//! order, so a seed gives the same search on any number of threads — or of processes:
+//! sharded ([`SearchShards`]), each process scores its block of a step's candidates and
+//! gathers the others'. After each outer step
 //! the best-so-far is written to a checkpoint file, so an interrupted search keeps it.
 
 use super::classifiers::LearnerParams;
@@ -20,6 +22,7 @@ use super::features::{ReprKind, StateSpec};
 use super::observed::Table;
 use super::observed::{Frames, Observed, Vocab};
 use super::search_cv::{Folds, cross_validate_prepared};
+pub use super::search_shard::SearchShards;
 use crate::learn::c45::Prepared;
 use crate::learn::{Dataset, LearnError};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -73,6 +76,9 @@ pub struct SearchConfig {
     /// Calculi switched on in the representation the search starts from, by their
     /// `qsr::Calculi` field names (e.g. `health_cmp`, `reach`); empty by default.
     pub start_calculi: Vec<String>,
+    /// As one shard of a search run by concurrent processes: each outer step scores this
+    /// shard's block of the candidates and gathers the others' ([`SearchShards`]).
+    pub shards: Option<SearchShards>,
 }
 
 impl Default for SearchConfig {
@@ -92,6 +98,7 @@ impl Default for SearchConfig {
             decision_rows: true,
             attack_decisions: true,
             start_calculi: Vec::new(),
+            shards: None,
         }
     }
 }
@@ -381,6 +388,8 @@ pub enum SearchError {
     Calculus(String),
     #[error(transparent)]
     Learn(#[from] LearnError),
+    #[error(transparent)]
+    Shard(#[from] crate::shard::ShardError),
     #[error("cannot write the checkpoint {}: {source}", path.display())]
     Checkpoint {
         path: PathBuf,
@@ -596,33 +605,34 @@ pub fn search(
             break; // the whole neighbourhood is tabu
         }
         let base = res.iterations_done;
-        let keys: Vec<String> = batch.iter().map(|c| frame_key(&c.state)).collect();
-        let frames = shared_frames(data, &batch, &keys, &rows);
-        let shared = shared_encodings(data, vocab, &names, &rows, &batch, &keys, &frames)?;
-        let done: Vec<Evaluated> = batch
-            .par_iter()
-            .zip(shared)
-            .enumerate()
-            .map(|(i, (c, enc))| {
-                let f = frames.iter().find(|(k, _)| *k == keys[i]).map(|(_, f)| f);
-                let e = match enc {
-                    Some(enc) => evaluate_encoded(&enc, vocab, c, &folds, cfg.penalty, base + i),
-                    None => evaluate_with(
-                        data,
-                        vocab,
-                        &names,
-                        &rows,
-                        c,
-                        &folds,
-                        cfg.penalty,
-                        base + i,
-                        f,
-                    ),
-                };
-                bar.inc(1);
-                e
-            })
-            .collect::<Result<_, _>>()?;
+        // The candidates `block` of the batch, scored in parallel and gathered in order;
+        // candidates of the block with the same table share its encoding.
+        let evaluate_block = |block: std::ops::Range<usize>| {
+            let own = &batch[block.clone()];
+            let keys: Vec<String> = own.iter().map(|c| frame_key(&c.state)).collect();
+            let frames = shared_frames(data, own, &keys, &rows);
+            let shared = shared_encodings(data, vocab, &names, &rows, own, &keys, &frames)?;
+            own.par_iter()
+                .zip(shared)
+                .enumerate()
+                .map(|(i, (c, enc))| {
+                    let at = base + block.start + i;
+                    let f = frames.iter().find(|(k, _)| *k == keys[i]).map(|(_, f)| f);
+                    let e = match enc {
+                        Some(enc) => evaluate_encoded(&enc, vocab, c, &folds, cfg.penalty, at),
+                        None => {
+                            evaluate_with(data, vocab, &names, &rows, c, &folds, cfg.penalty, at, f)
+                        }
+                    };
+                    bar.inc(1);
+                    e
+                })
+                .collect::<Result<Vec<Evaluated>, _>>()
+        };
+        let done = match &cfg.shards {
+            None => evaluate_block(0..batch.len())?,
+            Some(x) => x.step(cfg, data, rows.len(), &batch, base, evaluate_block)?,
+        };
         for e in done {
             if res.first.is_none() {
                 res.first = Some(e.clone());
