@@ -266,6 +266,12 @@ async fn a_person_plays_kiting_in_chromium_and_the_trace_trains() {
     assert!(enemy >= 60, "no enemy box drawn ({enemy} px)");
     assert!(hp >= 40, "no hit point bars drawn ({hp} px)");
     assert!(ground >= 10_000, "the terrain is not drawn ({ground} px)");
+    // The page fits the window (1280 × 800): nothing to scroll to.
+    let fit = fits(&b).await;
+    assert_eq!(
+        fit["fits"], true,
+        "the page is larger than the window: {fit}"
+    );
 
     // Fast forward to the end.
     b.js("const s = document.getElementById('speed'); s.value = '16'; s.dispatchEvent(new Event('change')); return true").await;
@@ -489,5 +495,98 @@ async fn fall_of_the_empire_with_60_units_at_fastest_reports_the_page_timing() {
     assert!(
         count_colour(&img, hex("#2f8cff")) > 2000,
         "the Dragoons are drawn"
+    );
+}
+
+/// Whether the page fits the window: nothing to scroll to (CSS px).
+async fn fits(b: &Browser) -> Value {
+    b.js("const d = document.documentElement; return {fits: d.scrollHeight <= innerHeight && d.scrollWidth <= innerWidth, height: d.scrollHeight, width: d.scrollWidth, window: [innerWidth, innerHeight]}").await
+}
+
+#[tokio::test(flavor = "current_thread")]
+async fn spectating_the_kiting_model_draws_its_decision_overlay() {
+    if !browser::available() {
+        return;
+    }
+    let dir = out_dir("ui_browser_overlay");
+    let model = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/kiting.json.gz");
+    let agent = format!("learned:{}", model.display());
+    let srv = Server::start_command(
+        "ui",
+        &["--spectate", &agent, "--seed", "3", "--speed", "0.5"],
+    );
+    let b = Browser::start(&dir.join("profile"), VIEW.0, VIEW.1).await;
+    b.client
+        .goto(&format!("http://{}/", srv.addr))
+        .await
+        .unwrap();
+    b.wait_for(
+        "return qsr.game.state && qsr.game.state.mode === 'spectate' && qsr.game.frame && qsr.game.frame.frame >= 40",
+        30,
+        "the agent playing",
+    )
+    .await;
+    // Once the Vulture's latest sampled decision is a move, pause and click it.
+    b.wait_for(
+        "const v = qsr.game.frame.units.find(u => u.type === 'Terran_Vulture'); const s = v && qsr.game.sampled.get(v.id); return s && s.candidates.length > 0 && s.picked",
+        60,
+        "a sampled move",
+    )
+    .await;
+    pause(&b, true).await;
+    // The camera on the Vulture (it has run from where it started).
+    b.js("const v = qsr.game.frame.units.find(u => u.type === 'Terran_Vulture'); qsr.centreOn(v.x, v.y); return true").await;
+    let us = units(&b).await;
+    let vulture = us
+        .iter()
+        .find(|u| u["type"] == "Terran_Vulture")
+        .unwrap()
+        .clone();
+    assert_eq!(vulture["inView"], true, "{vulture}");
+    click(
+        &b,
+        num(&vulture, "cx"),
+        num(&vulture, "cy"),
+        MOUSE_BUTTON_LEFT,
+    )
+    .await;
+    assert_eq!(
+        b.js("return [...qsr.ui.selected]").await,
+        json!([vulture["id"]])
+    );
+    let d = b
+        .js("const id = [...qsr.ui.selected][0]; return {d: qsr.game.decisions.get(id), s: qsr.game.sampled.get(id), text: document.getElementById('decision').innerText, hidden: document.getElementById('decision').hidden}")
+        .await;
+    assert_eq!(d["hidden"], false, "{d}");
+    let text = d["text"].as_str().unwrap();
+    let action = d["d"]["action"].as_str().unwrap();
+    assert!(
+        text.contains(action) && text.contains("candidate points"),
+        "{text}"
+    );
+    // Let the page draw the selection, then the picture.
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    let shot = b.client.screenshot().await.unwrap();
+    std::fs::write(dir.join("overlay.png"), &shot).unwrap();
+    let fit = fits(&b).await;
+    b.close().await;
+    let colours_overlay = hex("#ff4dff");
+    let img = decode_png(&shot);
+    let overlay = count_colour(&img, colours_overlay);
+    let candidates = count_colour(&img, hex("#b0b0b0"));
+    let picked = count_colour(&img, [255, 255, 255]);
+    eprintln!(
+        "overlay screenshot: {overlay} overlay px, {candidates} candidate px, {picked} white px; decision {}; page {fit}",
+        d["d"]
+    );
+    // Sector lines, rings, the nearest candidates and the action's name.
+    assert!(overlay >= 400, "the overlay is not drawn ({overlay} px)");
+    assert!(
+        candidates >= 20,
+        "no candidate points drawn ({candidates} px)"
+    );
+    assert_eq!(
+        fit["fits"], true,
+        "the page is larger than the window: {fit}"
     );
 }

@@ -344,3 +344,193 @@ async fn ctrl_c_loses_no_finished_episode() {
     );
     assert!(t.dropped.is_none());
 }
+
+/// The kiting model's vocabulary as class values (`move_s3_r1_g0`), and its granularity.
+fn vocabulary(model: &Path) -> (std::collections::BTreeSet<String>, serde_json::Value) {
+    let m = qsrmicro::learn::lbo::BehaviourModel::load(model).unwrap();
+    let spec = &m.actions.spec;
+    let names = m
+        .actions
+        .labels
+        .iter()
+        .map(|a| spec.short_name(a))
+        .collect();
+    (names, serde_json::to_value(spec).unwrap())
+}
+
+#[tokio::test(flavor = "current_thread")]
+async fn spectating_a_learned_agent_shows_its_decisions_and_plays_as_bench() {
+    let model = root().join("models/kiting.json.gz");
+    let agent = format!("learned:{}", model.display());
+    let seed = "3";
+    let srv = Server::start_command("ui", &["--spectate", &agent, "--seed", seed]);
+    // Lock-step: the server steps as soon as the agent has acted (it waits for no one).
+    let url = format!("ws://{}/ws?lockstep=1&ui=1&map=kiting", srv.addr);
+    let (mut ws, _) = tokio_tungstenite::connect_async(request(&url, None))
+        .await
+        .unwrap();
+    ws.send(text(&Message::Hello(Hello::new("watcher"))))
+        .await
+        .unwrap();
+    let (vocab, spec) = vocabulary(&model);
+    let sectors = spec["sectors"].as_u64().unwrap();
+    let rings_of = |kind: &str| -> Vec<u64> {
+        let (w, n) = match kind {
+            "attack" => ("attack_ring_width", "attack_rings"),
+            _ => ("move_ring_width", "move_rings"),
+        };
+        let (w, n) = (spec[w].as_u64().unwrap(), spec[n].as_u64().unwrap());
+        (1..n).map(|k| k * w).collect()
+    };
+    let frame_name = spec["frame"].as_str().unwrap_or("map").to_string();
+
+    let mut last_frame: Option<serde_json::Value> = None;
+    // Decisions that gave a command, checked against the unit's order a frame later.
+    let mut pending: Vec<serde_json::Value> = Vec::new();
+    let (mut decided, mut moved, mut attacked, mut steered, mut sampled) = (0, 0, 0, 0, 0);
+    let mut mode = String::new();
+    let end = loop {
+        let WsMessage::Text(t) = ws.next().await.expect("the server closed").unwrap() else {
+            continue;
+        };
+        let v: serde_json::Value = serde_json::from_str(&t).unwrap();
+        match v["type"].as_str().unwrap() {
+            "state" => mode = v["mode"].as_str().unwrap().to_string(),
+            "frame" => {
+                // What the last frame's commands did to the units' orders.
+                for d in pending.drain(..) {
+                    let Some(u) = v["units"]
+                        .as_array()
+                        .unwrap()
+                        .iter()
+                        .find(|u| u["id"] == d["unit"])
+                    else {
+                        continue; // died on that step
+                    };
+                    match d["outcome"].as_str().unwrap() {
+                        "moved" => {
+                            assert_eq!(u["order_position"], d["picked"], "{d} then {u}")
+                        }
+                        "attacked" => {
+                            assert_eq!(u["order_target"], d["target"], "{d} then {u}")
+                        }
+                        _ => {}
+                    }
+                }
+                last_frame = Some(v);
+            }
+            "decisions" => {
+                let f = last_frame.as_ref().expect("decisions follow their frame");
+                assert_eq!(v["frame"], f["frame"], "decisions of the frame just sent");
+                let units = f["units"].as_array().unwrap();
+                for d in v["decisions"].as_array().unwrap() {
+                    decided += 1;
+                    let me = units
+                        .iter()
+                        .find(|u| u["id"] == d["unit"])
+                        .unwrap_or_else(|| panic!("{d}: no such unit"));
+                    assert_eq!(me["player"], 0, "the player's unit: {d}");
+                    assert_eq!((&me["x"], &me["y"]), (&d["x"], &d["y"]), "{d}");
+                    assert_eq!(d["frame"], f["frame"]);
+                    let action = d["action"].as_str().unwrap();
+                    assert!(vocab.contains(action), "{action} is not the model's");
+                    assert_eq!(d["sectors"].as_u64(), Some(sectors));
+                    assert_eq!(d["reference"], frame_name.as_str());
+                    let kind = d["kind"].as_str().unwrap();
+                    assert!(action.starts_with(match kind {
+                        "move" => "move_",
+                        "attack_move" => "amove_",
+                        "attack" => "attack_",
+                        _ => "idle",
+                    }));
+                    let rings: Vec<u64> = serde_json::from_value(d["rings"].clone()).unwrap();
+                    if kind != "idle" {
+                        assert_eq!(rings, rings_of(kind), "{d}");
+                    }
+                    let c = d["confidence"].as_f64().unwrap();
+                    assert!((0.0..=1.0).contains(&c), "{d}");
+                    let candidates = d["candidates"].as_array().unwrap();
+                    if !candidates.is_empty() {
+                        sampled += 1;
+                        assert!(matches!(kind, "move" | "attack_move"), "{d}");
+                        assert!(candidates.iter().any(|c| c["nearest"] == true), "{d}");
+                    }
+                    match d["outcome"].as_str().unwrap() {
+                        "moved" => {
+                            moved += 1;
+                            let p = &d["picked"];
+                            let pick = candidates
+                                .iter()
+                                .find(|c| c["x"] == p["x"] && c["y"] == p["y"])
+                                .unwrap_or_else(|| panic!("the pick is no candidate: {d}"));
+                            assert_eq!(pick["nearest"], true, "{d}");
+                            pending.push(d.clone());
+                        }
+                        o @ ("attacked" | "steered") => {
+                            if o == "attacked" {
+                                attacked += 1;
+                            } else {
+                                steered += 1;
+                            }
+                            assert_eq!(kind, "attack");
+                            let t = units
+                                .iter()
+                                .find(|u| u["id"] == d["target"])
+                                .unwrap_or_else(|| panic!("the target is not in the frame: {d}"));
+                            assert_eq!(t["player"], 1, "an enemy: {d}");
+                            pending.push(d.clone());
+                        }
+                        "kept" | "guarded" | "stopped" | "unrealised" => {
+                            assert!(d["picked"].is_null(), "{d}")
+                        }
+                        other => panic!("unknown outcome {other}"),
+                    }
+                }
+            }
+            "end" => break v,
+            _ => {}
+        }
+    };
+    assert_eq!(mode, "spectate");
+    eprintln!(
+        "spectated: {decided} decisions, {sampled} sampled, {moved} moves, {attacked} attacks, {steered} steered; end {end}"
+    );
+    assert!(
+        moved > 10 && attacked > 10,
+        "moves and attacks: {moved}, {attacked}"
+    );
+
+    // Explaining changed nothing: `bench` plays the same episode (episode 0, the same
+    // seed), and counts the same decisions.
+    let out = Command::new(BIN)
+        .current_dir(root())
+        .args(["bench", "--map", "maps/kiting.json", "--agents", &agent])
+        .args(["--episodes", "1", "--seed", seed, "--json"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let bench: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let r = &bench["results"][0];
+    assert_eq!(
+        r["frames_mean"].as_f64().unwrap(),
+        end["frames"].as_f64().unwrap()
+    );
+    assert_eq!(
+        r["score_mean"].as_f64(),
+        end["score"]["kills"].as_f64(),
+        "{r}"
+    );
+    let counted = &r["counters"];
+    assert_eq!(counted["decisions"], decided, "{counted}");
+    assert_eq!(counted["moves"], moved, "{counted}");
+    assert_eq!(
+        counted["attacks"].as_u64().unwrap() + counted["nudged"].as_u64().unwrap(),
+        attacked,
+        "{counted}"
+    );
+    assert_eq!(counted["steered"], steered, "{counted}");
+}

@@ -72,6 +72,12 @@ impl MoveSampler {
         &self.spec
     }
 
+    /// The walkable candidates of the last [`MoveSampler::pick`] and, among them, those
+    /// nearest the prediction (what the selection picked from), for explanations.
+    pub fn last_candidates(&self) -> (&[Position], &[Position]) {
+        (&self.points, &self.best)
+    }
+
     /// The move QSRs of point `p` for unit `me` with frame references `refs` (the same
     /// description as the labels).
     pub fn describe(

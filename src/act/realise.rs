@@ -28,7 +28,10 @@
 //! matching QSR cell), which measured better than the thesis's `closest`.
 
 use super::{MoveSampler, SamplerStats, Selection, TargetMatcher};
-use crate::game::{Command, Observation, Order, UnitId, UnitState, box_distance};
+use crate::game::{
+    Candidate, Command, Decision, Observation, Order, Outcome, Position, UnitId, UnitState,
+    box_distance,
+};
 use crate::qsr::FrameRefs;
 use crate::qsr::{ActionKind, ActionQsr, ActionSpec};
 use rand::SeedableRng;
@@ -162,6 +165,9 @@ pub struct Realiser {
     rng: Pcg64Mcg,
     units: Vec<Memo>,
     stats: RealiseStats,
+    /// Whether each decision is explained into `decisions` (off: nothing is kept).
+    explaining: bool,
+    decisions: Vec<Decision>,
 }
 
 /// Whether unit `me` has a shot pending: ordered to attack a visible target within weapon
@@ -220,7 +226,35 @@ impl Realiser {
             rng: Pcg64Mcg::seed_from_u64(0),
             units: Vec::with_capacity(16),
             stats: RealiseStats::default(),
+            explaining: false,
+            decisions: Vec::new(),
         }
+    }
+
+    /// Explains every decision from now on ([`Realiser::decisions`]), or stops; the
+    /// commands given are the same either way.
+    pub fn set_explaining(&mut self, on: bool) {
+        self.explaining = on;
+        self.decisions.clear();
+    }
+
+    pub fn explaining(&self) -> bool {
+        self.explaining
+    }
+
+    /// The decisions explained since [`Realiser::clear_decisions`], in order.
+    pub fn decisions(&self) -> &[Decision] {
+        &self.decisions
+    }
+
+    /// The last decision explained (to add what the caller knows, as a confidence).
+    pub fn last_decision_mut(&mut self) -> Option<&mut Decision> {
+        self.decisions.last_mut()
+    }
+
+    /// Forgets the decisions explained so far (call before a frame's decisions).
+    pub fn clear_decisions(&mut self) {
+        self.decisions.clear();
     }
 
     pub fn with_selection(mut self, s: Selection) -> Self {
@@ -300,6 +334,10 @@ impl Realiser {
         }
         if self.options.guard && me.attacking {
             self.stats.guarded += 1;
+            if self.explaining {
+                let d = self.explain(obs.frame, me, &refs, want, Outcome::Guarded, false, None);
+                self.decisions.push(d);
+            }
             return None;
         }
         let committed = pending
@@ -311,16 +349,23 @@ impl Realiser {
         let before = out.len();
         let mut distance = None;
         let mut nudged = false;
+        // For the explanation: what became of `want`, and of the sampler's candidates.
+        let mut outcome = Outcome::Kept;
+        let mut sampled = false;
+        let mut picked = None;
+        let mut target = None;
         match want.kind {
             ActionKind::Idle => {
                 if committed {
                     self.stats.guarded += 1;
+                    outcome = Outcome::Guarded;
                 // Stop only a walk: an idle unit that acquired a target in range
                 // attacks by itself (the expert's labels call that an attack).
                 } else if matches!(me.order, Order::Move | Order::AttackMove) {
                     out.push(Command::Stop { unit: me.id });
                     self.stats.stops += 1;
                     distance = Some(0);
+                    outcome = Outcome::Stopped;
                 } else {
                     self.stats.kept += 1;
                 }
@@ -333,6 +378,7 @@ impl Realiser {
                 };
                 if committed {
                     self.stats.guarded += 1;
+                    outcome = Outcome::Guarded;
                 } else if me.order == order
                     && me.order_position.is_some_and(|p| {
                         self.sampler.describe(map, me, &refs, want.kind, p) == *want
@@ -346,10 +392,14 @@ impl Realiser {
                     })
                 {
                     self.stats.guarded += 1;
+                    outcome = Outcome::Guarded;
                 } else {
                     self.sampler.path = self.options.path;
+                    sampled = true;
                     match self.sampler.pick(&mut self.rng, map, me, &refs, want) {
                         Some(p) => {
+                            outcome = Outcome::Moved;
+                            picked = Some(p.point);
                             let (unit, x, y) = (me.id, p.point.x, p.point.y);
                             out.push(if want.kind == ActionKind::Move {
                                 Command::Move { unit, x, y }
@@ -364,55 +414,73 @@ impl Realiser {
                                 self.stats.distance_sum += p.distance as u64;
                             }
                         }
-                        None => self.stats.unrealised += 1,
+                        None => {
+                            self.stats.unrealised += 1;
+                            outcome = Outcome::Unrealised;
+                        }
                     }
                 }
             }
-            ActionKind::Attack => match self.matcher.pick(me, &obs.enemies, &refs, want) {
-                Some(t)
-                    if self.options.steer
-                        && !committed
-                        && obs.enemy(t.target).is_some_and(|e| steers_to_fire(me, e)) =>
-                {
-                    // Move onto the target until the unit faces it; the attack order
-                    // then fires at once and the unit runs on.
-                    let e = obs.enemy(t.target).expect("checked above");
-                    out.push(Command::Move {
-                        unit: me.id,
-                        x: e.x,
-                        y: e.y,
-                    });
-                    self.stats.steered += 1;
-                    distance = Some(t.distance);
-                }
-                Some(t) if me.order == Order::AttackUnit && me.order_target == Some(t.target) => {
-                    if self.options.nudge && stalled_shot(me, obs) {
+            ActionKind::Attack => {
+                let matched = self.matcher.pick(me, &obs.enemies, &refs, want);
+                target = matched.map(|t| t.target);
+                match matched {
+                    Some(t)
+                        if self.options.steer
+                            && !committed
+                            && obs.enemy(t.target).is_some_and(|e| steers_to_fire(me, e)) =>
+                    {
+                        // Move onto the target until the unit faces it; the attack order
+                        // then fires at once and the unit runs on.
+                        let e = obs.enemy(t.target).expect("checked above");
+                        out.push(Command::Move {
+                            unit: me.id,
+                            x: e.x,
+                            y: e.y,
+                        });
+                        self.stats.steered += 1;
+                        distance = Some(t.distance);
+                        outcome = Outcome::Steered;
+                    }
+                    Some(t)
+                        if me.order == Order::AttackUnit && me.order_target == Some(t.target) =>
+                    {
+                        if self.options.nudge && stalled_shot(me, obs) {
+                            out.push(Command::Attack {
+                                unit: me.id,
+                                target: t.target,
+                            });
+                            self.stats.nudged += 1;
+                            nudged = true;
+                            distance = Some(t.distance);
+                            outcome = Outcome::Attacked;
+                        } else {
+                            self.stats.kept += 1;
+                        }
+                    }
+                    Some(_) if committed => {
+                        self.stats.guarded += 1;
+                        outcome = Outcome::Guarded;
+                    }
+                    Some(t) => {
                         out.push(Command::Attack {
                             unit: me.id,
                             target: t.target,
                         });
-                        self.stats.nudged += 1;
-                        nudged = true;
+                        self.stats.attacks += 1;
+                        outcome = Outcome::Attacked;
                         distance = Some(t.distance);
-                    } else {
-                        self.stats.kept += 1;
+                        if t.distance > 0 {
+                            self.stats.inexact += 1;
+                            self.stats.distance_sum += t.distance as u64;
+                        }
+                    }
+                    None => {
+                        self.stats.unrealised += 1;
+                        outcome = Outcome::Unrealised;
                     }
                 }
-                Some(_) if committed => self.stats.guarded += 1,
-                Some(t) => {
-                    out.push(Command::Attack {
-                        unit: me.id,
-                        target: t.target,
-                    });
-                    self.stats.attacks += 1;
-                    distance = Some(t.distance);
-                    if t.distance > 0 {
-                        self.stats.inexact += 1;
-                        self.stats.distance_sum += t.distance as u64;
-                    }
-                }
-                None => self.stats.unrealised += 1,
-            },
+            }
         }
         if out.len() > before && !nudged {
             if me.attacking {
@@ -421,7 +489,82 @@ impl Realiser {
                 self.stats.interrupted_shots += 1;
             }
         }
+        if self.explaining {
+            let d = self.explain(obs.frame, me, &refs, want, outcome, sampled, picked);
+            self.decisions.push(Decision {
+                target,
+                distance,
+                ..d
+            });
+        }
         distance
+    }
+
+    /// The explanation of a decision on `want` for unit `me` (frame references `refs`):
+    /// the geometry of the spec's sectors and rings around the unit, the prediction, and,
+    /// when a move point was `sampled`, the sampler's candidates.
+    #[allow(clippy::too_many_arguments)]
+    fn explain(
+        &self,
+        frame: u32,
+        me: &UnitState,
+        refs: &FrameRefs,
+        want: &ActionQsr,
+        outcome: Outcome,
+        sampled: bool,
+        picked: Option<Position>,
+    ) -> Decision {
+        let spec = self.spec();
+        let axis = refs.axis(spec.frame);
+        let (width, count, measure) = match want.kind {
+            ActionKind::Idle => (0, 0, ""),
+            ActionKind::Attack => (spec.attack_ring_width, spec.attack_rings, "box"),
+            ActionKind::Move | ActionKind::AttackMove => {
+                (spec.move_ring_width, spec.move_rings, "centre")
+            }
+        };
+        let candidates = if sampled {
+            let (points, nearest) = self.sampler.last_candidates();
+            points
+                .iter()
+                .map(|p| Candidate {
+                    x: p.x,
+                    y: p.y,
+                    nearest: nearest.contains(p),
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
+        Decision {
+            frame,
+            unit: me.id,
+            x: me.x,
+            y: me.y,
+            reference: spec.frame.name().to_string(),
+            axis_degrees: axis.degrees(),
+            reflected: axis.is_reflected(),
+            sectors: spec.sectors,
+            rings: (1..count as u32).map(|k| k * width).collect(),
+            ring_measure: measure.to_string(),
+            action: spec.short_name(want),
+            words: spec.describe(want),
+            kind: match want.kind {
+                ActionKind::Idle => "idle",
+                ActionKind::Move => "move",
+                ActionKind::AttackMove => "attack_move",
+                ActionKind::Attack => "attack",
+            }
+            .to_string(),
+            sector: want.sector,
+            ring: want.ring,
+            confidence: 1.0,
+            outcome,
+            candidates,
+            picked,
+            target: None,
+            distance: None,
+        }
     }
 
     /// Parses one `key=value` realisation option of an agent spec; `Ok(false)` when the

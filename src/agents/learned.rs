@@ -14,7 +14,7 @@
 use super::shared::FileCache;
 use super::{Agent, EpisodeInfo};
 use crate::act::{RealiseOptions, RealiseStats, Realiser, Selection};
-use crate::game::{Command, MapInfo, Observation, UnitId};
+use crate::game::{Command, Decision, MapInfo, Observation, UnitId};
 use crate::learn::lbo::{ActionQsr, ActionSpec, BehaviourModel, Scratch, UnitHistory, UnitView};
 use std::path::Path;
 use std::sync::Arc;
@@ -116,6 +116,7 @@ impl<P: Policy> Agent for Learned<P> {
     }
 
     fn act(&mut self, obs: &Observation, out: &mut Vec<Command>) {
+        self.realiser.clear_decisions();
         for me in obs.own.iter().filter(|u| u.hp > 0) {
             let i = match self.units.iter().position(|u| u.0 == me.id) {
                 Some(i) => i,
@@ -127,8 +128,11 @@ impl<P: Policy> Agent for Learned<P> {
             let slot = &mut self.units[i];
             slot.1 = obs.frame;
             slot.2.push(UnitView::from_obs(obs, me));
-            let (want, _confidence) = self.policy.predict(&slot.2);
+            let (want, confidence) = self.policy.predict(&slot.2);
             self.realiser.realise(obs, me, &want, out);
+            if let Some(d) = self.realiser.last_decision_mut() {
+                d.confidence = confidence;
+            }
         }
         let frame = obs.frame;
         self.units.retain(|u| u.1 == frame);
@@ -137,6 +141,14 @@ impl<P: Policy> Agent for Learned<P> {
 
     fn counters(&self) -> Vec<(&'static str, u64)> {
         self.stats().counters()
+    }
+
+    fn set_explaining(&mut self, on: bool) {
+        self.realiser.set_explaining(on);
+    }
+
+    fn decisions(&self) -> &[Decision] {
+        self.realiser.decisions()
     }
 }
 

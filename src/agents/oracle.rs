@@ -13,7 +13,7 @@
 use super::expert::Expert;
 use super::{Agent, EpisodeInfo};
 use crate::act::{RealiseStats, Realiser};
-use crate::game::{Command, Observation};
+use crate::game::{Command, Decision, Observation};
 use crate::learn::lbo::labels::CommandLabeller;
 use crate::learn::lbo::{ActionSpec, BehaviourModel};
 use std::path::Path;
@@ -96,6 +96,7 @@ impl Agent for Oracle {
     }
 
     fn act(&mut self, obs: &Observation, out: &mut Vec<Command>) {
+        self.realiser.clear_decisions();
         self.expert_commands.clear();
         self.expert.act(obs, &mut self.expert_commands);
         let map = &*obs.map;
@@ -122,6 +123,14 @@ impl Agent for Oracle {
 
     fn counters(&self) -> Vec<(&'static str, u64)> {
         self.stats().counters()
+    }
+
+    fn set_explaining(&mut self, on: bool) {
+        self.realiser.set_explaining(on);
+    }
+
+    fn decisions(&self) -> &[Decision] {
+        self.realiser.decisions()
     }
 }
 

@@ -117,6 +117,14 @@ impl Agent for Timed {
     fn counters(&self) -> Vec<(&'static str, u64)> {
         self.inner.counters()
     }
+
+    fn set_explaining(&mut self, on: bool) {
+        self.inner.set_explaining(on)
+    }
+
+    fn decisions(&self) -> &[crate::game::Decision] {
+        self.inner.decisions()
+    }
 }
 
 /// Quantiles of per-frame decision times, microseconds.

@@ -2,7 +2,7 @@
 //! trait every player implements. It lives with the shared vocabulary so that the runner,
 //! the emulator's callers and the network all speak of agents without knowing any of them.
 
-use super::{Command, MapInfo, Observation, PlayerId};
+use super::{Command, Decision, MapInfo, Observation, PlayerId};
 
 /// What an agent is told when an episode starts.
 #[derive(Clone, Copy, Debug)]
@@ -35,5 +35,16 @@ pub trait Agent: Send {
     /// episodes by benchmarks; e.g. the learned agent's flips and cancelled shots.
     fn counters(&self) -> Vec<(&'static str, u64)> {
         Vec::new()
+    }
+
+    /// Asks the agent to explain each decision it makes from now on ([`Agent::decisions`]),
+    /// for a viewer; off by default, so that play pays nothing for it. Explaining never
+    /// changes what the agent plays. Agents that cannot explain ignore it.
+    fn set_explaining(&mut self, _on: bool) {}
+
+    /// The explanations of the decisions of the last [`Agent::act`], one per unit decided
+    /// for, while explaining; empty for agents that do not explain.
+    fn decisions(&self) -> &[Decision] {
+        &[]
     }
 }

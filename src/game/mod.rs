@@ -6,6 +6,7 @@
 
 mod agent;
 mod command;
+mod decision;
 mod distance;
 mod map;
 mod observation;
@@ -16,6 +17,7 @@ mod unit_type;
 
 pub use agent::{Agent, EpisodeInfo};
 pub use command::Command;
+pub use decision::{Candidate, Decision, Outcome};
 pub use distance::{approx_distance, box_distance, box_gaps};
 pub use map::{BUILD_TILE, MapInfo, Rect, Region, WALK_TILE, WalkGrid};
 pub use observation::{FRAMES_PER_SECOND, Observation, Score};

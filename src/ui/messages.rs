@@ -122,6 +122,12 @@ pub enum UiEvent {
         frame: u32,
         commands: Vec<crate::game::Command>,
     },
+    /// Spectating an agent that explains itself (a learned one): what it saw and chose
+    /// for each of its units on frame `frame`, sent right after that frame's `frame`.
+    Decisions {
+        frame: u32,
+        decisions: Vec<crate::game::Decision>,
+    },
     /// Watching: where the replay is and how long the trace's episodes are.
     Timeline {
         episode: u32,
@@ -145,7 +151,7 @@ pub struct UiState {
     pub lockstep: bool,
     /// Index of the episode in progress (its trace episode when recording).
     pub episode: u32,
-    /// The person's name as the trace records it.
+    /// The person's name as the trace records it (spectating: the agent's spec).
     pub player: String,
     /// The trace file this episode goes to, if recording.
     pub recording: Option<String>,

@@ -212,7 +212,10 @@ impl Session {
             paused: self.paused,
             lockstep: self.lockstep,
             episode,
-            player: rec.player().to_string(),
+            player: match &self.app.spectate {
+                Some(agent) => agent.clone(),
+                None => rec.player().to_string(),
+            },
             recording: rec.path_of(s.name()).map(|p| p.display().to_string()),
             commands: COMMAND_TYPES.to_vec(),
             waves: super::catalogue::spawn_frames(s, limit),
@@ -352,6 +355,9 @@ impl Session {
             Some(spec) => {
                 let mut a = by_name(spec)?;
                 a.start_episode(&game.info(0));
+                // A page draws the agent's decisions (a learned agent's overlay); a plain
+                // client gets none, and the agent then keeps none.
+                a.set_explaining(self.ui);
                 Some(a)
             }
             None => None,
@@ -376,6 +382,15 @@ impl Session {
             let mut answered = player.is_some();
             if let Some(a) = player.as_mut() {
                 a.act(&obs[0], &mut mine);
+                if !a.decisions().is_empty() {
+                    let e = UiEvent::Decisions {
+                        frame: f,
+                        decisions: a.decisions().to_vec(),
+                    };
+                    if let Err(e) = self.send_event(&e).await {
+                        return Ok(Leave::Closed(e));
+                    }
+                }
             }
             loop {
                 let wake = if self.paused {

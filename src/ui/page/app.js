@@ -3,7 +3,7 @@
 // the commands sent, draw timings) for the browser tests.
 
 import { game, connect, on, send } from './net.js';
-import { camera, draw, drawMinimap, prepareMap, centreOn, toScreen, drawnAt, isOwn, COLORS } from './render.js';
+import { camera, clampCamera, draw, drawMinimap, prepareMap, centreOn, toScreen, drawnAt, isOwn, COLORS } from './render.js';
 import { ui, install, panCamera, hotkeyRows, marker } from './controls.js';
 
 const view = document.getElementById('view');
@@ -50,6 +50,32 @@ function hud() {
   $('selection').textContent = sel.length === 0 ? '' : sel.length === 1
     ? `${sel[0].type.replace(/_/g, ' ')} · hp ${sel[0].hp}${sel[0].shields ? ' · shields ' + sel[0].shields : ''} · ${sel[0].order.replace('_', ' ')}`
     : `${sel.length} units selected`;
+  decisionText(sel);
+}
+
+/// The selected unit's latest decision in words, when its agent explains itself.
+function decisionText(sel) {
+  const d = sel.length === 1 ? game.decisions.get(sel[0].id) : null;
+  const box = $('decision');
+  box.hidden = !d;
+  if (!d) return;
+  const s = game.sampled.get(d.unit);
+  let what = '';
+  if (s && s.candidates.length) {
+    const near = s.candidates.filter((c) => c.nearest).length;
+    what = `${s.candidates.length} candidate points, ${near} nearest the prediction` +
+      (s.picked ? `, picked (${s.picked.x}, ${s.picked.y})` : ', none picked') +
+      (s.frame !== d.frame ? ` (frame ${s.frame})` : '');
+  } else if (s && s.target != null) {
+    what = `matched enemy ${s.target}` + (s.frame !== d.frame ? ` (frame ${s.frame})` : '');
+  }
+  const dist = d.distance != null ? `, CN distance ${d.distance}` : '';
+  box.innerHTML = '<div class="title"></div><b></b><div></div><div></div><div></div>';
+  box.children[0].textContent = `decision · frame ${d.frame} · ${d.reference} frame, ${d.sectors} sectors`;
+  box.children[1].textContent = d.action;
+  box.children[2].textContent = d.words;
+  box.children[3].textContent = `confidence ${d.confidence.toFixed(2)} · ${d.outcome.replace('_', ' ')}${dist}`;
+  box.children[4].textContent = what;
 }
 
 function fillHotkeys() {
@@ -116,6 +142,7 @@ on('state', (st) => {
   fillHotkeys();
 });
 on('scores', fillScores);
+on('decisions', () => { hudKey = ''; });
 
 // Watching a trace: the timeline (drag to seek), the episode list, the recorded orders.
 let dragging = false;
@@ -162,8 +189,26 @@ $('pause').addEventListener('click', () => send({ type: 'pause', paused: !(game.
 install(view, minimap, logLine);
 fillHotkeys();
 
+/// Sizes the view's drawing buffer (and the camera) to the room the layout gives it, so
+/// the page fits the window; the camera keeps its centre.
+function fitView() {
+  const w = Math.max(320, view.clientWidth), h = Math.max(240, view.clientHeight);
+  if (view.width === w && view.height === h) return;
+  const cx = camera.x + camera.w / 2, cy = camera.y + camera.h / 2;
+  view.width = w; view.height = h;
+  camera.w = w; camera.h = h;
+  camera.x = cx - w / 2; camera.y = cy - h / 2;
+  if (game.start) clampCamera();
+}
+fitView();
+
 let last = performance.now();
+let hudKey = '';
 function tick(now) {
+  fitView();
+  // The selection changes between game frames too (and while paused).
+  const key = `${[...ui.selected].join(',')}:${game.frame ? game.frame.frame : -1}`;
+  if (key !== hudKey) { hudKey = key; hud(); }
   const last0 = last;
   panCamera(now - last);
   last = now;
@@ -196,5 +241,6 @@ window.qsr = {
         cx: r.left + sx, cy: r.top + sy, inView: sx >= 0 && sy >= 0 && sx < camera.w && sy < camera.h };
     });
   },
+  centreOn,
   toClient(x, y) { const r = view.getBoundingClientRect(); const [sx, sy] = toScreen(x, y); return [r.left + sx, r.top + sy]; },
 };

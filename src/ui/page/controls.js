@@ -96,7 +96,7 @@ export function install(view, minimap, logger) {
   };
   view.addEventListener('contextmenu', (ev) => ev.preventDefault());
   view.addEventListener('mousedown', (ev) => {
-    view.focus();
+    view.focus({ preventScroll: true });
     const [sx, sy] = pos(ev);
     const [wx, wy] = toWorld(sx, sy);
     const now = performance.now();

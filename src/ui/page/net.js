@@ -17,10 +17,12 @@ export const game = {
   errors: [],         // texts of `error` messages
   sent: [],           // every `commands` sent: {frame, commands}
   frameGaps: [],      // ms between consecutive frames (the game's pace as the page sees it)
+  decisions: new Map(), // spectating an agent that explains itself: unit id → its latest `decisions` entry
+  sampled: new Map(),   // unit id → its latest decision that sampled move points or matched a target
 };
 
 let socket = null;
-const listeners = { start: [], frame: [], end: [], state: [], scores: [], error: [], close: [], timeline: [], orders: [] };
+const listeners = { start: [], frame: [], end: [], state: [], scores: [], error: [], close: [], timeline: [], orders: [], decisions: [] };
 
 export function on(kind, f) { listeners[kind].push(f); }
 function emit(kind, x) { for (const f of listeners[kind]) f(x); }
@@ -62,6 +64,8 @@ function receive(text) {
       game.prev = new Map();
       game.end = null;
       game.frameGaps = [];
+      game.decisions = new Map();
+      game.sampled = new Map();
       emit('start', m);
       break;
     case 'frame': {
@@ -80,6 +84,13 @@ function receive(text) {
     case 'scores': game.scores = m.episodes; emit('scores', m.episodes); break;
     case 'timeline': game.timeline = m; emit('timeline', m); break;
     case 'orders': emit('orders', m); break;
+    case 'decisions':
+      for (const d of m.decisions) {
+        game.decisions.set(d.unit, d);
+        if (d.candidates.length || d.target != null) game.sampled.set(d.unit, d);
+      }
+      emit('decisions', m);
+      break;
     case 'error': game.errors.push(m.message); emit('error', m.message); break;
     default: break;
   }

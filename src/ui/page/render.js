@@ -1,7 +1,8 @@
 // Drawing the game on the 2-D canvas: terrain and walls, regions faintly, the fog of the
 // player's vision, units as their footprint boxes in their player's colour with their type
 // written, hit point / shield / cooldown bars, the selection and its orders, click
-// markers, the drag box; and the minimap. Positions move on with each unit's velocity
+// markers, the drag box; the decision overlay of an agent that explains itself (a
+// learned one, spectated); and the minimap. Positions move on with each unit's velocity
 // between two game frames (at most one frame ahead), so play looks smooth at any speed.
 
 import { game } from './net.js';
@@ -15,6 +16,8 @@ export const COLORS = {
   select: '#7dff7d',
   move: '#55ff55', attack: '#ff5555', attack_move: '#ffcc33',
   wall: '#3a3a40', ground: '#1e2a1c', region: 'rgba(200,200,255,0.10)',
+  // The decision overlay: sectors and rings, the predicted cell, the sampled points.
+  overlay: '#ff4dff', overlayCell: 'rgba(255,77,255,0.22)', candidate: '#b0b0b0', picked: '#ffffff',
 };
 
 export const camera = { x: 0, y: 0, w: 960, h: 640 };
@@ -196,11 +199,120 @@ export function draw(ctx, ui, now) {
     ctx.stroke();
   }
   ctx.lineWidth = 1;
+  // The decision overlay of the one selected unit, when its agent explains itself.
+  if (ui.selected.size === 1) {
+    const [id] = ui.selected;
+    const d = game.decisions.get(id);
+    if (d) drawDecision(ctx, d, game.sampled.get(id), units);
+  }
   if (ui.box) {
     ctx.strokeStyle = COLORS.select;
     const { x0, y0, x1, y1 } = ui.box;
     ctx.strokeRect(Math.min(x0, x1) + 0.5, Math.min(y0, y1) + 0.5, Math.abs(x1 - x0), Math.abs(y1 - y0));
   }
+}
+
+/// The map bearing, radians clockwise from east, of the boundary at `k` sectors from
+/// sector 0 of decision `d` (its frame's axis, reflected frames counting the other way).
+function sectorBearing(d, k) {
+  const deg = d.axis_degrees + (d.reflected ? -1 : 1) * k * 360 / d.sectors;
+  return deg * Math.PI / 180;
+}
+
+/// The outline of distance `r` from the unit: a circle for centre distances, the unit's
+/// box grown by `r` (rounded) for box distances.
+function ringPath(ctx, d, sx, sy, r, dims) {
+  if (d.ring_measure === 'box' && dims) {
+    const [l, up, rt, dn] = dims;
+    ctx.roundRect(sx - l - r, sy - up - r, l + rt + 1 + 2 * r, up + dn + 1 + 2 * r, r);
+  } else {
+    ctx.moveTo(sx + r, sy);
+    ctx.arc(sx, sy, r, 0, Math.PI * 2);
+  }
+}
+
+/// What the agent saw and chose for one unit (`d`, a `decisions` entry): its star sectors
+/// (sector 0 thicker and numbered) and rings around the unit in the decision's frame, the
+/// predicted sector and ring filled, the predicted action written, and from the latest
+/// decision that sampled (`s`): the candidate move points (grey; those nearest the
+/// prediction in the overlay colour), the one picked (white), or the matched target.
+function drawDecision(ctx, d, s, units) {
+  const [sx, sy] = toScreen(d.x, d.y);
+  const me = units.find((u) => u.id === d.unit);
+  const t = me && game.types.get(me.type);
+  const dims = t ? t.dimensions : null;
+  const width = d.rings.length ? d.rings[0] : 64;
+  // Box distances start at the unit's box: the sectors and the predicted cell reach that
+  // much further than the centre distances of a move.
+  const grow = d.ring_measure === 'box' && dims ? Math.max(dims[0] + dims[2], dims[1] + dims[3]) / 2 : 0;
+  const outer = (d.rings.length + 1) * width + grow;   // the sampled disc of the last, open ring
+  ctx.save();
+  // The predicted cell: its sector between its ring's boundaries.
+  if (d.kind !== 'idle' && d.sector < d.sectors) {
+    const inner = d.ring === 0 ? 0 : d.rings[d.ring - 1] + grow;
+    const out = d.ring < d.rings.length ? d.rings[d.ring] + grow : outer;
+    const a0 = sectorBearing(d, d.sector), a1 = sectorBearing(d, d.sector + 1);
+    ctx.fillStyle = COLORS.overlayCell;
+    ctx.beginPath();
+    ctx.arc(sx, sy, out, a0, a1, d.reflected);
+    ctx.arc(sx, sy, inner, a1, a0, !d.reflected);
+    ctx.closePath();
+    ctx.fill();
+  }
+  // Sector boundaries and rings.
+  ctx.strokeStyle = COLORS.overlay;
+  ctx.fillStyle = COLORS.overlay;
+  ctx.font = '10px system-ui, sans-serif';
+  ctx.textAlign = 'center';
+  for (let k = 0; k < d.sectors; k++) {
+    const a = sectorBearing(d, k);
+    ctx.lineWidth = k === 0 ? 2.5 : 1;
+    ctx.beginPath();
+    ctx.moveTo(sx, sy);
+    ctx.lineTo(sx + Math.cos(a) * outer, sy + Math.sin(a) * outer);
+    ctx.stroke();
+    const mid = sectorBearing(d, k + 0.5);
+    ctx.fillText(String(k), sx + Math.cos(mid) * (outer + 9), sy + Math.sin(mid) * (outer + 9) + 3);
+  }
+  ctx.lineWidth = 2;
+  ctx.beginPath();
+  for (const r of d.rings) ringPath(ctx, d, sx, sy, r, dims);
+  ctx.stroke();
+  ctx.setLineDash([3, 3]);
+  ctx.lineWidth = 1;
+  ctx.beginPath();
+  ringPath(ctx, d, sx, sy, outer, dims);
+  ctx.stroke();
+  ctx.setLineDash([]);
+  // The sampled points, the pick, the matched target.
+  if (s) {
+    for (const c of s.candidates) {
+      const [cx, cy] = toScreen(c.x, c.y);
+      ctx.fillStyle = c.nearest ? COLORS.overlay : COLORS.candidate;
+      const k = c.nearest ? 5 : 3;
+      ctx.fillRect(Math.round(cx - k / 2), Math.round(cy - k / 2), k, k);
+    }
+    const [ox, oy] = toScreen(s.x, s.y);
+    ctx.strokeStyle = COLORS.picked;
+    ctx.lineWidth = 2;
+    if (s.picked) {
+      const [px, py] = toScreen(s.picked.x, s.picked.y);
+      ctx.beginPath(); ctx.moveTo(ox, oy); ctx.lineTo(px, py); ctx.stroke();
+      ctx.beginPath(); ctx.arc(px, py, 7, 0, Math.PI * 2); ctx.stroke();
+    } else if (s.target != null) {
+      const e = units.find((u) => u.id === s.target);
+      if (e) {
+        const [ex, ey] = toScreen(...drawnAt(e, performance.now()));
+        ctx.beginPath(); ctx.moveTo(ox, oy); ctx.lineTo(ex, ey); ctx.stroke();
+        ctx.beginPath(); ctx.arc(ex, ey, 14, 0, Math.PI * 2); ctx.stroke();
+      }
+    }
+  }
+  // The predicted action, under the unit.
+  ctx.font = 'bold 12px system-ui, sans-serif';
+  ctx.fillStyle = COLORS.overlay;
+  ctx.fillText(d.action, sx, sy + outer + 22);
+  ctx.restore();
 }
 
 let background = null;   // terrain and regions of the view, redrawn when the camera moves
