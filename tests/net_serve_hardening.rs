@@ -8,10 +8,15 @@ mod raw;
 mod server;
 use raw::Raw;
 
+use qsrmicro::agents::by_name;
+use qsrmicro::game::EpisodeInfo;
+use qsrmicro::net::convert::observation_of;
+use qsrmicro::protocol::{Commands, Message, decode_line};
 use server::Server;
 use std::net::TcpListener;
 use std::path::PathBuf;
 use std::process::Command;
+use std::sync::Arc;
 
 const BIN: &str = env!("CARGO_BIN_EXE_qsrmicro");
 
@@ -77,21 +82,50 @@ fn a_bot_reporting_an_error_mid_episode_plays_on_and_a_dropped_episode_keeps_its
     ]);
     let mut c = Raw::connect(&server.addr);
     c.send(r#"{"type":"hello","protocol":2,"name":"chatty"}"#);
-    assert_eq!(c.recv().unwrap()["type"], "start");
-    let mut last = 0;
-    while last < 40 {
+    let start = c.recv().unwrap();
+    assert_eq!(start["type"], "start");
+    // The expert plays the Vulture, so that the episode dropped has kills to keep.
+    let Ok(Message::Start(start)) = decode_line(1, start.to_string().as_bytes()) else {
+        panic!("not a start message")
+    };
+    let map_info = Arc::new(start.map.clone());
+    let mut expert = by_name("expert").unwrap();
+    expert.start_episode(&EpisodeInfo {
+        map: &map_info,
+        player: start.self_player,
+        seed: start.seed.unwrap(),
+        index: 0,
+    });
+    let (mut last, mut kills) = (0, 0);
+    // Two frames past the first kill (so the drop is not on the frame of a kill).
+    let mut after_kill = 0;
+    while after_kill < 2 {
         let m = c.recv().unwrap();
         assert_eq!(
             m["type"], "frame",
             "the server answered the bot's error: {m}"
         );
         last = m["frame"].as_u64().unwrap();
+        assert!(last < 5000, "the expert killed nothing in 5000 frames");
+        kills = m["score"]["kills"].as_u64().unwrap();
+        if kills > 0 {
+            after_kill += 1;
+        }
         if last == 10 {
             c.send(r#"{"type":"error","message":"the bot's own trouble"}"#);
         }
-        c.send(&format!(
-            r#"{{"type":"commands","frame":{last},"commands":[]}}"#
-        ));
+        let Ok(Message::Frame(f)) = decode_line(2, m.to_string().as_bytes()) else {
+            panic!("not a frame message: {m}")
+        };
+        let mut commands = Vec::new();
+        expert.act(
+            &observation_of(f, start.self_player, &map_info),
+            &mut commands,
+        );
+        c.send_message(Message::Commands(Commands {
+            frame: last as u32,
+            commands,
+        }));
     }
     drop(c);
     let served = server.finish();
@@ -105,7 +139,18 @@ fn a_bot_reporting_an_error_mid_episode_plays_on_and_a_dropped_episode_keeps_its
     let end = &t.episodes[0].end;
     assert!(end.disconnected);
     assert_eq!(end.winner, None);
-    // The map scores kills: the dropped episode keeps the kills it had.
+    // The map scores kills: the dropped episode keeps the kills it had when the bot left
+    // (the frame it answered last may have been stepped before the server saw the drop).
+    assert!(kills >= 1);
     assert_eq!(end.score_value, end.score[0].kills as f64);
-    assert!(end.frames >= 40 && end.frames <= 42, "{}", end.frames);
+    assert!(
+        end.score[0].kills as u64 >= kills && end.score[0].kills as u64 <= kills + 1,
+        "kills {} in the trace, {kills} seen",
+        end.score[0].kills
+    );
+    assert!(
+        end.frames as u64 >= last && end.frames as u64 <= last + 2,
+        "{} frames, the last seen {last}",
+        end.frames
+    );
 }
