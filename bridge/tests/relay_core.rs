@@ -25,13 +25,13 @@ impl CommandSink for Recorder {
     }
 }
 
-#[test]
-fn a_bot_plays_a_real_frame_through_the_relay() {
+/// The real Benzene frame-0 buffer and a relay on a free local port that waits for a bot.
+fn benzene_relay() -> (GameDataBuffer, RelayCore) {
     let buf = GameDataBuffer::load_zlib(
         &Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/benzene_frame0_buffer.bin"),
     )
     .unwrap();
-    let mut relay = RelayCore::new(RelayConfig {
+    let relay = RelayCore::new(RelayConfig {
         listen: "127.0.0.1:0".parse().unwrap(),
         wait_for_bot: true,
         save_map: None,
@@ -42,6 +42,12 @@ fn a_bot_plays_a_real_frame_through_the_relay() {
         hello_timeout: Duration::from_secs(10),
     })
     .unwrap();
+    (buf, relay)
+}
+
+#[test]
+fn a_bot_plays_a_real_frame_through_the_relay() {
+    let (buf, mut relay) = benzene_relay();
     let addr = relay.local_addr();
 
     let bot = std::thread::spawn(move || {
@@ -154,21 +160,7 @@ fn when_the_games_pipe_closes_the_bot_gets_end_unfinished() {
     ));
 
     // What the relay does then: `end` with no winner to the bot, which can tell.
-    let buf = GameDataBuffer::load_zlib(
-        &Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/benzene_frame0_buffer.bin"),
-    )
-    .unwrap();
-    let mut relay = RelayCore::new(RelayConfig {
-        listen: "127.0.0.1:0".parse().unwrap(),
-        wait_for_bot: true,
-        save_map: None,
-        map_frame_limit: 14_400,
-        trace_dir: "unused".into(),
-        trace_player: None,
-        max_line: DEFAULT_MAX_LINE,
-        hello_timeout: Duration::from_secs(10),
-    })
-    .unwrap();
+    let (buf, mut relay) = benzene_relay();
     let addr = relay.local_addr();
     let bot = std::thread::spawn(move || {
         let s = TcpStream::connect(addr).unwrap();
