@@ -389,6 +389,7 @@ async fn spectating_a_learned_agent_shows_its_decisions_and_plays_as_bench() {
     let mut pending: Vec<serde_json::Value> = Vec::new();
     let (mut decided, mut moved, mut attacked, mut steered, mut sampled) = (0, 0, 0, 0, 0);
     let mut mode = String::new();
+    let (mut ordered, mut refused) = (false, Vec::new());
     let end = loop {
         let WsMessage::Text(t) = ws.next().await.expect("the server closed").unwrap() else {
             continue;
@@ -417,8 +418,30 @@ async fn spectating_a_learned_agent_shows_its_decisions_and_plays_as_bench() {
                         _ => {}
                     }
                 }
+                if !ordered {
+                    // A spectator's order is refused: the agent plays player 0 alone (the
+                    // episode below is bench's, so the order was not applied).
+                    let me = v["units"]
+                        .as_array()
+                        .unwrap()
+                        .iter()
+                        .find(|u| u["player"] == 0);
+                    let order = qsrmicro::game::Command::Move {
+                        unit: serde_json::from_value(me.unwrap()["id"].clone()).unwrap(),
+                        x: 16,
+                        y: 16,
+                    };
+                    let frame = v["frame"].as_u64().unwrap() as u32;
+                    let c = Message::Commands(Commands {
+                        frame,
+                        commands: vec![order],
+                    });
+                    ws.send(text(&c)).await.unwrap();
+                    ordered = true;
+                }
                 last_frame = Some(v);
             }
+            "error" => refused.push(v["message"].as_str().unwrap().to_string()),
             "decisions" => {
                 let f = last_frame.as_ref().expect("decisions follow their frame");
                 assert_eq!(v["frame"], f["frame"], "decisions of the frame just sent");
@@ -492,6 +515,8 @@ async fn spectating_a_learned_agent_shows_its_decisions_and_plays_as_bench() {
         }
     };
     assert_eq!(mode, "spectate");
+    assert_eq!(refused.len(), 1, "{refused:?}");
+    assert!(refused[0].contains("spectated"), "{refused:?}");
     eprintln!(
         "spectated: {decided} decisions, {sampled} sampled, {moved} moves, {attacked} attacks, {steered} steered; end {end}"
     );

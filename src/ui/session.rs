@@ -396,16 +396,21 @@ impl Session {
                 let wake = if self.paused {
                     None
                 } else if self.lockstep {
-                    if answered {
-                        break;
+                    match (answered, self.app.spectate.is_some()) {
+                        (true, false) => break,
+                        // Spectating: the agent has acted; read what the client has sent
+                        // already (a refused order, a pause) and wait for nothing more.
+                        (true, true) => Some(Instant::now()),
+                        _ => Some(sent + Duration::from_millis(deadline_ms as u64)),
                     }
-                    Some(sent + Duration::from_millis(deadline_ms as u64))
                 } else {
                     Some(next_tick)
                 };
                 let incoming = match wake {
                     None => self.recv().await,
                     Some(t) => tokio::select! {
+                        // A message already there is read before the clock is looked at.
+                        biased;
                         m = self.recv() => m,
                         _ = sleep_until(t.into()) => break,
                     },
@@ -413,6 +418,15 @@ impl Session {
                 let reply = match incoming {
                     None => return Ok(Leave::Closed("the connection closed".into())),
                     Some(Err(e)) => Some(e),
+                    Some(Ok(ClientMessage::Protocol(Message::Commands(c))))
+                        if self.app.spectate.is_some() =>
+                    {
+                        // The agent plays player 0; a spectator's orders would steer it.
+                        Some(format!(
+                            "line {}: `commands` for frame {}, but this game is spectated (an agent plays player 0); ignored",
+                            self.line, c.frame
+                        ))
+                    }
                     Some(Ok(ClientMessage::Protocol(Message::Commands(Commands {
                         frame,
                         commands,
