@@ -10,6 +10,9 @@ use qsrmicro::run::run_episode;
 use qsrmicro::sim::{Scenario, episode_seed};
 use std::path::Path;
 
+#[path = "common/cli.rs"]
+mod cli;
+
 /// Kiting by hand, in action QSRs: shoot the nearest enemy when the weapon is ready,
 /// otherwise move to the point opposite it, ring 1.
 struct HandKiter {
@@ -115,26 +118,21 @@ fn bench_json_has_decision_times_and_the_fraction_of_the_expert() {
         "expert,random,handover:cooling:random,learned:{}",
         model.display()
     );
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_qsrmicro"))
-        .args(["bench", "--map"])
-        .arg(map("kiting.json"))
-        .args([
-            "--agents",
-            &agents,
-            "--episodes",
-            "2",
-            "--seed",
-            "5",
-            "--json",
-        ])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let out = cli::succeed(
+        std::process::Command::new(env!("CARGO_BIN_EXE_qsrmicro"))
+            .args(["bench", "--map"])
+            .arg(map("kiting.json"))
+            .args([
+                "--agents",
+                &agents,
+                "--episodes",
+                "2",
+                "--seed",
+                "5",
+                "--json",
+            ]),
     );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v = cli::json(&out);
     for key in [
         "map",
         "episodes",
@@ -187,14 +185,13 @@ fn bench_json_has_decision_times_and_the_fraction_of_the_expert() {
         "{v}"
     );
     // --agent still works as an alias.
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_qsrmicro"))
-        .args(["bench", "--map"])
-        .arg(map("kiting.json"))
-        .args(["--agent", "builtin", "--episodes", "1", "--json"])
-        .output()
-        .unwrap();
-    assert!(out.status.success());
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let out = cli::succeed(
+        std::process::Command::new(env!("CARGO_BIN_EXE_qsrmicro"))
+            .args(["bench", "--map"])
+            .arg(map("kiting.json"))
+            .args(["--agent", "builtin", "--episodes", "1", "--json"]),
+    );
+    let v = cli::json(&out);
     assert_eq!(v["episodes"], 1, "{v}");
     let results = v["results"].as_array().unwrap();
     assert_eq!(results.len(), 1, "{v}");

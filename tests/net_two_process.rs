@@ -12,6 +12,8 @@ use std::time::Duration;
 
 const BIN: &str = env!("CARGO_BIN_EXE_qsrmicro");
 
+#[path = "common/cli.rs"]
+mod cli;
 #[path = "common/raw.rs"]
 mod raw;
 #[path = "common/server.rs"]
@@ -37,25 +39,16 @@ fn bot(addr: &str, args: &[&str]) -> Output {
 }
 
 fn bench(map_name: &str, agent: &str, episodes: u32, seed: u64) -> Value {
-    let out = Command::new(BIN)
-        .arg("bench")
-        .arg("--map")
-        .arg(map(map_name))
-        .args(["--agent", agent, "--json", "--sequential"])
-        .args([
-            "--episodes",
-            &episodes.to_string(),
-            "--seed",
-            &seed.to_string(),
-        ])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let out = cli::succeed(
+        Command::new(BIN)
+            .arg("bench")
+            .arg("--map")
+            .arg(map(map_name))
+            .args(["--agent", agent, "--json", "--sequential"])
+            .args(["--episodes", &episodes.to_string()])
+            .args(["--seed", &seed.to_string()]),
     );
-    serde_json::from_slice(&out.stdout).unwrap()
+    cli::json(&out)
 }
 
 /// The part of a bench object that does not depend on wall time.
@@ -460,13 +453,8 @@ fn the_bot_waits_for_a_server_and_reconnects_when_it_comes_back() {
         assert_eq!(outcome(&v), outcome(&bench("kiting", "expert", 1, seed)));
         results.push(v);
     }
-    let out = child.wait_with_output().unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let report: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let out = cli::checked("the bot", child.wait_with_output().unwrap());
+    let report = cli::json(&out);
     assert_eq!(report["episodes"].as_array().unwrap().len(), 2);
     assert_eq!(report["dropped_episodes"], 0);
 }
@@ -571,13 +559,8 @@ fn the_bot_answers_garbage_with_errors_and_survives_a_cut_connection() {
     // Cut in the middle of a line: the bot counts a dropped episode and ends normally.
     c.writer.write_all(br#"{"type":"fra"#).unwrap();
     drop(c);
-    let out = child.wait_with_output().unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let report: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let out = cli::checked("the bot", child.wait_with_output().unwrap());
+    let report = cli::json(&out);
     assert_eq!(report["dropped_episodes"], 1);
     assert_eq!(report["frames"], 1);
 }

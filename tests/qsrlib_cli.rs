@@ -2,6 +2,8 @@
 
 use std::process::Command;
 
+#[path = "common/cli.rs"]
+mod cli;
 mod common;
 
 fn bin() -> Command {
@@ -13,21 +15,16 @@ fn cli_prints_one_json_line_per_relation() {
     let Some(dir) = common::shared_data("qsrlib", "data1.csv") else {
         return;
     };
-    let out = bin()
-        .args(["qsrlib", "--input"])
-        .arg(dir.join("data1.csv"))
-        .args([
-            "--qsr",
-            "rcc8",
-            "--args",
-            r#"{"rcc8": {"qsrs_for": [["o1", "o2"]]}}"#,
-        ])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let out = cli::succeed(
+        bin()
+            .args(["qsrlib", "--input"])
+            .arg(dir.join("data1.csv"))
+            .args([
+                "--qsr",
+                "rcc8",
+                "--args",
+                r#"{"rcc8": {"qsrs_for": [["o1", "o2"]]}}"#,
+            ]),
     );
     let text = String::from_utf8(out.stdout).unwrap();
     let lines: Vec<serde_json::Value> = text

@@ -51,6 +51,15 @@ fn to(x: f64, y: f64) -> PointerAction {
     }
 }
 
+/// A headless browser of the test's window size (profile in `profile`) on the page at
+/// `addr`, once `ready` (a script) is true, within `secs` seconds.
+async fn open_page(addr: &str, profile: &Path, ready: &str, secs: u64, what: &str) -> Browser {
+    let b = Browser::start(profile, VIEW.0, VIEW.1).await;
+    b.client.goto(&format!("http://{addr}/")).await.unwrap();
+    b.wait_for(ready, secs, what).await;
+    b
+}
+
 async fn click(b: &Browser, x: f64, y: f64, button: u64) {
     let a = MouseActions::new("mouse".into())
         .then(to(x, y))
@@ -153,12 +162,9 @@ async fn a_person_plays_kiting_in_chromium_and_the_trace_trains() {
             "900",
         ],
     );
-    let b = Browser::start(&dir.join("profile"), VIEW.0, VIEW.1).await;
-    b.client
-        .goto(&format!("http://{}/", srv.addr))
-        .await
-        .unwrap();
-    b.wait_for(
+    let b = open_page(
+        &srv.addr,
+        &dir.join("profile"),
         "return qsr.game.frame && qsr.game.frame.frame >= 3",
         20,
         "frames",
@@ -353,17 +359,7 @@ async fn a_person_plays_kiting_in_chromium_and_the_trace_trains() {
 
     // Watching the trace: the timeline jumps, the recorded orders show.
     let watch = Server::start_command("ui", &["--watch", path.to_str().unwrap(), "--speed", "0.5"]);
-    let b = Browser::start(&dir.join("profile-watch"), VIEW.0, VIEW.1).await;
-    b.client
-        .goto(&format!("http://{}/", watch.addr))
-        .await
-        .unwrap();
-    b.wait_for(
-        "return qsr.game.state && qsr.game.state.mode === 'watch' && qsr.game.timeline && qsr.game.frame",
-        20,
-        "the replay",
-    )
-    .await;
+    let b = open_page(&watch.addr, &dir.join("profile-watch"), "return qsr.game.state && qsr.game.state.mode === 'watch' && qsr.game.timeline && qsr.game.frame", 20, "the replay").await;
     let lengths = b.js("return qsr.game.timeline.lengths").await;
     assert_eq!(
         lengths,
@@ -442,12 +438,9 @@ async fn fall_of_the_empire_with_60_units_at_fastest_reports_the_page_timing() {
     let file = dir.join("fall_of_the_empire_60.json");
     std::fs::write(&file, serde_json::to_string(&map).unwrap()).unwrap();
     let srv = Server::start_command("ui", &["--map", file.to_str().unwrap()]);
-    let b = Browser::start(&dir.join("profile"), VIEW.0, VIEW.1).await;
-    b.client
-        .goto(&format!("http://{}/", srv.addr))
-        .await
-        .unwrap();
-    b.wait_for(
+    let b = open_page(
+        &srv.addr,
+        &dir.join("profile"),
         "return qsr.game.state && qsr.game.state.map === 'fall_of_the_empire_60' && qsr.game.frame",
         20,
         "the map",
@@ -515,17 +508,7 @@ async fn spectating_the_kiting_model_draws_its_decision_overlay() {
         "ui",
         &["--spectate", &agent, "--seed", "3", "--speed", "0.5"],
     );
-    let b = Browser::start(&dir.join("profile"), VIEW.0, VIEW.1).await;
-    b.client
-        .goto(&format!("http://{}/", srv.addr))
-        .await
-        .unwrap();
-    b.wait_for(
-        "return qsr.game.state && qsr.game.state.mode === 'spectate' && qsr.game.frame && qsr.game.frame.frame >= 40",
-        30,
-        "the agent playing",
-    )
-    .await;
+    let b = open_page(&srv.addr, &dir.join("profile"), "return qsr.game.state && qsr.game.state.mode === 'spectate' && qsr.game.frame && qsr.game.frame.frame >= 40", 30, "the agent playing").await;
     // Once the Vulture's latest sampled decision is a move, pause and click it.
     b.wait_for(
         "const v = qsr.game.frame.units.find(u => u.type === 'Terran_Vulture'); const s = v && qsr.game.sampled.get(v.id); return s && s.candidates.length > 0 && s.picked",

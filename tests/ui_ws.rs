@@ -4,6 +4,8 @@
 //! the game goes on; a foreign page's WebSocket is refused; a second client is told the
 //! game has a player.
 
+#[path = "common/cli.rs"]
+mod cli;
 #[path = "common/server.rs"]
 mod server;
 
@@ -32,6 +34,17 @@ fn out_dir(name: &str) -> PathBuf {
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
     d
+}
+
+/// `bench --json` of one episode of `agent` on `map` (relative to the checkout) on `seed`.
+fn bench_one(map: &str, agent: &str, seed: &str) -> serde_json::Value {
+    let out = cli::succeed(
+        Command::new(BIN)
+            .current_dir(root())
+            .args(["bench", "--map", map, "--agents", agent])
+            .args(["--episodes", "1", "--seed", seed, "--json"]),
+    );
+    cli::json(&out)
 }
 
 fn text(m: &Message) -> WsMessage {
@@ -154,24 +167,7 @@ async fn a_bot_plays_through_ws_as_bench_and_record_play() {
     assert!(errors[0].contains("malformed JSON"), "{}", errors[0]);
 
     // The same seeded episode in-process.
-    let out = Command::new(BIN)
-        .current_dir(root())
-        .args([
-            "bench",
-            "--map",
-            &format!("maps/{map}.json"),
-            "--agents",
-            "expert",
-        ])
-        .args(["--episodes", "1", "--seed", seed, "--json"])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let bench: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let bench = bench_one(&format!("maps/{map}.json"), "expert", seed);
     let r = &bench["results"][0];
     assert_eq!(r["frames_mean"].as_f64().unwrap(), end.frames as f64);
     let won = end.result == qsrmicro::protocol::GameResult::Win;
@@ -186,29 +182,24 @@ async fn a_bot_plays_through_ws_as_bench_and_record_play() {
     }
     let ui = qsrmicro::trace::read_trace(&recorded).unwrap();
     let reference = dir.join("record.trace.gz");
-    let out = Command::new(BIN)
-        .current_dir(root())
-        .args([
-            "record",
-            "--map",
-            &format!("maps/{map}.json"),
-            "--agent",
-            "expert",
-        ])
-        .args([
-            "--episodes",
-            "1",
-            "--seed",
-            seed,
-            "--out",
-            reference.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    cli::succeed(
+        Command::new(BIN)
+            .current_dir(root())
+            .args([
+                "record",
+                "--map",
+                &format!("maps/{map}.json"),
+                "--agent",
+                "expert",
+            ])
+            .args([
+                "--episodes",
+                "1",
+                "--seed",
+                seed,
+                "--out",
+                reference.to_str().unwrap(),
+            ]),
     );
     let rec = qsrmicro::trace::read_trace(&reference).unwrap();
     assert_eq!(ui.header.agent, "human:bot");
@@ -527,18 +518,7 @@ async fn spectating_a_learned_agent_shows_its_decisions_and_plays_as_bench() {
 
     // Explaining changed nothing: `bench` plays the same episode (episode 0, the same
     // seed), and counts the same decisions.
-    let out = Command::new(BIN)
-        .current_dir(root())
-        .args(["bench", "--map", "maps/kiting.json", "--agents", &agent])
-        .args(["--episodes", "1", "--seed", seed, "--json"])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let bench: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let bench = bench_one("maps/kiting.json", &agent, seed);
     let r = &bench["results"][0];
     assert_eq!(
         r["frames_mean"].as_f64().unwrap(),

@@ -45,16 +45,27 @@ fn benzene_relay() -> (GameDataBuffer, RelayCore) {
     (buf, relay)
 }
 
+/// A bot's two ends of a connection to the relay at `addr`, its `hello` sent.
+fn connect_bot(
+    addr: std::net::SocketAddr,
+) -> (
+    MessageWriter<TcpStream>,
+    MessageReader<BufReader<TcpStream>>,
+) {
+    let s = TcpStream::connect(addr).unwrap();
+    let mut w = MessageWriter::new(s.try_clone().unwrap());
+    let r = MessageReader::new(BufReader::new(s));
+    w.write(&Message::Hello(Hello::new("e2e"))).unwrap();
+    (w, r)
+}
+
 #[test]
 fn a_bot_plays_a_real_frame_through_the_relay() {
     let (buf, mut relay) = benzene_relay();
     let addr = relay.local_addr();
 
     let bot = std::thread::spawn(move || {
-        let s = TcpStream::connect(addr).unwrap();
-        let mut w = MessageWriter::new(s.try_clone().unwrap());
-        let mut r = MessageReader::new(BufReader::new(s));
-        w.write(&Message::Hello(Hello::new("e2e"))).unwrap();
+        let (mut w, mut r) = connect_bot(addr);
         let Some(Ok(Message::Start(start))) = r.read().unwrap() else {
             panic!("no start")
         };
@@ -163,10 +174,7 @@ fn when_the_games_pipe_closes_the_bot_gets_end_unfinished() {
     let (buf, mut relay) = benzene_relay();
     let addr = relay.local_addr();
     let bot = std::thread::spawn(move || {
-        let s = TcpStream::connect(addr).unwrap();
-        let mut w = MessageWriter::new(s.try_clone().unwrap());
-        let mut r = MessageReader::new(BufReader::new(s));
-        w.write(&Message::Hello(Hello::new("e2e"))).unwrap();
+        let (_w, mut r) = connect_bot(addr);
         loop {
             match r.read().unwrap() {
                 Some(Ok(Message::End(end))) => return end,

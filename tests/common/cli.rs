@@ -1,0 +1,35 @@
+//! Running a command from an integration test (`#[path = "common/cli.rs"] mod cli;`):
+//! a failed run panics with its command line and its stderr, so a red test says why.
+// Each test file uses the helpers it needs.
+#![allow(dead_code)]
+
+use std::process::{Command, Output};
+
+/// Runs `cmd` to its end; a run that fails (or cannot start) panics with its stderr.
+pub fn succeed(cmd: &mut Command) -> Output {
+    let out = cmd
+        .output()
+        .unwrap_or_else(|e| panic!("{cmd:?} did not start: {e}"));
+    checked(&format!("{cmd:?}"), out)
+}
+
+/// A finished run's output (`Child::wait_with_output`), checked as [`succeed`] does.
+pub fn checked(what: &str, out: Output) -> Output {
+    assert!(
+        out.status.success(),
+        "{what} failed ({}): {}",
+        out.status,
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+/// The run's standard output as one JSON value.
+pub fn json(out: &Output) -> serde_json::Value {
+    serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
+        panic!(
+            "the output is not JSON ({e}): {}",
+            String::from_utf8_lossy(&out.stdout)
+        )
+    })
+}
