@@ -617,3 +617,153 @@ fn exchanged_record_shards_each_join_the_trace_one_process_records() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The smallest study that still takes every sharded step of `reproduce`: one map (2
+/// Dragoons vs 3 Hydralisks, whose episodes are short), 4 recorded expert episodes, two
+/// search candidates per QSR model and one per metric model, one DAgger iteration of 2
+/// episodes per model, 4 benchmark episodes per agent.
+const STUDY: &[&str] = &[
+    "reproduce",
+    "--quick",
+    "--only-map",
+    "dragoons_vs_hydralisks",
+    "--record-episodes",
+    "4",
+    "--bench-episodes",
+    "4",
+    "--search-iterations",
+    "2",
+    "--metric-search-iterations",
+    "1",
+    "--dagger-iterations",
+    "1",
+    "--dagger-episodes",
+    "2",
+    "--seed",
+    "3",
+];
+
+/// A results page without what differs between runs of the same study: the command line,
+/// the decision-time and training-seconds columns and the decision-time target's
+/// measurement.
+fn page_without_timing(page: &str) -> Vec<String> {
+    let mut timed = false; // the last column of the table being read is a time
+    page.lines()
+        .map(|l| {
+            if let Some(rest) = l.strip_prefix("Written by `") {
+                return format!("Written by `CMD{}", &rest[rest.find("` (").unwrap()..]);
+            }
+            if !l.starts_with('|') {
+                timed = false;
+                return l.to_string();
+            }
+            if l.contains("decision p50") || l.contains("training (s)") {
+                timed = true;
+                return l.to_string();
+            }
+            if l.contains("decision time p99") {
+                return "decision time target".into();
+            }
+            if timed {
+                let cells: Vec<&str> = l.trim_end_matches('|').split('|').collect();
+                return cells[..cells.len() - 1].join("|");
+            }
+            l.to_string()
+        })
+        .collect()
+}
+
+#[test]
+fn three_reproduce_shards_write_the_unsharded_study() {
+    let dir = scratch("reproduce");
+    let study = |work: &Path, doc: &Path| -> Vec<String> {
+        let mut a = strings(STUDY);
+        a.extend(["--work".into(), work.display().to_string()]);
+        a.extend(["--doc".into(), doc.display().to_string()]);
+        a
+    };
+    // The unsharded run works where shard 1 will, then moves aside: shard 1's models then
+    // name the same trace paths.
+    let run = dir.join("run");
+    ok(bin()
+        .args(study(&run.join("1"), &dir.join("whole/results.md")))
+        .output()
+        .unwrap());
+    std::fs::rename(run.join("1"), dir.join("whole/work")).unwrap();
+    let mut sharded = study(&run.join("{I}"), &dir.join("sharded/results.md"));
+    sharded.extend([
+        "--shard-dir".to_string(),
+        dir.join("exchange").display().to_string(),
+    ]);
+    for o in concurrent_shards(|_| sharded.clone()) {
+        ok(o);
+    }
+    let read = |p: &Path| std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{p:?}: {e}"));
+    let whole = page_without_timing(&read(&dir.join("whole/results.md")));
+    // Every shard's page (shard 1's at --doc, the others' in their work directories) and
+    // plots are the one process's.
+    let pages = [
+        dir.join("sharded"),
+        run.join("2").to_path_buf(),
+        run.join("3").to_path_buf(),
+    ];
+    for (i, d) in pages.iter().enumerate() {
+        let page = page_without_timing(&read(&d.join("results.md")));
+        assert_eq!(page, whole, "shard {}'s page", i + 1);
+        let svg = "plots/dragoons_vs_hydralisks.svg";
+        assert_eq!(
+            read(&d.join(svg)),
+            read(&dir.join("whole").join(svg)),
+            "shard {}",
+            i + 1
+        );
+    }
+    // The masks hide the timings only: a score that differs is seen.
+    let tampered = read(&dir.join("whole/results.md")).replacen("| 100.0 % [", "| 75.0 % [", 1);
+    assert_ne!(page_without_timing(&tampered), whole);
+    assert!(whole.iter().filter(|l| l.starts_with('|')).count() > 40);
+
+    // Shard 1's traces are the unsharded run's, byte for byte; its models too, timing
+    // fields aside.
+    let mut files = 0;
+    for e in std::fs::read_dir(dir.join("whole/work")).unwrap() {
+        let a = e.unwrap().path();
+        let b = run.join("1").join(a.file_name().unwrap());
+        let name = a.display().to_string();
+        if name.ends_with(".json") {
+            let timing = ["search_seconds", "seconds"];
+            assert_eq!(
+                json_without(&a, &timing),
+                json_without(&b, &timing),
+                "{name}"
+            );
+        } else {
+            assert_eq!(
+                std::fs::read(&a).unwrap(),
+                std::fs::read(&b).unwrap(),
+                "{name}"
+            );
+        }
+        files += 1;
+    }
+    assert!(files >= 19, "{files} files");
+    // The steps went through the exchange: the recording's, every search's and every
+    // DAgger run's parts.
+    let x = dir.join("exchange");
+    assert!(
+        x.join("record-dragoons_vs_hydralisks.shard-3-of-3.trace.gz")
+            .is_file()
+    );
+    for model in ["qsr", "metric", "enemy"] {
+        let search = x.join(format!("dragoons_vs_hydralisks-{model}"));
+        assert!(
+            std::fs::read_dir(&search).unwrap().count() >= 3,
+            "{search:?}"
+        );
+        let rollouts = x.join(format!(
+            "dragoons_vs_hydralisks-{model}-dagger/dagger-1-rollouts.shard-2-of-3.trace.gz"
+        ));
+        assert!(rollouts.is_file(), "{rollouts:?}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -174,6 +174,18 @@ pub struct ReproduceArgs {
     /// enemy-frame model on 2 Dragoons vs 3 Hydralisks; 10 with --quick).
     #[arg(long)]
     pub dagger_episodes: Option<u32>,
+    /// Run the study on these of its maps only (kiting, dragoons_vs_hydralisks,
+    /// fall_of_the_empire; comma-separated or repeated; default: all three).
+    #[arg(long, value_delimiter = ',')]
+    pub only_map: Vec<String>,
+    /// Expert episodes recorded per map (default 150; 20 with --quick).
+    #[arg(long)]
+    pub record_episodes: Option<u32>,
+    /// Benchmark episodes per agent, on every map and in the training-data study
+    /// (default 100, 30 on Fall of the Empire, 20 in the data study; 20, 10 and 10 with
+    /// --quick).
+    #[arg(long)]
+    pub bench_episodes: Option<u32>,
     // With --shard every shard keeps its own traces and models: --work holds `{I}`.
     #[command(flatten)]
     pub shards: ExchangeArgs,
@@ -194,6 +206,9 @@ impl ReproduceArgs {
             metric_iterations: self.metric_search_iterations,
             dagger_iterations: self.dagger_iterations,
             dagger_episodes: self.dagger_episodes,
+            only_maps: self.only_map.clone(),
+            record_episodes: self.record_episodes,
+            bench_episodes: self.bench_episodes,
             progress: progress(),
             command,
             shards: None,

@@ -54,6 +54,14 @@ pub struct ReproduceOptions {
     /// Learner episodes per DAgger iteration for every model (default: 30, 60 for the
     /// enemy-frame model on 2 Dragoons vs 3 Hydralisks; 10 with `quick`).
     pub dagger_episodes: Option<u32>,
+    /// The maps to run, by name (`kiting`, …; empty: every benchmark map of the study).
+    pub only_maps: Vec<String>,
+    /// Expert episodes recorded per map (default 150, 20 with `quick`).
+    pub record_episodes: Option<u32>,
+    /// Benchmark episodes per agent on every map and in the training-data study
+    /// (default 100, 30 on the corridors, 20 in the data study; 20, 10 and 10 with
+    /// `quick`).
+    pub bench_episodes: Option<u32>,
     pub progress: bool,
     /// The command line, for the page.
     pub command: String,
@@ -154,6 +162,33 @@ fn plans(quick: bool) -> Vec<Plan> {
             enemy_frame: Frame::Handed,
         },
     ]
+}
+
+/// The study's plans of `opts`: the maps `opts.only_maps` names (every map when empty;
+/// an unknown name is an error listing the study's maps), with the recorded and
+/// benchmark episodes the options set.
+fn selected_plans(opts: &ReproduceOptions) -> anyhow::Result<Vec<Plan>> {
+    let all = plans(opts.quick);
+    if let Some(bad) = opts
+        .only_maps
+        .iter()
+        .find(|m| !all.iter().any(|p| p.name == m.as_str()))
+    {
+        let names: Vec<&str> = all.iter().map(|p| p.name).collect();
+        anyhow::bail!(
+            "--only-map {bad}: not a map of the study (its maps: {})",
+            names.join(", ")
+        );
+    }
+    Ok(all
+        .into_iter()
+        .filter(|p| opts.only_maps.is_empty() || opts.only_maps.iter().any(|m| m == p.name))
+        .map(|p| Plan {
+            record: opts.record_episodes.unwrap_or(p.record),
+            bench: opts.bench_episodes.unwrap_or(p.bench),
+            ..p
+        })
+        .collect())
 }
 
 /// Learner episodes per DAgger iteration of the model `label` on `plan`'s map (`given`:
@@ -390,25 +425,22 @@ fn stopped(stop: &AtomicBool) -> bool {
 pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<String> {
     let search_common = common_search_iterations(opts.quick);
     let iterations = opts.iterations.unwrap_or(search_common);
-    let search_iterations_page =
-        search_iterations_text(&plans(opts.quick), search_common, opts.iterations);
+    let plans = selected_plans(opts)?;
+    let search_iterations_page = search_iterations_text(&plans, search_common, opts.iterations);
     let metric_iterations = opts
         .metric_iterations
         .unwrap_or(if opts.quick { 3 } else { 5 });
     let dagger_iterations = opts
         .dagger_iterations
         .unwrap_or(if opts.quick { 1 } else { 5 });
-    let dagger_episodes = dagger_episodes_text(&plans(opts.quick), opts.dagger_episodes);
-    let dagger_iterations_page = dagger_iterations_text(
-        &plans(opts.quick),
-        dagger_iterations,
-        opts.dagger_iterations,
-    );
+    let dagger_episodes = dagger_episodes_text(&plans, opts.dagger_episodes);
+    let dagger_iterations_page =
+        dagger_iterations_text(&plans, dagger_iterations, opts.dagger_iterations);
     std::fs::create_dir_all(&opts.work).with_context(|| opts.work.display().to_string())?;
     let mut maps = Vec::new();
     let mut study = Vec::new();
     let mut study_map = None;
-    for plan in plans(opts.quick) {
+    for plan in plans {
         if stopped(stop) {
             break;
         }
@@ -756,7 +788,9 @@ fn data_study(
             },
         )?;
         let bopts = BenchOptions {
-            episodes: if opts.quick { 10 } else { 20 },
+            episodes: opts
+                .bench_episodes
+                .unwrap_or(if opts.quick { 10 } else { 20 }),
             seed: opts.seed + 1000,
             progress: opts.progress,
             parallel: true,
