@@ -621,7 +621,8 @@ fn exchanged_record_shards_each_join_the_trace_one_process_records() {
 /// The smallest study that still takes every sharded step of `reproduce`: one map (2
 /// Dragoons vs 3 Hydralisks, whose episodes are short), 4 recorded expert episodes, two
 /// search candidates per QSR model and one per metric model, one DAgger iteration of 2
-/// episodes per model, 4 benchmark episodes per agent.
+/// episodes per model with its iterate chosen on 2 common selection episodes, 4 benchmark
+/// episodes per agent.
 const STUDY: &[&str] = &[
     "reproduce",
     "--quick",
@@ -638,6 +639,8 @@ const STUDY: &[&str] = &[
     "--dagger-iterations",
     "1",
     "--dagger-episodes",
+    "2",
+    "--select-episodes",
     "2",
     "--seed",
     "3",
@@ -764,6 +767,76 @@ fn three_reproduce_shards_write_the_unsharded_study() {
             "dragoons_vs_hydralisks-{model}-dagger/dagger-1-rollouts.shard-2-of-3.trace.gz"
         ));
         assert!(rollouts.is_file(), "{rollouts:?}");
+        let select = rollouts.with_file_name("dagger-select-1.shard-1-of-3.json");
+        assert!(select.is_file(), "{select:?}");
     }
+    // Each iterate was chosen on the selection episodes.
+    assert_eq!(
+        whole
+            .iter()
+            .filter(|l| l.contains("; on 2 common selection episodes"))
+            .count(),
+        3,
+        "{whole:#?}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn exchanged_bench_shards_each_play_their_block_and_report_the_whole_run() {
+    // The study's sharded benchmarks: three shards at once, each playing a third of the
+    // episodes and ending with the one-process report, its agents named by its own specs.
+    use qsrmicro::bench::part::{BenchPart, run_exchanged};
+    use qsrmicro::bench::{BenchOptions, run_bench_episodes};
+    use qsrmicro::shard::{Exchange, Shard};
+    let dir = scratch("bench_exchanged");
+    let s = qsrmicro::sim::Scenario::load(Path::new("maps/kiting.json")).unwrap();
+    // Each shard plays the same model from a path of its own.
+    let model = |i: u32| {
+        let p = dir.join(format!("s{i}/m.json.gz"));
+        std::fs::create_dir_all(p.parent().unwrap()).unwrap();
+        std::fs::copy("models/kiting-metric.json.gz", &p).unwrap();
+        format!("learned:{}", p.display())
+    };
+    let specs = |i: u32| vec!["expert".to_string(), model(i)];
+    let opts = BenchOptions {
+        episodes: 5,
+        seed: 4,
+        progress: false,
+        parallel: true,
+        clock: qsrmicro::agents::timed::DecisionClock::Wall,
+    };
+    let stop = std::sync::atomic::AtomicBool::new(false);
+    let (whole, whole_eps) = run_bench_episodes(&s, &specs(1), &opts, &stop).unwrap();
+    let specs: Vec<Vec<String>> = (1..=3).map(specs).collect();
+    let handles: Vec<_> = (1..=3)
+        .map(|i| {
+            let (s, specs, d) = (s.clone(), specs[i - 1].clone(), dir.clone());
+            std::thread::spawn(move || {
+                let x = Exchange {
+                    dir: d.join("exchange"),
+                    shard: Shard::new(i as u32, 3).unwrap(),
+                    timeout: std::time::Duration::from_secs(600),
+                };
+                let stop = std::sync::atomic::AtomicBool::new(false);
+                run_exchanged(&s, &specs, &opts, &x, "bench", &stop).unwrap()
+            })
+        })
+        .collect();
+    let v = |r: &qsrmicro::bench::BenchReport| without_timing(serde_json::to_value(r).unwrap());
+    for (i, h) in handles.into_iter().enumerate() {
+        let (mut r, eps) = h.join().unwrap();
+        assert_eq!(eps, whole_eps, "shard {}", i + 1);
+        assert_eq!(r.results[1].agent, specs[i][1], "shard {}", i + 1);
+        r.results[1].agent = whole.results[1].agent.clone();
+        assert_eq!(v(&r), v(&whole), "shard {}", i + 1);
+    }
+    // Shard 2 played episodes 1 and 2 (of 0..5) only.
+    let p: BenchPart = serde_json::from_slice(
+        &std::fs::read(dir.join("exchange/bench.shard-2-of-3.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(p.part.items, [1, 3]);
+    assert_eq!(p.agents[1].episodes, whole_eps[1][1..3]);
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -222,3 +222,98 @@ pub fn merge(parts: Vec<(PathBuf, BenchPart)>) -> Result<BenchReport, ShardError
     };
     Ok(report(&config.map, first.scoring, &opts, results, false))
 }
+
+/// `spec` with each file it plays from named by what it holds, not where: a behaviour
+/// model by [`crate::learn::lbo::BehaviourModel::played_hash`] (its provenance names
+/// paths), any other file by its bytes' hash. The concurrent shards of a study keep their
+/// models under their own directories, so this is what their parts agree on.
+pub fn played_spec(spec: &str) -> String {
+    let mut out = spec.to_string();
+    for path in crate::agents::spec_files(spec) {
+        let held = match crate::agents::learned::load_model(&path) {
+            Ok(m) => format!("model#{}", m.played_hash()),
+            Err(_) => files_hash([path.clone()])
+                .into_values()
+                .next()
+                .map_or_else(String::new, |h| format!("file#{h}")),
+        };
+        out = out.replace(&path.display().to_string(), &held);
+    }
+    out
+}
+
+/// Benchmarks `specs` on `s` as shard `x.shard` of a job whose shards run at the same
+/// time (`step` names it in `x.dir`): this shard plays its block of the episodes for every
+/// agent into a part there (a rerun keeps a finished one), waits for the others' and
+/// merges them all. Every shard ends with the report one process makes ([`merge`]: the
+/// timing figures are the parts' merged), its agents named by this shard's specs, and
+/// each agent's episodes in order. Interrupted, it writes no part and returns an empty
+/// report marked interrupted.
+pub fn run_exchanged(
+    s: &Scenario,
+    specs: &[String],
+    opts: &BenchOptions,
+    x: &crate::shard::Exchange,
+    step: &str,
+    stop: &AtomicBool,
+) -> anyhow::Result<(BenchReport, Vec<Vec<EpisodeResult>>)> {
+    let played: Vec<String> = specs.iter().map(|p| played_spec(p)).collect();
+    let config = BenchConfig {
+        agents: played.clone(),
+        files: BTreeMap::new(),
+        ..BenchConfig::new(s, specs, opts)
+    };
+    let header = PartHeader::new(
+        COMMAND,
+        serde_json::to_value(&config)?,
+        x.shard,
+        opts.episodes,
+    );
+    let own = x.part_path(step, x.shard.index, "json");
+    let read = |p: &std::path::Path| -> anyhow::Result<BenchPart> {
+        let bytes = std::fs::read(p).map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?;
+        serde_json::from_slice(&bytes)
+            .map_err(|e| anyhow::anyhow!("{}: not a benchmark's part: {e}", p.display()))
+    };
+    let reused = read(&own).ok().filter(|p| p.part == header);
+    let names: Vec<String> = match reused {
+        Some(_) => specs
+            .iter()
+            .map(|p| by_name(p).map(|a| a.name()))
+            .collect::<Result<_, _>>()?,
+        None => {
+            let Some(mut part) = run_part(s, specs, opts, x.shard, stop)? else {
+                return Ok((
+                    report(s.name(), s.scoring(), opts, Vec::new(), true),
+                    Vec::new(),
+                ));
+            };
+            part.part = header;
+            let names = part.agents.iter().map(|a| a.agent.clone()).collect();
+            for (a, p) in part.agents.iter_mut().zip(&played) {
+                a.agent = p.clone();
+            }
+            crate::shard::write_atomic(&own, &serde_json::to_vec(&part)?)?;
+            names
+        }
+    };
+    let parts = x
+        .wait(step, "json")?
+        .into_iter()
+        .map(|p| Ok((p.clone(), read(&p)?)))
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    let episodes: Vec<Vec<EpisodeResult>> = (0..specs.len())
+        .map(|j| {
+            parts
+                .iter()
+                .flat_map(|(_, p)| p.agents.get(j).map_or(&[][..], |a| &a.episodes[..]))
+                .cloned()
+                .collect()
+        })
+        .collect();
+    let mut r = merge(parts)?;
+    for (a, name) in r.results.iter_mut().zip(names) {
+        a.agent = name;
+    }
+    Ok((r, episodes))
+}

@@ -174,6 +174,11 @@ pub struct ReproduceArgs {
     /// enemy-frame model on 2 Dragoons vs 3 Hydralisks; 10 with --quick).
     #[arg(long)]
     pub dagger_episodes: Option<u32>,
+    /// Choose every DAgger run's iterate by its score on N common selection episodes (0:
+    /// each by its score in play; default: the enemy-frame model on Fall of the Empire on
+    /// the map's benchmark episodes, the others by their score in play).
+    #[arg(long)]
+    pub select_episodes: Option<u32>,
     /// Run the study on these of its maps only (kiting, dragoons_vs_hydralisks,
     /// fall_of_the_empire; comma-separated or repeated; default: all three).
     #[arg(long, value_delimiter = ',')]
@@ -206,6 +211,7 @@ impl ReproduceArgs {
             metric_iterations: self.metric_search_iterations,
             dagger_iterations: self.dagger_iterations,
             dagger_episodes: self.dagger_episodes,
+            select_episodes: self.select_episodes,
             only_maps: self.only_map.clone(),
             record_episodes: self.record_episodes,
             bench_episodes: self.bench_episodes,

@@ -122,8 +122,8 @@ pub struct DaggerOptions {
     /// episodes per iterate, `episodes` of them).
     pub select_episodes: u32,
     /// As one shard of a DAgger run by concurrent processes ([`shard`]): each iteration's
-    /// rollouts and each search step are split between the shards, which all refit the
-    /// same models.
+    /// rollouts, each search step and each iterate's selection episodes are split between
+    /// the shards, which all refit the same models and choose the same iterate.
     pub shards: Option<crate::shard::Exchange>,
 }
 
@@ -433,7 +433,7 @@ pub fn dagger(opts: &DaggerOptions, stop: &AtomicBool) -> anyhow::Result<DaggerR
             None => record_dagger(&o, stop),
             Some(x) => {
                 let played = serde_json::json!({
-                    "model": shard::played_hash(&BehaviourModel::load(model)?)?,
+                    "model": BehaviourModel::load(model)?.played_hash(),
                     "realise": opts.realise,
                 });
                 shard::record_dagger_sharded(&o, x, &format!("dagger-{i}-rollouts"), played, stop)
@@ -635,11 +635,20 @@ fn measure_iterates(opts: &DaggerOptions, n: u32, stop: &AtomicBool) -> anyhow::
     let mut out = Vec::new();
     for i in 0..=n {
         let model = iteration_paths(&opts.model_out, i).0;
-        let (r, _) =
-            crate::bench::run_agent(&s, &learned_spec(&model, &opts.realise), &bench, stop)?;
-        if r.episodes < opts.select_episodes {
+        let spec = learned_spec(&model, &opts.realise);
+        // Sharded: every shard plays its block of the episodes, and all see every score.
+        let r = match &opts.shards {
+            None => Some(crate::bench::run_agent(&s, &spec, &bench, stop)?.0),
+            Some(x) => {
+                let step = format!("dagger-select-{i}");
+                let (r, _) =
+                    crate::bench::part::run_exchanged(&s, &[spec], &bench, x, &step, stop)?;
+                r.results.into_iter().next()
+            }
+        };
+        let Some(r) = r.filter(|r| r.episodes >= opts.select_episodes) else {
             break;
-        }
+        };
         eprintln!(
             "dagger: iterate {i} scored {:.3} on the {} selection episodes",
             r.score_mean, r.episodes

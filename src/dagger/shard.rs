@@ -3,7 +3,9 @@
 //! the shared directory, and every shard joins all the parts into the iteration's trace
 //! (the file one process records, `trace::concat_parts`) before the refit, so every shard
 //! refits the same model. The representation searches (iteration 0's, a research run's)
-//! are sharded per outer step ([`crate::learn::lbo::search::SearchShards`]).
+//! are sharded per outer step ([`crate::learn::lbo::search::SearchShards`]), and each
+//! iterate's common selection episodes as a benchmark
+//! ([`crate::bench::part::run_exchanged`]).
 
 use super::record::{
     DaggerRecordOptions, DaggerRecorded, record_into, recorded, scenario_and_header,
@@ -102,16 +104,4 @@ pub fn record_dagger_sharded(
     }
     concat_parts(&opts.out, &header, &parts)?;
     Ok(recorded(&played))
-}
-
-/// [`config_hash`] of what a model plays (its labels, components and how they combine),
-/// not where it came from: its provenance names paths and times that differ between the
-/// shards' machines.
-pub fn played_hash(m: &crate::learn::lbo::BehaviourModel) -> anyhow::Result<String> {
-    Ok(config_hash(&serde_json::json!([
-        m.actions,
-        m.components,
-        m.class_component,
-        m.combination,
-    ])))
 }

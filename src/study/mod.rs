@@ -54,6 +54,10 @@ pub struct ReproduceOptions {
     /// Learner episodes per DAgger iteration for every model (default: 30, 60 for the
     /// enemy-frame model on 2 Dragoons vs 3 Hydralisks; 10 with `quick`).
     pub dagger_episodes: Option<u32>,
+    /// Common selection episodes every DAgger run's iterate is chosen on (0: each by its
+    /// score in play; default: the enemy-frame model's on a plan with its own DAgger
+    /// iterations, on the map's benchmark episodes, and 0 for the others).
+    pub select_episodes: Option<u32>,
     /// The maps to run, by name (`kiting`, …; empty: every benchmark map of the study).
     pub only_maps: Vec<String>,
     /// Expert episodes recorded per map (default 150, 20 with `quick`).
@@ -66,9 +70,10 @@ pub struct ReproduceOptions {
     /// The command line, for the page.
     pub command: String,
     /// As one shard of a study run by concurrent processes: the recordings, the
-    /// representation searches and DAgger's rollouts are split between the shards through
-    /// the exchange's directory (each step in a directory of its own); the benchmarks run
-    /// whole on every shard. Every shard trains the same models.
+    /// representation searches, DAgger's rollouts and iterate selections and the
+    /// benchmarks are split between the shards through the exchange's directory (each
+    /// step in a directory or file of its own). Every shard trains the same models and
+    /// writes the same tables.
     pub shards: Option<crate::shard::Exchange>,
 }
 
@@ -417,6 +422,23 @@ struct StudyPoint {
     result: AgentResult,
 }
 
+/// Benchmarks `specs` on `scenario` as `bopts` says: in this process, or in a sharded
+/// study as this shard's block of the episodes of exchange step `step`, every shard
+/// ending with the whole report.
+fn bench(
+    opts: &ReproduceOptions,
+    scenario: &Scenario,
+    specs: &[String],
+    bopts: &BenchOptions,
+    step: &str,
+    stop: &AtomicBool,
+) -> anyhow::Result<(BenchReport, Vec<Vec<EpisodeResult>>)> {
+    match &opts.shards {
+        None => Ok(run_bench_episodes(scenario, specs, bopts, stop)?),
+        Some(x) => crate::bench::part::run_exchanged(scenario, specs, bopts, x, step, stop),
+    }
+}
+
 fn stopped(stop: &AtomicBool) -> bool {
     stop.load(Ordering::Relaxed)
 }
@@ -548,7 +570,9 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
                 let t0 = std::time::Instant::now();
                 let own = own_dagger_iterations(&plan, &label, opts.dagger_iterations);
                 let n = own.unwrap_or(dagger_iterations);
-                let select_episodes = if own.is_some() { plan.bench } else { 0 };
+                let select_episodes =
+                    opts.select_episodes
+                        .unwrap_or(if own.is_some() { plan.bench } else { 0 });
                 let stem = base.file_stem().map(|s| s.to_string_lossy().to_string());
                 let out = opts
                     .work
@@ -622,7 +646,14 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
             parallel: true,
             clock: crate::agents::timed::DecisionClock::Wall,
         };
-        let (report, episodes) = run_bench_episodes(&scenario, &specs, &bopts, stop)?;
+        let (report, episodes) = bench(
+            opts,
+            &scenario,
+            &specs,
+            &bopts,
+            &format!("bench-{}", plan.name),
+            stop,
+        )?;
         // 3b. The realisation step, one change at a time.
         let ablation = match models.iter().find(|m| m.label == "qsr") {
             Some(q) if !stopped(stop) => {
@@ -641,7 +672,8 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
                     format!("{l}?raw=1&guard=1&commit=1&nudge=1&steer=1"),
                     l.clone(),
                 ];
-                Some(run_bench_episodes(&scenario, &specs, &bopts, stop)?.0)
+                let step = format!("ablation-{}", plan.name);
+                Some(bench(opts, &scenario, &specs, &bopts, &step, stop)?.0)
             }
             _ => None,
         };
@@ -672,7 +704,8 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
                     ]
                 })
                 .collect();
-            let mut r = run_bench_episodes(&scenario, &specs, &bopts, stop)?.0;
+            let step = format!("handover-{}", plan.name);
+            let mut r = bench(opts, &scenario, &specs, &bopts, &step, stop)?.0;
             // Interrupted: the results are partial and the table is left out.
             if !r.interrupted {
                 // Their fraction of step 3's expert.
@@ -699,7 +732,8 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
                     .iter()
                     .map(|m| format!("learned:{}", m.path.display())),
             );
-            let (r, _) = run_bench_episodes(&hs, &hspecs, &bopts, stop)?;
+            let step = format!("bench-{}", plan.held_out);
+            let (r, _) = bench(opts, &hs, &hspecs, &bopts, &step, stop)?;
             Some((plan.held_out.to_string(), r))
         } else {
             None
@@ -797,7 +831,8 @@ fn data_study(
             clock: crate::agents::timed::DecisionClock::Wall,
         };
         let spec = format!("learned:{}", path.display());
-        let (r, _) = run_bench_episodes(scenario, &[spec], &bopts, stop)?;
+        let step = format!("bench-{}-study-{i}", scenario.name());
+        let (r, _) = bench(opts, scenario, &[spec], &bopts, &step, stop)?;
         if let Some(result) = r.results.into_iter().next() {
             out.push(StudyPoint {
                 label,

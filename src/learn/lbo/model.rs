@@ -194,6 +194,18 @@ pub struct Scratch {
 }
 
 impl BehaviourModel {
+    /// [`crate::shard::config_hash`] of what the model plays (its labels, components and
+    /// how they combine), not of its provenance: that names paths and times, which differ
+    /// between the shards' machines.
+    pub fn played_hash(&self) -> String {
+        crate::shard::config_hash(&serde_json::json!([
+            self.actions,
+            self.components,
+            self.class_component,
+            self.combination,
+        ]))
+    }
+
     /// Scratch space sized for this model.
     pub fn scratch(&self) -> Scratch {
         let widths: Vec<usize> = self.components.iter().map(|c| c.state.width()).collect();
