@@ -840,3 +840,127 @@ fn exchanged_bench_shards_each_play_their_block_and_report_the_whole_run() {
     assert_eq!(p.agents[1].episodes, whole_eps[1][1..3]);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_dagger_shard_stopped_while_recording_writes_no_part_and_ends_as_one_process() {
+    // Stopped before its first episode (Ctrl-C at once): the recording is short, as one
+    // process's is, which DAgger does not train on; no part and no temporary file stay.
+    use qsrmicro::dagger::record::{DaggerRecordOptions, Mixing};
+    use qsrmicro::dagger::shard::record_dagger_sharded;
+    use qsrmicro::shard::{Exchange, Shard};
+    let dir = scratch("dagger_stopped");
+    let x = Exchange {
+        dir: dir.join("exchange"),
+        shard: Shard::new(2, 3).unwrap(),
+        timeout: std::time::Duration::from_secs(600),
+    };
+    let opts = DaggerRecordOptions {
+        map: PathBuf::from("maps/kiting.json"),
+        actor: "learned:models/kiting-qsr.json.gz".into(),
+        labeller: "expert".into(),
+        episodes: 6,
+        seed: 2,
+        out: dir.join("t.trace.gz"),
+        progress: false,
+        mixing: Mixing::default(),
+    };
+    let stop = std::sync::atomic::AtomicBool::new(true);
+    let r = record_dagger_sharded(&opts, &x, "s", serde_json::json!("m"), &stop).unwrap();
+    assert_eq!(r.written, 0);
+    assert!(!opts.out.exists());
+    let left: Vec<_> = std::fs::read_dir(&x.dir)
+        .map(|d| d.map(|e| e.unwrap().file_name()).collect())
+        .unwrap_or_default();
+    assert!(left.is_empty(), "{left:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Ctrl-C stops a sharded `dagger` waiting for the other shards as it stops one process:
+/// it prints the iterations it finished and the model it output, and exits with success;
+/// run again with the other shard, it reuses its part.
+#[cfg(unix)]
+#[test]
+fn an_interrupted_dagger_shard_stops_cleanly_and_its_rerun_reuses_its_part() {
+    use std::time::{Duration, Instant};
+    let dir = scratch("dagger_ctrlc");
+    let trace = small_trace(&dir);
+    let mut args = strings(&["dagger", "--map", "maps/kiting.json", "--traces"]);
+    args.push(trace.display().to_string());
+    args.extend(strings(&[
+        "--base-model",
+        "models/kiting-qsr.json.gz",
+        "--dagger-iterations",
+        "1",
+        "--episodes",
+        "2",
+        "--final-rows",
+        "2000",
+        "--shard-timeout",
+        "300",
+        "--model-out",
+    ]));
+    args.push(dir.join("run/{I}/m.json").display().to_string());
+    args.push("--shard-dir".into());
+    args.push(dir.join("exchange").display().to_string());
+    // Shard 1 of 2 alone: it records its block of iteration 1's rollouts, then waits for
+    // shard 2's.
+    let child = bin()
+        .args(&args)
+        .args(["--shard", "1/2"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let part = dir.join("exchange/dagger-1-rollouts.shard-1-of-2.json");
+    let t0 = Instant::now();
+    while !part.exists() {
+        assert!(t0.elapsed() < Duration::from_secs(240), "no part in 240 s");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(
+        err.contains("interrupted while waiting for shard 2 of 2"),
+        "{err}"
+    );
+    let said = String::from_utf8(out.stdout).unwrap();
+    assert!(said.contains("(iterate 0,"), "{said}");
+    assert!(!dir.join("run/1/m.dagger-1.json").exists());
+    // Both shards now: shard 1 reuses its part (its trace part is not recorded again) and
+    // both refit the same model.
+    let kept = std::fs::metadata(part.with_extension("trace.gz"))
+        .unwrap()
+        .modified()
+        .unwrap();
+    let both: Vec<_> = (1..=2)
+        .map(|i| {
+            bin()
+                .args(&args)
+                .args(["--shard", &format!("{i}/2")])
+                .stdout(std::process::Stdio::piped())
+                .stderr(std::process::Stdio::piped())
+                .spawn()
+                .unwrap()
+        })
+        .collect();
+    for c in both {
+        ok(c.wait_with_output().unwrap());
+    }
+    let again = std::fs::metadata(part.with_extension("trace.gz"))
+        .unwrap()
+        .modified()
+        .unwrap();
+    assert_eq!(kept, again);
+    let paths = ["search_seconds", "seconds", "path", "agent", "fnv1a64"];
+    assert_eq!(
+        json_without(&dir.join("run/1/m.dagger-1.json"), &paths),
+        json_without(&dir.join("run/2/m.dagger-1.json"), &paths)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

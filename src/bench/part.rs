@@ -297,8 +297,17 @@ pub fn run_exchanged(
             names
         }
     };
-    let parts = x
-        .wait(step, "json")?
+    let paths = match x.wait_or_stop(step, "json", stop) {
+        Err(ShardError::Stopped(e)) => {
+            eprintln!("{e}");
+            return Ok((
+                report(s.name(), s.scoring(), opts, Vec::new(), true),
+                Vec::new(),
+            ));
+        }
+        other => other?,
+    };
+    let parts = paths
         .into_iter()
         .map(|p| Ok((p.clone(), read(&p)?)))
         .collect::<anyhow::Result<Vec<_>>>()?;

@@ -15,6 +15,9 @@ use crate::trace::{TraceReader, TraceWriter, concat_parts};
 use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 
+/// An episode's score and (labeller's, all) unit-decisions: a rollout step's result.
+type Played = (f64, (u64, u64));
+
 /// The `command` of a DAgger rollout's part header.
 pub const COMMAND: &str = "dagger-record";
 
@@ -22,7 +25,9 @@ pub const COMMAND: &str = "dagger-record";
 /// into `DIR/STEP.shard-I-of-N.trace.gz`, a rerun keeps a finished part) and joins every
 /// shard's part into `opts.out`; what one process recording them all returns. `played`
 /// says what the actor plays (its model's contents, not its path, which differs between
-/// the shards' machines).
+/// the shards' machines). Stopped (`stop`: Ctrl-C) before every shard's part is there,
+/// it returns the episodes it recorded, fewer than `opts.episodes`, as an interrupted
+/// one-process recording does, and writes no trace; a finished part stays for a rerun.
 pub fn record_dagger_sharded(
     opts: &DaggerRecordOptions,
     x: &Exchange,
@@ -44,8 +49,10 @@ pub fn record_dagger_sharded(
     let ext = "trace.gz";
     // The step's results are each episode's score and decisions; the episodes themselves
     // go to the part trace, renamed into place before the step's part is written.
-    let played: Vec<(f64, (u64, u64))> =
-        x.step(COMMAND, &config, step, opts.episodes, |block| {
+    // Interrupted while recording its block: the episodes it finished (no part written).
+    let mut partial: Option<Vec<Played>> = None;
+    let played: anyhow::Result<Vec<Played>> =
+        x.step_or_stop(COMMAND, &config, step, opts.episodes, stop, |block| {
             let own = x.part_path(step, x.shard.index, ext);
             let mut h = header.clone();
             h.part = Some(Box::new(PartHeader::new(
@@ -62,17 +69,32 @@ pub fn record_dagger_sharded(
             let mut w = TraceWriter::create_from(&tmp, &h, block.start, true)?;
             let got = record_into(opts, &s, &mut w, block.len() as u32, stop)?;
             if got.len() < block.len() {
-                anyhow::bail!(
-                    "interrupted: no part written; rerun shard {}/{}",
+                drop(w);
+                let _ = std::fs::remove_file(&tmp);
+                partial = Some(got);
+                return Err(ShardError::Stopped(format!(
+                    "step {step}: interrupted after {} of this shard's {} episodes; no part written, a rerun of shard {}/{} records them",
+                    partial.as_ref().map_or(0, |p| p.len()),
+                    block.len(),
                     x.shard.index,
                     x.shard.count
-                );
+                ))
+                .into());
             }
             w.sync()?;
             drop(w);
             std::fs::rename(&tmp, &own).map_err(|e| anyhow::anyhow!("{}: {e}", own.display()))?;
             Ok(got)
-        })?;
+        });
+    // Stopped (Ctrl-C): as one process's recording, a short one, which DAgger does not
+    // train on; the parts finished stay for a rerun.
+    let played = match played {
+        Err(e) if matches!(e.downcast_ref(), Some(ShardError::Stopped(_))) => {
+            eprintln!("{e}");
+            return Ok(recorded(&partial.unwrap_or_default()));
+        }
+        other => other?,
+    };
     drop(keep);
     let mut heads = Vec::new();
     for k in 1..=x.shard.count {

@@ -16,7 +16,11 @@ use serde::{Deserialize, Serialize};
 use std::io::Write;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
+
+/// A stop flag never set: the waits of jobs that are not stopped between steps.
+static NEVER: AtomicBool = AtomicBool::new(false);
 
 /// How long a shard waits for the other shards' parts of a step unless told otherwise
 /// (seconds): a cluster engine may start the array's tasks minutes apart.
@@ -52,6 +56,18 @@ impl Exchange {
     /// Waits until every shard's part of `step` exists and returns their paths in shard
     /// order; after [`Exchange::timeout`] the error names the shards still missing.
     pub fn wait(&self, step: &str, ext: &str) -> Result<Vec<PathBuf>, ShardError> {
+        self.wait_or_stop(step, ext, &NEVER)
+    }
+
+    /// [`Exchange::wait`] that ends when `stop` is set (Ctrl-C) with
+    /// [`ShardError::Stopped`]: this shard's part of the step is written, and a rerun
+    /// reuses it.
+    pub fn wait_or_stop(
+        &self,
+        step: &str,
+        ext: &str,
+        stop: &AtomicBool,
+    ) -> Result<Vec<PathBuf>, ShardError> {
         let paths: Vec<PathBuf> = (1..=self.shard.count)
             .map(|k| self.part_path(step, k, ext))
             .collect();
@@ -61,6 +77,16 @@ impl Exchange {
             let missing: Vec<usize> = (0..paths.len()).filter(|&k| !paths[k].exists()).collect();
             if missing.is_empty() {
                 return Ok(paths);
+            }
+            if stop.load(Ordering::Relaxed) {
+                return Err(ShardError::Stopped(format!(
+                    "step {step}: interrupted while waiting for shard {} of {}; this shard's part is written in {}, and a rerun of shard {}/{} reuses it",
+                    missing[0] + 1,
+                    self.shard.count,
+                    self.dir.display(),
+                    self.shard.index,
+                    self.shard.count
+                )));
             }
             if start.elapsed() >= self.timeout {
                 let names: Vec<String> = missing
@@ -95,6 +121,24 @@ impl Exchange {
         T: Serialize + DeserializeOwned,
         E: From<ShardError>,
     {
+        self.step_or_stop(command, config, step, total, &NEVER, compute)
+    }
+
+    /// [`Exchange::step`] whose wait for the other shards ends when `stop` is set, with
+    /// [`ShardError::Stopped`] (see [`Exchange::wait_or_stop`]).
+    pub fn step_or_stop<T, E>(
+        &self,
+        command: &str,
+        config: &serde_json::Value,
+        step: &str,
+        total: u32,
+        stop: &AtomicBool,
+        compute: impl FnOnce(Range<u32>) -> Result<Vec<T>, E>,
+    ) -> Result<Vec<T>, E>
+    where
+        T: Serialize + DeserializeOwned,
+        E: From<ShardError>,
+    {
         let header = PartHeader::new(command, config.clone(), self.shard, total);
         let own = self.part_path(step, self.shard.index, "json");
         let reused = std::fs::read(&own)
@@ -123,7 +167,11 @@ impl Exchange {
             write_atomic(&own, &bytes)?;
         }
         let mut all = Vec::with_capacity(total as usize);
-        for (k, path) in self.wait(step, "json")?.into_iter().enumerate() {
+        for (k, path) in self
+            .wait_or_stop(step, "json", stop)?
+            .into_iter()
+            .enumerate()
+        {
             let bad = |message: String| ShardError::NotAPart {
                 path: path.clone(),
                 message,
@@ -247,6 +295,24 @@ mod tests {
             e.contains("shard-2-of-3.json: a part of another job"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn a_stopped_shard_ends_its_wait_with_its_part_written() {
+        let dir = fresh("stopped");
+        let x = exchange(&dir, 2, 3);
+        let stop = AtomicBool::new(true);
+        let e = x
+            .step_or_stop("test", &serde_json::json!({}), "s0", 3, &stop, |r| {
+                Ok::<_, ShardError>(r.collect::<Vec<u32>>())
+            })
+            .unwrap_err();
+        assert!(matches!(e, ShardError::Stopped(_)), "{e}");
+        assert!(
+            e.to_string().contains("rerun of shard 2/3 reuses it"),
+            "{e}"
+        );
+        assert!(x.part_path("s0", 2, "json").is_file());
     }
 
     #[test]

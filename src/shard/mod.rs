@@ -40,4 +40,7 @@ pub enum ShardError {
     Foreign { path: PathBuf, message: String },
     #[error("{0}")]
     Incomplete(String),
+    /// Stopped (Ctrl-C) at a step: what the shard did and what a rerun does.
+    #[error("{0}")]
+    Stopped(String),
 }
