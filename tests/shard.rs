@@ -617,3 +617,350 @@ fn exchanged_record_shards_each_join_the_trace_one_process_records() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The smallest study that still takes every sharded step of `reproduce`: one map (2
+/// Dragoons vs 3 Hydralisks, whose episodes are short), 4 recorded expert episodes, two
+/// search candidates per QSR model and one per metric model, one DAgger iteration of 2
+/// episodes per model with its iterate chosen on 2 common selection episodes, 4 benchmark
+/// episodes per agent.
+const STUDY: &[&str] = &[
+    "reproduce",
+    "--quick",
+    "--only-map",
+    "dragoons_vs_hydralisks",
+    "--record-episodes",
+    "4",
+    "--bench-episodes",
+    "4",
+    "--search-iterations",
+    "2",
+    "--metric-search-iterations",
+    "1",
+    "--dagger-iterations",
+    "1",
+    "--dagger-episodes",
+    "2",
+    "--select-episodes",
+    "2",
+    "--seed",
+    "3",
+];
+
+/// A results page without what differs between runs of the same study: the command line,
+/// the decision-time and training-seconds columns and the decision-time target's
+/// measurement.
+fn page_without_timing(page: &str) -> Vec<String> {
+    let mut timed = false; // the last column of the table being read is a time
+    page.lines()
+        .map(|l| {
+            if let Some(rest) = l.strip_prefix("Written by `") {
+                return format!("Written by `CMD{}", &rest[rest.find("` (").unwrap()..]);
+            }
+            if !l.starts_with('|') {
+                timed = false;
+                return l.to_string();
+            }
+            if l.contains("decision p50") || l.contains("training (s)") {
+                timed = true;
+                return l.to_string();
+            }
+            if l.contains("decision time p99") {
+                return "decision time target".into();
+            }
+            if timed {
+                let cells: Vec<&str> = l.trim_end_matches('|').split('|').collect();
+                return cells[..cells.len() - 1].join("|");
+            }
+            l.to_string()
+        })
+        .collect()
+}
+
+#[test]
+fn three_reproduce_shards_write_the_unsharded_study() {
+    let dir = scratch("reproduce");
+    let study = |work: &Path, doc: &Path| -> Vec<String> {
+        let mut a = strings(STUDY);
+        a.extend(["--work".into(), work.display().to_string()]);
+        a.extend(["--doc".into(), doc.display().to_string()]);
+        a
+    };
+    // The unsharded run works where shard 1 will, then moves aside: shard 1's models then
+    // name the same trace paths.
+    let run = dir.join("run");
+    ok(bin()
+        .args(study(&run.join("1"), &dir.join("whole/results.md")))
+        .output()
+        .unwrap());
+    std::fs::rename(run.join("1"), dir.join("whole/work")).unwrap();
+    let mut sharded = study(&run.join("{I}"), &dir.join("sharded/results.md"));
+    sharded.extend([
+        "--shard-dir".to_string(),
+        dir.join("exchange").display().to_string(),
+    ]);
+    for o in concurrent_shards(|_| sharded.clone()) {
+        ok(o);
+    }
+    let read = |p: &Path| std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{p:?}: {e}"));
+    let whole = page_without_timing(&read(&dir.join("whole/results.md")));
+    // Every shard's page (shard 1's at --doc, the others' in their work directories) and
+    // plots are the one process's.
+    let pages = [
+        dir.join("sharded"),
+        run.join("2").to_path_buf(),
+        run.join("3").to_path_buf(),
+    ];
+    for (i, d) in pages.iter().enumerate() {
+        let page = page_without_timing(&read(&d.join("results.md")));
+        assert_eq!(page, whole, "shard {}'s page", i + 1);
+        let svg = "plots/dragoons_vs_hydralisks.svg";
+        assert_eq!(
+            read(&d.join(svg)),
+            read(&dir.join("whole").join(svg)),
+            "shard {}",
+            i + 1
+        );
+    }
+    // The masks hide the timings only: a score that differs is seen.
+    let tampered = read(&dir.join("whole/results.md")).replacen("| 100.0 % [", "| 75.0 % [", 1);
+    assert_ne!(page_without_timing(&tampered), whole);
+    assert!(whole.iter().filter(|l| l.starts_with('|')).count() > 40);
+
+    // Shard 1's traces are the unsharded run's, byte for byte; its models too, timing
+    // fields aside.
+    let mut files = 0;
+    for e in std::fs::read_dir(dir.join("whole/work")).unwrap() {
+        let a = e.unwrap().path();
+        let b = run.join("1").join(a.file_name().unwrap());
+        let name = a.display().to_string();
+        if name.ends_with(".json") {
+            let timing = ["search_seconds", "seconds"];
+            assert_eq!(
+                json_without(&a, &timing),
+                json_without(&b, &timing),
+                "{name}"
+            );
+        } else {
+            assert_eq!(
+                std::fs::read(&a).unwrap(),
+                std::fs::read(&b).unwrap(),
+                "{name}"
+            );
+        }
+        files += 1;
+    }
+    assert!(files >= 19, "{files} files");
+    // The steps went through the exchange: the recording's, every search's and every
+    // DAgger run's parts.
+    let x = dir.join("exchange");
+    assert!(
+        x.join("record-dragoons_vs_hydralisks.shard-3-of-3.trace.gz")
+            .is_file()
+    );
+    for model in ["qsr", "metric", "enemy"] {
+        let search = x.join(format!("dragoons_vs_hydralisks-{model}"));
+        assert!(
+            std::fs::read_dir(&search).unwrap().count() >= 3,
+            "{search:?}"
+        );
+        let rollouts = x.join(format!(
+            "dragoons_vs_hydralisks-{model}-dagger/dagger-1-rollouts.shard-2-of-3.trace.gz"
+        ));
+        assert!(rollouts.is_file(), "{rollouts:?}");
+        let select = rollouts.with_file_name("dagger-select-1.shard-1-of-3.json");
+        assert!(select.is_file(), "{select:?}");
+    }
+    // Each iterate was chosen on the selection episodes.
+    assert_eq!(
+        whole
+            .iter()
+            .filter(|l| l.contains("; on 2 common selection episodes"))
+            .count(),
+        3,
+        "{whole:#?}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn exchanged_bench_shards_each_play_their_block_and_report_the_whole_run() {
+    // The study's sharded benchmarks: three shards at once, each playing a third of the
+    // episodes and ending with the one-process report, its agents named by its own specs.
+    use qsrmicro::bench::part::{BenchPart, run_exchanged};
+    use qsrmicro::bench::{BenchOptions, run_bench_episodes};
+    use qsrmicro::shard::{Exchange, Shard};
+    let dir = scratch("bench_exchanged");
+    let s = qsrmicro::sim::Scenario::load(Path::new("maps/kiting.json")).unwrap();
+    // Each shard plays the same model from a path of its own.
+    let model = |i: u32| {
+        let p = dir.join(format!("s{i}/m.json.gz"));
+        std::fs::create_dir_all(p.parent().unwrap()).unwrap();
+        std::fs::copy("models/kiting-metric.json.gz", &p).unwrap();
+        format!("learned:{}", p.display())
+    };
+    let specs = |i: u32| vec!["expert".to_string(), model(i)];
+    let opts = BenchOptions {
+        episodes: 5,
+        seed: 4,
+        progress: false,
+        parallel: true,
+        clock: qsrmicro::agents::timed::DecisionClock::Wall,
+    };
+    let stop = std::sync::atomic::AtomicBool::new(false);
+    let (whole, whole_eps) = run_bench_episodes(&s, &specs(1), &opts, &stop).unwrap();
+    let specs: Vec<Vec<String>> = (1..=3).map(specs).collect();
+    let handles: Vec<_> = (1..=3)
+        .map(|i| {
+            let (s, specs, d) = (s.clone(), specs[i - 1].clone(), dir.clone());
+            std::thread::spawn(move || {
+                let x = Exchange {
+                    dir: d.join("exchange"),
+                    shard: Shard::new(i as u32, 3).unwrap(),
+                    timeout: std::time::Duration::from_secs(600),
+                };
+                let stop = std::sync::atomic::AtomicBool::new(false);
+                run_exchanged(&s, &specs, &opts, &x, "bench", &stop).unwrap()
+            })
+        })
+        .collect();
+    let v = |r: &qsrmicro::bench::BenchReport| without_timing(serde_json::to_value(r).unwrap());
+    for (i, h) in handles.into_iter().enumerate() {
+        let (mut r, eps) = h.join().unwrap();
+        assert_eq!(eps, whole_eps, "shard {}", i + 1);
+        assert_eq!(r.results[1].agent, specs[i][1], "shard {}", i + 1);
+        r.results[1].agent = whole.results[1].agent.clone();
+        assert_eq!(v(&r), v(&whole), "shard {}", i + 1);
+    }
+    // Shard 2 played episodes 1 and 2 (of 0..5) only.
+    let p: BenchPart = serde_json::from_slice(
+        &std::fs::read(dir.join("exchange/bench.shard-2-of-3.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(p.part.items, [1, 3]);
+    assert_eq!(p.agents[1].episodes, whole_eps[1][1..3]);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_dagger_shard_stopped_while_recording_writes_no_part_and_ends_as_one_process() {
+    // Stopped before its first episode (Ctrl-C at once): the recording is short, as one
+    // process's is, which DAgger does not train on; no part and no temporary file stay.
+    use qsrmicro::dagger::record::{DaggerRecordOptions, Mixing};
+    use qsrmicro::dagger::shard::record_dagger_sharded;
+    use qsrmicro::shard::{Exchange, Shard};
+    let dir = scratch("dagger_stopped");
+    let x = Exchange {
+        dir: dir.join("exchange"),
+        shard: Shard::new(2, 3).unwrap(),
+        timeout: std::time::Duration::from_secs(600),
+    };
+    let opts = DaggerRecordOptions {
+        map: PathBuf::from("maps/kiting.json"),
+        actor: "learned:models/kiting-qsr.json.gz".into(),
+        labeller: "expert".into(),
+        episodes: 6,
+        seed: 2,
+        out: dir.join("t.trace.gz"),
+        progress: false,
+        mixing: Mixing::default(),
+    };
+    let stop = std::sync::atomic::AtomicBool::new(true);
+    let r = record_dagger_sharded(&opts, &x, "s", serde_json::json!("m"), &stop).unwrap();
+    assert_eq!(r.written, 0);
+    assert!(!opts.out.exists());
+    let left: Vec<_> = std::fs::read_dir(&x.dir)
+        .map(|d| d.map(|e| e.unwrap().file_name()).collect())
+        .unwrap_or_default();
+    assert!(left.is_empty(), "{left:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Ctrl-C stops a sharded `dagger` waiting for the other shards as it stops one process:
+/// it prints the iterations it finished and the model it output, and exits with success;
+/// run again with the other shard, it reuses its part.
+#[cfg(unix)]
+#[test]
+fn an_interrupted_dagger_shard_stops_cleanly_and_its_rerun_reuses_its_part() {
+    use std::time::{Duration, Instant};
+    let dir = scratch("dagger_ctrlc");
+    let trace = small_trace(&dir);
+    let mut args = strings(&["dagger", "--map", "maps/kiting.json", "--traces"]);
+    args.push(trace.display().to_string());
+    args.extend(strings(&[
+        "--base-model",
+        "models/kiting-qsr.json.gz",
+        "--dagger-iterations",
+        "1",
+        "--episodes",
+        "2",
+        "--final-rows",
+        "2000",
+        "--shard-timeout",
+        "300",
+        "--model-out",
+    ]));
+    args.push(dir.join("run/{I}/m.json").display().to_string());
+    args.push("--shard-dir".into());
+    args.push(dir.join("exchange").display().to_string());
+    // Shard 1 of 2 alone: it records its block of iteration 1's rollouts, then waits for
+    // shard 2's.
+    let child = bin()
+        .args(&args)
+        .args(["--shard", "1/2"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let part = dir.join("exchange/dagger-1-rollouts.shard-1-of-2.json");
+    let t0 = Instant::now();
+    while !part.exists() {
+        assert!(t0.elapsed() < Duration::from_secs(240), "no part in 240 s");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(
+        err.contains("interrupted while waiting for shard 2 of 2"),
+        "{err}"
+    );
+    let said = String::from_utf8(out.stdout).unwrap();
+    assert!(said.contains("(iterate 0,"), "{said}");
+    assert!(!dir.join("run/1/m.dagger-1.json").exists());
+    // Both shards now: shard 1 reuses its part (its trace part is not recorded again) and
+    // both refit the same model.
+    let kept = std::fs::metadata(part.with_extension("trace.gz"))
+        .unwrap()
+        .modified()
+        .unwrap();
+    let both: Vec<_> = (1..=2)
+        .map(|i| {
+            bin()
+                .args(&args)
+                .args(["--shard", &format!("{i}/2")])
+                .stdout(std::process::Stdio::piped())
+                .stderr(std::process::Stdio::piped())
+                .spawn()
+                .unwrap()
+        })
+        .collect();
+    for c in both {
+        ok(c.wait_with_output().unwrap());
+    }
+    let again = std::fs::metadata(part.with_extension("trace.gz"))
+        .unwrap()
+        .modified()
+        .unwrap();
+    assert_eq!(kept, again);
+    let paths = ["search_seconds", "seconds", "path", "agent", "fnv1a64"];
+    assert_eq!(
+        json_without(&dir.join("run/1/m.dagger-1.json"), &paths),
+        json_without(&dir.join("run/2/m.dagger-1.json"), &paths)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
