@@ -241,6 +241,59 @@ impl C45Tree {
         prepared: Option<&Prepared>,
     ) -> Result<Self, LearnError> {
         options.validate()?;
+        let mut root = Self::grow_collapsed(options, data, rows, prepared)?;
+        if options.pruned {
+            prune::prune(&mut root, data, options.confidence, options.subtree_raising);
+        }
+        Ok(Self::finish(root, options.clone(), data))
+    }
+
+    /// One tree per confidence factor of `cfs`, each [`C45Tree::fit_prepared`] with
+    /// `options` but that factor: growth and collapse do not read the factor, so the tree
+    /// is grown and collapsed once and a copy of it pruned per factor (the same trees).
+    pub fn fit_prepared_cfs(
+        options: &C45Options,
+        cfs: &[f32],
+        data: &Dataset,
+        rows: &[u32],
+        prepared: Option<&Prepared>,
+    ) -> Result<Vec<Self>, LearnError> {
+        let with = |cf: f32| C45Options {
+            confidence: cf,
+            ..options.clone()
+        };
+        if cfs.len() < 2 || !options.pruned {
+            return cfs
+                .iter()
+                .map(|&cf| Self::fit_prepared(&with(cf), data, rows, prepared))
+                .collect();
+        }
+        for &cf in cfs {
+            with(cf).validate()?;
+        }
+        let mut grown = Some(Self::grow_collapsed(options, data, rows, prepared)?);
+        let mut trees = Vec::with_capacity(cfs.len());
+        for (i, &cf) in cfs.iter().enumerate() {
+            // The last factor prunes the grown tree itself.
+            let mut root = if i + 1 == cfs.len() {
+                grown.take().expect("grown once")
+            } else {
+                grown.clone().expect("grown once")
+            };
+            prune::prune(&mut root, data, cf, options.subtree_raising);
+            trees.push(Self::finish(root, with(cf), data));
+        }
+        Ok(trees)
+    }
+
+    /// The tree of `rows` grown and collapsed as `options` say (rows with a missing class
+    /// left out), keeping each node's rows when it is to be pruned with subtree raising.
+    fn grow_collapsed(
+        options: &C45Options,
+        data: &Dataset,
+        rows: &[u32],
+        prepared: Option<&Prepared>,
+    ) -> Result<Node, LearnError> {
         let labels = data.labels();
         let rows: Vec<u32> = rows
             .iter()
@@ -264,16 +317,18 @@ impl C45Tree {
         if options.collapse {
             prune::collapse(&mut root);
         }
-        if options.pruned {
-            prune::prune(&mut root, data, options.confidence, options.subtree_raising);
-        }
+        Ok(root)
+    }
+
+    /// The fitted tree of a pruned (or unpruned) `root`, its rows dropped.
+    fn finish(mut root: Node, options: C45Options, data: &Dataset) -> Self {
         root.drop_train();
-        Ok(Self {
+        Self {
             root,
-            options: options.clone(),
+            options,
             attributes: data.attributes().to_vec(),
             class_values: data.class_values().to_vec(),
-        })
+        }
     }
 
     pub fn options(&self) -> &C45Options {
@@ -558,6 +613,70 @@ mod tests {
         let t = C45Tree::fit(&C45Options::default(), &d, &rows).unwrap();
         assert_eq!((t.num_leaves(), t.size()), (1, 1));
         assert_eq!(t.distribution(&d, 0), vec![0.0, 1.0]);
+    }
+
+    #[test]
+    fn trees_pruned_per_factor_from_one_growth_are_the_trees_fitted_apart() {
+        // Noisy labels over 4 attributes with missing values, so that pruning (and
+        // subtree raising) depends on the confidence factor.
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(3);
+        use rand::{RngExt, SeedableRng};
+        let cards = [3u16, 5, 2, 7];
+        let atts: Vec<Attribute> = cards
+            .iter()
+            .enumerate()
+            .map(|(i, &c)| Attribute {
+                name: format!("a{i}"),
+                kind: AttributeKind::Nominal((0..c).map(|v| v.to_string()).collect()),
+            })
+            .collect();
+        let classes: Vec<String> = (0..4).map(|c| c.to_string()).collect();
+        let mut d = Dataset::new("noisy", atts, "class", classes).unwrap();
+        for _ in 0..600 {
+            let v: Vec<Value> = cards
+                .iter()
+                .map(|&c| {
+                    if rng.random_bool(0.03) {
+                        Value::Missing
+                    } else {
+                        Value::Nominal(rng.random_range(0..c))
+                    }
+                })
+                .collect();
+            let signal = match (&v[0], &v[1]) {
+                (Value::Nominal(a), Value::Nominal(b)) => (a + b) % 4,
+                _ => 0,
+            };
+            let y = if rng.random_bool(0.3) {
+                rng.random_range(0..4)
+            } else {
+                signal
+            };
+            d.push_row(&v, y, 1.0).unwrap();
+        }
+        let rows: Vec<u32> = d.all_rows().into_iter().filter(|r| r % 5 != 0).collect();
+        let prepared = Prepared::new(&d);
+        let cfs = [0.05f32, 0.25, 0.5];
+        let options = C45Options::default();
+        let shared = C45Tree::fit_prepared_cfs(&options, &cfs, &d, &rows, Some(&prepared)).unwrap();
+        let apart: Vec<C45Tree> = cfs
+            .iter()
+            .map(|&cf| {
+                let o = C45Options {
+                    confidence: cf,
+                    ..options.clone()
+                };
+                C45Tree::fit(&o, &d, &rows).unwrap()
+            })
+            .collect();
+        assert_eq!(shared, apart);
+        assert_ne!(
+            apart[0].size(),
+            apart[2].size(),
+            "the factors prune differently"
+        );
+        let bad = C45Tree::fit_prepared_cfs(&options, &[0.25, 1.5], &d, &rows, None);
+        assert!(matches!(bad, Err(LearnError::BadOption(_))));
     }
 
     #[test]

@@ -4,9 +4,10 @@
 use crate::learn::dataset::Dataset;
 
 use super::distribution::{Distribution, eq, sm_or_eq};
-use super::split::{distribution_at, split_insts};
+use super::split::{Branches, distribution_at, split_insts};
 use super::stats::add_errs;
 use super::{Inst, Node};
+use crate::learn::dataset::MISSING_U8;
 
 /// Training errors of every subtree (sum over its leaves), in pre-order, each with the
 /// number of nodes of its subtree: one bottom-up pass, the same sums as summing the
@@ -150,19 +151,13 @@ fn unit_errors_for_branch(
         large.resize(2 * (nb + 1), 0);
         large.split_at_mut(nb + 1)
     };
-    for &r in rows.iter() {
-        starts[test.branch(data, r as usize)? + 1] += 1;
+    match test.branches(data) {
+        Branches::U8(col) => partition(rows, scratch, starts, next, |r| {
+            let v = col[r as usize];
+            (v != MISSING_U8).then_some(v as usize)
+        })?,
+        b => partition(rows, scratch, starts, next, |r| b.of(r as usize))?,
     }
-    for b in 0..nb {
-        starts[b + 1] += starts[b];
-    }
-    next.copy_from_slice(starts);
-    for &r in rows.iter() {
-        let b = test.branch(data, r as usize)?;
-        scratch[next[b]] = r;
-        next[b] += 1;
-    }
-    rows.copy_from_slice(&scratch[..rows.len()]);
     let mut sum = 0.0;
     for (b, child) in node.children.iter().enumerate() {
         let (lo, hi) = (starts[b], starts[b + 1]);
@@ -176,6 +171,32 @@ fn unit_errors_for_branch(
         )?;
     }
     Some(sum)
+}
+
+/// Sorts `rows` by their branch `branch(row)` (stable, through `scratch`), with `starts`
+/// (one more than the branches, zeroed) set to each branch's first row and `next` to its
+/// end; `None` when a row's value is missing.
+fn partition(
+    rows: &mut [u32],
+    scratch: &mut [u32],
+    starts: &mut [usize],
+    next: &mut [usize],
+    branch: impl Fn(u32) -> Option<usize>,
+) -> Option<()> {
+    for &r in rows.iter() {
+        starts[branch(r)? + 1] += 1;
+    }
+    for b in 0..starts.len() - 1 {
+        starts[b + 1] += starts[b];
+    }
+    next.copy_from_slice(starts);
+    for &r in rows.iter() {
+        let b = branch(r)?;
+        scratch[next[b]] = r;
+        next[b] += 1;
+    }
+    rows.copy_from_slice(&scratch[..rows.len()]);
+    Some(())
 }
 
 /// [`estimated_errors_for_branch`] for rows of any weight (rows of missing value spread).

@@ -48,6 +48,43 @@ impl Test {
             }
         }
     }
+
+    /// The test's column in `data`, found once for the loops that send a node's rows down
+    /// it: [`Branches::of`] a row is [`Test::branch`] of it.
+    pub fn branches<'a>(&self, data: &'a Dataset) -> Branches<'a> {
+        match (self, data.column(self.attribute())) {
+            (Test::Nominal { .. }, Column::U8(c)) => Branches::U8(c),
+            (Test::Nominal { .. }, Column::U16(c)) => Branches::U16(c),
+            (&Test::Numeric { threshold, .. }, Column::Numeric(c)) => Branches::Above(c, threshold),
+            _ => Branches::Missing,
+        }
+    }
+}
+
+/// A test's branch per row with its column resolved ([`Test::branches`]).
+#[derive(Clone, Copy)]
+pub enum Branches<'a> {
+    /// A nominal test on a `u8` column: the code, unless missing.
+    U8(&'a [u8]),
+    /// A nominal test on a `u16` column.
+    U16(&'a [u16]),
+    /// A numeric test: branch 1 above the threshold, unless NaN.
+    Above(&'a [f64], f64),
+    /// A test of the wrong kind for its column: every value missing.
+    Missing,
+}
+
+impl Branches<'_> {
+    /// The branch of `row`; `None` when its value is missing.
+    #[inline(always)]
+    pub fn of(&self, row: usize) -> Option<usize> {
+        match *self {
+            Branches::U8(c) => (c[row] != MISSING_U8).then_some(c[row] as usize),
+            Branches::U16(c) => (c[row] != MISSING_U16).then_some(c[row] as usize),
+            Branches::Above(c, t) => (!c[row].is_nan()).then_some(usize::from(c[row] > t)),
+            Branches::Missing => None,
+        }
+    }
 }
 
 /// A candidate split of one attribute at a node.
@@ -1014,15 +1051,42 @@ impl<'a> Selector<'a> {
     }
 }
 
+/// [`split_insts`]'s loop with the rows' branches `branch(row)`.
+fn send_down(
+    insts: &[Inst],
+    dist: &Distribution,
+    parts: &mut [Vec<Inst>],
+    branch: impl Fn(usize) -> Option<usize>,
+) {
+    let mut shares: Option<Vec<f64>> = None;
+    for &i in insts {
+        match branch(i.row as usize) {
+            Some(b) => parts[b].push(i),
+            None => {
+                let s = shares.get_or_insert_with(|| dist.bag_weights());
+                for (b, &f) in s.iter().enumerate() {
+                    if gr(f, 0.0) {
+                        parts[b].push(Inst {
+                            row: i.row,
+                            w: f * i.w,
+                        });
+                    }
+                }
+            }
+        }
+    }
+}
+
 /// Class counts of `insts` at `test`, rows of missing value spread over the branches
 /// (Weka's `resetDistribution`).
 pub fn distribution_at(test: &Test, bags: usize, data: &Dataset, insts: &[Inst]) -> Distribution {
     let mut d = Distribution::new(bags, data.num_classes());
     let mut missing = Vec::new();
     let labels = data.labels();
+    let branches = test.branches(data);
     for i in insts {
         let l = labels[i.row as usize] as usize;
-        match test.branch(data, i.row as usize) {
+        match branches.of(i.row as usize) {
             Some(b) => d.add(b, l, i.w),
             None => missing.push((l, i.w)),
         }
@@ -1044,22 +1108,12 @@ pub fn split_insts(
     let mut parts: Vec<Vec<Inst>> = (0..nb)
         .map(|b| Vec::with_capacity(dist.per_bag(b) as usize + 1))
         .collect();
-    let mut shares: Option<Vec<f64>> = None;
-    for &i in insts {
-        match test.branch(data, i.row as usize) {
-            Some(b) => parts[b].push(i),
-            None => {
-                let s = shares.get_or_insert_with(|| dist.bag_weights());
-                for (b, &f) in s.iter().enumerate() {
-                    if gr(f, 0.0) {
-                        parts[b].push(Inst {
-                            row: i.row,
-                            w: f * i.w,
-                        });
-                    }
-                }
-            }
-        }
+    match test.branches(data) {
+        // The common case on its own: a nominal test of a `u8` column.
+        Branches::U8(col) => send_down(insts, dist, &mut parts, |r| {
+            (col[r] != MISSING_U8).then_some(col[r] as usize)
+        }),
+        b => send_down(insts, dist, &mut parts, |r| b.of(r)),
     }
     parts
 }

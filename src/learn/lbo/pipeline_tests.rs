@@ -93,6 +93,36 @@ fn tables_from_shared_frame_encodings_equal_the_encoded_tables() {
 }
 
 #[test]
+fn candidates_pruned_from_one_growth_score_as_each_scored_alone() {
+    // Candidates of one table and minimum leaf size that differ in the pruning factor
+    // share each fold's grown tree in the search: their scores must be the ones each
+    // gets on its own.
+    let o = toy(6);
+    let vocab = o.vocab(&ActionSpec::default());
+    let names = vocab.names();
+    let rows = o.rows(0);
+    let labels = o.table(&StateSpec::default(), &vocab, &rows);
+    let folds = search_cv::Folds::new(&labels, names.clone(), 3, 1);
+    let cs: Vec<search::Candidate> = [0.05f32, 0.25, 0.5]
+        .iter()
+        .map(|&cf| search::Candidate {
+            state: StateSpec::default(),
+            learner: LearnerParams::C45 { cf, min_obj: 2 },
+        })
+        .collect();
+    let e = search::Encoded::new(&o, &vocab, &names, &rows, &cs[0], None).unwrap();
+    let refs: Vec<&search::Candidate> = cs.iter().collect();
+    let together =
+        search::evaluate_encoded_cfs(&e, &vocab, &refs, &folds, 0.02, &[4, 5, 6]).unwrap();
+    let alone: Vec<search::Evaluated> = cs
+        .iter()
+        .enumerate()
+        .map(|(i, c)| search::evaluate(&o, &vocab, &names, &rows, c, &folds, 0.02, 4 + i).unwrap())
+        .collect();
+    assert_eq!(together, alone);
+}
+
+#[test]
 fn search_improves_on_its_first_sample_and_repeats_for_a_seed() {
     let o = toy(12);
     let vocab = o.vocab(&ActionSpec::default());

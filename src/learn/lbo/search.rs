@@ -21,7 +21,7 @@ use super::classifiers::LearnerParams;
 use super::features::{ReprKind, StateSpec};
 use super::observed::Table;
 use super::observed::{Frames, Observed, Vocab};
-use super::search_cv::{Folds, cross_validate_prepared};
+use super::search_cv::{Folds, cross_validate_cfs, cross_validate_prepared};
 pub use super::search_shard::SearchShards;
 use crate::learn::c45::Prepared;
 use crate::learn::{Dataset, LearnError};
@@ -290,9 +290,65 @@ pub fn evaluate_encoded(
     iteration: usize,
 ) -> Result<Evaluated, SearchError> {
     let cv = cross_validate_prepared(&e.table, &e.dataset, &c.learner, folds, e.prepared.as_ref())?;
+    Ok(scored(&cv, vocab, c, lambda, iteration))
+}
+
+/// [`evaluate_encoded`] of C4.5 candidates `cs` of one encoding `e` and one minimum leaf
+/// size, differing in their pruning factor: each fold's tree is grown once for all of them
+/// ([`cross_validate_cfs`]), the same results. `iterations` are the candidates' numbers.
+pub fn evaluate_encoded_cfs(
+    e: &Encoded,
+    vocab: &Vocab,
+    cs: &[&Candidate],
+    folds: &Folds,
+    lambda: f64,
+    iterations: &[usize],
+) -> Result<Vec<Evaluated>, SearchError> {
+    let (min_obj, cfs) = same_min_obj(cs).expect("C4.5 candidates of one minimum leaf size");
+    let cvs = cross_validate_cfs(
+        &e.table,
+        &e.dataset,
+        min_obj,
+        &cfs,
+        folds,
+        e.prepared.as_ref(),
+    )?;
+    Ok(cvs
+        .iter()
+        .zip(cs)
+        .zip(iterations)
+        .map(|((cv, c), &at)| scored(cv, vocab, c, lambda, at))
+        .collect())
+}
+
+/// The minimum leaf size that the C4.5 candidates `cs` share and their pruning factors;
+/// `None` when one is not C4.5 or the sizes differ.
+fn same_min_obj(cs: &[&Candidate]) -> Option<(u32, Vec<f32>)> {
+    let mut min_obj = None;
+    let mut cfs = Vec::with_capacity(cs.len());
+    for c in cs {
+        let LearnerParams::C45 { cf, min_obj: m } = c.learner else {
+            return None;
+        };
+        if *min_obj.get_or_insert(m) != m {
+            return None;
+        }
+        cfs.push(cf);
+    }
+    Some((min_obj?, cfs))
+}
+
+/// A candidate's result from its pooled confusion matrix `cv`.
+fn scored(
+    cv: &crate::learn::metrics::Confusion,
+    vocab: &Vocab,
+    c: &Candidate,
+    lambda: f64,
+    iteration: usize,
+) -> Evaluated {
     let bits = c.state.complexity_bits();
     let r_k = cv.r_k();
-    Ok(Evaluated {
+    Evaluated {
         iteration,
         candidate: c.clone(),
         accuracy: cv.accuracy(),
@@ -300,7 +356,30 @@ pub fn evaluate_encoded(
         class_mcc: (0..vocab.len()).map(|k| cv.mcc(k)).collect(),
         complexity_bits: bits,
         score: penalised(r_k, bits, lambda),
-    })
+    }
+}
+
+/// The candidates of a block in groups evaluated together: candidates that share an
+/// encoding (`shared`) and are C4.5 of one minimum leaf size grow each fold's tree once
+/// ([`evaluate_encoded_cfs`]); every other candidate is a group of its own. Groups in the
+/// order of their first candidates.
+fn cf_groups(own: &[Candidate], shared: &[Option<std::sync::Arc<Encoded>>]) -> Vec<Vec<usize>> {
+    let key = |i: usize| {
+        let LearnerParams::C45 { min_obj, .. } = own[i].learner else {
+            return None;
+        };
+        shared[i]
+            .as_ref()
+            .map(|e| (std::sync::Arc::as_ptr(e), min_obj))
+    };
+    let mut groups: Vec<Vec<usize>> = Vec::new();
+    for i in 0..own.len() {
+        match key(i).and_then(|k| groups.iter_mut().find(|g| key(g[0]) == Some(k))) {
+            Some(g) => g.push(i),
+            None => groups.push(vec![i]),
+        }
+    }
+    groups
 }
 
 /// A candidate state's representation apart from its window: candidates with the same
@@ -612,22 +691,51 @@ pub fn search(
             let keys: Vec<String> = own.iter().map(|c| frame_key(&c.state)).collect();
             let frames = shared_frames(data, own, &keys, &rows);
             let shared = shared_encodings(data, vocab, &names, &rows, own, &keys, &frames)?;
-            own.par_iter()
-                .zip(shared)
-                .enumerate()
-                .map(|(i, (c, enc))| {
-                    let at = base + block.start + i;
-                    let f = frames.iter().find(|(k, _)| *k == keys[i]).map(|(_, f)| f);
-                    let e = match enc {
-                        Some(enc) => evaluate_encoded(&enc, vocab, c, &folds, cfg.penalty, at),
-                        None => {
-                            evaluate_with(data, vocab, &names, &rows, c, &folds, cfg.penalty, at, f)
+            let groups = cf_groups(own, &shared);
+            let done = groups
+                .par_iter()
+                .map(|g| {
+                    let at = |i: usize| base + block.start + i;
+                    let e = match (&shared[g[0]], g.len()) {
+                        (Some(enc), 1) => {
+                            let c = &own[g[0]];
+                            evaluate_encoded(enc, vocab, c, &folds, cfg.penalty, at(g[0]))
+                                .map(|e| vec![e])
+                        }
+                        (Some(enc), _) => {
+                            let cs: Vec<&Candidate> = g.iter().map(|&i| &own[i]).collect();
+                            let ats: Vec<usize> = g.iter().map(|&i| at(i)).collect();
+                            evaluate_encoded_cfs(enc, vocab, &cs, &folds, cfg.penalty, &ats)
+                        }
+                        (None, _) => {
+                            let (i, c) = (g[0], &own[g[0]]);
+                            let f = frames.iter().find(|(k, _)| *k == keys[i]).map(|(_, f)| f);
+                            evaluate_with(
+                                data,
+                                vocab,
+                                &names,
+                                &rows,
+                                c,
+                                &folds,
+                                cfg.penalty,
+                                at(i),
+                                f,
+                            )
+                            .map(|e| vec![e])
                         }
                     };
-                    bar.inc(1);
+                    bar.inc(g.len() as u64);
                     e
                 })
-                .collect::<Result<Vec<Evaluated>, _>>()
+                .collect::<Result<Vec<Vec<Evaluated>>, _>>()?;
+            // Back in candidate order.
+            let mut out: Vec<Option<Evaluated>> = vec![None; own.len()];
+            for (g, es) in groups.iter().zip(done) {
+                for (&i, e) in g.iter().zip(es) {
+                    out[i] = Some(e);
+                }
+            }
+            Ok::<_, SearchError>(out.into_iter().flatten().collect::<Vec<Evaluated>>())
         };
         let done = match &cfg.shards {
             None => evaluate_block(0..batch.len())?,

@@ -4,9 +4,9 @@
 //! of the representation's `learn::Dataset` and predicts the encoded rows of its [`Table`];
 //! the folds run in parallel.
 
-use super::classifiers::LearnerParams;
+use super::classifiers::{FittedLearner, LearnerParams};
 use super::observed::Table;
-use crate::learn::c45::Prepared;
+use crate::learn::c45::{C45Tree, Prepared};
 use crate::learn::cv::stratified_group_folds;
 use crate::learn::metrics::Confusion;
 use crate::learn::{Dataset, LearnError};
@@ -94,23 +94,66 @@ pub fn cross_validate_prepared(
         .par_iter()
         .zip(&folds.train)
         .map(|(test, train)| {
-            let c = learner.fit_prepared(d, train, prepared)?;
-            let mut conf = Confusion::new(t.classes);
-            let mut dist = vec![0.0f64; t.classes];
-            for &r in test {
-                let y = t.y[r as usize];
-                if y as usize >= t.classes {
-                    continue;
-                }
-                let (p, _) = c.predict(t.row(r as usize), &mut dist);
-                conf.add(y as usize, p as usize, 1.0);
-            }
-            Ok(conf)
+            Ok(test_fold(
+                t,
+                &learner.fit_prepared(d, train, prepared)?,
+                test,
+            ))
         })
         .collect::<Result<_, LearnError>>()?;
+    Ok(pooled(t, per_fold.iter()))
+}
+
+/// [`cross_validate_prepared`] of C4.5 with minimum leaf size `min_obj` and each pruning
+/// confidence factor of `cfs`: per fold the tree is grown once and pruned per factor
+/// ([`C45Tree::fit_prepared_cfs`]), the same trees and so the same pooled confusion
+/// matrices, one per factor.
+pub fn cross_validate_cfs(
+    t: &Table,
+    d: &Dataset,
+    min_obj: u32,
+    cfs: &[f32],
+    folds: &Folds,
+    prepared: Option<&Prepared>,
+) -> Result<Vec<Confusion>, LearnError> {
+    let options = LearnerParams::c45_options(cfs.first().copied().unwrap_or(0.25), min_obj);
+    let per_fold: Vec<Vec<Confusion>> = folds
+        .test
+        .par_iter()
+        .zip(&folds.train)
+        .map(|(test, train)| {
+            let trees = C45Tree::fit_prepared_cfs(&options, cfs, d, train, prepared)?;
+            Ok(trees
+                .into_iter()
+                .map(|tree| test_fold(t, &FittedLearner::C45(tree), test))
+                .collect())
+        })
+        .collect::<Result<_, LearnError>>()?;
+    Ok((0..cfs.len())
+        .map(|i| pooled(t, per_fold.iter().map(|f| &f[i])))
+        .collect())
+}
+
+/// The confusion matrix of `fitted` on the rows `test` of `t`.
+fn test_fold(t: &Table, fitted: &FittedLearner, test: &[u32]) -> Confusion {
     let mut conf = Confusion::new(t.classes);
-    for c in &per_fold {
+    let mut dist = vec![0.0f64; t.classes];
+    for &r in test {
+        let y = t.y[r as usize];
+        if y as usize >= t.classes {
+            continue;
+        }
+        let (p, _) = fitted.predict(t.row(r as usize), &mut dist);
+        conf.add(y as usize, p as usize, 1.0);
+    }
+    conf
+}
+
+/// The folds' confusion matrices merged in fold order.
+fn pooled<'a>(t: &Table, per_fold: impl Iterator<Item = &'a Confusion>) -> Confusion {
+    let mut conf = Confusion::new(t.classes);
+    for c in per_fold {
         conf.merge(c);
     }
-    Ok(conf)
+    conf
 }
