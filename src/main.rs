@@ -21,6 +21,7 @@ fn main() -> anyhow::Result<()> {
         Cmd::Export(a) => a.run()?,
         Cmd::Dagger(a) => a.run()?,
         Cmd::Reproduce(a) => a.run()?,
+        Cmd::HumanStudy(a) => a.run()?,
         Cmd::Rl(a) => a.run()?,
         Cmd::Serve(a) => a.run()?,
         Cmd::Bot(a) => a.run()?,

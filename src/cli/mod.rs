@@ -6,6 +6,7 @@
 pub mod args;
 pub mod connect;
 pub mod dagger;
+pub mod human;
 pub mod learn;
 pub mod measure;
 pub mod merge;
@@ -55,6 +56,12 @@ pub enum Cmd {
     /// Records the expert, trains QSR and metric models, benchmarks everything and writes
     /// docs/results.md with tables and SVG plots.
     Reproduce(dagger::ReproduceArgs),
+    /// The thesis's human study: subjects' play, models learned from them, learning curves.
+    ///
+    /// Synthetic subjects (human:subject1…5) play 30 episodes per map, any traces people
+    /// recorded join them; models are learned from each subject, the best, all, and all
+    /// without practice; everything is benchmarked on held-out episodes and written to a page.
+    HumanStudy(human::HumanStudyArgs),
     /// Reinforcement learning past the learned model: SARSA(λ), EXPERT-LbO.
     Rl(rl::RlArgs),
     /// The emulator as a server: bots connect over TCP (protocol: bridge/PROTOCOL.md).
@@ -86,6 +93,7 @@ pub const GROUPS: &[(&str, &[&str])] = &[
             "dagger",
             "rl",
             "reproduce",
+            "human-study",
         ],
     ),
     ("Run on a cluster", &["merge"]),

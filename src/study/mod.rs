@@ -9,6 +9,7 @@
 //! seen in training.
 
 pub mod data;
+pub mod human;
 
 use crate::bench::svg::{Series, line_plot};
 use crate::bench::{AgentResult, BenchOptions, BenchReport, headline, run_bench_episodes};

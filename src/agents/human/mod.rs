@@ -3,10 +3,12 @@
 //! many people have played, and on as many episodes as it needs.
 //!
 //! What a person cannot do that the expert does, each frame:
-//! * **See at once.** The expert decides on the observation of `reaction` frames ago
-//!   (drawn around the profile's reaction time, redrawn every second of play).
+//! * **See at once.** The expert decides on the enemy as seen `reaction` frames ago
+//!   (drawn around the profile's reaction time, redrawn every second of play), carried
+//!   on to now; its own units it sees as they are (see [`predict`]).
 //! * **Act on every unit every frame.** Orders cost actions, budgeted at the profile's
-//!   actions per minute; an order the unit is already carrying out is not given again.
+//!   actions per minute; a move the unit is already making is not given again, and a
+//!   shot decided on is clicked before later moves of its unit.
 //! * **Look everywhere.** Orders go to the unit or group attended to; attending to
 //!   another (a box around the units that want the same order, at most 12, as BW selects)
 //!   costs an action and the profile's switch time.
@@ -40,6 +42,8 @@ pub const GROUP_POINT_PX: i32 = 64;
 /// How far from the first unit of a box another can be and be boxed with it (pixels:
 /// about half a screen).
 pub const BOX_REACH_PX: i32 = 240;
+/// Frames a wanted shot stays ahead of later wanted moves of its unit (half a second).
+pub const SHOT_HOLD_FRAMES: u32 = 12;
 /// Most units a selection holds (BW's limit).
 pub const MAX_SELECTION: usize = 12;
 
@@ -117,9 +121,11 @@ impl Human {
         sd * (-2.0 * (1.0 - u1).ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
     }
 
-    /// Takes the newest observation old enough to be perceived; the expert decides on it
-    /// and its orders replace the units' earlier wants.
-    fn perceive(&mut self, frame: u32) {
+    /// Takes the newest observation old enough to be perceived, with the own units as
+    /// they are `now` ([`predict`]); the expert decides on it and its orders replace the
+    /// units' earlier wants.
+    fn perceive(&mut self, now: &Observation) {
+        let frame = now.frame;
         let mut newest = None;
         while self
             .seen
@@ -129,13 +135,33 @@ impl Human {
             newest = self.seen.pop_front();
         }
         let Some(mut obs) = newest else { return };
-        predict(&mut obs, frame);
+        predict(&mut obs, now);
         self.expert_out.clear();
         self.expert.act(&obs, &mut self.expert_out);
         for c in self.expert_out.drain(..) {
             let u = c.unit();
+            // A shot wanted and not yet clicked is not given up for a move: a person
+            // who has decided to fire clicks the target first.
+            let shot_pending = self.wants.iter().any(|w| {
+                w.0.unit() == u
+                    && matches!(w.0, Command::Attack { .. })
+                    && obs.frame.saturating_sub(w.1) <= SHOT_HOLD_FRAMES
+            });
+            if shot_pending && !matches!(c, Command::Attack { .. }) {
+                continue;
+            }
             self.wants.retain(|w| w.0.unit() != u);
-            let already = self.given.iter().any(|g| same_order(g, &c, SAME_POINT_PX));
+            // Only this unit's last order counts: another unit given the same order has
+            // not been given this one.
+            let from = obs.own.iter().find(|o| o.id == u).map(|o| (o.x, o.y));
+            let heading = self.limits.same_heading_rad;
+            let already = self
+                .given
+                .iter()
+                .any(|g| g.unit() == u && same_aim(g, &c, from, heading))
+                // The expert repeats an attack only to have a walking unit fire now (BW
+                // runs a new order at once): that click is meant.
+                && !matches!(c, Command::Attack { .. });
             if !already {
                 self.wants.push((c, obs.frame));
             }
@@ -244,22 +270,26 @@ impl Human {
     }
 }
 
-/// What a person makes of a late glimpse: the state `now`, guessed by carrying every unit
-/// on at its velocity and counting its weapon's cooldown down (people compensate for
-/// their own delay by prediction; what they cannot predict — a unit appearing, turning,
-/// dying — they still learn of late).
-fn predict(obs: &mut Observation, now: u32) {
-    let d = now.saturating_sub(obs.frame) as i32;
+/// What a person makes of a late glimpse of the enemy: the state `now`, guessed by
+/// carrying every enemy on at its velocity and counting its weapon's cooldown down
+/// (people compensate for their own delay by prediction; what they cannot predict — a
+/// unit appearing, turning, dying — they still learn of late). Their own units they see
+/// as they are now: people predict the outcome of their own commands with an internal
+/// forward model of them (Wolpert, Ghahramani & Jordan, *Science* 269, 1995), and the
+/// unit they steer is the one they watch.
+fn predict(obs: &mut Observation, now: &Observation) {
+    obs.own.clone_from(&now.own);
+    let d = now.frame.saturating_sub(obs.frame) as i32;
+    obs.frame = now.frame;
     if d == 0 {
         return;
     }
     let (w, h) = (obs.map.width as i32, obs.map.height as i32);
-    for u in obs.own.iter_mut().chain(obs.enemies.iter_mut()) {
+    for u in obs.enemies.iter_mut() {
         u.x = (u.x + (u.vx * d as f64).round() as i32).clamp(0, (w - 1).max(0));
         u.y = (u.y + (u.vy * d as f64).round() as i32).clamp(0, (h - 1).max(0));
         u.cooldown = (u.cooldown - d).max(0);
     }
-    obs.frame = now;
 }
 
 /// Whether two orders are the same order for a person: the same kind, and the same
@@ -275,6 +305,32 @@ fn same_order(a: &Command, b: &Command, px: i32) -> bool {
             _ => true,
         },
     }
+}
+
+/// Whether a person takes order `b` for the order `a` they already gave: the same order
+/// ([`same_order`] within [`SAME_POINT_PX`]), or a move whose point, seen from the unit
+/// at `from`, lies within `heading` radians of the given one's, both farther than
+/// [`GROUP_POINT_PX`] (they clicked "run that way", not a point).
+fn same_aim(a: &Command, b: &Command, from: Option<(i32, i32)>, heading: f64) -> bool {
+    if same_order(a, b, SAME_POINT_PX) {
+        return true;
+    }
+    let (Command::Move { x: ax, y: ay, .. }, Command::Move { x: bx, y: by, .. }, Some((ux, uy))) =
+        (*a, *b, from)
+    else {
+        return false;
+    };
+    let (da, db) = (
+        ((ax - ux) as f64, (ay - uy) as f64),
+        ((bx - ux) as f64, (by - uy) as f64),
+    );
+    let (la, lb) = (da.0.hypot(da.1), db.0.hypot(db.1));
+    let far = GROUP_POINT_PX as f64;
+    if la < far || lb < far {
+        return false;
+    }
+    let cos = (da.0 * db.0 + da.1 * db.1) / (la * lb);
+    cos >= heading.cos()
 }
 
 /// `c` given to unit `u` instead (`None` for an order this agent does not know how to
@@ -326,7 +382,7 @@ impl Agent for Human {
         }
         self.budget = (self.budget + self.limits.actions_per_frame).min(BURST_ACTIONS);
         self.seen.push_back(obs.clone());
-        self.perceive(obs.frame);
+        self.perceive(obs);
         self.give(obs, out);
     }
 

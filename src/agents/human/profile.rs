@@ -6,8 +6,15 @@
 //!   responses 300 ms and more (Hick's law; e.g. Jensen, *Clocking the Mind*, 2006).
 //!   Frames at BW's Fastest: 23.81 frames/s, so 42 ms a frame.
 //! * Actions per minute: Brood War ladder statistics and replay analyses put novices at
-//!   tens of APM, practised club players near 100–150 and professionals at 300 and more
-//!   (of which perhaps half are effective actions). The cap here is of effective actions.
+//!   tens of APM over a game, practised club players near 100–150 and professionals at 300
+//!   and more; in a fight players click several times faster than their game average. The
+//!   cap here is of orders during a fight of one or two units, and it is calibrated, not
+//!   measured: the expert's hit-and-run re-steers a Vulture every few frames, so on the
+//!   emulator a cap below about 300 orders a minute left every profile with no kill on
+//!   kiting and no win on 2 Dragoons vs 3 Hydralisks (a person who cannot keep up kites
+//!   less finely but still shoots); the caps below put the profiles' practised scores
+//!   between a third of the expert's and a little above it on kiting, as the thesis's
+//!   five people spread around its expert (docs/experiments/human-study.md).
 //! * Click scatter: aimed pointing ends with an error that grows with speed and target
 //!   distance (Fitts's law; MacKenzie, *Human–Computer Interaction*, 1992, ch. 3). The
 //!   standard deviations below (pixels of the 640 × 480 game screen, one game pixel each)
@@ -43,6 +50,10 @@ pub struct Profile {
     pub first_episode: f64,
     /// Episodes over which the excess over the practised level falls by a factor e.
     pub learn_episodes: f64,
+    /// A move wanted within this angle of the one given, seen from the unit, is not
+    /// clicked again, degrees (a person steers by direction, not by the pixel).
+    #[serde(default)]
+    pub same_heading_deg: f64,
 }
 
 impl Profile {
@@ -52,12 +63,13 @@ impl Profile {
             name: "novice".into(),
             reaction_ms: 320.0,
             reaction_sd_ms: 80.0,
-            apm: 50.0,
+            apm: 650.0,
             scatter_px: 14.0,
             switch_ms: 500.0,
             misclick: 0.05,
             first_episode: 1.8,
             learn_episodes: 8.0,
+            same_heading_deg: 0.0,
         }
     }
 
@@ -67,12 +79,13 @@ impl Profile {
             name: "average".into(),
             reaction_ms: 260.0,
             reaction_sd_ms: 60.0,
-            apm: 110.0,
+            apm: 700.0,
             scatter_px: 8.0,
             switch_ms: 330.0,
             misclick: 0.02,
             first_episode: 1.5,
             learn_episodes: 7.0,
+            same_heading_deg: 0.0,
         }
     }
 
@@ -82,12 +95,13 @@ impl Profile {
             name: "skilled".into(),
             reaction_ms: 210.0,
             reaction_sd_ms: 40.0,
-            apm: 220.0,
+            apm: 800.0,
             scatter_px: 4.0,
             switch_ms: 180.0,
             misclick: 0.005,
             first_episode: 1.25,
             learn_episodes: 6.0,
+            same_heading_deg: 0.0,
         }
     }
 
@@ -134,6 +148,7 @@ impl Profile {
             misclick: base.misclick * jitter(),
             first_episode: 1.0 + (base.first_episode - 1.0) * jitter(),
             learn_episodes: base.learn_episodes * jitter(),
+            same_heading_deg: base.same_heading_deg * jitter(),
         }
     }
 
@@ -155,6 +170,7 @@ impl Profile {
             scatter_px: self.scatter_px * f,
             switch_frames: frames(self.switch_ms * f),
             misclick: (self.misclick * f).min(1.0),
+            same_heading_rad: (self.same_heading_deg * f).to_radians(),
         }
     }
 
@@ -169,9 +185,10 @@ impl Profile {
             "misclick" => &mut self.misclick,
             "first_episode" => &mut self.first_episode,
             "learn_episodes" => &mut self.learn_episodes,
+            "same_heading_deg" => &mut self.same_heading_deg,
             _ => {
                 return Err(format!(
-                    "unknown field `{field}` (known: reaction_ms, reaction_sd_ms, apm, scatter_px, switch_ms, misclick, first_episode, learn_episodes)"
+                    "unknown field `{field}` (known: reaction_ms, reaction_sd_ms, apm, scatter_px, switch_ms, misclick, first_episode, learn_episodes, same_heading_deg)"
                 ));
             }
         };
@@ -190,6 +207,7 @@ impl Profile {
             ("misclick", self.misclick),
             ("first_episode", self.first_episode),
             ("learn_episodes", self.learn_episodes),
+            ("same_heading_deg", self.same_heading_deg),
         ];
         for (name, v) in fields {
             if !v.is_finite() || v < 0.0 {
@@ -224,6 +242,8 @@ pub struct Limits {
     pub scatter_px: f64,
     pub switch_frames: f64,
     pub misclick: f64,
+    /// [`Profile::same_heading_deg`] in radians.
+    pub same_heading_rad: f64,
 }
 
 #[cfg(test)]
