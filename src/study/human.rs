@@ -584,10 +584,14 @@ fn write_outputs(
             opts.practice,
             cell(by_label("learned from all without"))
         )?;
-        writeln!(p, "| expert | {} | ~20 |", cell(&m.expert))?;
+        let thesis_expert = if m.name == "kiting" { "~20" } else { "—" };
+        writeln!(p, "| expert | {} | {thesis_expert} |", cell(&m.expert))?;
         writeln!(p, "| builtin | {} | — |", cell(&m.builtin))?;
         if m.name != "kiting" {
-            writeln!(p, "\nThe thesis's figures quoted here are kiting's.")?;
+            writeln!(
+                p,
+                "\nThe thesis's figures are quoted for kiting only; this map has none here."
+            )?;
         }
         // The learning curves.
         let series: Vec<Series> = m
