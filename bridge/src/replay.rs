@@ -195,22 +195,12 @@ pub struct ReplayRecorder {
 
 /// A file-name-safe form of a player or map name (as the browser client names traces).
 pub fn clean_name(s: &str) -> String {
-    let c: String = s
-        .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '-' {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect();
-    if c.is_empty() { "_".into() } else { c }
+    qsrmicro::trace::file_safe(s)
 }
 
 /// The trace file of player `name` on map `map` in `dir`.
 pub fn trace_path(dir: &Path, name: &str, map: &str) -> PathBuf {
-    dir.join(format!("{}_{}.trace.gz", clean_name(name), clean_name(map)))
+    qsrmicro::trace::player_trace_path(dir, name, map)
 }
 
 impl ReplayRecorder {

@@ -161,9 +161,10 @@ fn study_map(
             break;
         }
         let label = spec.strip_prefix("human:").unwrap_or(spec).to_string();
-        let trace = opts
-            .out
-            .join(format!("{name}.{}.trace.gz", file_safe(&label)));
+        let trace = opts.out.join(format!(
+            "{name}.{}.trace.gz",
+            crate::trace::file_safe(&label)
+        ));
         if trace.exists() {
             std::fs::remove_file(&trace).with_context(|| trace.display().to_string())?;
         }
@@ -208,9 +209,10 @@ fn study_map(
             break;
         }
         say(opts, &format!("{name}: learning from {}", s.name));
-        let path = opts
-            .out
-            .join(format!("{name}-from-{}.json", file_safe(&s.name)));
+        let path = opts.out.join(format!(
+            "{name}-from-{}.json",
+            crate::trace::file_safe(&s.name)
+        ));
         let data = Observed::from_traces(&[&s.trace])?;
         train_observed(&data, &train_options(opts, vec![s.trace.clone()], &path))?;
         models.push(Model {
@@ -300,19 +302,6 @@ fn study_map(
         expert,
         builtin,
     })
-}
-
-/// A name as a file name's part (letters, digits, `-`; the rest `_`).
-fn file_safe(s: &str) -> String {
-    s.chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '-' {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect()
 }
 
 /// The training options of every model of the study (plain QSR, qualitative health).

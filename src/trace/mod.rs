@@ -9,6 +9,7 @@
 //! runner's (`run::record`, and DAgger's rollouts in `dagger`).
 
 mod format;
+mod naming;
 mod parts;
 mod reader;
 mod writer;
@@ -17,6 +18,7 @@ pub use format::{
     EpisodeEnd, EpisodeTrace, FrameRecord, TRACE_FORMAT, TRACE_VERSION, TraceHeader, TraceLine,
     TraceSource,
 };
+pub use naming::{file_safe, player_trace_path};
 pub use parts::{Merged, concat_parts};
 pub use reader::{Dropped, Trace, TraceReader, read_trace};
 pub use writer::TraceWriter;

@@ -52,20 +52,9 @@ impl Recording {
 
     /// The trace file of map `map`, if recording.
     pub fn path_of(&self, map: &str) -> Option<PathBuf> {
-        let clean = |s: &str| -> String {
-            s.chars()
-                .map(|c| {
-                    if c.is_ascii_alphanumeric() || c == '-' {
-                        c
-                    } else {
-                        '_'
-                    }
-                })
-                .collect()
-        };
         self.dir
             .as_ref()
-            .map(|d| d.join(format!("{}_{}.trace.gz", clean(&self.player), clean(map))))
+            .map(|d| crate::trace::player_trace_path(d, &self.player, map))
     }
 
     /// Starts the next episode on `s` (opening or creating its trace): its index and seed.

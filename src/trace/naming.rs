@@ -1,0 +1,41 @@
+//! Trace file names: `DIR/<player>_<map>.trace.gz`, the name the browser client and the
+//! replay relay give one player's trace of one map, from names made safe for a file name.
+
+use std::path::{Path, PathBuf};
+
+/// `s` as part of a file name: ASCII letters, digits and `-` kept, anything else `_`
+/// (`_` for an empty name, so no part of a file name is empty).
+pub fn file_safe(s: &str) -> String {
+    let c: String = s
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    if c.is_empty() { "_".into() } else { c }
+}
+
+/// The trace of player `player` on map `map` in `dir`.
+pub fn player_trace_path(dir: &Path, player: &str, map: &str) -> PathBuf {
+    dir.join(format!("{}_{}.trace.gz", file_safe(player), file_safe(map)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_become_safe_file_names() {
+        assert_eq!(file_safe("Flash (KT)"), "Flash__KT_");
+        assert_eq!(file_safe("über-bot"), "_ber-bot");
+        assert_eq!(file_safe(""), "_");
+        assert_eq!(
+            player_trace_path(Path::new("t"), "alice", "fall of the empire"),
+            Path::new("t/alice_fall_of_the_empire.trace.gz")
+        );
+    }
+}
