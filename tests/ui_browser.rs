@@ -537,10 +537,10 @@ async fn spectating_the_kiting_model_draws_its_decision_overlay() {
         b.js("return [...qsr.ui.selected]").await,
         json!([vulture["id"]])
     );
+    // The panel is filled on the page's next animation frame after the click.
     let d = b
-        .js("const id = [...qsr.ui.selected][0]; return {d: qsr.game.decisions.get(id), s: qsr.game.sampled.get(id), text: document.getElementById('decision').innerText, hidden: document.getElementById('decision').hidden}")
+        .wait_for("const id = [...qsr.ui.selected][0]; const box = document.getElementById('decision'); return !box.hidden && {d: qsr.game.decisions.get(id), s: qsr.game.sampled.get(id), text: box.innerText}", 10, "the selected Vulture's decision panel")
         .await;
-    assert_eq!(d["hidden"], false, "{d}");
     let text = d["text"].as_str().unwrap();
     let action = d["d"]["action"].as_str().unwrap();
     assert!(
