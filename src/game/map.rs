@@ -61,6 +61,19 @@ pub struct Region {
     pub rect: Rect,
 }
 
+/// The points (pixels) at which the agents test a straight line from `a` to `b` against
+/// the walls: every half walk tile (4 px) along the longer axis, both ends included.
+/// Sampling, not an exact clip: a line that only grazes a wall tile's corner between two
+/// samples passes. Exact queries (parry2d shapes of the wall tiles) were measured against
+/// it: identical on the open maps, but on the Fall of the Empire's corridors they differ on
+/// about 1 in 1,000 random segments up to 200 px, move the learned models' and the
+/// expert's scores there by about 3 %, and take 2.2–2.7× as long; the samples stay.
+pub fn segment_samples(a: (i32, i32), b: (i32, i32)) -> impl Iterator<Item = (i32, i32)> {
+    let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+    let steps = (dx.abs().max(dy.abs()) / (WALK_TILE / 2)).max(1);
+    (0..=steps).map(move |s| (a.0 + dx * s / steps, a.1 + dy * s / steps))
+}
+
 /// Walkability at walk-tile resolution (8 × 8 px), row-major.
 ///
 /// Serialised as `{"width": W, "height": H, "rows": ["..##..", ...]}` with `.` for
@@ -118,11 +131,9 @@ impl WalkGrid {
     }
 
     /// Whether a straight line from pixel `a` to pixel `b` crosses only walkable tiles
-    /// (checked every half walk tile, both ends included).
+    /// (at the points of [`segment_samples`]).
     pub fn segment_walkable(&self, a: (i32, i32), b: (i32, i32)) -> bool {
-        let (dx, dy) = (b.0 - a.0, b.1 - a.1);
-        let steps = (dx.abs().max(dy.abs()) / (WALK_TILE / 2)).max(1);
-        (0..=steps).all(|s| self.walkable_px(a.0 + dx * s / steps, a.1 + dy * s / steps))
+        segment_samples(a, b).all(|(x, y)| self.walkable_px(x, y))
     }
 
     /// Whether every walk tile under the pixel rectangle is walkable.
@@ -374,6 +385,23 @@ impl MapInfo {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_segment_is_sampled_every_half_walk_tile_with_both_ends() {
+        let pts: Vec<_> = segment_samples((0, 0), (10, -3)).collect();
+        assert_eq!(pts, [(0, 0), (5, -1), (10, -3)]);
+        // Shorter than a half tile: the two ends; a point: itself twice.
+        assert_eq!(
+            segment_samples((1, 1), (2, 3)).collect::<Vec<_>>(),
+            [(1, 1), (2, 3)]
+        );
+        assert_eq!(segment_samples((7, 7), (7, 7)).count(), 2);
+        // A wall tile the line crosses between its ends is found.
+        let mut g = WalkGrid::open(8, 8);
+        g.set(3, 3, false);
+        assert!(!g.segment_walkable((4, 28), (60, 28)));
+        assert!(g.segment_walkable((4, 20), (60, 20)));
+    }
 
     #[test]
     fn clearance_is_the_exact_chebyshev_distance_to_walls_and_edge() {

@@ -19,7 +19,7 @@ pub use agent::{Agent, EpisodeInfo};
 pub use command::Command;
 pub use decision::{Candidate, Decision, Outcome};
 pub use distance::{approx_distance, box_distance, box_gaps};
-pub use map::{BUILD_TILE, MapInfo, Rect, Region, WALK_TILE, WalkGrid};
+pub use map::{BUILD_TILE, MapInfo, Rect, Region, WALK_TILE, WalkGrid, segment_samples};
 pub use observation::{FRAMES_PER_SECOND, Observation, Score};
 pub use route::{
     FlowField, GoalRoutes, HEADING_LOOKAHEAD, MAX_ROUTE_CLEARANCE, TURN_DEGREES, Turn,

@@ -7,7 +7,8 @@
 //!   script (the runner, `crate::run`, lets agents play it).
 //!
 //! Where the emulator simplifies Brood War it says so next to the code and in
-//! `maps/README.md` (no projectile travel time, simplified splash, no unit pushing, …).
+//! `maps/README.md` (bullet flight only for the weapons whose figures are known, simplified
+//! splash, no unit pushing, …).
 //!
 //! Arithmetic: the emulator keeps Brood War's own integer fixed point (positions and speeds
 //! in 1/256 px, acceleration in 1/256 px per frame², headings in 1/256 of a circle, integer

@@ -3,7 +3,7 @@
 //! distance to the goal along the walk grid), so corridors are routed without a
 //! per-frame path search.
 
-use crate::game::{FlowField, MapInfo, Rect, WALK_TILE};
+use crate::game::{FlowField, MapInfo, Rect, WALK_TILE, segment_samples};
 
 /// Per-episode terrain knowledge at walk-tile resolution (8 px).
 #[derive(Clone, Debug, Default)]
@@ -66,13 +66,10 @@ impl MapKnowledge {
     }
 
     /// Whether a unit that needs `need` tiles of clearance can walk in a straight line
-    /// from (x0, y0) to (x1, y1), checked every half walk tile.
+    /// from (x0, y0) to (x1, y1) (at the points of [`segment_samples`]).
     pub fn segment_clear(&self, x0: i32, y0: i32, x1: i32, y1: i32, need: i32) -> bool {
-        let (dx, dy) = (x1 - x0, y1 - y0);
-        let steps = (dx.abs().max(dy.abs()) / (WALK_TILE / 2)).max(1);
-        (0..=steps).all(|s| {
-            self.clearance_px(x0 + dx * s / steps, y0 + dy * s / steps) >= need.min(u16::MAX as i32)
-        })
+        let need = need.min(u16::MAX as i32);
+        segment_samples((x0, y0), (x1, y1)).all(|(x, y)| self.clearance_px(x, y) >= need)
     }
 
     /// Computes the flow field toward `goal` (pixels) for units needing `need` tiles of
