@@ -2,16 +2,19 @@
 //! recorded, exits cleanly, and the trace holds exactly the reported whole episodes.
 
 #[cfg(unix)]
+#[path = "common/cli.rs"]
+mod cli;
+
+#[cfg(unix)]
 #[test]
 fn ctrl_c_stops_record_cleanly_after_whole_episodes() {
     use std::path::Path;
-    use std::time::{Duration, Instant};
     let dir = std::env::temp_dir().join(format!("qsrmicro-ctrlc-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let out = dir.join("kiting.trace.gz");
     let map = Path::new(env!("CARGO_MANIFEST_DIR")).join("maps/kiting.json");
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_qsrmicro"))
-        .args(["record", "--map"])
+    let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_qsrmicro"));
+    cmd.args(["record", "--map"])
         .arg(&map)
         .args([
             "--agent",
@@ -22,32 +25,23 @@ fn ctrl_c_stops_record_cleanly_after_whole_episodes() {
             "3",
             "--out",
         ])
-        .arg(&out)
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    // Wait until the file has grown past its header: the first episode is being written
-    // (file sizes only: reading a trace that grows by megabytes a second never catches up).
-    let t0 = Instant::now();
+        .arg(&out);
+    // Until the file has grown past its header: the first episode is being written (file
+    // sizes only: reading a trace that grows by megabytes a second never catches up).
     let len = || std::fs::metadata(&out).map_or(0, |m| m.len());
     let mut header = 0;
-    while header == 0 || len() <= header {
-        if header == 0 {
-            header = len();
-        }
-        if t0.elapsed() > Duration::from_secs(120) {
-            let _ = child.kill();
-            panic!("no episode recorded in 120 s");
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    let status = std::process::Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(status.success());
-    let output = child.wait_with_output().unwrap();
+    let output = cli::interrupt_when(
+        &mut cmd,
+        || {
+            if header == 0 {
+                header = len();
+                return false;
+            }
+            len() > header
+        },
+        120,
+        "an episode recorded",
+    );
     let stdout = String::from_utf8_lossy(&output.stdout);
     assert!(
         output.status.success(),

@@ -4,6 +4,8 @@
 //! learned model; the `rl:PATH` agent plays the policy in `bench` and a bad policy file is
 //! a clear error; several seeds train in one job, sharded or not, to the same policies.
 
+#[path = "common/cli.rs"]
+mod cli;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -245,38 +247,20 @@ fn the_rl_agent_plays_a_policy_in_bench_and_a_bad_policy_is_a_clear_error() {
 #[cfg(unix)]
 #[test]
 fn an_interrupted_run_resumes_to_the_policy_of_an_uninterrupted_one() {
-    use std::time::{Duration, Instant};
     let d = dir("ctrlc");
     let whole = d.join("whole.json.gz");
     let cut = d.join("cut.json.gz");
     train("rl-qsr-expert", &whole, 12, 5, &[]);
     let state = side(&cut, ".checkpoint.state.json");
-    let child = Command::new(env!("CARGO_BIN_EXE_qsrmicro"))
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args(train_args("rl-qsr-expert", &cut, 12, 5))
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    let t0 = Instant::now();
-    while !state.exists() {
-        assert!(
-            t0.elapsed() < Duration::from_secs(120),
-            "no checkpoint in 120 s"
-        );
-        std::thread::sleep(Duration::from_millis(10));
-    }
-    let kill = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(kill.success());
-    let out = child.wait_with_output().unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let out = cli::interrupt_when(
+        Command::new(env!("CARGO_BIN_EXE_qsrmicro"))
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .args(train_args("rl-qsr-expert", &cut, 12, 5)),
+        || state.exists(),
+        120,
+        "a checkpoint",
     );
+    cli::checked("the interrupted rl run", out);
     train("rl-qsr-expert", &cut, 12, 5, &[]);
     assert_eq!(gunzip(&whole), gunzip(&cut));
     let _ = std::fs::remove_dir_all(&d);

@@ -2,6 +2,8 @@
 //! processes of the built binary, merged, give the unsharded run's output; parts that are
 //! missing, doubled or from another run are refused with an error naming them.
 
+#[path = "common/cli.rs"]
+mod cli;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -17,9 +19,9 @@ fn scratch(name: &str) -> PathBuf {
     d
 }
 
+/// A run's stdout; a failed run fails the test with its stderr.
 fn ok(o: Output) -> String {
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    String::from_utf8(o.stdout).unwrap()
+    String::from_utf8(cli::checked("qsrmicro", o).stdout).unwrap()
 }
 
 fn failed(o: Output) -> String {
@@ -881,7 +883,6 @@ fn a_dagger_shard_stopped_while_recording_writes_no_part_and_ends_as_one_process
 #[cfg(unix)]
 #[test]
 fn an_interrupted_dagger_shard_stops_cleanly_and_its_rerun_reuses_its_part() {
-    use std::time::{Duration, Instant};
     let dir = scratch("dagger_ctrlc");
     let trace = small_trace(&dir);
     let mut args = strings(&["dagger", "--map", "maps/kiting.json", "--traces"]);
@@ -904,25 +905,13 @@ fn an_interrupted_dagger_shard_stops_cleanly_and_its_rerun_reuses_its_part() {
     args.push(dir.join("exchange").display().to_string());
     // Shard 1 of 2 alone: it records its block of iteration 1's rollouts, then waits for
     // shard 2's.
-    let child = bin()
-        .args(&args)
-        .args(["--shard", "1/2"])
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
     let part = dir.join("exchange/dagger-1-rollouts.shard-1-of-2.json");
-    let t0 = Instant::now();
-    while !part.exists() {
-        assert!(t0.elapsed() < Duration::from_secs(240), "no part in 240 s");
-        std::thread::sleep(Duration::from_millis(10));
-    }
-    let kill = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(kill.success());
-    let out = child.wait_with_output().unwrap();
+    let out = cli::interrupt_when(
+        bin().args(&args).args(["--shard", "1/2"]),
+        || part.exists(),
+        240,
+        "shard 1's part",
+    );
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{err}");
     assert!(

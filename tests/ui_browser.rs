@@ -105,6 +105,15 @@ async fn units(b: &Browser) -> Vec<Value> {
     v.as_array().unwrap().clone()
 }
 
+/// The Vulture among the drawn units (see [`units`]).
+async fn vulture(b: &Browser) -> Value {
+    let us = units(b).await;
+    us.iter()
+        .find(|u| u["type"] == "Terran_Vulture")
+        .expect("a Vulture is drawn")
+        .clone()
+}
+
 async fn frame(b: &Browser) -> u64 {
     b.js("return qsr.game.frame ? qsr.game.frame.frame : -1")
         .await
@@ -173,12 +182,7 @@ async fn a_person_plays_kiting_in_chromium_and_the_trace_trains() {
 
     // Box-select the Vulture (paused: the orders below answer a known frame).
     pause(&b, true).await;
-    let us = units(&b).await;
-    let vulture = us
-        .iter()
-        .find(|u| u["type"] == "Terran_Vulture")
-        .unwrap()
-        .clone();
+    let vulture = vulture(&b).await;
     let (cx, cy) = (num(&vulture, "cx"), num(&vulture, "cy"));
     drag(&b, (cx - 45.0, cy - 45.0), (cx + 45.0, cy + 45.0)).await;
     let selected = b.js("return [...qsr.ui.selected]").await;
@@ -519,12 +523,7 @@ async fn spectating_the_kiting_model_draws_its_decision_overlay() {
     pause(&b, true).await;
     // The camera on the Vulture (it has run from where it started).
     b.js("const v = qsr.game.frame.units.find(u => u.type === 'Terran_Vulture'); qsr.centreOn(v.x, v.y); return true").await;
-    let us = units(&b).await;
-    let vulture = us
-        .iter()
-        .find(|u| u["type"] == "Terran_Vulture")
-        .unwrap()
-        .clone();
+    let vulture = vulture(&b).await;
     assert_eq!(vulture["inView"], true, "{vulture}");
     click(
         &b,

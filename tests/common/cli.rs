@@ -33,3 +33,36 @@ pub fn json(out: &Output) -> serde_json::Value {
         )
     })
 }
+
+/// Starts `cmd` with its output captured, waits until `ready()` holds (polling every
+/// 10 ms; after `secs` s the run is killed and the test fails naming `what`), then sends
+/// it SIGINT, as Ctrl-C would, and returns its output once it has exited.
+#[cfg(unix)]
+pub fn interrupt_when(
+    cmd: &mut Command,
+    mut ready: impl FnMut() -> bool,
+    secs: u64,
+    what: &str,
+) -> Output {
+    use std::process::Stdio;
+    use std::time::{Duration, Instant};
+    let mut child = cmd
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap_or_else(|e| panic!("{cmd:?} did not start: {e}"));
+    let t0 = Instant::now();
+    while !ready() {
+        if t0.elapsed() > Duration::from_secs(secs) {
+            let _ = child.kill();
+            panic!("{what}: not seen in {secs} s");
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .expect("kill runs");
+    assert!(kill.success(), "kill -INT {} failed", child.id());
+    child.wait_with_output().expect("the interrupted run exits")
+}
