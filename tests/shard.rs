@@ -727,12 +727,35 @@ fn three_reproduce_shards_write_the_unsharded_study() {
     let tampered = read(&dir.join("whole/results.md")).replacen("| 100.0 % [", "| 75.0 % [", 1);
     assert_ne!(page_without_timing(&tampered), whole);
     assert!(whole.iter().filter(|l| l.starts_with('|')).count() > 40);
+    // The human study runs within the study: the page links its own page and plots it.
+    assert!(
+        whole.iter().any(|l| l == "## The human study"),
+        "no human study on the page"
+    );
+    let human = |d: &Path| -> Vec<String> {
+        let h = read(&d.join("human-study.md"));
+        assert!(
+            d.join("plots/human-study-dragoons_vs_hydralisks.svg")
+                .exists()
+        );
+        // All but its command line.
+        h.lines()
+            .filter(|l| !l.starts_with("qsrmicro "))
+            .map(String::from)
+            .collect()
+    };
+    let h = human(&dir.join("whole"));
+    assert!(h.iter().any(|l| l.contains("dragoons_vs_hydralisks")));
+    assert_eq!(human(&dir.join("sharded")), h, "the human study's page");
 
     // Shard 1's traces are the unsharded run's, byte for byte; its models too, timing
     // fields aside.
     let mut files = 0;
     for e in std::fs::read_dir(dir.join("whole/work")).unwrap() {
         let a = e.unwrap().path();
+        if a.is_dir() {
+            continue; // the human study's own work: its page is compared above
+        }
         let b = run.join("1").join(a.file_name().unwrap());
         let name = a.display().to_string();
         if name.ends_with(".json") {

@@ -157,6 +157,14 @@ pub struct ReproduceArgs {
     /// Skip the training-data study.
     #[arg(long)]
     pub no_data_study: bool,
+    /// Skip the human study (run on kiting and 2 Dragoons vs 3 Hydralisks, the maps the
+    /// human-like demonstrators are calibrated on; its page goes beside the results page).
+    #[arg(long)]
+    pub no_human_study: bool,
+    /// Traces people recorded in the browser client (`ui --record DIR`), joining the human
+    /// study as real subjects.
+    #[arg(long)]
+    pub human_traces: Option<PathBuf>,
     /// Candidates the representation search evaluates per QSR model, for every model
     /// (default 20, 60 for the enemy-frame model on the corridors; 10 with --quick).
     #[arg(long, alias = "iterations")]
@@ -207,6 +215,8 @@ impl ReproduceArgs {
             doc: self.doc.clone(),
             models: self.models.clone(),
             data_study: !self.no_data_study,
+            human_study: !self.no_human_study,
+            human_traces: self.human_traces.clone(),
             iterations: self.search_iterations,
             metric_iterations: self.metric_search_iterations,
             dagger_iterations: self.dagger_iterations,

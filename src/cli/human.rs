@@ -2,10 +2,7 @@
 //! people recorded ([`crate::study::human`]).
 
 use super::args::{SeedArg, progress};
-use crate::study::human::{
-    BENCH_EPISODES, EPISODES, HumanStudyOptions, PRACTICE, SEARCH_ITERATIONS, default_subjects,
-    human_study,
-};
+use crate::study::human::{HumanStudyOptions, human_study};
 use std::path::PathBuf;
 
 /// Options of `qsrmicro human-study`.
@@ -56,30 +53,28 @@ pub struct HumanStudyArgs {
 impl HumanStudyArgs {
     /// The study's options; `command`: the command line, for the page.
     pub fn options(&self, command: String) -> HumanStudyOptions {
-        let quick = self.quick;
-        HumanStudyOptions {
-            maps: self.maps.clone(),
-            doc: self
-                .doc
-                .clone()
-                .unwrap_or_else(|| self.out.join("human-study.md")),
-            out: self.out.clone(),
-            seed: self.seed.seed,
-            subjects: self.subjects.clone().unwrap_or_else(default_subjects),
-            episodes: self.episodes.unwrap_or(if quick { 10 } else { EPISODES }),
-            practice: self.practice.unwrap_or(if quick { 5 } else { PRACTICE }),
-            bench_episodes: self
-                .bench_episodes
-                .unwrap_or(if quick { 10 } else { BENCH_EPISODES }),
-            search_iterations: self.search_iterations.unwrap_or(if quick {
-                3
-            } else {
-                SEARCH_ITERATIONS
-            }),
-            human_traces: self.human_traces.clone(),
-            progress: progress(),
+        let doc = self
+            .doc
+            .clone()
+            .unwrap_or_else(|| self.out.join("human-study.md"));
+        let mut o = HumanStudyOptions::defaults(
+            self.maps.clone(),
+            self.out.clone(),
+            doc,
+            self.seed.seed,
+            self.quick,
             command,
+        );
+        if let Some(s) = &self.subjects {
+            o.subjects = s.clone();
         }
+        o.episodes = self.episodes.unwrap_or(o.episodes);
+        o.practice = self.practice.unwrap_or(o.practice);
+        o.bench_episodes = self.bench_episodes.unwrap_or(o.bench_episodes);
+        o.search_iterations = self.search_iterations.unwrap_or(o.search_iterations);
+        o.human_traces = self.human_traces.clone();
+        o.progress = progress();
+        o
     }
 
     /// Runs the study; Ctrl-C stops it between episodes and writes what is finished.

@@ -68,6 +68,39 @@ pub struct HumanStudyOptions {
     pub command: String,
 }
 
+/// The maps `reproduce` runs the study on: those the demonstrators are calibrated on
+/// (on the Fall of the Empire's corridors they would need group orders they do not give).
+pub const CALIBRATED_MAPS: [&str; 2] = ["kiting", "dragoons_vs_hydralisks"];
+
+impl HumanStudyOptions {
+    /// The study on `maps` with the default subjects and sizes ([`EPISODES`],
+    /// [`PRACTICE`], [`BENCH_EPISODES`], [`SEARCH_ITERATIONS`]; with `quick` 10
+    /// episodes, 5 of practice, 10 benchmark episodes and 3 search iterations).
+    pub fn defaults(
+        maps: Vec<PathBuf>,
+        out: PathBuf,
+        doc: PathBuf,
+        seed: u64,
+        quick: bool,
+        command: String,
+    ) -> Self {
+        HumanStudyOptions {
+            maps,
+            out,
+            doc,
+            seed,
+            subjects: default_subjects(),
+            episodes: if quick { 10 } else { EPISODES },
+            practice: if quick { 5 } else { PRACTICE },
+            bench_episodes: if quick { 10 } else { BENCH_EPISODES },
+            search_iterations: if quick { 3 } else { SEARCH_ITERATIONS },
+            human_traces: None,
+            progress: false,
+            command,
+        }
+    }
+}
+
 /// The synthetic subjects of the study: `human:subject1` … `human:subject5`.
 pub fn default_subjects() -> Vec<String> {
     (1..=crate::agents::human::profile::SUBJECTS)

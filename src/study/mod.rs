@@ -43,6 +43,11 @@ pub struct ReproduceOptions {
     pub models: Option<PathBuf>,
     /// Run the training-data study.
     pub data_study: bool,
+    /// Run the human study ([`human::human_study`]) on the calibrated maps among those
+    /// run, writing its page `human-study.md` beside the results page, which links it.
+    pub human_study: bool,
+    /// Traces people recorded in the browser client, joining the human study.
+    pub human_traces: Option<PathBuf>,
     /// Representation-search iterations per QSR model, for every model (default 20, 60
     /// for the enemy-frame model on the corridors; 10 with `quick`).
     pub iterations: Option<usize>,
@@ -762,6 +767,11 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
             handover,
         });
     }
+    let human = if opts.human_study && !stopped(stop) {
+        run_human_study(opts, &maps, stop)?
+    } else {
+        None
+    };
     let page = write_page(
         opts,
         (
@@ -773,9 +783,60 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
         &maps,
         study_map,
         &study,
+        human.as_ref(),
         stopped(stop),
     )?;
     Ok(page)
+}
+
+/// What the results page says of the human study `reproduce` ran.
+struct HumanRun {
+    /// Its page, beside the results page.
+    page: PathBuf,
+    /// The maps it ran on.
+    maps: Vec<String>,
+    /// One line per map (subjects, people's mean score, models).
+    summary: String,
+}
+
+/// Runs the human study on the calibrated maps among `maps` (none: nothing to run). Every
+/// shard of a sharded run runs all of it, as every shard trains every model: the pages
+/// are the same.
+fn run_human_study(
+    opts: &ReproduceOptions,
+    maps: &[MapResult],
+    stop: &AtomicBool,
+) -> anyhow::Result<Option<HumanRun>> {
+    let names: Vec<String> = maps
+        .iter()
+        .map(|m| m.name.to_string())
+        .filter(|n| human::CALIBRATED_MAPS.contains(&n.as_str()))
+        .collect();
+    if names.is_empty() {
+        return Ok(None);
+    }
+    let dir = opts.doc.parent().unwrap_or(Path::new("."));
+    let page = dir.join("human-study.md");
+    let mut h = human::HumanStudyOptions::defaults(
+        names
+            .iter()
+            .map(|n| opts.maps.join(format!("{n}.json")))
+            .collect(),
+        opts.work.join("human-study"),
+        page.clone(),
+        opts.seed,
+        opts.quick,
+        opts.command.clone(),
+    );
+    h.human_traces = opts.human_traces.clone();
+    h.progress = opts.progress;
+    tracing::info!("human study on {}", names.join(", "));
+    let summary = human::human_study(&h, stop)?;
+    Ok(Some(HumanRun {
+        page,
+        maps: names,
+        summary,
+    }))
 }
 
 fn data_study(
@@ -932,6 +993,7 @@ fn write_page(
     maps: &[MapResult],
     study_map: Option<&str>,
     study: &[StudyPoint],
+    human: Option<&HumanRun>,
     interrupted: bool,
 ) -> anyhow::Result<String> {
     let plots = opts.doc.parent().unwrap_or(Path::new(".")).join("plots");
@@ -1392,6 +1454,29 @@ fn write_page(
         );
         std::fs::write(plots.join("data_study.svg"), svg)?;
         writeln!(p, "![training-data study](plots/data_study.svg)\n")?;
+    }
+    if let Some(h) = human {
+        let name = h
+            .page
+            .file_name()
+            .map_or("human-study.md".into(), |n| n.to_string_lossy().to_string());
+        let stem = name.trim_end_matches(".md");
+        writeln!(p, "## The human study\n")?;
+        writeln!(
+            p,
+            "The thesis's human study (Figures 6.23–6.24) with the human-like demonstrators \
+             (and any traces people recorded), on the maps they are calibrated on: each \
+             subject's score, the models learned from each subject, from the best, from all \
+             and from all without their practice episodes, next to the thesis's figures, in \
+             [{name}]({name}).\n"
+        )?;
+        for line in h.summary.lines().filter(|l| !l.starts_with("wrote ")) {
+            writeln!(p, "- {line}")?;
+        }
+        writeln!(p)?;
+        for m in &h.maps {
+            writeln!(p, "![{m}: learning curves](plots/{stem}-{m}.svg)\n")?;
+        }
     }
     writeln!(p, "## Targets\n")?;
     writeln!(p, "| target | measured | met |")?;
