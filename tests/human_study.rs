@@ -164,6 +164,13 @@ fn the_study_tables_each_subject_and_model_and_labels_the_person_real() {
         "{page}"
     );
     assert!(page.contains("plots/human-study-kiting.svg"), "{page}");
+    // The models label actions in the enemy frame unless told otherwise.
+    let model: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.join("out/kiting-from-all.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(model["actions"]["spec"]["frame"], "enemy");
+    assert!(page.contains("action labels in the enemy frame"), "{page}");
 
     // The same seed: the same page and files.
     let again = study(&dir);

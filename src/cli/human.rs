@@ -1,7 +1,7 @@
 //! `qsrmicro human-study`: the thesis's human study on synthetic subjects and any traces
 //! people recorded ([`crate::study::human`]).
 
-use super::args::{SeedArg, progress};
+use super::args::{FrameArg, SeedArg, progress};
 use crate::study::human::{HumanStudyOptions, human_study};
 use std::path::PathBuf;
 
@@ -44,6 +44,9 @@ pub struct HumanStudyArgs {
     /// Representation-search iterations per model [default: 20; 3 with --quick].
     #[arg(long, alias = "iterations")]
     pub search_iterations: Option<usize>,
+    /// Reference frame of the models' action labels and default state.
+    #[arg(long, value_enum, default_value_t = FrameArg::Enemy)]
+    pub frame: FrameArg,
     /// A small run: 10 episodes per subject, 5 of practice, 10 benchmark episodes, 3
     /// search iterations (explicit options still apply).
     #[arg(long)]
@@ -72,6 +75,7 @@ impl HumanStudyArgs {
         o.practice = self.practice.unwrap_or(o.practice);
         o.bench_episodes = self.bench_episodes.unwrap_or(o.bench_episodes);
         o.search_iterations = self.search_iterations.unwrap_or(o.search_iterations);
+        o.frame = self.frame.into();
         o.human_traces = self.human_traces.clone();
         o.progress = progress();
         o

@@ -15,8 +15,10 @@
 use crate::bench::svg::{Series, line_plot};
 use crate::bench::{BenchOptions, mean_sd, run_bench_episodes};
 use crate::learn::lbo::features::ReprKind;
+use crate::learn::lbo::labels::ActionSpec;
 use crate::learn::lbo::observed::Observed;
 use crate::learn::lbo::train::{TrainOptions, default_actions, train_observed};
+use crate::qsr::Frame;
 use crate::run::record::{RecordOptions, record};
 use crate::sim::{Scenario, Scoring};
 use crate::trace::{TraceReader, TraceSource};
@@ -61,6 +63,10 @@ pub struct HumanStudyOptions {
     pub bench_episodes: u32,
     /// Representation-search iterations per model.
     pub search_iterations: usize,
+    /// The reference frame of every model's action labels and default state (the enemy
+    /// frame by default: learned from people, the map frame's models stand idle on 2
+    /// Dragoons vs 3 Hydralisks, docs/experiments/human-study.md).
+    pub frame: Frame,
     /// A directory of traces people recorded (`ui --record`).
     pub human_traces: Option<PathBuf>,
     pub progress: bool,
@@ -94,6 +100,7 @@ impl HumanStudyOptions {
             practice: if quick { 5 } else { PRACTICE },
             bench_episodes: if quick { 10 } else { BENCH_EPISODES },
             search_iterations: if quick { 3 } else { SEARCH_ITERATIONS },
+            frame: Frame::Enemy,
             human_traces: None,
             progress: false,
             command,
@@ -346,7 +353,10 @@ fn train_options(opts: &HumanStudyOptions, traces: Vec<PathBuf>, out: &Path) -> 
         iterations: opts.search_iterations,
         folds: crate::learn::lbo::train::DEFAULT_FOLDS,
         seed: opts.seed,
-        actions: default_actions(),
+        actions: ActionSpec {
+            frame: opts.frame,
+            ..default_actions()
+        },
         progress: opts.progress,
         ..TrainOptions::default()
     }
@@ -520,7 +530,9 @@ fn write_outputs(
          a person's reaction time, actions per minute, attention, click scatter and misclicks, \
          improving over the episodes; `src/agents/human/profile.rs`); real ones are traces \
          people recorded in the browser client (`qsrmicro ui --record DIR`). Models: plain QSR \
-         LbO with qualitative health, {} representation-search iterations.\n",
+         LbO with qualitative health, action labels in the {} frame, {} \
+         representation-search iterations.\n",
+        opts.frame.name(),
         opts.search_iterations
     )?;
     writeln!(p, "Command:\n\n```\n{}\n```\n", opts.command)?;
