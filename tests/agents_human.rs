@@ -171,5 +171,7 @@ fn profiles_and_their_figures_are_named_in_errors() {
     assert!(e.contains("misclick"), "{e}");
     let h = from_spec("subject3?apm=150").unwrap();
     assert_eq!(h.profile().apm, 150.0);
-    assert_eq!(h.name(), "human:subject3");
+    // Its name says what was changed: variants of a profile in one table differ.
+    assert_eq!(h.name(), "human:subject3?apm=150");
+    assert_eq!(from_spec("subject3").unwrap().name(), "human:subject3");
 }

@@ -412,5 +412,10 @@ pub fn from_spec(rest: &str) -> Result<Human, String> {
         profile.set(k, v)?;
     }
     profile.check()?;
+    if !query.is_empty() {
+        // The agent's name says which figures it changed (`human:skilled?apm=150`), so
+        // a table of several variants of one profile tells them apart.
+        profile.name = format!("{}?{query}", profile.name);
+    }
     Ok(Human::new(profile))
 }
