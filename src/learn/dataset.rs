@@ -488,6 +488,20 @@ impl fmt::Display for Dataset {
     }
 }
 
+/// Nominal attributes `a0`, `a1`, … with `cards[i]` values `0`, `1`, … each: the
+/// attributes of the learners' random test datasets.
+#[cfg(test)]
+pub(crate) fn numbered_nominal_attributes(cards: &[usize]) -> Vec<Attribute> {
+    cards
+        .iter()
+        .enumerate()
+        .map(|(i, &c)| Attribute {
+            name: format!("a{i}"),
+            kind: AttributeKind::Nominal((0..c).map(|v| v.to_string()).collect()),
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -622,14 +622,7 @@ mod tests {
         let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(3);
         use rand::{RngExt, SeedableRng};
         let cards = [3u16, 5, 2, 7];
-        let atts: Vec<Attribute> = cards
-            .iter()
-            .enumerate()
-            .map(|(i, &c)| Attribute {
-                name: format!("a{i}"),
-                kind: AttributeKind::Nominal((0..c).map(|v| v.to_string()).collect()),
-            })
-            .collect();
+        let atts = crate::learn::dataset::numbered_nominal_attributes(&cards.map(usize::from));
         let classes: Vec<String> = (0..4).map(|c| c.to_string()).collect();
         let mut d = Dataset::new("noisy", atts, "class", classes).unwrap();
         for _ in 0..600 {

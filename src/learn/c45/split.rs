@@ -1121,7 +1121,6 @@ pub fn split_insts(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::learn::dataset::{Attribute, AttributeKind};
     use rand::{RngExt, SeedableRng};
 
     /// A small node's scores from sorted keys are the count table's, bit for bit (the tree
@@ -1132,14 +1131,7 @@ mod tests {
         let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(7);
         let (n, k) = (400usize, 6usize);
         let cards = [2usize, 5, 9, 13];
-        let attributes = cards
-            .iter()
-            .enumerate()
-            .map(|(i, &c)| Attribute {
-                name: format!("a{i}"),
-                kind: AttributeKind::Nominal((0..c).map(|v| v.to_string()).collect()),
-            })
-            .collect();
+        let attributes = crate::learn::dataset::numbered_nominal_attributes(&cards);
         let columns = cards
             .iter()
             .map(|&c| {
