@@ -554,6 +554,7 @@ fn play_hash(root: &Path, map: &str, agent: String, episodes: u32) -> (u64, usiz
         episodes,
         seed: 7,
         out: out.clone(),
+        noise: None,
         progress: false,
     };
     qsrmicro::run::record::record(&opts, &std::sync::atomic::AtomicBool::new(false)).unwrap();

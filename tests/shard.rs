@@ -590,6 +590,7 @@ fn exchanged_record_shards_each_join_the_trace_one_process_records() {
         episodes: 4,
         seed: 5,
         out,
+        noise: None,
         progress: false,
     };
     let stop = std::sync::atomic::AtomicBool::new(false);

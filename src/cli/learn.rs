@@ -10,6 +10,7 @@ use crate::learn::lbo::observed::Observed;
 use crate::learn::lbo::search::SearchShards;
 use crate::learn::lbo::train::{TrainOptions, checkpoint_path, train};
 use crate::learn::lbo::{ReprKind, StateSpec};
+use crate::run::perturb::Noise;
 use crate::run::record::{RecordOptions, record, record_part};
 use crate::shard::ShardSpec;
 use std::fmt::Write;
@@ -34,6 +35,15 @@ pub struct RecordArgs {
     /// shard's index and count), replaced whole.
     #[arg(long)]
     pub out: PathBuf,
+    /// DART (Laskey et al. 2017): turn each of the agent's move, attack-move and patrol
+    /// points about its unit with this probability before it is played (seeded by the
+    /// episode's seed); the trace keeps the agent's own commands as the labels. 0 labels
+    /// from the commands and plays them as given.
+    #[arg(long, value_name = "P")]
+    pub noise: Option<f64>,
+    /// Largest turn of a perturbed point, degrees (with --noise).
+    #[arg(long, value_name = "DEG", default_value_t = 90.0, requires = "noise")]
+    pub noise_turn: f64,
     /// Record only shard I of N of a fresh trace's episodes into the part --out (I from
     /// 1; `env` or `env/N` reads I from SLURM_ARRAY_TASK_ID, or JOB_COMPLETION_INDEX + 1);
     /// `qsrmicro merge PARTS --out TRACE` joins the parts.
@@ -50,6 +60,10 @@ impl RecordArgs {
             episodes: self.episodes,
             seed: self.seed.seed,
             out: self.out.clone(),
+            noise: self.noise.map(|p| Noise {
+                p,
+                max_turn_deg: self.noise_turn,
+            }),
             progress: progress(),
         }
     }
@@ -82,8 +96,15 @@ impl RecordArgs {
             ));
         }
         let r = record(&opts, &super::STOP)?;
+        let noise = match opts.noise {
+            Some(_) => format!(
+                "; {} of {} move points turned",
+                r.perturbed.1, r.perturbed.0
+            ),
+            None => String::new(),
+        };
         Ok(format!(
-            "recorded {} episodes ({} frames, mean score {:.2}); {} holds {} episodes\n",
+            "recorded {} episodes ({} frames, mean score {:.2}{noise}); {} holds {} episodes\n",
             r.written,
             r.frames,
             r.mean_score,

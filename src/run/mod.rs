@@ -5,9 +5,11 @@
 //! * [`run_episode`] — two in-process agents play one episode.
 //! * [`Game`] — one episode stepped by a caller that gets the commands elsewhere (the
 //!   server, whose player 0 is a bot across a socket).
-//! * [`record`] — `qsrmicro record`: an agent's episodes into a learning trace.
+//! * [`record`] — `qsrmicro record`: an agent's episodes into a learning trace, its
+//!   commands perturbed as they are played with [`perturb`] (DART).
 //! * [`report`] — what a set of episodes scored: the benchmark table's rows.
 
+pub mod perturb;
 pub mod record;
 mod recorder;
 pub mod report;

@@ -8,10 +8,16 @@
 //! with the same seed plays. Recording into an existing trace of the same map and agent
 //! appends N more episodes, numbered (and seeded) on from the last whole one.
 //!
+//! With [`RecordOptions::noise`] (DART, [`super::perturb`]) the commands played are
+//! perturbed and the trace keeps the agent's own: its header says `"labels": "commands"`
+//! (the agent the labeller), so training reads the labels from the recorded commands, not
+//! from the next frame's orders, which are the perturbed ones.
+//!
 //! Sharded ([`record_part`]), shard I of N records its block of a fresh trace's episodes
 //! into a part, itself a trace; `trace::concat_parts` joins the parts into the file one
 //! process writes.
 
+use super::perturb::{Noise, Perturber};
 use super::{Recorder, run_nth_episode};
 use crate::agents::by_name;
 use crate::shard::{PartHeader, Shard, config_hash, files_hash};
@@ -34,6 +40,9 @@ pub struct RecordOptions {
     pub seed: u64,
     /// Trace file (`.gz` for gzip).
     pub out: PathBuf,
+    /// DART: perturb the played commands (the trace keeps the agent's); `None` plays them
+    /// as given.
+    pub noise: Option<Noise>,
     pub progress: bool,
 }
 
@@ -48,10 +57,13 @@ pub struct RecordSummary {
     pub frames: u64,
     /// Mean of the scenario's score of the observed player over this run's episodes.
     pub mean_score: f64,
+    /// With noise: (commands with a target point played, of them perturbed).
+    pub perturbed: (u64, u64),
 }
 
 /// Records `opts.episodes` episodes; stops early (after a whole episode) when `stop` is set.
 pub fn record(opts: &RecordOptions, stop: &AtomicBool) -> anyhow::Result<RecordSummary> {
+    check(opts)?;
     let s = Scenario::load(&opts.map)?;
     let header = header(&s, opts);
     let mut w = if opts.out.exists() {
@@ -80,6 +92,17 @@ pub struct RecordConfig {
     pub seed: u64,
     /// Whether the parts (and so the merged trace) are gzip.
     pub gzip: bool,
+    /// The perturbation of the played commands ([`Noise::describe`]), if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub noise: Option<String>,
+}
+
+/// An error naming the option when the noise is out of range.
+fn check(opts: &RecordOptions) -> anyhow::Result<()> {
+    if let Some(n) = &opts.noise {
+        n.check().map_err(anyhow::Error::msg)?;
+    }
+    Ok(())
 }
 
 /// Records shard `shard`'s block of the `opts.episodes` episodes of a fresh trace into
@@ -90,6 +113,7 @@ pub fn record_part(
     shard: Shard,
     stop: &AtomicBool,
 ) -> anyhow::Result<Option<RecordSummary>> {
+    check(opts)?;
     let s = Scenario::load(&opts.map)?;
     let config = RecordConfig {
         map: s.name().to_string(),
@@ -99,6 +123,7 @@ pub fn record_part(
         episodes: opts.episodes,
         seed: opts.seed,
         gzip: opts.out.extension().is_some_and(|e| e == "gz"),
+        noise: opts.noise.map(|n| n.describe()),
     };
     let gzip = config.gzip;
     let part = PartHeader::new(COMMAND, serde_json::to_value(config)?, shard, opts.episodes);
@@ -122,15 +147,22 @@ pub fn record_part(
     Ok(Some(sum))
 }
 
-/// The trace header of recording `opts` on `s`.
+/// The trace header of recording `opts` on `s`: with noise, the labels are the recorded
+/// commands, the agent's.
 fn header(s: &Scenario, opts: &RecordOptions) -> TraceHeader {
-    TraceHeader::new(
+    let mut h = TraceHeader::new(
         (**s.map()).clone(),
         &opts.agent,
         0,
         opts.seed,
         TraceSource::Emulator,
-    )
+    );
+    if let Some(n) = &opts.noise {
+        h.labels = Some(crate::trace::LABELS_COMMANDS.to_string());
+        h.labeller = Some(opts.agent.clone());
+        h.perturbation = Some(n.describe());
+    }
+    h
 }
 
 /// Plays `episodes` episodes into `w`, numbered and seeded on from its next episode.
@@ -160,6 +192,7 @@ fn play(
         total: w.next_episode(),
         frames: 0,
         mean_score: 0.0,
+        perturbed: (0, 0),
     };
     let mut score_sum = 0.0;
     for _ in 0..episodes {
@@ -170,7 +203,12 @@ fn play(
         let seed = episode_seed(opts.seed, index as u64);
         let mut rec = Recorder::new(agent.as_mut());
         rec.set_episode(index);
+        rec.set_noise(opts.noise.map(|n| Perturber::new(n, seed)));
         let r = run_nth_episode(s, [&mut rec, opponent.as_mut()], opts.seed, index);
+        if let Some(p) = rec.noise() {
+            sum.perturbed.0 += p.points;
+            sum.perturbed.1 += p.turned;
+        }
         let frames = rec.take_frames();
         let end = EpisodeEnd::finished(index, &r);
         w.write_episode(seed, &frames, &end)?;
@@ -202,7 +240,7 @@ pub fn record_exchanged(
     stop: &AtomicBool,
 ) -> anyhow::Result<RecordSummary> {
     let s = Scenario::load(&opts.map)?;
-    let config = serde_json::json!({
+    let mut config = serde_json::json!({
         "map": s.name(),
         "scenario": config_hash(&serde_json::to_value(s.file())?),
         "agent": opts.agent,
@@ -210,6 +248,9 @@ pub fn record_exchanged(
         "episodes": opts.episodes,
         "seed": opts.seed,
     });
+    if let Some(n) = &opts.noise {
+        config["noise"] = n.describe().into();
+    }
     let ext = "trace.gz";
     let ids: Vec<u32> = x.step(COMMAND, &config, step, opts.episodes, |block| {
         let part = RecordOptions {
@@ -248,5 +289,6 @@ pub fn record_exchanged(
         total: m.episodes,
         frames: m.frames,
         mean_score: m.mean_score,
+        perturbed: (0, 0),
     })
 }

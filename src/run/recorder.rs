@@ -1,14 +1,17 @@
 //! Recording what an agent sees and does, frame by frame, while it plays.
 
+use super::perturb::Perturber;
 use crate::game::{Agent, Command, EpisodeInfo, Observation};
 use crate::trace::FrameRecord;
 
 /// Wraps an agent: it plays unchanged, and every frame's observation and commands are
-/// kept as a [`FrameRecord`] until [`Recorder::take_frames`].
+/// kept as a [`FrameRecord`] until [`Recorder::take_frames`]. With a [`Perturber`]
+/// (DART), the commands kept are the agent's and the ones played are perturbed.
 pub struct Recorder<'a> {
     inner: &'a mut dyn Agent,
     episode: u32,
     frames: Vec<FrameRecord>,
+    noise: Option<Perturber>,
 }
 
 impl<'a> Recorder<'a> {
@@ -17,7 +20,19 @@ impl<'a> Recorder<'a> {
             inner,
             episode: 0,
             frames: Vec::new(),
+            noise: None,
         }
+    }
+
+    /// Perturbs the commands played from now on (`None`: plays them as given); the
+    /// recorded commands stay the agent's.
+    pub fn set_noise(&mut self, noise: Option<Perturber>) {
+        self.noise = noise;
+    }
+
+    /// The perturbation in use, with its counts.
+    pub fn noise(&self) -> Option<&Perturber> {
+        self.noise.as_ref()
     }
 
     /// Sets the episode index written into the next frames.
@@ -48,5 +63,8 @@ impl Agent for Recorder<'_> {
             obs: obs.clone(),
             commands: out.clone(),
         });
+        if let Some(p) = &mut self.noise {
+            p.apply(obs, out);
+        }
     }
 }

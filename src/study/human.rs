@@ -176,6 +176,7 @@ fn study_map(
                 episodes: opts.episodes,
                 seed: opts.seed.wrapping_add(k as u64),
                 out: trace.clone(),
+                noise: None,
                 progress: opts.progress,
             },
             stop,

@@ -480,6 +480,7 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
             episodes: plan.record,
             seed: opts.seed,
             out: trace.clone(),
+            noise: None,
             progress: opts.progress,
         };
         let rec = match &opts.shards {

@@ -18,6 +18,10 @@ use serde::{Deserialize, Serialize};
 pub const TRACE_FORMAT: &str = "qsrmicro-trace";
 /// The version this build writes and reads.
 pub const TRACE_VERSION: u32 = 1;
+/// The `labels` value of a trace header whose frames carry a labeller's commands rather
+/// than the ones played (DAgger: the learner plays, the expert says what it would have
+/// done; DART: the demonstrator's commands, played perturbed).
+pub const LABELS_COMMANDS: &str = "commands";
 
 /// Where the observed play came from.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -56,6 +60,10 @@ pub struct TraceHeader {
     /// The agent whose commands are the labels (with `"labels": "commands"`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub labeller: Option<String>,
+    /// How the played commands were perturbed from the recorded ones (`record --noise`,
+    /// DART: `dart p=0.2 turn=90`); absent when they were played as recorded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub perturbation: Option<String>,
     /// In a shard's part of a sharded recording (`record --shard`): which job and shard
     /// it is, and which episodes it holds. Absent in a whole trace.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -83,6 +91,7 @@ impl TraceHeader {
             source,
             labels: None,
             labeller: None,
+            perturbation: None,
             part: None,
         }
     }

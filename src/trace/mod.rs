@@ -15,8 +15,8 @@ mod reader;
 mod writer;
 
 pub use format::{
-    EpisodeEnd, EpisodeTrace, FrameRecord, TRACE_FORMAT, TRACE_VERSION, TraceHeader, TraceLine,
-    TraceSource,
+    EpisodeEnd, EpisodeTrace, FrameRecord, LABELS_COMMANDS, TRACE_FORMAT, TRACE_VERSION,
+    TraceHeader, TraceLine, TraceSource,
 };
 pub use naming::{file_safe, player_trace_path};
 pub use parts::{Merged, concat_parts};

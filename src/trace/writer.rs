@@ -80,6 +80,21 @@ impl TraceWriter {
                 ),
             });
         }
+        if h.labels != header.labels || h.perturbation != header.perturbation {
+            let words = |t: &TraceHeader| match (&t.labels, &t.perturbation) {
+                (None, None) => "its played commands".to_string(),
+                (l, p) => format!(
+                    "labels `{}`{}",
+                    l.as_deref().unwrap_or("orders"),
+                    p.as_ref()
+                        .map_or(String::new(), |p| format!(", played {p}"))
+                ),
+            };
+            return Err(TraceError::Mismatch {
+                path: path.to_path_buf(),
+                message: format!("it holds {}; this run records {}", words(h), words(header)),
+            });
+        }
         if existing.dropped.is_some() {
             // Rewrite the whole episodes so the torn tail does not sit between old and new.
             let mut w = TraceWriter::create(path, h)?;

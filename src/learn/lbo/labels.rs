@@ -68,9 +68,7 @@ fn order_action(
     }
 }
 
-/// The `labels` value of a trace header whose frames carry a labeller's commands
-/// (DAgger: the learner plays, the expert says what it would have done).
-pub const LABELS_COMMANDS: &str = "commands";
+pub use crate::trace::LABELS_COMMANDS;
 
 /// Frames a labeller's move stays the label of a unit still walking without a new command
 /// (the expert re-issues a move it still wants only every few frames; 8 > its 6).
