@@ -170,3 +170,57 @@ fn a_noisy_recording_repeats_under_its_seed_and_says_where_its_labels_are() {
     .unwrap_err();
     assert!(e.to_string().contains("--noise"), "{e}");
 }
+
+#[test]
+fn command_labels_read_a_plain_trace_as_a_noiseless_dart_trace_reads() {
+    use qsrmicro::learn::lbo::{LabelSource, Observed};
+    let dir = scratch("command_labels");
+    let opts = |out: PathBuf, noise: Option<Noise>| RecordOptions {
+        map: map("kiting.json"),
+        agent: "expert".into(),
+        episodes: 2,
+        seed: 9,
+        out,
+        noise,
+        progress: false,
+    };
+    let stop = AtomicBool::new(false);
+    let plain = dir.join("plain.trace.gz");
+    let zero = dir.join("zero.trace.gz");
+    record(&opts(plain.clone(), None), &stop).unwrap();
+    record(
+        &opts(
+            zero.clone(),
+            Some(Noise {
+                p: 0.0,
+                max_turn_deg: 90.0,
+            }),
+        ),
+        &stop,
+    )
+    .unwrap();
+    let orders = Observed::from_traces(&[&plain]).unwrap();
+    let relabelled = Observed::from_traces_labelled(&[&plain], LabelSource::Commands).unwrap();
+    let recorded = Observed::from_traces(&[&zero]).unwrap();
+    // The same play: the noiseless trace's labels are the commands, as --command-labels reads them.
+    assert_eq!(relabelled.samples, recorded.samples);
+    let differ = orders
+        .samples
+        .iter()
+        .zip(&relabelled.samples)
+        .filter(|(a, b)| a.action != b.action)
+        .count();
+    assert!(
+        differ > 0,
+        "the orders and the commands label every sample alike"
+    );
+    assert_eq!(
+        relabelled.sources[0].labels.as_deref(),
+        Some(LABELS_COMMANDS)
+    );
+    assert_eq!(
+        recorded.sources[0].labels, None,
+        "its header says so already"
+    );
+    assert_eq!(orders.sources[0].labels, None);
+}

@@ -6,7 +6,7 @@ use crate::learn::lbo::arff_export::write_arff;
 use crate::learn::lbo::compare::{CompareOptions, compare, format_report};
 use crate::learn::lbo::explain::explain;
 use crate::learn::lbo::model::{BehaviourModel, Combination};
-use crate::learn::lbo::observed::Observed;
+use crate::learn::lbo::observed::{LabelSource, Observed};
 use crate::learn::lbo::search::SearchShards;
 use crate::learn::lbo::train::{TrainOptions, checkpoint_path, train};
 use crate::learn::lbo::{ReprKind, StateSpec};
@@ -141,6 +141,11 @@ pub struct TrainArgs {
     pub start: SearchStartArgs,
     #[command(flatten)]
     pub actions: ActionArgs,
+    /// Read every trace's labels from its frames' commands (what the observed player told
+    /// its units) instead of the next frame's orders (what they were doing a frame later);
+    /// traces whose header says `labels: commands` (DAgger, DART) are read so anyway.
+    #[arg(long, help_heading = "Action labels")]
+    pub command_labels: bool,
     #[command(flatten)]
     pub shards: ExchangeArgs,
 }
@@ -167,6 +172,11 @@ impl TrainArgs {
             start_calculi: self.start.start_calculi.clone(),
             from_search: self.from_search.clone(),
             shards: None,
+            labels: if self.command_labels {
+                LabelSource::Commands
+            } else {
+                LabelSource::AsRecorded
+            },
         }
     }
 

@@ -31,7 +31,7 @@ pub use classifiers::{FittedLearner, LearnerParams};
 pub use features::{ReprKind, StateSpec, UnitView};
 pub use labels::{ActionKind, ActionQsr, ActionSpec, RawAction};
 pub use model::{BehaviourModel, ModelError, Scratch, UnitHistory, build_model};
-pub use observed::{Observed, Table, Vocab};
+pub use observed::{LabelSource, Observed, Table, Vocab};
 pub use search::{SearchConfig, SearchResult, search};
 
 #[cfg(test)]

@@ -47,6 +47,22 @@ pub struct TraceProvenance {
     /// The map's named regions (what RCC5 and the region features are computed against).
     #[serde(default)]
     pub regions: Vec<crate::game::Region>,
+    /// `commands` when the labels were read from the frames' commands although the trace's
+    /// header does not say so (`train --command-labels`); absent otherwise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub labels: Option<String>,
+}
+
+/// Where the action labels of a trace's frames are read from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum LabelSource {
+    /// As the trace's header says: the next frame's orders, or the frames' commands in a
+    /// trace with `"labels": "commands"` (DAgger, DART).
+    #[default]
+    AsRecorded,
+    /// The frames' commands in every trace ([`CommandLabeller`]): what the observed
+    /// player told its units, not what they were doing a frame later.
+    Commands,
 }
 
 /// All samples of a set of traces.
@@ -185,6 +201,7 @@ impl Observed {
                     agent: t.header.agent.clone(),
                     episodes: t.episodes.len() as u32,
                     regions: t.header.map_info.regions.clone(),
+                    labels: None,
                 })
                 .collect(),
         }
@@ -194,11 +211,19 @@ impl Observed {
     /// logged) and builds their samples. Episodes are streamed: only the samples are kept,
     /// not the observations, so a large trace does not have to fit in memory.
     pub fn from_traces<P: AsRef<Path> + Sync>(paths: &[P]) -> Result<Self, TraceError> {
+        Self::from_traces_labelled(paths, LabelSource::AsRecorded)
+    }
+
+    /// [`from_traces`](Self::from_traces) with the labels read from `labels`.
+    pub fn from_traces_labelled<P: AsRef<Path> + Sync>(
+        paths: &[P],
+        labels: LabelSource,
+    ) -> Result<Self, TraceError> {
         let per_file: Vec<(Vec<Vec<Sample>>, TraceProvenance)> = paths
             .par_iter()
             .map(|p| {
                 let mut eps = Vec::new();
-                let prov = Self::for_each_episode(p.as_ref(), |ep| eps.push(ep))?;
+                let prov = Self::for_each_episode_labelled(p.as_ref(), labels, |ep| eps.push(ep))?;
                 Ok((eps, prov))
             })
             .collect::<Result<_, TraceError>>()?;
@@ -222,12 +247,22 @@ impl Observed {
     /// file's provenance. Only one episode's observations are in memory at a time.
     pub fn for_each_episode(
         p: &Path,
+        f: impl FnMut(Vec<Sample>),
+    ) -> Result<TraceProvenance, TraceError> {
+        Self::for_each_episode_labelled(p, LabelSource::AsRecorded, f)
+    }
+
+    /// [`for_each_episode`](Self::for_each_episode) with the labels read from `labels`.
+    pub fn for_each_episode_labelled(
+        p: &Path,
+        labels: LabelSource,
         mut f: impl FnMut(Vec<Sample>),
     ) -> Result<TraceProvenance, TraceError> {
         let hash = hash_file(p)?;
         let mut r = TraceReader::open(p)?;
         let map = r.header().map_info.clone();
-        let by_commands = labels_from_commands(r.header());
+        let recorded = labels_from_commands(r.header());
+        let by_commands = recorded || labels == LabelSource::Commands;
         let mut episodes = 0u32;
         while let Some(ep) = r.next_episode()? {
             f(episode_samples(&map, &ep, 0, by_commands));
@@ -243,6 +278,7 @@ impl Observed {
             agent: r.header().agent.clone(),
             episodes,
             regions: map.regions.clone(),
+            labels: (by_commands && !recorded).then(|| LABELS_COMMANDS.to_string()),
         })
     }
 

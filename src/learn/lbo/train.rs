@@ -5,7 +5,7 @@
 use super::features::ReprKind;
 use super::labels::{ActionSpec, RawAction, changes_kind, starts_or_stops};
 use super::model::{BehaviourModel, build_model};
-use super::observed::Observed;
+use super::observed::{LabelSource, Observed};
 use super::search::{SearchConfig, SearchResult, SearchShards, search};
 use anyhow::{Context, bail};
 use std::path::{Path, PathBuf};
@@ -62,6 +62,8 @@ pub struct TrainOptions {
     /// As one shard of a search run by concurrent processes ([`SearchShards`]): every
     /// shard searches, shard 1 alone writes the checkpoint and the model.
     pub shards: Option<SearchShards>,
+    /// Where the labels are read from ([`LabelSource`]).
+    pub labels: LabelSource,
 }
 
 impl Default for TrainOptions {
@@ -85,6 +87,7 @@ impl Default for TrainOptions {
             start_calculi: Vec::new(),
             from_search: None,
             shards: None,
+            labels: LabelSource::AsRecorded,
         }
     }
 }
@@ -215,7 +218,7 @@ pub fn train(opts: &TrainOptions) -> anyhow::Result<(Option<BehaviourModel>, Sea
         bail!("no trace files given (--traces FILE...)");
     }
     opts.actions.validate().map_err(anyhow::Error::msg)?;
-    let data = Observed::from_traces(&opts.traces)?;
+    let data = Observed::from_traces_labelled(&opts.traces, opts.labels)?;
     tracing::info!(
         "{} samples from {} episodes of {} trace file(s)",
         data.samples.len(),
