@@ -30,6 +30,8 @@ const FLOORS: &[(&str, &str, u64, f64, bool)] = &[
     ("kiting-metric-dagger.json.gz", "kiting.json", 4, 30.25, true),
     ("kiting-enemy.json.gz", "kiting.json", 4, 28.25, true),
     ("kiting.json.gz", "kiting.json", 4, 49.25, true),
+    // Learned from recorded play alone (DART traces, no expert queries).
+    ("kiting-passive.json.gz", "kiting.json", 4, 35.75, true),
     // An RL policy (`qsrmicro rl`), played as `rl:PATH`.
     ("kiting-rl.json.gz", "kiting.json", 4, 49.25, true),
     ("dragoons_vs_hydralisks-qsr.json.gz", "dragoons_vs_hydralisks.json", 4, 2.5, true),
@@ -38,6 +40,7 @@ const FLOORS: &[(&str, &str, u64, f64, bool)] = &[
     ("dragoons_vs_hydralisks-metric-dagger.json.gz", "dragoons_vs_hydralisks.json", 4, 2.5, true),
     ("dragoons_vs_hydralisks-enemy.json.gz", "dragoons_vs_hydralisks.json", 4, 2.0, false),
     ("dragoons_vs_hydralisks.json.gz", "dragoons_vs_hydralisks.json", 4, 2.5, true),
+    ("dragoons_vs_hydralisks-passive.json.gz", "dragoons_vs_hydralisks.json", 4, 2.5, true),
     // One episode each on the corridors: a Fall of the Empire episode is long. An idle team
     // kills 9 there; the plain metric model kills no more on this episode.
     ("fall_of_the_empire-qsr.json.gz", "fall_of_the_empire.json", 1, 11.75, true),
@@ -47,6 +50,7 @@ const FLOORS: &[(&str, &str, u64, f64, bool)] = &[
     ("fall_of_the_empire-metric-dagger.json.gz", "fall_of_the_empire.json", 1, 11.0, true),
     ("fall_of_the_empire-handed.json.gz", "fall_of_the_empire.json", 1, 10.0, true),
     ("fall_of_the_empire.json.gz", "fall_of_the_empire.json", 1, 22.75, true),
+    ("fall_of_the_empire-passive.json.gz", "fall_of_the_empire.json", 1, 15.25, true),
 ];
 
 fn root() -> &'static Path {
