@@ -6,10 +6,11 @@ use crate::learn::lbo::arff_export::write_arff;
 use crate::learn::lbo::compare::{CompareOptions, compare, format_report};
 use crate::learn::lbo::explain::explain;
 use crate::learn::lbo::model::{BehaviourModel, Combination};
-use crate::learn::lbo::observed::Observed;
+use crate::learn::lbo::observed::{LabelSource, Observed};
 use crate::learn::lbo::search::SearchShards;
 use crate::learn::lbo::train::{TrainOptions, checkpoint_path, train};
 use crate::learn::lbo::{ReprKind, StateSpec};
+use crate::run::perturb::Noise;
 use crate::run::record::{RecordOptions, record, record_part};
 use crate::shard::ShardSpec;
 use std::fmt::Write;
@@ -34,6 +35,15 @@ pub struct RecordArgs {
     /// shard's index and count), replaced whole.
     #[arg(long)]
     pub out: PathBuf,
+    /// DART (Laskey et al. 2017): turn each of the agent's move, attack-move and patrol
+    /// points about its unit with this probability before it is played (seeded by the
+    /// episode's seed); the trace keeps the agent's own commands as the labels. 0 labels
+    /// from the commands and plays them as given.
+    #[arg(long, value_name = "P")]
+    pub noise: Option<f64>,
+    /// Largest turn of a perturbed point, degrees (with --noise).
+    #[arg(long, value_name = "DEG", default_value_t = 90.0, requires = "noise")]
+    pub noise_turn: f64,
     /// Record only shard I of N of a fresh trace's episodes into the part --out (I from
     /// 1; `env` or `env/N` reads I from SLURM_ARRAY_TASK_ID, or JOB_COMPLETION_INDEX + 1);
     /// `qsrmicro merge PARTS --out TRACE` joins the parts.
@@ -50,6 +60,10 @@ impl RecordArgs {
             episodes: self.episodes,
             seed: self.seed.seed,
             out: self.out.clone(),
+            noise: self.noise.map(|p| Noise {
+                p,
+                max_turn_deg: self.noise_turn,
+            }),
             progress: progress(),
         }
     }
@@ -82,8 +96,15 @@ impl RecordArgs {
             ));
         }
         let r = record(&opts, &super::STOP)?;
+        let noise = match opts.noise {
+            Some(_) => format!(
+                "; {} of {} move points turned",
+                r.perturbed.1, r.perturbed.0
+            ),
+            None => String::new(),
+        };
         Ok(format!(
-            "recorded {} episodes ({} frames, mean score {:.2}); {} holds {} episodes\n",
+            "recorded {} episodes ({} frames, mean score {:.2}{noise}); {} holds {} episodes\n",
             r.written,
             r.frames,
             r.mean_score,
@@ -120,6 +141,11 @@ pub struct TrainArgs {
     pub start: SearchStartArgs,
     #[command(flatten)]
     pub actions: ActionArgs,
+    /// Read every trace's labels from its frames' commands (what the observed player told
+    /// its units) instead of the next frame's orders (what they were doing a frame later);
+    /// traces whose header says `labels: commands` (DAgger, DART) are read so anyway.
+    #[arg(long, help_heading = "Action labels")]
+    pub command_labels: bool,
     #[command(flatten)]
     pub shards: ExchangeArgs,
 }
@@ -146,6 +172,11 @@ impl TrainArgs {
             start_calculi: self.start.start_calculi.clone(),
             from_search: self.from_search.clone(),
             shards: None,
+            labels: if self.command_labels {
+                LabelSource::Commands
+            } else {
+                LabelSource::AsRecorded
+            },
         }
     }
 
