@@ -455,6 +455,17 @@ const COLOURS: [&str; 8] = [
     "#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f",
 ];
 
+/// What the study page `doc`'s files are named after: its file stem.
+fn page_stem(doc: &Path) -> String {
+    doc.file_stem()
+        .map_or("human-study".into(), |s| s.to_string_lossy().to_string())
+}
+
+/// The file (in `plots/` beside the study page `doc`) of `map`'s learning curves.
+pub fn curves_plot(doc: &Path, map: &str) -> String {
+    format!("{}-{map}.svg", page_stem(doc))
+}
+
 fn write_outputs(
     opts: &HumanStudyOptions,
     maps: &[MapStudy],
@@ -465,10 +476,7 @@ fn write_outputs(
         .parent()
         .filter(|d| !d.as_os_str().is_empty())
         .map_or(PathBuf::from("."), Path::to_path_buf);
-    let stem = opts
-        .doc
-        .file_stem()
-        .map_or("human-study".into(), |s| s.to_string_lossy().to_string());
+    let stem = page_stem(&opts.doc);
     let plots = dir.join("plots");
     std::fs::create_dir_all(&plots).with_context(|| plots.display().to_string())?;
     // The learning curves and the models' scores as CSV.
@@ -650,7 +658,7 @@ fn write_outputs(
             unit(m.scoring),
             &series,
         );
-        let plot = format!("{stem}-{}.svg", m.name);
+        let plot = curves_plot(&opts.doc, &m.name);
         std::fs::write(plots.join(&plot), svg).context(plot.clone())?;
         writeln!(
             p,

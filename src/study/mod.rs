@@ -1457,11 +1457,7 @@ fn write_page(
         writeln!(p, "![training-data study](plots/data_study.svg)\n")?;
     }
     if let Some(h) = human {
-        let name = h
-            .page
-            .file_name()
-            .map_or("human-study.md".into(), |n| n.to_string_lossy().to_string());
-        let stem = name.trim_end_matches(".md");
+        let name = h.page.file_name().unwrap_or_default().to_string_lossy();
         writeln!(p, "## The human study\n")?;
         writeln!(
             p,
@@ -1476,7 +1472,8 @@ fn write_page(
         }
         writeln!(p)?;
         for m in &h.maps {
-            writeln!(p, "![{m}: learning curves](plots/{stem}-{m}.svg)\n")?;
+            let plot = human::curves_plot(&h.page, m);
+            writeln!(p, "![{m}: learning curves](plots/{plot})\n")?;
         }
     }
     writeln!(p, "## Targets\n")?;
