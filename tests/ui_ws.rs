@@ -539,3 +539,235 @@ async fn spectating_a_learned_agent_shows_its_decisions_and_plays_as_bench() {
     );
     assert_eq!(counted["steered"], steered, "{counted}");
 }
+
+/// The next text message of `ws` as JSON.
+async fn next_json<S>(ws: &mut S) -> serde_json::Value
+where
+    S: futures_util::Stream<Item = Result<WsMessage, WsError>> + Unpin,
+{
+    loop {
+        if let WsMessage::Text(t) = ws.next().await.expect("the server closed").unwrap() {
+            return serde_json::from_str(&t).unwrap();
+        }
+    }
+}
+
+#[tokio::test(flavor = "current_thread")]
+async fn dart_noise_set_from_the_page_plays_perturbed_moves_and_records_the_given_ones() {
+    let dir = out_dir("ui_ws_noise");
+    let seed = "5";
+    let map = "dragoons_vs_hydralisks";
+    let srv = Server::start_command(
+        "ui",
+        &[
+            "--seed",
+            seed,
+            "--record",
+            dir.to_str().unwrap(),
+            "--player",
+            "bot",
+        ],
+    );
+    let url = format!("ws://{}/ws?lockstep=1&ui=1&map={map}", srv.addr);
+    let (mut ws, _) = tokio_tungstenite::connect_async(request(&url, None))
+        .await
+        .unwrap();
+    ws.send(text(&Message::Hello(Hello::new("expert"))))
+        .await
+        .unwrap();
+    let state = loop {
+        let v = next_json(&mut ws).await;
+        if v["type"] == "state" {
+            break v;
+        }
+    };
+    assert!(
+        state["noise"].is_null() && state["noise_next"].is_null(),
+        "{state}"
+    );
+
+    // Out-of-range or missing fields: an `error` naming the field, and nothing changes.
+    let bad = [
+        (
+            r#"{"type":"noise","on":true,"p":1.5,"turn":90}"#,
+            "field `p`: 1.5 is not a probability in 0..=1",
+        ),
+        (
+            r#"{"type":"noise","on":true,"p":0.5,"turn":200}"#,
+            "field `turn`: 200° is not in 0..=180",
+        ),
+        (
+            r#"{"type":"noise","on":true,"turn":90}"#,
+            "field `p`: missing",
+        ),
+    ];
+    for (m, _) in &bad {
+        ws.send(WsMessage::Text((*m).into())).await.unwrap();
+    }
+    ws.send(WsMessage::Text(
+        r#"{"type":"noise","on":true,"p":0.5,"turn":90}"#.into(),
+    ))
+    .await
+    .unwrap();
+    let mut errors = Vec::new();
+    let pending = loop {
+        let v = next_json(&mut ws).await;
+        match v["type"].as_str().unwrap() {
+            "error" => errors.push(v["message"].as_str().unwrap().to_string()),
+            "state" => break v,
+            _ => {}
+        }
+    };
+    assert_eq!(errors.len(), bad.len(), "{errors:?}");
+    for (e, (_, want)) in errors.iter().zip(&bad) {
+        assert!(e.contains("`noise` message") && e.contains(want), "{e}");
+    }
+    // The episode in progress keeps its commands as given; the next one is noisy.
+    assert!(pending["noise"].is_null(), "{pending}");
+    assert_eq!(
+        pending["noise_next"],
+        serde_json::json!({"p": 0.5, "turn": 90.0})
+    );
+
+    ws.send(WsMessage::Text(r#"{"type":"restart"}"#.into()))
+        .await
+        .unwrap();
+    let start = loop {
+        let v = next_json(&mut ws).await;
+        if v["type"] == "start" {
+            let Ok(Message::Start(s)) = decode_line(1, v.to_string().as_bytes()) else {
+                panic!("{v}")
+            };
+            break s;
+        }
+    };
+    let state = next_json(&mut ws).await;
+    assert_eq!(
+        state["noise"],
+        serde_json::json!({"p": 0.5, "turn": 90.0}),
+        "{state}"
+    );
+    let noisy = dir.join(format!("bot_{map}.dart-p0.5-t90.trace.gz"));
+    assert_eq!(
+        state["recording"].as_str(),
+        Some(noisy.to_str().unwrap()),
+        "{state}"
+    );
+
+    // The expert plays the noisy episode through the socket.
+    let map_info = Arc::new(start.map.clone());
+    let mut agent = by_name("expert").unwrap();
+    agent.start_episode(&EpisodeInfo {
+        map: &map_info,
+        player: start.self_player,
+        seed: start.seed.unwrap(),
+        index: 0,
+    });
+    let mut cmds = Vec::new();
+    loop {
+        let v = next_json(&mut ws).await;
+        match v["type"].as_str().unwrap() {
+            "frame" => {
+                let Ok(Message::Frame(f)) = decode_line(1, v.to_string().as_bytes()) else {
+                    panic!("{v}")
+                };
+                let frame = f.frame;
+                let obs = observation_of(f, start.self_player, &map_info);
+                cmds.clear();
+                agent.act(&obs, &mut cmds);
+                ws.send(text(&Message::Commands(Commands {
+                    frame,
+                    commands: cmds.clone(),
+                })))
+                .await
+                .unwrap();
+            }
+            "end" => break,
+            "error" => panic!("{v}"),
+            _ => {}
+        }
+    }
+    drop(ws);
+    let until = Instant::now() + Duration::from_secs(10);
+    while !noisy.exists() && Instant::now() < until {
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
+    let ui = qsrmicro::trace::read_trace(&noisy).unwrap();
+
+    // `record --noise`'s header, so `train` reads the labels from the commands.
+    let h = &ui.header;
+    assert_eq!(h.labels.as_deref(), Some(qsrmicro::trace::LABELS_COMMANDS));
+    assert_eq!(h.labeller.as_deref(), Some("human:bot"));
+    assert_eq!(h.perturbation.as_deref(), Some("dart p=0.5 turn=90"));
+    assert_eq!(h.agent, "human:bot");
+    assert_eq!(h.source, qsrmicro::trace::TraceSource::Human);
+    assert_eq!(ui.episodes.len(), 1);
+    let ep = &ui.episodes[0];
+    assert_eq!(ep.seed, qsrmicro::sim::episode_seed(5, 0));
+    assert!(!ep.end.disconnected);
+
+    // The same seeded episode recorded by `record --noise`: frame for frame the same
+    // observations and intended commands, so the same perturbations were played.
+    let reference = dir.join("record.trace.gz");
+    cli::succeed(
+        Command::new(BIN)
+            .current_dir(root())
+            .args(["record", "--map", &format!("maps/{map}.json")])
+            .args(["--agent", "expert", "--episodes", "1", "--seed", seed])
+            .args(["--noise", "0.5", "--noise-turn", "90", "--out"])
+            .arg(&reference),
+    );
+    let rec = qsrmicro::trace::read_trace(&reference).unwrap();
+    assert_eq!(rec.header.perturbation, h.perturbation);
+    assert_eq!(rec.header.labels, h.labels);
+    assert_eq!(rec.episodes[0].seed, ep.seed);
+    assert_eq!(rec.episodes[0].end, ep.end);
+    assert_eq!(rec.episodes[0].frames.len(), ep.frames.len());
+    for (a, b) in ep.frames.iter().zip(&rec.episodes[0].frames) {
+        assert_eq!(a, b, "frame {}", a.obs.frame);
+    }
+
+    // Where a point was turned, the unit's order on the next frame goes to the turned
+    // point, not to the one the trace keeps as the label.
+    let noise = qsrmicro::run::perturb::Noise {
+        p: 0.5,
+        max_turn_deg: 90.0,
+    };
+    let mut p = qsrmicro::run::perturb::Perturber::new(noise, ep.seed);
+    let mut turned = 0;
+    for w in ep.frames.windows(2) {
+        let (now, next) = (&w[0], &w[1]);
+        // A trace's frames leave the map to its header.
+        let mut obs = now.obs.clone();
+        obs.map = Arc::new(h.map_info.clone());
+        let mut played = now.commands.clone();
+        p.apply(&obs, &mut played);
+        for (given, went) in now.commands.iter().zip(&played) {
+            if given == went {
+                continue;
+            }
+            // Only the unit's last command of the frame is its order.
+            let last = played.iter().rev().find(|c| c.unit() == went.unit());
+            let Some(u) = next.obs.own_unit(went.unit()) else {
+                continue;
+            };
+            if last != Some(went) || u.order_position.is_none() {
+                continue;
+            }
+            assert_eq!(
+                u.order_position,
+                went.point(),
+                "frame {}: {given:?} played as {went:?}",
+                now.obs.frame
+            );
+            assert_ne!(u.order_position, given.point());
+            turned += 1;
+        }
+    }
+    assert!(
+        turned > 0,
+        "no perturbed move seen in {} frames",
+        ep.frames.len()
+    );
+    assert!(p.points >= turned, "{} point commands seen", p.points);
+}

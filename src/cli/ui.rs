@@ -1,6 +1,7 @@
 //! `qsrmicro ui`: people play, and are recorded, in the browser.
 
 use super::args::SeedArg;
+use crate::run::perturb::Noise;
 use crate::ui::UiOptions;
 use std::path::PathBuf;
 
@@ -42,6 +43,16 @@ pub struct UiArgs {
     /// Watch this agent play player 0 live (builtin, expert, learned:MODEL, ...).
     #[arg(long, conflicts_with = "record")]
     pub spectate: Option<String>,
+    /// DART (Laskey et al. 2017), the noise a page starts with (it can turn it off or
+    /// change it): turn each of the person's move, attack-move and patrol points about
+    /// its unit with this probability before it is played (seeded by the episode's seed);
+    /// the trace, NAME_MAP.dart-pP-tDEG.trace.gz, keeps the person's own commands as the
+    /// labels, as `record --noise` does.
+    #[arg(long, value_name = "P", conflicts_with_all = ["watch", "spectate"])]
+    pub noise: Option<f64>,
+    /// Largest turn of a perturbed point, degrees (with --noise).
+    #[arg(long, value_name = "DEG", default_value_t = 90.0, requires = "noise")]
+    pub noise_turn: f64,
 }
 
 impl UiArgs {
@@ -63,6 +74,10 @@ impl UiArgs {
             deadline_ms: self.deadline_ms,
             watch: self.watch.clone(),
             spectate: self.spectate.clone(),
+            noise: self.noise.map(|p| Noise {
+                p,
+                max_turn_deg: self.noise_turn,
+            }),
             ..UiOptions::new()
         })
     }

@@ -27,12 +27,21 @@ pub struct Noise {
 impl Noise {
     /// An error naming the option when a value is out of range.
     pub fn check(&self) -> Result<(), String> {
+        self.check_named("--noise", "--noise-turn")
+    }
+
+    /// An error naming the value out of range as `p_name` (the probability) or
+    /// `turn_name` (the turn): the command line's options, or a message's fields.
+    pub fn check_named(&self, p_name: &str, turn_name: &str) -> Result<(), String> {
         if !(0.0..=1.0).contains(&self.p) {
-            return Err(format!("--noise: {} is not a probability in 0..=1", self.p));
+            return Err(format!(
+                "{p_name}: {} is not a probability in 0..=1",
+                self.p
+            ));
         }
         if !(0.0..=180.0).contains(&self.max_turn_deg) {
             return Err(format!(
-                "--noise-turn: {}° is not in 0..=180",
+                "{turn_name}: {}° is not in 0..=180",
                 self.max_turn_deg
             ));
         }
@@ -42,6 +51,12 @@ impl Noise {
     /// The trace header's words for it: `dart p=0.2 turn=90`.
     pub fn describe(&self) -> String {
         format!("dart p={} turn={}", self.p, self.max_turn_deg)
+    }
+
+    /// Its words in a file name: `dart-p0.2-t90` (a trace recorded with it cannot be
+    /// appended to one recorded without it, nor with another noise).
+    pub fn file_tag(&self) -> String {
+        format!("dart-p{}-t{}", self.p, self.max_turn_deg)
     }
 }
 
@@ -72,7 +87,12 @@ impl Perturber {
     /// Turns the target point of each point command with probability p (one draw per
     /// such command, in order; the angle drawn only when it turns).
     pub fn apply(&mut self, obs: &Observation, cmds: &mut [Command]) {
-        let (w, h) = (obs.map.width as f64, obs.map.height as f64);
+        // The last pixel column and row (0 on a map without size: a trace frame's
+        // observation whose map is in the trace's header).
+        let (w, h) = (
+            (obs.map.width as f64 - 1.0).max(0.0),
+            (obs.map.height as f64 - 1.0).max(0.0),
+        );
         for c in cmds.iter_mut() {
             let Some(to) = c.point() else { continue };
             let Some(me) = obs.own_unit(c.unit()) else {
@@ -86,8 +106,8 @@ impl Perturber {
             let a = self.rng.random_range(-max..=max);
             let (dx, dy) = ((to.x - me.x) as f64, (to.y - me.y) as f64);
             let (s, k) = a.sin_cos();
-            let nx = (me.x as f64 + dx * k - dy * s).round().clamp(0.0, w - 1.0) as i32;
-            let ny = (me.y as f64 + dx * s + dy * k).round().clamp(0.0, h - 1.0) as i32;
+            let nx = (me.x as f64 + dx * k - dy * s).round().clamp(0.0, w) as i32;
+            let ny = (me.y as f64 + dx * s + dy * k).round().clamp(0.0, h) as i32;
             self.turned += 1;
             match c {
                 Command::Move { x, y, .. }

@@ -18,7 +18,7 @@ pub use format::{
     EpisodeEnd, EpisodeTrace, FrameRecord, LABELS_COMMANDS, TRACE_FORMAT, TRACE_VERSION,
     TraceHeader, TraceLine, TraceSource,
 };
-pub use naming::{file_safe, player_trace_path};
+pub use naming::{file_safe, player_trace_path, tagged_player_trace_path};
 pub use parts::{Merged, concat_parts};
 pub use reader::{Dropped, Trace, TraceReader, read_trace};
 pub use writer::TraceWriter;

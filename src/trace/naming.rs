@@ -1,5 +1,8 @@
 //! Trace file names: `DIR/<player>_<map>.trace.gz`, the name the browser client and the
-//! replay relay give one player's trace of one map, from names made safe for a file name.
+//! replay relay give one player's trace of one map, from names made safe for a file name;
+//! `DIR/<player>_<map>.<tag>.trace.gz` for the same play recorded another way (the
+//! browser client's DART noise: `alice_kiting.dart-p0.2-t90.trace.gz`), which cannot share
+//! a file with the plain play.
 
 use std::path::{Path, PathBuf};
 
@@ -24,6 +27,27 @@ pub fn player_trace_path(dir: &Path, player: &str, map: &str) -> PathBuf {
     dir.join(format!("{}_{}.trace.gz", file_safe(player), file_safe(map)))
 }
 
+/// The trace of player `player` on map `map` in `dir` recorded as `tag` says
+/// (`dart-p0.2-t90`); the tag keeps ASCII letters, digits, `-` and `.`, anything else `_`.
+pub fn tagged_player_trace_path(dir: &Path, player: &str, map: &str, tag: &str) -> PathBuf {
+    let tag: String = tag
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '.' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    dir.join(format!(
+        "{}_{}.{}.trace.gz",
+        file_safe(player),
+        file_safe(map),
+        if tag.is_empty() { "_" } else { &tag }
+    ))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -36,6 +60,15 @@ mod tests {
         assert_eq!(
             player_trace_path(Path::new("t"), "alice", "fall of the empire"),
             Path::new("t/alice_fall_of_the_empire.trace.gz")
+        );
+        assert_eq!(
+            tagged_player_trace_path(Path::new("t"), "alice", "kiting", "dart-p0.2-t90"),
+            Path::new("t/alice_kiting.dart-p0.2-t90.trace.gz")
+        );
+        assert_eq!(
+            tagged_player_trace_path(Path::new("t"), "alice", "kiting", "../x y"),
+            Path::new("t/alice_kiting..._x_y.trace.gz"),
+            "a tag cannot leave the directory: `/` becomes `_`"
         );
     }
 }

@@ -1,10 +1,12 @@
 //! The browser UI's additions to the wire protocol (`bridge/PROTOCOL.md`, "The browser
 //! UI's additions"): what the page asks of the game (speed, pause, restart, another map,
-//! the watch timeline) and what the server tells only a page (its state, the scores).
+//! DART noise, the watch timeline) and what the server tells only a page (its state, the
+//! scores).
 //! A client's text message is one of these or a protocol message; anything else gets an
 //! `error` naming what was wrong, and the session goes on.
 
 use crate::protocol::{DecodeError, MESSAGE_TYPES, Message, decode_line};
+use crate::run::perturb::Noise;
 use serde::{Deserialize, Serialize};
 
 /// Game speeds a client may ask for, as factors of BW's Fastest (23.81 frames/s): from
@@ -12,7 +14,7 @@ use serde::{Deserialize, Serialize};
 pub const SPEED_RANGE: (f64, f64) = (0.25, 16.0);
 
 /// The `"type"` tags of the UI's client messages.
-pub const UI_TYPES: &[&str] = &["speed", "pause", "restart", "map", "seek"];
+pub const UI_TYPES: &[&str] = &["speed", "pause", "restart", "map", "noise", "seek"];
 
 /// What a page asks of the game.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -26,6 +28,11 @@ pub enum UiRequest {
     Restart {},
     /// End the episode now and play the next one on map `name` (one of `state.maps`).
     Map { name: String },
+    /// DART from the next episode on: `Some`, each move, attack-move and patrol point the
+    /// client gives is turned about its unit with probability `p` by up to ±`turn`
+    /// degrees before it is played (the trace keeps the one given); `None`, played as
+    /// given. On the wire `{"type":"noise","on":true,"p":0.2,"turn":90}` or `"on":false`.
+    Noise { noise: Option<NoiseState> },
     /// Watching: jump to frame `frame` of episode `episode` of the trace.
     Seek { episode: u32, frame: u32 },
 }
@@ -70,6 +77,14 @@ pub fn decode_client(line: u64, bytes: &[u8]) -> Result<ClientMessage, String> {
             name: String,
         }
         #[derive(Deserialize)]
+        struct NoiseBody {
+            on: bool,
+            #[serde(default)]
+            p: Option<f64>,
+            #[serde(default)]
+            turn: Option<f64>,
+        }
+        #[derive(Deserialize)]
         struct SeekBody {
             episode: u32,
             frame: u32,
@@ -78,6 +93,19 @@ pub fn decode_client(line: u64, bytes: &[u8]) -> Result<ClientMessage, String> {
             "speed" => body::<SpeedBody>(bytes).map(|b| UiRequest::Speed { factor: b.factor }),
             "pause" => body::<PauseBody>(bytes).map(|b| UiRequest::Pause { paused: b.paused }),
             "map" => body::<MapBody>(bytes).map(|b| UiRequest::Map { name: b.name }),
+            "noise" => body::<NoiseBody>(bytes).and_then(|b| {
+                if !b.on {
+                    return Ok(UiRequest::Noise { noise: None });
+                }
+                let need = |v: Option<f64>, field: &str, what: &str| {
+                    v.ok_or_else(|| (field.to_string(), format!("missing: `on` needs {what}")))
+                };
+                let p = need(b.p, "p", "a probability in 0..=1")?;
+                let turn = need(b.turn, "turn", "degrees in 0..=180")?;
+                Ok(UiRequest::Noise {
+                    noise: Some(NoiseState { p, turn }),
+                })
+            }),
             "seek" => body::<SeekBody>(bytes).map(|b| UiRequest::Seek {
                 episode: b.episode,
                 frame: b.frame,
@@ -94,6 +122,11 @@ pub fn decode_client(line: u64, bytes: &[u8]) -> Result<ClientMessage, String> {
                 "line {line}: `speed` message, field `factor`: {factor} is outside {} to {}",
                 SPEED_RANGE.0, SPEED_RANGE.1
             ));
+        }
+        if let UiRequest::Noise { noise: Some(n) } = &req {
+            n.noise()
+                .check_named("field `p`", "field `turn`")
+                .map_err(|e| format!("line {line}: `noise` message, {e}"))?;
         }
         return Ok(ClientMessage::Ui(req));
     }
@@ -137,6 +170,32 @@ pub enum UiEvent {
     },
 }
 
+/// DART noise as the page sets and shows it.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct NoiseState {
+    /// Probability that one move, attack-move or patrol point is turned, 0..=1.
+    pub p: f64,
+    /// Largest turn of a perturbed point about its unit, degrees, 0..=180.
+    pub turn: f64,
+}
+
+impl NoiseState {
+    /// The perturbation `record --noise` plays.
+    pub fn noise(&self) -> Noise {
+        Noise {
+            p: self.p,
+            max_turn_deg: self.turn,
+        }
+    }
+
+    pub fn of(n: &Noise) -> Self {
+        NoiseState {
+            p: n.p,
+            turn: n.max_turn_deg,
+        }
+    }
+}
+
 /// The game's settings as the page shows them.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct UiState {
@@ -155,6 +214,10 @@ pub struct UiState {
     pub player: String,
     /// The trace file this episode goes to, if recording.
     pub recording: Option<String>,
+    /// DART noise on the person's commands in this episode (null: played as given).
+    pub noise: Option<NoiseState>,
+    /// DART noise the next episode will be played with (a `noise` message changes it).
+    pub noise_next: Option<NoiseState>,
     /// Command types the server accepts (the page's hotkeys for others say "not yet").
     pub commands: Vec<&'static str>,
     /// Frames at which the map sends units (waves and timed triggers), for the wave HUD.
@@ -222,5 +285,42 @@ mod tests {
         assert!(e.starts_with("line 5: malformed JSON"), "{e}");
         let e = decode_client(6, br#"{"type":"map"}"#).unwrap_err();
         assert!(e.contains("`map` message") && e.contains("name"), "{e}");
+    }
+
+    #[test]
+    fn noise_requests_decode_and_out_of_range_ones_name_the_field() {
+        assert_eq!(
+            decode_client(1, br#"{"type":"noise","on":true,"p":0.2,"turn":90}"#),
+            Ok(ClientMessage::Ui(UiRequest::Noise {
+                noise: Some(NoiseState { p: 0.2, turn: 90.0 })
+            }))
+        );
+        assert_eq!(
+            decode_client(1, br#"{"type":"noise","on":false,"p":7}"#),
+            Ok(ClientMessage::Ui(UiRequest::Noise { noise: None })),
+            "off ignores the figures"
+        );
+        let e = decode_client(2, br#"{"type":"noise","on":true,"p":1.5,"turn":90}"#).unwrap_err();
+        assert_eq!(
+            e,
+            "line 2: `noise` message, field `p`: 1.5 is not a probability in 0..=1"
+        );
+        let e = decode_client(3, br#"{"type":"noise","on":true,"p":0.2,"turn":-1}"#).unwrap_err();
+        assert_eq!(
+            e,
+            "line 3: `noise` message, field `turn`: -1° is not in 0..=180"
+        );
+        let e = decode_client(4, br#"{"type":"noise","on":true,"turn":90}"#).unwrap_err();
+        assert!(
+            e.starts_with("line 4: `noise` message, field `p`: missing"),
+            "{e}"
+        );
+        let e = decode_client(5, br#"{"type":"noise","on":true,"p":"lots","turn":9}"#).unwrap_err();
+        assert!(e.starts_with("line 5: `noise` message, field `p`"), "{e}");
+        let e = decode_client(6, br#"{"type":"noise","p":0.2,"turn":9}"#).unwrap_err();
+        assert!(
+            e.contains("`noise` message") && e.contains("missing field `on`"),
+            "{e}"
+        );
     }
 }

@@ -54,6 +54,9 @@ pub struct UiOptions {
     pub watch: Option<PathBuf>,
     /// An agent plays player 0 and the page watches (`--spectate`); nothing is recorded.
     pub spectate: Option<String>,
+    /// DART noise every connection starts with (`--noise`; a page's `noise` message
+    /// changes its own from the next episode on): `None`, commands played as given.
+    pub noise: Option<crate::run::perturb::Noise>,
 }
 
 impl UiOptions {
@@ -73,6 +76,7 @@ impl UiOptions {
             handshake_timeout_ms: 10_000,
             watch: None,
             spectate: None,
+            noise: None,
         }
     }
 }
@@ -94,6 +98,8 @@ pub struct App {
     pub watch: Option<Arc<crate::trace::Trace>>,
     /// The agent playing player 0, when spectating.
     pub spectate: Option<String>,
+    /// DART noise a connection starts with.
+    pub noise: Option<crate::run::perturb::Noise>,
     /// Who plays now (the peer address), if anyone.
     seat: Mutex<Option<String>>,
 }
@@ -135,6 +141,17 @@ pub fn run_ui(opts: &UiOptions) -> anyhow::Result<()> {
         if opts.record.is_some() {
             anyhow::bail!("spectating records nothing (`qsrmicro record` records an agent)");
         }
+        if opts.noise.is_some() {
+            anyhow::bail!(
+                "spectating plays an agent's commands as it gives them (`qsrmicro record --noise` perturbs an agent's)"
+            );
+        }
+    }
+    if let Some(n) = &opts.noise {
+        if opts.watch.is_some() {
+            anyhow::bail!("watching a trace plays no commands, so none is perturbed");
+        }
+        n.check().map_err(anyhow::Error::msg)?;
     }
     let watch = match &opts.watch {
         Some(p) => {
@@ -149,6 +166,7 @@ pub fn run_ui(opts: &UiOptions) -> anyhow::Result<()> {
     let app = Arc::new(App {
         watch,
         spectate: opts.spectate.clone(),
+        noise: opts.noise,
         catalogue: Catalogue::load(&opts.maps, opts.frame_limit)?,
         recording: Mutex::new(Recording::new(
             opts.record.clone(),

@@ -4,14 +4,22 @@
 //! The client plays player 0 (a person in the page, or any bot); the map's opponent
 //! agent plays player 1 here. Commands that arrive between two game frames are applied
 //! on the next one, oldest first, and recorded with that frame.
+//!
+//! With DART noise (`ui --noise`, or the page's `noise` message, from the next episode
+//! on) the client's commands are perturbed by [`Perturber`] before they are played, as
+//! `record --noise` perturbs an agent's, seeded by the episode's seed; the trace records
+//! the commands as the client gave them.
 
 use super::App;
-use super::messages::{ClientMessage, UiEvent, UiRequest, UiState, decode_client, encode_event};
+use super::messages::{
+    ClientMessage, NoiseState, UiEvent, UiRequest, UiState, decode_client, encode_event,
+};
 use crate::agents::by_name;
 use crate::game::{Command, FRAMES_PER_SECOND, Observation};
 use crate::net::convert::{frame_of, start_of};
 use crate::protocol::{Commands, End, GameResult, Message, check_hello};
 use crate::run::Game;
+use crate::run::perturb::{Noise, Perturber};
 use crate::sim::{EpisodeResult, Scenario, Scoring};
 use crate::trace::{EpisodeEnd, FrameRecord};
 use axum::extract::ws::{Message as WsMessage, WebSocket};
@@ -59,6 +67,10 @@ pub(super) struct Session {
     lockstep: bool,
     map: String,
     name: String,
+    /// DART noise for the episodes to come (a `noise` message changes it).
+    noise: Option<Noise>,
+    /// DART noise of the episode in progress, fixed when it starts.
+    episode_noise: Option<Noise>,
     /// Client messages read so far (the `line` of error messages).
     pub(super) line: u64,
 }
@@ -81,6 +93,8 @@ pub async fn run(ws: WebSocket, app: Arc<App>, params: Params, peer: String) {
         lockstep: params.lockstep.unwrap_or(0) != 0,
         map,
         name: String::new(),
+        noise: app.noise,
+        episode_noise: None,
         line: 0,
         app,
     };
@@ -216,7 +230,11 @@ impl Session {
                 Some(agent) => agent.clone(),
                 None => rec.player().to_string(),
             },
-            recording: rec.path_of(s.name()).map(|p| p.display().to_string()),
+            recording: rec
+                .path_of(s.name(), self.episode_noise.as_ref())
+                .map(|p| p.display().to_string()),
+            noise: self.episode_noise.as_ref().map(NoiseState::of),
+            noise_next: self.noise.as_ref().map(NoiseState::of),
             commands: COMMAND_TYPES.to_vec(),
             waves: super::catalogue::spawn_frames(s, limit),
             frame_limit: limit,
@@ -229,9 +247,15 @@ impl Session {
             let Some(s) = self.app.catalogue.get(&self.map).cloned() else {
                 anyhow::bail!("map `{}` is gone", self.map);
             };
-            let (index, seed) = self.app.lock_recording().begin(&s)?;
+            // A spectated agent's commands are played as it gives them.
+            self.episode_noise = self.noise.filter(|_| self.app.spectate.is_none());
+            let noise = self.episode_noise;
+            let (index, seed) = self.app.lock_recording().begin(&s, noise.as_ref())?;
             let mut game = Game::new(&s, seed);
-            let leave = self.episode(&s, &mut game, index).await?;
+            let mut perturber = noise.map(|n| Perturber::new(n, seed));
+            let leave = self
+                .episode(&s, &mut game, index, perturber.as_mut())
+                .await?;
             let ep = game.episode();
             let (end, shown) = match &leave {
                 Leave::Finished(r) => (EpisodeEnd::finished(index, r), result_of(&s, r)),
@@ -252,9 +276,19 @@ impl Session {
                 ),
             };
             let shown_name = shown.map_or("left", result_name);
-            self.app.lock_recording().finish(&s, &end, shown_name)?;
+            self.app
+                .lock_recording()
+                .finish(&s, noise.as_ref(), &end, shown_name)?;
+            let turned = perturber.map_or(String::new(), |p| {
+                format!(
+                    "; {} of {} point commands perturbed ({})",
+                    p.turned,
+                    p.points,
+                    noise.map_or(String::new(), |n| n.describe())
+                )
+            });
             info!(
-                "{peer}: episode {index} on {} ended ({shown_name}) after {} frames",
+                "{peer}: episode {index} on {} ended ({shown_name}) after {} frames{turned}",
                 s.name(),
                 end.frames
             );
@@ -301,6 +335,11 @@ impl Session {
                 }
                 Ok(ClientMessage::Ui(UiRequest::Speed { factor })) => self.speed = factor,
                 Ok(ClientMessage::Ui(UiRequest::Pause { paused })) => self.paused = paused,
+                Ok(ClientMessage::Ui(UiRequest::Noise { noise })) => {
+                    if let Some(e) = self.set_noise(noise) {
+                        let _ = self.send_error(e).await;
+                    }
+                }
                 // Answers to the last frame, sent before the `end` arrived.
                 Ok(ClientMessage::Protocol(Message::Commands(_))) => {}
                 Ok(other) => {
@@ -318,6 +357,19 @@ impl Session {
         }
     }
 
+    /// Takes a `noise` request for the next episodes; the text of the `error` to answer
+    /// when it cannot be taken (spectating: no person's commands to perturb).
+    fn set_noise(&mut self, noise: Option<NoiseState>) -> Option<String> {
+        if self.app.spectate.is_some() {
+            return Some(format!(
+                "line {}: `noise` perturbs a player's commands, but this game is spectated (an agent plays player 0); ignored",
+                self.line
+            ));
+        }
+        self.noise = noise.map(|n| n.noise());
+        None
+    }
+
     fn unknown_map(&self, name: &str) -> String {
         format!(
             "line {}: unknown map `{name}` (known: {})",
@@ -330,12 +382,14 @@ impl Session {
         Duration::from_secs_f64(1.0 / (FRAMES_PER_SECOND * self.speed))
     }
 
-    /// Plays one episode; `Err` only for the server's own failures (the trace file).
+    /// Plays one episode, the client's commands perturbed by `noise` when it is given;
+    /// `Err` only for the server's own failures (the trace file).
     async fn episode(
         &mut self,
         s: &Scenario,
         game: &mut Game<'_>,
         index: u32,
+        mut noise: Option<&mut Perturber>,
     ) -> anyhow::Result<Leave> {
         let deadline_ms = self.app.deadline_ms;
         let mut start = start_of(s, 0, s.opponent(), self.lockstep.then_some(deadline_ms));
@@ -365,6 +419,8 @@ impl Session {
         let mut obs = [Observation::default(), Observation::default()];
         let mut theirs: Vec<Command> = Vec::new();
         let mut mine: Vec<Command> = Vec::new();
+        // With noise: `mine` perturbed, what is played (`mine` is recorded).
+        let mut played: Vec<Command> = Vec::new();
         let mut next_tick = Instant::now() + self.period();
         loop {
             if let Some(r) = game.result() {
@@ -472,6 +528,14 @@ impl Session {
                             let _ = self.send_event(&state).await;
                             None
                         }
+                        UiRequest::Noise { noise } => {
+                            let e = self.set_noise(noise);
+                            if e.is_none() {
+                                let state = self.state(index, s);
+                                let _ = self.send_event(&state).await;
+                            }
+                            e
+                        }
                         UiRequest::Seek { .. } => Some(format!(
                             "line {}: `seek` is for watching a trace; this game is played live",
                             self.line
@@ -484,15 +548,24 @@ impl Session {
                     return Ok(Leave::Closed(e));
                 }
             }
+            let noise_now = self.episode_noise;
             self.app.lock_recording().frame(
                 s,
+                noise_now.as_ref(),
                 &FrameRecord {
                     episode: index,
                     obs: obs[0].clone(),
                     commands: mine.clone(),
                 },
             )?;
-            game.step([&mine, &theirs]);
+            match noise.as_deref_mut() {
+                Some(p) => {
+                    played.clone_from(&mine);
+                    p.apply(&obs[0], &mut played);
+                    game.step([&played, &theirs]);
+                }
+                None => game.step([&mine, &theirs]),
+            }
             mine.clear();
             if !self.lockstep {
                 // Keep the schedule; after a stall, start it again from now.

@@ -57,6 +57,8 @@ impl Session {
             episode: t.episodes[ep].episode,
             player: t.header.agent.clone(),
             recording: None,
+            noise: None,
+            noise_next: None,
             commands: Vec::new(),
             waves: Vec::new(),
             frame_limit: t.episodes[ep].frames.len() as u32,
@@ -169,6 +171,10 @@ impl Session {
                     }
                     Some(Ok(ClientMessage::Ui(UiRequest::Map { .. }))) => Some(format!(
                         "line {}: watching a trace: its map is the only one",
+                        self.line
+                    )),
+                    Some(Ok(ClientMessage::Ui(UiRequest::Noise { .. }))) => Some(format!(
+                        "line {}: watching a trace: no commands are played, so none is perturbed",
                         self.line
                     )),
                     Some(Ok(ClientMessage::Protocol(Message::Commands(_)))) => Some(format!(

@@ -138,9 +138,34 @@ on('state', (st) => {
   const what = st.mode === 'watch' ? 'watching' : st.mode === 'spectate' ? 'spectating' : st.recording ? 'recording' : 'not recording';
   $('status').textContent = `${st.player} · episode ${st.episode} · ${what}${st.paused ? ' · paused' : ''}`;
   $('timeline').hidden = st.mode !== 'watch';
+  noiseState(st);
   $('again').textContent = st.mode === 'watch' ? 'From the start' : 'Play again';
   fillHotkeys();
 });
+/// DART noise: the controls follow what the next episode gets (unless being edited), and
+/// the note above the view says, whenever the person's orders are being turned, how much.
+const noiseWords = (n) => `with probability ${n.p} each move, attack-move and patrol order you give is turned about its unit by up to ±${n.turn}° before it is played; the trace keeps the order you gave`;
+const sameNoise = (a, b) => (a == null && b == null) || (a != null && b != null && a.p === b.p && a.turn === b.turn);
+function noiseState(st) {
+  $('noise-controls').hidden = st.mode !== 'play';
+  const next = st.noise_next;
+  if (document.activeElement !== $('noise-p') && document.activeElement !== $('noise-turn')) {
+    $('noise-on').checked = next != null;
+    if (next) { $('noise-p').value = String(next.p); $('noise-turn').value = String(next.turn); }
+  }
+  const parts = [];
+  if (st.noise) parts.push(`DART noise is on: ${noiseWords(st.noise)}.`);
+  if (!sameNoise(st.noise, next)) {
+    parts.push(next ? `From the next episode, noise P ${next.p}, ±${next.turn}°.` : 'From the next episode, no noise.');
+  }
+  $('noise-note').hidden = parts.length === 0;
+  $('noise-note').textContent = parts.join(' ');
+}
+function sendNoise() {
+  send({ type: 'noise', on: $('noise-on').checked, p: Number($('noise-p').value), turn: Number($('noise-turn').value) });
+}
+for (const id of ['noise-on', 'noise-p', 'noise-turn']) $(id).addEventListener('change', sendNoise);
+
 on('scores', fillScores);
 on('decisions', () => { hudKey = ''; });
 

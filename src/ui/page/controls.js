@@ -170,7 +170,8 @@ export function install(view, minimap, logger) {
     }
   });
   window.addEventListener('keydown', (ev) => {
-    if (ev.target instanceof HTMLSelectElement) return;
+    // Typing into a field (the noise figures) gives no orders.
+    if (ev.target instanceof HTMLSelectElement || (ev.target instanceof HTMLInputElement && ev.target.type !== 'checkbox')) return;
     const k = ev.key;
     if (k.startsWith('Arrow')) { ui.keys.add(k); ev.preventDefault(); return; }
     if (k === 'Escape') { ui.pending = null; view.classList.remove('targeting'); return; }
