@@ -270,6 +270,21 @@ impl GameDataBuffer {
         Ok(())
     }
 
+    /// Marks player slot `id` (0..12) as having left the game (`leftGame`), as BWAPI
+    /// writes it on the frame of the player's `PlayerLeft` event.
+    pub fn set_player_left(&mut self, id: usize, left: bool) -> Result<(), String> {
+        if id >= 12 {
+            return Err(format!("player {id} is not a BWAPI player slot (0..12)"));
+        }
+        // SAFETY: id < 12, the array's length; a bool field written as a 0/1 byte.
+        unsafe {
+            (&raw mut (*self.ptr_mut()).players[id].leftGame)
+                .cast::<u8>()
+                .write(u8::from(left))
+        }
+        Ok(())
+    }
+
     /// Sets the frame count.
     pub fn set_frame(&mut self, frame: i32) {
         // SAFETY: a plain field of this buffer.
@@ -382,6 +397,7 @@ impl GameSource for GameDataBuffer {
                         race: (*p).race,
                         neutral: Self::flag(&raw const (*p).isNeutral),
                         participating: Self::flag(&raw const (*p).isParticipating),
+                        left: Self::flag(&raw const (*p).leftGame),
                     }
                 })
                 .collect()

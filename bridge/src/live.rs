@@ -99,6 +99,7 @@ impl GameSource for LiveGame<'_> {
                 race: p.get_race() as i32,
                 neutral: p.is_neutral(),
                 participating: !p.is_observer(),
+                left: p.left_game(),
             })
             .collect()
     }

@@ -279,7 +279,7 @@ impl Relay {
             Ok(eps) => {
                 for e in eps {
                     tracing::info!(
-                        "replay: player {} `{}`: episode {} of {} ({} frames, {} kills, {} losses{})",
+                        "replay: player {} `{}`: episode {} of {} ({} frames, {} kills, {} losses, {}{})",
                         e.player,
                         e.name,
                         e.episode,
@@ -287,6 +287,11 @@ impl Relay {
                         e.frames,
                         e.score.kills,
                         e.score.losses,
+                        match e.winner {
+                            Some(0) => "won",
+                            Some(_) => "lost",
+                            None => "no winner known",
+                        },
                         if disconnected { ", cut short" } else { "" }
                     );
                 }
@@ -455,6 +460,12 @@ impl AiModule for Relay {
             }
         } else {
             self.core.unit_destroyed(id, neutral);
+        }
+    }
+
+    fn on_player_left(&mut self, game: &Game, player: rsbwapi::Player) {
+        if let Some(rec) = self.recorder.as_mut() {
+            rec.player_left(player.get_id() as i32, game.get_frame_count().max(0) as u32);
         }
     }
 

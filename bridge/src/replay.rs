@@ -14,6 +14,8 @@
 //! from the unit's order in the next frame; the actions are what a person's commands are
 //! in the browser client's traces. The episode is written whole and flushed when the
 //! replay ends; a replay cut short (StarCraft closed) is kept, marked `disconnected`.
+//! The episode's winner is read from who left the game ([`winner_by_leaving`]): a replay
+//! records no result.
 
 use crate::convert::{bwapi_type_name, display_map_name, map_info, orders, unit_state};
 use crate::source::{GameSource, RawUnit};
@@ -176,11 +178,42 @@ pub struct RecordedEpisode {
     pub episode: u32,
     pub frames: u32,
     pub score: Score,
+    /// The episode's winner: 0 (the recorded player), 1 (the other side), or `None`
+    /// when who left the game does not tell ([`winner_by_leaving`]).
+    pub winner: Option<PlayerId>,
+}
+
+/// The winner of a replay between `playing` (BWAPI ids), from `left`, the players who
+/// left the game with the frame each left on, in the order they left.
+///
+/// A replay does not record the game's result. Replay parsers name the winner by who left:
+/// screp (`rep/replay.go`, `computeWinners`) takes the team that has the most players
+/// left in the game once the leave-game commands are counted, and, when every player
+/// left, the team of the last one to leave. For two players that is: the one who had not
+/// left when the replay ended wins (the first to leave lost, which is how Brood War games
+/// end: the loser leaves); if both left, the one who left on the later frame. `None` when
+/// that does not decide: not two playing players (a team game's sides are not known
+/// here), neither left (the replay's saver leaves unrecorded, so a replay that ends on
+/// the loser's own leaving shows no one leave; a computer never leaves), or both left on
+/// the same frame (BWAPI reports those in slot order, not in the order they left).
+pub fn winner_by_leaving(playing: &[i32], left: &[(i32, u32)]) -> Option<i32> {
+    let [a, b] = playing else {
+        return None;
+    };
+    let when = |p: i32| left.iter().find(|l| l.0 == p).map(|l| l.1);
+    match (when(*a), when(*b)) {
+        (None, Some(_)) => Some(*a),
+        (Some(_), None) => Some(*b),
+        (Some(fa), Some(fb)) if fa > fb => Some(*a),
+        (Some(fa), Some(fb)) if fb > fa => Some(*b),
+        _ => None,
+    }
 }
 
 /// Records replays into learning traces: [`ReplayRecorder::begin`] at a replay's start,
 /// [`ReplayRecorder::frame`] every frame, [`ReplayRecorder::unit_destroyed`] on BWAPI's
-/// `onUnitDestroy`, [`ReplayRecorder::finish`] at its end.
+/// `onUnitDestroy`, [`ReplayRecorder::player_left`] on its `onPlayerLeft`,
+/// [`ReplayRecorder::finish`] at its end.
 pub struct ReplayRecorder {
     dir: PathBuf,
     /// Only this BWAPI player, or every playing one.
@@ -190,6 +223,8 @@ pub struct ReplayRecorder {
     seed: u64,
     /// BWAPI ids of the playing players (neutral units and observers are left out).
     playing: Vec<i32>,
+    /// The playing players who left the game, with the frame each left on, in order.
+    left: Vec<(i32, u32)>,
     players: Vec<Recorded>,
 }
 
@@ -214,6 +249,7 @@ impl ReplayRecorder {
             map: Arc::new(MapInfo::default()),
             seed: 0,
             playing: Vec::new(),
+            left: Vec::new(),
             players: Vec::new(),
         }
     }
@@ -224,6 +260,7 @@ impl ReplayRecorder {
     /// once.
     pub fn begin(&mut self, src: &impl GameSource) -> Result<Begun, ReplayError> {
         self.players.clear();
+        self.left.clear();
         self.tracker = ActionTracker::new();
         let mut map = map_info(src);
         map.name = display_map_name(src);
@@ -331,6 +368,10 @@ impl ReplayRecorder {
             return Err(ReplayError::NotStarted("a frame before the replay started"));
         }
         let frame = src.frame();
+        // BWAPI raises `PlayerLeft` on the frame `leftGame` turns on: the same news.
+        for p in src.players().iter().filter(|p| p.left) {
+            self.player_left(p.id, frame.max(0) as u32);
+        }
         let raw = src.units();
         for u in &raw {
             check_unit(frame, u)?;
@@ -385,19 +426,36 @@ impl ReplayRecorder {
         }
     }
 
+    /// BWAPI player `id` left the game on frame `frame` (BWAPI's `onPlayerLeft`, or its
+    /// `leftGame` seen on a frame); a player seen leaving again, or one not playing, is
+    /// ignored.
+    pub fn player_left(&mut self, id: i32, frame: u32) {
+        if self.playing.contains(&id) && !self.left.iter().any(|l| l.0 == id) {
+            self.left.push((id, frame));
+        }
+    }
+
+    /// The winner by who left the game so far ([`winner_by_leaving`]), a BWAPI id.
+    pub fn winner(&self) -> Option<i32> {
+        winner_by_leaving(&self.playing, &self.left)
+    }
+
     /// The replay ended (`disconnected`: it was cut short): writes each recorded
-    /// player's episode whole and flushes it. Score value: the player's kills.
+    /// player's episode whole and flushes it. Score value: the player's kills. The
+    /// winner is [`ReplayRecorder::winner`]: player 0 of a trace when it is that trace's
+    /// player, else player 1.
     pub fn finish(&mut self, disconnected: bool) -> Result<Vec<RecordedEpisode>, ReplayError> {
         let mut out = Vec::new();
+        let winner = self.winner();
         for mut p in std::mem::take(&mut self.players) {
             let episode = p.writer.next_episode();
+            let won = winner.map(|w| if w == p.bwapi { 0 } else { 1 });
             p.writer.end_episode(&EpisodeEnd {
                 episode,
                 seed: self.seed,
                 frames: p.frames,
                 score: p.score.to_vec(),
-                // Simplification: BWAPI reports no winner for the players of a replay.
-                winner: None,
+                winner: won,
                 score_value: f64::from(p.score[0].kills),
                 disconnected,
             })?;
@@ -408,6 +466,7 @@ impl ReplayRecorder {
                 episode,
                 frames: p.frames,
                 score: p.score[0],
+                winner: won,
             });
         }
         Ok(out)
@@ -460,5 +519,29 @@ fn observe(
         own,
         enemies,
         score,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::winner_by_leaving;
+
+    #[test]
+    fn the_one_who_stays_or_leaves_last_wins_a_two_player_replay() {
+        assert_eq!(winner_by_leaving(&[0, 1], &[(1, 300)]), Some(0));
+        assert_eq!(winner_by_leaving(&[0, 1], &[(0, 300)]), Some(1));
+        assert_eq!(winner_by_leaving(&[0, 1], &[(0, 300), (1, 400)]), Some(1));
+        assert_eq!(winner_by_leaving(&[0, 1], &[(1, 300), (0, 400)]), Some(0));
+        assert_eq!(winner_by_leaving(&[0, 1], &[]), None, "no one left");
+        assert_eq!(
+            winner_by_leaving(&[0, 1], &[(0, 300), (1, 300)]),
+            None,
+            "both on one frame"
+        );
+        assert_eq!(
+            winner_by_leaving(&[0, 1, 2], &[(1, 300), (2, 400)]),
+            None,
+            "not a two-player game"
+        );
     }
 }

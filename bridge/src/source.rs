@@ -58,6 +58,9 @@ pub struct RawPlayer {
     pub neutral: bool,
     /// Observers and empty slots do not play.
     pub participating: bool,
+    /// BWAPI `leftGame`: the player has left the game (BWAPI turns it on when Brood War
+    /// marks the slot as left, and raises its `PlayerLeft` event on that frame).
+    pub left: bool,
 }
 
 /// Read access to one BWAPI game state (one frame).

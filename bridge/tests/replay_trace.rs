@@ -554,3 +554,76 @@ fn players_of_the_same_name_get_a_trace_each() {
     assert_eq!(names, want);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// One derived replay in which players leave the game (`leftGame`, BWAPI's `PlayerLeft`
+/// event) on the frames given; the episode end of each side's trace.
+fn record_leaving(
+    dir: &Path,
+    seed: u32,
+    leaving: &[(bool, i32)],
+) -> (Script, Vec<(i32, qsrmicro::trace::EpisodeEnd)>) {
+    let mut s = Script::new(seed);
+    let mut rec = ReplayRecorder::new(dir, None);
+    rec.begin(&s.b).unwrap();
+    rec.frame(&s.b).unwrap();
+    for f in 1..FRAMES {
+        for owner in s.step(f) {
+            rec.unit_destroyed(owner, false);
+        }
+        for &(mine, at) in leaving {
+            if at == f {
+                let who = if mine { s.me } else { s.enemy };
+                s.b.set_player_left(who as usize, true).unwrap();
+            }
+        }
+        rec.frame(&s.b).unwrap();
+    }
+    let eps = rec.finish(false).unwrap();
+    let ends = eps
+        .iter()
+        .map(|e| {
+            let t = read_trace(&e.path).unwrap();
+            assert_eq!(t.episodes.len(), 1);
+            assert_eq!(e.winner, t.episodes[0].end.winner);
+            (e.player, t.episodes[0].end.clone())
+        })
+        .collect();
+    (s, ends)
+}
+
+#[test]
+fn the_player_still_in_the_game_when_the_replay_ends_is_its_winner() {
+    // The enemy leaves on frame 100: each trace names the player who stayed.
+    let dir = temp_dir("replay-winner");
+    let (s, ends) = record_leaving(&dir, 5, &[(false, 100)]);
+    assert_eq!(ends.len(), 2);
+    for (player, end) in &ends {
+        // Player 0 of a trace is its recorded player; the other side is player 1.
+        let want = if *player == s.me { 0 } else { 1 };
+        assert_eq!(end.winner, Some(want), "BWAPI player {player}: {end:?}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+
+    // Both leave: the later leaver won.
+    let dir = temp_dir("replay-winner-both");
+    let (s, ends) = record_leaving(&dir, 6, &[(true, 80), (false, 120)]);
+    for (player, end) in &ends {
+        let want = if *player == s.enemy { 0 } else { 1 };
+        assert_eq!(end.winner, Some(want), "BWAPI player {player}: {end:?}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+
+    // No one leaves, or both on the same frame: no winner is known.
+    for (name, leaving) in [
+        ("replay-winner-none", vec![]),
+        ("replay-winner-tie", vec![(true, 90), (false, 90)]),
+    ] {
+        let dir = temp_dir(name);
+        let (_, ends) = record_leaving(&dir, 7, &leaving);
+        assert!(
+            ends.iter().all(|(_, e)| e.winner.is_none()),
+            "{name}: {ends:?}"
+        );
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}
