@@ -572,3 +572,74 @@ async fn spectating_the_kiting_model_draws_its_decision_overlay() {
         "the page is larger than the window: {fit}"
     );
 }
+
+/// `ui --noise`: the page tells the person that their orders are being turned and by how
+/// much, and unticking the Noise box announces a next episode without noise.
+#[tokio::test(flavor = "current_thread")]
+async fn a_person_playing_with_dart_noise_is_told_so_and_can_turn_it_off() {
+    if !browser::available() {
+        return;
+    }
+    let dir = out_dir("ui_browser_noise");
+    let rec = dir.join("traces");
+    let srv = Server::start_command(
+        "ui",
+        &[
+            "--record",
+            rec.to_str().unwrap(),
+            "--player",
+            "tester",
+            "--seed",
+            "7",
+            "--noise",
+            "0.3",
+            "--noise-turn",
+            "45",
+        ],
+    );
+    let b = open_page(
+        &srv.addr,
+        &dir.join("profile"),
+        "return qsr.game.frame && qsr.game.frame.frame >= 3",
+        20,
+        "frames",
+    )
+    .await;
+    let on = b
+        .wait_for(
+            "const n = document.getElementById('noise-note'); return !n.hidden && {text: n.innerText, box: document.getElementById('noise-on').checked}",
+            10,
+            "the noise note",
+        )
+        .await;
+    let text = on["text"].as_str().unwrap();
+    assert!(
+        text.contains("DART noise is on") && text.contains("0.3") && text.contains("±45°"),
+        "{on}"
+    );
+    assert_eq!(on["box"], true, "{on}");
+    b.client
+        .find(fantoccini::Locator::Id("noise-on"))
+        .await
+        .unwrap()
+        .click()
+        .await
+        .unwrap();
+    let off = b
+        .wait_for(
+            "const t = document.getElementById('noise-note').innerText; return t.includes('From the next episode, no noise') && t",
+            10,
+            "the note on the next episode",
+        )
+        .await;
+    assert!(
+        off.as_str().unwrap().contains("DART noise is on"),
+        "the episode in progress keeps its noise: {off}"
+    );
+    let fit = fits(&b).await;
+    b.close().await;
+    assert_eq!(
+        fit["fits"], true,
+        "the page is larger than the window: {fit}"
+    );
+}
