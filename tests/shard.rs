@@ -728,11 +728,19 @@ fn three_reproduce_shards_write_the_unsharded_study() {
     let tampered = read(&dir.join("whole/results.md")).replacen("| 100.0 % [", "| 75.0 % [", 1);
     assert_ne!(page_without_timing(&tampered), whole);
     assert!(whole.iter().filter(|l| l.starts_with('|')).count() > 40);
-    // The human study runs within the study: the page links its own page and plots it.
+    // The human study runs within the study: the page links its own page and plots it,
+    // and sums it up in a line per map (the study's summary, not where its page went).
     assert!(
         whole.iter().any(|l| l == "## The human study"),
         "no human study on the page"
     );
+    assert!(
+        whole
+            .iter()
+            .any(|l| l.starts_with("- dragoons_vs_hydralisks: ") && l.contains(" subjects (")),
+        "no summary line of the human study"
+    );
+    assert!(!whole.iter().any(|l| l.starts_with("- wrote ")));
     let human = |d: &Path| -> Vec<String> {
         let h = read(&d.join("human-study.md"));
         assert!(

@@ -87,6 +87,6 @@ impl HumanStudyArgs {
         let command = std::env::args()
             .skip(1)
             .fold("qsrmicro".to_string(), |c, x| c + " " + &x);
-        human_study(&self.options(command), &super::STOP)
+        Ok(human_study(&self.options(command), &super::STOP)?.to_string())
     }
 }

@@ -157,8 +157,36 @@ fn say(_opts: &HumanStudyOptions, msg: &str) {
     eprintln!("human-study: {msg}");
 }
 
-/// Runs the study and writes the page, its CSV files and plots; returns a short summary.
-pub fn human_study(opts: &HumanStudyOptions, stop: &AtomicBool) -> anyhow::Result<String> {
+/// What a finished (or interrupted) study says of itself: one line per map and where
+/// its page went.
+#[derive(Clone, Debug, PartialEq)]
+pub struct HumanStudySummary {
+    /// Per map: subjects (how many real), the people's mean score, the models learned.
+    pub maps: Vec<String>,
+    /// The page written.
+    pub doc: PathBuf,
+    /// Stopped early: the page holds what was finished.
+    pub interrupted: bool,
+}
+
+impl std::fmt::Display for HumanStudySummary {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        for line in &self.maps {
+            writeln!(f, "{line}")?;
+        }
+        writeln!(f, "wrote {}", self.doc.display())?;
+        if self.interrupted {
+            writeln!(f, "interrupted: the page holds what was finished")?;
+        }
+        Ok(())
+    }
+}
+
+/// Runs the study and writes the page, its CSV files and plots; returns its summary.
+pub fn human_study(
+    opts: &HumanStudyOptions,
+    stop: &AtomicBool,
+) -> anyhow::Result<HumanStudySummary> {
     std::fs::create_dir_all(&opts.out).with_context(|| opts.out.display().to_string())?;
     let mut maps = Vec::new();
     for map_file in &opts.maps {
@@ -168,23 +196,23 @@ pub fn human_study(opts: &HumanStudyOptions, stop: &AtomicBool) -> anyhow::Resul
         maps.push(study_map(map_file, opts, stop)?);
     }
     write_outputs(opts, &maps, stopped(stop))?;
-    let mut summary = String::new();
-    for m in &maps {
-        let (pm, ps) = people(m);
-        writeln!(
-            summary,
-            "{}: {} subjects ({} real), people {pm:.2} ± {ps:.2}, {} models",
-            m.name,
-            m.subjects.len(),
-            m.subjects.iter().filter(|s| !s.synthetic).count(),
-            m.models.len()
-        )?;
-    }
-    writeln!(summary, "wrote {}", opts.doc.display())?;
-    if stopped(stop) {
-        writeln!(summary, "interrupted: the page holds what was finished")?;
-    }
-    Ok(summary)
+    Ok(HumanStudySummary {
+        maps: maps
+            .iter()
+            .map(|m| {
+                let (pm, ps) = people(m);
+                format!(
+                    "{}: {} subjects ({} real), people {pm:.2} ± {ps:.2}, {} models",
+                    m.name,
+                    m.subjects.len(),
+                    m.subjects.iter().filter(|s| !s.synthetic).count(),
+                    m.models.len()
+                )
+            })
+            .collect(),
+        doc: opts.doc.clone(),
+        interrupted: stopped(stop),
+    })
 }
 
 fn study_map(

@@ -797,7 +797,7 @@ struct HumanRun {
     /// The maps it ran on.
     maps: Vec<String>,
     /// One line per map (subjects, people's mean score, models).
-    summary: String,
+    summary: Vec<String>,
 }
 
 /// Runs the human study on the calibrated maps among `maps` (none: nothing to run). Every
@@ -832,7 +832,7 @@ fn run_human_study(
     h.human_traces = opts.human_traces.clone();
     h.progress = opts.progress;
     tracing::info!("human study on {}", names.join(", "));
-    let summary = human::human_study(&h, stop)?;
+    let summary = human::human_study(&h, stop)?.maps;
     Ok(Some(HumanRun {
         page,
         maps: names,
@@ -1467,7 +1467,7 @@ fn write_page(
              and from all without their practice episodes, next to the thesis's figures, in \
              [{name}]({name}).\n"
         )?;
-        for line in h.summary.lines().filter(|l| !l.starts_with("wrote ")) {
+        for line in &h.summary {
             writeln!(p, "- {line}")?;
         }
         writeln!(p)?;
