@@ -51,6 +51,13 @@ fn to(x: f64, y: f64) -> PointerAction {
     }
 }
 
+/// `qsrmicro ui` recording into `dir` as `player`, with `extra` options.
+fn recording_ui(dir: &Path, player: &str, extra: &[&str]) -> Server {
+    let mut args = vec!["--record", dir.to_str().unwrap(), "--player", player];
+    args.extend_from_slice(extra);
+    Server::start_command("ui", &args)
+}
+
 /// A headless browser of the test's window size (profile in `profile`) on the page at
 /// `addr`, once `ready` (a script) is true, within `secs` seconds.
 async fn open_page(addr: &str, profile: &Path, ready: &str, secs: u64, what: &str) -> Browser {
@@ -158,19 +165,7 @@ async fn a_person_plays_kiting_in_chromium_and_the_trace_trains() {
     }
     let dir = out_dir("ui_browser");
     let rec = dir.join("traces");
-    let srv = Server::start_command(
-        "ui",
-        &[
-            "--record",
-            rec.to_str().unwrap(),
-            "--player",
-            "tester",
-            "--seed",
-            "7",
-            "--frame-limit",
-            "900",
-        ],
-    );
+    let srv = recording_ui(&rec, "tester", &["--seed", "7", "--frame-limit", "900"]);
     let b = open_page(
         &srv.addr,
         &dir.join("profile"),
@@ -582,20 +577,10 @@ async fn a_person_playing_with_dart_noise_is_told_so_and_can_turn_it_off() {
     }
     let dir = out_dir("ui_browser_noise");
     let rec = dir.join("traces");
-    let srv = Server::start_command(
-        "ui",
-        &[
-            "--record",
-            rec.to_str().unwrap(),
-            "--player",
-            "tester",
-            "--seed",
-            "7",
-            "--noise",
-            "0.3",
-            "--noise-turn",
-            "45",
-        ],
+    let srv = recording_ui(
+        &rec,
+        "tester",
+        &["--seed", "7", "--noise", "0.3", "--noise-turn", "45"],
     );
     let b = open_page(
         &srv.addr,

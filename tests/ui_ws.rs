@@ -60,6 +60,13 @@ fn decode(m: WsMessage) -> Option<Message> {
     }
 }
 
+/// `qsrmicro ui` recording into `dir` as `player`, with `extra` options.
+fn recording_ui(dir: &Path, player: &str, extra: &[&str]) -> Server {
+    let mut args = vec!["--record", dir.to_str().unwrap(), "--player", player];
+    args.extend_from_slice(extra);
+    Server::start_command("ui", &args)
+}
+
 fn request(
     url: &str,
     origin: Option<&str>,
@@ -77,17 +84,7 @@ async fn a_bot_plays_through_ws_as_bench_and_record_play() {
     let dir = out_dir("ui_ws");
     let seed = "5";
     let map = "dragoons_vs_hydralisks";
-    let srv = Server::start_command(
-        "ui",
-        &[
-            "--seed",
-            seed,
-            "--record",
-            dir.to_str().unwrap(),
-            "--player",
-            "bot",
-        ],
-    );
+    let srv = recording_ui(&dir, "bot", &["--seed", seed]);
     let url = format!("ws://{}/ws?lockstep=1&map={map}", srv.addr);
 
     // A page served from elsewhere may not drive the game.
@@ -278,17 +275,7 @@ async fn a_bot_plays_through_ws_as_bench_and_record_play() {
 #[tokio::test(flavor = "current_thread")]
 async fn ctrl_c_loses_no_finished_episode() {
     let dir = out_dir("ui_ws_ctrlc");
-    let srv = Server::start_command(
-        "ui",
-        &[
-            "--record",
-            dir.to_str().unwrap(),
-            "--player",
-            "p",
-            "--frame-limit",
-            "30",
-        ],
-    );
+    let srv = recording_ui(&dir, "p", &["--frame-limit", "30"]);
     let url = format!("ws://{}/ws?lockstep=1&ui=1", srv.addr);
     let (mut ws, _) = tokio_tungstenite::connect_async(request(&url, None))
         .await
@@ -557,17 +544,7 @@ async fn dart_noise_set_from_the_page_plays_perturbed_moves_and_records_the_give
     let dir = out_dir("ui_ws_noise");
     let seed = "5";
     let map = "dragoons_vs_hydralisks";
-    let srv = Server::start_command(
-        "ui",
-        &[
-            "--seed",
-            seed,
-            "--record",
-            dir.to_str().unwrap(),
-            "--player",
-            "bot",
-        ],
-    );
+    let srv = recording_ui(&dir, "bot", &["--seed", seed]);
     let url = format!("ws://{}/ws?lockstep=1&ui=1&map={map}", srv.addr);
     let (mut ws, _) = tokio_tungstenite::connect_async(request(&url, None))
         .await
