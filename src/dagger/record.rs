@@ -291,8 +291,7 @@ pub(super) fn scenario_and_header(
         opts.seed,
         TraceSource::Emulator,
     );
-    header.labels = Some(crate::learn::lbo::labels::LABELS_COMMANDS.to_string());
-    header.labeller = Some(opts.labeller.clone());
+    header.set_command_labels(&opts.labeller);
     Ok((s, header, keep))
 }
 

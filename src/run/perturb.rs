@@ -12,6 +12,7 @@
 //! demonstrator did not give, which the labels of its next frames would repeat.
 
 use crate::game::{Command, Observation, splitmix64};
+use crate::trace::TraceHeader;
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 
@@ -51,6 +52,13 @@ impl Noise {
     /// The trace header's words for it: `dart p=0.2 turn=90`.
     pub fn describe(&self) -> String {
         format!("dart p={} turn={}", self.p, self.max_turn_deg)
+    }
+
+    /// Marks `h` as a trace of `labeller`'s commands played with this noise: the labels
+    /// are the commands as given, and the header says how the played ones differed.
+    pub fn mark_header(&self, h: &mut TraceHeader, labeller: &str) {
+        h.set_command_labels(labeller);
+        h.perturbation = Some(self.describe());
     }
 
     /// Its words in a file name: `dart-p0.2-t90` (a trace recorded with it cannot be

@@ -158,9 +158,7 @@ fn header(s: &Scenario, opts: &RecordOptions) -> TraceHeader {
         TraceSource::Emulator,
     );
     if let Some(n) = &opts.noise {
-        h.labels = Some(crate::trace::LABELS_COMMANDS.to_string());
-        h.labeller = Some(opts.agent.clone());
-        h.perturbation = Some(n.describe());
+        n.mark_header(&mut h, &opts.agent);
     }
     h
 }

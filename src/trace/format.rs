@@ -71,6 +71,14 @@ pub struct TraceHeader {
 }
 
 impl TraceHeader {
+    /// Marks the frames' commands as the labels, given by `labeller` (DAgger's expert,
+    /// or the player of commands played perturbed): `train` reads them instead of the
+    /// next frame's orders.
+    pub fn set_command_labels(&mut self, labeller: &str) {
+        self.labels = Some(LABELS_COMMANDS.to_string());
+        self.labeller = Some(labeller.to_string());
+    }
+
     /// A header for this build's format and version.
     pub fn new(
         map_info: MapInfo,

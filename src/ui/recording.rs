@@ -146,9 +146,7 @@ impl Recording {
             );
             if let Some(n) = noise {
                 // `record --noise`'s header: training reads the labels from the commands.
-                header.labels = Some(crate::trace::LABELS_COMMANDS.to_string());
-                header.labeller = Some(self.agent());
-                header.perturbation = Some(n.describe());
+                n.mark_header(&mut header, &self.agent());
             }
             let w = open(&path, &header)?;
             self.writers.insert(k.clone(), w);
