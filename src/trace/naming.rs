@@ -9,10 +9,16 @@ use std::path::{Path, PathBuf};
 /// `s` as part of a file name: ASCII letters, digits and `-` kept, anything else `_`
 /// (`_` for an empty name, so no part of a file name is empty).
 pub fn file_safe(s: &str) -> String {
+    safe_keeping(s, &['-'])
+}
+
+/// `s` with ASCII letters, digits and the characters of `keep` kept, anything else `_`;
+/// `_` when empty.
+fn safe_keeping(s: &str, keep: &[char]) -> String {
     let c: String = s
         .chars()
         .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '-' {
+            if c.is_ascii_alphanumeric() || keep.contains(&c) {
                 c
             } else {
                 '_'
@@ -30,21 +36,11 @@ pub fn player_trace_path(dir: &Path, player: &str, map: &str) -> PathBuf {
 /// The trace of player `player` on map `map` in `dir` recorded as `tag` says
 /// (`dart-p0.2-t90`); the tag keeps ASCII letters, digits, `-` and `.`, anything else `_`.
 pub fn tagged_player_trace_path(dir: &Path, player: &str, map: &str, tag: &str) -> PathBuf {
-    let tag: String = tag
-        .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '-' || c == '.' {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect();
     dir.join(format!(
         "{}_{}.{}.trace.gz",
         file_safe(player),
         file_safe(map),
-        if tag.is_empty() { "_" } else { &tag }
+        safe_keeping(tag, &['-', '.'])
     ))
 }
 
