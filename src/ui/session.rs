@@ -247,8 +247,9 @@ impl Session {
             let Some(s) = self.app.catalogue.get(&self.map).cloned() else {
                 anyhow::bail!("map `{}` is gone", self.map);
             };
-            // A spectated agent's commands are played as it gives them.
-            self.episode_noise = self.noise.filter(|_| self.app.spectate.is_none());
+            // Never with a spectated agent: `ui` refuses `--noise` with `--spectate`, and
+            // `set_noise` a `noise` message.
+            self.episode_noise = self.noise;
             let noise = self.episode_noise;
             let (index, seed) = self.app.lock_recording().begin(&s, noise.as_ref())?;
             let mut game = Game::new(&s, seed);
