@@ -67,6 +67,19 @@ async fn open_page(addr: &str, profile: &Path, ready: &str, secs: u64, what: &st
     b
 }
 
+/// The page of a game being played at `addr` (profile in `dir/profile`), once its first
+/// frames have come.
+async fn open_playing_page(addr: &str, dir: &Path) -> Browser {
+    open_page(
+        addr,
+        &dir.join("profile"),
+        "return qsr.game.frame && qsr.game.frame.frame >= 3",
+        20,
+        "frames",
+    )
+    .await
+}
+
 async fn click(b: &Browser, x: f64, y: f64, button: u64) {
     let a = MouseActions::new("mouse".into())
         .then(to(x, y))
@@ -166,14 +179,7 @@ async fn a_person_plays_kiting_in_chromium_and_the_trace_trains() {
     let dir = out_dir("ui_browser");
     let rec = dir.join("traces");
     let srv = recording_ui(&rec, "tester", &["--seed", "7", "--frame-limit", "900"]);
-    let b = open_page(
-        &srv.addr,
-        &dir.join("profile"),
-        "return qsr.game.frame && qsr.game.frame.frame >= 3",
-        20,
-        "frames",
-    )
-    .await;
+    let b = open_playing_page(&srv.addr, &dir).await;
 
     // Box-select the Vulture (paused: the orders below answer a known frame).
     pause(&b, true).await;
@@ -582,14 +588,7 @@ async fn a_person_playing_with_dart_noise_is_told_so_and_can_turn_it_off() {
         "tester",
         &["--seed", "7", "--noise", "0.3", "--noise-turn", "45"],
     );
-    let b = open_page(
-        &srv.addr,
-        &dir.join("profile"),
-        "return qsr.game.frame && qsr.game.frame.frame >= 3",
-        20,
-        "frames",
-    )
-    .await;
+    let b = open_playing_page(&srv.addr, &dir).await;
     let on = b
         .wait_for(
             "const n = document.getElementById('noise-note'); return !n.hidden && {text: n.innerText, box: document.getElementById('noise-on').checked}",

@@ -60,6 +60,45 @@ fn decode(m: WsMessage) -> Option<Message> {
     }
 }
 
+/// The expert as a bot at the socket: started on the `start` message, it answers each
+/// frame with the `commands` message to send.
+struct SocketExpert {
+    agent: Box<dyn qsrmicro::game::Agent>,
+    map: Arc<qsrmicro::game::MapInfo>,
+    player: qsrmicro::game::PlayerId,
+    cmds: Vec<qsrmicro::game::Command>,
+}
+
+impl SocketExpert {
+    fn start(start: &qsrmicro::protocol::Start) -> Self {
+        let map = Arc::new(start.map.clone());
+        let mut agent = by_name("expert").unwrap();
+        agent.start_episode(&EpisodeInfo {
+            map: &map,
+            player: start.self_player,
+            seed: start.seed.expect("the emulator sends the agent's seed"),
+            index: 0,
+        });
+        SocketExpert {
+            agent,
+            map,
+            player: start.self_player,
+            cmds: Vec::new(),
+        }
+    }
+
+    fn answer(&mut self, f: qsrmicro::protocol::FrameUpdate) -> WsMessage {
+        let frame = f.frame;
+        let obs = observation_of(f, self.player, &self.map);
+        self.cmds.clear();
+        self.agent.act(&obs, &mut self.cmds);
+        text(&Message::Commands(Commands {
+            frame,
+            commands: self.cmds.clone(),
+        }))
+    }
+}
+
 /// `qsrmicro ui` recording into `dir` as `player`, with `extra` options.
 fn recording_ui(dir: &Path, player: &str, extra: &[&str]) -> Server {
     let mut args = vec!["--record", dir.to_str().unwrap(), "--player", player];
@@ -105,14 +144,7 @@ async fn a_bot_plays_through_ws_as_bench_and_record_play() {
         panic!("no start")
     };
     assert!(start.lockstep);
-    let map_info = Arc::new(start.map.clone());
-    let mut agent = by_name("expert").unwrap();
-    agent.start_episode(&EpisodeInfo {
-        map: &map_info,
-        player: start.self_player,
-        seed: start.seed.expect("the emulator sends the agent's seed"),
-        index: 0,
-    });
+    let mut bot = SocketExpert::start(&start);
 
     // A second client is told the game has a player, and closed.
     let (mut other, _) = tokio_tungstenite::connect_async(request(&url, None))
@@ -123,7 +155,6 @@ async fn a_bot_plays_through_ws_as_bench_and_record_play() {
     };
     assert!(e.message.contains("already has a player"), "{}", e.message);
 
-    let mut cmds = Vec::new();
     let mut round_trips: Vec<f64> = Vec::new();
     let mut answered_at: Option<Instant> = None;
     let mut errors = Vec::new();
@@ -138,20 +169,11 @@ async fn a_bot_plays_through_ws_as_bench_and_record_play() {
                 if let Some(t) = answered_at.take() {
                     round_trips.push(t.elapsed().as_secs_f64() * 1e6);
                 }
-                let frame = f.frame;
-                if frame == 10 {
+                if f.frame == 10 {
                     // Not JSON: answered with an `error`, and the game goes on.
                     ws.send(WsMessage::Text("{nope".into())).await.unwrap();
                 }
-                let obs = observation_of(f, start.self_player, &map_info);
-                cmds.clear();
-                agent.act(&obs, &mut cmds);
-                ws.send(text(&Message::Commands(Commands {
-                    frame,
-                    commands: cmds.clone(),
-                })))
-                .await
-                .unwrap();
+                ws.send(bot.answer(f)).await.unwrap();
                 answered_at = Some(Instant::now());
             }
             Some(Message::Error(e)) => errors.push(e.message),
@@ -632,15 +654,7 @@ async fn dart_noise_set_from_the_page_plays_perturbed_moves_and_records_the_give
     );
 
     // The expert plays the noisy episode through the socket.
-    let map_info = Arc::new(start.map.clone());
-    let mut agent = by_name("expert").unwrap();
-    agent.start_episode(&EpisodeInfo {
-        map: &map_info,
-        player: start.self_player,
-        seed: start.seed.unwrap(),
-        index: 0,
-    });
-    let mut cmds = Vec::new();
+    let mut bot = SocketExpert::start(&start);
     loop {
         let v = next_json(&mut ws).await;
         match v["type"].as_str().unwrap() {
@@ -648,16 +662,7 @@ async fn dart_noise_set_from_the_page_plays_perturbed_moves_and_records_the_give
                 let Ok(Message::Frame(f)) = decode_line(1, v.to_string().as_bytes()) else {
                     panic!("{v}")
                 };
-                let frame = f.frame;
-                let obs = observation_of(f, start.self_player, &map_info);
-                cmds.clear();
-                agent.act(&obs, &mut cmds);
-                ws.send(text(&Message::Commands(Commands {
-                    frame,
-                    commands: cmds.clone(),
-                })))
-                .await
-                .unwrap();
+                ws.send(bot.answer(f)).await.unwrap();
             }
             "end" => break,
             "error" => panic!("{v}"),
