@@ -820,9 +820,10 @@ impl World {
     }
 
     /// The target a unit keeps or acquires: its current one while alive and within
-    /// `keep` px (an attacker it answers: within its sight), else the best enemy within
-    /// `reach` px (enemies that can shoot back first, then the nearest, then the lowest
-    /// id). A kept target out of weapon range gives way to a nearer enemy within `reach`
+    /// `keep` px (an attacker it answers: within its sight), else the best enemy whose box
+    /// is within `reach` px of its own (enemies that can shoot back first, then the
+    /// nearest centre, then the lowest id: OpenBW `find_acquire_target`). A kept target
+    /// out of weapon range gives way to an enemy within `reach` whose centre is nearer
     /// (OpenBW `attack_unit_reacquire_target`: an AI-acquired target out of range is
     /// dropped for another within the seek range).
     fn keep_or_acquire(&mut self, i: usize, reach: i32, keep: i32) -> Option<usize> {
@@ -841,7 +842,7 @@ impl World {
                 if d <= me.range() {
                     return Some(t);
                 }
-                kept = Some((t, d));
+                kept = Some((t, centre_distance(me, o)));
             }
         }
         // Units without a target scan for one every ACQUIRE_PERIOD frames, phased by their
@@ -879,7 +880,7 @@ impl World {
                 if !me.can_hit(o) {
                     return;
                 }
-                let key = (!o.can_hit(me), d, o.id, s as usize);
+                let key = (!o.can_hit(me), centre_distance(me, o), o.id, s as usize);
                 if best.is_none_or(|b| (key.0, key.1, key.2) < (b.0, b.1, b.2)) {
                     best = Some(key);
                 }
@@ -1668,6 +1669,15 @@ impl World {
 /// Whether a weapon facing `heading` bears on direction `dir` (both 1/256 circle): BW's
 /// `unit_target_in_attack_angle` (OpenBW) compares the direction to the target with the
 /// facing against the weapon's attack angle (16 for the ground weapons we model).
+/// BW's approximate distance between the centres of two units, pixels: what target
+/// acquisition ranks the enemies within reach by (OpenBW `find_acquire_target` scores
+/// them by `xy_length` of the sprites' positions; whether one is within reach is the
+/// distance between their boxes).
+fn centre_distance(a: &Unit, b: &Unit) -> i32 {
+    let ((ax, ay), (bx, by)) = (a.px(), b.px());
+    approx_distance(bx - ax, by - ay)
+}
+
 fn in_attack_angle(heading: i32, dir: i32) -> bool {
     direction_delta(heading, dir).abs() <= ATTACK_ANGLE
 }
