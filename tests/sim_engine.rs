@@ -753,6 +753,85 @@ fn zergling_turns_at_its_full_turn_rate() {
 }
 
 #[test]
+fn a_unit_behind_a_slower_walking_unit_waits_in_line_instead_of_veering_round() {
+    // OpenBW `movement_UM_FixCollision` / `movement_UM_WaitFree`: a unit blocked by one
+    // that walks on ahead of it waits at rest until the way is free, then follows; it
+    // slides or repaths only round units at rest or held up themselves, or after 25
+    // blocked frames (the counter falls back to 2 each frame it moves).
+    let mut w = World::open(1600, 512, 3);
+    let slow = w.spawn(0, UnitType::ZergHydralisk, 340, 256).unwrap();
+    let fast = w.spawn(0, UnitType::ProtossDragoon, 300, 256).unwrap();
+    for unit in [slow, fast] {
+        w.apply(
+            0,
+            &Command::Move {
+                unit,
+                x: 1500,
+                y: 256,
+            },
+        );
+    }
+    let mut waited = 0;
+    let mut last_x = w.unit(fast).unwrap().x;
+    for _ in 0..150 {
+        step(&mut w, 1);
+        let (s, f) = (w.unit(slow).unwrap(), w.unit(fast).unwrap());
+        assert_eq!(f.y, 256, "stays in line behind the Hydralisk: {f:?}");
+        assert!(f.x < s.x, "never gets past it: {f:?} {s:?}");
+        if f.x == last_x && f.x > 300 {
+            waited += 1;
+        }
+        last_x = f.x;
+    }
+    let (s, f) = (w.unit(slow).unwrap(), w.unit(fast).unwrap());
+    assert!(
+        waited >= 10,
+        "the Dragoon (5.25 px a frame) waited behind the Hydralisk (3.71): {waited} frames"
+    );
+    assert!(f.x >= s.x - 48, "and followed it closely: {f:?} {s:?}");
+}
+
+#[test]
+fn a_unit_whose_goal_a_standing_unit_covers_ends_its_move_on_contact() {
+    // OpenBW `movement_UM_FixCollision`, state 2: blocked by a unit at rest on the goal
+    // (its box meets the mover's box placed at the goal), the move ends where the mover
+    // is, at once (`set_unit_immovable`, then `UM_AtMoveTarget`).
+    let mut w = World::open(1024, 512, 5);
+    let sitter = w.spawn(0, UnitType::ProtossDragoon, 600, 256).unwrap();
+    let walker = w.spawn(0, UnitType::ProtossDragoon, 300, 256).unwrap();
+    w.apply(
+        0,
+        &Command::Move {
+            unit: walker,
+            x: 600,
+            y: 256,
+        },
+    );
+    let mut prev = w.unit(walker).unwrap();
+    for _ in 0..200 {
+        step(&mut w, 1);
+        let now = w.unit(walker).unwrap();
+        if now.x == prev.x && now.x > 300 {
+            // The first frame it could not step.
+            assert_eq!(
+                now.order,
+                Order::Idle,
+                "the move ended on the first blocked frame: {now:?}"
+            );
+            let s = w.unit(sitter).unwrap();
+            assert!(
+                box_distance(&now.bbox(), &s.bbox()) <= 6,
+                "at the sitter: {now:?} {s:?}"
+            );
+            return;
+        }
+        assert_eq!(now.order, Order::Move, "walking until then: {now:?}");
+        prev = now;
+    }
+    panic!("the walker never gave up its move: {:?}", w.unit(walker));
+}
+
+#[test]
 fn a_boxed_in_unit_walks_on_once_the_unit_blocking_it_leaves() {
     // A Dragoon ringed by eight others, their boxes touching its own, stays put; when the one in its way walks off, it
     // follows on the next frames (a blocked unit's search is skipped only while the units

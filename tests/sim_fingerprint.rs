@@ -186,12 +186,12 @@ fn dragoons_vs_hydralisks_is_reproducible() {
         &map("dragoons_vs_hydralisks.json"),
         &AGENTS,
         &[
-            ("builtin", 0x1, 0x25ee170b573dde40),
-            ("builtin", 0x5eed0f2026, 0x5dd62b147bbf401c),
-            ("expert", 0x1, 0xfdac1d8805a2071d),
-            ("expert", 0x5eed0f2026, 0x7c51f418db56db5f),
-            ("random", 0x1, 0xcb8be647e26a8f9c),
-            ("random", 0x5eed0f2026, 0x1ceba33d88376fb1),
+            ("builtin", 0x1, 0xce02a37d6422f802),
+            ("builtin", 0x5eed0f2026, 0xce1ee75eae0b054e),
+            ("expert", 0x1, 0x2929ba370488836e),
+            ("expert", 0x5eed0f2026, 0xffcdec87660d887a),
+            ("random", 0x1, 0x035b9d21b4e14658),
+            ("random", 0x5eed0f2026, 0x49db951ed98e181c),
         ],
     );
 }
@@ -203,12 +203,12 @@ fn dragoons_vs_hydralisks_rotated_is_reproducible() {
         &map("dragoons_vs_hydralisks_rotated.json"),
         &AGENTS,
         &[
-            ("builtin", 0x1, 0x14fee46e5fedbd29),
-            ("builtin", 0x5eed0f2026, 0x4b980e62158720aa),
-            ("expert", 0x1, 0x82c7a4973de07535),
-            ("expert", 0x5eed0f2026, 0x90db2e4e67c5543f),
-            ("random", 0x1, 0x2c636dafbfb1c7e3),
-            ("random", 0x5eed0f2026, 0x6a89cde85149b887),
+            ("builtin", 0x1, 0xb37a121c97b81046),
+            ("builtin", 0x5eed0f2026, 0xb660f88fa17f8fe7),
+            ("expert", 0x1, 0xbbd654754be22feb),
+            ("expert", 0x5eed0f2026, 0x0f7f0b747a615c76),
+            ("random", 0x1, 0x9b64f9105e005e54),
+            ("random", 0x5eed0f2026, 0xb4d3fb95c5326cb8),
         ],
     );
 }
@@ -220,12 +220,12 @@ fn kiting_is_reproducible() {
         &map("kiting.json"),
         &AGENTS,
         &[
-            ("builtin", 0x1, 0x6933a19d6638cbb2),
-            ("builtin", 0x5eed0f2026, 0xd9299a35dcf0bd05),
-            ("expert", 0x1, 0x52455930493fe2d8),
-            ("expert", 0x5eed0f2026, 0x5730316393c2793e),
-            ("random", 0x1, 0x06e0493f684d9271),
-            ("random", 0x5eed0f2026, 0x920a3d33894aac90),
+            ("builtin", 0x1, 0xd9d902deb353a443),
+            ("builtin", 0x5eed0f2026, 0x19f3c151c88b6878),
+            ("expert", 0x1, 0x8d68072ac14f8748),
+            ("expert", 0x5eed0f2026, 0x696301875fed48d9),
+            ("random", 0x1, 0x0764e94a2e96bf26),
+            ("random", 0x5eed0f2026, 0xbaefcbafa3926eac),
         ],
     );
 }
@@ -237,12 +237,12 @@ fn kiting_resized_is_reproducible() {
         &map("kiting_resized.json"),
         &AGENTS,
         &[
-            ("builtin", 0x1, 0x2755d755b97410b7),
-            ("builtin", 0x5eed0f2026, 0x9b8adc5758f8f5a3),
-            ("expert", 0x1, 0x59a86414a99e267d),
-            ("expert", 0x5eed0f2026, 0x0d1f774bbec7385a),
-            ("random", 0x1, 0xdffe529d1e47bcf7),
-            ("random", 0x5eed0f2026, 0xeb84031a34f0245a),
+            ("builtin", 0x1, 0xe2f92d6759e75c3f),
+            ("builtin", 0x5eed0f2026, 0x836d380bec343202),
+            ("expert", 0x1, 0x7eb70af0ccabdfe5),
+            ("expert", 0x5eed0f2026, 0xa658653bd8a505d0),
+            ("random", 0x1, 0xaa45771f918e119e),
+            ("random", 0x5eed0f2026, 0x5d5627d7c28e55e7),
         ],
     );
 }
@@ -254,12 +254,12 @@ fn fall_of_the_empire_is_reproducible() {
         &map("fall_of_the_empire.json"),
         &AGENTS,
         &[
-            ("builtin", 0x1, 0x8fd5d44e3eeaced6),
-            ("builtin", 0x5eed0f2026, 0xa0ddcd29479c7d51),
-            ("expert", 0x1, 0x92ce381232d83d41),
-            ("expert", 0x5eed0f2026, 0xac7c62f60e58768f),
-            ("random", 0x1, 0x212bc3d790644960),
-            ("random", 0x5eed0f2026, 0x15966e4651354f3b),
+            ("builtin", 0x1, 0x3511416ddab00bae),
+            ("builtin", 0x5eed0f2026, 0xd286924dd247aa73),
+            ("expert", 0x1, 0x3eae07f5fbce9783),
+            ("expert", 0x5eed0f2026, 0xd164ae401aee1843),
+            ("random", 0x1, 0x85a14402af819809),
+            ("random", 0x5eed0f2026, 0xbd97208d4e423c5f),
         ],
     );
 }
@@ -271,12 +271,12 @@ fn fall_of_the_empire_mirrored_is_reproducible() {
         &map("fall_of_the_empire_mirrored.json"),
         &AGENTS,
         &[
-            ("builtin", 0x1, 0x4d23cc00e148749d),
-            ("builtin", 0x5eed0f2026, 0xef05be5cf4e957a0),
-            ("expert", 0x1, 0xc8103325475312f4),
-            ("expert", 0x5eed0f2026, 0xa736bcd4e94a5060),
-            ("random", 0x1, 0xd8300e5d079d26aa),
-            ("random", 0x5eed0f2026, 0x862bb69fb15adf5e),
+            ("builtin", 0x1, 0x95c47c3aac60e5d8),
+            ("builtin", 0x5eed0f2026, 0x79932ff80ac5f216),
+            ("expert", 0x1, 0x3a45f3b659312577),
+            ("expert", 0x5eed0f2026, 0x1a981079bc3989fc),
+            ("random", 0x1, 0x276c5910d420e627),
+            ("random", 0x5eed0f2026, 0x773f25f9fcb52a9c),
         ],
     );
 }
@@ -288,8 +288,8 @@ fn fifty_v_fifty_dragoons_is_reproducible() {
         &fifty_v_fifty(),
         &["builtin"],
         &[
-            ("builtin", 0x1, 0xcfa8f1a03b8ee7a8),
-            ("builtin", 0x5eed0f2026, 0x7828cfa418fb25c7),
+            ("builtin", 0x1, 0x23425e284d47dcda),
+            ("builtin", 0x5eed0f2026, 0xcf2843930085b989),
         ],
     );
 }
@@ -303,7 +303,7 @@ const LEARNED: [(&str, &str, [u64; 2]); 2] = [
     (
         "kiting.json",
         "learned:models/kiting-qsr-dagger.json.gz",
-        [0x926c1f086a354312, 0x9761dd4089537f0d],
+        [0xb7123c25ba038696, 0xc3e55601edb39595],
     ),
     (
         "dragoons_vs_hydralisks.json",

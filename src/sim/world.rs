@@ -66,6 +66,14 @@ pub const REAIM_PERIOD: u32 = 15;
 pub const START_DELAY_MAX: u8 = 2;
 /// Frames blocked on the last leg of a move after which the unit stops there.
 const GIVE_UP_FRAMES: u16 = 24;
+/// Blocked frames after which a unit waiting behind a moving unit stops waiting and
+/// looks for a way around (OpenBW `movement_UM_WaitFree`: at a `pathing_collision_counter`
+/// of 25 it force-moves free or repaths around the movers).
+pub const WAIT_FREE_FRAMES: u8 = 25;
+/// Blocked frames after which a unit standing on another's goal lets that one stop
+/// where it is (OpenBW `movement_UM_FixCollision`: a blocker on the goal whose
+/// `pathing_collision_counter` is 30 or more ends the blocked unit's move).
+pub const GOAL_BLOCKER_FRAMES: u8 = 30;
 /// Frames a unit that sidestepped a blocking unit keeps veering to that side.
 const DETOUR_FRAMES: u8 = 10;
 /// How far a detour veers from the direction of travel, 1/256 circle (56°).
@@ -127,6 +135,10 @@ pub(crate) struct Unit {
     pub path_i: usize,
     pub path_goal: Option<(i32, i32)>,
     pub stuck: u16,
+    /// BW's `pathing_collision_counter`: one more per blocked frame (waiting included);
+    /// a frame that moves brings it down to 2, then by one per frame (OpenBW
+    /// `movement_UM_FollowPath`). Saturates at 255.
+    pub collisions: u8,
     /// Frame of the last path search.
     pub planned_at: u32,
     /// Detour around a blocking unit: side (+1 right, −1 left of the heading) and frames left.
@@ -210,6 +222,18 @@ enum Legs {
     Face(i32),
     /// Walk toward a pixel point; `arrive` ends the order there (and brakes before it).
     Goto { x: i32, y: i32, arrive: bool },
+}
+
+/// What became of a unit's step this frame (see `World::step_or_resolve`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Step {
+    Moved,
+    /// Blocked on every side the search tried.
+    Blocked,
+    /// Waiting at rest behind a unit that walks on (BW's `UM_WaitFree`).
+    Wait,
+    /// Blocked by a unit that stays on the goal: the move ends here.
+    GiveUp,
 }
 
 /// Statistics of a world, for reports and tests.
@@ -528,6 +552,7 @@ impl World {
             path_i: 0,
             path_goal: None,
             stuck: 0,
+            collisions: 0,
             planned_at: 0,
             detour: (0, 0),
             need: clearance_needed(d),
@@ -1229,6 +1254,8 @@ impl World {
         let flingy = accel > 1;
         let mut step_limit = i32::MAX;
         let mut arrived = false;
+        // The goal the order ends at, when this leg reaches it (pixels).
+        let mut goal = None;
         let target_dir = match legs {
             Legs::Stay | Legs::Face(_) => None,
             Legs::Goto { x, y, arrive } => {
@@ -1246,6 +1273,7 @@ impl World {
                 }
                 if last && arrive {
                     step_limit = dist;
+                    goal = Some((x, y));
                 }
                 if dist == 0 {
                     None
@@ -1256,16 +1284,7 @@ impl World {
         };
         let u = &mut self.units[i];
         if arrived {
-            u.order_timer = 0; // the order changes: it runs again next frame
-            if u.order == Order::Patrol {
-                // OpenBW `order_Patrol`: at the patrol point, patrol back to the start.
-                std::mem::swap(&mut u.order_pos, &mut u.patrol_from);
-                u.path_goal = None;
-            } else {
-                // Arrival: the order is done (units with acceleration slide to a halt).
-                u.order = Order::Idle;
-                u.order_pos = None;
-            }
+            at_move_target(u);
         }
         match (legs, target_dir) {
             (Legs::Face(dir), _) if !flingy => {
@@ -1317,28 +1336,139 @@ impl World {
         }
         let dx = (step as i64 * cos65536(u.travel) as i64 / 65536) as i32;
         let dy = (step as i64 * sin65536(u.travel) as i64 / 65536) as i32;
-        let moved = self.try_move(i, dx, dy);
+        let step_taken = self.step_or_resolve(i, dx, dy, goal);
         let u = &mut self.units[i];
-        if !moved {
-            u.vx = 0;
-            u.vy = 0;
-            if u.slide > 0 {
-                // A slide that runs into something ends there.
-                u.slide = 0;
-                u.speed = 0;
-            } else if u.d.acceleration > 1 {
-                u.speed /= 2; // bumping into something costs momentum
-            }
-            u.stuck = u.stuck.saturating_add(1);
-        } else {
+        if step_taken == Step::Moved {
             u.stuck = 0;
+            // OpenBW `movement_UM_FollowPath`: a frame that moves brings the collision
+            // counter down to 2, then by one per frame.
+            u.collisions = if u.collisions > 2 {
+                2
+            } else {
+                u.collisions.saturating_sub(1)
+            };
             if u.slide > 0 {
                 u.slide -= step;
                 if u.slide == 0 {
                     u.speed = 0; // at the halt point: at rest
                 }
             }
+            return;
         }
+        u.vx = 0;
+        u.vy = 0;
+        u.stuck = u.stuck.saturating_add(1);
+        u.collisions = u.collisions.saturating_add(1);
+        match step_taken {
+            // Waiting for the unit ahead to walk on: at rest until the way is free
+            // (OpenBW `movement_UM_WaitFree` sets the next speed to 0).
+            Step::Wait => {
+                u.speed = 0;
+                u.slide = 0;
+            }
+            _ if u.slide > 0 => {
+                // A slide that runs into something ends there.
+                u.slide = 0;
+                u.speed = 0;
+            }
+            _ if u.d.acceleration > 1 => u.speed /= 2, // bumping into something costs momentum
+            _ => {}
+        }
+        if step_taken == Step::GiveUp {
+            at_move_target(u);
+        }
+    }
+
+    /// Moves ground or air slot `i` by (dx, dy) (1/256 px), or, when a unit blocks the
+    /// straight step, does what BW's `movement_UM_FixCollision` chooses for that blocker
+    /// (see `collision_response`); terrain, the map edge and units that give no cause to
+    /// wait or stop go to the search around them (`try_move`). `goal` is the point the
+    /// order ends at when this step is on its last leg (pixels).
+    fn step_or_resolve(&mut self, i: usize, dx: i32, dy: i32, goal: Option<(i32, i32)>) -> Step {
+        let mut gathered = false;
+        if !self.units[i].d.flyer && (dx, dy) != (0, 0) {
+            let blocker;
+            (blocker, gathered) = self.straight_step_blocker(i, dx, dy);
+            match blocker {
+                None => {
+                    self.apply_step(i, dx, dy);
+                    self.blocked[i] = None;
+                    return Step::Moved;
+                }
+                Some(b) if b != NO_BLOCKER => match self.collision_response(i, b as usize, goal) {
+                    Step::Blocked => {}
+                    other => return other,
+                },
+                Some(_) => {}
+            }
+        }
+        if self.try_move(i, dx, dy, gathered) {
+            Step::Moved
+        } else {
+            Step::Blocked
+        }
+    }
+
+    /// What blocks the straight step (dx, dy) (1/256 px) of ground slot `i`: `None` when
+    /// it is free, `NO_BLOCKER` for terrain or the map edge, else the blocking slot. A
+    /// step found blocked last frame with the same inputs and an unmoved blocker is read
+    /// from `BlockedStep` (its first candidate is the straight step). Also whether the
+    /// units near it were gathered into `World::near` for it (no cache hit).
+    fn straight_step_blocker(&mut self, i: usize, dx: i32, dy: i32) -> (Option<u32>, bool) {
+        let u = &self.units[i];
+        if let Some(b) = &self.blocked[i]
+            && (b.x, b.y, b.dx, b.dy) == (u.x, u.y, dx, dy)
+            && (b.travel, b.speed) == (u.travel, u.speed)
+            && (b.blockers[0].0 == NO_BLOCKER
+                || self.box_ver[b.blockers[0].0 as usize] == b.blockers[0].1)
+        {
+            return (Some(b.blockers[0].0), false);
+        }
+        let mut near = std::mem::take(&mut self.near);
+        self.gather_near(i, &mut near);
+        let u = &self.units[i];
+        let mover = Mover::new(u, &self.map);
+        let blocker = mover.blocker(&self.terrain, &self.map, dx, dy, &near);
+        self.near = near;
+        (blocker, true)
+    }
+
+    /// BW's choice for ground slot `i` whose straight step slot `b` blocks (OpenBW
+    /// `movement_UM_FixCollision`, reduced to the emulator's three ways out):
+    /// - `GiveUp`: `b` stands on the goal the order ends at (`goal`, pixels) and stays
+    ///   there (at rest, walking to a goal that overlaps it, or blocked itself for
+    ///   `GOAL_BLOCKER_FRAMES`): the move is done where the unit is (BW's state 2,
+    ///   `set_unit_immovable` then `UM_AtMoveTarget`).
+    /// - `Wait`: `b` is walking on, away from the unit or freely (at most 2 blocked
+    ///   frames): the unit stands until the way is free, for at most `WAIT_FREE_FRAMES`
+    ///   (BW's state 6, `UM_WaitFree`).
+    /// - `Blocked`: anything else (a unit at rest, or one itself held up and coming this
+    ///   way): the search around it (BW slides along it or repaths around the movers,
+    ///   states 7, 5 and 4).
+    fn collision_response(&self, i: usize, b: usize, goal: Option<(i32, i32)>) -> Step {
+        let (u, o) = (&self.units[i], &self.units[b]);
+        if let Some((gx, gy)) = goal {
+            let ours = Rect::unit_box(u.ty, gx, gy);
+            if self.slim[b].bbox.intersects(&ours) {
+                let o_goal = if o.walking { o.order_pos } else { Some(o.px()) };
+                let stays = o.collisions >= GOAL_BLOCKER_FRAMES
+                    || o_goal
+                        .is_some_and(|(ox, oy)| Rect::unit_box(o.ty, ox, oy).intersects(&ours));
+                if stays {
+                    return Step::GiveUp;
+                }
+            }
+        }
+        if u.collisions < WAIT_FREE_FRAMES && o.walking && (o.vx, o.vy) != (0, 0) {
+            // Away: the blocker travels within 90° of the direction from the unit to it.
+            let (ux, uy) = u.px();
+            let (ox, oy) = o.px();
+            let to = direction_of((ox - ux) as i64, (oy - uy) as i64);
+            if o.collisions <= 2 || direction_delta(o.travel, to).abs() <= 64 {
+                return Step::Wait;
+            }
+        }
+        Step::Blocked
     }
 
     /// Whether slot `i`, asked to walk, waits this frame instead (BW's `UM_UIOrderDelay`):
@@ -1417,10 +1547,14 @@ impl World {
     /// none of the units that blocked it has moved or died since, is blocked again
     /// without a search (see `BlockedStep`: the result is the same, only cheaper; the
     /// stuck units of a crowd were most of the work of a big fight).
-    fn try_move(&mut self, i: usize, dx: i32, dy: i32) -> bool {
+    ///
+    /// `gathered`: `World::near` already holds the units near slot `i` for this step (its
+    /// straight step was just tested, and missed the cache, which it would miss here too).
+    fn try_move(&mut self, i: usize, dx: i32, dy: i32, gathered: bool) -> bool {
         let u = &self.units[i];
         let wide = u.stuck >= 2;
-        if let Some(b) = &self.blocked[i]
+        if !gathered
+            && let Some(b) = &self.blocked[i]
             && (b.x, b.y, b.dx, b.dy) == (u.x, u.y, dx, dy)
             && (b.travel, b.speed, b.wide) == (u.travel, u.speed, wide)
             && b.blockers
@@ -1430,7 +1564,9 @@ impl World {
             return false;
         }
         let mut near = std::mem::take(&mut self.near);
-        self.gather_near(i, &mut near);
+        if !gathered {
+            self.gather_near(i, &mut near);
+        }
         let mut blockers = [(NO_BLOCKER, 0); 7];
         let moved = self.try_move_among(i, dx, dy, &near, &mut blockers);
         self.near = near;
@@ -1451,6 +1587,27 @@ impl World {
             None
         };
         moved
+    }
+
+    /// Moves slot `i` by (dx, dy) (1/256 px), a step found free, keeping its box in
+    /// `slim` and that box's version current.
+    fn apply_step(&mut self, i: usize, dx: i32, dy: i32) {
+        let u = &mut self.units[i];
+        u.x += dx;
+        u.y += dy;
+        u.vx = dx;
+        u.vy = dy;
+        let (ux, uy) = u.px();
+        let (old, new) = (self.slim[i].bbox, u.bbox());
+        self.slim[i] = Slim {
+            bbox: new,
+            x: ux,
+            y: uy,
+            ..self.slim[i]
+        };
+        if old != new {
+            self.box_ver[i] = self.box_ver[i].wrapping_add(1);
+        }
     }
 
     /// Tries the candidate steps in order; on failure `blockers` holds, per candidate,
@@ -1503,21 +1660,7 @@ impl World {
                 if k >= 5 {
                     u.detour = (if k == 5 { 1 } else { -1 }, DETOUR_FRAMES);
                 }
-                u.x += cx;
-                u.y += cy;
-                u.vx = cx;
-                u.vy = cy;
-                let (ux, uy) = u.px();
-                let (old, new) = (self.slim[i].bbox, u.bbox());
-                self.slim[i] = Slim {
-                    bbox: new,
-                    x: ux,
-                    y: uy,
-                    ..self.slim[i]
-                };
-                if old != new {
-                    self.box_ver[i] = self.box_ver[i].wrapping_add(1);
-                }
+                self.apply_step(i, cx, cy);
                 return true;
             }
         }
@@ -1645,6 +1788,7 @@ impl World {
             h.u64(u.path_i as u64);
             opt_pos(&mut h, u.path_goal);
             h.u64(u.stuck as u64);
+            h.u64(u.collisions as u64);
             h.u64(u.planned_at as u64);
             h.i32(u.detour.0 as i32);
             h.u64(u.detour.1 as u64);
@@ -1688,6 +1832,20 @@ fn in_attack_angle(heading: i32, dir: i32) -> bool {
 /// which loses the shot and not the cooldown.
 fn fires_regardless(u: &Unit) -> bool {
     u.anim == 1 && u.d.attack_frames_first.max(u.d.attack_frames_repeat) <= 1
+}
+
+/// The unit is at its move target (or gave up on it): the order is done there, or a
+/// patrol turns back (OpenBW `order_Patrol`); it runs again next frame.
+fn at_move_target(u: &mut Unit) {
+    u.order_timer = 0; // the order changes: it runs again next frame
+    if u.order == Order::Patrol {
+        std::mem::swap(&mut u.order_pos, &mut u.patrol_from);
+        u.path_goal = None;
+    } else {
+        // The order is done (units with acceleration slide to a halt).
+        u.order = Order::Idle;
+        u.order_pos = None;
+    }
 }
 
 /// Turns unit `u` one frame toward direction `dir` (1/256 circle), as OpenBW does: the
