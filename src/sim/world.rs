@@ -942,24 +942,27 @@ impl World {
         let (aid, ab) = (self.units[attacker].id, self.units[attacker].bbox());
         let mut helpers = std::mem::take(&mut self.helpers);
         helpers.clear();
+        // The tests on the packed boxes first: most units of the square are not helpers.
+        let slim = &self.slim;
         self.grid.for_each_in(
             vx - HELP_RANGE - 32,
             vy - HELP_RANGE - 32,
             vx + HELP_RANGE + 32,
             vy + HELP_RANGE + 32,
-            |s| helpers.push(s),
+            |s| {
+                let o = &slim[s as usize];
+                if o.alive && o.player == vp && o.bbox.intersects(&square) {
+                    helpers.push(s);
+                }
+            },
         );
         for &s in &helpers {
             let s = s as usize;
             let u = &self.units[s];
-            if !u.alive
-                || u.player != vp
-                || !self.slim[s].bbox.intersects(&square)
-                || !matches!(
-                    u.order,
-                    Order::Idle | Order::AttackMove | Order::Patrol | Order::Hold
-                )
-                || !u.can_hit(&self.units[attacker])
+            if !matches!(
+                u.order,
+                Order::Idle | Order::AttackMove | Order::Patrol | Order::Hold
+            ) || !u.can_hit(&self.units[attacker])
                 || u.auto_target == Some(aid)
             {
                 continue;
