@@ -49,18 +49,57 @@ const OCTANT_STEPS: [i64; 32] = [
     52451, 55144, 57950, 60880, 63947,
 ];
 
+/// Width of the buckets of `STEP_BUCKETS`: `OCTANT_STEPS` entries are more than 1024
+/// apart, so a bucket holds at most one of them.
+const BUCKET_SHIFT: u32 = 10;
+
+/// Per bucket b of quotients q (q >> `BUCKET_SHIFT` == b, q in 0..65536): how many
+/// `OCTANT_STEPS` entries lie below the bucket, and the entry inside it (`i64::MAX`
+/// when none), so that the number of entries ≤ q is one lookup and one comparison.
+const STEP_BUCKETS: [(i32, i64); 64] = {
+    let mut t = [(0, i64::MAX); 64];
+    let mut b = 0;
+    while b < 64 {
+        let lo = (b as i64) << BUCKET_SHIFT;
+        let hi = lo + (1 << BUCKET_SHIFT);
+        let mut k = 0;
+        while k < 32 {
+            if OCTANT_STEPS[k] < lo {
+                t[b].0 += 1;
+            } else if OCTANT_STEPS[k] < hi {
+                t[b].1 = OCTANT_STEPS[k];
+            }
+            k += 1;
+        }
+        b += 1;
+    }
+    t
+};
+
+/// The number of `OCTANT_STEPS` entries t with t · max < min · 65536, for
+/// 0 ≤ min ≤ max and max > 0: for integers that is t ≤ q = ⌊(min · 65536 − 1) / max⌋
+/// (none when min is 0), and q < 65536 indexes `STEP_BUCKETS`. One division instead of
+/// a binary search of five multiplications and comparisons.
+fn steps_below(min: i64, max: i64) -> i32 {
+    if min == 0 {
+        return 0;
+    }
+    let q = ((min * 65536 - 1) as u64 / max as u64) as i64;
+    let (below, inside) = STEP_BUCKETS[(q >> BUCKET_SHIFT) as usize];
+    below + i32::from(inside <= q)
+}
+
 /// The nearest direction (0..256) of the vector (dx, dy), y down; 0 for the null vector.
 ///
 /// Integer only: the octant from the signs and the larger axis, then the angle within it
-/// from the ratio min/max against the table of half-step tangents (binary search).
+/// from the ratio min/max against the table of half-step tangents (`steps_below`).
 pub fn direction_of(dx: i64, dy: i64) -> i32 {
     if dx == 0 && dy == 0 {
         return 0;
     }
     let (ax, ay) = (dx.abs(), dy.abs());
     let (min, max) = if ax >= ay { (ay, ax) } else { (ax, ay) };
-    let scaled = min * 65536;
-    let k = OCTANT_STEPS.partition_point(|&t| t * max < scaled) as i32;
+    let k = steps_below(min, max);
     // Angle from the x axis within the first quadrant, 0..=64.
     let a = if ax >= ay { k } else { 64 - k };
     let d = match (dx >= 0, dy >= 0) {
@@ -119,6 +158,36 @@ mod tests {
         assert_eq!(sin65536(64), 65536);
         assert_eq!(cos65536(128), -65536);
         assert_eq!(sin65536(192), -65536);
+    }
+
+    /// `steps_below` is the binary search over `OCTANT_STEPS` it replaces.
+    #[test]
+    fn steps_below_is_the_table_search() {
+        let search =
+            |min: i64, max: i64| OCTANT_STEPS.partition_point(|&t| t * max < min * 65536) as i32;
+        for max in 1..=700i64 {
+            for min in 0..=max {
+                assert_eq!(steps_below(min, max), search(min, max), "{min}/{max}");
+            }
+        }
+        // Large vectors (1/256 px across a big map) and every threshold's neighbours.
+        let mut x = 0x9E37_79B9_7F4A_7C15u64;
+        for _ in 0..200_000 {
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            let max = (x >> 40) as i64 % (1 << 23) + 1;
+            let min = (x >> 8) as i64 % (max + 1);
+            assert_eq!(steps_below(min, max), search(min, max), "{min}/{max}");
+        }
+        for &t in &OCTANT_STEPS {
+            for max in [65536i64, 65537, 100_003, 1 << 22, (1 << 23) - 1] {
+                let m = t * max / 65536;
+                for min in m.saturating_sub(2)..=(m + 2).min(max) {
+                    assert_eq!(steps_below(min, max), search(min, max), "{min}/{max}");
+                }
+            }
+        }
     }
 
     #[test]
