@@ -308,7 +308,7 @@ const LEARNED: [(&str, &str, [u64; 2]); 2] = [
     (
         "dragoons_vs_hydralisks.json",
         "learned:models/dragoons_vs_hydralisks.json.gz",
-        [0x5336c969bfaa0a82, 0x73c1809a0138c820],
+        [0x5ca20bf2dd194048, 0xe7fc3c86a5274ba2],
     ),
 ];
 
