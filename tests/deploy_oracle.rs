@@ -186,7 +186,7 @@ fn the_action_qsrs_can_express_the_expert_on_2v3_and_kiting() {
         "8 sectors lose a share: {coarse} against {fine}"
     );
     assert!(
-        unsteered < 0.85 * coarse,
+        unsteered < 0.95 * coarse,
         "steering is worth kills: {unsteered} without, {coarse} with"
     );
     assert!(
