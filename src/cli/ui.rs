@@ -84,7 +84,16 @@ impl UiArgs {
 
     /// Serves until the process is stopped (Ctrl-C: every finished episode is on disk).
     pub fn run(&self) -> anyhow::Result<String> {
-        crate::ui::run_ui(&self.options()?)?;
+        let opts = self.options()?;
+        // Ctrl-C ends the server at once: each episode is flushed to its trace when it
+        // ends, and an unfinished one is not a trace. Installed, not left to the default
+        // action, so that a server started with SIGINT ignored (a background job of a
+        // non-interactive shell inherits that) still stops on it.
+        let _ = ctrlc::set_handler(|| {
+            eprintln!("\ninterrupted: every finished episode is on disk");
+            std::process::exit(130);
+        });
+        crate::ui::run_ui(&opts)?;
         Ok(String::new())
     }
 }
