@@ -8,13 +8,15 @@
 //! expert's labels are read from the order being carried out. Buffers are reused: no
 //! allocation in the frame loop once the first frames have sized them.
 //!
-//! Spec: `learned:PATH[?select=closest|furthest|max_x|…&n=CANDIDATES&guard=0|1&commit=0|1&hold=FRAMES&path=0|1&raw=1]`
-//! (the realisation options of [`crate::act::realise`]; `raw=1`: none of the guards).
+//! Spec: `learned:PATH[?select=closest|furthest|max_x|…&n=CANDIDATES&guard=0|1&commit=0|1&hold=FRAMES&path=0|1&raw=1&combination=per_class|mean]`
+//! (the realisation options of [`crate::act::realise`]; `raw=1`: none of the guards;
+//! `combination`: how the model's components combine, instead of the model's own).
 
 use super::shared::FileCache;
 use super::{Agent, EpisodeInfo};
 use crate::act::{RealiseOptions, RealiseStats, Realiser, Selection};
 use crate::game::{Command, Decision, MapInfo, Observation, UnitId};
+use crate::learn::lbo::model::Combination;
 use crate::learn::lbo::{ActionQsr, ActionSpec, BehaviourModel, Scratch, UnitHistory, UnitView};
 use std::path::Path;
 use std::sync::Arc;
@@ -32,12 +34,19 @@ pub trait Policy: Send {
 pub struct ModelPolicy {
     model: Arc<BehaviourModel>,
     scratch: Scratch,
+    /// How the components combine: the model's own unless the spec says otherwise.
+    combination: Combination,
 }
 
 impl ModelPolicy {
     pub fn new(model: Arc<BehaviourModel>) -> Self {
         let scratch = model.scratch();
-        ModelPolicy { model, scratch }
+        let combination = model.combination;
+        ModelPolicy {
+            model,
+            scratch,
+            combination,
+        }
     }
 }
 
@@ -46,7 +55,8 @@ impl Policy for ModelPolicy {
         &self.model.actions.spec
     }
     fn predict(&mut self, history: &UnitHistory) -> (ActionQsr, f32) {
-        self.model.predict(history, &mut self.scratch)
+        self.model
+            .predict_as(history, &mut self.scratch, self.combination)
     }
     fn start_episode(&mut self, map: &MapInfo) {
         self.model.bind_map(&map.regions, &mut self.scratch);
@@ -165,8 +175,20 @@ pub fn from_spec(spec: &str, rest: &str) -> Result<Learned<ModelPolicy>, String>
         return Err("expected learned:PATH to a model file".into());
     }
     let model = load_model(Path::new(path))?;
-    let mut agent = Learned::new(spec, ModelPolicy::new(model));
-    set_options(agent.realiser_mut(), query)?;
+    let mut policy = ModelPolicy::new(model);
+    // `combination=` is the policy's; every other option is the realisation's.
+    let mut rest = Vec::new();
+    for kv in query.split('&').filter(|s| !s.is_empty()) {
+        match kv.strip_prefix("combination=") {
+            Some(v) => policy.combination = v.parse()?,
+            None => rest.push(kv),
+        }
+    }
+    let mut agent = Learned::new(spec, policy);
+    set_options(agent.realiser_mut(), &rest.join("&")).map_err(|e| match e.strip_suffix(')') {
+        Some(e) if e.starts_with("unknown option") => format!("{e}, combination=per_class|mean)"),
+        _ => e,
+    })?;
     Ok(agent)
 }
 

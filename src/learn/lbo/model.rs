@@ -57,6 +57,27 @@ pub enum Combination {
     Mean,
 }
 
+impl Combination {
+    /// The name model files and agent specs use.
+    pub fn name(self) -> &'static str {
+        match self {
+            Combination::PerClass => "per_class",
+            Combination::Mean => "mean",
+        }
+    }
+}
+
+impl std::str::FromStr for Combination {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "per_class" => Ok(Combination::PerClass),
+            "mean" => Ok(Combination::Mean),
+            _ => Err(format!("combination = `{s}`: expected per_class or mean")),
+        }
+    }
+}
+
 /// Cross-validated R_K of one way of combining (measured by [`build_model`]).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CombinationScore {
@@ -246,13 +267,25 @@ impl BehaviourModel {
 
     /// The predicted action of a unit and its confidence (0..=1). No allocation.
     pub fn predict(&self, history: &UnitHistory, s: &mut Scratch) -> (ActionQsr, f32) {
+        self.predict_as(history, s, self.combination)
+    }
+
+    /// [`BehaviourModel::predict`] with the components combined by `combination` instead
+    /// of the model's own (the same components and class → component map).
+    pub fn predict_as(
+        &self,
+        history: &UnitHistory,
+        s: &mut Scratch,
+        combination: Combination,
+    ) -> (ActionQsr, f32) {
         let views = history.views();
         let regions = std::mem::take(&mut s.regions);
-        let c = self.predict_class(
+        let c = self.predict_class_as(
             |i, state, buf, out| {
                 state.encode_on(&views[..=state.window as usize], &regions[i], buf, out)
             },
             s,
+            combination,
         );
         s.regions = regions;
         (self.actions.labels[c.0 as usize], c.1)
@@ -262,15 +295,24 @@ impl BehaviourModel {
     /// `encode(i, state, buffer, out)`.
     pub fn predict_class(
         &self,
+        encode: impl FnMut(usize, &StateSpec, &mut PerspectiveBuf, &mut [f32]),
+        s: &mut Scratch,
+    ) -> (u16, f32) {
+        self.predict_class_as(encode, s, self.combination)
+    }
+
+    fn predict_class_as(
+        &self,
         mut encode: impl FnMut(usize, &StateSpec, &mut PerspectiveBuf, &mut [f32]),
         s: &mut Scratch,
+        combination: Combination,
     ) -> (u16, f32) {
         for (i, comp) in self.components.iter().enumerate() {
             let x = &mut s.x[..s.widths[i]];
             encode(i, &comp.state, &mut s.bufs[i], x);
             comp.classifier.distribution(x, &mut s.dists[i]);
         }
-        combine(self.combination, &self.class_component, &s.dists)
+        combine(combination, &self.class_component, &s.dists)
     }
 
     /// Refits every component's classifier (same representation, learner and
