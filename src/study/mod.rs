@@ -1,13 +1,15 @@
 //! `qsrmicro reproduce [--quick]`: the thesis-style study end to end, in one run — record
 //! the expert on each benchmark map, train QSR and metric models from its traces (with
 //! and without qualitative health on the corridors), benchmark every agent on the same
-//! held-out seeded episodes, play the shipped-model candidates on the held-out map
+//! held-out seeded episodes (each multi-component model with the combination of its
+//! components that plays better, [`combination`]), play the shipped-model candidates on the held-out map
 //! variants, run the training-data study, and write `docs/results.md` with the tables and
 //! SVG plots (`docs/plots/*.svg`).
 //!
 //! Recorded episodes use seed S, benchmarks seed S + 1000, so no benchmark episode was
 //! seen in training.
 
+pub mod combination;
 pub mod data;
 pub mod human;
 
@@ -390,6 +392,9 @@ struct Trained {
     path: PathBuf,
     figures: ModelFigures,
     seconds: f64,
+    /// How the components' distributions combine, as chosen in play (`None`: one
+    /// component, or not measured; for a DAgger model, its base model's choice).
+    combination: Option<combination::CombinationChoice>,
     /// DAgger iterations on top of plain LbO (0: plain; its CV scores are then the base
     /// model's, not recomputed).
     dagger: u32,
@@ -442,6 +447,14 @@ fn bench(
     match &opts.shards {
         None => Ok(run_bench_episodes(scenario, specs, bopts, stop)?),
         Some(x) => crate::bench::part::run_exchanged(scenario, specs, bopts, x, step, stop),
+    }
+}
+
+/// A headline score as the page prints it: kills to two decimals, a win rate in %.
+fn score_text(scoring: Scoring, v: f64) -> String {
+    match scoring {
+        Scoring::Kills => format!("{v:.2}"),
+        Scoring::WinLoss => format!("{:.0} %", 100.0 * v),
     }
 }
 
@@ -545,6 +558,15 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
                 &data,
                 &train_options(&trace, path.clone(), kind, iterations, actions, opts),
             )?;
+            // 2a. The combination of its components, chosen in play (DAgger keeps it).
+            let combination = if stopped(stop) {
+                None
+            } else {
+                combination::choose_in_play(&path, &scenario, plan.bench, opts.seed, |specs, b| {
+                    let step = format!("combination-{file}");
+                    Ok(bench(opts, &scenario, specs, b, &step, stop)?.0)
+                })?
+            };
             if let Some(dir) = &opts.models {
                 ship(&path, dir, &file)?;
             }
@@ -553,6 +575,7 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
                 path,
                 figures: ModelFigures::of(&model),
                 seconds: t0.elapsed().as_secs_f64(),
+                combination,
                 dagger: 0,
                 dagger_scores: Vec::new(),
                 dagger_chosen: 0,
@@ -623,8 +646,13 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
                             &shipped_name(&plan, &label, &name.to_string_lossy()),
                         )?;
                     }
+                    let combination = models
+                        .iter()
+                        .find(|m| m.label == label)
+                        .and_then(|m| m.combination.clone());
                     models.push(Trained {
                         label: format!("{label} + DAgger"),
+                        combination,
                         figures: ModelFigures::of(&BehaviourModel::load(&out)?),
                         path: out,
                         seconds: t0.elapsed().as_secs_f64(),
@@ -1032,7 +1060,12 @@ fn write_page(
          (`train --frame enemy`, docs/experiments/frames.md; on the Fall of the Empire the handed \
          frame, `train --frame handed`: the same, reflected where the route to the goal \
          turns left, so the mirrored map looks the same), where the others are in the map's \
-         frame (sector 0 = east); \"metric\" is the same learner on metric features. Decision time is one \
+         frame (sector 0 = east); \"metric\" is the same learner on metric features. A model \
+         of several components plays with their distributions combined per class (each \
+         class by its own component, the thesis's) or by their mean, whichever scores more \
+         on the benchmark's number of common selection episodes (not the benchmark's; the \
+         cross-validated choice on a tie; docs/experiments/combination.md); its DAgger model \
+         keeps it. Decision time is one \
          `act` call for the whole team per frame, measured while episodes run in parallel on \
          a shared 2-core machine.\n"
     )?;
@@ -1097,9 +1130,9 @@ fn write_page(
         writeln!(p)?;
         writeln!(
             p,
-            "| model | classes | components | CV accuracy | CV R_K | training (s) |"
+            "| model | classes | components | CV accuracy | CV R_K | combination: CV → in play (per class / mean on the selection episodes) | training (s) |"
         )?;
-        writeln!(p, "| --- | ---: | ---: | ---: | ---: | ---: |")?;
+        writeln!(p, "| --- | ---: | ---: | ---: | ---: | --- | ---: |")?;
         for t in &m.models {
             let f = &t.figures;
             let (acc, rk) = if t.dagger > 0 {
@@ -1107,9 +1140,19 @@ fn write_page(
             } else {
                 (format!("{:.3}", f.cv_accuracy), format!("{:.3}", f.cv_r_k))
             };
+            let comb = match &t.combination {
+                Some(c) => format!(
+                    "{} → {} ({} / {})",
+                    c.cv.name(),
+                    c.chosen.name(),
+                    score_text(m.scoring, c.per_class),
+                    score_text(m.scoring, c.mean)
+                ),
+                None => "–".to_string(),
+            };
             writeln!(
                 p,
-                "| {} | {} | {} | {acc} | {rk} | {:.1} |",
+                "| {} | {} | {} | {acc} | {rk} | {comb} | {:.1} |",
                 t.label, f.classes, f.components, t.seconds
             )?;
         }
