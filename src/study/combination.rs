@@ -82,6 +82,12 @@ pub fn choose_in_play(
     } else {
         Combination::PerClass
     };
+    eprintln!(
+        "{}: per class {per_class:.3}, mean {mean:.3} on {episodes} selection episodes; {} kept (cross-validation: {})",
+        path.display(),
+        chosen.name(),
+        cv.name()
+    );
     if chosen != cv {
         BehaviourModel {
             combination: chosen,
