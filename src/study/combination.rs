@@ -1,9 +1,9 @@
 //! The study's choice of how a model's components combine, made in play.
 //!
 //! `build_model` keeps the combination (each class by its own component, or the mean of
-//! the components' distributions) with the higher cross-validated R_K. The two differ
-//! there by about 0.01 at most, and that difference does not say which plays better: on
-//! kiting the mean played better in 8 of 9 models, by up to 13 kills in 100 episodes
+//! the components' distributions) with the higher cross-validated R_K. On kiting the two
+//! differ there by 0.003–0.010, in either direction, and that says nothing of which plays
+//! better: the mean played better in 9 of 10 models, by up to 15 kills in 100 episodes
 //! (docs/experiments/combination.md). So the study plays a multi-component model both
 //! ways on common selection episodes, seeded off the benchmark's, recording's and
 //! DAgger's, and keeps the better (the cross-validated choice on a tie).
