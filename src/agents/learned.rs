@@ -177,33 +177,53 @@ pub fn from_spec(spec: &str, rest: &str) -> Result<Learned<ModelPolicy>, String>
     let model = load_model(Path::new(path))?;
     let mut policy = ModelPolicy::new(model);
     // `combination=` is the policy's; every other option is the realisation's.
-    let mut rest = Vec::new();
-    for kv in query.split('&').filter(|s| !s.is_empty()) {
-        match kv.strip_prefix("combination=") {
-            Some(v) => policy.combination = v.parse()?,
-            None => rest.push(kv),
+    let rest = own_options(query, |k, v| match k {
+        "combination" => {
+            policy.combination = v.parse()?;
+            Ok(true)
         }
-    }
-    let mut agent = Learned::new(spec, policy);
-    set_options(agent.realiser_mut(), &rest.join("&")).map_err(|e| match e.strip_suffix(')') {
-        Some(e) if e.starts_with("unknown option") => format!("{e}, combination=per_class|mean)"),
-        _ => e,
+        _ => Ok(false),
     })?;
+    let mut agent = Learned::new(spec, policy);
+    set_options(agent.realiser_mut(), &rest, &["combination=per_class|mean"])?;
     Ok(agent)
 }
 
-/// Applies the `k=v&k=v` realisation options of an agent spec.
-pub fn set_options(r: &mut Realiser, query: &str) -> Result<(), String> {
+/// Applies the `k=v` options of an agent spec's `k=v&k=v` query that `own(k, v)` takes
+/// (returns true for) — an agent's options that are not the realisation's, read before
+/// the agent is made — and returns the others, for [`set_options`].
+pub fn own_options(
+    query: &str,
+    mut own: impl FnMut(&str, &str) -> Result<bool, String>,
+) -> Result<String, String> {
+    let mut rest = Vec::new();
+    for kv in query.split('&').filter(|s| !s.is_empty()) {
+        let taken = match kv.split_once('=') {
+            Some((k, v)) => own(k, v)?,
+            None => false,
+        };
+        if !taken {
+            rest.push(kv);
+        }
+    }
+    Ok(rest.join("&"))
+}
+
+/// Applies the `k=v&k=v` realisation options of an agent spec; an unknown one is refused,
+/// naming the realisation's keys and the agent's own (`also`, taken by [`own_options`]).
+pub fn set_options(r: &mut Realiser, query: &str, also: &[&str]) -> Result<(), String> {
     for kv in query.split('&').filter(|s| !s.is_empty()) {
         let known = match kv.split_once('=') {
             Some((k, v)) => r.set_option(k, v)?,
             None => false,
         };
         if !known {
-            return Err(format!(
-                "unknown option `{kv}` (known: {})",
-                crate::act::realise::REALISE_KEYS
-            ));
+            let mut keys = crate::act::realise::REALISE_KEYS.to_string();
+            for k in also {
+                keys += ", ";
+                keys += k;
+            }
+            return Err(format!("unknown option `{kv}` (known: {keys})"));
         }
     }
     Ok(())

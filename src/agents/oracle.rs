@@ -161,20 +161,18 @@ pub fn from_spec(spec: &str, rest: &str) -> Result<Oracle, String> {
     };
     // `sectors=N`: the labels' star sectors, to measure what a finer action vocabulary
     // would express; the other options are the realisation's.
-    let mut rest = Vec::new();
-    for kv in query.split('&').filter(|s| !s.is_empty()) {
-        match kv.split_once('=') {
-            Some(("sectors", v)) => {
-                actions.sectors = v
-                    .parse()
-                    .map_err(|_| format!("sectors = `{v}`: expected a number of star sectors"))?;
-                actions.validate()?;
-            }
-            _ => rest.push(kv),
+    let rest = super::learned::own_options(query, |k, v| match k {
+        "sectors" => {
+            actions.sectors = v
+                .parse()
+                .map_err(|_| format!("sectors = `{v}`: expected a number of star sectors"))?;
+            actions.validate()?;
+            Ok(true)
         }
-    }
+        _ => Ok(false),
+    })?;
     let mut o = Oracle::new(spec, actions);
     o._model = model;
-    super::learned::set_options(o.realiser_mut(), &rest.join("&"))?;
+    super::learned::set_options(o.realiser_mut(), &rest, &["sectors=N"])?;
     Ok(o)
 }

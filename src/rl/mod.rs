@@ -321,7 +321,7 @@ pub fn train(
     let name = format!("{}:learning", o.algo.name());
     let advisor = policy.advisor.is_some().then(|| Arc::clone(&model));
     let mut agent = RlAgent::learning(&name, Arc::new(policy), advisor.clone(), learning);
-    learned::set_options(agent.realiser_mut(), &o.realise)
+    learned::set_options(agent.realiser_mut(), &o.realise, &[])
         .map_err(|e| anyhow::anyhow!("--realise: {e}"))?;
     let mut interrupted = false;
     while st.next_episode < o.episodes {

@@ -411,6 +411,6 @@ pub fn from_spec(spec: &str, rest: &str) -> Result<RlAgent, String> {
         None => None,
     };
     let mut agent = RlAgent::new(spec, policy, advisor);
-    super::learned::set_options(agent.realiser_mut(), query)?;
+    super::learned::set_options(agent.realiser_mut(), query, &[])?;
     Ok(agent)
 }
