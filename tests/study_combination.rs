@@ -69,11 +69,18 @@ fn report(specs: &[String], episodes: u32, a: f64, b: f64) -> BenchReport {
 fn the_combination_that_scores_more_in_play_is_kept_in_the_model_file() {
     let path = scratch_model("kept");
     let mut asked = Vec::new();
-    let c = choose_in_play(&path, &kiting(), 30, 1, |specs, b| {
-        asked = specs.to_vec();
-        assert_eq!((b.episodes, b.seed), (30, selection_seed(1)));
-        Ok(report(specs, 30, 32.0, 43.5))
-    })
+    let c = choose_in_play(
+        &path,
+        &BehaviourModel::load(&path).unwrap(),
+        &kiting(),
+        30,
+        1,
+        |specs, b| {
+            asked = specs.to_vec();
+            assert_eq!((b.episodes, b.seed), (30, selection_seed(1)));
+            Ok(report(specs, 30, 32.0, 43.5))
+        },
+    )
     .unwrap()
     .expect("a model of several components is measured");
     assert_eq!((c.cv, c.chosen), (Combination::PerClass, Combination::Mean));
@@ -97,9 +104,14 @@ fn the_combination_that_scores_more_in_play_is_kept_in_the_model_file() {
 fn a_tie_or_an_interrupted_run_leaves_the_cross_validated_choice() {
     let path = scratch_model("tie");
     let before = std::fs::read(&path).unwrap();
-    let c = choose_in_play(&path, &kiting(), 10, 1, |specs, _| {
-        Ok(report(specs, 10, 40.0, 40.0))
-    })
+    let c = choose_in_play(
+        &path,
+        &BehaviourModel::load(&path).unwrap(),
+        &kiting(),
+        10,
+        1,
+        |specs, _| Ok(report(specs, 10, 40.0, 40.0)),
+    )
     .unwrap()
     .unwrap();
     assert_eq!(c.chosen, Combination::PerClass);
@@ -109,9 +121,14 @@ fn a_tie_or_an_interrupted_run_leaves_the_cross_validated_choice() {
         "the file is left as it was"
     );
     // Interrupted: fewer episodes than asked are not a measurement.
-    let c = choose_in_play(&path, &kiting(), 10, 1, |specs, _| {
-        Ok(report(specs, 4, 10.0, 50.0))
-    })
+    let c = choose_in_play(
+        &path,
+        &BehaviourModel::load(&path).unwrap(),
+        &kiting(),
+        10,
+        1,
+        |specs, _| Ok(report(specs, 4, 10.0, 50.0)),
+    )
     .unwrap();
     assert!(c.is_none());
     assert_eq!(std::fs::read(&path).unwrap(), before);
@@ -123,7 +140,16 @@ fn the_scores_are_the_two_ways_playing_the_selection_episodes() {
     let s = kiting();
     let stop = AtomicBool::new(false);
     let bench = |specs: &[String], b: &BenchOptions| Ok(run_bench_episodes(&s, specs, b, &stop)?.0);
-    let c = choose_in_play(&path, &s, 3, 7, bench).unwrap().unwrap();
+    let c = choose_in_play(
+        &path,
+        &BehaviourModel::load(&path).unwrap(),
+        &s,
+        3,
+        7,
+        bench,
+    )
+    .unwrap()
+    .unwrap();
     // The shipped file, per class as cross-validation chose, on the same episodes.
     let shipped = format!(
         "learned:{}",

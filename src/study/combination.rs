@@ -36,18 +36,18 @@ pub fn selection_seed(seed: u64) -> u64 {
     crate::sim::splitmix64(seed ^ 0xc0b1_0a7e_0000_0000)
 }
 
-/// Plays the model at `path` with each combination (`learned:PATH?combination=…`) on
-/// `episodes` selection episodes of `scenario` (through `bench`, which runs them sharded
-/// or not) and rewrites the file with the better one. `None`: a model of one component (both ways are the same), or
-/// an interrupted run (the file is left as it was).
+/// Plays `model`, saved at `path`, with each combination (`learned:PATH?combination=…`)
+/// on `episodes` selection episodes of `scenario` (through `bench`, which runs them
+/// sharded or not) and rewrites the file with the better one. `None`: a model of one
+/// component (both ways are the same), or an interrupted run (the file is left as it was).
 pub fn choose_in_play(
     path: &Path,
+    model: &BehaviourModel,
     scenario: &Scenario,
     episodes: u32,
     seed: u64,
     bench: impl FnOnce(&[String], &BenchOptions) -> anyhow::Result<BenchReport>,
 ) -> anyhow::Result<Option<CombinationChoice>> {
-    let model = BehaviourModel::load(path)?;
     if model.components.len() < 2 || episodes == 0 {
         return Ok(None);
     }
@@ -91,7 +91,7 @@ pub fn choose_in_play(
     if chosen != cv {
         BehaviourModel {
             combination: chosen,
-            ..model
+            ..model.clone()
         }
         .save(path)?;
     }

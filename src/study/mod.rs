@@ -562,10 +562,17 @@ pub fn reproduce(opts: &ReproduceOptions, stop: &AtomicBool) -> anyhow::Result<S
             let combination = if stopped(stop) {
                 None
             } else {
-                combination::choose_in_play(&path, &scenario, plan.bench, opts.seed, |specs, b| {
-                    let step = format!("combination-{file}");
-                    Ok(bench(opts, &scenario, specs, b, &step, stop)?.0)
-                })?
+                combination::choose_in_play(
+                    &path,
+                    &model,
+                    &scenario,
+                    plan.bench,
+                    opts.seed,
+                    |specs, b| {
+                        let step = format!("combination-{file}");
+                        Ok(bench(opts, &scenario, specs, b, &step, stop)?.0)
+                    },
+                )?
             };
             if let Some(dir) = &opts.models {
                 ship(&path, dir, &file)?;
